@@ -1,0 +1,95 @@
+//! Learning agents and their configs.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::{ConfigError, EnvError, EnvSpec, Obs, VecEnv};
+
+/// How an agent should act.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ActMode {
+    /// With the agent's exploration (noise, random actions).
+    Explore,
+    /// The deterministic / mean action, as in test episodes.
+    Greedy,
+}
+
+/// What the trainer asks of one epoch.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct EpochPlan {
+    /// 1-based epoch number.
+    pub epoch: u32,
+    /// Training episodes that make one epoch on this task ([`EnvSpec::epoch_episodes`]).
+    pub episodes: usize,
+}
+
+/// What one epoch of training did (counts for this epoch only).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct EpochStats {
+    /// Training episodes run.
+    pub episodes: u64,
+    /// Environment steps taken.
+    pub env_steps: u64,
+    /// Gradient steps (network updates) made.
+    pub gradient_steps: u64,
+}
+
+/// Errors an agent can report.
+#[derive(Debug, thiserror::Error)]
+pub enum AgentError {
+    /// A loss or weight became NaN or infinite.
+    #[error("training diverged: {0}")]
+    Diverged(String),
+    /// The environment failed.
+    #[error(transparent)]
+    Env(#[from] EnvError),
+    /// The configuration is invalid for this task.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// Saving or loading failed.
+    #[error("{context}: {source}")]
+    Io {
+        /// What was being done.
+        context: String,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// Any other failure, described.
+    #[error("{0}")]
+    Other(String),
+}
+
+/// A learner. The trainer calls [`Agent::train_epoch`] then runs greedy test episodes with
+/// [`Agent::act`].
+pub trait Agent: Send {
+    /// Writes the action for `obs` into `action` (length = the spec's action dim).
+    fn act(&mut self, obs: &Obs, mode: ActMode, action: &mut [f32]) -> Result<(), AgentError>;
+
+    /// Runs one epoch of this agent's own kind of learning on `envs`.
+    fn train_epoch(&mut self, envs: &mut VecEnv, plan: &EpochPlan)
+        -> Result<EpochStats, AgentError>;
+
+    /// Saves everything needed to act as now (weights, normaliser, config) under `path`.
+    fn save(&self, path: &Path) -> Result<(), AgentError>;
+
+    /// Replaces this agent's learned state by the one saved under `path`.
+    fn load(&mut self, path: &Path) -> Result<(), AgentError>;
+}
+
+/// An agent configuration (typetag plugin): its fields are its hyperparameters.
+#[typetag::serde(tag = "type")]
+pub trait AgentConfig: Send + Sync + std::fmt::Debug {
+    /// Builds an agent for `spec`, seeded with `seed`.
+    fn build(&self, spec: &EnvSpec, seed: u64) -> Result<Box<dyn Agent>, AgentError>;
+
+    /// How many environments the agent's rollouts run in parallel.
+    fn n_envs(&self) -> usize {
+        1
+    }
+
+    /// Checks every field once; the error names the field.
+    fn validate(&self) -> Result<(), ConfigError> {
+        Ok(())
+    }
+}

@@ -1,0 +1,36 @@
+use std::fmt;
+
+/// A configuration value that parsed but breaks a rule: names the key path and the rule.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub struct ConfigError {
+    /// Dotted key path of the offending value, e.g. `tune.optimizer.population`.
+    pub path: String,
+    /// What was expected.
+    pub message: String,
+}
+
+impl ConfigError {
+    /// An error at `path` saying `message`.
+    pub fn new(path: impl Into<String>, message: impl Into<String>) -> Self {
+        Self {
+            path: path.into(),
+            message: message.into(),
+        }
+    }
+
+    /// The same error with `prefix.` put in front of its path (for nested configs).
+    pub fn under(mut self, prefix: &str) -> Self {
+        self.path = if self.path.is_empty() {
+            prefix.to_string()
+        } else {
+            format!("{prefix}.{}", self.path)
+        };
+        self
+    }
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "`{}`: {}", self.path, self.message)
+    }
+}

@@ -1,0 +1,95 @@
+//! The evaluation record: one line of `evaluations.jsonl`.
+
+use serde::{Deserialize, Serialize};
+
+use crate::{Genome, Hyperparams};
+
+/// Version of the evaluation record layout (documented in `docs/results.md`).
+pub const EVALUATION_SCHEMA: u32 = 1;
+
+/// How an evaluation ended.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum EvalStatus {
+    /// Ran to its stop rule or cap.
+    Ok,
+    /// Failed (panic, divergence, env error); it gets the worst fitness.
+    Failed {
+        /// What went wrong.
+        reason: String,
+    },
+    /// Stopped by its epoch bound: it could no longer matter.
+    Pruned {
+        /// Epochs run.
+        at: u32,
+    },
+    /// Not run: the same genome was evaluated before.
+    Cached {
+        /// Index of the evaluation whose result was reused.
+        of: u64,
+    },
+}
+
+/// One seed's run inside an evaluation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SeedRun {
+    /// The seed.
+    pub seed: u64,
+    /// Epoch at which the stop rule first held.
+    pub epochs_to_target: Option<u32>,
+    /// Test success rate per epoch.
+    pub success: Vec<f64>,
+    /// Mean test return per epoch.
+    #[serde(rename = "return")]
+    pub returns: Vec<f64>,
+}
+
+/// One evaluated candidate.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Evaluation {
+    /// Record layout version.
+    pub schema: u32,
+    /// Ask-order index.
+    pub index: u64,
+    /// The genome, for genome-based optimizers.
+    pub genome: Option<Genome>,
+    /// The hyperparameters evaluated.
+    pub hyperparams: Hyperparams,
+    /// The evaluation seeds.
+    pub seeds: Vec<u64>,
+    /// How it ended.
+    pub status: EvalStatus,
+    /// The fitness (null = failed).
+    #[serde(with = "fitness_serde")]
+    pub fitness: f64,
+    /// Mean over seeds of the epochs to target; null if any seed never reached it.
+    pub epochs_to_target: Option<f64>,
+    /// Epochs trained by this evaluation (0 when cached).
+    pub epochs_trained: u32,
+    /// Per-seed curves (empty for function objectives).
+    pub runs: Vec<SeedRun>,
+    /// Function objectives' raw value.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub value: Option<f64>,
+    /// Wall seconds spent.
+    pub wall_s: f64,
+}
+
+/// Serde for fitnesses: −∞ (failed) is written as `null`, since JSON has no infinities.
+pub mod fitness_serde {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    /// Writes a finite fitness as a number, anything else as null.
+    pub fn serialize<S: Serializer>(value: &f64, s: S) -> Result<S::Ok, S::Error> {
+        if value.is_finite() {
+            s.serialize_f64(*value)
+        } else {
+            s.serialize_none()
+        }
+    }
+
+    /// Reads null as −∞.
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NEG_INFINITY))
+    }
+}

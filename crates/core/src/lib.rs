@@ -1,0 +1,59 @@
+//! gadrl-core: the traits and framework-free pieces every other gadrl crate builds on.
+//!
+//! The concepts (see `DESIGN.md` §2 in the project's shared notes):
+//! - [`Env`] / [`EnvSpec`] / [`Obs`] / [`Step`]: goal-conditioned episodic environments, built
+//!   from an [`EnvConfig`] plugin; [`VecEnv`] steps several together.
+//! - [`Agent`] / [`AgentConfig`] / [`EpochPlan`]: learners that run one epoch of their own kind
+//!   of learning at a time.
+//! - [`Hyperparams`]: dotted key paths with values, applied to any serialisable config.
+//! - [`Trainer`]: the one train → test loop for every agent, with [`StopRule`]s and an epoch
+//!   bound (pruning), returning a [`TrainOutcome`].
+//! - [`SearchSpace`], [`Genome`], [`Encoding`], [`Optimizer`]: what is searched and how.
+//! - [`Objective`], [`Fitness`], [`Evaluation`]: what a candidate is worth.
+//! - [`Executor`], [`TuneRecorder`], [`Tuner`]: running, recording and resuming a tune.
+#![warn(missing_docs)]
+
+mod agent;
+mod config_error;
+mod encoding;
+mod env;
+mod evaluation;
+mod executor;
+mod fitness;
+mod genome;
+mod hyperparams;
+mod objective;
+mod optimizer;
+mod recorder;
+pub mod seeds;
+mod search_space;
+mod stop;
+mod trainer;
+mod tune;
+mod vec_env;
+
+pub use agent::{ActMode, Agent, AgentConfig, AgentError, EpochPlan, EpochStats};
+pub use config_error::ConfigError;
+pub use encoding::{Encoding, EncodingError};
+pub use env::{check_action, Env, EnvConfig, EnvError, EnvSpec, Obs, RewardKind, Step};
+pub use evaluation::{fitness_serde, EvalStatus, Evaluation, SeedRun, EVALUATION_SCHEMA};
+pub use executor::Executor;
+pub use fitness::{Fitness, InverseEpochs, MeanSuccess};
+pub use genome::{Genome, GenomeParseError};
+pub use hyperparams::{HyperparamError, Hyperparams};
+pub use objective::{Objective, ObjectiveConfig, ObjectiveContext, ObjectiveError, Outcome};
+pub use optimizer::{
+    Candidate, Optimizer, OptimizerConfig, OptimizerContext, OptimizerError, Scored,
+};
+pub use recorder::{write_atomic, TuneRecorder};
+pub use search_space::{ParamSpec, Scale, SearchSpace};
+pub use stop::{run_epochs, EpochLimits, EpochRecord, StopRule, TrainOutcome};
+pub use trainer::{TrainError, Trainer, TrainerConfig};
+pub use tune::{
+    BestRecord, CostCounters, TuneError, TuneObserver, TuneSettings, TuneState, TuneSummary, Tuner,
+    STATE_SCHEMA,
+};
+pub use vec_env::VecEnv;
+
+/// The version of gadrl-core, recorded in every result file.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");

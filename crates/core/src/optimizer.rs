@@ -1,0 +1,125 @@
+//! Ask/tell optimizers: the optimizer steps, the [`crate::Tuner`] drives.
+
+use std::sync::Arc;
+
+use serde::{Deserialize, Serialize};
+
+use crate::{fitness_serde, ConfigError, Encoding, Genome, Hyperparams, SearchSpace};
+
+/// One point the optimizer wants evaluated.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Candidate {
+    /// Position in the tune's ask order (0, 1, 2, …), stable across resumes.
+    pub index: u64,
+    /// The genome, for genome-based optimizers; it keys the cache.
+    pub genome: Option<Genome>,
+    /// The decoded hyperparameters.
+    pub hyperparams: Hyperparams,
+    /// The candidate matters only if its fitness strictly beats this (exact pruning): the
+    /// driver turns it into an epoch bound through the [`crate::Fitness`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub must_beat: Option<f64>,
+}
+
+/// A candidate with its fitness.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Scored {
+    /// Ask-order index.
+    pub index: u64,
+    /// The genome, if any.
+    pub genome: Option<Genome>,
+    /// The hyperparameters.
+    pub hyperparams: Hyperparams,
+    /// Its fitness (higher is better; failed = −∞, written as null).
+    #[serde(with = "fitness_serde")]
+    pub fitness: f64,
+}
+
+impl Scored {
+    /// `candidate` scored `fitness`.
+    pub fn new(candidate: &Candidate, fitness: f64) -> Self {
+        Self {
+            index: candidate.index,
+            genome: candidate.genome.clone(),
+            hyperparams: candidate.hyperparams.clone(),
+            fitness,
+        }
+    }
+}
+
+/// Why an optimizer could not go on.
+#[derive(Debug, thiserror::Error)]
+pub enum OptimizerError {
+    /// `tell` got a different number of results than the last `ask` asked for.
+    #[error("tell got {got} results for {asked} asked candidates")]
+    TellMismatch {
+        /// Candidates asked.
+        asked: usize,
+        /// Results told.
+        got: usize,
+    },
+    /// The configuration does not fit the space.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// A saved state could not be read.
+    #[error("optimizer state: {0}")]
+    State(String),
+    /// Decoding a genome failed.
+    #[error(transparent)]
+    Encoding(#[from] crate::EncodingError),
+}
+
+/// An ask/tell optimizer. It owns only its own state (population, RNG, counters); the driver
+/// owns the loop, the objective and the files.
+pub trait Optimizer: Send {
+    /// The next batch to evaluate; empty once finished.
+    fn ask(&mut self) -> Result<Vec<Candidate>, OptimizerError>;
+
+    /// The fitnesses of the last `ask`'s candidates, in ask order.
+    fn tell(&mut self, fitness: &[f64]) -> Result<(), OptimizerError>;
+
+    /// The best scored candidate so far.
+    fn best(&self) -> Option<Scored>;
+
+    /// True when nothing more will be asked.
+    fn is_finished(&self) -> bool;
+
+    /// Everything needed to continue from here, as JSON (a checkpoint between batches).
+    fn save_state(&self) -> Result<serde_json::Value, OptimizerError>;
+
+    /// Continues from a [`Optimizer::save_state`] of an optimizer built from the same config.
+    fn load_state(&mut self, state: serde_json::Value) -> Result<(), OptimizerError>;
+
+    /// The current population with fitnesses, for optimizers that have one.
+    fn population(&self) -> Vec<Scored> {
+        Vec::new()
+    }
+}
+
+/// What an optimizer is built over.
+#[derive(Debug, Clone)]
+pub struct OptimizerContext {
+    /// The searched space.
+    pub space: SearchSpace,
+    /// The genome layout over it.
+    pub encoding: Arc<dyn Encoding>,
+    /// The tune's seed; the optimizer's RNG derives from it.
+    pub seed: u64,
+}
+
+/// An optimizer configuration (typetag plugin).
+#[typetag::serde(tag = "type")]
+pub trait OptimizerConfig: Send + Sync + std::fmt::Debug {
+    /// Builds a fresh optimizer.
+    fn build(&self, context: &OptimizerContext) -> Result<Box<dyn Optimizer>, OptimizerError>;
+
+    /// Checks every field once; the error names the field.
+    fn validate(&self) -> Result<(), ConfigError> {
+        Ok(())
+    }
+
+    /// At most this many candidates will be asked (for progress bars), if known.
+    fn max_candidates(&self, _space: &SearchSpace) -> Option<u64> {
+        None
+    }
+}

@@ -1,0 +1,153 @@
+//! Tune results on disk: `evaluations.jsonl` appended and flushed per evaluation, `state.json`
+//! and `best.json` replaced atomically.
+
+use std::fs::{self, File, OpenOptions};
+use std::io::{self, BufRead, BufReader, Write};
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+
+use crate::{Evaluation, TuneState};
+
+/// Writes `bytes` to `path` through a temporary file and a rename, so readers (and a resume
+/// after a kill) see the old file or the new one, never half of one.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = PathBuf::from(tmp);
+    {
+        let mut f = File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+    }
+    fs::rename(&tmp, path)
+}
+
+/// The files of one tune directory.
+#[derive(Debug)]
+pub struct TuneRecorder {
+    dir: PathBuf,
+    evaluations: File,
+}
+
+/// File names inside a tune directory.
+impl TuneRecorder {
+    /// Name of the append-only evaluation log.
+    pub const EVALUATIONS: &'static str = "evaluations.jsonl";
+    /// Name of the checkpoint.
+    pub const STATE: &'static str = "state.json";
+    /// Name of the best-so-far summary.
+    pub const BEST: &'static str = "best.json";
+
+    /// Starts a fresh tune in `dir` (created if needed). Fails if `dir` already holds one.
+    pub fn create(dir: &Path) -> io::Result<Self> {
+        fs::create_dir_all(dir)?;
+        if dir.join(Self::EVALUATIONS).exists() || dir.join(Self::STATE).exists() {
+            return Err(io::Error::new(
+                io::ErrorKind::AlreadyExists,
+                format!(
+                    "{} already holds a tune (resume it with --resume, or pick another --out)",
+                    dir.display()
+                ),
+            ));
+        }
+        let evaluations = OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(dir.join(Self::EVALUATIONS))?;
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            evaluations,
+        })
+    }
+
+    /// Reopens the tune in `dir`: its state (if one was written) and every complete
+    /// evaluation record. A record cut off by a kill is dropped from the file.
+    pub fn resume(dir: &Path) -> io::Result<(Self, Option<TuneState>, Vec<Evaluation>)> {
+        let state_path = dir.join(Self::STATE);
+        let state = match fs::read(&state_path) {
+            Ok(bytes) => Some(serde_json::from_slice(&bytes).map_err(|e| {
+                io::Error::new(
+                    io::ErrorKind::InvalidData,
+                    format!("{}: {e}", state_path.display()),
+                )
+            })?),
+            Err(e) if e.kind() == io::ErrorKind::NotFound => None,
+            Err(e) => return Err(e),
+        };
+        let log = dir.join(Self::EVALUATIONS);
+        let records = read_complete_records(&log)?;
+        let evaluations = OpenOptions::new().create(true).append(true).open(&log)?;
+        Ok((
+            Self {
+                dir: dir.to_path_buf(),
+                evaluations,
+            },
+            state,
+            records,
+        ))
+    }
+
+    /// The tune directory.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Appends one record and flushes it to the OS, so a kill loses nothing finished.
+    pub fn append(&mut self, evaluation: &Evaluation) -> io::Result<()> {
+        let mut line = serde_json::to_vec(evaluation).map_err(io::Error::other)?;
+        line.push(b'\n');
+        self.evaluations.write_all(&line)?;
+        self.evaluations.flush()
+    }
+
+    /// Replaces `state.json`.
+    pub fn write_state(&self, state: &TuneState) -> io::Result<()> {
+        self.write_json(Self::STATE, state)
+    }
+
+    /// Replaces `best.json`.
+    pub fn write_best<T: Serialize>(&self, best: &T) -> io::Result<()> {
+        self.write_json(Self::BEST, best)
+    }
+
+    fn write_json<T: Serialize>(&self, name: &str, value: &T) -> io::Result<()> {
+        let mut bytes = serde_json::to_vec_pretty(value).map_err(io::Error::other)?;
+        bytes.push(b'\n');
+        write_atomic(&self.dir.join(name), &bytes)
+    }
+}
+
+/// Reads every newline-terminated record; truncates the file after the last one, dropping a
+/// line a kill cut short.
+fn read_complete_records(path: &Path) -> io::Result<Vec<Evaluation>> {
+    let file = match File::open(path) {
+        Ok(f) => f,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(e),
+    };
+    let mut reader = BufReader::new(file);
+    let mut records = Vec::new();
+    let mut complete_len = 0u64;
+    let mut line = String::new();
+    loop {
+        line.clear();
+        let n = reader.read_line(&mut line)?;
+        if n == 0 || !line.ends_with('\n') {
+            break;
+        }
+        let record = serde_json::from_str(line.trim_end()).map_err(|e| {
+            io::Error::new(
+                io::ErrorKind::InvalidData,
+                format!("{} record {}: {e}", path.display(), records.len() + 1),
+            )
+        })?;
+        records.push(record);
+        complete_len += n as u64;
+    }
+    let file = OpenOptions::new().write(true).open(path)?;
+    if file.metadata()?.len() != complete_len {
+        file.set_len(complete_len)?;
+    }
+    Ok(records)
+}

@@ -1,0 +1,139 @@
+//! The one train → test loop every agent runs through.
+
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use crate::seeds::derive_seed;
+use crate::{
+    run_epochs, ActMode, AgentConfig, AgentError, ConfigError, EnvConfig, EnvError, EpochLimits,
+    EpochPlan, EpochRecord, StopRule, TrainOutcome, VecEnv,
+};
+
+/// The trainer's settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrainerConfig {
+    /// Greedy test episodes after each epoch (the paper's baselines: 10 per worker; default 20).
+    pub n_test_episodes: usize,
+    /// The epoch cap.
+    pub max_epochs: u32,
+    /// When the target counts as reached.
+    pub stop: StopRule,
+    /// Keep training to the cap after the target (final runs: full curves).
+    pub run_to_cap: bool,
+}
+
+impl Default for TrainerConfig {
+    fn default() -> Self {
+        Self {
+            n_test_episodes: 20,
+            max_epochs: 50,
+            stop: StopRule::default(),
+            run_to_cap: false,
+        }
+    }
+}
+
+impl TrainerConfig {
+    /// Checks the fields.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if self.n_test_episodes == 0 {
+            return Err(ConfigError::new("n_test_episodes", "must be at least 1"));
+        }
+        if self.max_epochs == 0 {
+            return Err(ConfigError::new("max_epochs", "must be at least 1"));
+        }
+        self.stop.validate().map_err(|e| e.under("stop"))
+    }
+}
+
+/// Why a training run stopped without an outcome.
+#[derive(Debug, thiserror::Error)]
+pub enum TrainError {
+    /// The agent failed (e.g. diverged).
+    #[error(transparent)]
+    Agent(#[from] AgentError),
+    /// The environment failed.
+    #[error(transparent)]
+    Env(#[from] EnvError),
+}
+
+/// Runs an agent on a task: per epoch, `train_epoch`, then greedy test episodes
+/// (success = `is_success` at the last step), recorded.
+#[derive(Debug, Clone, Default)]
+pub struct Trainer {
+    /// The settings.
+    pub config: TrainerConfig,
+}
+
+impl Trainer {
+    /// A trainer with these settings.
+    pub fn new(config: TrainerConfig) -> Self {
+        Self { config }
+    }
+
+    /// Trains a fresh agent from `agent` on `task` with `seed`. `bound` prunes (stop after that
+    /// many epochs without the target); `on_epoch` sees each record as it is made.
+    pub fn run(
+        &self,
+        task: &dyn EnvConfig,
+        agent: &dyn AgentConfig,
+        seed: u64,
+        bound: Option<u32>,
+        on_epoch: &mut dyn FnMut(&EpochRecord),
+    ) -> Result<TrainOutcome, TrainError> {
+        let start = Instant::now();
+        let mut envs = VecEnv::from_config(task, agent.n_envs(), derive_seed(seed, "train", 0))?;
+        let mut test_env = task.build(derive_seed(seed, "test", 0))?;
+        let spec = envs.spec().clone();
+        let mut learner = agent.build(&spec, derive_seed(seed, "agent", 0))?;
+        let mut action = vec![0.0f32; spec.action_dim];
+        let mut totals = EpochRecord::default();
+        let limits = EpochLimits {
+            max_epochs: self.config.max_epochs,
+            bound,
+            run_to_cap: self.config.run_to_cap,
+        };
+        let mut first_test = true;
+        run_epochs(limits, &self.config.stop, |epoch| {
+            let plan = EpochPlan {
+                epoch,
+                episodes: spec.epoch_episodes,
+            };
+            let stats = learner.train_epoch(&mut envs, &plan)?;
+            totals.env_steps += stats.env_steps;
+            totals.episodes += stats.episodes;
+            totals.gradient_steps += stats.gradient_steps;
+
+            let (mut successes, mut total_return) = (0usize, 0.0f64);
+            for _ in 0..self.config.n_test_episodes {
+                let reset_seed = first_test.then(|| derive_seed(seed, "test_reset", 0));
+                first_test = false;
+                let mut obs = test_env.reset(reset_seed)?;
+                let mut success = false;
+                for _ in 0..spec.max_episode_steps {
+                    learner.act(&obs, ActMode::Greedy, &mut action)?;
+                    let step = test_env.step(&action)?;
+                    total_return += f64::from(step.reward);
+                    success = step.is_success;
+                    obs = step.obs;
+                    if step.terminated || step.truncated {
+                        break;
+                    }
+                }
+                successes += usize::from(success);
+            }
+            let n = self.config.n_test_episodes as f64;
+            let record = EpochRecord {
+                epoch,
+                wall_s: start.elapsed().as_secs_f64(),
+                test_success_rate: successes as f64 / n,
+                test_mean_return: total_return / n,
+                ..totals.clone()
+            };
+            on_epoch(&record);
+            Ok::<_, TrainError>(record)
+        })
+    }
+}
