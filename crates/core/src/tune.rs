@@ -305,6 +305,11 @@ impl Tuner {
         }
     }
 
+    /// The optimizer, e.g. to read its final population.
+    pub fn optimizer(&self) -> &dyn Optimizer {
+        self.optimizer.as_ref()
+    }
+
     fn state(&self, batches_done: u64) -> Result<TuneState, TuneError> {
         Ok(TuneState {
             schema: STATE_SCHEMA,

@@ -1,0 +1,390 @@
+//! The genetic algorithm (paper §3, Algorithm 1; DESIGN §4).
+
+use std::sync::Arc;
+
+use gadrl_core::{
+    fitness_serde, Candidate, ConfigError, Encoding, Genome, Hyperparams, Optimizer,
+    OptimizerConfig, OptimizerContext, OptimizerError, Scored, SearchSpace,
+};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::operators::{
+    cumulative, flip_mutation, random_genome, rank_probabilities, ranked_slots, select,
+    uniform_crossover,
+};
+
+/// How children enter the population.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Scheme {
+    /// The original code: each generation breeds `children_per_generation` children; each
+    /// replaces the current worst member only if strictly fitter. The best is never lost.
+    #[default]
+    SteadyState,
+    /// The paper's wording: children replace the population, the `elites` best carried over.
+    Generational,
+}
+
+/// The GA's settings (`optimizer = { type = "ga", ... }`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GaConfig {
+    /// `steady_state` (default) or `generational`.
+    pub scheme: Scheme,
+    /// Population size (the paper: 30).
+    pub population: usize,
+    /// Generations (the paper: 30). Steady state: breeding rounds after the initial
+    /// population (30 × 30 → 30 + 300 evaluations); generational: populations including the
+    /// initial one (30 × 30 → up to 900).
+    pub generations: usize,
+    /// Linear ranking's selective pressure SP in [1, 2] (the best is SP / (2 − SP) times as
+    /// likely as the worst).
+    pub selective_pressure: f64,
+    /// Probability that a pair is crossed over (else the children copy the parents).
+    pub crossover_rate: f64,
+    /// Per-bit flip probability (the paper: 0.1).
+    pub mutation_rate: f64,
+    /// Children per steady-state generation (5 pairs → 10).
+    pub children_per_generation: usize,
+    /// Members carried over unchanged by the generational scheme.
+    pub elites: usize,
+    /// Exact pruning (steady state): a child's training stops once it can no longer beat the
+    /// current worst. Changes no result, saves epochs.
+    pub prune: bool,
+}
+
+impl Default for GaConfig {
+    fn default() -> Self {
+        Self {
+            scheme: Scheme::SteadyState,
+            population: 30,
+            generations: 30,
+            selective_pressure: 1.5,
+            crossover_rate: 1.0,
+            mutation_rate: 0.1,
+            children_per_generation: 10,
+            elites: 1,
+            prune: true,
+        }
+    }
+}
+
+impl GaConfig {
+    fn breeding_rounds(&self) -> usize {
+        match self.scheme {
+            Scheme::SteadyState => self.generations,
+            Scheme::Generational => self.generations.saturating_sub(1),
+        }
+    }
+
+    fn children_per_round(&self) -> usize {
+        match self.scheme {
+            Scheme::SteadyState => self.children_per_generation,
+            Scheme::Generational => self.population - self.elites,
+        }
+    }
+}
+
+fn unit_interval(path: &str, v: f64) -> Result<(), ConfigError> {
+    if (0.0..=1.0).contains(&v) {
+        Ok(())
+    } else {
+        Err(ConfigError::new(
+            path,
+            format!("must be a probability in [0, 1], got {v}"),
+        ))
+    }
+}
+
+#[typetag::serde(name = "ga")]
+impl OptimizerConfig for GaConfig {
+    fn build(&self, context: &OptimizerContext) -> Result<Box<dyn Optimizer>, OptimizerError> {
+        self.validate()?;
+        Ok(Box::new(Ga::new(
+            self.clone(),
+            context.encoding.clone(),
+            context.seed,
+        )))
+    }
+
+    fn validate(&self) -> Result<(), ConfigError> {
+        if self.population < 2 {
+            return Err(ConfigError::new(
+                "population",
+                format!("must be at least 2, got {}", self.population),
+            ));
+        }
+        if self.generations == 0 {
+            return Err(ConfigError::new("generations", "must be at least 1"));
+        }
+        if !(1.0..=2.0).contains(&self.selective_pressure) {
+            return Err(ConfigError::new(
+                "selective_pressure",
+                format!("must be in [1, 2], got {}", self.selective_pressure),
+            ));
+        }
+        unit_interval("crossover_rate", self.crossover_rate)?;
+        unit_interval("mutation_rate", self.mutation_rate)?;
+        if self.children_per_generation == 0 {
+            return Err(ConfigError::new(
+                "children_per_generation",
+                "must be at least 1",
+            ));
+        }
+        if self.elites >= self.population {
+            return Err(ConfigError::new(
+                "elites",
+                format!(
+                    "must be below the population ({}), got {}",
+                    self.population, self.elites
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    fn max_candidates(&self, _space: &SearchSpace) -> Option<u64> {
+        Some((self.population + self.breeding_rounds() * self.children_per_round()) as u64)
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct Member {
+    index: u64,
+    genome: Genome,
+    hyperparams: Hyperparams,
+    #[serde(with = "fitness_serde")]
+    fitness: f64,
+}
+
+/// Everything the GA carries between batches; its checkpoint.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct GaState {
+    rng: ChaCha8Rng,
+    next_index: u64,
+    /// Breeding rounds told so far.
+    rounds_done: usize,
+    population: Vec<Member>,
+    /// The last ask, until told.
+    pending: Vec<Candidate>,
+    best: Option<Scored>,
+}
+
+/// The genetic algorithm of the paper, as an ask/tell [`Optimizer`].
+#[derive(Debug)]
+pub struct Ga {
+    config: GaConfig,
+    encoding: Arc<dyn Encoding>,
+    state: GaState,
+}
+
+/// Keeps `best` as the first strictly fittest finite candidate seen.
+pub(crate) fn update_best(best: &mut Option<Scored>, candidate: &Candidate, fitness: f64) {
+    let better = match best {
+        Some(b) => fitness > b.fitness,
+        None => fitness.is_finite(),
+    };
+    if better {
+        *best = Some(Scored::new(candidate, fitness));
+    }
+}
+
+impl Ga {
+    /// A GA over `encoding`'s genomes, its RNG seeded from `seed`.
+    pub fn new(config: GaConfig, encoding: Arc<dyn Encoding>, seed: u64) -> Self {
+        Self {
+            config,
+            encoding,
+            state: GaState {
+                rng: ChaCha8Rng::seed_from_u64(gadrl_core::seeds::derive_seed(seed, "ga", 0)),
+                next_index: 0,
+                rounds_done: 0,
+                population: Vec::new(),
+                pending: Vec::new(),
+                best: None,
+            },
+        }
+    }
+
+    fn candidate(&mut self, genome: Genome, must_beat: Option<f64>) -> Result<Candidate, OptimizerError> {
+        let hyperparams = self.encoding.decode(&genome)?;
+        let index = self.state.next_index;
+        self.state.next_index += 1;
+        Ok(Candidate {
+            index,
+            genome: Some(genome),
+            hyperparams,
+            must_beat,
+        })
+    }
+
+    /// `n` children by ranking selection, uniform crossover and flip mutation.
+    fn breed(&mut self, n: usize) -> Vec<Genome> {
+        let fitness: Vec<f64> = self.state.population.iter().map(|m| m.fitness).collect();
+        let ranked = ranked_slots(&fitness);
+        let cum = cumulative(&rank_probabilities(fitness.len(), self.config.selective_pressure));
+        let len = self.encoding.genome_len();
+        let rng = &mut self.state.rng;
+        let mut children = Vec::with_capacity(n + 1);
+        while children.len() < n {
+            let a = &self.state.population[select(rng, &ranked, &cum)].genome;
+            let b = &self.state.population[select(rng, &ranked, &cum)].genome;
+            // Identical parents would only breed clones: both are replaced by random genomes
+            // (as the original code).
+            let (a, b) = if a == b {
+                (random_genome(rng, len), random_genome(rng, len))
+            } else {
+                (a.clone(), b.clone())
+            };
+            let (mut c1, mut c2) = if rng.gen_bool(self.config.crossover_rate) {
+                uniform_crossover(rng, &a, &b)
+            } else {
+                (a, b)
+            };
+            flip_mutation(rng, &mut c1, self.config.mutation_rate);
+            flip_mutation(rng, &mut c2, self.config.mutation_rate);
+            children.push(c1);
+            children.push(c2);
+        }
+        children.truncate(n);
+        children
+    }
+
+    fn worst_slot(&self) -> usize {
+        ranked_slots(
+            &self
+                .state
+                .population
+                .iter()
+                .map(|m| m.fitness)
+                .collect::<Vec<_>>(),
+        )[0]
+    }
+}
+
+impl Optimizer for Ga {
+    fn ask(&mut self) -> Result<Vec<Candidate>, OptimizerError> {
+        if !self.state.pending.is_empty() {
+            return Ok(self.state.pending.clone());
+        }
+        let batch = if self.state.population.is_empty() {
+            let len = self.encoding.genome_len();
+            let genomes: Vec<Genome> = (0..self.config.population)
+                .map(|_| random_genome(&mut self.state.rng, len))
+                .collect();
+            genomes
+                .into_iter()
+                .map(|g| self.candidate(g, None))
+                .collect::<Result<Vec<_>, _>>()?
+        } else if self.state.rounds_done >= self.config.breeding_rounds() {
+            Vec::new()
+        } else {
+            let must_beat = (self.config.scheme == Scheme::SteadyState && self.config.prune)
+                .then(|| self.state.population[self.worst_slot()].fitness);
+            let children = self.breed(self.config.children_per_round());
+            children
+                .into_iter()
+                .map(|g| self.candidate(g, must_beat))
+                .collect::<Result<Vec<_>, _>>()?
+        };
+        self.state.pending = batch.clone();
+        Ok(batch)
+    }
+
+    fn tell(&mut self, fitness: &[f64]) -> Result<(), OptimizerError> {
+        if fitness.len() != self.state.pending.len() {
+            return Err(OptimizerError::TellMismatch {
+                asked: self.state.pending.len(),
+                got: fitness.len(),
+            });
+        }
+        let told = std::mem::take(&mut self.state.pending);
+        for (c, f) in told.iter().zip(fitness) {
+            update_best(&mut self.state.best, c, *f);
+        }
+        let members = told.into_iter().zip(fitness).map(|(c, f)| Member {
+            index: c.index,
+            genome: c.genome.unwrap_or_else(|| Genome::zeros(0)),
+            hyperparams: c.hyperparams,
+            fitness: *f,
+        });
+        if self.state.population.is_empty() {
+            self.state.population = members.collect();
+            return Ok(());
+        }
+        match self.config.scheme {
+            Scheme::SteadyState => {
+                for child in members {
+                    let worst = self.worst_slot();
+                    if child.fitness > self.state.population[worst].fitness {
+                        self.state.population[worst] = child;
+                    }
+                }
+            }
+            Scheme::Generational => {
+                let mut ranked = ranked_slots(
+                    &self
+                        .state
+                        .population
+                        .iter()
+                        .map(|m| m.fitness)
+                        .collect::<Vec<_>>(),
+                );
+                ranked.reverse();
+                let mut next: Vec<Member> = ranked[..self.config.elites]
+                    .iter()
+                    .map(|&s| self.state.population[s].clone())
+                    .collect();
+                next.extend(members);
+                self.state.population = next;
+            }
+        }
+        self.state.rounds_done += 1;
+        Ok(())
+    }
+
+    fn best(&self) -> Option<Scored> {
+        self.state.best.clone()
+    }
+
+    fn is_finished(&self) -> bool {
+        !self.state.population.is_empty()
+            && self.state.pending.is_empty()
+            && self.state.rounds_done >= self.config.breeding_rounds()
+    }
+
+    fn save_state(&self) -> Result<serde_json::Value, OptimizerError> {
+        serde_json::to_value(&self.state).map_err(|e| OptimizerError::State(e.to_string()))
+    }
+
+    fn load_state(&mut self, state: serde_json::Value) -> Result<(), OptimizerError> {
+        let state: GaState =
+            serde_json::from_value(state).map_err(|e| OptimizerError::State(e.to_string()))?;
+        if state
+            .population
+            .iter()
+            .any(|m| m.genome.len() != self.encoding.genome_len())
+        {
+            return Err(OptimizerError::State(
+                "the saved population has another genome length".into(),
+            ));
+        }
+        self.state = state;
+        Ok(())
+    }
+
+    fn population(&self) -> Vec<Scored> {
+        self.state
+            .population
+            .iter()
+            .map(|m| Scored {
+                index: m.index,
+                genome: Some(m.genome.clone()),
+                hyperparams: m.hyperparams.clone(),
+                fitness: m.fitness,
+            })
+            .collect()
+    }
+}

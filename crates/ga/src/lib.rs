@@ -1,0 +1,35 @@
+//! gadrl-ga: the paper's genetic algorithm and the other optimizers behind the same
+//! [`gadrl_core::Optimizer`] trait, the binary and paper encodings, the search-space presets, and
+//! the function objectives that let a tune run before any RL.
+//!
+//! - [`Ga`] (`type = "ga"`): binary chromosome, linear ranking, uniform crossover, flip
+//!   mutation; `steady_state` (default, the original code) or `generational` with elites; exact
+//!   pruning through each child's `must_beat`.
+//! - [`RandomSearch`] (`type = "random_search"`) and [`Grid`] (`type = "grid"`, a sweep over one
+//!   or two parameters).
+//! - [`BinaryEncoding`] with [`Decoding::Binary`] or [`Decoding::Paper`]; [`SpaceSpec`] presets
+//!   `paper6`, `paper4`, `recommended`, or explicit lists.
+//! - Objectives [`Sphere`] and [`SyntheticEpochs`].
+#![warn(missing_docs)]
+
+mod encoding;
+mod ga;
+mod grid;
+pub mod operators;
+mod random_search;
+mod space;
+mod sphere;
+mod synthetic_epochs;
+
+pub use encoding::{BinaryEncoding, Decoding};
+pub use ga::{Ga, GaConfig, Scheme};
+pub use grid::{Grid, GridConfig};
+pub use random_search::{RandomSearch, RandomSearchConfig};
+pub use space::{paper4, paper6, recommended, SpaceSpec, PRESETS};
+pub use sphere::{Sphere, SphereConfig};
+pub use synthetic_epochs::{SyntheticEpochs, SyntheticEpochsConfig, SyntheticParam};
+
+/// The typetag names this crate registers, by plugin kind (for the facade's registry check).
+pub const OPTIMIZER_NAMES: [&str; 3] = ["ga", "random_search", "grid"];
+/// The objective names this crate registers.
+pub const OBJECTIVE_NAMES: [&str; 2] = ["sphere", "synthetic_epochs"];

@@ -1,0 +1,138 @@
+//! Random search over the same genomes as the GA: the baseline every optimizer must beat.
+
+use std::sync::Arc;
+
+use gadrl_core::{
+    Candidate, ConfigError, Encoding, Optimizer, OptimizerConfig, OptimizerContext,
+    OptimizerError, Scored, SearchSpace,
+};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::ga::update_best;
+use crate::operators::random_genome;
+
+/// `optimizer = { type = "random_search", evaluations = 330 }`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RandomSearchConfig {
+    /// Candidates in all (330 matches the default GA's budget).
+    pub evaluations: usize,
+    /// Candidates per batch (run in parallel).
+    pub batch: usize,
+}
+
+impl Default for RandomSearchConfig {
+    fn default() -> Self {
+        Self {
+            evaluations: 330,
+            batch: 10,
+        }
+    }
+}
+
+#[typetag::serde(name = "random_search")]
+impl OptimizerConfig for RandomSearchConfig {
+    fn build(&self, context: &OptimizerContext) -> Result<Box<dyn Optimizer>, OptimizerError> {
+        self.validate()?;
+        Ok(Box::new(RandomSearch {
+            config: self.clone(),
+            encoding: context.encoding.clone(),
+            state: State {
+                rng: ChaCha8Rng::seed_from_u64(gadrl_core::seeds::derive_seed(
+                    context.seed,
+                    "random_search",
+                    0,
+                )),
+                next_index: 0,
+                pending: Vec::new(),
+                best: None,
+            },
+        }))
+    }
+
+    fn validate(&self) -> Result<(), ConfigError> {
+        if self.evaluations == 0 {
+            return Err(ConfigError::new("evaluations", "must be at least 1"));
+        }
+        if self.batch == 0 {
+            return Err(ConfigError::new("batch", "must be at least 1"));
+        }
+        Ok(())
+    }
+
+    fn max_candidates(&self, _space: &SearchSpace) -> Option<u64> {
+        Some(self.evaluations as u64)
+    }
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct State {
+    rng: ChaCha8Rng,
+    next_index: u64,
+    pending: Vec<Candidate>,
+    best: Option<Scored>,
+}
+
+/// Uniformly random genomes, decoded by the tune's encoding.
+#[derive(Debug)]
+pub struct RandomSearch {
+    config: RandomSearchConfig,
+    encoding: Arc<dyn Encoding>,
+    state: State,
+}
+
+impl Optimizer for RandomSearch {
+    fn ask(&mut self) -> Result<Vec<Candidate>, OptimizerError> {
+        if !self.state.pending.is_empty() {
+            return Ok(self.state.pending.clone());
+        }
+        let left = self.config.evaluations as u64 - self.state.next_index;
+        let n = left.min(self.config.batch as u64);
+        let mut batch = Vec::with_capacity(n as usize);
+        for _ in 0..n {
+            let genome = random_genome(&mut self.state.rng, self.encoding.genome_len());
+            batch.push(Candidate {
+                index: self.state.next_index,
+                hyperparams: self.encoding.decode(&genome)?,
+                genome: Some(genome),
+                must_beat: None,
+            });
+            self.state.next_index += 1;
+        }
+        self.state.pending = batch.clone();
+        Ok(batch)
+    }
+
+    fn tell(&mut self, fitness: &[f64]) -> Result<(), OptimizerError> {
+        if fitness.len() != self.state.pending.len() {
+            return Err(OptimizerError::TellMismatch {
+                asked: self.state.pending.len(),
+                got: fitness.len(),
+            });
+        }
+        for (c, f) in std::mem::take(&mut self.state.pending).iter().zip(fitness) {
+            update_best(&mut self.state.best, c, *f);
+        }
+        Ok(())
+    }
+
+    fn best(&self) -> Option<Scored> {
+        self.state.best.clone()
+    }
+
+    fn is_finished(&self) -> bool {
+        self.state.pending.is_empty() && self.state.next_index >= self.config.evaluations as u64
+    }
+
+    fn save_state(&self) -> Result<serde_json::Value, OptimizerError> {
+        serde_json::to_value(&self.state).map_err(|e| OptimizerError::State(e.to_string()))
+    }
+
+    fn load_state(&mut self, state: serde_json::Value) -> Result<(), OptimizerError> {
+        self.state =
+            serde_json::from_value(state).map_err(|e| OptimizerError::State(e.to_string()))?;
+        Ok(())
+    }
+}

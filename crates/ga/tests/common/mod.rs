@@ -1,0 +1,92 @@
+//! Shared helpers for the GA's integration tests.
+#![allow(dead_code)]
+
+use std::collections::HashMap;
+use std::sync::Arc;
+
+use gadrl_core::{
+    Encoding, Fitness, Objective, ObjectiveConfig, ObjectiveContext, Optimizer, OptimizerConfig,
+    OptimizerContext, ParamSpec, SearchSpace, StopRule, TuneRecorder, TuneSettings, TuneSummary,
+    Tuner,
+};
+use gadrl_ga::{BinaryEncoding, Decoding};
+
+pub fn context(space: SearchSpace, decoding: Decoding, seed: u64) -> OptimizerContext {
+    let encoding: Arc<dyn Encoding> = Arc::new(BinaryEncoding::new(space.clone(), decoding).unwrap());
+    OptimizerContext {
+        space,
+        encoding,
+        seed,
+    }
+}
+
+/// 66 one-bit parameters: OneMax in hyperparameter clothing.
+pub fn bits_space(n: usize) -> SearchSpace {
+    SearchSpace::new(
+        (0..n)
+            .map(|i| ParamSpec::linear(&format!("b{i}"), 0.0, 1.0, 1, None))
+            .collect(),
+    )
+}
+
+/// Asks and tells until `budget` distinct genomes were evaluated or `stop(fitness)` holds;
+/// returns the distinct evaluations used and the best fitness seen.
+pub fn drive(
+    optimizer: &mut dyn Optimizer,
+    budget: usize,
+    f: impl Fn(&gadrl_core::Candidate) -> f64,
+    stop: impl Fn(f64) -> bool,
+) -> (usize, f64) {
+    let mut seen: HashMap<String, f64> = HashMap::new();
+    let mut best = f64::NEG_INFINITY;
+    loop {
+        let batch = optimizer.ask().unwrap();
+        if batch.is_empty() {
+            return (seen.len(), best);
+        }
+        let mut fitness = Vec::new();
+        for c in &batch {
+            let key = c.genome.as_ref().unwrap().to_string();
+            let v = *seen.entry(key).or_insert_with(|| f(c));
+            best = best.max(v);
+            fitness.push(v);
+            if stop(best) || seen.len() >= budget {
+                return (seen.len(), best);
+            }
+        }
+        optimizer.tell(&fitness).unwrap();
+    }
+}
+
+/// Runs a whole tune through the driver into a temporary directory.
+pub fn tune(
+    optimizer: &dyn OptimizerConfig,
+    objective: &dyn ObjectiveConfig,
+    fitness: Box<dyn Fitness>,
+    space: SearchSpace,
+    seed: u64,
+    max_epochs: u32,
+) -> (TuneSummary, Vec<gadrl_core::Scored>) {
+    let ctx = context(space, Decoding::Paper, seed);
+    let opt = optimizer.build(&ctx).unwrap();
+    let obj: Box<dyn Objective> = objective
+        .build(&ObjectiveContext {
+            max_epochs,
+            stop: StopRule::default(),
+            run_to_cap: false,
+        })
+        .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let mut recorder = TuneRecorder::create(dir.path()).unwrap();
+    let settings = TuneSettings {
+        seed,
+        seeds_per_evaluation: 1,
+        max_epochs,
+        parallel: false,
+        config: serde_json::Value::Null,
+    };
+    let mut tuner = Tuner::new(settings, opt, obj, fitness, None);
+    let summary = tuner.run(&mut recorder, None, &mut ()).unwrap();
+    let population = tuner.optimizer().population();
+    (summary, population)
+}
