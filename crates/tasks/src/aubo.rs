@@ -1,0 +1,61 @@
+//! The AuboReach task family's shared facts: four arm joints (shoulder, upper arm, forearm,
+//! wrist 1), observation `[q, q − goal]`, achieved goal `q`, success within 0.1 rad.
+
+use gadrl_core::Obs;
+
+/// Number of joints.
+pub const JOINTS: usize = 4;
+/// Each joint lies in `[−JOINT_LIMIT, JOINT_LIMIT]` radians.
+pub const JOINT_LIMIT: f32 = 1.7;
+/// Success distance (L2 norm over the joints, radians).
+pub const SUCCESS_THRESHOLD: f32 = 0.1;
+/// Observation length: `[q, q − goal]`.
+pub const OBS_DIM: usize = 2 * JOINTS;
+/// Training episodes per epoch.
+pub const EPOCH_EPISODES: usize = 20;
+/// Control time step in seconds (nominal; the physics-free tasks have no time).
+pub const DT: f32 = 0.04;
+/// The paper's fixed start.
+pub const FIXED_START: [f32; JOINTS] = [0.0, 0.0, 0.0, 0.0];
+/// The paper's fixed goal.
+pub const FIXED_GOAL: [f32; JOINTS] = [-0.503, 0.605, -1.676, 1.391];
+
+/// The observation at joint state `q` with goal `goal`.
+pub fn observation(q: &[f32], goal: &[f32]) -> Obs {
+    let mut observation = Vec::with_capacity(OBS_DIM);
+    observation.extend_from_slice(q);
+    observation.extend(q.iter().zip(goal).map(|(q, g)| q - g));
+    Obs {
+        observation,
+        achieved_goal: q.to_vec(),
+        desired_goal: goal.to_vec(),
+    }
+}
+
+/// `q` clipped to the joint range.
+pub fn clamp_joint(q: f32) -> f32 {
+    q.clamp(-JOINT_LIMIT, JOINT_LIMIT)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn observation_is_q_then_q_minus_goal() {
+        let obs = observation(&[1.0, 0.0, -1.0, 0.5], &[0.5, 0.5, 0.5, 0.5]);
+        assert_eq!(
+            obs.observation,
+            vec![1.0, 0.0, -1.0, 0.5, 0.5, -0.5, -1.5, 0.0]
+        );
+        assert_eq!(obs.achieved_goal, vec![1.0, 0.0, -1.0, 0.5]);
+        assert_eq!(obs.desired_goal, vec![0.5; 4]);
+    }
+
+    #[test]
+    fn clamps_to_the_joint_range() {
+        assert_eq!(clamp_joint(2.0), 1.7);
+        assert_eq!(clamp_joint(-2.0), -1.7);
+        assert_eq!(clamp_joint(0.3), 0.3);
+    }
+}

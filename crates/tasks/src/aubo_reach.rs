@@ -1,0 +1,103 @@
+//! `aubo_reach`: the paper's fixed AuboReach setup — the action is the new joint state.
+
+use gadrl_core::{Env, EnvConfig, EnvError, EnvSpec, Obs, RewardKind, Step};
+use serde::{Deserialize, Serialize};
+
+use crate::aubo::{self, FIXED_GOAL, FIXED_START, JOINTS, JOINT_LIMIT};
+use crate::episode::Episode;
+use crate::goal::GoalRule;
+
+/// The task's type name (`type = "aubo_reach"`).
+pub const NAME: &str = "aubo_reach";
+/// Episode length T.
+pub const MAX_EPISODE_STEPS: usize = 50;
+
+/// Configuration of `aubo_reach`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AuboReachConfig {
+    /// Sparse (default) or dense reward.
+    pub reward: RewardKind,
+}
+
+#[typetag::serde(name = "aubo_reach")]
+impl EnvConfig for AuboReachConfig {
+    fn build(&self, seed: u64) -> Result<Box<dyn Env>, EnvError> {
+        Ok(Box::new(AuboReach::new(self, seed)))
+    }
+}
+
+/// The `aubo_reach` environment: start [`FIXED_START`], goal [`FIXED_GOAL`]; each action
+/// (clipped to ±1.7 rad) becomes the joint state.
+#[derive(Debug, Clone)]
+pub struct AuboReach {
+    spec: EnvSpec,
+    rule: GoalRule,
+    episode: Episode,
+    q: [f32; JOINTS],
+}
+
+impl AuboReach {
+    /// Builds the environment from `config`, its RNG seeded with `seed` (the task draws
+    /// nothing, so the seed changes nothing).
+    pub fn new(config: &AuboReachConfig, seed: u64) -> Self {
+        Self {
+            spec: EnvSpec {
+                name: NAME.into(),
+                obs_dim: aubo::OBS_DIM,
+                goal_dim: JOINTS,
+                action_dim: JOINTS,
+                action_low: vec![-JOINT_LIMIT; JOINTS],
+                action_high: vec![JOINT_LIMIT; JOINTS],
+                max_episode_steps: MAX_EPISODE_STEPS,
+                dt: aubo::DT,
+                epoch_episodes: aubo::EPOCH_EPISODES,
+            },
+            rule: GoalRule::new(aubo::SUCCESS_THRESHOLD, config.reward),
+            episode: Episode::new(seed),
+            q: FIXED_START,
+        }
+    }
+
+    fn obs(&self) -> Obs {
+        aubo::observation(&self.q, &FIXED_GOAL)
+    }
+}
+
+impl Env for AuboReach {
+    fn spec(&self) -> &EnvSpec {
+        &self.spec
+    }
+
+    fn reset(&mut self, seed: Option<u64>) -> Result<Obs, EnvError> {
+        self.episode.begin(seed);
+        self.q = FIXED_START;
+        Ok(self.obs())
+    }
+
+    fn step(&mut self, action: &[f32]) -> Result<Step, EnvError> {
+        let action = self.episode.action(&self.spec, action)?;
+        self.q.copy_from_slice(&action);
+        let truncated = self.episode.advance(&self.spec);
+        let obs = self.obs();
+        Ok(Step {
+            reward: self.compute_reward(&obs.achieved_goal, &obs.desired_goal),
+            is_success: self.rule.is_success(&obs.achieved_goal, &obs.desired_goal),
+            obs,
+            terminated: false,
+            truncated,
+        })
+    }
+
+    fn compute_reward(&self, achieved: &[f32], desired: &[f32]) -> f32 {
+        self.rule.reward(achieved, desired)
+    }
+}
+
+/// The scripted expert: asks for the goal itself as the next joint state.
+pub fn expert_action(obs: &Obs) -> Vec<f32> {
+    obs.desired_goal
+        .iter()
+        .map(|&g| aubo::clamp_joint(g))
+        .collect()
+}

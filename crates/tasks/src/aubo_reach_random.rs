@@ -1,0 +1,121 @@
+//! `aubo_reach_random`: AuboReach with random start and goal, joints moved by 0.05·action.
+
+use gadrl_core::{Env, EnvConfig, EnvError, EnvSpec, Obs, RewardKind, Step};
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::aubo::{self, JOINTS, JOINT_LIMIT};
+use crate::episode::Episode;
+use crate::expert::straight_to_goal;
+use crate::goal::GoalRule;
+
+/// The task's type name (`type = "aubo_reach_random"`).
+pub const NAME: &str = "aubo_reach_random";
+/// Joint displacement (radians) per unit of action.
+pub const STEP_SCALE: f32 = 0.05;
+/// Episode length T.
+pub const MAX_EPISODE_STEPS: usize = 200;
+
+/// Configuration of `aubo_reach_random`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AuboReachRandomConfig {
+    /// Dense (default for this task) or sparse reward.
+    pub reward: RewardKind,
+}
+
+impl Default for AuboReachRandomConfig {
+    fn default() -> Self {
+        Self {
+            reward: RewardKind::Dense,
+        }
+    }
+}
+
+#[typetag::serde(name = "aubo_reach_random")]
+impl EnvConfig for AuboReachRandomConfig {
+    fn build(&self, seed: u64) -> Result<Box<dyn Env>, EnvError> {
+        Ok(Box::new(AuboReachRandom::new(self, seed)))
+    }
+}
+
+/// The `aubo_reach_random` environment: start and goal uniform in `[−1.7, 1.7]^4` at reset;
+/// `q += 0.05·a` per step (`a ∈ [−1, 1]^4`), clipped to the joint range.
+#[derive(Debug, Clone)]
+pub struct AuboReachRandom {
+    spec: EnvSpec,
+    rule: GoalRule,
+    episode: Episode,
+    q: [f32; JOINTS],
+    goal: [f32; JOINTS],
+}
+
+impl AuboReachRandom {
+    /// Builds the environment from `config`, its RNG seeded with `seed`.
+    pub fn new(config: &AuboReachRandomConfig, seed: u64) -> Self {
+        Self {
+            spec: EnvSpec {
+                name: NAME.into(),
+                obs_dim: aubo::OBS_DIM,
+                goal_dim: JOINTS,
+                action_dim: JOINTS,
+                action_low: vec![-1.0; JOINTS],
+                action_high: vec![1.0; JOINTS],
+                max_episode_steps: MAX_EPISODE_STEPS,
+                dt: aubo::DT,
+                epoch_episodes: aubo::EPOCH_EPISODES,
+            },
+            rule: GoalRule::new(aubo::SUCCESS_THRESHOLD, config.reward),
+            episode: Episode::new(seed),
+            q: [0.0; JOINTS],
+            goal: [0.0; JOINTS],
+        }
+    }
+
+    fn obs(&self) -> Obs {
+        aubo::observation(&self.q, &self.goal)
+    }
+}
+
+impl Env for AuboReachRandom {
+    fn spec(&self) -> &EnvSpec {
+        &self.spec
+    }
+
+    fn reset(&mut self, seed: Option<u64>) -> Result<Obs, EnvError> {
+        let rng = self.episode.begin(seed);
+        for q in &mut self.q {
+            *q = rng.gen_range(-JOINT_LIMIT..=JOINT_LIMIT);
+        }
+        for g in &mut self.goal {
+            *g = rng.gen_range(-JOINT_LIMIT..=JOINT_LIMIT);
+        }
+        Ok(self.obs())
+    }
+
+    fn step(&mut self, action: &[f32]) -> Result<Step, EnvError> {
+        let action = self.episode.action(&self.spec, action)?;
+        for (q, a) in self.q.iter_mut().zip(&action) {
+            *q = aubo::clamp_joint(*q + STEP_SCALE * a);
+        }
+        let truncated = self.episode.advance(&self.spec);
+        let obs = self.obs();
+        Ok(Step {
+            reward: self.compute_reward(&obs.achieved_goal, &obs.desired_goal),
+            is_success: self.rule.is_success(&obs.achieved_goal, &obs.desired_goal),
+            obs,
+            terminated: false,
+            truncated,
+        })
+    }
+
+    fn compute_reward(&self, achieved: &[f32], desired: &[f32]) -> f32 {
+        self.rule.reward(achieved, desired)
+    }
+}
+
+/// The scripted expert: moves the joints straight to the goal, as fast as the clipped action
+/// allows.
+pub fn expert_action(obs: &Obs) -> Vec<f32> {
+    straight_to_goal(&obs.achieved_goal, &obs.desired_goal, STEP_SCALE)
+}

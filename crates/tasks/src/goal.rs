@@ -1,0 +1,109 @@
+//! Goal math shared by every task and backend: distance, sparse and dense rewards, success.
+
+use gadrl_core::RewardKind;
+use serde::{Deserialize, Serialize};
+
+/// Euclidean distance between an achieved and a desired goal.
+///
+/// Both slices must have the same length (checked in debug builds).
+pub fn distance(achieved: &[f32], desired: &[f32]) -> f32 {
+    debug_assert_eq!(achieved.len(), desired.len(), "goal lengths differ");
+    achieved
+        .iter()
+        .zip(desired)
+        .map(|(a, d)| (a - d) * (a - d))
+        .sum::<f32>()
+        .sqrt()
+}
+
+/// Sparse reward `-(d > threshold)`: 0 within the threshold, −1 outside.
+pub fn sparse_reward(d: f32, threshold: f32) -> f32 {
+    -f32::from(u8::from(d > threshold))
+}
+
+/// Dense reward `-d`.
+pub fn dense_reward(d: f32) -> f32 {
+    -d
+}
+
+/// The reward of kind `kind` at goal distance `d`.
+pub fn reward(kind: RewardKind, d: f32, threshold: f32) -> f32 {
+    match kind {
+        RewardKind::Sparse => sparse_reward(d, threshold),
+        RewardKind::Dense => dense_reward(d),
+    }
+}
+
+/// Success: `d < threshold`.
+pub fn is_success(d: f32, threshold: f32) -> bool {
+    d < threshold
+}
+
+/// A task's goal rule: its success threshold and reward kind, applied to goal pairs.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct GoalRule {
+    /// Success distance: success is `d < threshold`, the sparse reward is `-(d > threshold)`.
+    pub threshold: f32,
+    /// Sparse or dense reward.
+    pub reward: RewardKind,
+}
+
+impl GoalRule {
+    /// A rule with success threshold `threshold` and reward kind `reward`.
+    pub fn new(threshold: f32, reward: RewardKind) -> Self {
+        Self { threshold, reward }
+    }
+
+    /// The reward for reaching `achieved` when `desired` was asked for.
+    pub fn reward(&self, achieved: &[f32], desired: &[f32]) -> f32 {
+        reward(self.reward, distance(achieved, desired), self.threshold)
+    }
+
+    /// Whether `achieved` counts as reaching `desired`.
+    pub fn is_success(&self, achieved: &[f32], desired: &[f32]) -> bool {
+        is_success(distance(achieved, desired), self.threshold)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn distance_is_euclidean() {
+        assert_eq!(distance(&[0.0, 0.0], &[3.0, 4.0]), 5.0);
+        assert_eq!(distance(&[1.0, -2.0, 0.5], &[1.0, -2.0, 0.5]), 0.0);
+        assert_eq!(distance(&[], &[]), 0.0);
+    }
+
+    #[test]
+    fn sparse_and_dense_rewards() {
+        assert_eq!(sparse_reward(0.04, 0.05), 0.0);
+        assert_eq!(sparse_reward(0.06, 0.05), -1.0);
+        assert_eq!(dense_reward(0.25), -0.25);
+        assert_eq!(reward(RewardKind::Sparse, 0.2, 0.1), -1.0);
+        assert_eq!(reward(RewardKind::Sparse, 0.09, 0.1), 0.0);
+        assert_eq!(reward(RewardKind::Dense, 0.2, 0.1), -0.2);
+    }
+
+    #[test]
+    fn success_is_strictly_inside_the_threshold() {
+        assert!(is_success(0.049, 0.05));
+        assert!(!is_success(0.051, 0.05));
+        assert!(!is_success(0.05, 0.05));
+        assert!(is_success(0.099, 0.1));
+        assert!(!is_success(0.101, 0.1));
+    }
+
+    #[test]
+    fn goal_rule_applies_distance_then_reward() {
+        let sparse = GoalRule::new(0.05, RewardKind::Sparse);
+        let dense = GoalRule::new(0.05, RewardKind::Dense);
+        let (a, near, far) = ([0.0, 0.0], [0.03, 0.04], [0.3, 0.4]);
+        assert_eq!(sparse.reward(&a, &near), 0.0);
+        assert_eq!(sparse.reward(&a, &far), -1.0);
+        assert!((dense.reward(&a, &far) + 0.5).abs() < 1e-6);
+        assert!(sparse.is_success(&a, &[0.03, 0.039]));
+        assert!(!sparse.is_success(&a, &far));
+    }
+}

@@ -1,0 +1,29 @@
+//! gadrl-tasks: what a task is, independent of physics, and the physics-free tasks.
+//!
+//! - [`goal`]: goal distance, sparse and dense rewards and success, shared by every task and
+//!   backend.
+//! - [`episode`]: the RNG, step counter and action checks every task's episode follows.
+//! - [`expert`]: scripted experts used as sanity baselines.
+//! - [`aubo`]: the AuboReach family's joints, fixed setup and observation layout.
+//! - The physics-free tasks, each a typetag [`gadrl_core::EnvConfig`] plugin:
+//!   [`point_reach`], [`aubo_reach`] and [`aubo_reach_random`].
+#![warn(missing_docs)]
+
+pub mod aubo;
+pub mod aubo_reach;
+pub mod aubo_reach_random;
+pub mod episode;
+pub mod expert;
+pub mod goal;
+pub mod point_reach;
+
+pub use aubo_reach::{AuboReach, AuboReachConfig};
+pub use aubo_reach_random::{AuboReachRandom, AuboReachRandomConfig};
+pub use episode::Episode;
+pub use goal::GoalRule;
+pub use point_reach::{PointReach, PointReachConfig};
+
+/// The `type` names of the task plugins this crate registers.
+pub fn plugin_names() -> &'static [&'static str] {
+    &[point_reach::NAME, aubo_reach::NAME, aubo_reach_random::NAME]
+}
