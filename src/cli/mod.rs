@@ -1,0 +1,95 @@
+//! The `gadrl` command line.
+
+mod progress;
+mod tune;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use crate::input::InputError;
+
+/// gadrl: genetic-algorithm hyperparameter tuning for deep RL on robotic manipulation.
+#[derive(Debug, Parser)]
+#[command(name = "gadrl", version, about)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Print every registered plugin (tasks, optimizers, fitnesses, objectives) with its
+    /// fields and defaults.
+    List,
+    /// Tune hyperparameters as a TOML file describes (DESIGN §3).
+    Tune {
+        /// The tune config.
+        file: PathBuf,
+        /// Results directory (default `results/<tune.name>`); files go to `<out>/tune/`.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Continue the tune in `--out` where it stopped (also after a kill).
+        #[arg(long)]
+        resume: bool,
+        /// Print only the result.
+        #[arg(long)]
+        quiet: bool,
+    },
+}
+
+/// A CLI failure: bad input (exit 2, nothing written) or a failure while running (exit 1).
+#[derive(Debug)]
+pub enum CliError {
+    /// Bad input.
+    Input(InputError),
+    /// Failure at run time.
+    Run(anyhow::Error),
+}
+
+impl From<InputError> for CliError {
+    fn from(e: InputError) -> Self {
+        CliError::Input(e)
+    }
+}
+
+impl From<anyhow::Error> for CliError {
+    fn from(e: anyhow::Error) -> Self {
+        CliError::Run(e)
+    }
+}
+
+/// Parses the arguments, runs the command and maps failures to exit codes.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(CliError::Input(e)) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+        Err(CliError::Run(e)) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// Runs one parsed command.
+pub fn run(cli: Cli) -> Result<(), CliError> {
+    match cli.command {
+        Command::List => {
+            print!("{}", crate::registry::render());
+            Ok(())
+        }
+        Command::Tune {
+            file,
+            out,
+            resume,
+            quiet,
+        } => tune::tune(&file, out, resume, quiet),
+    }
+}

@@ -1,0 +1,77 @@
+//! Progress for long work: an indicatif bar on a terminal, a plain line per evaluation
+//! otherwise, nothing with `--quiet`.
+
+use std::io::IsTerminal;
+
+use gadrl_core::{EvalStatus, Evaluation, TuneObserver, TuneSummary};
+use indicatif::{ProgressBar, ProgressStyle};
+
+pub(super) struct TuneProgress {
+    quiet: bool,
+    bar: Option<ProgressBar>,
+    total: Option<u64>,
+}
+
+impl TuneProgress {
+    pub(super) fn new(quiet: bool) -> Self {
+        Self {
+            quiet,
+            bar: None,
+            total: None,
+        }
+    }
+
+    pub(super) fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
+}
+
+fn describe(e: &Evaluation) -> String {
+    let status = match &e.status {
+        EvalStatus::Ok => "ok".to_string(),
+        EvalStatus::Failed { reason } => format!("failed ({reason})"),
+        EvalStatus::Pruned { at } => format!("pruned at {at}"),
+        EvalStatus::Cached { of } => format!("cached (#{of})"),
+    };
+    let epochs = e
+        .epochs_to_target
+        .map_or(String::new(), |x| format!(", epochs {x}"));
+    format!("#{} {status}, fitness {:.4}{epochs}", e.index, e.fitness)
+}
+
+impl TuneObserver for TuneProgress {
+    fn on_start(&mut self, done: &TuneSummary, max_candidates: Option<u64>) {
+        self.total = max_candidates;
+        if self.quiet || !std::io::stderr().is_terminal() {
+            return;
+        }
+        let bar = ProgressBar::new(max_candidates.unwrap_or(0));
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:30}] {pos}/{len} evaluations, ETA {eta} {msg}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+        );
+        bar.set_position(done.evaluations);
+        self.bar = Some(bar);
+    }
+
+    fn on_evaluation(&mut self, evaluation: &Evaluation, summary: &TuneSummary) {
+        if self.quiet {
+            return;
+        }
+        match &self.bar {
+            Some(bar) => {
+                bar.set_position(summary.evaluations);
+                bar.set_message(describe(evaluation));
+            }
+            None => {
+                let total = self.total.map_or(String::new(), |t| format!("/{t}"));
+                eprintln!("[{}{total}] {}", summary.evaluations, describe(evaluation));
+            }
+        }
+    }
+}

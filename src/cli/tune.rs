@@ -1,0 +1,87 @@
+//! `gadrl tune FILE [--out DIR] [--resume] [--quiet]`.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use gadrl_core::{TuneRecorder, TuneSummary};
+
+use super::progress::TuneProgress;
+use super::CliError;
+use crate::input::{read_toml, InputError};
+use crate::tune_file::TuneFile;
+
+pub(super) fn tune(
+    file: &Path,
+    out: Option<PathBuf>,
+    resume: bool,
+    quiet: bool,
+) -> Result<(), CliError> {
+    let config: TuneFile = read_toml(file)?;
+    let built = config.build()?;
+    let out = out.unwrap_or_else(|| PathBuf::from("results").join(&built.name));
+    let dir = out.join("tune");
+
+    // Every check on input happens before the first file is written.
+    let (mut recorder, resumed) = if resume {
+        if !dir.join(TuneRecorder::STATE).exists() && !dir.join(TuneRecorder::EVALUATIONS).exists()
+        {
+            return Err(InputError(format!(
+                "--resume: {} holds no tune to continue",
+                dir.display()
+            ))
+            .into());
+        }
+        let (recorder, state, records) = TuneRecorder::resume(&dir)
+            .map_err(|e| InputError(format!("--resume: cannot read {}: {e}", dir.display())))?;
+        (recorder, Some((state, records)))
+    } else {
+        let recorder = TuneRecorder::create(&dir).map_err(|e| {
+            InputError(format!("--out: cannot write results to {}: {e}", dir.display()))
+        })?;
+        (recorder, None)
+    };
+
+    let mut tuner = built.tuner;
+    // Evaluations run as tasks of rayon's global pool, shared with the networks' matmuls.
+    if built.threads > 1 {
+        let _ = rayon::ThreadPoolBuilder::new()
+            .num_threads(built.threads)
+            .build_global();
+    }
+    let mut progress = TuneProgress::new(quiet);
+    let summary = tuner
+        .run(&mut recorder, resumed, &mut progress)
+        .map_err(|e| match e {
+            gadrl_core::TuneError::Resume(m) => CliError::Input(InputError(format!("--resume: {m}"))),
+            other => CliError::Run(anyhow::Error::new(other).context("tune failed")),
+        })?;
+    progress.finish();
+    print_summary(&summary, &dir).context("printing the summary")?;
+    Ok(())
+}
+
+fn print_summary(summary: &TuneSummary, dir: &Path) -> anyhow::Result<()> {
+    let Some(best) = &summary.best else {
+        println!("no candidate succeeded; see {}", dir.join(TuneRecorder::EVALUATIONS).display());
+        return Ok(());
+    };
+    println!("best hyperparameters (evaluation #{}):", best.index);
+    for (k, v) in best.hyperparams.iter() {
+        println!("  {k} = {v}");
+    }
+    let epochs = summary
+        .best_epochs_to_target
+        .map_or("never reached".to_string(), |e| format!("{e}"));
+    println!("fitness {:.6}, epochs to target: {epochs}", best.fitness);
+    println!(
+        "{} evaluations ({} run, {} cache hits, {} pruned, {} failed), {} epochs trained",
+        summary.evaluations,
+        summary.evaluated,
+        summary.cache_hits,
+        summary.pruned,
+        summary.failed,
+        summary.epochs_trained
+    );
+    println!("results in {}", dir.display());
+    Ok(())
+}

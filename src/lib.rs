@@ -1,0 +1,23 @@
+//! gadrl: a genetic algorithm tunes the hyperparameters of deep RL agents for robotic
+//! manipulation, with RL algorithms and physics backends that plug together through traits.
+//!
+//! This facade re-exports the member crates under short names, holds the one plugin
+//! registry ([`registry::plugins`]), the config files of the CLI ([`tune_file`]) and the CLI
+//! itself ([`cli`]).
+//!
+//! ```
+//! use gadrl::ga::{paper6, BinaryEncoding, Decoding};
+//! use gadrl::core::Encoding;
+//! let encoding = BinaryEncoding::new(paper6(), Decoding::Paper).unwrap();
+//! assert_eq!(encoding.genome_len(), 66);
+//! ```
+#![warn(missing_docs)]
+
+pub use gadrl_core as core;
+pub use gadrl_ga as ga;
+pub use gadrl_tasks as tasks;
+
+pub mod cli;
+pub mod input;
+pub mod registry;
+pub mod tune_file;

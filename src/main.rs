@@ -1,0 +1,5 @@
+//! The `gadrl` binary: see `gadrl --help`.
+
+fn main() -> std::process::ExitCode {
+    gadrl::cli::main()
+}

@@ -1,0 +1,162 @@
+//! The `gadrl tune FILE` config: one objective, one optimizer (DESIGN §3).
+
+use std::sync::Arc;
+
+use gadrl_core::{
+    ConfigError, Fitness, InverseEpochs, ObjectiveConfig, ObjectiveContext, OptimizerConfig,
+    OptimizerContext, StopRule, TuneSettings, Tuner,
+};
+use gadrl_ga::{BinaryEncoding, Decoding, GaConfig, SpaceSpec};
+use serde::{Deserialize, Serialize};
+
+use crate::input::InputError;
+
+/// A whole tune file: `[tune]` and `[objective]`.
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TuneFile {
+    /// How to search.
+    pub tune: TuneSection,
+    /// What a candidate is evaluated on (a plugin: `type = "..."`).
+    pub objective: Box<dyn ObjectiveConfig>,
+}
+
+fn default_name() -> String {
+    "tune".into()
+}
+fn default_optimizer() -> Box<dyn OptimizerConfig> {
+    Box::new(GaConfig::default())
+}
+fn default_fitness() -> Box<dyn Fitness> {
+    Box::new(InverseEpochs {})
+}
+fn default_max_epochs() -> u32 {
+    50
+}
+fn default_seeds() -> usize {
+    1
+}
+
+/// `[tune]`.
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TuneSection {
+    /// Names the results directory (`results/<name>` by default).
+    #[serde(default = "default_name")]
+    pub name: String,
+    /// Drives the optimizer and the evaluation seeds.
+    #[serde(default)]
+    pub seed: u64,
+    /// The optimizer plugin (default: the GA with the paper's settings).
+    #[serde(default = "default_optimizer")]
+    pub optimizer: Box<dyn OptimizerConfig>,
+    /// The fitness plugin (default `inverse_epochs`).
+    #[serde(default = "default_fitness")]
+    pub fitness: Box<dyn Fitness>,
+    /// When an evaluation reached its target (default first_reach 0.85).
+    #[serde(default)]
+    pub stop: StopRule,
+    /// Epoch cap per evaluation.
+    #[serde(default = "default_max_epochs")]
+    pub max_epochs: u32,
+    /// The search space: a preset name or a list of parameters.
+    #[serde(default)]
+    pub space: SpaceSpec,
+    /// `binary` or `paper`; default: `paper` for the paper's presets, `binary` otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub encoding: Option<Decoding>,
+    /// Seeds averaged per evaluation.
+    #[serde(default = "default_seeds")]
+    pub seeds_per_evaluation: usize,
+    /// Evaluations run at once (default: one per core).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub threads: Option<usize>,
+}
+
+/// A checked tune file, ready to run.
+pub struct BuiltTune {
+    /// The driver.
+    pub tuner: Tuner,
+    /// How many evaluations run at once.
+    pub threads: usize,
+    /// The tune's name.
+    pub name: String,
+}
+
+impl TuneFile {
+    /// Checks every field and builds the optimizer, objective and driver. Nothing is written.
+    pub fn build(&self) -> Result<BuiltTune, InputError> {
+        let t = &self.tune;
+        if t.name.trim().is_empty() || t.name.contains(['/', '\\']) {
+            return Err(ConfigError::new("tune.name", "must be a non-empty plain name").into());
+        }
+        if t.max_epochs == 0 {
+            return Err(ConfigError::new("tune.max_epochs", "must be at least 1").into());
+        }
+        if t.seeds_per_evaluation == 0 {
+            return Err(ConfigError::new("tune.seeds_per_evaluation", "must be at least 1").into());
+        }
+        if t.threads == Some(0) {
+            return Err(ConfigError::new("tune.threads", "must be at least 1").into());
+        }
+        t.stop.validate().map_err(|e| e.under("tune.stop"))?;
+        t.optimizer
+            .validate()
+            .map_err(|e| e.under("tune.optimizer"))?;
+        let (space, default_decoding) = t.space.resolve().map_err(|e| e.under("tune.space"))?;
+        let encoding = BinaryEncoding::new(space.clone(), t.encoding.unwrap_or(default_decoding))
+            .map_err(|e| e.under("tune"))?;
+        self.objective
+            .validate(&space)
+            .map_err(|e| e.under("objective"))?;
+
+        let optimizer_context = OptimizerContext {
+            space: space.clone(),
+            encoding: Arc::new(encoding),
+            seed: t.seed,
+        };
+        let optimizer = t
+            .optimizer
+            .build(&optimizer_context)
+            .map_err(|e| InputError(format!("invalid config: `tune.optimizer`: {e}")))?;
+        let objective = self
+            .objective
+            .build(&ObjectiveContext {
+                max_epochs: t.max_epochs,
+                stop: t.stop,
+                run_to_cap: t.fitness.needs_full_curve(),
+            })
+            .map_err(|e| e.under("objective"))?;
+        let fitness: Box<dyn Fitness> = clone_plugin(&t.fitness)?;
+        let config = serde_json::to_value(self)
+            .map_err(|e| InputError(format!("config cannot be recorded: {e}")))?;
+        let threads = t.threads.unwrap_or_else(|| {
+            std::thread::available_parallelism()
+                .map(|n| n.get())
+                .unwrap_or(1)
+        });
+        let settings = TuneSettings {
+            seed: t.seed,
+            seeds_per_evaluation: t.seeds_per_evaluation,
+            max_epochs: t.max_epochs,
+            parallel: threads > 1,
+            config,
+        };
+        let max_candidates = t.optimizer.max_candidates(&space);
+        Ok(BuiltTune {
+            tuner: Tuner::new(settings, optimizer, objective, fitness, max_candidates),
+            threads,
+            name: t.name.clone(),
+        })
+    }
+}
+
+/// A copy of a plugin trait object through its serialised form.
+fn clone_plugin<T>(value: &T) -> Result<T, InputError>
+where
+    T: Serialize + serde::de::DeserializeOwned,
+{
+    serde_json::to_value(value)
+        .and_then(serde_json::from_value)
+        .map_err(|e| InputError(format!("config cannot be copied: {e}")))
+}

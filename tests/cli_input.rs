@@ -1,0 +1,116 @@
+//! Bad input gives exit 2 and one message naming the key, before anything is written; the
+//! registry lists every plugin typetag knows.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn gadrl(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_gadrl"))
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("gadrl runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+const OBJECTIVE: &str = "[objective]\ntype = \"synthetic_epochs\"\n";
+
+#[test]
+fn bad_input_exits_2_naming_the_key_and_writes_nothing() {
+    let cases: [(&str, &str); 7] = [
+        ("[tune]\nnmae = \"x\"\n", "tune.nmae"),
+        ("[tune]\noptimizer = { type = \"ga\", popsize = 3 }\n", "popsize"),
+        ("[tune]\nmax_epochs = \"ten\"\n", "tune.max_epochs"),
+        (
+            "[tune]\noptimizer = { type = \"ga\", mutation_rate = 1.5 }\n",
+            "tune.optimizer.mutation_rate",
+        ),
+        ("[tune]\noptimizer = { type = \"cmaes\" }\n", "cmaes"),
+        (
+            "[tune]\nstop = { rule = \"first_reach\", threshold = 2.0 }\n",
+            "tune.stop.threshold",
+        ),
+        ("[tune]\nspace = \"paper7\"\n", "paper7"),
+    ];
+    for (tune, key) in cases {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("bad.toml"), format!("{tune}{OBJECTIVE}")).unwrap();
+        let out = gadrl(dir.path(), &["tune", "bad.toml"]);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{tune}: {err}");
+        assert!(err.contains(key), "{tune}: message does not name `{key}`: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "one message: {err}");
+        assert!(!dir.path().join("results").exists(), "{tune}: results were created");
+    }
+}
+
+#[test]
+fn unknown_objective_field_and_missing_file_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("bad.toml"),
+        "[tune]\n[objective]\ntype = \"synthetic_epochs\"\nbase = 3\n",
+    )
+    .unwrap();
+    let out = gadrl(dir.path(), &["tune", "bad.toml"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("objective.base"), "{}", stderr(&out));
+    let out = gadrl(dir.path(), &["tune", "missing.toml"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("missing.toml"));
+    assert!(!dir.path().join("results").exists());
+}
+
+#[test]
+fn unwritable_out_exits_2_and_creates_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("ok.toml"), format!("[tune]\n{OBJECTIVE}")).unwrap();
+    // A regular file where a directory must go: unwritable even for root.
+    std::fs::write(dir.path().join("file"), "").unwrap();
+    let out = gadrl(dir.path(), &["tune", "ok.toml", "--out", "file/results"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("--out"), "{}", stderr(&out));
+    assert!(!dir.path().join("results").exists());
+}
+
+#[test]
+fn resume_without_a_tune_exits_2() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("ok.toml"), format!("[tune]\n{OBJECTIVE}")).unwrap();
+    let out = gadrl(dir.path(), &["tune", "ok.toml", "--out", "nothing", "--resume"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!dir.path().join("nothing").exists());
+}
+
+/// Every `type` typetag accepts for `T`, read from its unknown-variant message.
+fn registered<T: serde::de::DeserializeOwned + std::fmt::Debug>() -> Vec<String> {
+    let err = serde_json::from_str::<T>(r#"{"type": "__none__"}"#).unwrap_err().to_string();
+    // serde words it "expected `a`", "expected `a` or `b`" or "expected one of `a`, `b`, …".
+    let list = err
+        .split_once("expected ")
+        .unwrap_or_else(|| panic!("no variant list in: {err}"))
+        .1;
+    list.split('`').skip(1).step_by(2).map(str::to_string).collect()
+}
+
+#[test]
+fn list_shows_every_registered_plugin() {
+    use gadrl::core::{EnvConfig, Fitness, ObjectiveConfig, OptimizerConfig};
+    let dir = tempfile::tempdir().unwrap();
+    let out = gadrl(dir.path(), &["list"]);
+    assert!(out.status.success());
+    let listing = String::from_utf8_lossy(&out.stdout).into_owned();
+    let mut names = registered::<Box<dyn EnvConfig>>();
+    names.extend(registered::<Box<dyn OptimizerConfig>>());
+    names.extend(registered::<Box<dyn Fitness>>());
+    names.extend(registered::<Box<dyn ObjectiveConfig>>());
+    assert!(names.len() >= 10, "{names:?}");
+    for name in names {
+        let line = format!("  {name} ");
+        assert!(listing.contains(&line), "`gadrl list` lacks `{name}`:\n{listing}");
+    }
+    assert!(listing.contains("mutation_rate = 0.1"), "defaults shown:\n{listing}");
+}
