@@ -22,7 +22,10 @@ const OBJECTIVE: &str = "[objective]\ntype = \"synthetic_epochs\"\n";
 fn bad_input_exits_2_naming_the_key_and_writes_nothing() {
     let cases: [(&str, &str); 7] = [
         ("[tune]\nnmae = \"x\"\n", "tune.nmae"),
-        ("[tune]\noptimizer = { type = \"ga\", popsize = 3 }\n", "popsize"),
+        (
+            "[tune]\noptimizer = { type = \"ga\", popsize = 3 }\n",
+            "popsize",
+        ),
         ("[tune]\nmax_epochs = \"ten\"\n", "tune.max_epochs"),
         (
             "[tune]\noptimizer = { type = \"ga\", mutation_rate = 1.5 }\n",
@@ -41,9 +44,15 @@ fn bad_input_exits_2_naming_the_key_and_writes_nothing() {
         let out = gadrl(dir.path(), &["tune", "bad.toml"]);
         let err = stderr(&out);
         assert_eq!(out.status.code(), Some(2), "{tune}: {err}");
-        assert!(err.contains(key), "{tune}: message does not name `{key}`: {err}");
+        assert!(
+            err.contains(key),
+            "{tune}: message does not name `{key}`: {err}"
+        );
         assert_eq!(err.trim().lines().count(), 1, "one message: {err}");
-        assert!(!dir.path().join("results").exists(), "{tune}: results were created");
+        assert!(
+            !dir.path().join("results").exists(),
+            "{tune}: results were created"
+        );
     }
 }
 
@@ -80,20 +89,29 @@ fn unwritable_out_exits_2_and_creates_nothing() {
 fn resume_without_a_tune_exits_2() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("ok.toml"), format!("[tune]\n{OBJECTIVE}")).unwrap();
-    let out = gadrl(dir.path(), &["tune", "ok.toml", "--out", "nothing", "--resume"]);
+    let out = gadrl(
+        dir.path(),
+        &["tune", "ok.toml", "--out", "nothing", "--resume"],
+    );
     assert_eq!(out.status.code(), Some(2));
     assert!(!dir.path().join("nothing").exists());
 }
 
 /// Every `type` typetag accepts for `T`, read from its unknown-variant message.
 fn registered<T: serde::de::DeserializeOwned + std::fmt::Debug>() -> Vec<String> {
-    let err = serde_json::from_str::<T>(r#"{"type": "__none__"}"#).unwrap_err().to_string();
+    let err = serde_json::from_str::<T>(r#"{"type": "__none__"}"#)
+        .unwrap_err()
+        .to_string();
     // serde words it "expected `a`", "expected `a` or `b`" or "expected one of `a`, `b`, …".
     let list = err
         .split_once("expected ")
         .unwrap_or_else(|| panic!("no variant list in: {err}"))
         .1;
-    list.split('`').skip(1).step_by(2).map(str::to_string).collect()
+    list.split('`')
+        .skip(1)
+        .step_by(2)
+        .map(str::to_string)
+        .collect()
 }
 
 #[test]
@@ -110,7 +128,13 @@ fn list_shows_every_registered_plugin() {
     assert!(names.len() >= 10, "{names:?}");
     for name in names {
         let line = format!("  {name} ");
-        assert!(listing.contains(&line), "`gadrl list` lacks `{name}`:\n{listing}");
+        assert!(
+            listing.contains(&line),
+            "`gadrl list` lacks `{name}`:\n{listing}"
+        );
     }
-    assert!(listing.contains("mutation_rate = 0.1"), "defaults shown:\n{listing}");
+    assert!(
+        listing.contains("mutation_rate = 0.1"),
+        "defaults shown:\n{listing}"
+    );
 }

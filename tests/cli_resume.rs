@@ -64,23 +64,39 @@ fn killed_and_resumed_tune_matches_an_uninterrupted_one() {
         if lines >= 35 {
             break;
         }
-        assert!(child.try_wait().unwrap().is_none(), "the tune finished before the kill");
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the tune finished before the kill"
+        );
         assert!(start.elapsed() < Duration::from_secs(60), "no progress");
         std::thread::sleep(Duration::from_millis(5));
     }
     child.kill().unwrap(); // SIGKILL
     child.wait().unwrap();
     let before = records(&dir.path().join("killed"));
-    assert!(before.len() < 90, "killed too late: {} records", before.len());
+    assert!(
+        before.len() < 90,
+        "killed too late: {} records",
+        before.len()
+    );
 
-    let status = gadrl(dir.path(), &["tune", "t.toml", "--out", "killed", "--resume"])
-        .stdout(Stdio::null())
-        .status()
-        .unwrap();
+    let status = gadrl(
+        dir.path(),
+        &["tune", "t.toml", "--out", "killed", "--resume"],
+    )
+    .stdout(Stdio::null())
+    .status()
+    .unwrap();
     assert!(status.success());
 
-    let (full, resumed) = (records(&dir.path().join("full")), records(&dir.path().join("killed")));
-    let indices: Vec<u64> = resumed.iter().map(|r| r["index"].as_u64().unwrap()).collect();
+    let (full, resumed) = (
+        records(&dir.path().join("full")),
+        records(&dir.path().join("killed")),
+    );
+    let indices: Vec<u64> = resumed
+        .iter()
+        .map(|r| r["index"].as_u64().unwrap())
+        .collect();
     let mut unique = indices.clone();
     unique.dedup();
     assert_eq!(indices, unique, "an evaluation ran twice");
@@ -89,7 +105,8 @@ fn killed_and_resumed_tune_matches_an_uninterrupted_one() {
     for r in &before {
         assert!(resumed.contains(r), "a finished record changed: {r}");
     }
-    let best = |d: &str| std::fs::read_to_string(dir.path().join(d).join("tune/best.json")).unwrap();
+    let best =
+        |d: &str| std::fs::read_to_string(dir.path().join(d).join("tune/best.json")).unwrap();
     assert_eq!(best("full"), best("killed"));
 }
 
@@ -106,15 +123,19 @@ fn a_fresh_tune_refuses_a_directory_holding_one() {
         .status()
         .unwrap()
         .success());
-    let out = gadrl(dir.path(), &["tune", "t.toml", "--out", "o"]).output().unwrap();
+    let out = gadrl(dir.path(), &["tune", "t.toml", "--out", "o"])
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(2));
     // A finished tune resumes to the same end without evaluating anything.
     let before = std::fs::read(dir.path().join("o/tune/evaluations.jsonl")).unwrap();
-    assert!(gadrl(dir.path(), &["tune", "t.toml", "--out", "o", "--resume"])
-        .stdout(Stdio::null())
-        .status()
-        .unwrap()
-        .success());
+    assert!(
+        gadrl(dir.path(), &["tune", "t.toml", "--out", "o", "--resume"])
+            .stdout(Stdio::null())
+            .status()
+            .unwrap()
+            .success()
+    );
     let after = std::fs::read(dir.path().join("o/tune/evaluations.jsonl")).unwrap();
     assert_eq!(before, after);
 }
@@ -124,7 +145,11 @@ fn resume_with_another_config_exits_2() {
     let dir = tempfile::tempdir().unwrap();
     let fast = CONFIG.replace("epoch_ms = 3", "epoch_ms = 0");
     std::fs::write(dir.path().join("a.toml"), &fast).unwrap();
-    std::fs::write(dir.path().join("b.toml"), fast.replace("seed = 7", "seed = 8")).unwrap();
+    std::fs::write(
+        dir.path().join("b.toml"),
+        fast.replace("seed = 7", "seed = 8"),
+    )
+    .unwrap();
     assert!(gadrl(dir.path(), &["tune", "a.toml", "--out", "o"])
         .stdout(Stdio::null())
         .status()
@@ -133,7 +158,12 @@ fn resume_with_another_config_exits_2() {
     let out = gadrl(dir.path(), &["tune", "b.toml", "--out", "o", "--resume"])
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 #[test]
@@ -147,9 +177,19 @@ fn the_quickstart_prints_the_best_hyperparameters() {
         .unwrap();
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
-    for key in ["polyak", "gamma", "critic_lr", "actor_lr", "random_eps", "noise_eps"] {
+    for key in [
+        "polyak",
+        "gamma",
+        "critic_lr",
+        "actor_lr",
+        "random_eps",
+        "noise_eps",
+    ] {
         assert!(text.contains(&format!("  {key} = ")), "{text}");
     }
     assert!(text.contains("330 evaluations"), "{text}");
-    assert!(dir.path().join("results/quickstart/tune/best.json").exists());
+    assert!(dir
+        .path()
+        .join("results/quickstart/tune/best.json")
+        .exists());
 }

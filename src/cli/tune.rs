@@ -36,7 +36,10 @@ pub(super) fn tune(
         (recorder, Some((state, records)))
     } else {
         let recorder = TuneRecorder::create(&dir).map_err(|e| {
-            InputError(format!("--out: cannot write results to {}: {e}", dir.display()))
+            InputError(format!(
+                "--out: cannot write results to {}: {e}",
+                dir.display()
+            ))
         })?;
         (recorder, None)
     };
@@ -52,7 +55,9 @@ pub(super) fn tune(
     let summary = tuner
         .run(&mut recorder, resumed, &mut progress)
         .map_err(|e| match e {
-            gadrl_core::TuneError::Resume(m) => CliError::Input(InputError(format!("--resume: {m}"))),
+            gadrl_core::TuneError::Resume(m) => {
+                CliError::Input(InputError(format!("--resume: {m}")))
+            }
             other => CliError::Run(anyhow::Error::new(other).context("tune failed")),
         })?;
     progress.finish();
@@ -62,7 +67,10 @@ pub(super) fn tune(
 
 fn print_summary(summary: &TuneSummary, dir: &Path) -> anyhow::Result<()> {
     let Some(best) = &summary.best else {
-        println!("no candidate succeeded; see {}", dir.join(TuneRecorder::EVALUATIONS).display());
+        println!(
+            "no candidate succeeded; see {}",
+            dir.join(TuneRecorder::EVALUATIONS).display()
+        );
         return Ok(());
     };
     println!("best hyperparameters (evaluation #{}):", best.index);

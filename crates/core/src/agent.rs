@@ -67,8 +67,11 @@ pub trait Agent: Send {
     fn act(&mut self, obs: &Obs, mode: ActMode, action: &mut [f32]) -> Result<(), AgentError>;
 
     /// Runs one epoch of this agent's own kind of learning on `envs`.
-    fn train_epoch(&mut self, envs: &mut VecEnv, plan: &EpochPlan)
-        -> Result<EpochStats, AgentError>;
+    fn train_epoch(
+        &mut self,
+        envs: &mut VecEnv,
+        plan: &EpochPlan,
+    ) -> Result<EpochStats, AgentError>;
 
     /// Saves everything needed to act as now (weights, normaliser, config) under `path`.
     fn save(&self, path: &Path) -> Result<(), AgentError>;

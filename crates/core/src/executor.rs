@@ -80,7 +80,7 @@ mod tests {
     fn every_job_reports_once_and_panics_become_errors() {
         for exec in [Executor::sequential(), Executor::parallel()] {
             let jobs: Vec<u32> = (0..16).collect();
-            let mut seen = vec![0; 16];
+            let mut seen = [0; 16];
             exec.run(
                 &jobs,
                 |j| {

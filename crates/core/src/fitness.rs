@@ -102,7 +102,10 @@ mod tests {
         let never = f.score(&[outcome(None, None)]);
         assert_eq!(never, 1.0 / 51.0);
         assert!(never < at_cap);
-        assert_eq!(f.score(&[outcome(Some(4), None), outcome(Some(2), None)]), 0.375);
+        assert_eq!(
+            f.score(&[outcome(Some(4), None), outcome(Some(2), None)]),
+            0.375
+        );
     }
 
     #[test]

@@ -198,7 +198,10 @@ mod tests {
             n: 3,
             threshold: 1.0,
         };
-        assert_eq!(run(&CURVE, limits(None, false), stop).epochs_to_target, Some(7));
+        assert_eq!(
+            run(&CURVE, limits(None, false), stop).epochs_to_target,
+            Some(7)
+        );
         let stop = StopRule::Consecutive {
             n: 4,
             threshold: 1.0,
@@ -210,7 +213,10 @@ mod tests {
     #[test]
     fn bound_prunes_only_before_the_target() {
         let o = run(&CURVE, limits(Some(2), false), StopRule::default());
-        assert_eq!((o.pruned_at, o.epochs_run(), o.epochs_to_target), (Some(2), 2, None));
+        assert_eq!(
+            (o.pruned_at, o.epochs_run(), o.epochs_to_target),
+            (Some(2), 2, None)
+        );
         let o = run(&CURVE, limits(Some(3), false), StopRule::default());
         assert_eq!((o.pruned_at, o.epochs_to_target), (None, Some(3)));
         let o = run(&CURVE, limits(Some(0), false), StopRule::default());
@@ -220,7 +226,12 @@ mod tests {
     #[test]
     fn thresholds_outside_unit_interval_are_rejected() {
         assert!(StopRule::FirstReach { threshold: 1.5 }.validate().is_err());
-        assert!(StopRule::Consecutive { n: 0, threshold: 0.5 }.validate().is_err());
+        assert!(StopRule::Consecutive {
+            n: 0,
+            threshold: 0.5
+        }
+        .validate()
+        .is_err());
         assert!(StopRule::default().validate().is_ok());
     }
 }

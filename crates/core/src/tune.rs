@@ -1,14 +1,14 @@
 //! The tune driver: ask → evaluate (cache, prune, run in parallel, record) → tell → checkpoint.
 
-use std::collections::HashMap;
+use std::collections::BTreeMap;
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
 use crate::seeds::evaluation_seeds;
 use crate::{
-    fitness_serde, Candidate, EvalStatus, Evaluation, Executor, Fitness, Objective,
-    OptimizerError, Optimizer, Outcome, Scored, SeedRun, TuneRecorder, EVALUATION_SCHEMA,
+    fitness_serde, Candidate, EvalStatus, Evaluation, Executor, Fitness, Objective, Optimizer,
+    OptimizerError, Outcome, Scored, SeedRun, TuneRecorder, EVALUATION_SCHEMA,
 };
 
 /// Version of the `state.json` and `best.json` layouts (documented in `docs/results.md`).
@@ -277,14 +277,10 @@ impl Evaluator<'_> {
 
     fn bound(&self, candidate: &Candidate) -> Option<u32> {
         candidate.must_beat.and_then(|m| {
-            self.fitness.epoch_bound(
-                m,
-                self.max_epochs,
-                self.seeds_per_evaluation,
-            )
+            self.fitness
+                .epoch_bound(m, self.max_epochs, self.seeds_per_evaluation)
         })
     }
-
 }
 
 impl Tuner {
@@ -342,8 +338,8 @@ impl Tuner {
             seeds_per_evaluation: self.settings.seeds_per_evaluation,
         };
         let mut summary = TuneSummary::default();
-        let mut done: HashMap<u64, Evaluation> = HashMap::new();
-        let mut cache: HashMap<String, Evaluation> = HashMap::new();
+        let mut done: BTreeMap<u64, Evaluation> = BTreeMap::new();
+        let mut cache: BTreeMap<String, Evaluation> = BTreeMap::new();
         let mut batches_done = 0;
         match resumed {
             Some((state, records)) => {
@@ -383,7 +379,7 @@ impl Tuner {
             let mut results: Vec<Option<Evaluation>> = vec![None; candidates.len()];
             let mut jobs = Vec::new();
             let mut same_as: Vec<(usize, usize)> = Vec::new();
-            let mut first_in_batch: HashMap<String, usize> = HashMap::new();
+            let mut first_in_batch: BTreeMap<String, usize> = BTreeMap::new();
             for (i, c) in candidates.iter().enumerate() {
                 if let Some(r) = done.get(&c.index) {
                     results[i] = Some(r.clone());
@@ -463,7 +459,7 @@ impl Tuner {
         &self,
         recorder: &TuneRecorder,
         summary: &mut TuneSummary,
-        done: &HashMap<u64, Evaluation>,
+        done: &BTreeMap<u64, Evaluation>,
     ) -> Result<(), TuneError> {
         summary.best = self.optimizer.best();
         summary.best_epochs_to_target = summary

@@ -208,7 +208,11 @@ impl Ga {
         }
     }
 
-    fn candidate(&mut self, genome: Genome, must_beat: Option<f64>) -> Result<Candidate, OptimizerError> {
+    fn candidate(
+        &mut self,
+        genome: Genome,
+        must_beat: Option<f64>,
+    ) -> Result<Candidate, OptimizerError> {
         let hyperparams = self.encoding.decode(&genome)?;
         let index = self.state.next_index;
         self.state.next_index += 1;
@@ -224,7 +228,10 @@ impl Ga {
     fn breed(&mut self, n: usize) -> Vec<Genome> {
         let fitness: Vec<f64> = self.state.population.iter().map(|m| m.fitness).collect();
         let ranked = ranked_slots(&fitness);
-        let cum = cumulative(&rank_probabilities(fitness.len(), self.config.selective_pressure));
+        let cum = cumulative(&rank_probabilities(
+            fitness.len(),
+            self.config.selective_pressure,
+        ));
         let len = self.encoding.genome_len();
         let rng = &mut self.state.rng;
         let mut children = Vec::with_capacity(n + 1);

@@ -26,7 +26,9 @@ pub fn ranked_slots(fitness: &[f64]) -> Vec<usize> {
 /// running sum of [`rank_probabilities`].
 pub fn select<R: Rng>(rng: &mut R, ranked: &[usize], cumulative: &[f64]) -> usize {
     let u: f64 = rng.gen::<f64>() * cumulative.last().copied().unwrap_or(1.0);
-    let r = cumulative.partition_point(|c| *c <= u).min(ranked.len() - 1);
+    let r = cumulative
+        .partition_point(|c| *c <= u)
+        .min(ranked.len() - 1);
     ranked[r]
 }
 
@@ -110,7 +112,8 @@ mod tests {
         let mut took_from_b = 0;
         for i in 0..66 {
             assert!(
-                (c1.0[i] == a.0[i] && c2.0[i] == b.0[i]) || (c1.0[i] == b.0[i] && c2.0[i] == a.0[i])
+                (c1.0[i] == a.0[i] && c2.0[i] == b.0[i])
+                    || (c1.0[i] == b.0[i] && c2.0[i] == a.0[i])
             );
             if a.0[i] != b.0[i] && c1.0[i] == b.0[i] {
                 took_from_b += 1;

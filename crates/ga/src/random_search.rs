@@ -3,8 +3,8 @@
 use std::sync::Arc;
 
 use gadrl_core::{
-    Candidate, ConfigError, Encoding, Optimizer, OptimizerConfig, OptimizerContext,
-    OptimizerError, Scored, SearchSpace,
+    Candidate, ConfigError, Encoding, Optimizer, OptimizerConfig, OptimizerContext, OptimizerError,
+    Scored, SearchSpace,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;

@@ -19,9 +19,16 @@ fn paper_param(key: &str) -> ParamSpec {
 /// random_eps, noise_eps), each [0, 0.999] at 0.001, 11 bits: 66 bits.
 pub fn paper6() -> SearchSpace {
     SearchSpace::new(
-        ["polyak", "gamma", "critic_lr", "actor_lr", "random_eps", "noise_eps"]
-            .map(paper_param)
-            .to_vec(),
+        [
+            "polyak",
+            "gamma",
+            "critic_lr",
+            "actor_lr",
+            "random_eps",
+            "noise_eps",
+        ]
+        .map(paper_param)
+        .to_vec(),
     )
 }
 
@@ -133,7 +140,14 @@ mod tests {
         assert_eq!(paper6().total_bits(), 66);
         assert_eq!(
             paper6().keys(),
-            ["polyak", "gamma", "critic_lr", "actor_lr", "random_eps", "noise_eps"]
+            [
+                "polyak",
+                "gamma",
+                "critic_lr",
+                "actor_lr",
+                "random_eps",
+                "noise_eps"
+            ]
         );
         assert_eq!(paper4().total_bits(), 44);
         assert_eq!(paper4().fixed.get_f64("actor_lr"), Some(0.001));
@@ -149,10 +163,9 @@ mod tests {
         }
         let t: T = toml::from_str(r#"space = "paper4""#).unwrap();
         assert_eq!(t.space, SpaceSpec::Named("paper4".into()));
-        let t: T = toml::from_str(
-            r#"space = [{ key = "gamma", low = 0.9, high = 0.999, bits = 8 }]"#,
-        )
-        .unwrap();
+        let t: T =
+            toml::from_str(r#"space = [{ key = "gamma", low = 0.9, high = 0.999, bits = 8 }]"#)
+                .unwrap();
         let (space, decoding) = t.space.resolve().unwrap();
         assert_eq!((space.total_bits(), decoding), (8, Decoding::Binary));
         let bad = toml::from_str::<T>(r#"space = [{ key = "gamma", low = 0.9, hi = 1.0 }]"#);

@@ -96,7 +96,10 @@ impl ObjectiveConfig for SphereConfig {
 
     fn validate(&self, space: &SearchSpace) -> Result<(), ConfigError> {
         numeric_target(&self.target)?;
-        let keys = space.keys().into_iter().chain(space.fixed.iter().map(|(k, _)| k));
+        let keys = space
+            .keys()
+            .into_iter()
+            .chain(space.fixed.iter().map(|(k, _)| k));
         for key in keys {
             if self.target.get(key).is_none() {
                 return Err(ConfigError::new(

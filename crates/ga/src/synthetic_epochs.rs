@@ -97,7 +97,8 @@ impl SyntheticEpochs {
             d2 += (dist / p.width).powi(2);
         }
         let u = (derive_seed(seed, &hp.to_string(), 0) >> 11) as f64 / (1u64 << 53) as f64;
-        let e = self.config.base_epochs + self.config.epochs_per_unit * d2
+        let e = self.config.base_epochs
+            + self.config.epochs_per_unit * d2
             + self.config.noise * (2.0 * u - 1.0);
         if !e.is_finite() {
             return Err(ObjectiveError("the modelled epochs are not finite".into()));
@@ -193,4 +194,3 @@ impl ObjectiveConfig for SyntheticEpochsConfig {
         Ok(())
     }
 }
-

@@ -24,7 +24,9 @@ fn steady_state_never_loses_the_best() {
         generations: 40,
         ..GaConfig::default()
     };
-    let mut opt = config.build(&context(paper6(), Decoding::Paper, 3)).unwrap();
+    let mut opt = config
+        .build(&context(paper6(), Decoding::Paper, 3))
+        .unwrap();
     let mut best_so_far = f64::NEG_INFINITY;
     loop {
         let batch = opt.ask().unwrap();
@@ -53,7 +55,9 @@ fn generational_keeps_its_elites() {
         generations: 10,
         ..GaConfig::default()
     };
-    let mut opt = config.build(&context(paper6(), Decoding::Paper, 5)).unwrap();
+    let mut opt = config
+        .build(&context(paper6(), Decoding::Paper, 5))
+        .unwrap();
     let mut asked = 0;
     let mut previous: Vec<gadrl_core::Scored> = Vec::new();
     loop {
@@ -97,18 +101,22 @@ struct CountingOnes {
 struct CountingObjective(std::sync::Arc<AtomicUsize>);
 
 impl Objective for CountingObjective {
-    fn evaluate(&self, hp: &Hyperparams, _: u64, _: Option<u32>) -> Result<Outcome, ObjectiveError> {
+    fn evaluate(
+        &self,
+        hp: &Hyperparams,
+        _: u64,
+        _: Option<u32>,
+    ) -> Result<Outcome, ObjectiveError> {
         self.0.fetch_add(1, Ordering::SeqCst);
-        Ok(Outcome::Value(hp.iter().map(|(_, v)| v.as_f64().unwrap()).sum()))
+        Ok(Outcome::Value(
+            hp.iter().map(|(_, v)| v.as_f64().unwrap()).sum(),
+        ))
     }
 }
 
 #[typetag::serde(name = "test_counting_ones")]
 impl ObjectiveConfig for CountingOnes {
-    fn build(
-        &self,
-        _: &ObjectiveContext,
-    ) -> Result<Box<dyn Objective>, gadrl_core::ConfigError> {
+    fn build(&self, _: &ObjectiveContext) -> Result<Box<dyn Objective>, gadrl_core::ConfigError> {
         Ok(Box::new(CountingObjective(self.calls.clone())))
     }
     fn validate(&self, _: &SearchSpace) -> Result<(), gadrl_core::ConfigError> {
@@ -132,7 +140,10 @@ fn a_duplicate_genome_costs_no_evaluation() {
     let calls = calls.load(Ordering::SeqCst) as u64;
     assert_eq!(summary.evaluations, 330);
     assert!(summary.cache_hits > 200, "{summary:?}");
-    assert!(calls <= 64, "{calls} objective calls for at most 64 genomes");
+    assert!(
+        calls <= 64,
+        "{calls} objective calls for at most 64 genomes"
+    );
     assert_eq!(calls, summary.evaluated);
     assert_eq!(summary.evaluated + summary.cache_hits, 330);
 }
@@ -146,7 +157,14 @@ fn pruning_changes_no_result_and_saves_epochs() {
                 prune,
                 ..GaConfig::default()
             };
-            tune(&ga, &objective, Box::new(InverseEpochs {}), paper6(), seed, 50)
+            tune(
+                &ga,
+                &objective,
+                Box::new(InverseEpochs {}),
+                paper6(),
+                seed,
+                50,
+            )
         };
         let (pruned, pruned_pop) = run(true);
         let (full, full_pop) = run(false);
@@ -155,9 +173,16 @@ fn pruning_changes_no_result_and_saves_epochs() {
                 .map(|m| (m.index, m.genome.clone(), m.fitness))
                 .collect::<Vec<_>>()
         };
-        assert_eq!(strip(&pruned_pop), strip(&full_pop), "seed {seed}: populations differ");
+        assert_eq!(
+            strip(&pruned_pop),
+            strip(&full_pop),
+            "seed {seed}: populations differ"
+        );
         let (pb, fb) = (pruned.best.unwrap(), full.best.unwrap());
-        assert_eq!((pb.index, pb.genome, pb.fitness), (fb.index, fb.genome, fb.fitness));
+        assert_eq!(
+            (pb.index, pb.genome, pb.fitness),
+            (fb.index, fb.genome, fb.fitness)
+        );
         assert!(pruned.pruned > 0, "seed {seed}: nothing was pruned");
         assert!(
             pruned.epochs_trained < full.epochs_trained,

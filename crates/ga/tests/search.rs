@@ -23,7 +23,9 @@ fn onemax_66_is_solved_within_1000_evaluations_on_4_of_5_seeds() {
     let mut solved = 0;
     let mut used = Vec::new();
     for seed in 0..5 {
-        let mut opt = ga.build(&context(bits_space(66), Decoding::Binary, seed)).unwrap();
+        let mut opt = ga
+            .build(&context(bits_space(66), Decoding::Binary, seed))
+            .unwrap();
         let (evaluations, best) = drive(opt.as_mut(), 1000, ones, |b| b >= 66.0);
         used.push((evaluations, best));
         if best >= 66.0 {

@@ -12,7 +12,8 @@ use gadrl_core::{
 use gadrl_ga::{BinaryEncoding, Decoding};
 
 pub fn context(space: SearchSpace, decoding: Decoding, seed: u64) -> OptimizerContext {
-    let encoding: Arc<dyn Encoding> = Arc::new(BinaryEncoding::new(space.clone(), decoding).unwrap());
+    let encoding: Arc<dyn Encoding> =
+        Arc::new(BinaryEncoding::new(space.clone(), decoding).unwrap());
     OptimizerContext {
         space,
         encoding,
