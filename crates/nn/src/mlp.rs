@@ -1,0 +1,326 @@
+//! A runtime-sized multilayer perceptron on dfdx tensors, with flat host copies of its
+//! parameters for Adam, Polyak averaging and save/load.
+
+use dfdx::prelude::*;
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::{Device, NnError};
+
+/// A batch of row vectors without a gradient tape.
+pub type Batch = Tensor<(usize, usize), f32, Device>;
+/// A batch of row vectors recording operations for backpropagation.
+pub type Tracked = Tensor<(usize, usize), f32, Device, OwnedTape<f32, Device>>;
+
+/// Hidden-layer nonlinearity.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Activation {
+    /// max(0, x).
+    #[default]
+    Relu,
+    /// tanh(x).
+    Tanh,
+}
+
+/// Fully connected layers `sizes[0] → sizes[1] → … → sizes[n]`, the activation after every
+/// layer but the last. Weights are stored input-major (`[fan_in, fan_out]`), so a layer is
+/// `x·W + b`.
+#[derive(Debug, Clone)]
+pub struct Mlp {
+    dev: Device,
+    sizes: Vec<usize>,
+    activation: Activation,
+    weights: Vec<Tensor<(usize, usize), f32, Device>>,
+    biases: Vec<Tensor<(usize,), f32, Device>>,
+    /// `[w0, b0, w1, b1, …]`, always equal to the tensors' contents.
+    host: Vec<Vec<f32>>,
+}
+
+/// An MLP's parameters and layout, for save/load.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MlpSnapshot {
+    /// Layer widths, input first.
+    pub sizes: Vec<usize>,
+    /// Hidden activation.
+    pub activation: Activation,
+    /// `[w0, b0, w1, b1, …]`, weights input-major.
+    pub params: Vec<Vec<f32>>,
+}
+
+impl Mlp {
+    /// Xavier-uniform weights (U(±√(6/(fan_in+fan_out)))) and zero biases, from `rng`.
+    pub fn new(dev: &Device, sizes: &[usize], activation: Activation, rng: &mut impl Rng) -> Self {
+        let mut host = Vec::new();
+        for pair in sizes.windows(2) {
+            let (i, o) = (pair[0], pair[1]);
+            let a = (6.0 / (i + o) as f32).sqrt();
+            host.push((0..i * o).map(|_| rng.gen_range(-a..=a)).collect());
+            host.push(vec![0.0; o]);
+        }
+        let mut mlp = Self {
+            dev: dev.clone(),
+            sizes: sizes.to_vec(),
+            activation,
+            weights: Vec::new(),
+            biases: Vec::new(),
+            host,
+        };
+        mlp.rebuild_tensors();
+        mlp
+    }
+
+    fn rebuild_tensors(&mut self) {
+        self.weights.clear();
+        self.biases.clear();
+        for (l, pair) in self.sizes.windows(2).enumerate() {
+            let (i, o) = (pair[0], pair[1]);
+            self.weights
+                .push(self.dev.tensor_from_vec(self.host[2 * l].clone(), (i, o)));
+            self.biases
+                .push(self.dev.tensor_from_vec(self.host[2 * l + 1].clone(), (o,)));
+        }
+    }
+
+    /// Layer widths, input first.
+    pub fn sizes(&self) -> &[usize] {
+        &self.sizes
+    }
+
+    /// Input width.
+    pub fn input_dim(&self) -> usize {
+        self.sizes[0]
+    }
+
+    /// Output width.
+    pub fn output_dim(&self) -> usize {
+        self.sizes[self.sizes.len() - 1]
+    }
+
+    /// The device.
+    pub fn device(&self) -> &Device {
+        &self.dev
+    }
+
+    /// Sizes of the parameter buffers, `[w0, b0, w1, b1, …]`.
+    pub fn param_sizes(&self) -> Vec<usize> {
+        self.host.iter().map(Vec::len).collect()
+    }
+
+    /// The parameters, `[w0, b0, w1, b1, …]`.
+    pub fn params(&self) -> &[Vec<f32>] {
+        &self.host
+    }
+
+    /// Zeroed buffers shaped like the parameters (for gradients).
+    pub fn zeros_like_params(&self) -> Vec<Vec<f32>> {
+        self.host.iter().map(|p| vec![0.0; p.len()]).collect()
+    }
+
+    /// A tape-free batch from `rows` row vectors packed in `data`.
+    pub fn batch(&self, data: Vec<f32>, rows: usize) -> Result<Batch, NnError> {
+        let cols = self.input_dim();
+        if data.len() != rows * cols {
+            return Err(NnError::Shape(format!(
+                "{} values for {rows} rows of {cols}",
+                data.len()
+            )));
+        }
+        Ok(self.dev.tensor_from_vec(data, (rows, cols)))
+    }
+
+    /// The network's output for `x`, recording on `x`'s tape if it has one.
+    pub fn forward<T>(
+        &self,
+        x: Tensor<(usize, usize), f32, Device, T>,
+    ) -> Tensor<(usize, usize), f32, Device, T>
+    where
+        T: Tape<f32, Device> + Merge<NoneTape>,
+    {
+        let last = self.weights.len() - 1;
+        let mut h = x;
+        for (l, (w, b)) in self.weights.iter().zip(&self.biases).enumerate() {
+            let rows = h.shape().0;
+            let out = w.shape().1;
+            let bias = b.clone().broadcast_like::<_, Axis<0>>(&(rows, out));
+            h = h.matmul(w.clone()) + bias;
+            if l < last {
+                h = match self.activation {
+                    Activation::Relu => h.relu(),
+                    Activation::Tanh => h.tanh(),
+                };
+            }
+        }
+        h
+    }
+
+    /// Copies this network's parameter gradients out of `grads` into `out`.
+    pub fn gradients_into(&self, grads: &Gradients<f32, Device>, out: &mut [Vec<f32>]) {
+        for (l, (w, b)) in self.weights.iter().zip(&self.biases).enumerate() {
+            grads.get(w).copy_into(&mut out[2 * l]);
+            grads.get(b).copy_into(&mut out[2 * l + 1]);
+        }
+    }
+
+    /// Changes the parameters through `f` (on the host buffers), then copies them into the
+    /// tensors.
+    pub fn update_params(&mut self, f: impl FnOnce(&mut [Vec<f32>])) {
+        f(&mut self.host);
+        self.sync_tensors();
+    }
+
+    fn sync_tensors(&mut self) {
+        for (l, (w, b)) in self.weights.iter_mut().zip(&mut self.biases).enumerate() {
+            w.copy_from(&self.host[2 * l]);
+            b.copy_from(&self.host[2 * l + 1]);
+        }
+    }
+
+    /// `self ← polyak·self + (1 − polyak)·main` (the target-network update).
+    pub fn polyak_update(&mut self, main: &Mlp, polyak: f32) {
+        for (t, m) in self.host.iter_mut().zip(&main.host) {
+            for (t, &m) in t.iter_mut().zip(m) {
+                *t = polyak * *t + (1.0 - polyak) * m;
+            }
+        }
+        self.sync_tensors();
+    }
+
+    /// Copies `main`'s parameters (same layout) into this network.
+    pub fn copy_params_from(&mut self, main: &Mlp) {
+        self.polyak_update(main, 0.0);
+    }
+
+    /// Whether every parameter is finite.
+    pub fn is_finite(&self) -> bool {
+        self.host.iter().flatten().all(|x| x.is_finite())
+    }
+
+    /// Parameters and layout.
+    pub fn snapshot(&self) -> MlpSnapshot {
+        MlpSnapshot {
+            sizes: self.sizes.clone(),
+            activation: self.activation,
+            params: self.host.clone(),
+        }
+    }
+
+    /// Loads saved parameters; the layout must match.
+    pub fn restore(&mut self, s: &MlpSnapshot) -> Result<(), NnError> {
+        if s.sizes != self.sizes || s.activation != self.activation {
+            return Err(NnError::Shape(format!(
+                "network {:?} ({:?}), saved {:?} ({:?})",
+                self.sizes, self.activation, s.sizes, s.activation
+            )));
+        }
+        if s.params
+            .iter()
+            .map(Vec::len)
+            .ne(self.host.iter().map(Vec::len))
+        {
+            return Err(NnError::Shape(
+                "saved parameter buffers of other sizes".into(),
+            ));
+        }
+        self.host.clone_from(&s.params);
+        self.sync_tensors();
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    fn net(sizes: &[usize]) -> Mlp {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+        Mlp::new(&Device::default(), sizes, Activation::Relu, &mut rng)
+    }
+
+    #[test]
+    fn forward_equals_a_hand_computation() {
+        let mut m = net(&[2, 2, 1]);
+        m.update_params(|p| {
+            p[0].copy_from_slice(&[1.0, -1.0, 2.0, 0.5]); // W0 = [[1, -1], [2, 0.5]]
+            p[1].copy_from_slice(&[0.0, 1.0]);
+            p[2].copy_from_slice(&[3.0, -2.0]);
+            p[3].copy_from_slice(&[0.25]);
+        });
+        let x = m.batch(vec![1.0, 1.0, -1.0, 0.0], 2).unwrap();
+        let y = m.forward(x).as_vec();
+        // row 1: h = relu([3, 0.5]) → 3·3 − 2·0.5 + 0.25 = 8.25
+        // row 2: h = relu([-1, 2]) = [0, 2] → −4 + 0.25 = −3.75
+        assert_eq!(y, vec![8.25, -3.75]);
+    }
+
+    #[test]
+    fn gradients_match_finite_differences() {
+        let mut m = net(&[3, 4, 2]);
+        m.update_params(|p| p[1].iter_mut().for_each(|b| *b = 0.1));
+        let data = vec![0.3, -0.2, 0.5, -0.7, 0.1, 0.9];
+        let loss_of = |m: &Mlp| -> f32 {
+            let y = m.forward(m.batch(data.clone(), 2).unwrap());
+            y.square().mean::<Rank0, _>().array()
+        };
+        let x = m.batch(data.clone(), 2).unwrap();
+        let grads = m
+            .forward(x.leaky_traced())
+            .square()
+            .mean::<Rank0, _>()
+            .backward();
+        let mut g = m.zeros_like_params();
+        m.gradients_into(&grads, &mut g);
+        for (buf, idx) in [(0usize, 5usize), (1, 2), (2, 3), (3, 1)] {
+            let h = 1e-2;
+            let mut plus = m.clone();
+            plus.update_params(|p| p[buf][idx] += h);
+            let mut minus = m.clone();
+            minus.update_params(|p| p[buf][idx] -= h);
+            let numeric = (loss_of(&plus) - loss_of(&minus)) / (2.0 * h);
+            assert!(
+                (numeric - g[buf][idx]).abs() < 1e-3,
+                "param {buf}[{idx}]: {numeric} vs {}",
+                g[buf][idx]
+            );
+        }
+    }
+
+    #[test]
+    fn polyak_update_equals_its_formula() {
+        let mut target = net(&[2, 3, 1]);
+        let mut main = net(&[2, 3, 1]);
+        main.update_params(|p| p.iter_mut().flatten().for_each(|x| *x = 1.0));
+        target.update_params(|p| p.iter_mut().flatten().for_each(|x| *x = -1.0));
+        target.polyak_update(&main, 0.95);
+        assert!(target
+            .params()
+            .iter()
+            .flatten()
+            .all(|&x| (x - (-0.95 + 0.05)).abs() < 1e-6));
+        // and the tensors follow the host buffers
+        let y = target
+            .forward(target.batch(vec![0.0, 0.0], 1).unwrap())
+            .as_vec();
+        assert!((y[0] - (-0.9 + 3.0 * 0.0)).abs() < 1e-6, "{y:?}");
+    }
+
+    #[test]
+    fn xavier_bounds_and_zero_biases() {
+        let m = net(&[25, 256, 1]);
+        let a = (6.0f32 / (25.0 + 256.0)).sqrt();
+        assert!(m.params()[0].iter().all(|w| w.abs() <= a));
+        assert!(m.params()[0].iter().any(|w| w.abs() > 0.9 * a));
+        assert!(m.params()[1].iter().all(|&b| b == 0.0));
+    }
+
+    #[test]
+    fn snapshot_restores_and_checks_layout() {
+        let a = net(&[2, 3, 1]);
+        let mut b = net(&[2, 3, 1]);
+        b.update_params(|p| p.iter_mut().flatten().for_each(|x| *x = 0.0));
+        b.restore(&a.snapshot()).unwrap();
+        assert_eq!(a.params(), b.params());
+        assert!(net(&[2, 4, 1]).restore(&a.snapshot()).is_err());
+    }
+}
