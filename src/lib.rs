@@ -14,7 +14,9 @@
 #![warn(missing_docs)]
 
 pub use gadrl_core as core;
+pub use gadrl_ddpg_her as ddpg_her;
 pub use gadrl_ga as ga;
+pub use gadrl_nn as nn;
 pub use gadrl_tasks as tasks;
 
 pub mod cli;

@@ -3,7 +3,7 @@
 //! typetag registrations live in the crate that defines each type; listing them here also
 //! makes the binary reference every plugin crate, so the linker keeps their registrations.
 
-use gadrl_core::{EnvConfig, Fitness, ObjectiveConfig, OptimizerConfig};
+use gadrl_core::{AgentConfig, EnvConfig, Fitness, ObjectiveConfig, OptimizerConfig};
 use serde::Serialize;
 use serde_json::Value;
 
@@ -13,6 +13,8 @@ use serde_json::Value;
 pub enum PluginKind {
     /// A task ([`EnvConfig`]): `task = { type = ... }`.
     Task,
+    /// An agent ([`AgentConfig`]): `agent = { type = ... }`.
+    Agent,
     /// An optimizer ([`OptimizerConfig`]): `optimizer = { type = ... }`.
     Optimizer,
     /// A fitness ([`Fitness`]): `fitness = { type = ... }`.
@@ -23,8 +25,9 @@ pub enum PluginKind {
 
 impl PluginKind {
     /// All kinds, in listing order.
-    pub const ALL: [PluginKind; 4] = [
+    pub const ALL: [PluginKind; 5] = [
         PluginKind::Task,
+        PluginKind::Agent,
         PluginKind::Optimizer,
         PluginKind::Fitness,
         PluginKind::Objective,
@@ -34,6 +37,7 @@ impl PluginKind {
     pub fn name(self) -> &'static str {
         match self {
             PluginKind::Task => "task",
+            PluginKind::Agent => "agent",
             PluginKind::Optimizer => "optimizer",
             PluginKind::Fitness => "fitness",
             PluginKind::Objective => "objective",
@@ -59,7 +63,7 @@ fn info<T: Serialize + ?Sized>(kind: PluginKind, summary: &'static str, plugin: 
         Ok(Value::Object(map)) => map,
         _ => serde_json::Map::new(),
     };
-    let name = match defaults.remove("type") {
+    let name = match defaults.shift_remove("type") {
         Some(Value::String(s)) => s,
         _ => "?".to_string(),
     };
@@ -73,6 +77,9 @@ fn info<T: Serialize + ?Sized>(kind: PluginKind, summary: &'static str, plugin: 
 
 fn task(summary: &'static str, c: Box<dyn EnvConfig>) -> PluginInfo {
     info(PluginKind::Task, summary, &c)
+}
+fn agent(summary: &'static str, c: Box<dyn AgentConfig>) -> PluginInfo {
+    info(PluginKind::Agent, summary, &c)
 }
 fn optimizer(summary: &'static str, c: Box<dyn OptimizerConfig>) -> PluginInfo {
     info(PluginKind::Optimizer, summary, &c)
@@ -100,6 +107,14 @@ pub fn plugins() -> Vec<PluginInfo> {
             "AuboReach with random start and goal, q += 0.05·a, T 200, dense (physics-free)",
             Box::new(tasks::AuboReachRandomConfig::default()),
         ),
+        agent(
+            "DDPG + HER (future, k 4), the baselines preset the paper tuned",
+            Box::new(gadrl_ddpg_her::DdpgHerConfig::default()),
+        ),
+        agent(
+            "DDPG without HER (the baselines preset, her.strategy none)",
+            Box::new(gadrl_ddpg_her::PlainDdpgConfig::default()),
+        ),
         optimizer(
             "the paper's GA: rank selection, uniform crossover, flip mutation, exact pruning",
             Box::new(gadrl_ga::GaConfig::default()),
@@ -119,6 +134,14 @@ pub fn plugins() -> Vec<PluginInfo> {
         fitness(
             "mean test success over all epochs (area under the curve)",
             Box::new(gadrl_core::MeanSuccess {}),
+        ),
+        objective(
+            "train an agent on a task with the candidate's hyperparameters (the paper's GA)",
+            Box::new(gadrl_core::TrainObjectiveConfig {
+                task: Box::new(gadrl_tasks::PointReachConfig::default()),
+                agent: Box::new(gadrl_ddpg_her::DdpgHerConfig::default()),
+                n_test_episodes: 20,
+            }),
         ),
         objective(
             "minus the distance of the decoded point to a target (optimizer tests)",

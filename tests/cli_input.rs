@@ -116,16 +116,17 @@ fn registered<T: serde::de::DeserializeOwned + std::fmt::Debug>() -> Vec<String>
 
 #[test]
 fn list_shows_every_registered_plugin() {
-    use gadrl::core::{EnvConfig, Fitness, ObjectiveConfig, OptimizerConfig};
+    use gadrl::core::{AgentConfig, EnvConfig, Fitness, ObjectiveConfig, OptimizerConfig};
     let dir = tempfile::tempdir().unwrap();
     let out = gadrl(dir.path(), &["list"]);
     assert!(out.status.success());
     let listing = String::from_utf8_lossy(&out.stdout).into_owned();
     let mut names = registered::<Box<dyn EnvConfig>>();
+    names.extend(registered::<Box<dyn AgentConfig>>());
     names.extend(registered::<Box<dyn OptimizerConfig>>());
     names.extend(registered::<Box<dyn Fitness>>());
     names.extend(registered::<Box<dyn ObjectiveConfig>>());
-    assert!(names.len() >= 10, "{names:?}");
+    assert!(names.len() >= 12, "{names:?}");
     for name in names {
         let line = format!("  {name} ");
         assert!(

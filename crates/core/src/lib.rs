@@ -28,6 +28,7 @@ mod recorder;
 mod search_space;
 pub mod seeds;
 mod stop;
+mod train_objective;
 mod trainer;
 mod tune;
 mod vec_env;
@@ -48,6 +49,7 @@ pub use optimizer::{
 pub use recorder::{write_atomic, TuneRecorder};
 pub use search_space::{ParamSpec, Scale, SearchSpace};
 pub use stop::{run_epochs, EpochLimits, EpochRecord, StopRule, TrainOutcome};
+pub use train_objective::TrainObjectiveConfig;
 pub use trainer::{TrainError, Trainer, TrainerConfig};
 pub use tune::{
     BestRecord, CostCounters, TuneError, TuneObserver, TuneSettings, TuneState, TuneSummary, Tuner,

@@ -10,6 +10,7 @@
 #![warn(missing_docs)]
 
 mod adam;
+pub mod heads;
 mod mlp;
 mod normalizer;
 

@@ -1,0 +1,113 @@
+//! The `train` objective: a candidate's hyperparameters set on an agent config, one run of
+//! the [`Trainer`] on a task per seed. What the paper's GA evaluates.
+
+use serde::{Deserialize, Serialize};
+
+use crate::{
+    AgentConfig, ConfigError, EnvConfig, Hyperparams, Objective, ObjectiveConfig, ObjectiveContext,
+    ObjectiveError, Outcome, SearchSpace, Trainer, TrainerConfig,
+};
+
+fn default_test_episodes() -> usize {
+    TrainerConfig::default().n_test_episodes
+}
+
+/// `[objective] type = "train"`: train `agent` on `task` with the candidate's
+/// hyperparameters (key paths into `agent`).
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrainObjectiveConfig {
+    /// The task (`task = { type = "point_reach" }`).
+    pub task: Box<dyn EnvConfig>,
+    /// The agent the hyperparameters apply to (`agent = { type = "ddpg_her" }`).
+    pub agent: Box<dyn AgentConfig>,
+    /// Greedy test episodes per epoch.
+    #[serde(default = "default_test_episodes")]
+    pub n_test_episodes: usize,
+}
+
+struct TrainObjective {
+    task: Box<dyn EnvConfig>,
+    agent: Box<dyn AgentConfig>,
+    trainer: Trainer,
+}
+
+impl TrainObjectiveConfig {
+    fn configured_agent(&self, hp: &Hyperparams) -> Result<Box<dyn AgentConfig>, ConfigError> {
+        let agent = hp
+            .apply(&self.agent)
+            .map_err(|e| ConfigError::new("agent", e.to_string()))?;
+        agent.validate().map_err(|e| e.under("agent"))?;
+        Ok(agent)
+    }
+}
+
+#[typetag::serde(name = "train")]
+impl ObjectiveConfig for TrainObjectiveConfig {
+    fn build(&self, context: &ObjectiveContext) -> Result<Box<dyn Objective>, ConfigError> {
+        let trainer = Trainer::new(TrainerConfig {
+            n_test_episodes: self.n_test_episodes,
+            max_epochs: context.max_epochs,
+            stop: context.stop,
+            run_to_cap: context.run_to_cap,
+        });
+        trainer.config.validate()?;
+        // Round-trip the plugin configs so the objective owns copies.
+        let copy_task: Box<dyn EnvConfig> = serde_json::to_value(&self.task)
+            .and_then(serde_json::from_value)
+            .map_err(|e| ConfigError::new("task", e.to_string()))?;
+        let copy_agent = self.configured_agent(&Hyperparams::new())?;
+        Ok(Box::new(TrainObjective {
+            task: copy_task,
+            agent: copy_agent,
+            trainer,
+        }))
+    }
+
+    fn validate(&self, space: &SearchSpace) -> Result<(), ConfigError> {
+        if self.n_test_episodes == 0 {
+            return Err(ConfigError::new("n_test_episodes", "must be at least 1"));
+        }
+        self.task.validate().map_err(|e| e.under("task"))?;
+        self.agent.validate().map_err(|e| e.under("agent"))?;
+        // Every key of the space must name a field of the agent: try each at its low end.
+        for (i, p) in space.params.iter().enumerate() {
+            let mut hp = Hyperparams::new();
+            hp.insert(p.key.clone(), p.low);
+            self.configured_agent(&hp).map_err(|e| {
+                ConfigError::new(
+                    format!("space[{i}]"),
+                    format!("`{}` cannot be set on the agent: {}", p.key, e),
+                )
+            })?;
+        }
+        Ok(())
+    }
+}
+
+impl Objective for TrainObjective {
+    fn evaluate(
+        &self,
+        hyperparams: &Hyperparams,
+        seed: u64,
+        epoch_bound: Option<u32>,
+    ) -> Result<Outcome, ObjectiveError> {
+        let agent = hyperparams
+            .apply(&self.agent)
+            .map_err(|e| ObjectiveError(e.to_string()))?;
+        agent
+            .validate()
+            .map_err(|e| ObjectiveError(e.to_string()))?;
+        let outcome = self
+            .trainer
+            .run(
+                self.task.as_ref(),
+                agent.as_ref(),
+                seed,
+                epoch_bound,
+                &mut |_| {},
+            )
+            .map_err(|e| ObjectiveError(e.to_string()))?;
+        Ok(Outcome::Train(outcome))
+    }
+}

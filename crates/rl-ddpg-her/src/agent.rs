@@ -1,0 +1,405 @@
+//! The DDPG(+HER) agent: rollouts with Gaussian noise and random actions, episode storage,
+//! the normaliser update, `n_batches` updates and one target update per cycle; save/load.
+
+use std::path::Path;
+
+use gadrl_core::{
+    write_atomic, ActMode, Agent, AgentConfig, AgentError, ConfigError, EnvSpec, EpochPlan,
+    EpochStats, Obs, VecEnv,
+};
+use gadrl_nn::{heads, Adam, AdamSettings, Mlp, MlpSnapshot, Normalizer, NormalizerSnapshot};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::config::{DdpgConfig, NoHer, Variant, WithHer};
+use crate::replay::{Episode, EpisodeReplay, EpisodeShape, Transitions};
+use crate::update::{pack_rows, Networks, Scratch, UpdateSettings};
+
+/// The `format` field of a saved agent (documented in the crate README).
+pub const SAVE_FORMAT: &str = "gadrl-ddpg/1";
+
+/// A DDPG(+HER) learner for one task.
+pub struct DdpgAgent<V: Variant> {
+    config: DdpgConfig<V>,
+    spec: EnvSpec,
+    nets: Networks,
+    settings: UpdateSettings,
+    replay: EpisodeReplay,
+    recent: EpisodeReplay,
+    rng: ChaCha8Rng,
+    scratch: Scratch,
+    batch: Transitions,
+    episodes: Vec<Episode>,
+}
+
+/// What a saved agent file holds.
+#[derive(Serialize, Deserialize)]
+#[serde(bound = "")]
+struct SavedAgent<V: Variant> {
+    format: String,
+    agent_type: String,
+    gadrl_version: String,
+    config: DdpgConfig<V>,
+    spec: EnvSpec,
+    actor: MlpSnapshot,
+    critic: MlpSnapshot,
+    actor_target: MlpSnapshot,
+    critic_target: MlpSnapshot,
+    o_norm: NormalizerSnapshot,
+    g_norm: NormalizerSnapshot,
+}
+
+fn standard_normal(rng: &mut impl Rng) -> f32 {
+    // Box–Muller; 1 − U keeps the logarithm finite.
+    let u1: f64 = 1.0 - rng.gen::<f64>();
+    let u2: f64 = rng.gen();
+    ((-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()) as f32
+}
+
+impl<V: Variant> DdpgAgent<V> {
+    /// A fresh agent for a task of `spec`, initialised from `seed`.
+    pub fn new(config: &DdpgConfig<V>, spec: &EnvSpec, seed: u64) -> Result<Self, AgentError> {
+        config.validate()?;
+        let (od, gd, ad) = (spec.obs_dim, spec.goal_dim, spec.action_dim);
+        if ad == 0 || spec.max_episode_steps == 0 {
+            return Err(
+                ConfigError::new("", "the task needs actions and at least one step").into(),
+            );
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let dev = gadrl_nn::Device::seed_from_u64(seed);
+        let layers = |input: usize, output: usize| {
+            let mut sizes = vec![input];
+            sizes.extend(&config.hidden);
+            sizes.push(output);
+            sizes
+        };
+        let actor = Mlp::new(&dev, &layers(od + gd, ad), config.activation, &mut rng);
+        let critic = Mlp::new(&dev, &layers(ad + od + gd, 1), config.activation, &mut rng);
+        let (clip_obs, eps, clip) = (
+            config.clip_obs as f32,
+            config.norm_eps,
+            config.norm_clip as f32,
+        );
+        let nets = Networks {
+            actor_adam: Adam::new(AdamSettings::with_lr(config.actor_lr), &actor.param_sizes()),
+            critic_adam: Adam::new(
+                AdamSettings::with_lr(config.critic_lr),
+                &critic.param_sizes(),
+            ),
+            actor_target: actor.clone(),
+            critic_target: critic.clone(),
+            actor,
+            critic,
+            o_norm: Normalizer::new(od, eps, clip_obs, clip),
+            g_norm: Normalizer::new(gd, eps, clip_obs, clip),
+        };
+        let shape = EpisodeShape {
+            steps: spec.max_episode_steps,
+            obs: od,
+            goal: gd,
+            action: ad,
+        };
+        Ok(Self {
+            settings: UpdateSettings {
+                gamma: config.gamma as f32,
+                clip_return: config.effective_clip_return() as f32,
+                max_u: config.max_u as f32,
+                action_l2: config.action_l2 as f32,
+            },
+            replay: EpisodeReplay::new(shape, config.buffer_size / spec.max_episode_steps),
+            recent: EpisodeReplay::new(shape, config.rollout_batch_size),
+            config: config.clone(),
+            spec: spec.clone(),
+            nets,
+            rng,
+            scratch: Scratch::default(),
+            batch: Transitions::default(),
+            episodes: vec![Episode::default(); config.rollout_batch_size],
+        })
+    }
+
+    /// The networks (for inspection and tests).
+    pub fn networks(&self) -> &Networks {
+        &self.nets
+    }
+
+    /// The networks, mutable (for tests that fix weights).
+    pub fn networks_mut(&mut self) -> &mut Networks {
+        &mut self.nets
+    }
+
+    /// The scalars of an update (gamma, the target clip in use, max_u, action_l2).
+    pub fn update_settings(&self) -> UpdateSettings {
+        self.settings
+    }
+
+    /// The replay buffer.
+    pub fn replay(&self) -> &EpisodeReplay {
+        &self.replay
+    }
+
+    /// Greedy actions `max_u·tanh(π(o_n, g_n))` for packed rows of observations and goals.
+    pub fn greedy_actions(
+        &self,
+        obs: &[f32],
+        goals: &[f32],
+        rows: usize,
+    ) -> Result<Vec<f32>, AgentError> {
+        let (od, gd) = (self.spec.obs_dim, self.spec.goal_dim);
+        let mut o_n = vec![0.0; obs.len()];
+        let mut g_n = vec![0.0; goals.len()];
+        self.nets.o_norm.normalize_into(obs, &mut o_n);
+        self.nets.g_norm.normalize_into(goals, &mut g_n);
+        let x = pack_rows(&[(&o_n, od), (&g_n, gd)], rows);
+        heads::deterministic_action(&self.nets.actor, &x, rows, self.settings.max_u)
+            .map_err(|e| AgentError::Other(e.to_string()))
+    }
+
+    /// Baselines' exploration: Gaussian noise of std `noise_eps·max_u`, clipped to ±max_u,
+    /// then with probability `random_eps` the whole action uniform in ±max_u.
+    fn explore(&mut self, u: &mut [f32]) {
+        let max_u = self.settings.max_u;
+        let sigma = (self.config.noise_eps as f32) * max_u;
+        for a in u.iter_mut() {
+            *a = (*a + sigma * standard_normal(&mut self.rng)).clamp(-max_u, max_u);
+        }
+        if self.rng.gen::<f64>() < self.config.random_eps {
+            for a in u.iter_mut() {
+                *a = self.rng.gen_range(-max_u..=max_u);
+            }
+        }
+    }
+
+    /// Collects `rollout_batch_size` episodes of exactly T exploring steps.
+    fn rollout(&mut self, envs: &mut VecEnv) -> Result<u64, AgentError> {
+        let (od, gd, ad) = (self.spec.obs_dim, self.spec.goal_dim, self.spec.action_dim);
+        let t_max = self.spec.max_episode_steps;
+        let mut done = 0;
+        let mut steps = 0u64;
+        while done < self.episodes.len() {
+            let m = (self.episodes.len() - done).min(envs.len());
+            let mut current: Vec<Obs> = Vec::with_capacity(m);
+            for (i, env) in envs.envs_mut()[..m].iter_mut().enumerate() {
+                let obs = env.reset(None)?;
+                let ep = &mut self.episodes[done + i];
+                ep.clear();
+                ep.obs.extend_from_slice(&obs.observation);
+                ep.achieved.extend_from_slice(&obs.achieved_goal);
+                current.push(obs);
+            }
+            for _ in 0..t_max {
+                let o: Vec<f32> = current
+                    .iter()
+                    .flat_map(|c| c.observation.iter().copied())
+                    .collect();
+                let g: Vec<f32> = current
+                    .iter()
+                    .flat_map(|c| c.desired_goal.iter().copied())
+                    .collect();
+                let mut u = self.greedy_actions(&o, &g, m)?;
+                for row in u.chunks_exact_mut(ad) {
+                    self.explore(row);
+                }
+                for (i, env) in envs.envs_mut()[..m].iter_mut().enumerate() {
+                    let action = &u[i * ad..(i + 1) * ad];
+                    let step = env.step(action)?;
+                    let ep = &mut self.episodes[done + i];
+                    ep.goals.extend_from_slice(&current[i].desired_goal);
+                    ep.actions.extend_from_slice(action);
+                    ep.obs.extend_from_slice(&step.obs.observation);
+                    ep.achieved.extend_from_slice(&step.obs.achieved_goal);
+                    let early = step.terminated && ep.actions.len() < t_max * ad;
+                    if early {
+                        return Err(AgentError::Other(format!(
+                            "{} needs episodes of exactly {t_max} steps; the task ended one early",
+                            V::NAME
+                        )));
+                    }
+                    current[i] = step.obs;
+                }
+                steps += m as u64;
+            }
+            debug_assert!(self.episodes[done..done + m]
+                .iter()
+                .all(|e| e.obs.len() == (t_max + 1) * od && e.goals.len() == t_max * gd));
+            done += m;
+        }
+        Ok(steps)
+    }
+
+    /// Stores the new episodes and updates the normaliser from transitions sampled (with
+    /// relabelling) from them alone, as baselines does.
+    fn store_episodes(&mut self, envs: &VecEnv) {
+        self.recent.clear();
+        for ep in &self.episodes {
+            self.replay.store(ep, &mut self.rng);
+            self.recent.store(ep, &mut self.rng);
+        }
+        let n = self.spec.max_episode_steps * self.episodes.len();
+        self.recent.sample(
+            n,
+            &self.config.her,
+            envs.first(),
+            &mut self.rng,
+            &mut self.batch,
+        );
+        self.nets.o_norm.update(&self.batch.obs);
+        self.nets.g_norm.update(&self.batch.goals);
+    }
+
+    /// One gradient step on a batch sampled from the replay buffer.
+    fn train_batch(&mut self, envs: &VecEnv) -> Result<(), AgentError> {
+        self.replay.sample(
+            self.config.batch_size,
+            &self.config.her,
+            envs.first(),
+            &mut self.rng,
+            &mut self.batch,
+        );
+        let b = &self.batch;
+        self.nets
+            .update(
+                &self.settings,
+                &b.obs,
+                &b.next_obs,
+                &b.goals,
+                &b.actions,
+                &b.rewards,
+                &mut self.scratch,
+            )
+            .map(|_| ())
+            .map_err(AgentError::Diverged)
+    }
+}
+
+impl<V: Variant> Agent for DdpgAgent<V> {
+    fn act(&mut self, obs: &Obs, mode: ActMode, action: &mut [f32]) -> Result<(), AgentError> {
+        let u = self.greedy_actions(&obs.observation, &obs.desired_goal, 1)?;
+        action.copy_from_slice(&u);
+        if mode == ActMode::Explore {
+            self.explore(action);
+        }
+        Ok(())
+    }
+
+    fn train_epoch(
+        &mut self,
+        envs: &mut VecEnv,
+        plan: &EpochPlan,
+    ) -> Result<EpochStats, AgentError> {
+        let cycles = self.config.cycles_per_epoch(plan.episodes);
+        let mut stats = EpochStats::default();
+        for _ in 0..cycles {
+            stats.env_steps += self.rollout(envs)?;
+            stats.episodes += self.episodes.len() as u64;
+            self.store_episodes(envs);
+            for _ in 0..self.config.n_batches {
+                self.train_batch(envs)?;
+                stats.gradient_steps += 1;
+            }
+            self.nets.update_targets(self.config.polyak as f32);
+        }
+        Ok(stats)
+    }
+
+    fn save(&self, path: &Path) -> Result<(), AgentError> {
+        let saved = SavedAgent::<V> {
+            format: SAVE_FORMAT.into(),
+            agent_type: V::NAME.into(),
+            gadrl_version: gadrl_core::VERSION.into(),
+            config: self.config.clone(),
+            spec: self.spec.clone(),
+            actor: self.nets.actor.snapshot(),
+            critic: self.nets.critic.snapshot(),
+            actor_target: self.nets.actor_target.snapshot(),
+            critic_target: self.nets.critic_target.snapshot(),
+            o_norm: self.nets.o_norm.snapshot(),
+            g_norm: self.nets.g_norm.snapshot(),
+        };
+        let io = |e: std::io::Error| AgentError::Io {
+            context: format!("saving the agent to {}", path.display()),
+            source: e,
+        };
+        let bytes = serde_json::to_vec(&saved).map_err(|e| io(std::io::Error::other(e)))?;
+        write_atomic(path, &bytes).map_err(io)
+    }
+
+    fn load(&mut self, path: &Path) -> Result<(), AgentError> {
+        let io = |e: std::io::Error| AgentError::Io {
+            context: format!("loading the agent from {}", path.display()),
+            source: e,
+        };
+        let bytes = std::fs::read(path).map_err(io)?;
+        let saved: SavedAgent<V> = serde_json::from_slice(&bytes).map_err(|e| {
+            AgentError::Other(format!(
+                "{}: not a saved {} agent: {e}",
+                path.display(),
+                V::NAME
+            ))
+        })?;
+        if saved.format != SAVE_FORMAT || saved.agent_type != V::NAME {
+            return Err(AgentError::Other(format!(
+                "{}: format {} of type {}, expected {SAVE_FORMAT} of type {}",
+                path.display(),
+                saved.format,
+                saved.agent_type,
+                V::NAME
+            )));
+        }
+        let dims = |s: &EnvSpec| (s.obs_dim, s.goal_dim, s.action_dim);
+        if dims(&saved.spec) != dims(&self.spec) {
+            return Err(AgentError::Other(format!(
+                "{}: saved for (obs, goal, action) = {:?}, this task has {:?}",
+                path.display(),
+                dims(&saved.spec),
+                dims(&self.spec)
+            )));
+        }
+        let shape = |e: gadrl_nn::NnError| AgentError::Other(format!("{}: {e}", path.display()));
+        let mut fresh = Self::new(&saved.config, &self.spec, 0)?;
+        fresh.nets.actor.restore(&saved.actor).map_err(shape)?;
+        fresh.nets.critic.restore(&saved.critic).map_err(shape)?;
+        fresh
+            .nets
+            .actor_target
+            .restore(&saved.actor_target)
+            .map_err(shape)?;
+        fresh
+            .nets
+            .critic_target
+            .restore(&saved.critic_target)
+            .map_err(shape)?;
+        fresh.nets.o_norm.restore(&saved.o_norm).map_err(shape)?;
+        fresh.nets.g_norm.restore(&saved.g_norm).map_err(shape)?;
+        *self = fresh;
+        Ok(())
+    }
+}
+
+#[typetag::serde(name = "ddpg_her")]
+impl AgentConfig for DdpgConfig<WithHer> {
+    fn build(&self, spec: &EnvSpec, seed: u64) -> Result<Box<dyn Agent>, AgentError> {
+        Ok(Box::new(DdpgAgent::new(self, spec, seed)?))
+    }
+    fn n_envs(&self) -> usize {
+        self.rollout_batch_size
+    }
+    fn validate(&self) -> Result<(), ConfigError> {
+        DdpgConfig::validate(self)
+    }
+}
+
+#[typetag::serde(name = "ddpg")]
+impl AgentConfig for DdpgConfig<NoHer> {
+    fn build(&self, spec: &EnvSpec, seed: u64) -> Result<Box<dyn Agent>, AgentError> {
+        Ok(Box::new(DdpgAgent::new(self, spec, seed)?))
+    }
+    fn n_envs(&self) -> usize {
+        self.rollout_batch_size
+    }
+    fn validate(&self) -> Result<(), ConfigError> {
+        DdpgConfig::validate(self)
+    }
+}

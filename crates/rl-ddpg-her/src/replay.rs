@@ -1,0 +1,202 @@
+//! Episode replay with hindsight relabelling, as baselines' `ReplayBuffer` +
+//! `make_sample_her_transitions`: whole episodes stored (FIFO until full, then random
+//! slots), transitions sampled uniformly over (episode, t), goals relabelled, rewards
+//! recomputed with the task's `compute_reward`.
+
+use gadrl_core::Env;
+use rand::Rng;
+
+use crate::config::{HerConfig, HerStrategy};
+
+/// Dimensions of one episode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct EpisodeShape {
+    /// Steps per episode (T).
+    pub steps: usize,
+    /// Observation width.
+    pub obs: usize,
+    /// Goal width.
+    pub goal: usize,
+    /// Action width.
+    pub action: usize,
+}
+
+/// One episode being recorded: T+1 observations and achieved goals, T goals and actions.
+#[derive(Debug, Clone, Default)]
+pub struct Episode {
+    /// `T+1` observations, packed.
+    pub obs: Vec<f32>,
+    /// `T+1` achieved goals, packed.
+    pub achieved: Vec<f32>,
+    /// `T` desired goals, packed.
+    pub goals: Vec<f32>,
+    /// `T` actions, packed.
+    pub actions: Vec<f32>,
+}
+
+impl Episode {
+    /// Empties it for the next episode, keeping the allocations.
+    pub fn clear(&mut self) {
+        self.obs.clear();
+        self.achieved.clear();
+        self.goals.clear();
+        self.actions.clear();
+    }
+}
+
+/// A sampled batch of transitions, packed row-major, plus where each came from.
+#[derive(Debug, Clone, Default)]
+pub struct Transitions {
+    /// Rows sampled.
+    pub len: usize,
+    /// Observations at t.
+    pub obs: Vec<f32>,
+    /// Observations at t+1.
+    pub next_obs: Vec<f32>,
+    /// Goals (after relabelling).
+    pub goals: Vec<f32>,
+    /// Actions at t.
+    pub actions: Vec<f32>,
+    /// Rewards `compute_reward(achieved at t+1, goal)`.
+    pub rewards: Vec<f32>,
+    /// Source episode slot per row.
+    pub episode: Vec<usize>,
+    /// Step per row.
+    pub t: Vec<usize>,
+    /// The achieved-goal index (in 0..=T) whose value became the goal, if relabelled.
+    pub goal_from: Vec<Option<usize>>,
+}
+
+/// The replay buffer: `capacity` episodes of one shape.
+#[derive(Debug, Clone)]
+pub struct EpisodeReplay {
+    shape: EpisodeShape,
+    capacity: usize,
+    size: usize,
+    obs: Vec<f32>,
+    achieved: Vec<f32>,
+    goals: Vec<f32>,
+    actions: Vec<f32>,
+}
+
+impl EpisodeReplay {
+    /// Room for `capacity` episodes (at least one).
+    pub fn new(shape: EpisodeShape, capacity: usize) -> Self {
+        Self {
+            shape,
+            capacity: capacity.max(1),
+            size: 0,
+            obs: Vec::new(),
+            achieved: Vec::new(),
+            goals: Vec::new(),
+            actions: Vec::new(),
+        }
+    }
+
+    /// Forgets every episode, keeping the allocations.
+    pub fn clear(&mut self) {
+        self.size = 0;
+        self.obs.clear();
+        self.achieved.clear();
+        self.goals.clear();
+        self.actions.clear();
+    }
+
+    /// Episodes stored.
+    pub fn len(&self) -> usize {
+        self.size
+    }
+
+    /// Whether nothing is stored.
+    pub fn is_empty(&self) -> bool {
+        self.size == 0
+    }
+
+    /// The episode shape.
+    pub fn shape(&self) -> EpisodeShape {
+        self.shape
+    }
+
+    /// Stores one episode: in the next free slot, or a uniformly random one when full.
+    pub fn store(&mut self, ep: &Episode, rng: &mut impl Rng) {
+        let s = self.shape;
+        debug_assert_eq!(ep.obs.len(), (s.steps + 1) * s.obs);
+        if self.size < self.capacity {
+            self.size += 1;
+            self.obs.extend_from_slice(&ep.obs);
+            self.achieved.extend_from_slice(&ep.achieved);
+            self.goals.extend_from_slice(&ep.goals);
+            self.actions.extend_from_slice(&ep.actions);
+            return;
+        }
+        let slot = rng.gen_range(0..self.capacity);
+        let put = |dst: &mut Vec<f32>, src: &[f32]| {
+            let n = src.len();
+            dst[slot * n..(slot + 1) * n].copy_from_slice(src);
+        };
+        put(&mut self.obs, &ep.obs);
+        put(&mut self.achieved, &ep.achieved);
+        put(&mut self.goals, &ep.goals);
+        put(&mut self.actions, &ep.actions);
+    }
+
+    /// Samples `n` transitions into `out` (reusing its allocations), relabelling goals per
+    /// `her` and recomputing rewards with `env`.
+    pub fn sample(
+        &self,
+        n: usize,
+        her: &HerConfig,
+        env: &dyn Env,
+        rng: &mut impl Rng,
+        out: &mut Transitions,
+    ) {
+        let s = self.shape;
+        let (t_max, od, gd, ad) = (s.steps, s.obs, s.goal, s.action);
+        let p = her.relabel_probability();
+        let n = if self.size == 0 || t_max == 0 { 0 } else { n };
+        out.len = n;
+        for v in [&mut out.obs, &mut out.next_obs] {
+            v.clear();
+        }
+        out.goals.clear();
+        out.actions.clear();
+        out.episode.clear();
+        out.t.clear();
+        out.goal_from.clear();
+        let mut achieved_next = Vec::with_capacity(n * gd);
+        for _ in 0..n {
+            let e = rng.gen_range(0..self.size);
+            let t = rng.gen_range(0..t_max);
+            let obs_at = |k: usize| &self.obs[(e * (t_max + 1) + k) * od..][..od];
+            let ag_at = |k: usize| &self.achieved[(e * (t_max + 1) + k) * gd..][..gd];
+            out.obs.extend_from_slice(obs_at(t));
+            out.next_obs.extend_from_slice(obs_at(t + 1));
+            out.actions
+                .extend_from_slice(&self.actions[(e * t_max + t) * ad..][..ad]);
+            achieved_next.extend_from_slice(ag_at(t + 1));
+            let from = if p > 0.0 && rng.gen::<f64>() < p {
+                match her.strategy {
+                    // Baselines: t + 1 + floor(U·(T − t)), a later step in (t, T].
+                    HerStrategy::Future => Some(t + 1 + rng.gen_range(0..t_max - t)),
+                    HerStrategy::Final => Some(t_max),
+                    HerStrategy::Episode => Some(rng.gen_range(1..=t_max)),
+                    HerStrategy::None => None,
+                }
+            } else {
+                None
+            };
+            match from {
+                Some(k) => out.goals.extend_from_slice(ag_at(k)),
+                None => out
+                    .goals
+                    .extend_from_slice(&self.goals[(e * t_max + t) * gd..][..gd]),
+            }
+            out.episode.push(e);
+            out.t.push(t);
+            out.goal_from.push(from);
+        }
+        out.rewards.clear();
+        out.rewards.resize(n, 0.0);
+        env.compute_rewards(&achieved_next, &out.goals, &mut out.rewards);
+    }
+}

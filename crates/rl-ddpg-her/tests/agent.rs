@@ -1,0 +1,183 @@
+//! The agent's pieces on fixed weights: critic targets, the once-per-cycle target update,
+//! save/load, divergence.
+
+use gadrl_core::{
+    ActMode, Agent, AgentError, EnvConfig, EnvSpec, EpochPlan, Obs, StopRule, TrainError, Trainer,
+    TrainerConfig, VecEnv,
+};
+use gadrl_ddpg_her::{DdpgAgent, DdpgHerConfig, WithHer};
+use gadrl_tasks::PointReachConfig;
+
+fn spec() -> EnvSpec {
+    PointReachConfig::default().build(0).unwrap().spec().clone()
+}
+
+fn small(hidden: Vec<usize>) -> DdpgHerConfig {
+    DdpgHerConfig {
+        hidden,
+        batch_size: 32,
+        n_batches: 3,
+        ..DdpgHerConfig::default()
+    }
+}
+
+/// Sets the target critic to `Q'(·) = w·relu(g_n[0]) + c` (hidden [1]; critic input is
+/// `[u/max_u (3), o_n (3), g_n (3)]`).
+fn fix_target_critic(agent: &mut DdpgAgent<WithHer>, w: f32, c: f32) {
+    agent.networks_mut().critic_target.update_params(|p| {
+        p[0].iter_mut().for_each(|x| *x = 0.0);
+        p[0][6] = 1.0;
+        p[1][0] = 0.0;
+        p[2][0] = w;
+        p[3][0] = c;
+    });
+}
+
+#[test]
+fn critic_target_equals_the_hand_value_and_its_clip_follows_gamma() {
+    let mut agent = DdpgAgent::<WithHer>::new(&small(vec![1]), &spec(), 0).unwrap();
+    fix_target_critic(&mut agent, 2.0, -3.0);
+    let s = agent.update_settings();
+    assert_eq!(s.clip_return, 50.0, "1/(1 − 0.98)");
+    // Normaliser untouched: o_n = o, g_n = g (inside the clip).
+    let next_obs = [0.1, 0.2, 0.3, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let goals = [0.5, 0.0, 0.0, -0.4, 0.0, 0.0, 0.2, 0.0, 0.0];
+    let rewards = [-1.0, -1.0, 0.0];
+    let y = agent
+        .networks()
+        .critic_targets(&s, &next_obs, &goals, &rewards)
+        .unwrap();
+    // Q' = 2·relu(g0) − 3: 0.5 → −2, −0.4 → −3, 0.2 → −2.6.
+    let hand = [-1.0 + 0.98 * -2.0, -1.0 + 0.98 * -3.0, 0.98 * -2.6];
+    for (a, b) in y.iter().zip(hand) {
+        assert!((a - b).abs() < 1e-5, "{y:?} vs {hand:?}");
+    }
+    // Clipped below at −clip_return, above at 0.
+    fix_target_critic(&mut agent, 0.0, -100.0);
+    let y = agent
+        .networks()
+        .critic_targets(&s, &next_obs, &goals, &rewards)
+        .unwrap();
+    assert_eq!(y, vec![-50.0, -50.0, -50.0]);
+    fix_target_critic(&mut agent, 0.0, 3.0);
+    let y = agent
+        .networks()
+        .critic_targets(&s, &next_obs, &goals, &rewards)
+        .unwrap();
+    assert_eq!(y, vec![0.0, 0.0, 0.0]);
+    // A tuned gamma moves the clip: gamma 0.9 → clip_return 10.
+    let cfg = DdpgHerConfig {
+        gamma: 0.9,
+        ..small(vec![1])
+    };
+    let mut agent = DdpgAgent::<WithHer>::new(&cfg, &spec(), 0).unwrap();
+    fix_target_critic(&mut agent, 0.0, -100.0);
+    let s = agent.update_settings();
+    assert_eq!(s.clip_return, 10.0);
+    let y = agent
+        .networks()
+        .critic_targets(&s, &next_obs, &goals, &rewards)
+        .unwrap();
+    assert_eq!(y, vec![-10.0, -10.0, -10.0]);
+}
+
+#[test]
+fn target_networks_change_once_per_cycle_by_the_polyak_formula() {
+    let cfg = DdpgHerConfig {
+        n_cycles: Some(1),
+        ..small(vec![16])
+    };
+    let task = PointReachConfig::default();
+    let mut envs = VecEnv::from_config(&task, 2, 5).unwrap();
+    let mut agent = DdpgAgent::<WithHer>::new(&cfg, &spec(), 1).unwrap();
+    let before = agent.networks().critic_target.params().to_vec();
+    let before_actor = agent.networks().actor_target.params().to_vec();
+    let stats = agent
+        .train_epoch(
+            &mut envs,
+            &EpochPlan {
+                epoch: 1,
+                episodes: 20,
+            },
+        )
+        .unwrap();
+    assert_eq!(stats.gradient_steps, 3);
+    let n = agent.networks();
+    let check = |target: &[Vec<f32>], before: &[Vec<f32>], main: &[Vec<f32>]| {
+        let mut moved = false;
+        for ((t, b), m) in target
+            .iter()
+            .flatten()
+            .zip(before.iter().flatten())
+            .zip(main.iter().flatten())
+        {
+            let want = 0.95 * b + 0.05 * m;
+            assert!(
+                (t - want).abs() < 1e-6,
+                "target {t} vs polyak formula {want}"
+            );
+            moved |= (t - b).abs() > 1e-9;
+        }
+        assert!(moved, "the target moved");
+    };
+    check(n.critic_target.params(), &before, n.critic.params());
+    check(n.actor_target.params(), &before_actor, n.actor.params());
+}
+
+#[test]
+fn save_then_load_gives_identical_greedy_actions() {
+    let cfg = small(vec![32, 32]);
+    let task = PointReachConfig::default();
+    let mut envs = VecEnv::from_config(&task, 2, 5).unwrap();
+    let mut trained = DdpgAgent::<WithHer>::new(&cfg, &spec(), 3).unwrap();
+    trained
+        .train_epoch(
+            &mut envs,
+            &EpochPlan {
+                epoch: 1,
+                episodes: 20,
+            },
+        )
+        .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("agent.json");
+    trained.save(&path).unwrap();
+    let mut loaded = DdpgAgent::<WithHer>::new(&DdpgHerConfig::default(), &spec(), 99).unwrap();
+    loaded.load(&path).unwrap();
+    let (mut a, mut b) = ([0.0f32; 3], [0.0f32; 3]);
+    for i in 0..100 {
+        let x = i as f32 / 100.0;
+        let obs = Obs {
+            observation: vec![x - 0.5, 0.3 * x, -x],
+            achieved_goal: vec![x - 0.5, 0.3 * x, -x],
+            desired_goal: vec![0.2, -x, 0.5 * x],
+        };
+        trained.act(&obs, ActMode::Greedy, &mut a).unwrap();
+        loaded.act(&obs, ActMode::Greedy, &mut b).unwrap();
+        assert_eq!(a, b, "observation {i}");
+    }
+    // A file that is not a saved agent is an error, not a panic.
+    std::fs::write(&path, b"{\"format\": 3}").unwrap();
+    assert!(loaded.load(&path).is_err());
+}
+
+#[test]
+fn an_absurd_learning_rate_ends_the_run_with_diverged() {
+    let cfg = DdpgHerConfig {
+        critic_lr: 1e30,
+        actor_lr: 1e30,
+        ..small(vec![16])
+    };
+    let trainer = Trainer::new(TrainerConfig {
+        max_epochs: 3,
+        stop: StopRule::FirstReach { threshold: 0.85 },
+        ..TrainerConfig::default()
+    });
+    let err = trainer
+        .run(&PointReachConfig::default(), &cfg, 0, None, &mut |_| {})
+        .unwrap_err();
+    assert!(
+        matches!(err, TrainError::Agent(AgentError::Diverged(_))),
+        "{err}"
+    );
+}

@@ -1,0 +1,95 @@
+//! `gadrl tune` with the `train` objective: a diverging candidate becomes a failed
+//! evaluation and the tune goes on.
+
+use std::process::Command;
+
+#[test]
+fn a_diverging_candidate_is_a_failed_evaluation_and_the_tune_goes_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = dir.path().join("tune.toml");
+    std::fs::write(
+        &config,
+        r#"
+[tune]
+name = "diverge"
+optimizer = { type = "grid", points = 2 }
+max_epochs = 2
+space = [{ key = "critic_lr", low = 1e-3, high = 1e30, scale = "log" }]
+
+[objective]
+type = "train"
+n_test_episodes = 2
+task = { type = "point_reach" }
+agent = { type = "ddpg_her", hidden = [8], batch_size = 16, n_batches = 2 }
+"#,
+    )
+    .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_gadrl"))
+        .args(["tune", config.to_str().unwrap(), "--quiet", "--out"])
+        .arg(dir.path().join("out"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(dir.path().join("out/tune/evaluations.jsonl")).unwrap();
+    let records: Vec<serde_json::Value> = text
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(records.len(), 2);
+    let status = |lr_high: bool| {
+        records
+            .iter()
+            .find(|r| (r["hyperparams"]["critic_lr"].as_f64().unwrap() > 1.0) == lr_high)
+            .map(|r| r["status"]["kind"].as_str().unwrap().to_string())
+            .unwrap()
+    };
+    assert_eq!(status(true), "failed");
+    assert_eq!(status(false), "ok");
+    let failed = records
+        .iter()
+        .find(|r| r["status"]["kind"] == "failed")
+        .unwrap();
+    let reason = failed["status"]["reason"].as_str().unwrap();
+    assert!(reason.contains("diverged"), "{reason}");
+    assert!(failed["fitness"].is_null());
+    // The ok one trained its epochs and has a per-epoch curve.
+    let ok = records
+        .iter()
+        .find(|r| r["status"]["kind"] == "ok")
+        .unwrap();
+    assert_eq!(ok["runs"][0]["success"].as_array().unwrap().len(), 2);
+}
+
+#[test]
+fn a_space_key_the_agent_lacks_exits_2_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = dir.path().join("tune.toml");
+    std::fs::write(
+        &config,
+        r#"
+[tune]
+name = "bad-key"
+optimizer = { type = "random_search", evaluations = 2 }
+space = [{ key = "polyakk", low = 0.5, high = 1.0 }]
+
+[objective]
+type = "train"
+task = { type = "point_reach" }
+agent = { type = "ddpg_her" }
+"#,
+    )
+    .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_gadrl"))
+        .args(["tune", config.to_str().unwrap(), "--out"])
+        .arg(dir.path().join("out"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("polyakk"), "{err}");
+    assert!(!dir.path().join("out").exists());
+}
