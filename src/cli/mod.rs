@@ -1,6 +1,7 @@
 //! The `gadrl` command line.
 
 mod progress;
+mod train;
 mod tune;
 
 use std::path::PathBuf;
@@ -25,6 +26,37 @@ pub enum Command {
     /// Print every registered plugin (tasks, optimizers, fitnesses, objectives) with its
     /// fields and defaults.
     List,
+    /// Train one agent on one task: progress.csv, run.json and agent.json in
+    /// `<out>/<agent>/<task>/seed-<seed>/`.
+    Train {
+        /// Task type (see `gadrl list`), e.g. `point_reach`.
+        #[arg(long)]
+        task: String,
+        /// Agent type, e.g. `ddpg_her`.
+        #[arg(long)]
+        agent: String,
+        /// Set an agent field by key path, e.g. `--set polyak=0.8 --set her.k=8`.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Set a task field by key path, e.g. `--task-set reward=dense`.
+        #[arg(long = "task-set", value_name = "KEY=VALUE")]
+        task_set: Vec<String>,
+        /// Seed of the run.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Epoch cap.
+        #[arg(long, default_value_t = 50)]
+        max_epochs: u32,
+        /// Stop at the first epoch with test success at least this.
+        #[arg(long, default_value_t = 0.85)]
+        threshold: f64,
+        /// Results root.
+        #[arg(long, default_value = "results")]
+        out: PathBuf,
+        /// Print only the result.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Tune hyperparameters as a TOML file describes (DESIGN §3).
     Tune {
         /// The tune config.
@@ -91,5 +123,26 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             resume,
             quiet,
         } => tune::tune(&file, out, resume, quiet),
+        Command::Train {
+            task,
+            agent,
+            set,
+            task_set,
+            seed,
+            max_epochs,
+            threshold,
+            out,
+            quiet,
+        } => train::train(train::TrainArgs {
+            task,
+            agent,
+            set,
+            task_set,
+            seed,
+            max_epochs,
+            threshold,
+            out,
+            quiet,
+        }),
     }
 }

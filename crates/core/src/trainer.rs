@@ -5,6 +5,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use crate::seeds::derive_seed;
+use crate::Agent;
 use crate::{
     run_epochs, ActMode, AgentConfig, AgentError, ConfigError, EnvConfig, EnvError, EpochLimits,
     EpochPlan, EpochRecord, StopRule, TrainOutcome, VecEnv,
@@ -83,6 +84,19 @@ impl Trainer {
         bound: Option<u32>,
         on_epoch: &mut dyn FnMut(&EpochRecord),
     ) -> Result<TrainOutcome, TrainError> {
+        self.run_keeping_agent(task, agent, seed, bound, on_epoch)
+            .map(|(outcome, _)| outcome)
+    }
+
+    /// As [`Trainer::run`], and hands back the trained agent (to save it, say).
+    pub fn run_keeping_agent(
+        &self,
+        task: &dyn EnvConfig,
+        agent: &dyn AgentConfig,
+        seed: u64,
+        bound: Option<u32>,
+        on_epoch: &mut dyn FnMut(&EpochRecord),
+    ) -> Result<(TrainOutcome, Box<dyn Agent>), TrainError> {
         let start = Instant::now();
         let mut envs = VecEnv::from_config(task, agent.n_envs(), derive_seed(seed, "train", 0))?;
         let mut test_env = task.build(derive_seed(seed, "test", 0))?;
@@ -96,7 +110,7 @@ impl Trainer {
             run_to_cap: self.config.run_to_cap,
         };
         let mut first_test = true;
-        run_epochs(limits, &self.config.stop, |epoch| {
+        let outcome = run_epochs(limits, &self.config.stop, |epoch| {
             let plan = EpochPlan {
                 epoch,
                 episodes: spec.epoch_episodes,
@@ -134,6 +148,7 @@ impl Trainer {
             };
             on_epoch(&record);
             Ok::<_, TrainError>(record)
-        })
+        })?;
+        Ok((outcome, learner))
     }
 }

@@ -16,7 +16,7 @@ use crate::config::{DdpgConfig, NoHer, Variant, WithHer};
 use crate::replay::{Episode, EpisodeReplay, EpisodeShape, Transitions};
 use crate::update::{pack_rows, Networks, Scratch, UpdateSettings};
 
-/// The `format` field of a saved agent (documented in the crate README).
+/// The `format` field of a saved agent (layout in docs/results.md).
 pub const SAVE_FORMAT: &str = "gadrl-ddpg/1";
 
 /// A DDPG(+HER) learner for one task.
@@ -378,28 +378,23 @@ impl<V: Variant> Agent for DdpgAgent<V> {
     }
 }
 
-#[typetag::serde(name = "ddpg_her")]
-impl AgentConfig for DdpgConfig<WithHer> {
-    fn build(&self, spec: &EnvSpec, seed: u64) -> Result<Box<dyn Agent>, AgentError> {
-        Ok(Box::new(DdpgAgent::new(self, spec, seed)?))
-    }
-    fn n_envs(&self) -> usize {
-        self.rollout_batch_size
-    }
-    fn validate(&self) -> Result<(), ConfigError> {
-        DdpgConfig::validate(self)
-    }
+/// Registers `DdpgConfig<$variant>` as the agent type `$name` (typetag needs a literal).
+macro_rules! register_agent_type {
+    ($name:literal, $variant:ty) => {
+        #[typetag::serde(name = $name)]
+        impl AgentConfig for DdpgConfig<$variant> {
+            fn build(&self, spec: &EnvSpec, seed: u64) -> Result<Box<dyn Agent>, AgentError> {
+                Ok(Box::new(DdpgAgent::new(self, spec, seed)?))
+            }
+            fn n_envs(&self) -> usize {
+                self.rollout_batch_size
+            }
+            fn validate(&self) -> Result<(), ConfigError> {
+                DdpgConfig::validate(self)
+            }
+        }
+    };
 }
 
-#[typetag::serde(name = "ddpg")]
-impl AgentConfig for DdpgConfig<NoHer> {
-    fn build(&self, spec: &EnvSpec, seed: u64) -> Result<Box<dyn Agent>, AgentError> {
-        Ok(Box::new(DdpgAgent::new(self, spec, seed)?))
-    }
-    fn n_envs(&self) -> usize {
-        self.rollout_batch_size
-    }
-    fn validate(&self) -> Result<(), ConfigError> {
-        DdpgConfig::validate(self)
-    }
-}
+register_agent_type!("ddpg_her", WithHer);
+register_agent_type!("ddpg", NoHer);

@@ -1,0 +1,215 @@
+//! `gadrl train`: one agent on one task through the Trainer; progress.csv, run.json and the
+//! trained agent in `<out>/<agent>/<task>/seed-<k>/`.
+
+use std::fs::File;
+use std::io::{BufWriter, IsTerminal, Write};
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::Context;
+use gadrl_core::{
+    write_atomic, AgentConfig, EnvConfig, EpochRecord, Hyperparams, StopRule, Trainer,
+    TrainerConfig,
+};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::de::DeserializeOwned;
+use serde::Serialize;
+use serde_json::json;
+
+use super::CliError;
+use crate::input::InputError;
+
+/// Version of the run.json layout (docs/results.md).
+pub const RUN_SCHEMA: u32 = 1;
+
+/// What `gadrl train` was asked.
+pub(super) struct TrainArgs {
+    pub task: String,
+    pub agent: String,
+    pub set: Vec<String>,
+    pub task_set: Vec<String>,
+    pub seed: u64,
+    pub max_epochs: u32,
+    pub threshold: f64,
+    pub out: PathBuf,
+    pub quiet: bool,
+}
+
+/// A plugin of type `name` with its defaults, then `assignments` applied by key path.
+fn plugin<T: Serialize + DeserializeOwned>(
+    flag: &str,
+    name: &str,
+    assignments: &[String],
+    set_flag: &str,
+) -> Result<(T, Hyperparams), InputError> {
+    let base: T = serde_json::from_value(json!({ "type": name }))
+        .map_err(|e| InputError(format!("{flag} {name}: {e}")))?;
+    let mut hp = Hyperparams::new();
+    for a in assignments {
+        let (k, v) = Hyperparams::parse_assignment(a)
+            .map_err(|e| InputError(format!("{set_flag} {a}: {e}")))?;
+        hp.insert(k, v);
+    }
+    let configured = hp
+        .apply(&base)
+        .map_err(|e| InputError(format!("{set_flag}: {e}")))?;
+    Ok((configured, hp))
+}
+
+fn host() -> serde_json::Value {
+    json!({
+        "os": std::env::consts::OS,
+        "arch": std::env::consts::ARCH,
+        "cpus": std::thread::available_parallelism().map_or(1, |n| n.get()),
+        "rayon_threads": rayon::current_num_threads(),
+    })
+}
+
+pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
+    // Everything about the input is checked before a file is written.
+    let (task, task_hp): (Box<dyn EnvConfig>, _) =
+        plugin("--task", &args.task, &args.task_set, "--task-set")?;
+    let (agent, agent_hp): (Box<dyn AgentConfig>, _) =
+        plugin("--agent", &args.agent, &args.set, "--set")?;
+    task.validate()
+        .map_err(|e| InputError(format!("--task-set: {e}")))?;
+    agent
+        .validate()
+        .map_err(|e| InputError(format!("--set: {e}")))?;
+    let trainer = Trainer::new(TrainerConfig {
+        max_epochs: args.max_epochs,
+        stop: StopRule::FirstReach {
+            threshold: args.threshold,
+        },
+        ..TrainerConfig::default()
+    });
+    trainer
+        .config
+        .validate()
+        .map_err(|e| InputError(format!("--max-epochs/--threshold: {e}")))?;
+    let dir = args
+        .out
+        .join(&args.agent)
+        .join(&args.task)
+        .join(format!("seed-{}", args.seed));
+    std::fs::create_dir_all(&dir).map_err(|e| {
+        InputError(format!(
+            "--out: cannot write results to {}: {e}",
+            dir.display()
+        ))
+    })?;
+
+    let progress_path = dir.join("progress.csv");
+    let mut csv = BufWriter::new(
+        File::create(&progress_path)
+            .with_context(|| format!("creating {}", progress_path.display()))?,
+    );
+    writeln!(
+        csv,
+        "epoch,env_steps,episodes,gradient_steps,wall_s,test_success_rate,test_mean_return"
+    )
+    .context("writing progress.csv")?;
+    csv.flush().context("writing progress.csv")?;
+
+    let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
+        let bar = ProgressBar::new(u64::from(args.max_epochs));
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:30}] epoch {pos}/{len}, ETA {eta} {msg}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+        );
+        bar
+    });
+    let mut csv_error: Option<std::io::Error> = None;
+    let start = Instant::now();
+    let mut on_epoch = |r: &EpochRecord| {
+        let line = writeln!(
+            csv,
+            "{},{},{},{},{:.3},{},{}",
+            r.epoch,
+            r.env_steps,
+            r.episodes,
+            r.gradient_steps,
+            r.wall_s,
+            r.test_success_rate,
+            r.test_mean_return
+        )
+        .and_then(|()| csv.flush());
+        if let Err(e) = line {
+            csv_error.get_or_insert(e);
+        }
+        match &bar {
+            Some(bar) => {
+                bar.set_position(u64::from(r.epoch));
+                bar.set_message(format!("success {:.2}", r.test_success_rate));
+            }
+            None if !args.quiet => eprintln!(
+                "epoch {}: success {:.2}, return {:.1}, {:.1} s",
+                r.epoch, r.test_success_rate, r.test_mean_return, r.wall_s
+            ),
+            None => {}
+        }
+    };
+    let result = trainer.run_keeping_agent(
+        task.as_ref(),
+        agent.as_ref(),
+        args.seed,
+        None,
+        &mut on_epoch,
+    );
+    if let Some(bar) = &bar {
+        bar.finish_and_clear();
+    }
+    if let Some(e) = csv_error {
+        return Err(anyhow::Error::new(e).context("writing progress.csv").into());
+    }
+    let (outcome, learner) = result.context("training failed")?;
+
+    let saved = learner.save(&dir.join("agent.json"));
+    let mut hyperparams = serde_json::Map::new();
+    for (k, v) in agent_hp.iter() {
+        hyperparams.insert(k.to_string(), v.clone());
+    }
+    let mut task_set = serde_json::Map::new();
+    for (k, v) in task_hp.iter() {
+        task_set.insert(k.to_string(), v.clone());
+    }
+    let run = json!({
+        "schema": RUN_SCHEMA,
+        "gadrl_version": gadrl_core::VERSION,
+        "git_revision": option_env!("GADRL_GIT_REVISION"),
+        "seed": args.seed,
+        "config": {
+            "task": &task,
+            "agent": &agent,
+            "trainer": { "max_epochs": args.max_epochs, "stop": trainer.config.stop, "n_test_episodes": trainer.config.n_test_episodes },
+        },
+        "hyperparams": hyperparams,
+        "task_set": task_set,
+        "host": host(),
+        "outcome": {
+            "epochs_to_target": outcome.epochs_to_target,
+            "epochs_run": outcome.records.len(),
+            "final_success_rate": outcome.records.last().map(|r| r.test_success_rate),
+            "wall_s": start.elapsed().as_secs_f64(),
+        },
+        "agent_file": saved.as_ref().ok().map(|_| "agent.json"),
+    });
+    let bytes = serde_json::to_vec_pretty(&run).context("serialising run.json")?;
+    write_atomic(&dir.join("run.json"), &bytes).context("writing run.json")?;
+    if let Err(e) = saved {
+        eprintln!("warning: the trained agent was not saved: {e}");
+    }
+    match outcome.epochs_to_target {
+        Some(e) => println!("reached success ≥ {} at epoch {e}", args.threshold),
+        None => println!(
+            "did not reach success ≥ {} in {} epochs",
+            args.threshold,
+            outcome.records.len()
+        ),
+    }
+    println!("results in {}", dir.display());
+    Ok(())
+}

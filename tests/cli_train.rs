@@ -1,0 +1,112 @@
+//! `gadrl train`: result files, and bad input rejected before anything is written.
+
+use std::process::Command;
+
+fn gadrl(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_gadrl"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn train_writes_progress_run_and_agent() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let o = gadrl(&[
+        "train",
+        "--task",
+        "point_reach",
+        "--agent",
+        "ddpg_her",
+        "--set",
+        "hidden=[8]",
+        "--set",
+        "n_batches=2",
+        "--set",
+        "batch_size=16",
+        "--task-set",
+        "reward=dense",
+        "--max-epochs",
+        "2",
+        "--seed",
+        "4",
+        "--quiet",
+        "--out",
+        out,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let run_dir = dir.path().join("ddpg_her/point_reach/seed-4");
+    let csv = std::fs::read_to_string(run_dir.join("progress.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(
+        lines[0],
+        "epoch,env_steps,episodes,gradient_steps,wall_s,test_success_rate,test_mean_return"
+    );
+    assert_eq!(lines.len(), 3, "{csv}");
+    assert!(lines[2].starts_with("2,2000,40,40,"), "{csv}");
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run_dir.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run["schema"], 1);
+    assert_eq!(run["seed"], 4);
+    assert_eq!(run["config"]["agent"]["hidden"], serde_json::json!([8]));
+    assert_eq!(run["config"]["task"]["reward"], "dense");
+    assert_eq!(run["hyperparams"]["n_batches"], 2);
+    assert_eq!(run["outcome"]["epochs_run"], 2);
+    assert!(run_dir.join("agent.json").exists());
+}
+
+#[test]
+fn bad_train_input_exits_2_naming_it_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("res");
+    let cases: [(&[&str], &str); 4] = [
+        (
+            &[
+                "--task",
+                "point_reach",
+                "--agent",
+                "ddpg_her",
+                "--set",
+                "polyakk=0.5",
+            ],
+            "polyakk",
+        ),
+        (
+            &[
+                "--task",
+                "point_reach",
+                "--agent",
+                "ddpg_her",
+                "--set",
+                "gamma=1.5",
+            ],
+            "gamma",
+        ),
+        (
+            &["--task", "point_reach", "--agent", "ppo_nope"],
+            "ppo_nope",
+        ),
+        (
+            &[
+                "--task",
+                "point_reach",
+                "--agent",
+                "ddpg",
+                "--task-set",
+                "dim=0",
+            ],
+            "dim",
+        ),
+    ];
+    for (args, key) in cases {
+        let mut all = vec!["train"];
+        all.extend_from_slice(args);
+        all.extend_from_slice(&["--out", out.to_str().unwrap()]);
+        let o = gadrl(&all);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(key), "{args:?}: {err}");
+        assert!(!out.exists(), "{args:?} wrote results");
+    }
+}
