@@ -6,6 +6,7 @@ use dfdx::prelude::*;
 
 use crate::{Mlp, NnError};
 
+/// The one copy dfdx requires: a tensor owns its storage.
 fn rows_of(
     net: &Mlp,
     x: &[f32],
@@ -23,7 +24,17 @@ fn rows_of(
 
 /// `net(x)` for `rows` packed rows.
 pub fn forward(net: &Mlp, x: &[f32], rows: usize) -> Result<Vec<f32>, NnError> {
-    Ok(net.forward(rows_of(net, x, rows)?).as_vec())
+    let mut out = Vec::new();
+    forward_into(net, x, rows, &mut out)?;
+    Ok(out)
+}
+
+/// `net(x)` into `out` (resized; its allocation reused).
+pub fn forward_into(net: &Mlp, x: &[f32], rows: usize, out: &mut Vec<f32>) -> Result<(), NnError> {
+    let y = net.forward(rows_of(net, x, rows)?);
+    out.resize(rows * net.output_dim(), 0.0);
+    y.copy_into(out);
+    Ok(())
 }
 
 /// The deterministic actor head: `max_u·tanh(actor(x))`.
@@ -33,7 +44,23 @@ pub fn deterministic_action(
     rows: usize,
     max_u: f32,
 ) -> Result<Vec<f32>, NnError> {
-    Ok((actor.forward(rows_of(actor, x, rows)?).tanh() * max_u).as_vec())
+    let mut out = Vec::new();
+    deterministic_action_into(actor, x, rows, max_u, &mut out)?;
+    Ok(out)
+}
+
+/// The deterministic actor head into `out` (resized; its allocation reused).
+pub fn deterministic_action_into(
+    actor: &Mlp,
+    x: &[f32],
+    rows: usize,
+    max_u: f32,
+    out: &mut Vec<f32>,
+) -> Result<(), NnError> {
+    let u = actor.forward(rows_of(actor, x, rows)?).tanh() * max_u;
+    out.resize(rows * actor.output_dim(), 0.0);
+    u.copy_into(out);
+    Ok(())
 }
 
 /// Gradient of `mean((net(x) − target)²)` into `grads` (shaped as the parameters); returns

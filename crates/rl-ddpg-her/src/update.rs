@@ -54,18 +54,28 @@ pub struct Scratch {
     g_n: Vec<f32>,
     actor_grads: Vec<Vec<f32>>,
     critic_grads: Vec<Vec<f32>>,
+    actor_in: Vec<f32>,
+    critic_in: Vec<f32>,
+    actions: Vec<f32>,
+    values: Vec<f32>,
+    targets: Vec<f32>,
 }
 
 /// Packs row-wise `[a_i, b_i, …]` from blocks of the given widths.
 pub fn pack_rows(blocks: &[(&[f32], usize)], rows: usize) -> Vec<f32> {
-    let width: usize = blocks.iter().map(|b| b.1).sum();
-    let mut out = Vec::with_capacity(rows * width);
+    let mut out = Vec::new();
+    pack_rows_into(&mut out, blocks, rows);
+    out
+}
+
+/// [`pack_rows`] into `out`, reusing its allocation.
+pub fn pack_rows_into(out: &mut Vec<f32>, blocks: &[(&[f32], usize)], rows: usize) {
+    out.clear();
     for r in 0..rows {
         for &(data, w) in blocks {
             out.extend_from_slice(&data[r * w..(r + 1) * w]);
         }
     }
-    out
 }
 
 /// The clipped critic target `clip(r + γ·q', −clip_return, 0)` (no terminal mask: the
@@ -85,18 +95,41 @@ impl Networks {
         goals_n: &[f32],
         rewards: &[f32],
     ) -> Result<Vec<f32>, gadrl_nn::NnError> {
+        let mut scratch = Scratch::default();
+        self.critic_targets_into(s, next_obs_n, goals_n, rewards, &mut scratch)?;
+        Ok(scratch.targets)
+    }
+
+    fn critic_targets_into(
+        &self,
+        s: &UpdateSettings,
+        next_obs_n: &[f32],
+        goals_n: &[f32],
+        rewards: &[f32],
+        sc: &mut Scratch,
+    ) -> Result<(), gadrl_nn::NnError> {
         let n = rewards.len();
         let (od, gd) = (self.o_norm.dim(), self.g_norm.dim());
         let ad = self.actor.output_dim();
-        let x2 = pack_rows(&[(next_obs_n, od), (goals_n, gd)], n);
-        let u2 = heads::deterministic_action(&self.actor_target, &x2, n, 1.0)?;
-        let xq2 = pack_rows(&[(&u2, ad), (next_obs_n, od), (goals_n, gd)], n);
-        let q2 = heads::forward(&self.critic_target, &xq2, n)?;
-        Ok(rewards
-            .iter()
-            .zip(&q2)
-            .map(|(&r, &q)| critic_target(r, q, s))
-            .collect())
+        pack_rows_into(&mut sc.actor_in, &[(next_obs_n, od), (goals_n, gd)], n);
+        heads::deterministic_action_into(
+            &self.actor_target,
+            &sc.actor_in,
+            n,
+            1.0,
+            &mut sc.actions,
+        )?;
+        let blocks = [(&sc.actions[..], ad), (next_obs_n, od), (goals_n, gd)];
+        pack_rows_into(&mut sc.critic_in, &blocks, n);
+        heads::forward_into(&self.critic_target, &sc.critic_in, n, &mut sc.values)?;
+        sc.targets.clear();
+        sc.targets.extend(
+            rewards
+                .iter()
+                .zip(&sc.values)
+                .map(|(&r, &q)| critic_target(r, q, s)),
+        );
+        Ok(())
     }
 
     /// One gradient step of critic and actor on a batch (observations, next observations,
@@ -125,10 +158,14 @@ impl Networks {
         self.o_norm.normalize_into(next_obs, &mut scratch.o2_n);
         self.g_norm.normalize_into(goals, &mut scratch.g_n);
 
-        let y = self
-            .critic_targets(s, &scratch.o2_n, &scratch.g_n, rewards)
-            .map_err(shape)?;
-        if y.iter().any(|v| !v.is_finite()) {
+        let (o2_n, g_n) = (
+            std::mem::take(&mut scratch.o2_n),
+            std::mem::take(&mut scratch.g_n),
+        );
+        let targets = self.critic_targets_into(s, &o2_n, &g_n, rewards, scratch);
+        (scratch.o2_n, scratch.g_n) = (o2_n, g_n);
+        targets.map_err(shape)?;
+        if scratch.targets.iter().any(|v| !v.is_finite()) {
             return Err("critic target is not finite".into());
         }
 
@@ -138,21 +175,33 @@ impl Networks {
         }
 
         // Critic loss: mean (Q(o, g, u/max_u) − y)².
-        let u_scaled: Vec<f32> = actions.iter().map(|a| a / s.max_u).collect();
-        let xq = pack_rows(
-            &[(&u_scaled, ad), (&scratch.o_n, od), (&scratch.g_n, gd)],
+        scratch.actions.clear();
+        scratch.actions.extend(actions.iter().map(|a| a / s.max_u));
+        let blocks = [
+            (&scratch.actions[..], ad),
+            (&scratch.o_n[..], od),
+            (&scratch.g_n[..], gd),
+        ];
+        pack_rows_into(&mut scratch.critic_in, &blocks, n);
+        let critic_loss = heads::squared_error_gradients(
+            &self.critic,
+            &scratch.critic_in,
+            &scratch.targets,
             n,
-        );
-        let critic_loss =
-            heads::squared_error_gradients(&self.critic, &xq, &y, n, &mut scratch.critic_grads)
-                .map_err(shape)?;
+            &mut scratch.critic_grads,
+        )
+        .map_err(shape)?;
 
         // Actor loss: −mean Q(o, g, π(o, g)) + action_l2·mean((π/max_u)²).
-        let xa = pack_rows(&[(&scratch.o_n, od), (&scratch.g_n, gd)], n);
+        pack_rows_into(
+            &mut scratch.actor_in,
+            &[(&scratch.o_n, od), (&scratch.g_n, gd)],
+            n,
+        );
         let actor_loss = heads::policy_gradients(
             &self.actor,
             &self.critic,
-            &xa,
+            &scratch.actor_in,
             n,
             s.action_l2,
             &mut scratch.actor_grads,
