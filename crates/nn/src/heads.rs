@@ -1,39 +1,53 @@
 //! The computations an actor-critic agent asks of its networks, on packed host rows:
 //! forward passes, the deterministic actor head `max_u·tanh(·)`, a squared-error regression
-//! step and the deterministic policy gradient through a critic. Callers stay free of dfdx.
+//! step and the deterministic policy gradient through a critic. Callers stay free of any
+//! tensor library; every buffer lives in a reused [`HeadWorkspace`].
 
-use dfdx::prelude::*;
+use crate::{Mlp, NnError, Trace, Workspace};
 
-use crate::{Mlp, NnError};
+/// Buffers the heads reuse from call to call.
+#[derive(Debug, Clone, Default)]
+pub struct HeadWorkspace {
+    first: Trace,
+    second: Trace,
+    ws: Workspace,
+    d_out: Vec<f32>,
+    d_in: Vec<f32>,
+    joined: Vec<f32>,
+    actions: Vec<f32>,
+}
 
-/// The one copy dfdx requires: a tensor owns its storage.
-fn rows_of(
-    net: &Mlp,
-    x: &[f32],
-    rows: usize,
-) -> Result<Tensor<(usize, usize), f32, crate::Device>, NnError> {
+fn check(net: &Mlp, x: &[f32], rows: usize) -> Result<(), NnError> {
     let cols = net.input_dim();
-    if x.len() != rows * cols {
-        return Err(NnError::Shape(format!(
+    if x.len() == rows * cols {
+        Ok(())
+    } else {
+        Err(NnError::Shape(format!(
             "{} values for {rows} rows of {cols}",
             x.len()
-        )));
+        )))
     }
-    Ok(net.device().tensor_from_vec(x.to_vec(), (rows, cols)))
 }
 
 /// `net(x)` for `rows` packed rows.
 pub fn forward(net: &Mlp, x: &[f32], rows: usize) -> Result<Vec<f32>, NnError> {
     let mut out = Vec::new();
-    forward_into(net, x, rows, &mut out)?;
+    forward_into(net, x, rows, &mut out, &mut HeadWorkspace::default())?;
     Ok(out)
 }
 
 /// `net(x)` into `out` (resized; its allocation reused).
-pub fn forward_into(net: &Mlp, x: &[f32], rows: usize, out: &mut Vec<f32>) -> Result<(), NnError> {
-    let y = net.forward(rows_of(net, x, rows)?);
-    out.resize(rows * net.output_dim(), 0.0);
-    y.copy_into(out);
+pub fn forward_into(
+    net: &Mlp,
+    x: &[f32],
+    rows: usize,
+    out: &mut Vec<f32>,
+    hw: &mut HeadWorkspace,
+) -> Result<(), NnError> {
+    check(net, x, rows)?;
+    net.forward_traced(x, rows, &mut hw.first);
+    out.clear();
+    out.extend_from_slice(hw.first.output());
     Ok(())
 }
 
@@ -45,7 +59,14 @@ pub fn deterministic_action(
     max_u: f32,
 ) -> Result<Vec<f32>, NnError> {
     let mut out = Vec::new();
-    deterministic_action_into(actor, x, rows, max_u, &mut out)?;
+    deterministic_action_into(
+        actor,
+        x,
+        rows,
+        max_u,
+        &mut out,
+        &mut HeadWorkspace::default(),
+    )?;
     Ok(out)
 }
 
@@ -56,10 +77,12 @@ pub fn deterministic_action_into(
     rows: usize,
     max_u: f32,
     out: &mut Vec<f32>,
+    hw: &mut HeadWorkspace,
 ) -> Result<(), NnError> {
-    let u = actor.forward(rows_of(actor, x, rows)?).tanh() * max_u;
-    out.resize(rows * actor.output_dim(), 0.0);
-    u.copy_into(out);
+    check(actor, x, rows)?;
+    actor.forward_traced(x, rows, &mut hw.first);
+    out.clear();
+    out.extend(hw.first.output().iter().map(|p| max_u * p.tanh()));
     Ok(())
 }
 
@@ -71,8 +94,9 @@ pub fn squared_error_gradients(
     target: &[f32],
     rows: usize,
     grads: &mut [Vec<f32>],
+    hw: &mut HeadWorkspace,
 ) -> Result<f32, NnError> {
-    let x = rows_of(net, x, rows)?;
+    check(net, x, rows)?;
     let outs = net.output_dim();
     if target.len() != rows * outs {
         return Err(NnError::Shape(format!(
@@ -80,19 +104,22 @@ pub fn squared_error_gradients(
             target.len()
         )));
     }
-    let y = net.device().tensor_from_vec(target.to_vec(), (rows, outs));
-    let loss = (net.forward(x.leaky_traced()) - y)
-        .square()
-        .mean::<Rank0, _>();
-    let value = loss.retaped::<NoneTape>().array();
-    net.gradients_into(&loss.backward(), grads);
-    Ok(value)
+    net.forward_traced(x, rows, &mut hw.first);
+    let n = (rows * outs) as f32;
+    let mut loss = 0.0f32;
+    hw.d_out.clear();
+    for (&y, &t) in hw.first.output().iter().zip(target) {
+        loss += (y - t) * (y - t);
+        hw.d_out.push(2.0 * (y - t) / n);
+    }
+    net.backward(&hw.first, &hw.d_out, Some(grads), None, &mut hw.ws);
+    Ok(loss / n)
 }
 
 /// The deterministic policy gradient: the gradient, with respect to the actor only, of
 /// `−mean critic([tanh(actor(x)), x]) + action_l2·mean(tanh(actor(x))²)` into `grads`;
 /// returns the loss. The critic's input is the scaled action `π/max_u = tanh(·)` followed by
-/// the actor's input row.
+/// the actor's input row; the critic's own weight gradients are not computed.
 pub fn policy_gradients(
     actor: &Mlp,
     critic: &Mlp,
@@ -100,25 +127,47 @@ pub fn policy_gradients(
     rows: usize,
     action_l2: f32,
     grads: &mut [Vec<f32>],
+    hw: &mut HeadWorkspace,
 ) -> Result<f32, NnError> {
     let act = actor.output_dim();
-    if critic.input_dim() != act + actor.input_dim() || critic.output_dim() != 1 {
+    let width = actor.input_dim();
+    if critic.input_dim() != act + width || critic.output_dim() != 1 {
         return Err(NnError::Shape(format!(
-            "critic {:?} does not take [action ({act}), actor input ({})] to one value",
-            critic.sizes(),
-            actor.input_dim()
+            "critic {:?} does not take [action ({act}), actor input ({width})] to one value",
+            critic.sizes()
         )));
     }
-    let x = rows_of(actor, x, rows)?;
-    let scaled = actor.forward(x.clone().leaky_traced()).tanh();
-    // π/max_u feeds both the critic and the penalty: split the tape so both paths reach it.
-    let (scaled, tape) = scaled.split_tape();
-    let q = critic.forward((scaled.clone().put_tape(tape), x).concat_along(Axis::<1>));
-    let penalty = scaled.leaky_traced().square().mean::<Rank0, _>() * action_l2;
-    let loss = q.mean::<Rank0, _>().negate() + penalty;
-    let value = loss.retaped::<NoneTape>().array();
-    actor.gradients_into(&loss.backward(), grads);
-    Ok(value)
+    check(actor, x, rows)?;
+    actor.forward_traced(x, rows, &mut hw.first);
+    hw.actions.clear();
+    hw.actions
+        .extend(hw.first.output().iter().map(|p| p.tanh()));
+    hw.joined.clear();
+    for r in 0..rows {
+        hw.joined
+            .extend_from_slice(&hw.actions[r * act..(r + 1) * act]);
+        hw.joined.extend_from_slice(&x[r * width..(r + 1) * width]);
+    }
+    critic.forward_traced(&hw.joined, rows, &mut hw.second);
+    let q_mean = hw.second.output().iter().sum::<f32>() / rows as f32;
+    let penalty_n = (rows * act) as f32;
+    let penalty = hw.actions.iter().map(|u| u * u).sum::<f32>() / penalty_n;
+
+    // d(loss)/dQ = −1/rows for every row; back through the critic to its input only.
+    hw.d_out.clear();
+    hw.d_out.resize(rows, -1.0 / rows as f32);
+    critic.backward(&hw.second, &hw.d_out, None, Some(&mut hw.d_in), &mut hw.ws);
+    // The action part of the critic's input gradient, plus the penalty's, through tanh.
+    hw.d_out.clear();
+    for r in 0..rows {
+        for j in 0..act {
+            let u = hw.actions[r * act + j];
+            let du = hw.d_in[r * (act + width) + j] + action_l2 * 2.0 * u / penalty_n;
+            hw.d_out.push(du * (1.0 - u * u));
+        }
+    }
+    actor.backward(&hw.first, &hw.d_out, Some(grads), None, &mut hw.ws);
+    Ok(-q_mean + action_l2 * penalty)
 }
 
 #[cfg(test)]
@@ -156,7 +205,16 @@ mod tests {
         let (actor, critic) = nets();
         let x = [0.2, -0.4, 0.7, -0.1, 0.3, 0.5];
         let mut g = actor.zeros_like_params();
-        let loss = policy_gradients(&actor, &critic, &x, 2, 0.5, &mut g).unwrap();
+        let loss = policy_gradients(
+            &actor,
+            &critic,
+            &x,
+            2,
+            0.5,
+            &mut g,
+            &mut HeadWorkspace::default(),
+        )
+        .unwrap();
         assert!((loss - actor_loss(&actor, &critic, &x, 2, 0.5)).abs() < 1e-5);
         let h = 1e-2;
         for (buf, idx) in [(0usize, 4usize), (0, 11), (1, 2), (2, 3), (3, 1)] {
@@ -176,6 +234,44 @@ mod tests {
     }
 
     #[test]
+    fn native_passes_equal_dfdx_autodiff() {
+        use dfdx::prelude::*;
+        let (_, critic) = nets();
+        let x: Vec<f32> = (0..15).map(|i| (i as f32 * 0.37).sin()).collect();
+        let mut trace = crate::Trace::default();
+        critic.forward_traced(&x, 3, &mut trace);
+        let reference = critic.forward(critic.batch(x.clone(), 3).unwrap());
+        for (a, b) in trace.output().iter().zip(reference.as_vec()) {
+            assert!((a - b).abs() < 1e-5, "forward {a} vs {b}");
+        }
+        // Gradients of sum(outputs²)/3 both ways.
+        let d_out: Vec<f32> = trace.output().iter().map(|y| 2.0 * y / 3.0).collect();
+        let mut native = critic.zeros_like_params();
+        let mut d_in = Vec::new();
+        critic.backward(
+            &trace,
+            &d_out,
+            Some(&mut native),
+            Some(&mut d_in),
+            &mut crate::Workspace::default(),
+        );
+        let input = critic.batch(x.clone(), 3).unwrap();
+        let grads = critic
+            .forward(input.clone().leaky_traced())
+            .square()
+            .mean::<Rank0, _>()
+            .backward();
+        let mut auto = critic.zeros_like_params();
+        critic.gradients_into(&grads, &mut auto);
+        for (a, b) in native.iter().flatten().zip(auto.iter().flatten()) {
+            assert!((a - b).abs() < 1e-5, "weight gradient {a} vs {b}");
+        }
+        for (a, b) in d_in.iter().zip(grads.get(&input).as_vec()) {
+            assert!((a - b).abs() < 1e-5, "input gradient {a} vs {b}");
+        }
+    }
+
+    #[test]
     fn squared_error_gradients_match_finite_differences() {
         let (_, critic) = nets();
         let x = [0.2, -0.4, 0.7, -0.1, 0.3, 0.5, 0.1, 0.0, -0.3, 0.9];
@@ -189,7 +285,9 @@ mod tests {
                 / 2.0
         };
         let mut g = critic.zeros_like_params();
-        let loss = squared_error_gradients(&critic, &x, &y, 2, &mut g).unwrap();
+        let loss =
+            squared_error_gradients(&critic, &x, &y, 2, &mut g, &mut HeadWorkspace::default())
+                .unwrap();
         assert!((loss - loss_of(&critic)).abs() < 1e-5);
         let h = 1e-2;
         for (buf, idx) in [(0usize, 7usize), (1, 3), (2, 5), (3, 0)] {

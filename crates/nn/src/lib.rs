@@ -2,20 +2,26 @@
 //! parameter buffers, the running normaliser and the deterministic actor head.
 //!
 //! The only crate that uses dfdx, so the hot path can be tuned (or the library swapped) in
-//! one place. What dfdx requires per update: every tensor op allocates its output, and a
-//! backward pass allocates one gradient buffer per parameter and per intermediate; that is
-//! all. Parameters live twice — in their dfdx tensors and in flat host buffers that Adam,
-//! Polyak averaging and save/load work on — and are copied into the tensors in place after
-//! each step (no allocation: the tensors' storage is not shared at that point).
+//! one place. The agents' hot path ([`heads`]) runs on [`native`]-style forward and backward
+//! passes over `matrixmultiply` with reused workspaces — no allocation per update — because
+//! dfdx allocates every op's output and every gradient and computes gradients for every
+//! tensor on the tape (including a critic's weights in the actor's step); the dfdx path
+//! (`Mlp::forward` with a tape) stays as the general tensor API and as the reference the
+//! native passes are tested against. Parameters live in flat host buffers (Adam, Polyak
+//! averaging, save/load and the native passes use them) and are copied into the dfdx
+//! tensors in place after each change.
 #![warn(missing_docs)]
 
 mod adam;
 pub mod heads;
 mod mlp;
+pub mod native;
 mod normalizer;
 
 pub use adam::{Adam, AdamSettings};
+pub use heads::HeadWorkspace;
 pub use mlp::{Activation, Batch, Mlp, MlpSnapshot, Tracked};
+pub use native::{Trace, Workspace};
 pub use normalizer::{Normalizer, NormalizerSnapshot};
 
 /// The dfdx device every network runs on.

@@ -82,6 +82,11 @@ impl Mlp {
         }
     }
 
+    /// Hidden activation.
+    pub fn activation(&self) -> Activation {
+        self.activation
+    }
+
     /// Layer widths, input first.
     pub fn sizes(&self) -> &[usize] {
         &self.sizes

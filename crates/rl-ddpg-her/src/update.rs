@@ -2,7 +2,7 @@
 //! loss, actor loss, both Adam steps (gradients of both computed before either is applied,
 //! as baselines does).
 
-use gadrl_nn::{heads, Adam, Mlp, Normalizer};
+use gadrl_nn::{heads, Adam, HeadWorkspace, Mlp, Normalizer};
 
 /// The networks and optimiser states one update changes or reads.
 pub struct Networks {
@@ -59,6 +59,7 @@ pub struct Scratch {
     actions: Vec<f32>,
     values: Vec<f32>,
     targets: Vec<f32>,
+    heads: HeadWorkspace,
 }
 
 /// Packs row-wise `[a_i, b_i, …]` from blocks of the given widths.
@@ -118,10 +119,17 @@ impl Networks {
             n,
             1.0,
             &mut sc.actions,
+            &mut sc.heads,
         )?;
         let blocks = [(&sc.actions[..], ad), (next_obs_n, od), (goals_n, gd)];
         pack_rows_into(&mut sc.critic_in, &blocks, n);
-        heads::forward_into(&self.critic_target, &sc.critic_in, n, &mut sc.values)?;
+        heads::forward_into(
+            &self.critic_target,
+            &sc.critic_in,
+            n,
+            &mut sc.values,
+            &mut sc.heads,
+        )?;
         sc.targets.clear();
         sc.targets.extend(
             rewards
@@ -189,6 +197,7 @@ impl Networks {
             &scratch.targets,
             n,
             &mut scratch.critic_grads,
+            &mut scratch.heads,
         )
         .map_err(shape)?;
 
@@ -205,6 +214,7 @@ impl Networks {
             n,
             s.action_l2,
             &mut scratch.actor_grads,
+            &mut scratch.heads,
         )
         .map_err(shape)?;
 
@@ -212,10 +222,6 @@ impl Networks {
             return Err(format!(
                 "losses not finite (critic {critic_loss}, actor {actor_loss})"
             ));
-        }
-        let finite = |g: &[Vec<f32>]| g.iter().flatten().all(|x| x.is_finite());
-        if !finite(&scratch.critic_grads) || !finite(&scratch.actor_grads) {
-            return Err("gradients not finite".into());
         }
 
         // Both Adam steps, from gradients taken before either network changed.
@@ -228,6 +234,7 @@ impl Networks {
         let (actor, adam, g) = (&mut self.actor, &mut self.actor_adam, &scratch.actor_grads);
         actor.update_params(|p| adam.step(p, g));
         if !self.critic.is_finite() || !self.actor.is_finite() {
+            // A non-finite gradient with finite losses shows up here, one step later.
             return Err("weights not finite after the Adam step".into());
         }
         Ok(UpdateStats {
