@@ -15,6 +15,9 @@
 
 pub use gadrl_core as core;
 pub use gadrl_ddpg_her as ddpg_her;
+/// The MuJoCo backend (feature `mujoco`).
+#[cfg(feature = "mujoco")]
+pub use gadrl_env_mujoco as env_mujoco;
 pub use gadrl_ga as ga;
 pub use gadrl_nn as nn;
 pub use gadrl_tasks as tasks;

@@ -91,8 +91,43 @@ fn objective(summary: &'static str, c: Box<dyn ObjectiveConfig>) -> PluginInfo {
     info(PluginKind::Objective, summary, &c)
 }
 
+/// The MuJoCo backend's tasks, when the build has the `mujoco` feature.
+#[cfg(feature = "mujoco")]
+fn mujoco_tasks() -> Vec<PluginInfo> {
+    use gadrl_env_mujoco as mj;
+    vec![
+        task(
+            "FetchReach-v4 in MuJoCo (Python bridge)",
+            Box::new(mj::MujocoFetchReachConfig::default()),
+        ),
+        task(
+            "FetchPush-v4 in MuJoCo (Python bridge)",
+            Box::new(mj::MujocoFetchPushConfig::default()),
+        ),
+        task(
+            "FetchSlide-v4 in MuJoCo (Python bridge)",
+            Box::new(mj::MujocoFetchSlideConfig::default()),
+        ),
+        task(
+            "FetchPickAndPlace-v4 in MuJoCo (Python bridge)",
+            Box::new(mj::MujocoFetchPickAndPlaceConfig::default()),
+        ),
+    ]
+}
+
+#[cfg(not(feature = "mujoco"))]
+fn mujoco_tasks() -> Vec<PluginInfo> {
+    Vec::new()
+}
+
 /// Every plugin this build registers, grouped by kind.
 pub fn plugins() -> Vec<PluginInfo> {
+    let mut all = builtin_plugins();
+    all.extend(mujoco_tasks());
+    all
+}
+
+fn builtin_plugins() -> Vec<PluginInfo> {
     use gadrl_tasks as tasks;
     vec![
         task(

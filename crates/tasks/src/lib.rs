@@ -14,12 +14,14 @@ pub mod aubo_reach;
 pub mod aubo_reach_random;
 pub mod episode;
 pub mod expert;
+pub mod fetch;
 pub mod goal;
 pub mod point_reach;
 
 pub use aubo_reach::{AuboReach, AuboReachConfig};
 pub use aubo_reach_random::{AuboReachRandom, AuboReachRandomConfig};
 pub use episode::Episode;
+pub use fetch::FetchKind;
 pub use goal::GoalRule;
 pub use point_reach::{PointReach, PointReachConfig};
 

@@ -1,0 +1,69 @@
+//! The MuJoCo backend end to end (feature `mujoco`): DDPG+HER learns the real FetchReach,
+//! and a Python without the packages gives the clear error.
+#![cfg(feature = "mujoco")]
+
+use std::process::Command;
+
+use gadrl::core::{StopRule, Trainer, TrainerConfig};
+use gadrl::ddpg_her::DdpgHerConfig;
+use gadrl::env_mujoco::MujocoFetchReachConfig;
+
+#[test]
+fn ddpg_her_defaults_reach_085_on_mujoco_fetch_reach_within_10_epochs() {
+    let trainer = Trainer::new(TrainerConfig {
+        max_epochs: 10,
+        stop: StopRule::FirstReach { threshold: 0.85 },
+        ..TrainerConfig::default()
+    });
+    let outcome = trainer
+        .run(
+            &MujocoFetchReachConfig::default(),
+            &DdpgHerConfig::default(),
+            0,
+            None,
+            &mut |r| {
+                eprintln!(
+                    "epoch {} success {:.2} ({:.1} s)",
+                    r.epoch, r.test_success_rate, r.wall_s
+                )
+            },
+        )
+        .expect("trains");
+    let reached = outcome
+        .epochs_to_target
+        .expect("reaches 0.85 within 10 epochs");
+    assert!(reached <= 10);
+}
+
+#[test]
+fn a_python_without_the_packages_exits_2_with_the_install_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let venv = dir.path().join("bare");
+    let made = Command::new("python3")
+        .args(["-m", "venv", "--without-pip"])
+        .arg(&venv)
+        .status()
+        .unwrap();
+    assert!(made.success());
+    let out = dir.path().join("results");
+    let o = Command::new(env!("CARGO_BIN_EXE_gadrl"))
+        .args([
+            "train",
+            "--task",
+            "mujoco.fetch_reach",
+            "--agent",
+            "ddpg_her",
+            "--out",
+        ])
+        .arg(&out)
+        .env("GADRL_PYTHON", venv.join("bin/python"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("pip install") && err.contains("mujoco==3.11.0"),
+        "{err}"
+    );
+    assert!(!out.exists());
+}
