@@ -110,3 +110,38 @@ fn bad_train_input_exits_2_naming_it_and_writes_nothing() {
         assert!(!out.exists(), "{args:?} wrote results");
     }
 }
+
+#[test]
+fn golden_record_writes_the_trajectory_layout() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let o = gadrl(&[
+        "golden",
+        "record",
+        "--task",
+        "point_reach",
+        "--seeds",
+        "2,5",
+        "--steps",
+        "7",
+        "--out",
+        out,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let doc: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("point_reach.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(doc["schema"], 1);
+    let runs = doc["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 2);
+    assert_eq!(runs[1]["seed"], 5);
+    assert_eq!(runs[0]["steps"].as_array().unwrap().len(), 7);
+    assert_eq!(runs[0]["actions"].as_array().unwrap().len(), 7);
+    assert_eq!(
+        runs[0]["reset"]["observation"],
+        serde_json::json!([0.0, 0.0, 0.0])
+    );
+    let bad = gadrl(&["golden", "record", "--task", "nope", "--out", out]);
+    assert_eq!(bad.status.code(), Some(2));
+}

@@ -67,3 +67,44 @@ fn a_python_without_the_packages_exits_2_with_the_install_line() {
     );
     assert!(!out.exists());
 }
+
+#[test]
+fn golden_record_starts_where_the_python_fixture_does() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_gadrl"))
+        .args([
+            "golden",
+            "record",
+            "--task",
+            "mujoco.fetch_reach",
+            "--seeds",
+            "0,1",
+            "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let read = |p: std::path::PathBuf| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+    };
+    let ours = read(dir.path().join("mujoco.fetch_reach.json"));
+    let python = read(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("crates/env-mujoco/tests/fixtures/fetch_reach.json"),
+    );
+    assert_eq!(ours["recorded_by"], "gadrl");
+    for run in 0..2 {
+        assert_eq!(ours["runs"][run]["steps"].as_array().unwrap().len(), 50);
+        for key in ["observation", "desired_goal"] {
+            let a = ours["runs"][run]["reset"][key].as_array().unwrap();
+            let b = python["runs"][run]["reset"][key].as_array().unwrap();
+            for (x, y) in a.iter().zip(b) {
+                assert!(
+                    (x.as_f64().unwrap() - y.as_f64().unwrap()).abs() < 1e-6,
+                    "seed {run} {key}"
+                );
+            }
+        }
+    }
+}

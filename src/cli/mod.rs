@@ -1,5 +1,6 @@
 //! The `gadrl` command line.
 
+mod golden;
 mod progress;
 mod train;
 mod tune;
@@ -57,6 +58,12 @@ pub enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Golden trajectories for comparing backends.
+    Golden {
+        /// What to do with them.
+        #[command(subcommand)]
+        action: GoldenAction,
+    },
     /// Tune hyperparameters as a TOML file describes (DESIGN §3).
     Tune {
         /// The tune config.
@@ -70,6 +77,26 @@ pub enum Command {
         /// Print only the result.
         #[arg(long)]
         quiet: bool,
+    },
+}
+
+/// `gadrl golden` subcommands.
+#[derive(Debug, Subcommand)]
+pub enum GoldenAction {
+    /// Record the reset observation and every step of seeded random actions.
+    Record {
+        /// Task type, e.g. `mujoco.fetch_push`.
+        #[arg(long)]
+        task: String,
+        /// Seeds, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "0")]
+        seeds: Vec<u64>,
+        /// Steps per run (default: the task's episode length).
+        #[arg(long)]
+        steps: Option<usize>,
+        /// Directory for `<task>.json`.
+        #[arg(long)]
+        out: PathBuf,
     },
 }
 
@@ -123,6 +150,15 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             resume,
             quiet,
         } => tune::tune(&file, out, resume, quiet),
+        Command::Golden {
+            action:
+                GoldenAction::Record {
+                    task,
+                    seeds,
+                    steps,
+                    out,
+                },
+        } => golden::record(&task, &seeds, steps, &out),
         Command::Train {
             task,
             agent,

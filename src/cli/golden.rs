@@ -1,0 +1,81 @@
+//! `gadrl golden record`: golden trajectories of any task through gadrl's Env, in the
+//! layout python/record_golden.py writes (docs/results.md), so backends can be compared.
+
+use std::path::Path;
+
+use anyhow::Context;
+use gadrl_core::{write_atomic, EnvConfig, Obs};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde_json::{json, Value};
+
+use super::CliError;
+use crate::input::InputError;
+
+fn obs_json(o: &Obs) -> Value {
+    json!({
+        "observation": o.observation,
+        "achieved_goal": o.achieved_goal,
+        "desired_goal": o.desired_goal,
+    })
+}
+
+pub(super) fn record(
+    task: &str,
+    seeds: &[u64],
+    steps: Option<usize>,
+    out: &Path,
+) -> Result<(), CliError> {
+    let config: Box<dyn EnvConfig> = serde_json::from_value(json!({ "type": task }))
+        .map_err(|e| InputError(format!("--task {task}: {e}")))?;
+    config
+        .validate()
+        .map_err(|e| InputError(format!("--task {task}: {e}")))?;
+    if seeds.is_empty() {
+        return Err(InputError("--seeds: give at least one seed".into()).into());
+    }
+    let mut env = config.build(0).context("building the task")?;
+    let spec = env.spec().clone();
+    let steps = steps.unwrap_or(spec.max_episode_steps);
+    let mut runs = Vec::new();
+    for &seed in seeds {
+        let reset = env.reset(Some(seed)).context("reset")?;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut actions = Vec::new();
+        let mut recorded = Vec::new();
+        for _ in 0..steps {
+            let a: Vec<f32> = spec
+                .action_low
+                .iter()
+                .zip(&spec.action_high)
+                .map(|(&l, &h)| rng.gen_range(l..=h))
+                .collect();
+            let s = env.step(&a).context("step")?;
+            let mut rec = obs_json(&s.obs);
+            rec["reward"] = json!(s.reward);
+            rec["is_success"] = json!(s.is_success);
+            rec["terminated"] = json!(s.terminated);
+            rec["truncated"] = json!(s.truncated);
+            recorded.push(rec);
+            actions.push(a);
+            if s.terminated || s.truncated {
+                break;
+            }
+        }
+        runs.push(json!({ "seed": seed, "actions": actions, "reset": obs_json(&reset), "steps": recorded }));
+    }
+    let doc = json!({
+        "schema": 1,
+        "task": task,
+        "recorded_by": "gadrl",
+        "versions": { "gadrl": gadrl_core::VERSION },
+        "runs": runs,
+    });
+    std::fs::create_dir_all(out)
+        .map_err(|e| InputError(format!("--out: cannot write {}: {e}", out.display())))?;
+    let path = out.join(format!("{task}.json"));
+    let bytes = serde_json::to_vec(&doc).context("serialising the trajectories")?;
+    write_atomic(&path, &bytes).with_context(|| format!("writing {}", path.display()))?;
+    println!("{} run(s) of {task} in {}", seeds.len(), path.display());
+    Ok(())
+}
