@@ -15,6 +15,7 @@ pub mod aubo_reach_random;
 pub mod episode;
 pub mod expert;
 pub mod fetch;
+pub mod fetch_expert;
 pub mod goal;
 pub mod point_reach;
 

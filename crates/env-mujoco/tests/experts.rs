@@ -1,0 +1,35 @@
+//! The Fetch experts of gadrl-tasks, from observations alone, on real MuJoCo.
+
+use gadrl_core::{Env, RewardKind};
+use gadrl_env_mujoco::python::interpreter;
+use gadrl_env_mujoco::FetchEnv;
+use gadrl_tasks::{fetch_expert, FetchKind};
+
+fn success_rate(kind: FetchKind, episodes: u64) -> f64 {
+    let expert = fetch_expert::expert(kind).expect("an expert");
+    let mut env = FetchEnv::new(kind, RewardKind::Sparse, &interpreter(None), kind.name()).unwrap();
+    let mut successes = 0;
+    for seed in 0..episodes {
+        let mut obs = env.reset(Some(1000 + seed)).unwrap();
+        let mut success = false;
+        for _ in 0..50 {
+            let step = env.step(&expert(&obs)).unwrap();
+            success = step.is_success;
+            obs = step.obs;
+        }
+        successes += usize::from(success);
+    }
+    successes as f64 / episodes as f64
+}
+
+#[test]
+fn experts_succeed_on_reach_push_and_pick_and_place() {
+    for kind in [FetchKind::Reach, FetchKind::Push, FetchKind::PickAndPlace] {
+        let rate = success_rate(kind, 50);
+        eprintln!("{kind:?}: {rate:.2}");
+        assert!(
+            rate >= 0.9,
+            "{kind:?} expert succeeded in {rate:.2} of 50 episodes"
+        );
+    }
+}
