@@ -7,14 +7,16 @@ use gadrl_core::{
     write_atomic, ActMode, Agent, AgentConfig, AgentError, ConfigError, EnvSpec, EpochPlan,
     EpochStats, Obs, VecEnv,
 };
-use gadrl_nn::{heads, Adam, AdamSettings, Mlp, MlpSnapshot, Normalizer, NormalizerSnapshot};
+use gadrl_nn::{
+    heads, Adam, AdamSettings, HeadWorkspace, Mlp, MlpSnapshot, Normalizer, NormalizerSnapshot,
+};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::config::{DdpgConfig, NoHer, Variant, WithHer};
 use crate::replay::{Episode, EpisodeReplay, EpisodeShape, Transitions};
-use crate::update::{pack_rows, Networks, Scratch, UpdateSettings};
+use crate::update::{pack_rows_into, Networks, Scratch, UpdateSettings};
 
 /// The `format` field of a saved agent (layout in docs/results.md).
 pub const SAVE_FORMAT: &str = "gadrl-ddpg/1";
@@ -29,8 +31,21 @@ pub struct DdpgAgent<V: Variant> {
     recent: EpisodeReplay,
     rng: ChaCha8Rng,
     scratch: Scratch,
+    act: ActScratch,
     batch: Transitions,
     episodes: Vec<Episode>,
+}
+
+/// Buffers of the acting path, reused every step.
+#[derive(Debug, Clone, Default)]
+struct ActScratch {
+    obs: Vec<f32>,
+    goals: Vec<f32>,
+    o_n: Vec<f32>,
+    g_n: Vec<f32>,
+    input: Vec<f32>,
+    actions: Vec<f32>,
+    heads: HeadWorkspace,
 }
 
 /// What a saved agent file holds.
@@ -115,6 +130,7 @@ impl<V: Variant> DdpgAgent<V> {
             nets,
             rng,
             scratch: Scratch::default(),
+            act: ActScratch::default(),
             batch: Transitions::default(),
             episodes: vec![Episode::default(); config.rollout_batch_size],
         })
@@ -147,14 +163,31 @@ impl<V: Variant> DdpgAgent<V> {
         goals: &[f32],
         rows: usize,
     ) -> Result<Vec<f32>, AgentError> {
+        let mut scratch = ActScratch::default();
+        scratch.obs.extend_from_slice(obs);
+        scratch.goals.extend_from_slice(goals);
+        self.policy(&mut scratch, rows)?;
+        Ok(scratch.actions)
+    }
+
+    /// Greedy actions for the rows packed in `s.obs` and `s.goals`, into `s.actions`,
+    /// reusing the scratch buffers (the rollout calls this every step).
+    fn policy(&self, s: &mut ActScratch, rows: usize) -> Result<(), AgentError> {
         let (od, gd) = (self.spec.obs_dim, self.spec.goal_dim);
-        let mut o_n = vec![0.0; obs.len()];
-        let mut g_n = vec![0.0; goals.len()];
-        self.nets.o_norm.normalize_into(obs, &mut o_n);
-        self.nets.g_norm.normalize_into(goals, &mut g_n);
-        let x = pack_rows(&[(&o_n, od), (&g_n, gd)], rows);
-        heads::deterministic_action(&self.nets.actor, &x, rows, self.settings.max_u)
-            .map_err(|e| AgentError::Other(e.to_string()))
+        s.o_n.resize(s.obs.len(), 0.0);
+        s.g_n.resize(s.goals.len(), 0.0);
+        self.nets.o_norm.normalize_into(&s.obs, &mut s.o_n);
+        self.nets.g_norm.normalize_into(&s.goals, &mut s.g_n);
+        pack_rows_into(&mut s.input, &[(&s.o_n, od), (&s.g_n, gd)], rows);
+        heads::deterministic_action_into(
+            &self.nets.actor,
+            &s.input,
+            rows,
+            self.settings.max_u,
+            &mut s.actions,
+            &mut s.heads,
+        )
+        .map_err(|e| AgentError::Other(e.to_string()))
     }
 
     /// Baselines' exploration: Gaussian noise of std `noise_eps·max_u`, clipped to ±max_u,
@@ -190,18 +223,23 @@ impl<V: Variant> DdpgAgent<V> {
                 current.push(obs);
             }
             for _ in 0..t_max {
-                let o: Vec<f32> = current
-                    .iter()
-                    .flat_map(|c| c.observation.iter().copied())
-                    .collect();
-                let g: Vec<f32> = current
-                    .iter()
-                    .flat_map(|c| c.desired_goal.iter().copied())
-                    .collect();
-                let mut u = self.greedy_actions(&o, &g, m)?;
-                for row in u.chunks_exact_mut(ad) {
-                    self.explore(row);
+                let mut act = std::mem::take(&mut self.act);
+                act.obs.clear();
+                act.goals.clear();
+                for c in &current {
+                    act.obs.extend_from_slice(&c.observation);
+                    act.goals.extend_from_slice(&c.desired_goal);
                 }
+                let policy = self.policy(&mut act, m);
+                let u = &mut act.actions;
+                if policy.is_ok() {
+                    for row in u.chunks_exact_mut(ad) {
+                        self.explore(row);
+                    }
+                }
+                self.act = act;
+                policy?;
+                let u = &self.act.actions;
                 for (i, env) in envs.envs_mut()[..m].iter_mut().enumerate() {
                     let action = &u[i * ad..(i + 1) * ad];
                     let step = env.step(action)?;
@@ -276,8 +314,25 @@ impl<V: Variant> DdpgAgent<V> {
 
 impl<V: Variant> Agent for DdpgAgent<V> {
     fn act(&mut self, obs: &Obs, mode: ActMode, action: &mut [f32]) -> Result<(), AgentError> {
-        let u = self.greedy_actions(&obs.observation, &obs.desired_goal, 1)?;
-        action.copy_from_slice(&u);
+        let mut act = std::mem::take(&mut self.act);
+        act.obs.clear();
+        act.obs.extend_from_slice(&obs.observation);
+        act.goals.clear();
+        act.goals.extend_from_slice(&obs.desired_goal);
+        let policy = self.policy(&mut act, 1);
+        let fits = act.actions.len() == action.len();
+        if fits {
+            action.copy_from_slice(&act.actions);
+        }
+        self.act = act;
+        policy?;
+        if !fits {
+            return Err(AgentError::Other(format!(
+                "action buffer of {} for {} action components",
+                action.len(),
+                self.spec.action_dim
+            )));
+        }
         if mode == ActMode::Explore {
             self.explore(action);
         }

@@ -181,3 +181,42 @@ fn an_absurd_learning_rate_ends_the_run_with_diverged() {
         "{err}"
     );
 }
+
+#[test]
+fn acting_with_reused_buffers_equals_a_fresh_forward_pass() {
+    let task = PointReachConfig::default();
+    let mut envs = VecEnv::from_config(&task, 2, 5).unwrap();
+    let mut agent = DdpgAgent::<WithHer>::new(&small(vec![32, 32]), &spec(), 3).unwrap();
+    agent
+        .train_epoch(
+            &mut envs,
+            &EpochPlan {
+                epoch: 1,
+                episodes: 20,
+            },
+        )
+        .unwrap();
+    let mut a = [0.0f32; 3];
+    for i in 0..50 {
+        let x = i as f32 / 50.0;
+        let obs = Obs {
+            observation: vec![x, -x, 0.1],
+            achieved_goal: vec![x, -x, 0.1],
+            desired_goal: vec![0.3 - x, x, -0.2],
+        };
+        agent.act(&obs, ActMode::Greedy, &mut a).unwrap();
+        let fresh = agent
+            .greedy_actions(&obs.observation, &obs.desired_goal, 1)
+            .unwrap();
+        assert_eq!(a.to_vec(), fresh, "observation {i}");
+        // A two-row batch in between must not leave anything behind.
+        let two = agent
+            .greedy_actions(
+                &[x, 0.0, 0.0, 0.0, x, 0.0],
+                &[0.1, 0.1, 0.1, -0.1, 0.0, 0.2],
+                2,
+            )
+            .unwrap();
+        assert_eq!(two.len(), 6);
+    }
+}
