@@ -6,7 +6,7 @@ use gadrl_env_mujoco::FetchEnv;
 use gadrl_tasks::{fetch_expert, FetchKind};
 
 fn success_rate(kind: FetchKind, episodes: u64) -> f64 {
-    let expert = fetch_expert::expert(kind).expect("an expert");
+    let expert = fetch_expert::expert(kind);
     let mut env = FetchEnv::new(kind, RewardKind::Sparse, &interpreter(None), kind.name()).unwrap();
     let mut successes = 0;
     for seed in 0..episodes {
@@ -32,4 +32,15 @@ fn experts_succeed_on_reach_push_and_pick_and_place() {
             "{kind:?} expert succeeded in {rate:.2} of 50 episodes"
         );
     }
+}
+
+#[test]
+fn the_slide_expert_sometimes_lands_the_puck() {
+    // Measured 0.30 over these episodes; a broken expert lands none.
+    let rate = success_rate(FetchKind::Slide, 30);
+    eprintln!("Slide: {rate:.2}");
+    assert!(
+        rate >= 0.2,
+        "slide expert succeeded in {rate:.2} of 30 episodes"
+    );
 }

@@ -104,13 +104,53 @@ pub fn pick_and_place(obs: &Obs) -> [f32; 4] {
     towards(p, [o[0], o[1], o[2]], 1.0)
 }
 
-/// The expert for `kind` (Slide has none yet: a puck must be struck, not pushed).
-pub fn expert(kind: FetchKind) -> Option<fn(&Obs) -> [f32; 4]> {
+/// Slide: line up behind the puck as for a push, then strike it at the speed that lets
+/// friction stop it near the goal (`v = √(2·μ·g·d)`, `SLIDE_DECEL` = μ·g), and keep clear
+/// while it slides; strike again if it stops short. A weak expert: about 30 % success on
+/// real MuJoCo (the strike speed to slide distance map is only roughly μ·g).
+pub fn slide(obs: &Obs) -> [f32; 4] {
+    let (p, o, g) = (grip(obs), object(obs), &obs.desired_goal);
+    let v = &obs.observation;
+    // Object velocity = relative velocity + gripper velocity (both ·dt in the observation).
+    let puck_speed = ((v[14] + v[20]).powi(2) + (v[15] + v[21]).powi(2)).sqrt() / crate::fetch::DT;
+    if puck_speed > 0.05 {
+        // Sliding: rise out of the way and wait.
+        return towards(p, [p[0], p[1], o[2] + CLEARANCE], 0.0);
+    }
+    let (dx, dy) = (g[0] - o[0], g[1] - o[1]);
+    let d = (dx * dx + dy * dy).sqrt();
+    if d < 0.02 {
+        return [0.0; 4];
+    }
+    let dir = [dx / d, dy / d];
+    let behind = [o[0] - dir[0] * 0.05, o[1] - dir[1] * 0.05, o[2]];
+    let (rx, ry) = (o[0] - p[0], o[1] - p[1]);
+    let along = rx * dir[0] + ry * dir[1];
+    let across = (rx * dir[1] - ry * dir[0]).abs();
+    if p[2] < o[2] + 0.02 && (0.03..0.08).contains(&along) && across < 0.01 {
+        let speed = (2.0 * SLIDE_DECEL * d).sqrt() * crate::fetch::DT / STEP;
+        let speed = speed.clamp(0.1, 1.0);
+        return [dir[0] * speed, dir[1] * speed, (o[2] - p[2]) / STEP, 0.0];
+    }
+    if dist_xy(p, behind) > 0.01 {
+        if p[2] < o[2] + CLEARANCE - 0.015 {
+            return towards(p, [p[0], p[1], o[2] + CLEARANCE], 0.0);
+        }
+        return towards(p, [behind[0], behind[1], o[2] + CLEARANCE], 0.0);
+    }
+    towards(p, [behind[0], behind[1], o[2]], 0.0)
+}
+
+/// Deceleration of the sliding puck the slide expert assumes (μ·g, m/s²).
+const SLIDE_DECEL: f32 = 1.0;
+
+/// The expert for `kind`.
+pub fn expert(kind: FetchKind) -> fn(&Obs) -> [f32; 4] {
     match kind {
-        FetchKind::Reach => Some(reach),
-        FetchKind::Push => Some(push),
-        FetchKind::PickAndPlace => Some(pick_and_place),
-        FetchKind::Slide => None,
+        FetchKind::Reach => reach,
+        FetchKind::Push => push,
+        FetchKind::PickAndPlace => pick_and_place,
+        FetchKind::Slide => slide,
     }
 }
 
