@@ -102,6 +102,10 @@ pub struct Workspace {
 
 impl Mlp {
     /// Forward pass on packed rows, keeping the activations in `trace`.
+    ///
+    /// # Panics
+    /// If `x` does not hold `rows` rows of the input width (the [`heads`](crate::heads)
+    /// check this and return [`NnError::Shape`](crate::NnError::Shape) instead).
     pub fn forward_traced(&self, x: &[f32], rows: usize, trace: &mut Trace) {
         let sizes = self.sizes();
         assert_eq!(
@@ -143,6 +147,9 @@ impl Mlp {
     /// Backward pass from `d_out` (gradient of the loss with respect to the last forward
     /// pass's output). Writes parameter gradients into `grads` when given, and the gradient
     /// with respect to the input into `d_input` when given.
+    ///
+    /// # Panics
+    /// If `d_out` or `grads` do not match the network and the trace's rows.
     pub fn backward(
         &self,
         trace: &Trace,
