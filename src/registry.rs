@@ -112,6 +112,10 @@ fn mujoco_tasks() -> Vec<PluginInfo> {
             "FetchPickAndPlace-v4 in MuJoCo (Python bridge)",
             Box::new(mj::MujocoFetchPickAndPlaceConfig::default()),
         ),
+        task(
+            "the paper's DoorOpening: reach the point by the handle (MJCF model, mujoco package)",
+            Box::new(mj::MujocoDoorReachConfig::default()),
+        ),
     ]
 }
 

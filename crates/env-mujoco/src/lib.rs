@@ -1,14 +1,17 @@
 //! gadrl's MuJoCo backend: the Gymnasium-Robotics v4 Fetch tasks (`mujoco.fetch_reach`,
-//! `mujoco.fetch_push`, `mujoco.fetch_slide`, `mujoco.fetch_pick_and_place`) stepped in real
-//! MuJoCo through an embedded Python interpreter (pyo3). The Python side is pinned in
+//! `mujoco.fetch_push`, `mujoco.fetch_slide`, `mujoco.fetch_pick_and_place`) and the paper's
+//! door task (`mujoco.door_reach`, an MJCF model of this repository) stepped in real MuJoCo
+//! through an embedded Python interpreter (pyo3). The Python side is pinned in
 //! `python/requirements-mujoco.txt`; the interpreter is `python3` unless `$GADRL_PYTHON` or
 //! a task's `python` field names another. The GIL is held only inside a reset or step, so
 //! envs stepped from several worker threads take turns in Python and run Rust in parallel.
 #![warn(missing_docs)]
 
+pub mod door;
 pub mod fetch;
 pub mod python;
 
+pub use door::{DoorEnv, MujocoDoorReachConfig};
 pub use fetch::{
     FetchEnv, MujocoFetchPickAndPlaceConfig, MujocoFetchPushConfig, MujocoFetchReachConfig,
     MujocoFetchSlideConfig,
@@ -21,5 +24,6 @@ pub fn plugin_names() -> &'static [&'static str] {
         "mujoco.fetch_push",
         "mujoco.fetch_slide",
         "mujoco.fetch_pick_and_place",
+        "mujoco.door_reach",
     ]
 }

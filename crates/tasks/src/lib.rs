@@ -12,6 +12,7 @@
 pub mod aubo;
 pub mod aubo_reach;
 pub mod aubo_reach_random;
+pub mod door;
 pub mod episode;
 pub mod expert;
 pub mod fetch;
