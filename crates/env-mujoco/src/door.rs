@@ -8,11 +8,11 @@ use gadrl_core::{
     check_action, ConfigError, Env, EnvConfig, EnvError, EnvSpec, Obs, RewardKind, Step,
 };
 use gadrl_tasks::{door as spec, GoalRule};
-use pyo3::buffer::PyBuffer;
 use pyo3::prelude::*;
 use pyo3::types::PyModule;
 use serde::{Deserialize, Serialize};
 
+use crate::fetch::read_array;
 use crate::python::{ensure_ready, interpreter};
 
 /// The door model.
@@ -35,17 +35,9 @@ pub struct DoorEnv {
 
 fn read(obj: &Bound<'_, PyAny>, key: &str, n: usize) -> Result<Vec<f32>, EnvError> {
     let item = obj.get_item(key).map_err(backend)?;
-    let buf =
-        PyBuffer::<f64>::get(&item).map_err(|e| backend(format!("{key}: not float64 ({e})")))?;
-    if buf.item_count() != n {
-        return Err(backend(format!(
-            "{key}: {} values, expected {n}",
-            buf.item_count()
-        )));
-    }
-    let mut v = vec![0.0f64; n];
-    buf.copy_to_slice(obj.py(), &mut v).map_err(backend)?;
-    Ok(v.into_iter().map(|x| x as f32).collect())
+    let mut out = Vec::with_capacity(n);
+    read_array(&item, n, key, &mut out)?;
+    Ok(out)
 }
 
 fn to_obs(obj: &Bound<'_, PyAny>) -> Result<Obs, EnvError> {

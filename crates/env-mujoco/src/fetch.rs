@@ -26,7 +26,7 @@ fn backend(e: impl std::fmt::Display) -> EnvError {
 }
 
 /// Copies a float64 numpy array (C-contiguous or not) into f32s, checking dtype and length.
-fn read_array(
+pub(crate) fn read_array(
     obj: &Bound<'_, PyAny>,
     expect: usize,
     what: &str,
