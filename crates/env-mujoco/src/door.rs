@@ -4,10 +4,8 @@
 
 use std::ffi::CString;
 
-use gadrl_core::{
-    check_action, ConfigError, Env, EnvConfig, EnvError, EnvSpec, Obs, RewardKind, Step,
-};
-use gadrl_tasks::{door as spec, GoalRule};
+use gadrl_core::{ConfigError, Env, EnvConfig, EnvError, EnvSpec, Obs, RewardKind, Step};
+use gadrl_tasks::{door as spec, Episode, GoalRule};
 use pyo3::prelude::*;
 use pyo3::types::PyModule;
 use serde::{Deserialize, Serialize};
@@ -29,8 +27,8 @@ pub struct DoorEnv {
     spec: EnvSpec,
     rule: GoalRule,
     door: Py<PyAny>,
-    steps: usize,
-    running: bool,
+    /// Step count and truncation at T (the door's own RNG lives in Python).
+    episode: Episode,
 }
 
 fn read(obj: &Bound<'_, PyAny>, key: &str, n: usize) -> Result<Vec<f32>, EnvError> {
@@ -73,8 +71,7 @@ impl DoorEnv {
             },
             rule: spec::reach_rule(reward),
             door,
-            steps: 0,
-            running: false,
+            episode: Episode::new(0),
         })
     }
 
@@ -102,16 +99,12 @@ impl Env for DoorEnv {
                 .map_err(backend)?;
             to_obs(&out)
         })?;
-        self.steps = 0;
-        self.running = true;
+        self.episode.begin(None);
         Ok(obs)
     }
 
     fn step(&mut self, action: &[f32]) -> Result<Step, EnvError> {
-        check_action(&self.spec, action)?;
-        if !self.running {
-            return Err(EnvError::NotRunning);
-        }
+        let action = self.episode.action(&self.spec, action)?;
         let a: Vec<f64> = action.iter().map(|&x| f64::from(x)).collect();
         let obs = Python::attach(|py| -> Result<Obs, EnvError> {
             let out = self
@@ -121,16 +114,8 @@ impl Env for DoorEnv {
                 .map_err(backend)?;
             to_obs(&out)
         })?;
-        self.steps += 1;
-        let truncated = self.steps >= self.spec.max_episode_steps;
-        self.running = !truncated;
-        Ok(Step {
-            reward: self.rule.reward(&obs.achieved_goal, &obs.desired_goal),
-            is_success: self.rule.is_success(&obs.achieved_goal, &obs.desired_goal),
-            obs,
-            terminated: false,
-            truncated,
-        })
+        let truncated = self.episode.advance(&self.spec);
+        Ok(self.rule.step(obs, false, truncated))
     }
 
     fn compute_reward(&self, achieved: &[f32], desired: &[f32]) -> f32 {

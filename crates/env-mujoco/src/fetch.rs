@@ -153,13 +153,7 @@ impl Env for FetchEnv {
         if terminated || truncated {
             self.running = false;
         }
-        Ok(Step {
-            reward: self.rule.reward(&obs.achieved_goal, &obs.desired_goal),
-            is_success: self.rule.is_success(&obs.achieved_goal, &obs.desired_goal),
-            obs,
-            terminated,
-            truncated,
-        })
+        Ok(self.rule.step(obs, terminated, truncated))
     }
 
     fn compute_reward(&self, achieved: &[f32], desired: &[f32]) -> f32 {

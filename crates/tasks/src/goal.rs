@@ -1,6 +1,6 @@
 //! Goal math shared by every task and backend: distance, sparse and dense rewards, success.
 
-use gadrl_core::RewardKind;
+use gadrl_core::{Obs, RewardKind, Step};
 use serde::{Deserialize, Serialize};
 
 /// Euclidean distance between an achieved and a desired goal.
@@ -62,6 +62,17 @@ impl GoalRule {
     /// Whether `achieved` counts as reaching `desired`.
     pub fn is_success(&self, achieved: &[f32], desired: &[f32]) -> bool {
         is_success(distance(achieved, desired), self.threshold)
+    }
+
+    /// The step result for arriving at `obs`: reward and success from its goals.
+    pub fn step(&self, obs: Obs, terminated: bool, truncated: bool) -> Step {
+        Step {
+            reward: self.reward(&obs.achieved_goal, &obs.desired_goal),
+            is_success: self.is_success(&obs.achieved_goal, &obs.desired_goal),
+            obs,
+            terminated,
+            truncated,
+        }
     }
 }
 

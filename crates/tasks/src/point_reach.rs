@@ -127,13 +127,7 @@ impl Env for PointReach {
         }
         let truncated = self.episode.advance(&self.spec);
         let obs = self.obs();
-        Ok(Step {
-            reward: self.compute_reward(&obs.achieved_goal, &obs.desired_goal),
-            is_success: self.rule.is_success(&obs.achieved_goal, &obs.desired_goal),
-            obs,
-            terminated: false,
-            truncated,
-        })
+        Ok(self.rule.step(obs, false, truncated))
     }
 
     fn compute_reward(&self, achieved: &[f32], desired: &[f32]) -> f32 {
