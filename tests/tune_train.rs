@@ -1,14 +1,27 @@
 //! `gadrl tune` with the `train` objective: a diverging candidate becomes a failed
 //! evaluation and the tune goes on.
 
-use std::process::Command;
+use std::process::{Command, Output};
+
+/// Runs `gadrl tune` on `config` with `extra` flags, results in `<dir>/out`.
+fn tune(config: &str, extra: &[&str]) -> (tempfile::TempDir, Output) {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("tune.toml");
+    std::fs::write(&file, config).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_gadrl"))
+        .arg("tune")
+        .arg(&file)
+        .args(extra)
+        .arg("--out")
+        .arg(dir.path().join("out"))
+        .output()
+        .unwrap();
+    (dir, out)
+}
 
 #[test]
 fn a_diverging_candidate_is_a_failed_evaluation_and_the_tune_goes_on() {
-    let dir = tempfile::tempdir().unwrap();
-    let config = dir.path().join("tune.toml");
-    std::fs::write(
-        &config,
+    let (dir, out) = tune(
         r#"
 [tune]
 name = "diverge"
@@ -22,13 +35,8 @@ n_test_episodes = 2
 task = { type = "point_reach" }
 agent = { type = "ddpg_her", hidden = [8], batch_size = 16, n_batches = 2 }
 "#,
-    )
-    .unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_gadrl"))
-        .args(["tune", config.to_str().unwrap(), "--quiet", "--out"])
-        .arg(dir.path().join("out"))
-        .output()
-        .unwrap();
+        &["--quiet"],
+    );
     assert!(
         out.status.success(),
         "{}",
@@ -66,10 +74,7 @@ agent = { type = "ddpg_her", hidden = [8], batch_size = 16, n_batches = 2 }
 
 #[test]
 fn a_space_key_the_agent_lacks_exits_2_naming_it() {
-    let dir = tempfile::tempdir().unwrap();
-    let config = dir.path().join("tune.toml");
-    std::fs::write(
-        &config,
+    let (dir, out) = tune(
         r#"
 [tune]
 name = "bad-key"
@@ -81,13 +86,8 @@ type = "train"
 task = { type = "point_reach" }
 agent = { type = "ddpg_her" }
 "#,
-    )
-    .unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_gadrl"))
-        .args(["tune", config.to_str().unwrap(), "--out"])
-        .arg(dir.path().join("out"))
-        .output()
-        .unwrap();
+        &[],
+    );
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("polyakk"), "{err}");

@@ -5,6 +5,8 @@ mod progress;
 mod train;
 mod tune;
 
+pub use train::TrainArgs;
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -29,35 +31,7 @@ pub enum Command {
     List,
     /// Train one agent on one task: progress.csv, run.json and agent.json in
     /// `<out>/<agent>/<task>/seed-<seed>/`.
-    Train {
-        /// Task type (see `gadrl list`), e.g. `point_reach`.
-        #[arg(long)]
-        task: String,
-        /// Agent type, e.g. `ddpg_her`.
-        #[arg(long)]
-        agent: String,
-        /// Set an agent field by key path, e.g. `--set polyak=0.8 --set her.k=8`.
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
-        /// Set a task field by key path, e.g. `--task-set reward=dense`.
-        #[arg(long = "task-set", value_name = "KEY=VALUE")]
-        task_set: Vec<String>,
-        /// Seed of the run.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// Epoch cap.
-        #[arg(long, default_value_t = 50)]
-        max_epochs: u32,
-        /// Stop at the first epoch with test success at least this.
-        #[arg(long, default_value_t = 0.85)]
-        threshold: f64,
-        /// Results root.
-        #[arg(long, default_value = "results")]
-        out: PathBuf,
-        /// Print only the result.
-        #[arg(long)]
-        quiet: bool,
-    },
+    Train(TrainArgs),
     /// Golden trajectories for comparing backends.
     Golden {
         /// What to do with them.
@@ -159,26 +133,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                     out,
                 },
         } => golden::record(&task, &seeds, steps, &out),
-        Command::Train {
-            task,
-            agent,
-            set,
-            task_set,
-            seed,
-            max_epochs,
-            threshold,
-            out,
-            quiet,
-        } => train::train(train::TrainArgs {
-            task,
-            agent,
-            set,
-            task_set,
-            seed,
-            max_epochs,
-            threshold,
-            out,
-            quiet,
-        }),
+        Command::Train(args) => train::train(args),
     }
 }

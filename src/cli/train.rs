@@ -23,15 +23,34 @@ use crate::input::InputError;
 pub const RUN_SCHEMA: u32 = 1;
 
 /// What `gadrl train` was asked.
-pub(super) struct TrainArgs {
+#[derive(Debug, clap::Args)]
+pub struct TrainArgs {
+    /// Task type (see `gadrl list`), e.g. `point_reach`.
+    #[arg(long)]
     pub task: String,
+    /// Agent type, e.g. `ddpg_her`.
+    #[arg(long)]
     pub agent: String,
+    /// Set an agent field by key path, e.g. `--set polyak=0.8 --set her.k=8`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
+    /// Set a task field by key path, e.g. `--task-set reward=dense`.
+    #[arg(long = "task-set", value_name = "KEY=VALUE")]
     pub task_set: Vec<String>,
+    /// Seed of the run.
+    #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Epoch cap.
+    #[arg(long, default_value_t = 50)]
     pub max_epochs: u32,
+    /// Stop at the first epoch with test success at least this.
+    #[arg(long, default_value_t = 0.85)]
     pub threshold: f64,
+    /// Results root.
+    #[arg(long, default_value = "results")]
     pub out: PathBuf,
+    /// Print only the result.
+    #[arg(long)]
     pub quiet: bool,
 }
 

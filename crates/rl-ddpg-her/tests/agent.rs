@@ -12,6 +12,20 @@ fn spec() -> EnvSpec {
     PointReachConfig::default().build(0).unwrap().spec().clone()
 }
 
+/// One training epoch of `agent` on point_reach (2 envs, seed 5).
+fn train_one_epoch(agent: &mut DdpgAgent<WithHer>) -> gadrl_core::EpochStats {
+    let mut envs = VecEnv::from_config(&PointReachConfig::default(), 2, 5).unwrap();
+    agent
+        .train_epoch(
+            &mut envs,
+            &EpochPlan {
+                epoch: 1,
+                episodes: 20,
+            },
+        )
+        .unwrap()
+}
+
 fn small(hidden: Vec<usize>) -> DdpgHerConfig {
     DdpgHerConfig {
         hidden,
@@ -87,20 +101,10 @@ fn target_networks_change_once_per_cycle_by_the_polyak_formula() {
         n_cycles: Some(1),
         ..small(vec![16])
     };
-    let task = PointReachConfig::default();
-    let mut envs = VecEnv::from_config(&task, 2, 5).unwrap();
     let mut agent = DdpgAgent::<WithHer>::new(&cfg, &spec(), 1).unwrap();
     let before = agent.networks().critic_target.params().to_vec();
     let before_actor = agent.networks().actor_target.params().to_vec();
-    let stats = agent
-        .train_epoch(
-            &mut envs,
-            &EpochPlan {
-                epoch: 1,
-                episodes: 20,
-            },
-        )
-        .unwrap();
+    let stats = train_one_epoch(&mut agent);
     assert_eq!(stats.gradient_steps, 3);
     let n = agent.networks();
     let check = |target: &[Vec<f32>], before: &[Vec<f32>], main: &[Vec<f32>]| {
@@ -127,18 +131,8 @@ fn target_networks_change_once_per_cycle_by_the_polyak_formula() {
 #[test]
 fn save_then_load_gives_identical_greedy_actions() {
     let cfg = small(vec![32, 32]);
-    let task = PointReachConfig::default();
-    let mut envs = VecEnv::from_config(&task, 2, 5).unwrap();
     let mut trained = DdpgAgent::<WithHer>::new(&cfg, &spec(), 3).unwrap();
-    trained
-        .train_epoch(
-            &mut envs,
-            &EpochPlan {
-                epoch: 1,
-                episodes: 20,
-            },
-        )
-        .unwrap();
+    train_one_epoch(&mut trained);
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("agent.json");
     trained.save(&path).unwrap();
@@ -184,18 +178,8 @@ fn an_absurd_learning_rate_ends_the_run_with_diverged() {
 
 #[test]
 fn acting_with_reused_buffers_equals_a_fresh_forward_pass() {
-    let task = PointReachConfig::default();
-    let mut envs = VecEnv::from_config(&task, 2, 5).unwrap();
     let mut agent = DdpgAgent::<WithHer>::new(&small(vec![32, 32]), &spec(), 3).unwrap();
-    agent
-        .train_epoch(
-            &mut envs,
-            &EpochPlan {
-                epoch: 1,
-                episodes: 20,
-            },
-        )
-        .unwrap();
+    train_one_epoch(&mut agent);
     let mut a = [0.0f32; 3];
     for i in 0..50 {
         let x = i as f32 / 50.0;
