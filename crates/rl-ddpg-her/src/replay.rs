@@ -59,6 +59,8 @@ pub struct Transitions {
     pub actions: Vec<f32>,
     /// Rewards `compute_reward(achieved at t+1, goal)`.
     pub rewards: Vec<f32>,
+    /// Achieved goals at t+1 (what the rewards were computed from).
+    pub next_achieved: Vec<f32>,
     /// Source episode slot per row.
     pub episode: Vec<usize>,
     /// Step per row.
@@ -163,7 +165,7 @@ impl EpisodeReplay {
         out.episode.clear();
         out.t.clear();
         out.goal_from.clear();
-        let mut achieved_next = Vec::with_capacity(n * gd);
+        out.next_achieved.clear();
         for _ in 0..n {
             let e = rng.gen_range(0..self.size);
             let t = rng.gen_range(0..t_max);
@@ -173,7 +175,7 @@ impl EpisodeReplay {
             out.next_obs.extend_from_slice(obs_at(t + 1));
             out.actions
                 .extend_from_slice(&self.actions[(e * t_max + t) * ad..][..ad]);
-            achieved_next.extend_from_slice(ag_at(t + 1));
+            out.next_achieved.extend_from_slice(ag_at(t + 1));
             let from = if p > 0.0 && rng.gen::<f64>() < p {
                 match her.strategy {
                     // Baselines: t + 1 + floor(U·(T − t)), a later step in (t, T].
@@ -197,6 +199,6 @@ impl EpisodeReplay {
         }
         out.rewards.clear();
         out.rewards.resize(n, 0.0);
-        env.compute_rewards(&achieved_next, &out.goals, &mut out.rewards);
+        env.compute_rewards(&out.next_achieved, &out.goals, &mut out.rewards);
     }
 }
