@@ -116,6 +116,10 @@ fn mujoco_tasks() -> Vec<PluginInfo> {
             "the paper's DoorOpening: reach the point by the handle (MJCF model, mujoco package)",
             Box::new(mj::MujocoDoorReachConfig::default()),
         ),
+        task(
+            "push the door open to at least 0.35 rad (MJCF model, mujoco package)",
+            Box::new(mj::MujocoDoorOpenConfig::default()),
+        ),
     ]
 }
 

@@ -1,6 +1,8 @@
-"""The door task's step, reset and observation on the mujoco package (loaded by gadrl's
+"""The door tasks' step, reset and observation on the mujoco package (loaded by gadrl's
 MuJoCo backend from door.xml). DESIGN §7.2: 20 substeps of 0.002 s per step, the end
-effector moved 0.05 m per unit action, hinge and start perturbed by U(+-0.25) at reset."""
+effector moved 0.05 m per unit action, hinge and start perturbed by U(+-0.25) at reset.
+Returns the observation, the target point fixed at reset and the hinge angle; the Rust side
+makes each task's goals from them (gadrl_tasks::door)."""
 import mujoco
 import numpy as np
 
@@ -18,6 +20,8 @@ class Door:
         self.target = self.m.site("target").id
         self.door = self.m.body("door").id
         self.hinge = self.m.joint("hinge").qposadr[0]
+        self.free = self.m.joint("gripper").qposadr[0]
+        self.gripper = self.m.body("gripper").id
         self.goal = np.zeros(3)
 
     def reset(self, seed=None):
@@ -26,14 +30,17 @@ class Door:
         mujoco.mj_resetData(self.m, self.d)
         self.d.qpos[self.hinge] = np.clip(self.rng.uniform(-0.25, 0.25), 0.0, 1.75)
         # The arm's joint perturbation, seen at the end effector: up to 0.25 rad at ~0.2 m.
-        self.d.mocap_pos[0] = HOME + self.rng.uniform(-0.05, 0.05, 3)
+        start = HOME + self.rng.uniform(-0.05, 0.05, 3)
+        self.d.qpos[self.free:self.free + 3] = start
+        self.d.mocap_pos[0] = start
         mujoco.mj_forward(self.m, self.d)
         self.goal = self.d.site_xpos[self.target].copy()
         return self.obs()
 
     def step(self, action):
         a = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
-        self.d.mocap_pos[0] = self.d.mocap_pos[0] + 0.05 * a[:3]
+        # Re-based on where the gripper is (as Fetch's mocap): a blocked gripper winds nothing up.
+        self.d.mocap_pos[0] = self.d.xpos[self.gripper] + 0.05 * a[:3]
         for _ in range(SUBSTEPS):
             mujoco.mj_step(self.m, self.d)
         return self.obs()
@@ -59,4 +66,4 @@ class Door:
             grip, target, target - grip, euler, (target_velp - grip_velp) * DT,
             target_velr * DT, grip_velp * DT,
         ])
-        return {"observation": observation, "achieved_goal": grip, "desired_goal": self.goal.copy()}
+        return {"observation": observation, "target": self.goal.copy(), "hinge": self.hinge_angle()}

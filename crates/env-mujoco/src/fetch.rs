@@ -1,16 +1,14 @@
 //! The Fetch tasks of Gymnasium-Robotics v4, stepped in real MuJoCo through the embedded
 //! Python; reward and success computed in Rust from the shared task spec.
 
-use gadrl_core::{
-    check_action, ConfigError, Env, EnvConfig, EnvError, EnvSpec, Obs, RewardKind, Step,
-};
+use gadrl_core::{check_action, Env, EnvError, EnvSpec, Obs, RewardKind, Step};
 use gadrl_tasks::{FetchKind, GoalRule};
 use pyo3::buffer::PyBuffer;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
-use serde::{Deserialize, Serialize};
 
-use crate::python::{ensure_ready, interpreter};
+use crate::mjcf::backend;
+use crate::python::ensure_ready;
 
 /// A Fetch task on MuJoCo.
 pub struct FetchEnv {
@@ -19,10 +17,6 @@ pub struct FetchEnv {
     rule: GoalRule,
     env: Py<PyAny>,
     running: bool,
-}
-
-fn backend(e: impl std::fmt::Display) -> EnvError {
-    EnvError::Backend(e.to_string())
 }
 
 /// Copies a float64 numpy array (C-contiguous or not) into f32s, checking dtype and length.
@@ -48,7 +42,7 @@ pub(crate) fn read_array(
 }
 
 impl FetchEnv {
-    /// Creates the task in the interpreter `python` (see [`interpreter`]).
+    /// Creates the task in the interpreter `python` (see [`crate::python::interpreter`]).
     pub fn new(
         kind: FetchKind,
         reward: RewardKind,
@@ -190,61 +184,36 @@ impl FetchEnv {
     }
 }
 
-macro_rules! fetch_task {
-    ($config:ident, $name:literal, $kind:expr, $doc:literal) => {
-        #[doc = $doc]
-        #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-        #[serde(deny_unknown_fields, default)]
-        pub struct $config {
-            /// Sparse (default) or dense reward.
-            pub reward: RewardKind,
-            /// The Python interpreter whose packages to use (default `$GADRL_PYTHON`, else `python3`).
-            pub python: Option<String>,
-        }
-
-        #[typetag::serde(name = $name)]
-        impl EnvConfig for $config {
-            fn build(&self, seed: u64) -> Result<Box<dyn Env>, EnvError> {
-                let mut env = FetchEnv::new(
-                    $kind,
-                    self.reward,
-                    &interpreter(self.python.as_deref()),
-                    $name,
-                )?;
-                // Seed the task's stream once; later resets continue it (Gymnasium semantics).
-                env.reset(Some(seed))?;
-                Ok(Box::new(env))
-            }
-
-            fn validate(&self) -> Result<(), ConfigError> {
-                let python = interpreter(self.python.as_deref());
-                ensure_ready(&python).map_err(|e| ConfigError::new("python", e))
-            }
-        }
-    };
-}
-
-fetch_task!(
+mujoco_task!(
     MujocoFetchReachConfig,
     "mujoco.fetch_reach",
-    FetchKind::Reach,
-    "`mujoco.fetch_reach`: FetchReach-v4 in MuJoCo."
+    RewardKind::Sparse,
+    |reward, python: &str| FetchEnv::new(FetchKind::Reach, reward, python, "mujoco.fetch_reach"),
+    "`mujoco.fetch_reach`: FetchReach-v4 in MuJoCo (reward sparse by default)."
 );
-fetch_task!(
+mujoco_task!(
     MujocoFetchPushConfig,
     "mujoco.fetch_push",
-    FetchKind::Push,
-    "`mujoco.fetch_push`: FetchPush-v4 in MuJoCo."
+    RewardKind::Sparse,
+    |reward, python: &str| FetchEnv::new(FetchKind::Push, reward, python, "mujoco.fetch_push"),
+    "`mujoco.fetch_push`: FetchPush-v4 in MuJoCo (reward sparse by default)."
 );
-fetch_task!(
+mujoco_task!(
     MujocoFetchSlideConfig,
     "mujoco.fetch_slide",
-    FetchKind::Slide,
-    "`mujoco.fetch_slide`: FetchSlide-v4 in MuJoCo."
+    RewardKind::Sparse,
+    |reward, python: &str| FetchEnv::new(FetchKind::Slide, reward, python, "mujoco.fetch_slide"),
+    "`mujoco.fetch_slide`: FetchSlide-v4 in MuJoCo (reward sparse by default)."
 );
-fetch_task!(
+mujoco_task!(
     MujocoFetchPickAndPlaceConfig,
     "mujoco.fetch_pick_and_place",
-    FetchKind::PickAndPlace,
-    "`mujoco.fetch_pick_and_place`: FetchPickAndPlace-v4 in MuJoCo."
+    RewardKind::Sparse,
+    |reward, python: &str| FetchEnv::new(
+        FetchKind::PickAndPlace,
+        reward,
+        python,
+        "mujoco.fetch_pick_and_place"
+    ),
+    "`mujoco.fetch_pick_and_place`: FetchPickAndPlace-v4 in MuJoCo (reward sparse by default)."
 );

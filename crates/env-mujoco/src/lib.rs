@@ -7,11 +7,14 @@
 //! envs stepped from several worker threads take turns in Python and run Rust in parallel.
 #![warn(missing_docs)]
 
+#[macro_use]
+mod config;
 pub mod door;
 pub mod fetch;
+mod mjcf;
 pub mod python;
 
-pub use door::{DoorEnv, MujocoDoorReachConfig};
+pub use door::{DoorEnv, MujocoDoorOpenConfig, MujocoDoorReachConfig};
 pub use fetch::{
     FetchEnv, MujocoFetchPickAndPlaceConfig, MujocoFetchPushConfig, MujocoFetchReachConfig,
     MujocoFetchSlideConfig,
@@ -25,5 +28,6 @@ pub fn plugin_names() -> &'static [&'static str] {
         "mujoco.fetch_slide",
         "mujoco.fetch_pick_and_place",
         "mujoco.door_reach",
+        "mujoco.door_open",
     ]
 }

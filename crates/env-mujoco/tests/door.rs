@@ -1,8 +1,24 @@
-//! `mujoco.door_reach` on the repository's MJCF model.
+//! `mujoco.door_reach` and `mujoco.door_open` on the repository's MJCF model.
 
-use gadrl_core::{Env, EnvConfig};
-use gadrl_env_mujoco::MujocoDoorReachConfig;
-use gadrl_tasks::door;
+use gadrl_core::{Env, EnvConfig, Obs};
+use gadrl_env_mujoco::{DoorEnv, MujocoDoorOpenConfig, MujocoDoorReachConfig};
+use gadrl_tasks::door::{self, DoorTask};
+
+/// Successes of `expert` over 50 seeded episodes, judged at the last step.
+fn expert_successes(env: &mut dyn Env, expert: fn(&Obs) -> Vec<f32>) -> usize {
+    (0..50)
+        .filter(|seed| {
+            let mut obs = env.reset(Some(100 + seed)).unwrap();
+            let mut success = false;
+            for _ in 0..env.spec().max_episode_steps {
+                let step = env.step(&expert(&obs)).unwrap();
+                success = step.is_success;
+                obs = step.obs;
+            }
+            success
+        })
+        .count()
+}
 
 #[test]
 fn door_reach_spec_reset_and_expert() {
@@ -26,17 +42,39 @@ fn door_reach_spec_reset_and_expert() {
     for k in 0..3 {
         assert!((first[6 + k] - (first[3 + k] - first[k])).abs() < 1e-6);
     }
-    // The scripted expert reaches the target point in at least 90 % of 50 episodes.
-    let mut successes = 0;
-    for seed in 0..50 {
-        let mut obs = env.reset(Some(100 + seed)).unwrap();
-        let mut success = false;
-        for _ in 0..50 {
-            let step = env.step(&door::reach_expert(&obs)).unwrap();
-            success = step.is_success;
-            obs = step.obs;
-        }
-        successes += usize::from(success);
-    }
+    let successes = expert_successes(env.as_mut(), door::reach_expert);
     assert!(successes >= 45, "door_reach expert: {successes}/50");
+}
+
+#[test]
+fn door_open_goal_is_the_hinge_and_the_expert_pushes_it_open() {
+    let mut env = MujocoDoorOpenConfig::default().build(0).unwrap();
+    let s = env.spec().clone();
+    assert_eq!((s.obs_dim, s.goal_dim, s.action_dim), (21, 1, 3));
+    let obs = env.reset(Some(7)).unwrap();
+    assert_eq!(obs.desired_goal, vec![door::OPEN_ANGLE]);
+    assert!(
+        (0.0..=0.25).contains(&obs.achieved_goal[0]),
+        "reset hinge {:?}",
+        obs.achieved_goal
+    );
+    // Standing still opens nothing: no success, sparse reward −1.
+    let step = env.step(&[0.0; 3]).unwrap();
+    assert!(!step.is_success && step.reward == -1.0);
+    // The gripper is solid: pushing the handle swings the door (it must not pass through).
+    let successes = expert_successes(env.as_mut(), DoorTask::Open.expert());
+    assert!(successes >= 45, "door_open expert: {successes}/50");
+}
+
+#[test]
+fn door_hinge_angle_is_the_open_task_achieved_goal() {
+    let mut env = DoorEnv::new(DoorTask::Open, Default::default(), "python3").unwrap();
+    let mut obs = env.reset(Some(3)).unwrap();
+    for _ in 0..20 {
+        obs = env.step(&door::open_expert(&obs)).unwrap().obs;
+    }
+    let hinge = env.hinge_angle().unwrap();
+    assert!((obs.achieved_goal[0] - hinge).abs() < 1e-6);
+    assert!(hinge > door::OPEN_ANGLE, "after 20 pushing steps: {hinge}");
+    assert!(hinge <= door::HINGE_RANGE.1 + 0.02, "past the stop: {hinge}");
 }

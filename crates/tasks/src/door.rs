@@ -1,5 +1,9 @@
-//! The paper's DoorOpening task as the backends share it (DESIGN §7.2): dimensions, the goal
-//! rule, and its scripted expert.
+//! The paper's DoorOpening task and its harder `door_open` variant as the backends share them
+//! (DESIGN §7.2): dimensions, goals, goal rules and scripted experts.
+//!
+//! A backend reports the gripper position, the target point near the handle fixed at reset,
+//! the hinge angle and the 21-wide observation; [`DoorTask::goals`] turns them into the
+//! task's achieved and desired goals.
 
 use gadrl_core::{Obs, RewardKind};
 
@@ -13,12 +17,90 @@ pub const OBS_DIM: usize = 21;
 pub const ACTION_DIM: usize = 3;
 /// `door_reach` succeeds within this distance of the target point.
 pub const REACH_THRESHOLD: f32 = 0.09;
+/// `door_open` succeeds once the hinge is open at least this far (radians).
+pub const OPEN_ANGLE: f32 = 0.35;
+/// `door_open`'s success tolerance below [`OPEN_ANGLE`] (radians): the rule's threshold.
+pub const OPEN_TOLERANCE: f32 = 1e-6;
 /// End-effector displacement per unit of action.
 pub const STEP: f32 = 0.05;
+/// Episode length T.
+pub const MAX_EPISODE_STEPS: usize = 50;
+/// Training episodes per epoch.
+pub const EPOCH_EPISODES: usize = 20;
+/// The hinge's range (radians); positive angles swing the door away from the gripper.
+pub const HINGE_RANGE: (f32, f32) = (0.0, 1.75);
+
+/// Where the blocks of the observation start.
+const GRIP: usize = 0;
+const TARGET: usize = 3;
+const EULER: usize = 9;
+
+/// How far past the door's face the `door_open` expert aims (m): it keeps pushing through
+/// the handle point as the door swings away.
+const PUSH_DEPTH: f32 = 0.15;
+
+/// The two door tasks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DoorTask {
+    /// Reach the target point near the handle (the paper's DoorOpening): goal 3-D, success
+    /// within [`REACH_THRESHOLD`].
+    Reach,
+    /// Push the door open: achieved goal the hinge angle, desired [`OPEN_ANGLE`], success
+    /// once at least that far open.
+    Open,
+}
+
+impl DoorTask {
+    /// The task's name without a backend prefix.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Reach => "door_reach",
+            Self::Open => "door_open",
+        }
+    }
+
+    /// The goal width.
+    pub fn goal_dim(self) -> usize {
+        match self {
+            Self::Reach => 3,
+            Self::Open => 1,
+        }
+    }
+
+    /// The task's goal rule.
+    pub fn rule(self, reward: RewardKind) -> GoalRule {
+        match self {
+            Self::Reach => GoalRule::new(REACH_THRESHOLD, reward),
+            Self::Open => GoalRule::at_least(OPEN_TOLERANCE, reward),
+        }
+    }
+
+    /// The observation with this task's goals: from the gripper position (the observation's
+    /// first block), the target point fixed at reset and the hinge angle.
+    pub fn obs(self, observation: Vec<f32>, reset_target: [f32; 3], hinge: f32) -> Obs {
+        let (achieved_goal, desired_goal) = match self {
+            Self::Reach => (observation[GRIP..GRIP + 3].to_vec(), reset_target.to_vec()),
+            Self::Open => (vec![hinge], vec![OPEN_ANGLE]),
+        };
+        Obs {
+            observation,
+            achieved_goal,
+            desired_goal,
+        }
+    }
+
+    /// The task's scripted expert.
+    pub fn expert(self) -> fn(&Obs) -> Vec<f32> {
+        match self {
+            Self::Reach => reach_expert,
+            Self::Open => open_expert,
+        }
+    }
+}
 
 /// The `door_reach` goal rule.
 pub fn reach_rule(reward: RewardKind) -> GoalRule {
-    GoalRule::new(REACH_THRESHOLD, reward)
+    DoorTask::Reach.rule(reward)
 }
 
 /// The `door_reach` expert: straight to the goal point.
@@ -26,12 +108,25 @@ pub fn reach_expert(obs: &Obs) -> Vec<f32> {
     straight_to_goal(&obs.achieved_goal, &obs.desired_goal, STEP)
 }
 
+/// The `door_open` expert, from the observation alone: aim [`PUSH_DEPTH`] behind the
+/// target point along the door's normal (its yaw is the target's euler z). The gripper
+/// travels to the handle, meets it and keeps pushing as the door swings away.
+pub fn open_expert(obs: &Obs) -> Vec<f32> {
+    let o = &obs.observation;
+    let yaw = o[EULER + 2];
+    let normal = [yaw.cos(), yaw.sin(), 0.0];
+    let aim: Vec<f32> = (0..3)
+        .map(|k| o[TARGET + k] + PUSH_DEPTH * normal[k])
+        .collect();
+    straight_to_goal(&o[GRIP..GRIP + 3], &aim, STEP)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn expert_moves_towards_the_goal_and_rule_uses_the_threshold() {
+    fn reach_expert_moves_towards_the_goal_and_rule_uses_the_threshold() {
         let obs = Obs {
             observation: vec![0.0; OBS_DIM],
             achieved_goal: vec![0.0, 0.0, 0.0],
@@ -41,5 +136,37 @@ mod tests {
         let rule = reach_rule(RewardKind::Sparse);
         assert!(rule.is_success(&[0.0; 3], &[0.089, 0.0, 0.0]));
         assert!(!rule.is_success(&[0.0; 3], &[0.091, 0.0, 0.0]));
+    }
+
+    #[test]
+    fn goals_follow_the_task() {
+        let mut observation = vec![0.0; OBS_DIM];
+        observation[..3].copy_from_slice(&[0.6, 0.1, 0.55]);
+        let reach = DoorTask::Reach.obs(observation.clone(), [0.9, 0.14, 0.55], 0.2);
+        assert_eq!(reach.achieved_goal, vec![0.6, 0.1, 0.55]);
+        assert_eq!(reach.desired_goal, vec![0.9, 0.14, 0.55]);
+        let open = DoorTask::Open.obs(observation, [0.9, 0.14, 0.55], 0.2);
+        assert_eq!((open.achieved_goal, open.desired_goal), (vec![0.2], vec![0.35]));
+        let rule = DoorTask::Open.rule(RewardKind::Sparse);
+        assert!(!rule.is_success(&[0.2], &[OPEN_ANGLE]));
+        assert!(rule.is_success(&[0.35], &[OPEN_ANGLE]));
+        assert!(rule.is_success(&[1.0], &[OPEN_ANGLE]));
+    }
+
+    #[test]
+    fn open_expert_pushes_through_the_handle_along_the_door_normal() {
+        let mut observation = vec![0.0; OBS_DIM];
+        // Gripper at the target point, door closed (normal +x): push straight along +x.
+        observation[TARGET..TARGET + 3].copy_from_slice(&[0.9, 0.1, 0.5]);
+        observation[GRIP..GRIP + 3].copy_from_slice(&[0.9, 0.1, 0.5]);
+        let obs = DoorTask::Open.obs(observation.clone(), [0.0; 3], 0.0);
+        let a = open_expert(&obs);
+        assert!((a[0] - 1.0).abs() < 1e-6 && a[1].abs() < 1e-6 && a[2].abs() < 1e-6);
+        // Door swung by yaw −0.5: the push turns with it.
+        observation[EULER + 2] = -0.5;
+        let obs = DoorTask::Open.obs(observation, [0.0; 3], 0.5);
+        let a = open_expert(&obs);
+        assert!(a[0] > 0.0 && a[1] < 0.0, "{a:?}");
+        assert!((a[1] / a[0] - (-0.5f32).tan()).abs() < 1e-5);
     }
 }

@@ -16,6 +16,40 @@ pub fn distance(achieved: &[f32], desired: &[f32]) -> f32 {
         .sqrt()
 }
 
+/// How far `achieved` falls short of `desired` when only reaching *at least* `desired`
+/// counts: the Euclidean norm of the components by which `achieved` is below `desired`.
+pub fn shortfall(achieved: &[f32], desired: &[f32]) -> f32 {
+    debug_assert_eq!(achieved.len(), desired.len(), "goal lengths differ");
+    achieved
+        .iter()
+        .zip(desired)
+        .map(|(a, d)| (d - a).max(0.0).powi(2))
+        .sum::<f32>()
+        .sqrt()
+}
+
+/// How a goal rule measures the gap `d` between an achieved and a desired goal.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GoalMetric {
+    /// [`distance`]: reach the desired goal (every reaching task).
+    #[default]
+    Distance,
+    /// [`shortfall`]: reach at least the desired goal (`door_open`: open the hinge at least
+    /// this far).
+    Shortfall,
+}
+
+impl GoalMetric {
+    /// The gap from `achieved` to `desired`.
+    pub fn gap(self, achieved: &[f32], desired: &[f32]) -> f32 {
+        match self {
+            Self::Distance => distance(achieved, desired),
+            Self::Shortfall => shortfall(achieved, desired),
+        }
+    }
+}
+
 /// Sparse reward `-(d > threshold)`: 0 within the threshold, −1 outside.
 pub fn sparse_reward(d: f32, threshold: f32) -> f32 {
     -f32::from(u8::from(d > threshold))
@@ -39,29 +73,45 @@ pub fn is_success(d: f32, threshold: f32) -> bool {
     d < threshold
 }
 
-/// A task's goal rule: its success threshold and reward kind, applied to goal pairs.
+/// A task's goal rule: its gap metric, success threshold and reward kind, applied to goal
+/// pairs.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct GoalRule {
-    /// Success distance: success is `d < threshold`, the sparse reward is `-(d > threshold)`.
+    /// Success gap: success is `d < threshold`, the sparse reward is `-(d > threshold)`.
     pub threshold: f32,
     /// Sparse or dense reward.
     pub reward: RewardKind,
+    /// How the gap `d` is measured.
+    #[serde(default)]
+    pub metric: GoalMetric,
 }
 
 impl GoalRule {
-    /// A rule with success threshold `threshold` and reward kind `reward`.
+    /// A distance rule with success threshold `threshold` and reward kind `reward`.
     pub fn new(threshold: f32, reward: RewardKind) -> Self {
-        Self { threshold, reward }
+        Self {
+            threshold,
+            reward,
+            metric: GoalMetric::Distance,
+        }
+    }
+
+    /// A shortfall rule: succeed by reaching at least the desired goal, to within `threshold`.
+    pub fn at_least(threshold: f32, reward: RewardKind) -> Self {
+        Self {
+            metric: GoalMetric::Shortfall,
+            ..Self::new(threshold, reward)
+        }
     }
 
     /// The reward for reaching `achieved` when `desired` was asked for.
     pub fn reward(&self, achieved: &[f32], desired: &[f32]) -> f32 {
-        reward(self.reward, distance(achieved, desired), self.threshold)
+        reward(self.reward, self.metric.gap(achieved, desired), self.threshold)
     }
 
     /// Whether `achieved` counts as reaching `desired`.
     pub fn is_success(&self, achieved: &[f32], desired: &[f32]) -> bool {
-        is_success(distance(achieved, desired), self.threshold)
+        is_success(self.metric.gap(achieved, desired), self.threshold)
     }
 
     /// The step result for arriving at `obs`: reward and success from its goals.
@@ -116,5 +166,20 @@ mod tests {
         assert!((dense.reward(&a, &far) + 0.5).abs() < 1e-6);
         assert!(sparse.is_success(&a, &[0.03, 0.039]));
         assert!(!sparse.is_success(&a, &far));
+    }
+
+    #[test]
+    fn shortfall_rule_counts_only_falling_short() {
+        assert_eq!(shortfall(&[0.5], &[0.35]), 0.0);
+        assert!((shortfall(&[0.1, 2.0], &[0.4, 1.0]) - 0.3).abs() < 1e-6);
+        let rule = GoalRule::at_least(1e-6, RewardKind::Sparse);
+        assert!(rule.is_success(&[0.35], &[0.35]));
+        assert!(rule.is_success(&[1.2], &[0.35]));
+        assert!(!rule.is_success(&[0.349], &[0.35]));
+        assert_eq!(rule.reward(&[0.2], &[0.35]), -1.0);
+        assert_eq!(rule.reward(&[0.4], &[0.35]), 0.0);
+        let dense = GoalRule::at_least(1e-6, RewardKind::Dense);
+        assert!((dense.reward(&[0.25], &[0.35]) + 0.1).abs() < 1e-6);
+        assert_eq!(dense.reward(&[0.5], &[0.35]), 0.0);
     }
 }

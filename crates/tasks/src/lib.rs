@@ -24,7 +24,7 @@ pub use aubo_reach::{AuboReach, AuboReachConfig};
 pub use aubo_reach_random::{AuboReachRandom, AuboReachRandomConfig};
 pub use episode::Episode;
 pub use fetch::FetchKind;
-pub use goal::GoalRule;
+pub use goal::{GoalMetric, GoalRule};
 pub use point_reach::{PointReach, PointReachConfig};
 
 /// The `type` names of the task plugins this crate registers.

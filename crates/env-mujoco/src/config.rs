@@ -1,0 +1,48 @@
+//! The config plugins of the MuJoCo tasks: every task takes a reward kind and the Python
+//! interpreter, builds its env for a seed (seeding the task's stream once; later resets
+//! continue it, Gymnasium's semantics) and checks the bridge when validated.
+
+/// Declares a task's config struct `$config` registered as `$name`: fields `reward`
+/// (default `$reward`) and `python`; `$new(reward, python)` builds the env.
+macro_rules! mujoco_task {
+    ($config:ident, $name:literal, $reward:expr, $new:expr, $doc:literal) => {
+        #[doc = $doc]
+        #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+        #[serde(deny_unknown_fields, default)]
+        pub struct $config {
+            /// The reward kind.
+            pub reward: gadrl_core::RewardKind,
+            /// The Python interpreter whose packages to use (default `$GADRL_PYTHON`, else
+            /// `python3`).
+            pub python: Option<String>,
+        }
+
+        impl Default for $config {
+            fn default() -> Self {
+                Self {
+                    reward: $reward,
+                    python: None,
+                }
+            }
+        }
+
+        #[typetag::serde(name = $name)]
+        impl gadrl_core::EnvConfig for $config {
+            fn build(
+                &self,
+                seed: u64,
+            ) -> Result<Box<dyn gadrl_core::Env>, gadrl_core::EnvError> {
+                let python = $crate::python::interpreter(self.python.as_deref());
+                let mut env = ($new)(self.reward, python.as_str())?;
+                gadrl_core::Env::reset(&mut env, Some(seed))?;
+                Ok(Box::new(env))
+            }
+
+            fn validate(&self) -> Result<(), gadrl_core::ConfigError> {
+                let python = $crate::python::interpreter(self.python.as_deref());
+                $crate::python::ensure_ready(&python)
+                    .map_err(|e| gadrl_core::ConfigError::new("python", e))
+            }
+        }
+    };
+}
