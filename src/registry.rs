@@ -120,6 +120,10 @@ fn mujoco_tasks() -> Vec<PluginInfo> {
             "push the door open to at least 0.35 rad (MJCF model, mujoco package)",
             Box::new(mj::MujocoDoorOpenConfig::default()),
         ),
+        task(
+            "AuboReach on a servo-driven Aubo i5 arm: motion takes time (MJCF model, mujoco package)",
+            Box::new(mj::MujocoAuboReachDynamicConfig::default()),
+        ),
     ]
 }
 

@@ -28,10 +28,7 @@ macro_rules! mujoco_task {
 
         #[typetag::serde(name = $name)]
         impl gadrl_core::EnvConfig for $config {
-            fn build(
-                &self,
-                seed: u64,
-            ) -> Result<Box<dyn gadrl_core::Env>, gadrl_core::EnvError> {
+            fn build(&self, seed: u64) -> Result<Box<dyn gadrl_core::Env>, gadrl_core::EnvError> {
                 let python = $crate::python::interpreter(self.python.as_deref());
                 let mut env = ($new)(self.reward, python.as_str())?;
                 gadrl_core::Env::reset(&mut env, Some(seed))?;

@@ -1,6 +1,7 @@
 //! gadrl's MuJoCo backend: the Gymnasium-Robotics v4 Fetch tasks (`mujoco.fetch_reach`,
 //! `mujoco.fetch_push`, `mujoco.fetch_slide`, `mujoco.fetch_pick_and_place`) and the paper's
-//! door task (`mujoco.door_reach`, an MJCF model of this repository) stepped in real MuJoCo
+//! tasks on MJCF models of this repository (`mujoco.door_reach`, `mujoco.door_open`,
+//! `mujoco.aubo_reach_dynamic`) stepped in real MuJoCo
 //! through an embedded Python interpreter (pyo3). The Python side is pinned in
 //! `python/requirements-mujoco.txt`; the interpreter is `python3` unless `$GADRL_PYTHON` or
 //! a task's `python` field names another. The GIL is held only inside a reset or step, so
@@ -9,11 +10,13 @@
 
 #[macro_use]
 mod config;
+pub mod aubo;
 pub mod door;
 pub mod fetch;
 mod mjcf;
 pub mod python;
 
+pub use aubo::{AuboDynamicEnv, MujocoAuboReachDynamicConfig};
 pub use door::{DoorEnv, MujocoDoorOpenConfig, MujocoDoorReachConfig};
 pub use fetch::{
     FetchEnv, MujocoFetchPickAndPlaceConfig, MujocoFetchPushConfig, MujocoFetchReachConfig,
@@ -29,5 +32,6 @@ pub fn plugin_names() -> &'static [&'static str] {
         "mujoco.fetch_pick_and_place",
         "mujoco.door_reach",
         "mujoco.door_open",
+        "mujoco.aubo_reach_dynamic",
     ]
 }

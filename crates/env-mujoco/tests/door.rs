@@ -76,5 +76,8 @@ fn door_hinge_angle_is_the_open_task_achieved_goal() {
     let hinge = env.hinge_angle().unwrap();
     assert!((obs.achieved_goal[0] - hinge).abs() < 1e-6);
     assert!(hinge > door::OPEN_ANGLE, "after 20 pushing steps: {hinge}");
-    assert!(hinge <= door::HINGE_RANGE.1 + 0.02, "past the stop: {hinge}");
+    assert!(
+        hinge <= door::HINGE_RANGE.1 + 0.02,
+        "past the stop: {hinge}"
+    );
 }

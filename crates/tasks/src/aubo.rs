@@ -2,6 +2,7 @@
 //! wrist 1), observation `[q, q − goal]`, achieved goal `q`, success within 0.1 rad.
 
 use gadrl_core::Obs;
+use rand::Rng;
 
 /// Number of joints.
 pub const JOINTS: usize = 4;
@@ -30,6 +31,11 @@ pub fn observation(q: &[f32], goal: &[f32]) -> Obs {
         achieved_goal: q.to_vec(),
         desired_goal: goal.to_vec(),
     }
+}
+
+/// A joint vector uniform in the joint range `[−1.7, 1.7]^4`.
+pub fn sample_joints(rng: &mut impl Rng) -> [f32; JOINTS] {
+    std::array::from_fn(|_| rng.gen_range(-JOINT_LIMIT..=JOINT_LIMIT))
 }
 
 /// `q` clipped to the joint range.

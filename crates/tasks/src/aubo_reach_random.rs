@@ -1,10 +1,9 @@
 //! `aubo_reach_random`: AuboReach with random start and goal, joints moved by 0.05·action.
 
 use gadrl_core::{Env, EnvConfig, EnvError, EnvSpec, Obs, RewardKind, Step};
-use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::aubo::{self, JOINTS, JOINT_LIMIT};
+use crate::aubo::{self, JOINTS};
 use crate::episode::Episode;
 use crate::expert::straight_to_goal;
 use crate::goal::GoalRule;
@@ -84,12 +83,8 @@ impl Env for AuboReachRandom {
 
     fn reset(&mut self, seed: Option<u64>) -> Result<Obs, EnvError> {
         let rng = self.episode.begin(seed);
-        for q in &mut self.q {
-            *q = rng.gen_range(-JOINT_LIMIT..=JOINT_LIMIT);
-        }
-        for g in &mut self.goal {
-            *g = rng.gen_range(-JOINT_LIMIT..=JOINT_LIMIT);
-        }
+        self.q = aubo::sample_joints(rng);
+        self.goal = aubo::sample_joints(rng);
         Ok(self.obs())
     }
 

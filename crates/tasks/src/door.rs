@@ -146,7 +146,10 @@ mod tests {
         assert_eq!(reach.achieved_goal, vec![0.6, 0.1, 0.55]);
         assert_eq!(reach.desired_goal, vec![0.9, 0.14, 0.55]);
         let open = DoorTask::Open.obs(observation, [0.9, 0.14, 0.55], 0.2);
-        assert_eq!((open.achieved_goal, open.desired_goal), (vec![0.2], vec![0.35]));
+        assert_eq!(
+            (open.achieved_goal, open.desired_goal),
+            (vec![0.2], vec![0.35])
+        );
         let rule = DoorTask::Open.rule(RewardKind::Sparse);
         assert!(!rule.is_success(&[0.2], &[OPEN_ANGLE]));
         assert!(rule.is_success(&[0.35], &[OPEN_ANGLE]));

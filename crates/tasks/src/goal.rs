@@ -106,7 +106,11 @@ impl GoalRule {
 
     /// The reward for reaching `achieved` when `desired` was asked for.
     pub fn reward(&self, achieved: &[f32], desired: &[f32]) -> f32 {
-        reward(self.reward, self.metric.gap(achieved, desired), self.threshold)
+        reward(
+            self.reward,
+            self.metric.gap(achieved, desired),
+            self.threshold,
+        )
     }
 
     /// Whether `achieved` counts as reaching `desired`.

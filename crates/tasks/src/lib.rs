@@ -5,12 +5,15 @@
 //! - [`episode`]: the RNG, step counter and action checks every task's episode follows.
 //! - [`expert`]: scripted experts used as sanity baselines.
 //! - [`aubo`]: the AuboReach family's joints, fixed setup and observation layout.
+//! - Specs the physics backends share: [`fetch`] and [`fetch_expert`], [`door`],
+//!   [`aubo_reach_dynamic`].
 //! - The physics-free tasks, each a typetag [`gadrl_core::EnvConfig`] plugin:
 //!   [`point_reach`], [`aubo_reach`] and [`aubo_reach_random`].
 #![warn(missing_docs)]
 
 pub mod aubo;
 pub mod aubo_reach;
+pub mod aubo_reach_dynamic;
 pub mod aubo_reach_random;
 pub mod door;
 pub mod episode;

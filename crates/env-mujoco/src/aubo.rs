@@ -1,0 +1,94 @@
+//! `mujoco.aubo_reach_dynamic`: the Aubo i5's four driven joints as an MJCF model of this
+//! repository (`models/aubo_i5.xml`) stepped with the `mujoco` package by `src/aubo.py`;
+//! start, goal, servo targets, reward and success from the shared spec
+//! (`gadrl_tasks::aubo_reach_dynamic`), sampled from the Rust episode RNG.
+
+use gadrl_core::{Env, EnvError, EnvSpec, Obs, RewardKind, Step};
+use gadrl_tasks::aubo::{self, JOINTS};
+use gadrl_tasks::aubo_reach_dynamic as spec;
+use gadrl_tasks::{Episode, GoalRule};
+use pyo3::prelude::*;
+
+use crate::mjcf::{read_vec, MjcfSim, SimSource};
+
+/// The arm model.
+pub const AUBO_XML: &str = include_str!("../models/aubo_i5.xml");
+const AUBO_SIM: SimSource = SimSource {
+    code: include_str!("aubo.py"),
+    file: c"aubo.py",
+    module: c"gadrl_aubo",
+    class: "Aubo",
+};
+
+/// `aubo_reach_dynamic` on MuJoCo.
+pub struct AuboDynamicEnv {
+    spec: EnvSpec,
+    rule: GoalRule,
+    sim: MjcfSim,
+    episode: Episode,
+    q: [f32; JOINTS],
+    goal: [f32; JOINTS],
+}
+
+fn joints(out: &Bound<'_, PyAny>) -> Result<[f32; JOINTS], EnvError> {
+    let q = read_vec(out, "q", JOINTS)?;
+    Ok(std::array::from_fn(|k| q[k]))
+}
+
+fn to_f64(v: &[f32]) -> Vec<f64> {
+    v.iter().map(|&x| f64::from(x)).collect()
+}
+
+impl AuboDynamicEnv {
+    /// The task in the interpreter `python`, its episode RNG seeded with `seed`.
+    pub fn new(reward: RewardKind, python: &str, seed: u64) -> Result<Self, EnvError> {
+        Ok(Self {
+            spec: spec::spec(format!("mujoco.{}", spec::NAME)),
+            rule: spec::rule(reward),
+            sim: MjcfSim::new(python, &AUBO_SIM, AUBO_XML)?,
+            episode: Episode::new(seed),
+            q: [0.0; JOINTS],
+            goal: [0.0; JOINTS],
+        })
+    }
+
+    /// The joint velocities (rad/s), which the observation leaves out.
+    pub fn joint_velocities(&self) -> Result<Vec<f32>, EnvError> {
+        self.sim
+            .call("state", (), |out| read_vec(out, "qvel", JOINTS))
+    }
+}
+
+impl Env for AuboDynamicEnv {
+    fn spec(&self) -> &EnvSpec {
+        &self.spec
+    }
+
+    fn reset(&mut self, seed: Option<u64>) -> Result<Obs, EnvError> {
+        let (start, goal) = spec::sample_episode(self.episode.begin(seed));
+        self.q = self.sim.call("reset", (to_f64(&start),), joints)?;
+        self.goal = goal;
+        Ok(aubo::observation(&self.q, &self.goal))
+    }
+
+    fn step(&mut self, action: &[f32]) -> Result<Step, EnvError> {
+        let action = self.episode.action(&self.spec, action)?;
+        let targets = spec::servo_targets(&self.q, &action);
+        self.q = self.sim.call("step", (to_f64(&targets),), joints)?;
+        let truncated = self.episode.advance(&self.spec);
+        let obs = aubo::observation(&self.q, &self.goal);
+        Ok(self.rule.step(obs, false, truncated))
+    }
+
+    fn compute_reward(&self, achieved: &[f32], desired: &[f32]) -> f32 {
+        self.rule.reward(achieved, desired)
+    }
+}
+
+mujoco_task!(
+    MujocoAuboReachDynamicConfig,
+    "mujoco.aubo_reach_dynamic",
+    spec::DEFAULT_REWARD,
+    |reward, python: &str| AuboDynamicEnv::new(reward, python, 0),
+    "`mujoco.aubo_reach_dynamic`: reach a random joint goal with the servo-driven Aubo i5 arm (reward dense by default)."
+);
