@@ -145,3 +145,31 @@ fn golden_record_writes_the_trajectory_layout() {
     let bad = gadrl(&["golden", "record", "--task", "nope", "--out", out]);
     assert_eq!(bad.status.code(), Some(2));
 }
+
+#[test]
+fn golden_record_with_the_expert_follows_it_to_the_goal() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let o = gadrl(&[
+        "golden",
+        "record",
+        "--task",
+        "point_reach",
+        "--seeds",
+        "3",
+        "--actions",
+        "expert",
+        "--out",
+        out,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let doc: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("point_reach.expert.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(doc["actions"], "expert");
+    let steps = doc["runs"][0]["steps"].as_array().unwrap();
+    assert_eq!(steps.len(), 50);
+    assert_eq!(steps.last().unwrap()["is_success"], true);
+    assert!(!dir.path().join("point_reach.json").exists());
+}

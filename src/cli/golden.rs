@@ -12,6 +12,15 @@ use serde_json::{json, Value};
 use super::CliError;
 use crate::input::InputError;
 
+/// The actions a golden run takes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Actions {
+    /// Uniform in the action bounds, from a ChaCha8 stream seeded with the run's seed.
+    Random,
+    /// The task's scripted expert (gadrl_tasks::expert::for_task).
+    Expert,
+}
+
 fn obs_json(o: &Obs) -> Value {
     json!({
         "observation": o.observation,
@@ -24,6 +33,7 @@ pub(super) fn record(
     task: &str,
     seeds: &[u64],
     steps: Option<usize>,
+    actions: Actions,
     out: &Path,
 ) -> Result<(), CliError> {
     let config: Box<dyn EnvConfig> = serde_json::from_value(json!({ "type": task }))
@@ -34,6 +44,12 @@ pub(super) fn record(
     if seeds.is_empty() {
         return Err(InputError("--seeds: give at least one seed".into()).into());
     }
+    let expert = match actions {
+        Actions::Random => None,
+        Actions::Expert => Some(gadrl_tasks::expert::for_task(task).ok_or_else(|| {
+            InputError(format!("--actions expert: {task} has no scripted expert"))
+        })?),
+    };
     let mut env = config.build(0).context("building the task")?;
     let spec = env.spec().clone();
     let steps = steps.unwrap_or(spec.max_episode_steps);
@@ -43,14 +59,19 @@ pub(super) fn record(
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut actions = Vec::new();
         let mut recorded = Vec::new();
+        let mut obs = reset.clone();
         for _ in 0..steps {
-            let a: Vec<f32> = spec
-                .action_low
-                .iter()
-                .zip(&spec.action_high)
-                .map(|(&l, &h)| rng.gen_range(l..=h))
-                .collect();
+            let a: Vec<f32> = match expert {
+                Some(expert) => expert(&obs),
+                None => spec
+                    .action_low
+                    .iter()
+                    .zip(&spec.action_high)
+                    .map(|(&l, &h)| rng.gen_range(l..=h))
+                    .collect(),
+            };
             let s = env.step(&a).context("step")?;
+            obs = s.obs.clone();
             let mut rec = obs_json(&s.obs);
             rec["reward"] = json!(s.reward);
             rec["is_success"] = json!(s.is_success);
@@ -68,12 +89,16 @@ pub(super) fn record(
         "schema": 1,
         "task": task,
         "recorded_by": "gadrl",
+        "actions": match actions { Actions::Random => "random", Actions::Expert => "expert" },
         "versions": { "gadrl": gadrl_core::VERSION },
         "runs": runs,
     });
     std::fs::create_dir_all(out)
         .map_err(|e| InputError(format!("--out: cannot write {}: {e}", out.display())))?;
-    let path = out.join(format!("{task}.json"));
+    let path = match actions {
+        Actions::Random => out.join(format!("{task}.json")),
+        Actions::Expert => out.join(format!("{task}.expert.json")),
+    };
     let bytes = serde_json::to_vec(&doc).context("serialising the trajectories")?;
     write_atomic(&path, &bytes).with_context(|| format!("writing {}", path.display()))?;
     println!("{} run(s) of {task} in {}", seeds.len(), path.display());

@@ -57,7 +57,8 @@ pub enum Command {
 /// `gadrl golden` subcommands.
 #[derive(Debug, Subcommand)]
 pub enum GoldenAction {
-    /// Record the reset observation and every step of seeded random actions.
+    /// Record the reset observation and every step of seeded random actions or of the task's
+    /// scripted expert.
     Record {
         /// Task type, e.g. `mujoco.fetch_push`.
         #[arg(long)]
@@ -68,7 +69,10 @@ pub enum GoldenAction {
         /// Steps per run (default: the task's episode length).
         #[arg(long)]
         steps: Option<usize>,
-        /// Directory for `<task>.json`.
+        /// Which actions to take: seeded uniform random ones or the scripted expert's.
+        #[arg(long, value_enum, default_value_t = golden::Actions::Random)]
+        actions: golden::Actions,
+        /// Directory for `<task>.json` (`<task>.expert.json` for expert actions).
         #[arg(long)]
         out: PathBuf,
     },
@@ -130,9 +134,10 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                     task,
                     seeds,
                     steps,
+                    actions,
                     out,
                 },
-        } => golden::record(&task, &seeds, steps, &out),
+        } => golden::record(&task, &seeds, steps, actions, &out),
         Command::Train(args) => train::train(args),
     }
 }
