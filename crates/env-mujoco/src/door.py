@@ -1,12 +1,11 @@
 """The door tasks' step, reset and observation on the mujoco package (loaded by gadrl's
 MuJoCo backend from door.xml). DESIGN §7.2: 20 substeps of 0.002 s per step, the end
-effector moved 0.05 m per unit action, hinge and start perturbed by U(+-0.25) at reset.
+effector moved 0.05 m per unit action; the reset state comes from the Rust side.
 Returns the observation, the target point fixed at reset and the hinge angle; the Rust side
 makes each task's goals from them (gadrl_tasks::door)."""
 import mujoco
 import numpy as np
 
-HOME = np.array([0.6, 0.1, 0.55])
 SUBSTEPS = 20
 DT = 0.002 * SUBSTEPS
 
@@ -15,7 +14,6 @@ class Door:
     def __init__(self, xml):
         self.m = mujoco.MjModel.from_xml_string(xml)
         self.d = mujoco.MjData(self.m)
-        self.rng = np.random.default_rng()
         self.grip = self.m.site("grip").id
         self.target = self.m.site("target").id
         self.door = self.m.body("door").id
@@ -24,15 +22,13 @@ class Door:
         self.gripper = self.m.body("gripper").id
         self.goal = np.zeros(3)
 
-    def reset(self, seed=None):
-        if seed is not None:
-            self.rng = np.random.default_rng(seed)
+    def reset(self, hinge, grip):
+        """Starts an episode with the hinge at `hinge` and the gripper at `grip` (sampled by
+        the Rust side from the episode's RNG)."""
         mujoco.mj_resetData(self.m, self.d)
-        self.d.qpos[self.hinge] = np.clip(self.rng.uniform(-0.25, 0.25), 0.0, 1.75)
-        # The arm's joint perturbation, seen at the end effector: up to 0.25 rad at ~0.2 m.
-        start = HOME + self.rng.uniform(-0.05, 0.05, 3)
-        self.d.qpos[self.free:self.free + 3] = start
-        self.d.mocap_pos[0] = start
+        self.d.qpos[self.hinge] = hinge
+        self.d.qpos[self.free:self.free + 3] = grip
+        self.d.mocap_pos[0] = grip
         mujoco.mj_forward(self.m, self.d)
         self.goal = self.d.site_xpos[self.target].copy()
         return self.obs()

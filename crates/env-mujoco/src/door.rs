@@ -24,13 +24,18 @@ pub struct DoorEnv {
     spec: EnvSpec,
     rule: GoalRule,
     sim: MjcfSim,
-    /// Step count and truncation at T (the door's own RNG lives in Python).
+    /// The reset RNG, step count and truncation at T.
     episode: Episode,
 }
 
 impl DoorEnv {
-    /// The door task `task` in the interpreter `python`.
-    pub fn new(task: DoorTask, reward: RewardKind, python: &str) -> Result<Self, EnvError> {
+    /// The door task `task` in the interpreter `python`, its reset RNG seeded with `seed`.
+    pub fn new(
+        task: DoorTask,
+        reward: RewardKind,
+        python: &str,
+        seed: u64,
+    ) -> Result<Self, EnvError> {
         Ok(Self {
             task,
             spec: EnvSpec {
@@ -46,7 +51,7 @@ impl DoorEnv {
             },
             rule: task.rule(reward),
             sim: MjcfSim::new(python, &DOOR_SIM, DOOR_XML)?,
-            episode: Episode::new(0),
+            episode: Episode::new(seed),
         })
     }
 
@@ -75,9 +80,12 @@ impl Env for DoorEnv {
     }
 
     fn reset(&mut self, seed: Option<u64>) -> Result<Obs, EnvError> {
-        let obs = self.sim.call("reset", (seed,), |out| self.read(out))?;
-        self.episode.begin(None);
-        Ok(obs)
+        let start = spec::sample_reset(self.episode.begin(seed));
+        let grip: Vec<f64> = start.grip.iter().map(|&x| f64::from(x)).collect();
+        self.sim
+            .call("reset", (f64::from(start.hinge), grip), |out| {
+                self.read(out)
+            })
     }
 
     fn step(&mut self, action: &[f32]) -> Result<Step, EnvError> {
@@ -97,13 +105,13 @@ mujoco_task!(
     MujocoDoorReachConfig,
     "mujoco.door_reach",
     RewardKind::Sparse,
-    |reward, python: &str| DoorEnv::new(DoorTask::Reach, reward, python),
+    |reward, python: &str| DoorEnv::new(DoorTask::Reach, reward, python, 0),
     "`mujoco.door_reach`: reach the target point near the door handle (reward sparse by default)."
 );
 mujoco_task!(
     MujocoDoorOpenConfig,
     "mujoco.door_open",
     RewardKind::Sparse,
-    |reward, python: &str| DoorEnv::new(DoorTask::Open, reward, python),
+    |reward, python: &str| DoorEnv::new(DoorTask::Open, reward, python, 0),
     "`mujoco.door_open`: push the door open to at least 0.35 rad (reward sparse by default)."
 );

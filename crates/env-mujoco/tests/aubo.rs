@@ -3,6 +3,7 @@
 use gadrl_core::{Env, EnvConfig, RewardKind};
 use gadrl_env_mujoco::{AuboDynamicEnv, MujocoAuboReachDynamicConfig};
 use gadrl_tasks::aubo_reach_dynamic as spec;
+use rand::SeedableRng;
 
 #[test]
 fn spec_reset_and_replay() {
@@ -29,6 +30,13 @@ fn spec_reset_and_replay() {
     };
     let first = run(&mut env);
     assert_eq!(first, run(&mut env));
+    // The episode starts where the shared spec's reset says.
+    let obs = env.reset(Some(11)).unwrap();
+    let (start, goal) = spec::sample_episode(&mut rand_chacha::ChaCha8Rng::seed_from_u64(11));
+    assert_eq!(obs.desired_goal, goal.to_vec());
+    for k in 0..4 {
+        assert!((obs.achieved_goal[k] - start[k]).abs() < 1e-6);
+    }
 }
 
 #[test]

@@ -3,6 +3,7 @@
 use gadrl_core::{Env, EnvConfig, Obs};
 use gadrl_env_mujoco::{DoorEnv, MujocoDoorOpenConfig, MujocoDoorReachConfig};
 use gadrl_tasks::door::{self, DoorTask};
+use rand::SeedableRng;
 
 /// Successes of `expert` over 50 seeded episodes, judged at the last step.
 fn expert_successes(env: &mut dyn Env, expert: fn(&Obs) -> Vec<f32>) -> usize {
@@ -51,13 +52,14 @@ fn door_open_goal_is_the_hinge_and_the_expert_pushes_it_open() {
     let mut env = MujocoDoorOpenConfig::default().build(0).unwrap();
     let s = env.spec().clone();
     assert_eq!((s.obs_dim, s.goal_dim, s.action_dim), (21, 1, 3));
+    // The episode starts where the shared spec's reset says.
     let obs = env.reset(Some(7)).unwrap();
+    let start = door::sample_reset(&mut rand_chacha::ChaCha8Rng::seed_from_u64(7));
     assert_eq!(obs.desired_goal, vec![door::OPEN_ANGLE]);
-    assert!(
-        (0.0..=0.25).contains(&obs.achieved_goal[0]),
-        "reset hinge {:?}",
-        obs.achieved_goal
-    );
+    assert!((obs.achieved_goal[0] - start.hinge).abs() < 1e-6);
+    for k in 0..3 {
+        assert!((obs.observation[k] - start.grip[k]).abs() < 1e-6);
+    }
     // Standing still opens nothing: no success, sparse reward −1.
     let step = env.step(&[0.0; 3]).unwrap();
     assert!(!step.is_success && step.reward == -1.0);
@@ -68,7 +70,7 @@ fn door_open_goal_is_the_hinge_and_the_expert_pushes_it_open() {
 
 #[test]
 fn door_hinge_angle_is_the_open_task_achieved_goal() {
-    let mut env = DoorEnv::new(DoorTask::Open, Default::default(), "python3").unwrap();
+    let mut env = DoorEnv::new(DoorTask::Open, Default::default(), "python3", 0).unwrap();
     let mut obs = env.reset(Some(3)).unwrap();
     for _ in 0..20 {
         obs = env.step(&door::open_expert(&obs)).unwrap().obs;

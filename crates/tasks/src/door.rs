@@ -1,11 +1,13 @@
 //! The paper's DoorOpening task and its harder `door_open` variant as the backends share them
 //! (DESIGN §7.2): dimensions, goals, goal rules and scripted experts.
 //!
-//! A backend reports the gripper position, the target point near the handle fixed at reset,
-//! the hinge angle and the 21-wide observation; [`DoorTask::goals`] turns them into the
-//! task's achieved and desired goals.
+//! A backend starts an episode from [`sample_reset`] (drawn from the episode's RNG), and
+//! reports the gripper position, the target point near the handle fixed at reset, the hinge
+//! angle and the 21-wide observation; [`DoorTask::obs`] turns them into the task's achieved
+//! and desired goals.
 
 use gadrl_core::{Obs, RewardKind};
+use rand::Rng;
 
 use crate::expert::straight_to_goal;
 use crate::GoalRule;
@@ -29,6 +31,33 @@ pub const MAX_EPISODE_STEPS: usize = 50;
 pub const EPOCH_EPISODES: usize = 20;
 /// The hinge's range (radians); positive angles swing the door away from the gripper.
 pub const HINGE_RANGE: (f32, f32) = (0.0, 1.75);
+
+/// The gripper's home position (m) in the door model's frame.
+pub const HOME: [f32; 3] = [0.6, 0.1, 0.55];
+/// The hinge is perturbed by U(±this) at reset (radians; clipped to the range).
+pub const HINGE_PERTURBATION: f32 = 0.25;
+/// The gripper starts U(±this) per axis from [`HOME`] (m): the arm joints' U(±0.25 rad)
+/// perturbation as seen at the end effector (about 0.2 m from the last joint).
+pub const START_OFFSET: f32 = 0.05;
+
+/// The state an episode starts from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DoorReset {
+    /// The hinge angle (radians).
+    pub hinge: f32,
+    /// The gripper position (m).
+    pub grip: [f32; 3],
+}
+
+/// An episode's start: the hinge perturbed by U(±0.25) clipped to its range, the gripper
+/// U(±0.05)³ from home.
+pub fn sample_reset(rng: &mut impl Rng) -> DoorReset {
+    let hinge = rng
+        .gen_range(-HINGE_PERTURBATION..=HINGE_PERTURBATION)
+        .clamp(HINGE_RANGE.0, HINGE_RANGE.1);
+    let grip = std::array::from_fn(|k| HOME[k] + rng.gen_range(-START_OFFSET..=START_OFFSET));
+    DoorReset { hinge, grip }
+}
 
 /// Where the blocks of the observation start.
 const GRIP: usize = 0;
@@ -154,6 +183,25 @@ mod tests {
         assert!(!rule.is_success(&[0.2], &[OPEN_ANGLE]));
         assert!(rule.is_success(&[0.35], &[OPEN_ANGLE]));
         assert!(rule.is_success(&[1.0], &[OPEN_ANGLE]));
+    }
+
+    #[test]
+    fn resets_are_seeded_and_in_range() {
+        use rand::SeedableRng;
+        let mut closed = 0;
+        for seed in 0..200 {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let r = sample_reset(&mut rng);
+            let again = sample_reset(&mut rand_chacha::ChaCha8Rng::seed_from_u64(seed));
+            assert_eq!(r, again);
+            assert!((0.0..=HINGE_PERTURBATION).contains(&r.hinge));
+            closed += usize::from(r.hinge == 0.0);
+            for k in 0..3 {
+                assert!((r.grip[k] - HOME[k]).abs() <= START_OFFSET);
+            }
+        }
+        // Half the perturbations are negative and clip to a closed door.
+        assert!((70..130).contains(&closed), "{closed}");
     }
 
     #[test]
