@@ -1,29 +1,45 @@
-//! One env step of each Fetch task through gadrl (pyo3 bridge). Compare with the same loop
-//! in pure Python: `python3 benches/reference/fetch_steps.py`.
+//! One env step of each MuJoCo task through gadrl (pyo3 bridge): the four Fetch tasks, the
+//! door and the dynamic Aubo arm. Compare with the same loop in pure Python:
+//! `python3 benches/reference/fetch_steps.py`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use gadrl_core::{Env, RewardKind};
+use gadrl_core::{Env, EnvConfig, RewardKind};
 use gadrl_env_mujoco::python::interpreter;
-use gadrl_env_mujoco::FetchEnv;
+use gadrl_env_mujoco::{FetchEnv, MujocoAuboReachDynamicConfig, MujocoDoorReachConfig};
 use gadrl_tasks::FetchKind;
+
+/// Steps `env` with the reference loop's actions (a sine sweep), resetting at truncation.
+fn bench_env(c: &mut Criterion, name: &str, mut env: Box<dyn Env>) {
+    env.reset(Some(0)).expect("reset");
+    let width = env.spec().action_dim;
+    let mut t = 0usize;
+    let mut action = vec![0.0f32; width];
+    c.bench_function(&format!("{name}_step"), |b| {
+        b.iter(|| {
+            let x = (t as f32 * 0.37).sin();
+            let sweep = [x, -x, 0.5 * x, 0.0];
+            action.copy_from_slice(&sweep[..width]);
+            let s = env.step(&action).expect("step");
+            t += 1;
+            if s.truncated {
+                env.reset(None).expect("reset");
+            }
+        })
+    });
+}
 
 fn bench(c: &mut Criterion) {
     for kind in FetchKind::ALL {
-        let mut env = FetchEnv::new(kind, RewardKind::Sparse, &interpreter(None), kind.name())
+        let env = FetchEnv::new(kind, RewardKind::Sparse, &interpreter(None), kind.name())
             .expect("the pinned packages are installed");
-        env.reset(Some(0)).expect("reset");
-        let mut t = 0usize;
-        c.bench_function(&format!("{}_step", kind.name()), |b| {
-            b.iter(|| {
-                let x = (t as f32 * 0.37).sin();
-                let s = env.step(&[x, -x, 0.5 * x, 0.0]).expect("step");
-                t += 1;
-                if s.truncated {
-                    env.reset(None).expect("reset");
-                }
-            })
-        });
+        bench_env(c, kind.name(), Box::new(env));
     }
+    let door = MujocoDoorReachConfig::default().build(0).expect("door");
+    bench_env(c, "door_reach", door);
+    let aubo = MujocoAuboReachDynamicConfig::default()
+        .build(0)
+        .expect("aubo");
+    bench_env(c, "aubo_reach_dynamic", aubo);
 }
 
 criterion_group!(benches, bench);
