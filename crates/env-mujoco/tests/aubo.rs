@@ -34,8 +34,8 @@ fn spec_reset_and_replay() {
     let obs = env.reset(Some(11)).unwrap();
     let (start, goal) = spec::sample_episode(&mut rand_chacha::ChaCha8Rng::seed_from_u64(11));
     assert_eq!(obs.desired_goal, goal.to_vec());
-    for k in 0..4 {
-        assert!((obs.achieved_goal[k] - start[k]).abs() < 1e-6);
+    for (got, want) in obs.achieved_goal.iter().zip(start) {
+        assert!((got - want).abs() < 1e-6);
     }
 }
 

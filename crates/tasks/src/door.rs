@@ -196,8 +196,8 @@ mod tests {
             assert_eq!(r, again);
             assert!((0.0..=HINGE_PERTURBATION).contains(&r.hinge));
             closed += usize::from(r.hinge == 0.0);
-            for k in 0..3 {
-                assert!((r.grip[k] - HOME[k]).abs() <= START_OFFSET);
+            for (grip, home) in r.grip.iter().zip(HOME) {
+                assert!((grip - home).abs() <= START_OFFSET);
             }
         }
         // Half the perturbations are negative and clip to a closed door.
