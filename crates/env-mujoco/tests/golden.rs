@@ -1,6 +1,9 @@
-//! The bridge replays trajectories recorded by pure Python (python/record_golden.py) to 1e-6.
+//! The bridge replays trajectories recorded by pure Python (python/record_golden.py) to 1e-6,
+//! and every task replays the trajectories gadrl recorded of it (`tests/fixtures/gadrl/`,
+//! `gadrl golden record`, expert actions where they touch the objects): a change of model,
+//! bridge or spec shows up here.
 
-use gadrl_core::{Env, Obs, RewardKind};
+use gadrl_core::{Env, EnvConfig, Obs, RewardKind};
 use gadrl_env_mujoco::python::interpreter;
 use gadrl_env_mujoco::FetchEnv;
 use gadrl_tasks::FetchKind;
@@ -83,4 +86,49 @@ fn every_fetch_task_replays_its_python_fixture() {
             }
         }
     }
+}
+
+/// Replays every run of `fixture` on `env`: reset, then the recorded actions.
+fn replay(env: &mut dyn Env, fixture: &Fixture) {
+    for run in &fixture.runs {
+        let name = format!("{} seed {}", fixture.task, run.seed);
+        let obs = env.reset(Some(run.seed)).unwrap();
+        same_obs(&format!("{name} reset"), &obs, &run.reset);
+        for (t, (a, want)) in run.actions.iter().zip(&run.steps).enumerate() {
+            let step = env.step(a).unwrap();
+            let what = format!("{name} step {t}");
+            same_obs(&what, &step.obs, want);
+            assert!(
+                (f64::from(step.reward) - want.reward).abs() < 1e-6,
+                "{what} reward"
+            );
+            assert_eq!(step.is_success, want.is_success, "{what} success");
+        }
+    }
+}
+
+#[test]
+fn every_task_replays_the_trajectories_gadrl_recorded() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/gadrl");
+    let mut tasks = Vec::new();
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let fixture: Fixture =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        assert_eq!(fixture.schema, 1);
+        let config: Box<dyn EnvConfig> =
+            serde_json::from_value(serde_json::json!({ "type": fixture.task })).unwrap();
+        let mut env = config.build(0).unwrap();
+        replay(env.as_mut(), &fixture);
+        tasks.push(fixture.task);
+    }
+    tasks.sort();
+    tasks.dedup();
+    // Every MuJoCo task has recorded trajectories.
+    let mut want: Vec<String> = gadrl_env_mujoco::plugin_names()
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    want.sort();
+    assert_eq!(tasks, want);
 }
