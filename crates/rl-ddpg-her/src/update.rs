@@ -46,20 +46,46 @@ pub struct UpdateStats {
     pub actor_loss: f32,
 }
 
-/// Scratch buffers reused across updates.
+/// Scratch buffers reused across updates: the normalised batch, and one part for each of
+/// the two gradient computations, which run side by side.
 #[derive(Debug, Clone, Default)]
 pub struct Scratch {
     o_n: Vec<f32>,
     o2_n: Vec<f32>,
     g_n: Vec<f32>,
-    actor_grads: Vec<Vec<f32>>,
-    critic_grads: Vec<Vec<f32>>,
+    critic: CriticScratch,
+    actor: ActorScratch,
+    /// The actor gradient's workspace when it runs beside the critic's.
+    side: HeadWorkspace,
+}
+
+/// The critic gradient's buffers (targets included).
+#[derive(Debug, Clone, Default)]
+struct CriticScratch {
+    grads: Vec<Vec<f32>>,
     actor_in: Vec<f32>,
     critic_in: Vec<f32>,
     actions: Vec<f32>,
     values: Vec<f32>,
     targets: Vec<f32>,
     heads: HeadWorkspace,
+}
+
+/// The actor gradient's buffers.
+#[derive(Debug, Clone, Default)]
+struct ActorScratch {
+    grads: Vec<Vec<f32>>,
+    actor_in: Vec<f32>,
+}
+
+/// One update's batch: normalised observations, next observations and goals, raw actions
+/// and rewards.
+struct Batch<'a> {
+    o_n: &'a [f32],
+    o2_n: &'a [f32],
+    g_n: &'a [f32],
+    actions: &'a [f32],
+    rewards: &'a [f32],
 }
 
 /// Packs row-wise `[a_i, b_i, …]` from blocks of the given widths.
@@ -96,7 +122,7 @@ impl Networks {
         goals_n: &[f32],
         rewards: &[f32],
     ) -> Result<Vec<f32>, gadrl_nn::NnError> {
-        let mut scratch = Scratch::default();
+        let mut scratch = CriticScratch::default();
         self.critic_targets_into(s, next_obs_n, goals_n, rewards, &mut scratch)?;
         Ok(scratch.targets)
     }
@@ -107,7 +133,7 @@ impl Networks {
         next_obs_n: &[f32],
         goals_n: &[f32],
         rewards: &[f32],
-        sc: &mut Scratch,
+        sc: &mut CriticScratch,
     ) -> Result<(), gadrl_nn::NnError> {
         let n = rewards.len();
         let (od, gd) = (self.o_norm.dim(), self.g_norm.dim());
@@ -142,6 +168,11 @@ impl Networks {
 
     /// One gradient step of critic and actor on a batch (observations, next observations,
     /// goals, actions, rewards, packed). Fails with the quantity that became non-finite.
+    ///
+    /// The two gradients are independent (both read the networks before either changes), so
+    /// they are computed side by side with `rayon::join`: on an idle second core a lone
+    /// training run updates faster, and inside a busy pool (parallel evaluations) the join
+    /// runs both on the calling thread. The numbers do not depend on which.
     #[allow(clippy::too_many_arguments)]
     pub fn update(
         &mut self,
@@ -153,11 +184,6 @@ impl Networks {
         rewards: &[f32],
         scratch: &mut Scratch,
     ) -> Result<UpdateStats, String> {
-        let n = rewards.len();
-        let (od, gd) = (self.o_norm.dim(), self.g_norm.dim());
-        let ad = actions.len() / n.max(1);
-        let shape = |e: gadrl_nn::NnError| e.to_string();
-
         // Normalised inputs.
         scratch.o_n.resize(obs.len(), 0.0);
         scratch.o2_n.resize(next_obs.len(), 0.0);
@@ -166,58 +192,36 @@ impl Networks {
         self.o_norm.normalize_into(next_obs, &mut scratch.o2_n);
         self.g_norm.normalize_into(goals, &mut scratch.g_n);
 
-        let (o2_n, g_n) = (
-            std::mem::take(&mut scratch.o2_n),
-            std::mem::take(&mut scratch.g_n),
-        );
-        let targets = self.critic_targets_into(s, &o2_n, &g_n, rewards, scratch);
-        (scratch.o2_n, scratch.g_n) = (o2_n, g_n);
-        targets.map_err(shape)?;
-        if scratch.targets.iter().any(|v| !v.is_finite()) {
-            return Err("critic target is not finite".into());
-        }
-
-        if scratch.critic_grads.is_empty() {
-            scratch.critic_grads = self.critic.zeros_like_params();
-            scratch.actor_grads = self.actor.zeros_like_params();
-        }
-
-        // Critic loss: mean (Q(o, g, u/max_u) − y)².
-        scratch.actions.clear();
-        scratch.actions.extend(actions.iter().map(|a| a / s.max_u));
-        let blocks = [
-            (&scratch.actions[..], ad),
-            (&scratch.o_n[..], od),
-            (&scratch.g_n[..], gd),
-        ];
-        pack_rows_into(&mut scratch.critic_in, &blocks, n);
-        let critic_loss = heads::squared_error_gradients(
-            &self.critic,
-            &scratch.critic_in,
-            &scratch.targets,
-            n,
-            &mut scratch.critic_grads,
-            &mut scratch.heads,
-        )
-        .map_err(shape)?;
-
-        // Actor loss: −mean Q(o, g, π(o, g)) + action_l2·mean((π/max_u)²).
-        pack_rows_into(
-            &mut scratch.actor_in,
-            &[(&scratch.o_n, od), (&scratch.g_n, gd)],
-            n,
-        );
-        let actor_loss = heads::policy_gradients(
-            &self.actor,
-            &self.critic,
-            &scratch.actor_in,
-            n,
-            s.action_l2,
-            &mut scratch.actor_grads,
-            &mut scratch.heads,
-        )
-        .map_err(shape)?;
-
+        let Scratch {
+            o_n,
+            o2_n,
+            g_n,
+            critic,
+            actor,
+            side,
+        } = scratch;
+        let batch = Batch {
+            o_n,
+            o2_n,
+            g_n,
+            actions,
+            rewards,
+        };
+        let nets = &*self;
+        let (critic_loss, actor_loss) = if rayon::current_num_threads() > 1 {
+            rayon::join(
+                || nets.critic_gradients(s, &batch, critic),
+                || nets.actor_gradients(s, &batch, actor, side),
+            )
+        } else {
+            // One thread: one workspace for both keeps the working set in cache.
+            let critic_loss = nets.critic_gradients(s, &batch, critic);
+            (
+                critic_loss,
+                nets.actor_gradients(s, &batch, actor, &mut critic.heads),
+            )
+        };
+        let (critic_loss, actor_loss) = (critic_loss?, actor_loss?);
         if !critic_loss.is_finite() || !actor_loss.is_finite() {
             return Err(format!(
                 "losses not finite (critic {critic_loss}, actor {actor_loss})"
@@ -225,14 +229,10 @@ impl Networks {
         }
 
         // Both Adam steps, from gradients taken before either network changed.
-        let (critic, adam, g) = (
-            &mut self.critic,
-            &mut self.critic_adam,
-            &scratch.critic_grads,
-        );
-        critic.update_params(|p| adam.step(p, g));
-        let (actor, adam, g) = (&mut self.actor, &mut self.actor_adam, &scratch.actor_grads);
-        actor.update_params(|p| adam.step(p, g));
+        let (net, adam, g) = (&mut self.critic, &mut self.critic_adam, &critic.grads);
+        net.update_params(|p| adam.step(p, g));
+        let (net, adam, g) = (&mut self.actor, &mut self.actor_adam, &actor.grads);
+        net.update_params(|p| adam.step(p, g));
         if !self.critic.is_finite() || !self.actor.is_finite() {
             // A non-finite gradient with finite losses shows up here, one step later.
             return Err("weights not finite after the Adam step".into());
@@ -241,6 +241,67 @@ impl Networks {
             critic_loss,
             actor_loss,
         })
+    }
+
+    /// Critic targets, then the gradient of the critic loss mean (Q(o, g, u/max_u) − y)²
+    /// into `sc.grads`; returns the loss.
+    fn critic_gradients(
+        &self,
+        s: &UpdateSettings,
+        b: &Batch<'_>,
+        sc: &mut CriticScratch,
+    ) -> Result<f32, String> {
+        let n = b.rewards.len();
+        let (od, gd) = (self.o_norm.dim(), self.g_norm.dim());
+        let ad = b.actions.len() / n.max(1);
+        self.critic_targets_into(s, b.o2_n, b.g_n, b.rewards, sc)
+            .map_err(|e| e.to_string())?;
+        if sc.targets.iter().any(|v| !v.is_finite()) {
+            return Err("critic target is not finite".into());
+        }
+        if sc.grads.is_empty() {
+            sc.grads = self.critic.zeros_like_params();
+        }
+        sc.actions.clear();
+        sc.actions.extend(b.actions.iter().map(|a| a / s.max_u));
+        let blocks = [(&sc.actions[..], ad), (b.o_n, od), (b.g_n, gd)];
+        pack_rows_into(&mut sc.critic_in, &blocks, n);
+        heads::squared_error_gradients(
+            &self.critic,
+            &sc.critic_in,
+            &sc.targets,
+            n,
+            &mut sc.grads,
+            &mut sc.heads,
+        )
+        .map_err(|e| e.to_string())
+    }
+
+    /// The gradient of the actor loss −mean Q(o, g, π(o, g)) + action_l2·mean((π/max_u)²)
+    /// into `sc.grads`; returns the loss.
+    fn actor_gradients(
+        &self,
+        s: &UpdateSettings,
+        b: &Batch<'_>,
+        sc: &mut ActorScratch,
+        heads: &mut HeadWorkspace,
+    ) -> Result<f32, String> {
+        let n = b.rewards.len();
+        let (od, gd) = (self.o_norm.dim(), self.g_norm.dim());
+        if sc.grads.is_empty() {
+            sc.grads = self.actor.zeros_like_params();
+        }
+        pack_rows_into(&mut sc.actor_in, &[(b.o_n, od), (b.g_n, gd)], n);
+        heads::policy_gradients(
+            &self.actor,
+            &self.critic,
+            &sc.actor_in,
+            n,
+            s.action_l2,
+            &mut sc.grads,
+            heads,
+        )
+        .map_err(|e| e.to_string())
     }
 
     /// `target ← polyak·target + (1 − polyak)·main` for actor and critic.

@@ -204,3 +204,25 @@ fn acting_with_reused_buffers_equals_a_fresh_forward_pass() {
         assert_eq!(two.len(), 6);
     }
 }
+
+#[test]
+fn training_gives_the_same_networks_on_one_thread_and_on_two() {
+    // The critic and actor gradients run side by side when the pool has a second thread.
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut agent = DdpgAgent::<WithHer>::new(&small(vec![16, 16]), &spec(), 4).unwrap();
+            train_one_epoch(&mut agent);
+            let dir = tempfile::tempdir().unwrap();
+            let path = dir.path().join("agent.json");
+            agent.save(&path).unwrap();
+            std::fs::read_to_string(path).unwrap()
+        })
+    };
+    let (one, two) = (run(1), run(2));
+    assert!(one.len() > 1000);
+    assert!(one == two, "the networks differ between 1 and 2 threads");
+}
