@@ -1,10 +1,11 @@
 //! `mujoco.aubo_reach_dynamic`: the Aubo i5's four driven joints as an MJCF model of this
 //! repository (`models/aubo_i5.xml`) stepped with the `mujoco` package by `src/aubo.py`;
 //! start, goal, servo targets, reward and success from the shared spec
-//! (`gadrl_tasks::aubo_reach_dynamic`), sampled from the Rust episode RNG.
+//! (`gadrl_tasks::aubo_reach_dynamic`), sampled from the Rust episode RNG. The observation
+//! adds the joint velocities to the family's `[q, q − goal]`.
 
 use gadrl_core::{Env, EnvError, EnvSpec, Obs, RewardKind, Step};
-use gadrl_tasks::aubo::{self, JOINTS};
+use gadrl_tasks::aubo::JOINTS;
 use gadrl_tasks::aubo_reach_dynamic as spec;
 use gadrl_tasks::{Episode, GoalRule};
 use pyo3::prelude::*;
@@ -27,12 +28,18 @@ pub struct AuboDynamicEnv {
     sim: MjcfSim,
     episode: Episode,
     q: [f32; JOINTS],
+    qvel: [f32; JOINTS],
     goal: [f32; JOINTS],
 }
 
-fn joints(out: &Bound<'_, PyAny>) -> Result<[f32; JOINTS], EnvError> {
+/// The joint angles and velocities the simulator reports.
+fn joints(out: &Bound<'_, PyAny>) -> Result<([f32; JOINTS], [f32; JOINTS]), EnvError> {
     let q = read_vec(out, "q", JOINTS)?;
-    Ok(std::array::from_fn(|k| q[k]))
+    let qvel = read_vec(out, "qvel", JOINTS)?;
+    Ok((
+        std::array::from_fn(|k| q[k]),
+        std::array::from_fn(|k| qvel[k]),
+    ))
 }
 
 fn to_f64(v: &[f32]) -> Vec<f64> {
@@ -48,14 +55,14 @@ impl AuboDynamicEnv {
             sim: MjcfSim::new(python, &AUBO_SIM, AUBO_XML)?,
             episode: Episode::new(seed),
             q: [0.0; JOINTS],
+            qvel: [0.0; JOINTS],
             goal: [0.0; JOINTS],
         })
     }
 
-    /// The joint velocities (rad/s), which the observation leaves out.
-    pub fn joint_velocities(&self) -> Result<Vec<f32>, EnvError> {
-        self.sim
-            .call("state", (), |out| read_vec(out, "qvel", JOINTS))
+    /// The joint velocities (rad/s) after the last reset or step.
+    pub fn joint_velocities(&self) -> [f32; JOINTS] {
+        self.qvel
     }
 }
 
@@ -66,17 +73,17 @@ impl Env for AuboDynamicEnv {
 
     fn reset(&mut self, seed: Option<u64>) -> Result<Obs, EnvError> {
         let (start, goal) = spec::sample_episode(self.episode.begin(seed));
-        self.q = self.sim.call("reset", (to_f64(&start),), joints)?;
+        (self.q, self.qvel) = self.sim.call("reset", (to_f64(&start),), joints)?;
         self.goal = goal;
-        Ok(aubo::observation(&self.q, &self.goal))
+        Ok(spec::observation(&self.q, &self.qvel, &self.goal))
     }
 
     fn step(&mut self, action: &[f32]) -> Result<Step, EnvError> {
         let action = self.episode.action(&self.spec, action)?;
         let targets = spec::servo_targets(&self.q, &action);
-        self.q = self.sim.call("step", (to_f64(&targets),), joints)?;
+        (self.q, self.qvel) = self.sim.call("step", (to_f64(&targets),), joints)?;
         let truncated = self.episode.advance(&self.spec);
-        let obs = aubo::observation(&self.q, &self.goal);
+        let obs = spec::observation(&self.q, &self.qvel, &self.goal);
         Ok(self.rule.step(obs, false, truncated))
     }
 

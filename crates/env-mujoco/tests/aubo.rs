@@ -11,14 +11,15 @@ fn spec_reset_and_replay() {
     let s = env.spec().clone();
     assert_eq!(
         (s.obs_dim, s.goal_dim, s.action_dim, s.max_episode_steps),
-        (8, 4, 4, 200)
+        (12, 4, 4, 200)
     );
     let run = |env: &mut Box<dyn Env>| {
         let obs = env.reset(Some(11)).unwrap();
         let mut v = obs.observation.clone();
         for k in 0..4 {
-            // The observation is [q, q − goal].
+            // The observation is [q, q − goal, q̇·dt], at rest after a reset.
             assert!((v[4 + k] - (obs.achieved_goal[k] - obs.desired_goal[k])).abs() < 1e-6);
+            assert_eq!(v[8 + k], 0.0);
             assert!(obs.achieved_goal[k].abs() <= 1.7 && obs.desired_goal[k].abs() <= 1.7);
         }
         for _ in 0..15 {
@@ -58,8 +59,14 @@ fn motion_takes_time_and_the_expert_reaches_the_goal() {
     let after = env.step(&[0.0; 4]).unwrap().obs.achieved_goal;
     let coast: f32 = (0..4).map(|k| (after[k] - before[k]) * push[k]).sum();
     assert!(coast > 0.005, "coasted {coast}");
-    let speeds = env.joint_velocities().unwrap();
+    let speeds = env.joint_velocities();
     assert!(speeds.iter().any(|v| v.abs() > 0.05), "{speeds:?}");
+    // The observation carries them, scaled by the control step.
+    let obs = env.step(&[0.0; 4]).unwrap().obs;
+    let speeds = env.joint_velocities();
+    for (seen, v) in obs.observation[8..].iter().zip(speeds) {
+        assert!((seen - v * 0.04).abs() < 1e-6);
+    }
 
     // The scripted expert ends within 0.1 rad of the goal in at least 90 % of 20 episodes.
     let mut successes = 0;

@@ -1,9 +1,12 @@
 //! `aubo_reach_dynamic` as the physics backends share it (DESIGN §7.3): a real 4-joint Aubo
 //! i5 chain whose joint servos track `q + 0.05·a`, so motion takes time. Start and goal are
 //! uniform in the joint range (as `aubo_reach_random`), sampled here from the episode's RNG;
-//! a backend sets the start, applies [`servo_targets`] and reports the joint angles.
+//! a backend sets the start, applies [`servo_targets`] and reports the joint angles and
+//! velocities. Unlike the kinematic variants the observation carries the velocities
+//! ([`observation`]): without them the coasting arm is not Markov, and default DDPG+HER
+//! reached 0.05 success in 40 epochs instead of 0.95 in 32.
 
-use gadrl_core::{EnvSpec, RewardKind};
+use gadrl_core::{EnvSpec, Obs, RewardKind};
 use rand::Rng;
 
 use crate::aubo::{self, JOINTS};
@@ -24,6 +27,18 @@ pub const SHOULDER_HEIGHT: f32 = 0.0985;
 pub const UPPER_ARM: f32 = 0.408;
 /// Forearm length (m).
 pub const FOREARM: f32 = 0.376;
+/// Observation width: `[q, q − goal, q̇·dt]`.
+pub const OBS_DIM: usize = 3 * JOINTS;
+
+/// The observation at angles `q` and velocities `qvel` (rad/s) with goal `goal`: the
+/// family's `[q, q − goal]` and the velocities scaled by the control step, which a driven
+/// arm that coasts needs for the task to be Markov.
+pub fn observation(q: &[f32], qvel: &[f32], goal: &[f32]) -> Obs {
+    let mut obs = aubo::observation(q, goal);
+    obs.observation.extend(qvel.iter().map(|v| v * DT));
+    obs
+}
+
 /// The reward kind by default: dense, as `aubo_reach_random`.
 pub const DEFAULT_REWARD: RewardKind = RewardKind::Dense;
 
@@ -31,7 +46,7 @@ pub const DEFAULT_REWARD: RewardKind = RewardKind::Dense;
 pub fn spec(name: String) -> EnvSpec {
     EnvSpec {
         name,
-        obs_dim: aubo::OBS_DIM,
+        obs_dim: OBS_DIM,
         goal_dim: JOINTS,
         action_dim: JOINTS,
         action_low: vec![-1.0; JOINTS],
@@ -82,6 +97,9 @@ mod tests {
         assert_ne!(start, goal);
         assert!(start.iter().chain(&goal).all(|q| q.abs() <= 1.7));
         let s = spec("x".into());
-        assert_eq!((s.obs_dim, s.goal_dim, s.max_episode_steps), (8, 4, 200));
+        assert_eq!((s.obs_dim, s.goal_dim, s.max_episode_steps), (12, 4, 200));
+        let obs = observation(&[0.5; 4], &[1.0, -1.0, 0.0, 2.0], &[0.0; 4]);
+        assert_eq!(obs.observation[..8], [0.5; 8]);
+        assert_eq!(obs.observation[8..], [0.04, -0.04, 0.0, 0.08]);
     }
 }
