@@ -1,5 +1,8 @@
 //! One DDPG(+HER) update (critic + actor + both Adam steps, batch 256, 3×256 ReLU, obs 25 +
-//! goal 3, action 4 — the Fetch shapes), one HER batch sample of 256, one normaliser update.
+//! goal 3, action 4 — the Fetch shapes): as a lone run calls it (the global pool's threads
+//! may take the two gradients side by side; `RAYON_NUM_THREADS=1` for one thread), and from
+//! inside a 2-thread pool whose other thread is busy, as in a tune with parallel
+//! evaluations. One HER batch sample of 256, one normaliser update.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use gadrl_core::{Env, EnvError, EnvSpec, Obs, Step};
@@ -86,6 +89,33 @@ fn bench(c: &mut Criterion) {
             nets.update(&s, &o, &o2, &g, &u, &r, &mut scratch)
                 .expect("finite")
         })
+    });
+
+    // The other worker spins on a task of its own, so the update's join is never stolen.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .expect("pool");
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let (started_tx, started_rx) = std::sync::mpsc::channel();
+    pool.in_place_scope(|scope| {
+        scope.spawn(|_| {
+            started_tx.send(()).expect("signal");
+            while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+                std::hint::spin_loop();
+            }
+        });
+        started_rx.recv().expect("busy worker");
+        // Each iteration hands the update to the free worker (a few µs of the ~9 ms).
+        c.bench_function("ddpg_update_batch256_3x256_busy_pool", |b| {
+            b.iter(|| {
+                pool.install(|| {
+                    nets.update(&s, &o, &o2, &g, &u, &r, &mut scratch)
+                        .expect("finite")
+                })
+            })
+        });
+        stop.store(true, std::sync::atomic::Ordering::Relaxed);
     });
 
     let shape = EpisodeShape {

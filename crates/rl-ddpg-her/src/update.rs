@@ -2,6 +2,9 @@
 //! loss, actor loss, both Adam steps (gradients of both computed before either is applied,
 //! as baselines does).
 
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Mutex;
+
 use gadrl_nn::{heads, Adam, HeadWorkspace, Mlp, Normalizer};
 
 /// The networks and optimiser states one update changes or reads.
@@ -47,20 +50,23 @@ pub struct UpdateStats {
 }
 
 /// Scratch buffers reused across updates: the normalised batch, and one part for each of
-/// the two gradient computations, which run side by side.
-#[derive(Debug, Clone, Default)]
+/// the two gradient computations, which may run side by side.
+#[derive(Debug, Default)]
 pub struct Scratch {
     o_n: Vec<f32>,
     o2_n: Vec<f32>,
     g_n: Vec<f32>,
     critic: CriticScratch,
     actor: ActorScratch,
+    /// The network workspace the critic gradient uses, and the actor gradient after it when
+    /// both run on one thread (one working set stays in cache).
+    heads: Mutex<HeadWorkspace>,
     /// The actor gradient's workspace when it runs beside the critic's.
     side: HeadWorkspace,
 }
 
 /// The critic gradient's buffers (targets included).
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Default)]
 struct CriticScratch {
     grads: Vec<Vec<f32>>,
     actor_in: Vec<f32>,
@@ -68,11 +74,10 @@ struct CriticScratch {
     actions: Vec<f32>,
     values: Vec<f32>,
     targets: Vec<f32>,
-    heads: HeadWorkspace,
 }
 
 /// The actor gradient's buffers.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Default)]
 struct ActorScratch {
     grads: Vec<Vec<f32>>,
     actor_in: Vec<f32>,
@@ -123,7 +128,8 @@ impl Networks {
         rewards: &[f32],
     ) -> Result<Vec<f32>, gadrl_nn::NnError> {
         let mut scratch = CriticScratch::default();
-        self.critic_targets_into(s, next_obs_n, goals_n, rewards, &mut scratch)?;
+        let mut heads = HeadWorkspace::default();
+        self.critic_targets_into(s, next_obs_n, goals_n, rewards, &mut scratch, &mut heads)?;
         Ok(scratch.targets)
     }
 
@@ -134,6 +140,7 @@ impl Networks {
         goals_n: &[f32],
         rewards: &[f32],
         sc: &mut CriticScratch,
+        hw: &mut HeadWorkspace,
     ) -> Result<(), gadrl_nn::NnError> {
         let n = rewards.len();
         let (od, gd) = (self.o_norm.dim(), self.g_norm.dim());
@@ -145,17 +152,11 @@ impl Networks {
             n,
             1.0,
             &mut sc.actions,
-            &mut sc.heads,
+            hw,
         )?;
         let blocks = [(&sc.actions[..], ad), (next_obs_n, od), (goals_n, gd)];
         pack_rows_into(&mut sc.critic_in, &blocks, n);
-        heads::forward_into(
-            &self.critic_target,
-            &sc.critic_in,
-            n,
-            &mut sc.values,
-            &mut sc.heads,
-        )?;
+        heads::forward_into(&self.critic_target, &sc.critic_in, n, &mut sc.values, hw)?;
         sc.targets.clear();
         sc.targets.extend(
             rewards
@@ -171,8 +172,9 @@ impl Networks {
     ///
     /// The two gradients are independent (both read the networks before either changes), so
     /// they are computed side by side with `rayon::join`: on an idle second core a lone
-    /// training run updates faster, and inside a busy pool (parallel evaluations) the join
-    /// runs both on the calling thread. The numbers do not depend on which.
+    /// training run updates faster; inside a busy pool (parallel evaluations) the actor's
+    /// half is not stolen and runs after the critic's on the calling thread, in the same
+    /// workspace. The numbers do not depend on which.
     #[allow(clippy::too_many_arguments)]
     pub fn update(
         &mut self,
@@ -198,6 +200,7 @@ impl Networks {
             g_n,
             critic,
             actor,
+            heads,
             side,
         } = scratch;
         let batch = Batch {
@@ -208,17 +211,33 @@ impl Networks {
             rewards,
         };
         let nets = &*self;
-        let (critic_loss, actor_loss) = if rayon::current_num_threads() > 1 {
-            rayon::join(
-                || nets.critic_gradients(s, &batch, critic),
-                || nets.actor_gradients(s, &batch, actor, side),
-            )
+        let (critic_loss, actor_loss) = if rayon::current_num_threads() == 1 {
+            // No second thread: stay on this one (a join from outside the pool would move
+            // the work, and its cache, to the pool's thread).
+            let hw = heads.get_mut().unwrap_or_else(|p| p.into_inner());
+            let critic_loss = nets.critic_gradients(s, &batch, critic, hw);
+            (critic_loss, nets.actor_gradients(s, &batch, actor, hw))
         } else {
-            // One thread: one workspace for both keeps the working set in cache.
-            let critic_loss = nets.critic_gradients(s, &batch, critic);
-            (
-                critic_loss,
-                nets.actor_gradients(s, &batch, actor, &mut critic.heads),
+            let shared: &Mutex<HeadWorkspace> = heads;
+            let critic_done = AtomicBool::new(false);
+            rayon::join(
+                || {
+                    let mut hw = shared.lock().unwrap_or_else(|p| p.into_inner());
+                    let loss = nets.critic_gradients(s, &batch, critic, &mut hw);
+                    drop(hw);
+                    critic_done.store(true, Ordering::Release);
+                    loss
+                },
+                || {
+                    if critic_done.load(Ordering::Acquire) {
+                        // Not stolen, so after the critic's half on this thread: reuse its
+                        // warm workspace.
+                        let mut hw = shared.lock().unwrap_or_else(|p| p.into_inner());
+                        nets.actor_gradients(s, &batch, actor, &mut hw)
+                    } else {
+                        nets.actor_gradients(s, &batch, actor, side)
+                    }
+                },
             )
         };
         let (critic_loss, actor_loss) = (critic_loss?, actor_loss?);
@@ -250,11 +269,12 @@ impl Networks {
         s: &UpdateSettings,
         b: &Batch<'_>,
         sc: &mut CriticScratch,
+        hw: &mut HeadWorkspace,
     ) -> Result<f32, String> {
         let n = b.rewards.len();
         let (od, gd) = (self.o_norm.dim(), self.g_norm.dim());
         let ad = b.actions.len() / n.max(1);
-        self.critic_targets_into(s, b.o2_n, b.g_n, b.rewards, sc)
+        self.critic_targets_into(s, b.o2_n, b.g_n, b.rewards, sc, hw)
             .map_err(|e| e.to_string())?;
         if sc.targets.iter().any(|v| !v.is_finite()) {
             return Err("critic target is not finite".into());
@@ -272,7 +292,7 @@ impl Networks {
             &sc.targets,
             n,
             &mut sc.grads,
-            &mut sc.heads,
+            hw,
         )
         .map_err(|e| e.to_string())
     }
