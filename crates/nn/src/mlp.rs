@@ -1,5 +1,8 @@
-//! A runtime-sized multilayer perceptron on dfdx tensors, with flat host copies of its
-//! parameters for Adam, Polyak averaging and save/load.
+//! A runtime-sized multilayer perceptron: its parameters in flat host buffers (what the
+//! native passes, Adam, Polyak averaging and save/load work on), and dfdx tensors of them
+//! built on first use by the tensor API (the reference path), dropped when they change.
+
+use std::sync::OnceLock;
 
 use dfdx::prelude::*;
 use rand::Rng;
@@ -31,10 +34,18 @@ pub struct Mlp {
     dev: Device,
     sizes: Vec<usize>,
     activation: Activation,
+    /// `[w0, b0, w1, b1, …]`: the parameters.
+    host: Vec<Vec<f32>>,
+    /// dfdx tensors equal to `host`, built when the tensor API first needs them after a
+    /// change (training never does, so an update copies nothing into them).
+    tensors: OnceLock<Tensors>,
+}
+
+/// The parameters as dfdx tensors.
+#[derive(Debug, Clone)]
+struct Tensors {
     weights: Vec<Tensor<(usize, usize), f32, Device>>,
     biases: Vec<Tensor<(usize,), f32, Device>>,
-    /// `[w0, b0, w1, b1, …]`, always equal to the tensors' contents.
-    host: Vec<Vec<f32>>,
 }
 
 /// An MLP's parameters and layout, for save/load.
@@ -58,28 +69,36 @@ impl Mlp {
             host.push((0..i * o).map(|_| rng.gen_range(-a..=a)).collect());
             host.push(vec![0.0; o]);
         }
-        let mut mlp = Self {
+        Self {
             dev: dev.clone(),
             sizes: sizes.to_vec(),
             activation,
-            weights: Vec::new(),
-            biases: Vec::new(),
             host,
-        };
-        mlp.rebuild_tensors();
-        mlp
+            tensors: OnceLock::new(),
+        }
     }
 
-    fn rebuild_tensors(&mut self) {
-        self.weights.clear();
-        self.biases.clear();
-        for (l, pair) in self.sizes.windows(2).enumerate() {
-            let (i, o) = (pair[0], pair[1]);
-            self.weights
-                .push(self.dev.tensor_from_vec(self.host[2 * l].clone(), (i, o)));
-            self.biases
-                .push(self.dev.tensor_from_vec(self.host[2 * l + 1].clone(), (o,)));
-        }
+    /// The parameters as dfdx tensors (built from the host buffers if they changed).
+    fn tensors(&self) -> &Tensors {
+        self.tensors.get_or_init(|| {
+            let mut t = Tensors {
+                weights: Vec::new(),
+                biases: Vec::new(),
+            };
+            for (l, pair) in self.sizes.windows(2).enumerate() {
+                let (i, o) = (pair[0], pair[1]);
+                t.weights
+                    .push(self.dev.tensor_from_vec(self.host[2 * l].clone(), (i, o)));
+                t.biases
+                    .push(self.dev.tensor_from_vec(self.host[2 * l + 1].clone(), (o,)));
+            }
+            t
+        })
+    }
+
+    /// Marks the dfdx tensors stale after the host buffers changed.
+    fn params_changed(&mut self) {
+        self.tensors = OnceLock::new();
     }
 
     /// Hidden activation.
@@ -142,9 +161,10 @@ impl Mlp {
     where
         T: Tape<f32, Device> + Merge<NoneTape>,
     {
-        let last = self.weights.len() - 1;
+        let t = self.tensors();
+        let last = t.weights.len() - 1;
         let mut h = x;
-        for (l, (w, b)) in self.weights.iter().zip(&self.biases).enumerate() {
+        for (l, (w, b)) in t.weights.iter().zip(&t.biases).enumerate() {
             let rows = h.shape().0;
             let out = w.shape().1;
             let bias = b.clone().broadcast_like::<_, Axis<0>>(&(rows, out));
@@ -159,26 +179,20 @@ impl Mlp {
         h
     }
 
-    /// Copies this network's parameter gradients out of `grads` into `out`.
+    /// Copies this network's parameter gradients out of `grads` (from a [`Mlp::forward`]
+    /// since the parameters last changed) into `out`.
     pub fn gradients_into(&self, grads: &Gradients<f32, Device>, out: &mut [Vec<f32>]) {
-        for (l, (w, b)) in self.weights.iter().zip(&self.biases).enumerate() {
+        let t = self.tensors();
+        for (l, (w, b)) in t.weights.iter().zip(&t.biases).enumerate() {
             grads.get(w).copy_into(&mut out[2 * l]);
             grads.get(b).copy_into(&mut out[2 * l + 1]);
         }
     }
 
-    /// Changes the parameters through `f` (on the host buffers), then copies them into the
-    /// tensors.
+    /// Changes the parameters through `f` (on the host buffers).
     pub fn update_params(&mut self, f: impl FnOnce(&mut [Vec<f32>])) {
         f(&mut self.host);
-        self.sync_tensors();
-    }
-
-    fn sync_tensors(&mut self) {
-        for (l, (w, b)) in self.weights.iter_mut().zip(&mut self.biases).enumerate() {
-            w.copy_from(&self.host[2 * l]);
-            b.copy_from(&self.host[2 * l + 1]);
-        }
+        self.params_changed();
     }
 
     /// `self ← polyak·self + (1 − polyak)·main` (the target-network update).
@@ -188,7 +202,7 @@ impl Mlp {
                 *t = polyak * *t + (1.0 - polyak) * m;
             }
         }
-        self.sync_tensors();
+        self.params_changed();
     }
 
     /// Copies `main`'s parameters (same layout) into this network.
@@ -228,7 +242,7 @@ impl Mlp {
             ));
         }
         self.host.clone_from(&s.params);
-        self.sync_tensors();
+        self.params_changed();
         Ok(())
     }
 }
@@ -257,6 +271,15 @@ mod tests {
         // row 1: h = relu([3, 0.5]) → 3·3 − 2·0.5 + 0.25 = 8.25
         // row 2: h = relu([-1, 2]) = [0, 2] → −4 + 0.25 = −3.75
         assert_eq!(y, vec![8.25, -3.75]);
+        // The tensor path follows every later change of the parameters.
+        m.update_params(|p| p[3][0] = 1.25);
+        let x = m.batch(vec![1.0, 1.0, -1.0, 0.0], 2).unwrap();
+        assert_eq!(m.forward(x).as_vec(), vec![9.25, -2.75]);
+        let target = m.clone();
+        let mut other = net(&[2, 2, 1]);
+        other.copy_params_from(&target);
+        let x = other.batch(vec![1.0, 1.0], 1).unwrap();
+        assert_eq!(other.forward(x).as_vec(), vec![9.25]);
     }
 
     #[test]
