@@ -111,27 +111,25 @@ fn bad_train_input_exits_2_naming_it_and_writes_nothing() {
     }
 }
 
+/// Runs `gadrl golden record --task point_reach ARGS --out DIR` and reads `DIR/FILE`.
+fn golden_point_reach(args: &[&str], dir: &std::path::Path, file: &str) -> serde_json::Value {
+    let mut all = vec!["golden", "record", "--task", "point_reach"];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--out", dir.to_str().unwrap()]);
+    let o = gadrl(&all);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_str(&std::fs::read_to_string(dir.join(file)).unwrap()).unwrap()
+}
+
 #[test]
 fn golden_record_writes_the_trajectory_layout() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().to_str().unwrap();
-    let o = gadrl(&[
-        "golden",
-        "record",
-        "--task",
-        "point_reach",
-        "--seeds",
-        "2,5",
-        "--steps",
-        "7",
-        "--out",
-        out,
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let doc: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(dir.path().join("point_reach.json")).unwrap(),
-    )
-    .unwrap();
+    let doc = golden_point_reach(
+        &["--seeds", "2,5", "--steps", "7"],
+        dir.path(),
+        "point_reach.json",
+    );
     assert_eq!(doc["schema"], 1);
     let runs = doc["runs"].as_array().unwrap();
     assert_eq!(runs.len(), 2);
@@ -149,24 +147,11 @@ fn golden_record_writes_the_trajectory_layout() {
 #[test]
 fn golden_record_with_the_expert_follows_it_to_the_goal() {
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().to_str().unwrap();
-    let o = gadrl(&[
-        "golden",
-        "record",
-        "--task",
-        "point_reach",
-        "--seeds",
-        "3",
-        "--actions",
-        "expert",
-        "--out",
-        out,
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let doc: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(dir.path().join("point_reach.expert.json")).unwrap(),
-    )
-    .unwrap();
+    let doc = golden_point_reach(
+        &["--seeds", "3", "--actions", "expert"],
+        dir.path(),
+        "point_reach.expert.json",
+    );
     assert_eq!(doc["actions"], "expert");
     let steps = doc["runs"][0]["steps"].as_array().unwrap();
     assert_eq!(steps.len(), 50);

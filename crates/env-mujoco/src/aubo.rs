@@ -10,7 +10,7 @@ use gadrl_tasks::aubo_reach_dynamic as spec;
 use gadrl_tasks::{Episode, GoalRule};
 use pyo3::prelude::*;
 
-use crate::mjcf::{read_vec, MjcfSim, SimSource};
+use crate::mjcf::{read_vec, to_f64, MjcfSim, SimSource};
 
 /// The arm model.
 pub const AUBO_XML: &str = include_str!("../models/aubo_i5.xml");
@@ -40,10 +40,6 @@ fn joints(out: &Bound<'_, PyAny>) -> Result<([f32; JOINTS], [f32; JOINTS]), EnvE
         std::array::from_fn(|k| q[k]),
         std::array::from_fn(|k| qvel[k]),
     ))
-}
-
-fn to_f64(v: &[f32]) -> Vec<f64> {
-    v.iter().map(|&x| f64::from(x)).collect()
 }
 
 impl AuboDynamicEnv {

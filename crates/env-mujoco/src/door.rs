@@ -7,7 +7,7 @@ use gadrl_tasks::door::{self as spec, DoorTask, ACTION_DIM, OBS_DIM};
 use gadrl_tasks::{Episode, GoalRule};
 use pyo3::prelude::*;
 
-use crate::mjcf::{read_f32, read_vec, MjcfSim, SimSource};
+use crate::mjcf::{read_f32, read_vec, to_f64, MjcfSim, SimSource};
 
 /// The door model.
 pub const DOOR_XML: &str = include_str!("../models/door.xml");
@@ -90,8 +90,9 @@ impl Env for DoorEnv {
 
     fn step(&mut self, action: &[f32]) -> Result<Step, EnvError> {
         let action = self.episode.action(&self.spec, action)?;
-        let a: Vec<f64> = action.iter().map(|&x| f64::from(x)).collect();
-        let obs = self.sim.call("step", (a,), |out| self.read(out))?;
+        let obs = self
+            .sim
+            .call("step", (to_f64(&action),), |out| self.read(out))?;
         let truncated = self.episode.advance(&self.spec);
         Ok(self.rule.step(obs, false, truncated))
     }

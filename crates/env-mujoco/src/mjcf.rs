@@ -66,6 +66,11 @@ impl MjcfSim {
     }
 }
 
+/// `v` as the float64s Python works in.
+pub(crate) fn to_f64(v: &[f32]) -> Vec<f64> {
+    v.iter().map(|&x| f64::from(x)).collect()
+}
+
 /// `dict[key]`, a float64 array of `n` values, as f32s.
 pub(crate) fn read_vec(dict: &Bound<'_, PyAny>, key: &str, n: usize) -> Result<Vec<f32>, EnvError> {
     let item = dict
