@@ -54,6 +54,7 @@ impl Adam {
 
     /// One step: `params[i] -= lr · m̂ / (√v̂ + eps)` for every buffer.
     pub fn step(&mut self, params: &mut [Vec<f32>], grads: &[Vec<f32>]) {
+        let _flush = crate::FlushDenormals::new();
         self.t += 1;
         let s = self.settings;
         let (b1, b2) = (s.beta1 as f32, s.beta2 as f32);

@@ -8,17 +8,21 @@
 //! tensor on the tape (including a critic's weights in the actor's step); the dfdx path
 //! (`Mlp::forward` with a tape) stays as the general tensor API and as the reference the
 //! native passes are tested against. Parameters live in flat host buffers (Adam, Polyak
-//! averaging, save/load and the native passes use them) and are copied into the dfdx
-//! tensors in place after each change.
+//! averaging, save/load and the native passes use them); the dfdx tensors are built from
+//! them when the tensor API needs them. The native passes, Adam and Polyak averaging flush
+//! subnormal floats to zero ([`FlushDenormals`]), which training otherwise produces and which
+//! slow x86 arithmetic down many times.
 #![warn(missing_docs)]
 
 mod adam;
+pub mod denormals;
 pub mod heads;
 mod mlp;
 pub mod native;
 mod normalizer;
 
 pub use adam::{Adam, AdamSettings};
+pub use denormals::FlushDenormals;
 pub use heads::HeadWorkspace;
 pub use mlp::{Activation, Batch, Mlp, MlpSnapshot, Tracked};
 pub use native::{Trace, Workspace};

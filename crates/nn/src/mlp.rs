@@ -197,6 +197,7 @@ impl Mlp {
 
     /// `self ← polyak·self + (1 − polyak)·main` (the target-network update).
     pub fn polyak_update(&mut self, main: &Mlp, polyak: f32) {
+        let _flush = crate::FlushDenormals::new();
         for (t, m) in self.host.iter_mut().zip(&main.host) {
             for (t, &m) in t.iter_mut().zip(m) {
                 *t = polyak * *t + (1.0 - polyak) * m;

@@ -107,6 +107,7 @@ impl Mlp {
     /// If `x` does not hold `rows` rows of the input width (the [`heads`](crate::heads)
     /// check this and return [`NnError::Shape`](crate::NnError::Shape) instead).
     pub fn forward_traced(&self, x: &[f32], rows: usize, trace: &mut Trace) {
+        let _flush = crate::FlushDenormals::new();
         let sizes = self.sizes();
         assert_eq!(
             x.len(),
@@ -158,6 +159,7 @@ impl Mlp {
         d_input: Option<&mut Vec<f32>>,
         ws: &mut Workspace,
     ) {
+        let _flush = crate::FlushDenormals::new();
         let sizes = self.sizes();
         let layers = sizes.len() - 1;
         let rows = trace.rows;
