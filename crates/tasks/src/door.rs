@@ -137,7 +137,7 @@ pub fn reach_expert(obs: &Obs) -> Vec<f32> {
     straight_to_goal(&obs.achieved_goal, &obs.desired_goal, STEP)
 }
 
-/// The `door_open` expert, from the observation alone: aim [`PUSH_DEPTH`] behind the
+/// The `door_open` expert, from the observation alone: aim 0.15 m behind the
 /// target point along the door's normal (its yaw is the target's euler z). The gripper
 /// travels to the handle, meets it and keeps pushing as the door swings away.
 pub fn open_expert(obs: &Obs) -> Vec<f32> {
