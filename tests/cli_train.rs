@@ -57,6 +57,50 @@ fn train_writes_progress_run_and_agent() {
 }
 
 #[test]
+fn train_reports_the_papers_measures_at_the_target_epoch() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    // Threshold 0: the first epoch reaches it.
+    let o = gadrl(&[
+        "train",
+        "--task",
+        "point_reach",
+        "--agent",
+        "ddpg_her",
+        "--set",
+        "hidden=[8]",
+        "--set",
+        "n_batches=1",
+        "--threshold",
+        "0",
+        "--max-epochs",
+        "3",
+        "--quiet",
+        "--out",
+        out,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("at epoch 1 (20 episodes, 1000 env steps, "),
+        "{stdout}"
+    );
+    let run: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("ddpg_her/point_reach/seed-0/run.json")).unwrap(),
+    )
+    .unwrap();
+    let outcome = &run["outcome"];
+    assert_eq!(outcome["epochs_to_target"], 1);
+    assert_eq!(outcome["episodes_to_target"], 20);
+    assert_eq!(outcome["env_steps_to_target"], 1000);
+    let (at, all) = (
+        outcome["wall_s_to_target"].as_f64().unwrap(),
+        outcome["wall_s"].as_f64().unwrap(),
+    );
+    assert!(at > 0.0 && at <= all, "{outcome}");
+}
+
+#[test]
 fn bad_train_input_exits_2_naming_it_and_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("res");

@@ -186,6 +186,10 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
     }
     let (outcome, learner) = result.context("training failed")?;
 
+    // The paper's measures at the target epoch: episodes, env steps, running time.
+    let at_target = outcome
+        .epochs_to_target
+        .and_then(|e| outcome.records.get(e as usize - 1));
     let saved = learner.save(&dir.join("agent.json"));
     let mut hyperparams = serde_json::Map::new();
     for (k, v) in agent_hp.iter() {
@@ -212,6 +216,9 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
             "epochs_to_target": outcome.epochs_to_target,
             "epochs_run": outcome.records.len(),
             "final_success_rate": outcome.records.last().map(|r| r.test_success_rate),
+            "episodes_to_target": at_target.map(|r| r.episodes),
+            "env_steps_to_target": at_target.map(|r| r.env_steps),
+            "wall_s_to_target": at_target.map(|r| r.wall_s),
             "wall_s": start.elapsed().as_secs_f64(),
         },
         "agent_file": saved.as_ref().ok().map(|_| "agent.json"),
@@ -221,9 +228,13 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
     if let Err(e) = saved {
         eprintln!("warning: the trained agent was not saved: {e}");
     }
-    match outcome.epochs_to_target {
-        Some(e) => println!("reached success ≥ {} at epoch {e}", args.threshold),
-        None => println!(
+    match (outcome.epochs_to_target, at_target) {
+        (Some(e), Some(r)) => println!(
+            "reached success ≥ {} at epoch {e} ({} episodes, {} env steps, {:.1} s)",
+            args.threshold, r.episodes, r.env_steps, r.wall_s
+        ),
+        (Some(e), None) => println!("reached success ≥ {} at epoch {e}", args.threshold),
+        (None, _) => println!(
             "did not reach success ≥ {} in {} epochs",
             args.threshold,
             outcome.records.len()
