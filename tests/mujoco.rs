@@ -108,3 +108,31 @@ fn golden_record_starts_where_the_python_fixture_does() {
         }
     }
 }
+
+#[test]
+fn golden_compare_finds_the_bridge_equal_to_the_python_fixture() {
+    let fixture = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("crates/env-mujoco/tests/fixtures/fetch_slide.json");
+    let o = Command::new(env!("CARGO_BIN_EXE_gadrl"))
+        .args([
+            "golden",
+            "compare",
+            "--task",
+            "mujoco.fetch_slide",
+            "--fixture",
+        ])
+        .arg(&fixture)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        stdout.contains("rewards equal 50/50, successes 50/50"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("equal within 1e-6"), "{stdout}");
+}

@@ -76,6 +76,20 @@ pub enum GoldenAction {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Replay a recorded trajectory file's actions on a task and report how far the task's
+    /// observations, goals, rewards and successes are from the recorded ones (exit 1 if
+    /// beyond the tolerance) — how one backend is measured against another.
+    Compare {
+        /// Task type to replay on, e.g. `mujoco.fetch_push`.
+        #[arg(long)]
+        task: String,
+        /// A golden file (gadrl's or python/record_golden.py's layout).
+        #[arg(long)]
+        fixture: PathBuf,
+        /// Largest absolute difference that counts as equal.
+        #[arg(long, default_value_t = 1e-6)]
+        tolerance: f64,
+    },
 }
 
 /// A CLI failure: bad input (exit 2, nothing written) or a failure while running (exit 1).
@@ -138,6 +152,14 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                     out,
                 },
         } => golden::record(&task, &seeds, steps, actions, &out),
+        Command::Golden {
+            action:
+                GoldenAction::Compare {
+                    task,
+                    fixture,
+                    tolerance,
+                },
+        } => golden::compare(&task, &fixture, tolerance),
         Command::Train(args) => train::train(args),
     }
 }
