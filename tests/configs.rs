@@ -12,7 +12,7 @@ fn every_shipped_config_builds() {
     let mut built = 0;
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();
-        if path.extension().is_none_or(|e| e != "toml") {
+        if path.extension().and_then(|e| e.to_str()) != Some("toml") {
             continue;
         }
         let name = path.file_name().unwrap().to_string_lossy().to_string();
