@@ -135,4 +135,7 @@ fn golden_compare_finds_the_bridge_equal_to_the_python_fixture() {
         "{stdout}"
     );
     assert!(stdout.contains("equal within 1e-6"), "{stdout}");
+    // The Python packages' import-time notice about tasks gadrl does not use is dropped.
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(!stderr.contains("AdroitHand"), "{stderr}");
 }

@@ -61,27 +61,67 @@ fn prepare(python: &str) -> Result<(), String> {
                     .map_err(|e| e.to_string())?;
             }
         }
-        let fix = install_line(python);
-        for (module, dist, version) in PINNED {
-            let m = py.import(module).map_err(|e| {
-                format!("the MuJoCo backend needs the Python package {dist}=={version} in `{python}` ({e}); install it with: {fix}")
-            })?;
-            let found: String = m
-                .getattr("__version__")
-                .and_then(|v| v.extract())
-                .unwrap_or_else(|_| "unknown".into());
-            if found != version {
-                return Err(format!(
-                    "the MuJoCo backend needs {dist}=={version}, `{python}` has {found}; install the pinned versions with: {fix}"
-                ));
-            }
+        // gymnasium-robotics prints a notice about its Adroit tasks (which gadrl does not
+        // use) on import, into every run's output; import-time output is caught and passed
+        // on to stderr without that notice.
+        let captured = capture_output(py, || check_pins(py, python))?;
+        for line in captured.lines().filter(|l| !l.contains("AdroitHand")) {
+            eprintln!("{line}");
         }
-        let gym = py.import("gymnasium").map_err(|e| e.to_string())?;
-        let robotics = py.import("gymnasium_robotics").map_err(|e| e.to_string())?;
-        gym.call_method1("register_envs", (robotics,))
-            .map_err(|e| e.to_string())?;
         Ok(())
     })
+}
+
+/// Runs `f` with Python's `sys.stdout` and `sys.stderr` replaced by one buffer; returns what
+/// was printed (or `f`'s error), both streams restored either way.
+fn capture_output(
+    py: Python<'_>,
+    f: impl FnOnce() -> Result<(), String>,
+) -> Result<String, String> {
+    let err = |e: PyErr| e.to_string();
+    let sys = py.import("sys").map_err(err)?;
+    let buffer = py
+        .import("io")
+        .and_then(|io| io.call_method0("StringIO"))
+        .map_err(err)?;
+    let saved = (
+        sys.getattr("stdout").map_err(err)?,
+        sys.getattr("stderr").map_err(err)?,
+    );
+    sys.setattr("stdout", &buffer).map_err(err)?;
+    sys.setattr("stderr", &buffer).map_err(err)?;
+    let result = f();
+    sys.setattr("stdout", saved.0).map_err(err)?;
+    sys.setattr("stderr", saved.1).map_err(err)?;
+    result?;
+    buffer
+        .call_method0("getvalue")
+        .and_then(|v| v.extract())
+        .map_err(err)
+}
+
+/// Imports the pinned packages, checks their versions and registers the robotics tasks.
+fn check_pins(py: Python<'_>, python: &str) -> Result<(), String> {
+    let fix = install_line(python);
+    for (module, dist, version) in PINNED {
+        let m = py.import(module).map_err(|e| {
+            format!("the MuJoCo backend needs the Python package {dist}=={version} in `{python}` ({e}); install it with: {fix}")
+        })?;
+        let found: String = m
+            .getattr("__version__")
+            .and_then(|v| v.extract())
+            .unwrap_or_else(|_| "unknown".into());
+        if found != version {
+            return Err(format!(
+                "the MuJoCo backend needs {dist}=={version}, `{python}` has {found}; install the pinned versions with: {fix}"
+            ));
+        }
+    }
+    let gym = py.import("gymnasium").map_err(|e| e.to_string())?;
+    let robotics = py.import("gymnasium_robotics").map_err(|e| e.to_string())?;
+    gym.call_method1("register_envs", (robotics,))
+        .map_err(|e| e.to_string())?;
+    Ok(())
 }
 
 /// Makes the pinned packages importable, once per process and interpreter. The first
