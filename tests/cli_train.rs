@@ -9,11 +9,10 @@ fn gadrl(args: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
-#[test]
-fn train_writes_progress_run_and_agent() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().to_str().unwrap();
-    let o = gadrl(&[
+/// `gadrl train` of a tiny `ddpg_her` (hidden [8]) on point_reach into `out`, quiet, with
+/// `extra` arguments.
+fn train_point_reach(extra: &[&str], out: &str) -> std::process::Output {
+    let mut args = vec![
         "train",
         "--task",
         "point_reach",
@@ -21,20 +20,33 @@ fn train_writes_progress_run_and_agent() {
         "ddpg_her",
         "--set",
         "hidden=[8]",
-        "--set",
-        "n_batches=2",
-        "--set",
-        "batch_size=16",
-        "--task-set",
-        "reward=dense",
-        "--max-epochs",
-        "2",
-        "--seed",
-        "4",
         "--quiet",
         "--out",
         out,
-    ]);
+    ];
+    args.extend_from_slice(extra);
+    gadrl(&args)
+}
+
+#[test]
+fn train_writes_progress_run_and_agent() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let o = train_point_reach(
+        &[
+            "--set",
+            "n_batches=2",
+            "--set",
+            "batch_size=16",
+            "--task-set",
+            "reward=dense",
+            "--max-epochs",
+            "2",
+            "--seed",
+            "4",
+        ],
+        out,
+    );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let run_dir = dir.path().join("ddpg_her/point_reach/seed-4");
     let csv = std::fs::read_to_string(run_dir.join("progress.csv")).unwrap();
@@ -61,24 +73,17 @@ fn train_reports_the_papers_measures_at_the_target_epoch() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().to_str().unwrap();
     // Threshold 0: the first epoch reaches it.
-    let o = gadrl(&[
-        "train",
-        "--task",
-        "point_reach",
-        "--agent",
-        "ddpg_her",
-        "--set",
-        "hidden=[8]",
-        "--set",
-        "n_batches=1",
-        "--threshold",
-        "0",
-        "--max-epochs",
-        "3",
-        "--quiet",
-        "--out",
+    let o = train_point_reach(
+        &[
+            "--set",
+            "n_batches=1",
+            "--threshold",
+            "0",
+            "--max-epochs",
+            "3",
+        ],
         out,
-    ]);
+    );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(

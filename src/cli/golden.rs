@@ -4,10 +4,10 @@
 use std::path::Path;
 
 use anyhow::Context;
+use gadrl_core::golden::{self, GoldenFile, ReplayError};
 use gadrl_core::{write_atomic, Env, EnvConfig, Obs};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use serde::Deserialize;
 use serde_json::{json, Value};
 
 use super::CliError;
@@ -111,73 +111,10 @@ pub(super) fn record(
     Ok(())
 }
 
-/// One recorded observation (and, after a step, its reward and success).
-#[derive(Deserialize)]
-struct Recorded {
-    observation: Vec<f64>,
-    achieved_goal: Vec<f64>,
-    desired_goal: Vec<f64>,
-    reward: Option<f64>,
-    is_success: Option<bool>,
-}
-
-/// One recorded run.
-#[derive(Deserialize)]
-struct Run {
-    seed: u64,
-    actions: Vec<Vec<f32>>,
-    reset: Recorded,
-    steps: Vec<Recorded>,
-}
-
-/// A golden file.
-#[derive(Deserialize)]
-struct Fixture {
-    schema: u32,
-    task: String,
-    runs: Vec<Run>,
-}
-
-/// The largest absolute difference between `got` and `want`; a width mismatch is an error.
-fn max_diff(what: &str, got: &[f32], want: &[f64]) -> Result<f64, InputError> {
-    if got.len() != want.len() {
-        return Err(InputError(format!(
-            "{what}: the task gives {} values, the fixture {}",
-            got.len(),
-            want.len()
-        )));
-    }
-    Ok(got
-        .iter()
-        .zip(want)
-        .map(|(&g, &w)| (f64::from(g) - w).abs())
-        .fold(0.0, f64::max))
-}
-
-/// The largest difference over an observation's three parts.
-fn obs_diff(what: &str, got: &Obs, want: &Recorded) -> Result<[f64; 2], InputError> {
-    let obs = max_diff(
-        &format!("{what} observation"),
-        &got.observation,
-        &want.observation,
-    )?;
-    let desired = max_diff(
-        &format!("{what} desired_goal"),
-        &got.desired_goal,
-        &want.desired_goal,
-    )?;
-    let achieved = max_diff(
-        &format!("{what} achieved_goal"),
-        &got.achieved_goal,
-        &want.achieved_goal,
-    )?;
-    Ok([obs.max(desired), achieved])
-}
-
 pub(super) fn compare(task: &str, fixture: &Path, tolerance: f64) -> Result<(), CliError> {
     let text = std::fs::read_to_string(fixture)
         .map_err(|e| InputError(format!("--fixture {}: {e}", fixture.display())))?;
-    let doc: Fixture = serde_json::from_str(&text).map_err(|e| {
+    let doc: GoldenFile = serde_json::from_str(&text).map_err(|e| {
         InputError(format!(
             "--fixture {}: not a golden file: {e}",
             fixture.display()
@@ -198,51 +135,37 @@ pub(super) fn compare(task: &str, fixture: &Path, tolerance: f64) -> Result<(), 
     );
     let mut worst = 0.0f64;
     for run in &doc.runs {
-        let name = format!("seed {}", run.seed);
-        let obs = env.reset(Some(run.seed)).context("reset")?;
-        let [reset_obs, reset_achieved] = obs_diff(&format!("{name} reset"), &obs, &run.reset)?;
-        let mut first_beyond = None;
-        let (mut max_obs, mut max_achieved) = (0.0f64, 0.0f64);
-        let (mut rewards, mut successes, mut judged) = (0usize, 0usize, 0usize);
-        for (t, (action, want)) in run.actions.iter().zip(&run.steps).enumerate() {
-            let step = env.step(action).map_err(|e| {
-                InputError(format!(
-                    "{name} step {t}: the task refuses the recorded action: {e}"
-                ))
-            })?;
-            let [d_obs, d_achieved] = obs_diff(&format!("{name} step {t}"), &step.obs, want)?;
-            if first_beyond.is_none() && d_obs.max(d_achieved) > tolerance {
-                first_beyond = Some(t);
+        let r = golden::replay(env.as_mut(), run, tolerance).map_err(|e| match e {
+            ReplayError::Width { .. } => InputError(e.to_string()),
+            ReplayError::Env { .. } => {
+                InputError(format!("the task cannot replay the recorded run: {e}"))
             }
-            max_obs = max_obs.max(d_obs);
-            max_achieved = max_achieved.max(d_achieved);
-            if let (Some(r), Some(s)) = (want.reward, want.is_success) {
-                judged += 1;
-                rewards += usize::from((f64::from(step.reward) - r).abs() <= tolerance);
-                successes += usize::from(step.is_success == s);
-            }
-            if step.terminated || step.truncated {
-                break;
-            }
-        }
-        worst = worst
-            .max(reset_obs.max(reset_achieved))
-            .max(max_obs.max(max_achieved));
-        let first = first_beyond.map_or("none".to_string(), |t| format!("step {t}"));
+        })?;
+        worst = worst.max(r.worst());
+        let first = r
+            .first_beyond
+            .map_or("none".to_string(), |t| format!("step {t}"));
         println!(
-            "  {name}: reset Δ {:.1e} (achieved {:.1e}); {} steps: max Δ observation {max_obs:.1e}, achieved goal {max_achieved:.1e}, first beyond tolerance: {first}; rewards equal {rewards}/{judged}, successes {successes}/{judged}",
-            reset_obs,
-            reset_achieved,
-            run.steps.len().min(run.actions.len()),
+            "  seed {}: reset Δ {:.1e} (achieved {:.1e}); {} steps: max Δ observation {:.1e}, achieved goal {:.1e}, first beyond tolerance: {first}; rewards equal {}/{}, successes {}/{}",
+            r.seed,
+            r.reset_obs,
+            r.reset_achieved,
+            r.steps,
+            r.max_obs,
+            r.max_achieved,
+            r.rewards_equal,
+            r.judged,
+            r.successes_equal,
+            r.judged,
         );
-        if rewards < judged || successes < judged {
-            worst = f64::INFINITY;
-        }
     }
     if worst <= tolerance {
         println!("equal within {tolerance:e}");
         Ok(())
     } else {
-        Err(anyhow::anyhow!("the task differs from the fixture beyond {tolerance:e} (largest difference {worst:.1e})").into())
+        Err(anyhow::anyhow!(
+            "the task differs from the fixture beyond {tolerance:e} (largest difference {worst:.1e})"
+        )
+        .into())
     }
 }

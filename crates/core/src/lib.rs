@@ -21,6 +21,7 @@ mod evaluation;
 mod executor;
 mod fitness;
 mod genome;
+pub mod golden;
 mod hyperparams;
 mod objective;
 mod optimizer;

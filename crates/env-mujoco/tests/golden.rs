@@ -3,106 +3,59 @@
 //! `gadrl golden record`, expert actions where they touch the objects): a change of model,
 //! bridge or spec shows up here.
 
-use gadrl_core::{Env, EnvConfig, Obs, RewardKind};
+use gadrl_core::golden::{replay, GoldenFile, ReplayReport};
+use gadrl_core::{Env, EnvConfig, RewardKind};
 use gadrl_env_mujoco::python::interpreter;
 use gadrl_env_mujoco::FetchEnv;
 use gadrl_tasks::FetchKind;
-use serde::Deserialize;
 
-#[derive(Deserialize)]
-struct Recorded {
-    observation: Vec<f64>,
-    achieved_goal: Vec<f64>,
-    desired_goal: Vec<f64>,
-    #[serde(default)]
-    reward: f64,
-    #[serde(default)]
-    is_success: bool,
+fn read(path: &std::path::Path) -> GoldenFile {
+    let fixture: GoldenFile =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    assert_eq!(fixture.schema, 1);
+    fixture
 }
 
-#[derive(Deserialize)]
-struct Run {
-    seed: u64,
-    actions: Vec<Vec<f32>>,
-    reset: Recorded,
-    steps: Vec<Recorded>,
-}
-
-#[derive(Deserialize)]
-struct Fixture {
-    schema: u32,
-    task: String,
-    runs: Vec<Run>,
-}
-
-fn close(what: &str, got: &[f32], want: &[f64]) {
-    assert_eq!(got.len(), want.len(), "{what}: width");
-    for (i, (g, w)) in got.iter().zip(want).enumerate() {
-        assert!((f64::from(*g) - w).abs() < 1e-6, "{what}[{i}]: {g} vs {w}");
+/// Replays every run of `fixture` on `env` and checks it is within 1e-6 with every success
+/// equal; returns the reports.
+fn replays_within_1e6(env: &mut dyn Env, fixture: &GoldenFile) -> Vec<ReplayReport> {
+    let reports: Vec<ReplayReport> = fixture
+        .runs
+        .iter()
+        .map(|run| replay(env, run, 1e-6).unwrap())
+        .collect();
+    for r in &reports {
+        let what = format!("{} seed {}", fixture.task, r.seed);
+        assert!(
+            r.reset_obs.max(r.reset_achieved) < 1e-6,
+            "{what} reset: {r:?}"
+        );
+        assert!(r.max_obs.max(r.max_achieved) < 1e-6, "{what} steps: {r:?}");
+        assert_eq!(r.first_beyond, None, "{what}");
+        assert!(r.max_reward < 1e-6, "{what} reward: {r:?}");
+        assert_eq!(r.successes_equal, r.judged, "{what} success: {r:?}");
     }
-}
-
-fn same_obs(what: &str, got: &Obs, want: &Recorded) {
-    close(
-        &format!("{what} observation"),
-        &got.observation,
-        &want.observation,
-    );
-    close(
-        &format!("{what} achieved_goal"),
-        &got.achieved_goal,
-        &want.achieved_goal,
-    );
-    close(
-        &format!("{what} desired_goal"),
-        &got.desired_goal,
-        &want.desired_goal,
-    );
+    reports
 }
 
 #[test]
 fn every_fetch_task_replays_its_python_fixture() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures");
     for kind in FetchKind::ALL {
-        let text = std::fs::read_to_string(dir.join(format!("{}.json", kind.name()))).unwrap();
-        let fixture: Fixture = serde_json::from_str(&text).unwrap();
-        assert_eq!((fixture.schema, fixture.task.as_str()), (1, kind.name()));
+        let fixture = read(&dir.join(format!("{}.json", kind.name())));
+        assert_eq!(fixture.task, kind.name());
         let mut env =
             FetchEnv::new(kind, RewardKind::Sparse, &interpreter(None), kind.name()).unwrap();
-        for run in &fixture.runs {
-            let obs = env.reset(Some(run.seed)).unwrap();
-            same_obs(
-                &format!("{} seed {} reset", kind.name(), run.seed),
-                &obs,
-                &run.reset,
+        for r in replays_within_1e6(&mut env, &fixture) {
+            assert_eq!(
+                (r.steps, r.judged),
+                (50, 50),
+                "{} seed {}",
+                kind.name(),
+                r.seed
             );
-            assert_eq!(run.steps.len(), 50);
-            for (t, (a, want)) in run.actions.iter().zip(&run.steps).enumerate() {
-                let step = env.step(a).unwrap();
-                let what = format!("{} seed {} step {t}", kind.name(), run.seed);
-                same_obs(&what, &step.obs, want);
-                assert_eq!(f64::from(step.reward), want.reward, "{what} reward");
-                assert_eq!(step.is_success, want.is_success, "{what} success");
-            }
-        }
-    }
-}
-
-/// Replays every run of `fixture` on `env`: reset, then the recorded actions.
-fn replay(env: &mut dyn Env, fixture: &Fixture) {
-    for run in &fixture.runs {
-        let name = format!("{} seed {}", fixture.task, run.seed);
-        let obs = env.reset(Some(run.seed)).unwrap();
-        same_obs(&format!("{name} reset"), &obs, &run.reset);
-        for (t, (a, want)) in run.actions.iter().zip(&run.steps).enumerate() {
-            let step = env.step(a).unwrap();
-            let what = format!("{name} step {t}");
-            same_obs(&what, &step.obs, want);
-            assert!(
-                (f64::from(step.reward) - want.reward).abs() < 1e-6,
-                "{what} reward"
-            );
-            assert_eq!(step.is_success, want.is_success, "{what} success");
+            // Rewards are exactly Python's.
+            assert_eq!(r.max_reward, 0.0, "{} seed {} reward", kind.name(), r.seed);
         }
     }
 }
@@ -112,14 +65,11 @@ fn every_task_replays_the_trajectories_gadrl_recorded() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/gadrl");
     let mut tasks = Vec::new();
     for entry in std::fs::read_dir(&dir).unwrap() {
-        let path = entry.unwrap().path();
-        let fixture: Fixture =
-            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
-        assert_eq!(fixture.schema, 1);
+        let fixture = read(&entry.unwrap().path());
         let config: Box<dyn EnvConfig> =
             serde_json::from_value(serde_json::json!({ "type": fixture.task })).unwrap();
         let mut env = config.build(0).unwrap();
-        replay(env.as_mut(), &fixture);
+        replays_within_1e6(env.as_mut(), &fixture);
         tasks.push(fixture.task);
     }
     tasks.sort();

@@ -1,0 +1,199 @@
+//! Golden trajectories (schema 1, docs/results.md): the recorded reset and steps of a task
+//! for fixed seeds and actions, and their replay on any [`Env`] — how one backend is measured
+//! against another, and how a backend is checked against what it recorded.
+
+use serde::Deserialize;
+
+use crate::{Env, EnvError, Obs};
+
+/// One recorded observation; after a step also its reward and success.
+#[derive(Debug, Clone, Deserialize)]
+pub struct GoldenObs {
+    /// The observation.
+    pub observation: Vec<f64>,
+    /// The achieved goal.
+    pub achieved_goal: Vec<f64>,
+    /// The desired goal.
+    pub desired_goal: Vec<f64>,
+    /// The step's reward (absent for a reset).
+    pub reward: Option<f64>,
+    /// The step's success (absent for a reset).
+    pub is_success: Option<bool>,
+}
+
+/// One recorded run: a seed, its actions, the reset and every step.
+#[derive(Debug, Clone, Deserialize)]
+pub struct GoldenRun {
+    /// The seed passed to `reset`.
+    pub seed: u64,
+    /// One action per step.
+    pub actions: Vec<Vec<f32>>,
+    /// The observation after `reset(seed)`.
+    pub reset: GoldenObs,
+    /// The observation after each action.
+    pub steps: Vec<GoldenObs>,
+}
+
+/// A golden file, as `gadrl golden record` and `python/record_golden.py` write it.
+#[derive(Debug, Clone, Deserialize)]
+pub struct GoldenFile {
+    /// Schema version (1).
+    pub schema: u32,
+    /// The task recorded (its type, or the bare task name for Python's files).
+    pub task: String,
+    /// The runs.
+    pub runs: Vec<GoldenRun>,
+}
+
+/// How far a replayed run is from its recording (largest absolute differences).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReplayReport {
+    /// The run's seed.
+    pub seed: u64,
+    /// At reset: observation and desired goal.
+    pub reset_obs: f64,
+    /// At reset: achieved goal.
+    pub reset_achieved: f64,
+    /// Steps replayed.
+    pub steps: usize,
+    /// Over the steps: observation and desired goal.
+    pub max_obs: f64,
+    /// Over the steps: achieved goal.
+    pub max_achieved: f64,
+    /// The first step whose difference exceeds the tolerance.
+    pub first_beyond: Option<usize>,
+    /// Over the steps with a recorded reward: the largest reward difference.
+    pub max_reward: f64,
+    /// Steps with a recorded reward and success.
+    pub judged: usize,
+    /// Of those, steps whose reward is within the tolerance.
+    pub rewards_equal: usize,
+    /// Of those, steps whose success is the same.
+    pub successes_equal: usize,
+}
+
+impl ReplayReport {
+    /// The largest difference of any kind (infinite if a success differs).
+    pub fn worst(&self) -> f64 {
+        if self.successes_equal < self.judged {
+            return f64::INFINITY;
+        }
+        [
+            self.reset_obs,
+            self.reset_achieved,
+            self.max_obs,
+            self.max_achieved,
+            self.max_reward,
+        ]
+        .into_iter()
+        .fold(0.0, f64::max)
+    }
+}
+
+/// Why a run cannot be replayed on a task.
+#[derive(Debug, thiserror::Error)]
+pub enum ReplayError {
+    /// The task's observation parts have other widths than the recording's.
+    #[error("{what}: the task gives {got} values, the fixture {want}")]
+    Width {
+        /// Which part, at which step.
+        what: String,
+        /// The task's width.
+        got: usize,
+        /// The recording's width.
+        want: usize,
+    },
+    /// The task failed a reset or refused a recorded action.
+    #[error("{what}: {source}")]
+    Env {
+        /// At which step.
+        what: String,
+        /// The task's error.
+        source: EnvError,
+    },
+}
+
+fn max_diff(what: String, got: &[f32], want: &[f64]) -> Result<f64, ReplayError> {
+    if got.len() != want.len() {
+        return Err(ReplayError::Width {
+            what,
+            got: got.len(),
+            want: want.len(),
+        });
+    }
+    Ok(got
+        .iter()
+        .zip(want)
+        .map(|(&g, &w)| (f64::from(g) - w).abs())
+        .fold(0.0, f64::max))
+}
+
+/// `[observation and desired goal, achieved goal]` differences of `got` from `want`.
+fn obs_diff(what: &str, got: &Obs, want: &GoldenObs) -> Result<[f64; 2], ReplayError> {
+    let obs = max_diff(
+        format!("{what} observation"),
+        &got.observation,
+        &want.observation,
+    )?;
+    let desired = max_diff(
+        format!("{what} desired_goal"),
+        &got.desired_goal,
+        &want.desired_goal,
+    )?;
+    let achieved = max_diff(
+        format!("{what} achieved_goal"),
+        &got.achieved_goal,
+        &want.achieved_goal,
+    )?;
+    Ok([obs.max(desired), achieved])
+}
+
+/// Replays `run` on `env`: `reset(seed)`, then the recorded actions until the recording or
+/// the episode ends, comparing every observation, reward and success.
+pub fn replay(
+    env: &mut dyn Env,
+    run: &GoldenRun,
+    tolerance: f64,
+) -> Result<ReplayReport, ReplayError> {
+    let name = format!("seed {}", run.seed);
+    let env_error = |what: String| move |source| ReplayError::Env { what, source };
+    let obs = env
+        .reset(Some(run.seed))
+        .map_err(env_error(format!("{name} reset")))?;
+    let [reset_obs, reset_achieved] = obs_diff(&format!("{name} reset"), &obs, &run.reset)?;
+    let mut report = ReplayReport {
+        seed: run.seed,
+        reset_obs,
+        reset_achieved,
+        steps: 0,
+        max_obs: 0.0,
+        max_achieved: 0.0,
+        first_beyond: None,
+        max_reward: 0.0,
+        judged: 0,
+        rewards_equal: 0,
+        successes_equal: 0,
+    };
+    for (t, (action, want)) in run.actions.iter().zip(&run.steps).enumerate() {
+        let what = format!("{name} step {t}");
+        let step = env.step(action).map_err(env_error(what.clone()))?;
+        let [d_obs, d_achieved] = obs_diff(&what, &step.obs, want)?;
+        report.steps += 1;
+        if report.first_beyond.is_none() && d_obs.max(d_achieved) > tolerance {
+            report.first_beyond = Some(t);
+        }
+        report.max_obs = report.max_obs.max(d_obs);
+        report.max_achieved = report.max_achieved.max(d_achieved);
+        if let (Some(r), Some(s)) = (want.reward, want.is_success) {
+            let d_reward = (f64::from(step.reward) - r).abs();
+            report.judged += 1;
+            report.max_reward = report.max_reward.max(d_reward);
+            report.rewards_equal += usize::from(d_reward <= tolerance);
+            report.successes_equal += usize::from(step.is_success == s);
+        }
+        if step.terminated || step.truncated {
+            break;
+        }
+    }
+    Ok(report)
+}
