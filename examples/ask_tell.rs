@@ -12,7 +12,7 @@ use gadrl::ga::{paper6, BinaryEncoding, Decoding, Ga, GaConfig};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     // The six hyperparameters of the paper, 11 bits each, decoded the paper's way.
-    let encoding: Arc<dyn Encoding> = Arc::new(BinaryEncoding::new(paper6(), Decoding::Paper)?);
+    let encoding: Arc<dyn Encoding> = Arc::new(BinaryEncoding::new(paper6(), Decoding::Binary)?);
     let mut ga = Ga::new(GaConfig::default(), encoding, 7);
 
     // A stand-in for "epochs until success ≥ 0.85": best near polyak 0.95, gamma 0.98.

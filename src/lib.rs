@@ -8,7 +8,7 @@
 //! ```
 //! use gadrl::ga::{paper6, BinaryEncoding, Decoding};
 //! use gadrl::core::Encoding;
-//! let encoding = BinaryEncoding::new(paper6(), Decoding::Paper).unwrap();
+//! let encoding = BinaryEncoding::new(paper6(), Decoding::Binary).unwrap();
 //! assert_eq!(encoding.genome_len(), 66);
 //! ```
 #![warn(missing_docs)]

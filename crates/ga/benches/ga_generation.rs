@@ -7,8 +7,7 @@ use std::sync::Arc;
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use gadrl_core::{Encoding, Optimizer, OptimizerConfig, OptimizerContext};
 use gadrl_ga::operators::{
-    cumulative, flip_mutation, random_genome, rank_probabilities, ranked_slots, select,
-    uniform_crossover,
+    cumulative, flip_mutation, random_genome, select, slot_probabilities, uniform_crossover,
 };
 use gadrl_ga::{paper6, BinaryEncoding, Decoding, GaConfig, Scheme};
 use rand::SeedableRng;
@@ -20,7 +19,7 @@ fn fitness(c: &gadrl_core::Candidate) -> f64 {
 
 fn ga_after_initial_population(scheme: Scheme) -> Box<dyn Optimizer> {
     let encoding: Arc<dyn Encoding> =
-        Arc::new(BinaryEncoding::new(paper6(), Decoding::Paper).expect("paper6 is valid"));
+        Arc::new(BinaryEncoding::new(paper6(), Decoding::Binary).expect("paper6 is valid"));
     let config = GaConfig {
         scheme,
         generations: usize::MAX / 64,
@@ -61,11 +60,8 @@ fn operators(c: &mut Criterion) {
     let fit: Vec<f64> = population.iter().map(|g| g.count_ones() as f64).collect();
     c.bench_function("rank_select_10_parents", |b| {
         b.iter(|| {
-            let ranked = ranked_slots(&fit);
-            let cum = cumulative(&rank_probabilities(30, 1.5));
-            (0..10)
-                .map(|_| select(&mut rng, &ranked, &cum))
-                .sum::<usize>()
+            let cum = cumulative(&slot_probabilities(&fit, 1.5));
+            (0..10).map(|_| select(&mut rng, &cum)).sum::<usize>()
         })
     });
     c.bench_function("uniform_crossover_66", |b| {

@@ -11,7 +11,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::operators::{
-    cumulative, flip_mutation, random_genome, rank_probabilities, ranked_slots, select,
+    cumulative, flip_mutation, random_genome, ranked_slots, select, slot_probabilities,
     uniform_crossover,
 };
 
@@ -227,17 +227,16 @@ impl Ga {
     /// `n` children by ranking selection, uniform crossover and flip mutation.
     fn breed(&mut self, n: usize) -> Vec<Genome> {
         let fitness: Vec<f64> = self.state.population.iter().map(|m| m.fitness).collect();
-        let ranked = ranked_slots(&fitness);
-        let cum = cumulative(&rank_probabilities(
-            fitness.len(),
+        let cum = cumulative(&slot_probabilities(
+            &fitness,
             self.config.selective_pressure,
         ));
         let len = self.encoding.genome_len();
         let rng = &mut self.state.rng;
         let mut children = Vec::with_capacity(n + 1);
         while children.len() < n {
-            let a = &self.state.population[select(rng, &ranked, &cum)].genome;
-            let b = &self.state.population[select(rng, &ranked, &cum)].genome;
+            let a = &self.state.population[select(rng, &cum)].genome;
+            let b = &self.state.population[select(rng, &cum)].genome;
             // Identical parents would only breed clones: both are replaced by random genomes
             // (as the original code).
             let (a, b) = if a == b {

@@ -22,14 +22,38 @@ pub fn ranked_slots(fitness: &[f64]) -> Vec<usize> {
     slots
 }
 
-/// Draws a population slot by linear ranking. `ranked` is [`ranked_slots`], `cumulative` the
-/// running sum of [`rank_probabilities`].
-pub fn select<R: Rng>(rng: &mut R, ranked: &[usize], cumulative: &[f64]) -> usize {
+/// Selection probability of each population slot under linear ranking with selective
+/// pressure `sp`. Tied fitnesses share their average rank: since P(r) is linear in r, each
+/// member of a tie gets the mean of the probabilities of the ranks the tie spans, so equal
+/// fitnesses are equally likely whatever their slots (epoch counts tie often; breaking ties
+/// by slot would favour old members).
+pub fn slot_probabilities(fitness: &[f64], sp: f64) -> Vec<f64> {
+    let ranked = ranked_slots(fitness);
+    let by_rank = rank_probabilities(fitness.len(), sp);
+    let mut p = vec![0.0; fitness.len()];
+    let mut start = 0;
+    while start < ranked.len() {
+        let f = fitness[ranked[start]];
+        let end = start
+            + ranked[start..]
+                .iter()
+                .take_while(|&&s| fitness[s].total_cmp(&f).is_eq())
+                .count();
+        let shared = by_rank[start..end].iter().sum::<f64>() / (end - start) as f64;
+        for &slot in &ranked[start..end] {
+            p[slot] = shared;
+        }
+        start = end;
+    }
+    p
+}
+
+/// Draws a population slot; `cumulative` is the running sum of [`slot_probabilities`].
+pub fn select<R: Rng>(rng: &mut R, cumulative: &[f64]) -> usize {
     let u: f64 = rng.gen::<f64>() * cumulative.last().copied().unwrap_or(1.0);
-    let r = cumulative
+    cumulative
         .partition_point(|c| *c <= u)
-        .min(ranked.len() - 1);
-    ranked[r]
+        .min(cumulative.len().saturating_sub(1))
 }
 
 /// Running sums of `p`.
@@ -84,11 +108,11 @@ mod tests {
         let ranked = ranked_slots(&fitness);
         let p = rank_probabilities(n, 1.5);
         assert!((p.iter().sum::<f64>() - 1.0).abs() < 1e-12);
-        let cum = cumulative(&p);
+        let cum = cumulative(&slot_probabilities(&fitness, 1.5));
         let draws = 100_000;
         let mut counts = vec![0usize; n];
         for _ in 0..draws {
-            counts[select(&mut rng, &ranked, &cum)] += 1;
+            counts[select(&mut rng, &cum)] += 1;
         }
         for (rank, slot) in ranked.iter().enumerate() {
             let freq = counts[*slot] as f64 / draws as f64;
@@ -101,6 +125,40 @@ mod tests {
         }
         // The best is 3× as likely as the worst at SP 1.5.
         assert!((p[n - 1] / p[0] - 3.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn tied_fitnesses_share_their_average_rank() {
+        // Slots 1, 3 and 4 tie (ranks 2–4 of 6), slot 0 is the worst, 2 and 5 tie at the top.
+        let fitness = [0.1, 0.5, 0.9, 0.5, 0.5, 0.9];
+        let sp = 1.5;
+        let p = slot_probabilities(&fitness, sp);
+        let by_rank = rank_probabilities(6, sp);
+        assert!((p.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        assert_eq!(p[0], by_rank[0]);
+        let middle = (by_rank[1] + by_rank[2] + by_rank[3]) / 3.0;
+        for slot in [1, 3, 4] {
+            assert!((p[slot] - middle).abs() < 1e-15, "slot {slot}: {}", p[slot]);
+        }
+        let top = (by_rank[4] + by_rank[5]) / 2.0;
+        assert!((p[2] - top).abs() < 1e-15 && (p[5] - top).abs() < 1e-15);
+
+        // All equal: uniform, and the draws say so too (the old slot order gave slot 29
+        // three times slot 0's chance).
+        let equal = vec![1.0 / 12.0; 30];
+        let p = slot_probabilities(&equal, sp);
+        assert!(p.iter().all(|q| (q - 1.0 / 30.0).abs() < 1e-15));
+        let cum = cumulative(&p);
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let mut counts = [0usize; 30];
+        for _ in 0..60_000 {
+            counts[select(&mut rng, &cum)] += 1;
+        }
+        let (lo, hi) = (counts.iter().min().unwrap(), counts.iter().max().unwrap());
+        assert!(
+            *lo > 1700 && *hi < 2300,
+            "counts {lo}..{hi} for an expected 2000"
+        );
     }
 
     #[test]

@@ -73,13 +73,13 @@ impl Default for SpaceSpec {
 }
 
 impl SpaceSpec {
-    /// The space and the decoding it implies (`paper` for the paper's presets, `binary`
-    /// otherwise), checked.
+    /// The space and its default decoding (`binary` for every preset and list; the original
+    /// code's `paper` decoding is opt-in with `encoding = "paper"`), checked.
     pub fn resolve(&self) -> Result<(SearchSpace, Decoding), ConfigError> {
         let (space, decoding) = match self {
             SpaceSpec::Named(name) => match name.as_str() {
-                "paper6" => (paper6(), Decoding::Paper),
-                "paper4" => (paper4(), Decoding::Paper),
+                "paper6" => (paper6(), Decoding::Binary),
+                "paper4" => (paper4(), Decoding::Binary),
                 "recommended" => (recommended(), Decoding::Binary),
                 other => {
                     return Err(ConfigError::new(

@@ -25,7 +25,7 @@ fn steady_state_never_loses_the_best() {
         ..GaConfig::default()
     };
     let mut opt = config
-        .build(&context(paper6(), Decoding::Paper, 3))
+        .build(&context(paper6(), Decoding::Binary, 3))
         .unwrap();
     let mut best_so_far = f64::NEG_INFINITY;
     loop {
@@ -56,7 +56,7 @@ fn generational_keeps_its_elites() {
         ..GaConfig::default()
     };
     let mut opt = config
-        .build(&context(paper6(), Decoding::Paper, 5))
+        .build(&context(paper6(), Decoding::Binary, 5))
         .unwrap();
     let mut asked = 0;
     let mut previous: Vec<gadrl_core::Scored> = Vec::new();

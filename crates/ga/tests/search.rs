@@ -43,13 +43,13 @@ fn ga_beats_random_search_on_the_sphere() {
     let (mut ga_total, mut rs_total) = (0.0, 0.0);
     for seed in 0..5 {
         let mut ga = GaConfig::default()
-            .build(&context(paper6(), Decoding::Paper, seed))
+            .build(&context(paper6(), Decoding::Binary, seed))
             .unwrap();
         let (n, best) = drive(ga.as_mut(), 330, f, |_| false);
         assert!(n <= 330);
         ga_total -= best;
         let mut rs = RandomSearchConfig::default()
-            .build(&context(paper6(), Decoding::Paper, seed))
+            .build(&context(paper6(), Decoding::Binary, seed))
             .unwrap();
         let (_, best) = drive(rs.as_mut(), 330, f, |_| false);
         rs_total -= best;

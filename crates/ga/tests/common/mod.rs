@@ -68,7 +68,7 @@ pub fn tune(
     seed: u64,
     max_epochs: u32,
 ) -> (TuneSummary, Vec<gadrl_core::Scored>) {
-    let ctx = context(space, Decoding::Paper, seed);
+    let ctx = context(space, Decoding::Binary, seed);
     let opt = optimizer.build(&ctx).unwrap();
     let obj: Box<dyn Objective> = objective
         .build(&ObjectiveContext {
