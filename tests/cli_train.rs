@@ -59,7 +59,7 @@ fn train_writes_progress_run_and_agent() {
     assert!(lines[2].starts_with("2,2000,40,40,"), "{csv}");
     let run: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(run_dir.join("run.json")).unwrap()).unwrap();
-    assert_eq!(run["schema"], 1);
+    assert_eq!(run["schema"], 2);
     assert_eq!(run["seed"], 4);
     assert_eq!(run["config"]["agent"]["hidden"], serde_json::json!([8]));
     assert_eq!(run["config"]["task"]["reward"], "dense");
@@ -77,8 +77,8 @@ fn train_reports_the_papers_measures_at_the_target_epoch() {
         &[
             "--set",
             "n_batches=1",
-            "--threshold",
-            "0",
+            "--stop",
+            "first_reach:0",
             "--max-epochs",
             "3",
         ],
@@ -98,18 +98,93 @@ fn train_reports_the_papers_measures_at_the_target_epoch() {
     assert_eq!(outcome["epochs_to_target"], 1);
     assert_eq!(outcome["episodes_to_target"], 20);
     assert_eq!(outcome["env_steps_to_target"], 1000);
-    let (at, all) = (
+    let (at, setup, all) = (
         outcome["wall_s_to_target"].as_f64().unwrap(),
+        outcome["setup_s"].as_f64().unwrap(),
         outcome["wall_s"].as_f64().unwrap(),
     );
-    assert!(at > 0.0 && at <= all, "{outcome}");
+    // The running time is training and test only: setup is kept apart.
+    assert!(at > 0.0 && setup >= 0.0 && at + setup <= all, "{outcome}");
+}
+
+#[test]
+fn run_to_cap_records_full_curves_and_the_first_target_epoch() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let o = train_point_reach(
+        &[
+            "--set",
+            "n_batches=1",
+            "--stop",
+            "consecutive:2:0",
+            "--run-to-cap",
+            "--max-epochs",
+            "4",
+        ],
+        out,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let run_dir = dir.path().join("ddpg_her/point_reach/seed-0");
+    let csv = std::fs::read_to_string(run_dir.join("progress.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 5, "4 epochs, not stopped at the target: {csv}");
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run_dir.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run["outcome"]["epochs_to_target"], 2, "two epochs in a row ≥ 0");
+    assert_eq!(run["outcome"]["epochs_run"], 4);
+    assert_eq!(run["config"]["trainer"]["run_to_cap"], true);
+    assert_eq!(
+        run["config"]["trainer"]["stop"],
+        serde_json::json!({ "rule": "consecutive", "n": 2, "threshold": 0.0 })
+    );
+}
+
+#[test]
+fn an_earlier_run_is_kept_unless_forced() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let args = ["--set", "n_batches=1", "--max-epochs", "1"];
+    assert!(train_point_reach(&args, out).status.success());
+    let run_dir = dir.path().join("ddpg_her/point_reach/seed-0");
+    let snapshot = |d: &std::path::Path| {
+        ["progress.csv", "run.json", "agent.json"].map(|f| std::fs::read(d.join(f)).unwrap())
+    };
+    let before = snapshot(&run_dir);
+    let again = train_point_reach(&["--set", "n_batches=2", "--max-epochs", "1"], out);
+    assert_eq!(again.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&again.stderr);
+    assert!(err.contains("--force") && err.contains("already holds a run"), "{err}");
+    assert_eq!(snapshot(&run_dir), before, "a refused run changed the directory");
+
+    let forced = ["--set", "n_batches=2", "--max-epochs", "1", "--force"];
+    let o = train_point_reach(&forced, out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run_dir.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run["hyperparams"]["n_batches"], 2);
+}
+
+#[test]
+fn a_run_directory_in_use_is_refused_naming_its_holder() {
+    let dir = tempfile::tempdir().unwrap();
+    let run_dir = dir.path().join("ddpg_her/point_reach/seed-0");
+    std::fs::create_dir_all(&run_dir).unwrap();
+    let _held = gadrl::core::DirLock::acquire(&run_dir).unwrap();
+    let o = train_point_reach(&["--max-epochs", "1"], dir.path().to_str().unwrap());
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("in use by another gadrl process")
+            && err.contains(&format!("pid {}", std::process::id())),
+        "{err}"
+    );
+    assert!(!run_dir.join("progress.csv").exists());
 }
 
 #[test]
 fn bad_train_input_exits_2_naming_it_and_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("res");
-    let cases: [(&[&str], &str); 4] = [
+    let cases: [(&[&str], &str); 6] = [
         (
             &[
                 "--task",
@@ -146,6 +221,28 @@ fn bad_train_input_exits_2_naming_it_and_writes_nothing() {
                 "dim=0",
             ],
             "dim",
+        ),
+        (
+            &[
+                "--task",
+                "point_reach",
+                "--agent",
+                "ddpg_her",
+                "--stop",
+                "consecutive:0:1.0",
+            ],
+            "stop",
+        ),
+        (
+            &[
+                "--task",
+                "point_reach",
+                "--agent",
+                "ddpg_her",
+                "--set",
+                "workers=0",
+            ],
+            "workers",
         ),
     ];
     for (args, key) in cases {

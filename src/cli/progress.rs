@@ -33,12 +33,19 @@ fn describe(e: &Evaluation) -> String {
         EvalStatus::Ok => "ok".to_string(),
         EvalStatus::Failed { reason } => format!("failed ({reason})"),
         EvalStatus::Pruned { at } => format!("pruned at {at}"),
-        EvalStatus::Cached { of } => format!("cached (#{of})"),
     };
+    let cached = e
+        .cached_of
+        .map_or(String::new(), |of| format!(" (cached: #{of})"));
     let epochs = e
         .epochs_to_target
         .map_or(String::new(), |x| format!(", epochs {x}"));
-    format!("#{} {status}, fitness {:.4}{epochs}", e.index, e.fitness)
+    // A pruned run's fitness is the bound it could not beat, not a measurement.
+    let fitness = match e.status {
+        EvalStatus::Pruned { .. } => format!("fitness ≤ {:.4}", e.fitness),
+        _ => format!("fitness {:.4}", e.fitness),
+    };
+    format!("#{} {status}{cached}, {fitness}{epochs}", e.index)
 }
 
 impl TuneObserver for TuneProgress {

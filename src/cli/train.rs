@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use anyhow::Context;
 use gadrl_core::{
-    write_atomic, AgentConfig, EnvConfig, EpochRecord, Hyperparams, StopRule, Trainer,
+    write_atomic, AgentConfig, DirLock, EnvConfig, EpochRecord, Hyperparams, StopRule, Trainer,
     TrainerConfig,
 };
 use indicatif::{ProgressBar, ProgressStyle};
@@ -20,7 +20,10 @@ use super::CliError;
 use crate::input::InputError;
 
 /// Version of the run.json layout (docs/results.md).
-pub const RUN_SCHEMA: u32 = 1;
+pub const RUN_SCHEMA: u32 = 2;
+
+/// The files a run directory holds.
+const RUN_FILES: [&str; 3] = ["progress.csv", "run.json", "agent.json"];
 
 /// What `gadrl train` was asked.
 #[derive(Debug, clap::Args)]
@@ -43,12 +46,21 @@ pub struct TrainArgs {
     /// Epoch cap.
     #[arg(long, default_value_t = 50)]
     pub max_epochs: u32,
-    /// Stop at the first epoch with test success at least this.
-    #[arg(long, default_value_t = 0.85)]
-    pub threshold: f64,
+    /// When the target counts as reached: `first_reach:THRESHOLD` (the first epoch with test
+    /// success ≥ THRESHOLD, the paper's 0.85) or `consecutive:N:THRESHOLD` (N epochs in a
+    /// row, the paper's AuboReach: `consecutive:10:1.0`).
+    #[arg(long, default_value = "first_reach:0.85", value_name = "RULE")]
+    pub stop: StopRule,
+    /// Train to `--max-epochs` even after the target (full learning curves, as final runs
+    /// need); the first epoch at the target is still recorded.
+    #[arg(long)]
+    pub run_to_cap: bool,
     /// Results root.
     #[arg(long, default_value = "results")]
     pub out: PathBuf,
+    /// Replace the results of an earlier run in the same directory (refused without it).
+    #[arg(long)]
+    pub force: bool,
     /// Print only the result.
     #[arg(long)]
     pub quiet: bool,
@@ -75,6 +87,15 @@ fn plugin<T: Serialize + DeserializeOwned>(
     Ok((configured, hp))
 }
 
+fn describe_rule(rule: &StopRule) -> String {
+    match rule {
+        StopRule::FirstReach { threshold } => format!("success ≥ {threshold}"),
+        StopRule::Consecutive { n, threshold } => {
+            format!("success ≥ {threshold} for {n} consecutive epochs")
+        }
+    }
+}
+
 fn host() -> serde_json::Value {
     json!({
         "os": std::env::consts::OS,
@@ -97,26 +118,52 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
         .map_err(|e| InputError(format!("--set: {e}")))?;
     let trainer = Trainer::new(TrainerConfig {
         max_epochs: args.max_epochs,
-        stop: StopRule::FirstReach {
-            threshold: args.threshold,
-        },
+        stop: args.stop,
+        run_to_cap: args.run_to_cap,
         ..TrainerConfig::default()
     });
     trainer
         .config
         .validate()
-        .map_err(|e| InputError(format!("--max-epochs/--threshold: {e}")))?;
+        .map_err(|e| InputError(format!("--max-epochs/--stop: {e}")))?;
+    // What depends on the task (an action scale following its bounds) is checked on a
+    // built env, still before anything is written.
+    let probe = task
+        .build(args.seed)
+        .map_err(|e| InputError(format!("--task {}: {e}", args.task)))?;
+    agent
+        .validate_for(probe.spec())
+        .map_err(|e| InputError(format!("--set: invalid config: {e}")))?;
+    drop(probe);
     let dir = args
         .out
         .join(&args.agent)
         .join(&args.task)
         .join(format!("seed-{}", args.seed));
+    let earlier: Vec<&str> = RUN_FILES
+        .into_iter()
+        .filter(|f| dir.join(f).exists())
+        .collect();
+    if !earlier.is_empty() && !args.force {
+        return Err(InputError(format!(
+            "--out: {} already holds a run ({}); pass --force to replace it, or pick another \
+             --out or --seed",
+            dir.display(),
+            earlier.join(", ")
+        ))
+        .into());
+    }
     std::fs::create_dir_all(&dir).map_err(|e| {
         InputError(format!(
             "--out: cannot write results to {}: {e}",
             dir.display()
         ))
     })?;
+    let _lock = DirLock::acquire(&dir).map_err(|e| InputError(format!("--out: {e}")))?;
+    for f in earlier {
+        std::fs::remove_file(dir.join(f))
+            .with_context(|| format!("removing the earlier {f} (--force)"))?;
+    }
 
     let progress_path = dir.join("progress.csv");
     let mut csv = BufWriter::new(
@@ -207,7 +254,13 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
         "config": {
             "task": &task,
             "agent": &agent,
-            "trainer": { "max_epochs": args.max_epochs, "stop": trainer.config.stop, "n_test_episodes": trainer.config.n_test_episodes },
+            "trainer": {
+                "max_epochs": args.max_epochs,
+                "stop": trainer.config.stop,
+                "run_to_cap": args.run_to_cap,
+                "n_test_episodes": trainer.config.n_test_episodes,
+                "workers": agent.workers(),
+            },
         },
         "hyperparams": hyperparams,
         "task_set": task_set,
@@ -219,6 +272,8 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
             "episodes_to_target": at_target.map(|r| r.episodes),
             "env_steps_to_target": at_target.map(|r| r.env_steps),
             "wall_s_to_target": at_target.map(|r| r.wall_s),
+            "setup_s": outcome.setup_s,
+            "train_wall_s": outcome.records.last().map_or(0.0, |r| r.wall_s),
             "wall_s": start.elapsed().as_secs_f64(),
         },
         "agent_file": saved.as_ref().ok().map(|_| "agent.json"),
@@ -228,17 +283,23 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
     if let Err(e) = saved {
         eprintln!("warning: the trained agent was not saved: {e}");
     }
+    let rule = describe_rule(&args.stop);
     match (outcome.epochs_to_target, at_target) {
         (Some(e), Some(r)) => println!(
-            "reached success ≥ {} at epoch {e} ({} episodes, {} env steps, {:.1} s)",
-            args.threshold, r.episodes, r.env_steps, r.wall_s
+            "reached {rule} at epoch {e} ({} episodes, {} env steps, {:.1} s of training and \
+             test; setup {:.1} s apart)",
+            r.episodes, r.env_steps, r.wall_s, outcome.setup_s
         ),
-        (Some(e), None) => println!("reached success ≥ {} at epoch {e}", args.threshold),
-        (None, _) => println!(
-            "did not reach success ≥ {} in {} epochs",
-            args.threshold,
-            outcome.records.len()
-        ),
+        (Some(e), None) => println!("reached {rule} at epoch {e}"),
+        (None, _) => println!("did not reach {rule} in {} epochs", outcome.records.len()),
+    }
+    if args.run_to_cap {
+        if let Some(last) = outcome.records.last() {
+            println!(
+                "final success rate {:.2} after {} epochs",
+                last.test_success_rate, last.epoch
+            );
+        }
     }
     println!("results in {}", dir.display());
     Ok(())

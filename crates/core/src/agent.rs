@@ -91,8 +91,19 @@ pub trait AgentConfig: Send + Sync + std::fmt::Debug {
         1
     }
 
+    /// Emulated parallel workers: the trainer asks for `workers ×` the task's epoch episodes
+    /// and runs `workers ×` its test episodes, so an epoch means what one of n workers' did.
+    fn workers(&self) -> usize {
+        1
+    }
+
     /// Checks every field once; the error names the field.
     fn validate(&self) -> Result<(), ConfigError> {
+        Ok(())
+    }
+
+    /// Checks what depends on the task (e.g. an action scale that follows its bounds).
+    fn validate_for(&self, _spec: &EnvSpec) -> Result<(), ConfigError> {
         Ok(())
     }
 }

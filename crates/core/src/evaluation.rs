@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 use crate::{Genome, Hyperparams};
 
 /// Version of the evaluation record layout (documented in `docs/results.md`).
-pub const EVALUATION_SCHEMA: u32 = 1;
+pub const EVALUATION_SCHEMA: u32 = 2;
 
 /// How an evaluation ended.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -18,15 +18,11 @@ pub enum EvalStatus {
         /// What went wrong.
         reason: String,
     },
-    /// Stopped by its epoch bound: it could no longer matter.
+    /// Stopped by its epoch bound: it could no longer matter. Its `fitness` is the bound it
+    /// was told to the optimizer as (an upper bound, not a measurement).
     Pruned {
         /// Epochs run.
         at: u32,
-    },
-    /// Not run: the same genome was evaluated before.
-    Cached {
-        /// Index of the evaluation whose result was reused.
-        of: u64,
     },
 }
 
@@ -57,9 +53,12 @@ pub struct Evaluation {
     pub hyperparams: Hyperparams,
     /// The evaluation seeds.
     pub seeds: Vec<u64>,
-    /// How it ended.
+    /// How it ended (a cache hit keeps the status of the record it copies, `pruned` included).
     pub status: EvalStatus,
-    /// The fitness (null = failed).
+    /// Set when nothing ran: the same genome was evaluated before, by this record.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cached_of: Option<u64>,
+    /// The fitness (null = failed; for a pruned record, the bound it could not beat).
     #[serde(with = "fitness_serde")]
     pub fitness: f64,
     /// Mean over seeds of the epochs to target; null if any seed never reached it.
@@ -73,6 +72,32 @@ pub struct Evaluation {
     pub value: Option<f64>,
     /// Wall seconds spent.
     pub wall_s: f64,
+}
+
+impl Evaluation {
+    /// A failed evaluation of `candidate` on `seeds` that trained nothing, with its reason.
+    pub fn failed(candidate: &crate::Candidate, seeds: &[u64], reason: String) -> Self {
+        Evaluation {
+            schema: EVALUATION_SCHEMA,
+            index: candidate.index,
+            genome: candidate.genome.clone(),
+            hyperparams: candidate.hyperparams.clone(),
+            seeds: seeds.to_vec(),
+            status: EvalStatus::Failed { reason },
+            cached_of: None,
+            fitness: f64::NEG_INFINITY,
+            epochs_to_target: None,
+            epochs_trained: 0,
+            runs: Vec::new(),
+            value: None,
+            wall_s: 0.0,
+        }
+    }
+
+    /// Whether `fitness` was measured: not failed, not a pruned run's bound.
+    pub fn has_measured_fitness(&self) -> bool {
+        matches!(self.status, EvalStatus::Ok) && self.fitness.is_finite()
+    }
 }
 
 /// Serde for fitnesses: −∞ (failed) is written as `null`, since JSON has no infinities.

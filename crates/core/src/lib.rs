@@ -47,14 +47,14 @@ pub use objective::{Objective, ObjectiveConfig, ObjectiveContext, ObjectiveError
 pub use optimizer::{
     Candidate, Optimizer, OptimizerConfig, OptimizerContext, OptimizerError, Scored,
 };
-pub use recorder::{write_atomic, TuneRecorder};
+pub use recorder::{write_atomic, DirLock, TuneRecorder};
 pub use search_space::{ParamSpec, Scale, SearchSpace};
 pub use stop::{run_epochs, EpochLimits, EpochRecord, StopRule, TrainOutcome};
 pub use train_objective::TrainObjectiveConfig;
 pub use trainer::{TrainError, Trainer, TrainerConfig};
 pub use tune::{
-    BestRecord, CostCounters, TuneError, TuneObserver, TuneSettings, TuneState, TuneSummary, Tuner,
-    STATE_SCHEMA,
+    first_difference, BestRecord, CostCounters, TuneError, TuneObserver, TuneSettings, TuneState,
+    TuneSummary, Tuner, STATE_SCHEMA,
 };
 pub use vec_env::VecEnv;
 

@@ -23,11 +23,77 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
     fs::rename(&tmp, path)
 }
 
-/// The files of one tune directory.
+/// An advisory lock on a results directory (a tune or a training run), held while one
+/// process writes it and released when dropped (or when the process dies, even by SIGKILL).
+/// A second process is refused and told who holds it.
+#[derive(Debug)]
+pub struct DirLock {
+    _file: File,
+}
+
+impl DirLock {
+    /// Name of the lock file inside the directory.
+    pub const FILE: &'static str = ".gadrl.lock";
+
+    /// Takes the lock on `dir` (which must exist), or fails with
+    /// [`io::ErrorKind::WouldBlock`] naming the holder.
+    pub fn acquire(dir: &Path) -> io::Result<Self> {
+        use fs4::fs_std::FileExt;
+        let path = dir.join(Self::FILE);
+        let mut file = OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(&path)?;
+        if !FileExt::try_lock_exclusive(&file)? {
+            let holder = fs::read_to_string(&path).unwrap_or_default();
+            let holder = holder.trim();
+            return Err(io::Error::new(
+                io::ErrorKind::WouldBlock,
+                format!(
+                    "{} is in use by another gadrl process ({}); wait for it to end",
+                    dir.display(),
+                    if holder.is_empty() {
+                        "holder unknown"
+                    } else {
+                        holder
+                    }
+                ),
+            ));
+        }
+        file.set_len(0)?;
+        writeln!(
+            file,
+            "pid {} on {}, gadrl {}",
+            std::process::id(),
+            host_name(),
+            crate::VERSION
+        )?;
+        file.flush()?;
+        Ok(Self { _file: file })
+    }
+}
+
+fn host_name() -> String {
+    std::env::var("HOSTNAME")
+        .ok()
+        .filter(|h| !h.is_empty())
+        .or_else(|| {
+            fs::read_to_string("/etc/hostname")
+                .ok()
+                .map(|h| h.trim().to_string())
+        })
+        .filter(|h| !h.is_empty())
+        .unwrap_or_else(|| "this host".into())
+}
+
+/// The files of one tune directory, locked while this recorder lives.
 #[derive(Debug)]
 pub struct TuneRecorder {
     dir: PathBuf,
     evaluations: File,
+    _lock: DirLock,
 }
 
 /// File names inside a tune directory.
@@ -39,9 +105,11 @@ impl TuneRecorder {
     /// Name of the best-so-far summary.
     pub const BEST: &'static str = "best.json";
 
-    /// Starts a fresh tune in `dir` (created if needed). Fails if `dir` already holds one.
+    /// Starts a fresh tune in `dir` (created if needed). Fails if `dir` already holds one or
+    /// another process holds its lock.
     pub fn create(dir: &Path) -> io::Result<Self> {
         fs::create_dir_all(dir)?;
+        let lock = DirLock::acquire(dir)?;
         if dir.join(Self::EVALUATIONS).exists() || dir.join(Self::STATE).exists() {
             return Err(io::Error::new(
                 io::ErrorKind::AlreadyExists,
@@ -58,12 +126,15 @@ impl TuneRecorder {
         Ok(Self {
             dir: dir.to_path_buf(),
             evaluations,
+            _lock: lock,
         })
     }
 
     /// Reopens the tune in `dir`: its state (if one was written) and every complete
-    /// evaluation record. A record cut off by a kill is dropped from the file.
+    /// evaluation record. A record cut off by a kill is dropped from the file. Fails if
+    /// another process holds the directory's lock.
     pub fn resume(dir: &Path) -> io::Result<(Self, Option<TuneState>, Vec<Evaluation>)> {
+        let lock = DirLock::acquire(dir)?;
         let state_path = dir.join(Self::STATE);
         let state = match fs::read(&state_path) {
             Ok(bytes) => Some(serde_json::from_slice(&bytes).map_err(|e| {
@@ -82,6 +153,7 @@ impl TuneRecorder {
             Self {
                 dir: dir.to_path_buf(),
                 evaluations,
+                _lock: lock,
             },
             state,
             records,

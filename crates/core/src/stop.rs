@@ -63,6 +63,53 @@ impl StopRule {
     }
 }
 
+impl std::str::FromStr for StopRule {
+    type Err = ConfigError;
+
+    /// `first_reach:0.85` or `consecutive:10:1.0` (n, then threshold), checked.
+    fn from_str(text: &str) -> Result<Self, ConfigError> {
+        let parts: Vec<&str> = text.trim().split(':').collect();
+        let number = |s: &str, what: &str| {
+            s.trim().parse::<f64>().map_err(|_| {
+                ConfigError::new(
+                    "stop",
+                    format!("{what} must be a number, got `{s}` in `{text}`"),
+                )
+            })
+        };
+        let rule = match parts.as_slice() {
+            ["first_reach", t] => StopRule::FirstReach {
+                threshold: number(t, "the threshold")?,
+            },
+            ["consecutive", n, t] => StopRule::Consecutive {
+                n: n.trim().parse().map_err(|_| {
+                    ConfigError::new("stop", format!("n must be a whole number, got `{n}`"))
+                })?,
+                threshold: number(t, "the threshold")?,
+            },
+            _ => {
+                return Err(ConfigError::new(
+                    "stop",
+                    format!(
+                    "expected `first_reach:THRESHOLD` or `consecutive:N:THRESHOLD`, got `{text}`"
+                ),
+                ))
+            }
+        };
+        rule.validate().map_err(|e| e.under("stop"))?;
+        Ok(rule)
+    }
+}
+
+impl std::fmt::Display for StopRule {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StopRule::FirstReach { threshold } => write!(f, "first_reach:{threshold}"),
+            StopRule::Consecutive { n, threshold } => write!(f, "consecutive:{n}:{threshold}"),
+        }
+    }
+}
+
 /// One epoch's record: the columns of `progress.csv`. Counts are cumulative.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct EpochRecord {
@@ -74,7 +121,7 @@ pub struct EpochRecord {
     pub episodes: u64,
     /// Gradient steps so far.
     pub gradient_steps: u64,
-    /// Wall seconds since the run started (training + test).
+    /// Wall seconds of training and test since the first epoch began (setup excluded).
     pub wall_s: f64,
     /// Test success rate after this epoch.
     pub test_success_rate: f64,
@@ -104,6 +151,10 @@ pub struct TrainOutcome {
     pub pruned_at: Option<u32>,
     /// The cap the run had.
     pub max_epochs: u32,
+    /// Seconds spent building the envs and the agent, before the first epoch (not part of
+    /// any record's `wall_s`).
+    #[serde(default)]
+    pub setup_s: f64,
 }
 
 impl TrainOutcome {
@@ -221,6 +272,35 @@ mod tests {
         assert_eq!((o.pruned_at, o.epochs_to_target), (None, Some(3)));
         let o = run(&CURVE, limits(Some(0), false), StopRule::default());
         assert_eq!((o.pruned_at, o.epochs_run()), (Some(0), 0));
+    }
+
+    #[test]
+    fn rules_parse_from_the_command_line_form() {
+        assert_eq!(
+            "first_reach:0.85".parse::<StopRule>().unwrap(),
+            StopRule::FirstReach { threshold: 0.85 }
+        );
+        let rule: StopRule = "consecutive:10:1.0".parse().unwrap();
+        assert_eq!(
+            rule,
+            StopRule::Consecutive {
+                n: 10,
+                threshold: 1.0
+            }
+        );
+        assert_eq!(rule.to_string().parse::<StopRule>().unwrap(), rule);
+        for bad in [
+            "",
+            "first_reach",
+            "first_reach:x",
+            "first_reach:1.5",
+            "consecutive:0:1.0",
+            "consecutive:2.5:1.0",
+            "consecutive:3",
+            "last:0.5",
+        ] {
+            assert!(bad.parse::<StopRule>().is_err(), "{bad:?} parsed");
+        }
     }
 
     #[test]

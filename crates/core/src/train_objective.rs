@@ -70,16 +70,20 @@ impl ObjectiveConfig for TrainObjectiveConfig {
         }
         self.task.validate().map_err(|e| e.under("task"))?;
         self.agent.validate().map_err(|e| e.under("agent"))?;
-        // Every key of the space must name a field of the agent: try each at its low end.
+        // Every key of the space must name a field of the agent, and both ends of its range
+        // must be values the agent accepts (every range is an interval, so every value in
+        // between is then accepted too).
         for (i, p) in space.params.iter().enumerate() {
-            let mut hp = Hyperparams::new();
-            hp.insert(p.key.clone(), p.low);
-            self.configured_agent(&hp).map_err(|e| {
-                ConfigError::new(
-                    format!("space[{i}]"),
-                    format!("`{}` cannot be set on the agent: {}", p.key, e),
-                )
-            })?;
+            for (end, value) in [("low", p.low), ("high", p.high)] {
+                let mut hp = space.fixed.clone();
+                hp.insert(p.key.clone(), value);
+                self.configured_agent(&hp).map_err(|e| {
+                    ConfigError::new(
+                        format!("space[{i}].{end}"),
+                        format!("`{}` = {value} is not valid for the agent: {}", p.key, e),
+                    )
+                })?;
+            }
         }
         Ok(())
     }

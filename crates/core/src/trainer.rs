@@ -15,7 +15,8 @@ use crate::{
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TrainerConfig {
-    /// Greedy test episodes after each epoch (the paper's baselines: 10 per worker; default 20).
+    /// Greedy test episodes after each epoch, per emulated worker of the agent (the paper's
+    /// baselines: 10 per worker; default 20).
     pub n_test_episodes: usize,
     /// The epoch cap.
     pub max_epochs: u32,
@@ -97,11 +98,17 @@ impl Trainer {
         bound: Option<u32>,
         on_epoch: &mut dyn FnMut(&EpochRecord),
     ) -> Result<(TrainOutcome, Box<dyn Agent>), TrainError> {
-        let start = Instant::now();
+        // Setup (envs, agent) is timed apart: running times are training and test only.
+        let setup = Instant::now();
         let mut envs = VecEnv::from_config(task, agent.n_envs(), derive_seed(seed, "train", 0))?;
         let mut test_env = task.build(derive_seed(seed, "test", 0))?;
         let spec = envs.spec().clone();
+        agent.validate_for(&spec).map_err(AgentError::from)?;
         let mut learner = agent.build(&spec, derive_seed(seed, "agent", 0))?;
+        let setup_s = setup.elapsed().as_secs_f64();
+        let workers = agent.workers().max(1);
+        let n_test = self.config.n_test_episodes * workers;
+        let start = Instant::now();
         let mut action = vec![0.0f32; spec.action_dim];
         let mut totals = EpochRecord::default();
         let limits = EpochLimits {
@@ -113,7 +120,7 @@ impl Trainer {
         let outcome = run_epochs(limits, &self.config.stop, |epoch| {
             let plan = EpochPlan {
                 epoch,
-                episodes: spec.epoch_episodes,
+                episodes: spec.epoch_episodes * workers,
             };
             let stats = learner.train_epoch(&mut envs, &plan)?;
             totals.env_steps += stats.env_steps;
@@ -121,7 +128,7 @@ impl Trainer {
             totals.gradient_steps += stats.gradient_steps;
 
             let (mut successes, mut total_return) = (0usize, 0.0f64);
-            for _ in 0..self.config.n_test_episodes {
+            for _ in 0..n_test {
                 let reset_seed = first_test.then(|| derive_seed(seed, "test_reset", 0));
                 first_test = false;
                 let mut obs = test_env.reset(reset_seed)?;
@@ -138,7 +145,7 @@ impl Trainer {
                 }
                 successes += usize::from(success);
             }
-            let n = self.config.n_test_episodes as f64;
+            let n = n_test as f64;
             let record = EpochRecord {
                 epoch,
                 wall_s: start.elapsed().as_secs_f64(),
@@ -149,6 +156,6 @@ impl Trainer {
             on_epoch(&record);
             Ok::<_, TrainError>(record)
         })?;
-        Ok((outcome, learner))
+        Ok((TrainOutcome { setup_s, ..outcome }, learner))
     }
 }

@@ -26,6 +26,10 @@ pub struct TuneState {
     pub config: serde_json::Value,
     /// Batches asked, evaluated and told so far.
     pub batches_done: u64,
+    /// Records in `evaluations.jsonl` when this state was written: a resume finding fewer
+    /// refuses to go on (the log was lost or replaced).
+    #[serde(default)]
+    pub evaluations: u64,
     /// The optimizer's own state.
     pub optimizer: serde_json::Value,
 }
@@ -54,8 +58,11 @@ pub struct TuneSummary {
 impl TuneSummary {
     fn count(&mut self, e: &Evaluation) {
         self.evaluations += 1;
+        if e.cached_of.is_some() {
+            self.cache_hits += 1;
+            return;
+        }
         match e.status {
-            EvalStatus::Cached { .. } => self.cache_hits += 1,
             EvalStatus::Failed { .. } => {
                 self.evaluated += 1;
                 self.failed += 1;
@@ -81,8 +88,12 @@ pub struct BestRecord {
     pub seed: u64,
     /// True once the optimizer finished.
     pub finished: bool,
-    /// Ask index of the best candidate.
+    /// Ask index of the best candidate (the best measured fitness: a pruned run's bound
+    /// never counts).
     pub index: Option<u64>,
+    /// The seeds its evaluation trained on (`gadrl train --seed` reproduces each).
+    #[serde(default)]
+    pub seeds: Vec<u64>,
     /// Its genome.
     pub genome: Option<crate::Genome>,
     /// Its hyperparameters.
@@ -174,12 +185,20 @@ pub struct Tuner {
     max_candidates: Option<u64>,
 }
 
-/// A cache key: the genome, or the hyperparameters for genome-free optimizers.
-fn cache_key(c: &Candidate) -> String {
-    match &c.genome {
+/// The cache key: the genome, or the hyperparameters for genome-free optimizers.
+fn key_of(genome: Option<&crate::Genome>, hyperparams: &crate::Hyperparams) -> String {
+    match genome {
         Some(g) => g.to_string(),
-        None => c.hyperparams.to_string(),
+        None => hyperparams.to_string(),
     }
+}
+
+fn cache_key(c: &Candidate) -> String {
+    key_of(c.genome.as_ref(), &c.hyperparams)
+}
+
+fn record_key(r: &Evaluation) -> String {
+    key_of(r.genome.as_ref(), &r.hyperparams)
 }
 
 /// Whether a stored result answers a candidate with this epoch bound: any finished result
@@ -191,13 +210,78 @@ fn answers(stored: &Evaluation, bound: Option<u32>) -> bool {
     }
 }
 
+/// A cache hit: the source's result (its status too, `pruned` included) under the new index.
 fn cached_copy(source: &Evaluation, candidate: &Candidate) -> Evaluation {
     Evaluation {
         index: candidate.index,
-        status: EvalStatus::Cached { of: source.index },
+        cached_of: Some(source.index),
         epochs_trained: 0,
         wall_s: 0.0,
         ..source.clone()
+    }
+}
+
+/// The first key path at which two resolved configs differ (`tune.optimizer.population`),
+/// or `None` if they are equal.
+pub fn first_difference(a: &serde_json::Value, b: &serde_json::Value) -> Option<String> {
+    use serde_json::Value;
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            for (k, va) in x {
+                match y.get(k) {
+                    None => return Some(k.clone()),
+                    Some(vb) => {
+                        if let Some(rest) = first_difference(va, vb) {
+                            return Some(join_path(k, &rest));
+                        }
+                    }
+                }
+            }
+            y.keys().find(|k| !x.contains_key(*k)).cloned()
+        }
+        (Value::Array(x), Value::Array(y)) => {
+            for (i, (va, vb)) in x.iter().zip(y).enumerate() {
+                if let Some(rest) = first_difference(va, vb) {
+                    return Some(join_path(&format!("[{i}]"), &rest));
+                }
+            }
+            (x.len() != y.len()).then(|| format!("[{}]", x.len().min(y.len())))
+        }
+        _ => (a != b).then(String::new),
+    }
+}
+
+fn join_path(head: &str, rest: &str) -> String {
+    match (rest.is_empty(), rest.starts_with('[')) {
+        (true, _) => head.to_string(),
+        (false, true) => format!("{head}{rest}"),
+        (false, false) => format!("{head}.{rest}"),
+    }
+}
+
+/// Checks that a stored record is the evaluation `candidate` would be: a record written by
+/// another config (or another seed) must not be taken for this one's.
+fn check_record(
+    record: &Evaluation,
+    candidate: &Candidate,
+    seeds: &[u64],
+) -> Result<(), TuneError> {
+    let what = if record.genome != candidate.genome {
+        Some("genome")
+    } else if record.hyperparams != candidate.hyperparams {
+        Some("hyperparams")
+    } else if record.seeds != seeds {
+        Some("seeds")
+    } else {
+        None
+    };
+    match what {
+        Some(what) => Err(TuneError::Resume(format!(
+            "evaluation #{} in evaluations.jsonl has another {what} than this config asks for \
+             (the directory holds a tune of a different config or seed)",
+            record.index
+        ))),
+        None => Ok(()),
     }
 }
 
@@ -244,6 +328,7 @@ impl Evaluator<'_> {
             hyperparams: candidate.hyperparams.clone(),
             seeds: seeds.to_vec(),
             status: EvalStatus::Ok,
+            cached_of: None,
             fitness: f64::NEG_INFINITY,
             epochs_to_target: None,
             epochs_trained,
@@ -306,12 +391,13 @@ impl Tuner {
         self.optimizer.as_ref()
     }
 
-    fn state(&self, batches_done: u64) -> Result<TuneState, TuneError> {
+    fn state(&self, batches_done: u64, evaluations: u64) -> Result<TuneState, TuneError> {
         Ok(TuneState {
             schema: STATE_SCHEMA,
             gadrl_version: crate::VERSION.to_string(),
             config: self.settings.config.clone(),
             batches_done,
+            evaluations,
             optimizer: self.optimizer.save_state()?,
         })
     }
@@ -344,29 +430,39 @@ impl Tuner {
         match resumed {
             Some((state, records)) => {
                 if let Some(state) = state {
-                    if state.config != self.settings.config {
-                        return Err(TuneError::Resume(
-                            "the directory holds a tune of a different config".into(),
-                        ));
+                    if let Some(key) = first_difference(&state.config, &self.settings.config) {
+                        return Err(TuneError::Resume(format!(
+                            "the directory holds a tune of a different config (first \
+                             difference at `{key}`)"
+                        )));
+                    }
+                    if (records.len() as u64) < state.evaluations {
+                        return Err(TuneError::Resume(format!(
+                            "state.json counts {} evaluation records but evaluations.jsonl \
+                             holds {}: the log was lost or replaced",
+                            state.evaluations,
+                            records.len()
+                        )));
                     }
                     self.optimizer.load_state(state.optimizer)?;
                     batches_done = state.batches_done;
                 }
                 for record in records {
+                    if done.contains_key(&record.index) {
+                        return Err(TuneError::Resume(format!(
+                            "evaluations.jsonl holds evaluation #{} twice",
+                            record.index
+                        )));
+                    }
                     summary.count(&record);
-                    if !matches!(record.status, EvalStatus::Cached { .. }) {
-                        let key = record
-                            .genome
-                            .as_ref()
-                            .map(|g| g.to_string())
-                            .unwrap_or_else(|| record.hyperparams.to_string());
-                        cache.insert(key, record.clone());
+                    if record.cached_of.is_none() {
+                        cache.insert(record_key(&record), record.clone());
                     }
                     done.insert(record.index, record);
                 }
             }
             None => recorder
-                .write_state(&self.state(0)?)
+                .write_state(&self.state(0, 0)?)
                 .map_err(io_err("writing state.json"))?,
         }
         observer.on_start(&summary, self.max_candidates);
@@ -382,6 +478,7 @@ impl Tuner {
             let mut first_in_batch: BTreeMap<String, usize> = BTreeMap::new();
             for (i, c) in candidates.iter().enumerate() {
                 if let Some(r) = done.get(&c.index) {
+                    check_record(r, c, &seeds)?;
                     results[i] = Some(r.clone());
                     continue;
                 }
@@ -405,19 +502,8 @@ impl Tuner {
                 |&i| evaluator.evaluate(&candidates[i], &seeds),
                 |k, result| {
                     let i = jobs[k];
-                    let record = result.unwrap_or_else(|reason| Evaluation {
-                        schema: EVALUATION_SCHEMA,
-                        index: candidates[i].index,
-                        genome: candidates[i].genome.clone(),
-                        hyperparams: candidates[i].hyperparams.clone(),
-                        seeds: seeds.clone(),
-                        status: EvalStatus::Failed { reason },
-                        fitness: f64::NEG_INFINITY,
-                        epochs_to_target: None,
-                        epochs_trained: 0,
-                        runs: Vec::new(),
-                        value: None,
-                        wall_s: 0.0,
+                    let record = result.unwrap_or_else(|reason| {
+                        Evaluation::failed(&candidates[i], &seeds, reason)
                     });
                     if io_failure.is_none() {
                         if let Err(e) = append_record(recorder, &mut summary, observer, &record) {
@@ -438,7 +524,7 @@ impl Tuner {
             }
             for (c, r) in candidates.iter().zip(&results) {
                 let r = r.as_ref().expect("every candidate has a result");
-                if !matches!(r.status, EvalStatus::Cached { .. }) {
+                if r.cached_of.is_none() {
                     cache.insert(cache_key(c), r.clone());
                 }
                 done.insert(c.index, r.clone());
@@ -447,7 +533,7 @@ impl Tuner {
             self.optimizer.tell(&fitness)?;
             batches_done += 1;
             recorder
-                .write_state(&self.state(batches_done)?)
+                .write_state(&self.state(batches_done, done.len() as u64)?)
                 .map_err(io_err("writing state.json"))?;
             self.write_best(recorder, &mut summary, &done)?;
         }
@@ -461,18 +547,35 @@ impl Tuner {
         summary: &mut TuneSummary,
         done: &BTreeMap<u64, Evaluation>,
     ) -> Result<(), TuneError> {
-        summary.best = self.optimizer.best();
-        summary.best_epochs_to_target = summary
-            .best
-            .as_ref()
-            .and_then(|b| done.get(&b.index))
-            .and_then(|e| e.epochs_to_target);
+        // The optimizer's best, unless its record is not a measurement (a pruned run's bound
+        // can tie, never beat, what it had to beat): then the best measured record.
+        let measured = |b: &Scored| {
+            done.get(&b.index)
+                .map_or(true, |e| e.has_measured_fitness())
+        };
+        summary.best = self.optimizer.best().filter(measured).or_else(|| {
+            done.values()
+                .filter(|e| e.has_measured_fitness())
+                .fold(None::<&Evaluation>, |best, e| match best {
+                    Some(b) if b.fitness >= e.fitness => Some(b),
+                    _ => Some(e),
+                })
+                .map(|e| Scored {
+                    index: e.index,
+                    genome: e.genome.clone(),
+                    hyperparams: e.hyperparams.clone(),
+                    fitness: e.fitness,
+                })
+        });
+        let record = summary.best.as_ref().and_then(|b| done.get(&b.index));
+        summary.best_epochs_to_target = record.and_then(|e| e.epochs_to_target);
         let best = BestRecord {
             schema: STATE_SCHEMA,
             gadrl_version: crate::VERSION.to_string(),
             seed: self.settings.seed,
             finished: self.optimizer.is_finished(),
             index: summary.best.as_ref().map(|b| b.index),
+            seeds: record.map(|e| e.seeds.clone()).unwrap_or_default(),
             genome: summary.best.as_ref().and_then(|b| b.genome.clone()),
             hyperparams: summary.best.as_ref().map(|b| b.hyperparams.clone()),
             fitness: summary

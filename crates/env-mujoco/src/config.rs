@@ -3,9 +3,11 @@
 //! continue it, Gymnasium's semantics) and checks the bridge when validated.
 
 /// Declares a task's config struct `$config` registered as `$name`: fields `reward`
-/// (default `$reward`) and `python`; `$new(reward, python)` builds the env.
+/// (default `$reward`), `python`, and any task-specific `doc field: Type = default`;
+/// `$new(reward, python, &config)` builds the env.
 macro_rules! mujoco_task {
-    ($config:ident, $name:literal, $reward:expr, $new:expr, $doc:literal) => {
+    ($config:ident, $name:literal, $reward:expr, $new:expr, $doc:literal
+        $(, $fdoc:literal $field:ident : $fty:ty = $fdefault:expr)* $(,)?) => {
         #[doc = $doc]
         #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
         #[serde(deny_unknown_fields, default)]
@@ -15,6 +17,10 @@ macro_rules! mujoco_task {
             /// The Python interpreter whose packages to use (default `$GADRL_PYTHON`, else
             /// `python3`).
             pub python: Option<String>,
+            $(
+                #[doc = $fdoc]
+                pub $field: $fty,
+            )*
         }
 
         impl Default for $config {
@@ -22,6 +28,7 @@ macro_rules! mujoco_task {
                 Self {
                     reward: $reward,
                     python: None,
+                    $($field: $fdefault,)*
                 }
             }
         }
@@ -30,7 +37,7 @@ macro_rules! mujoco_task {
         impl gadrl_core::EnvConfig for $config {
             fn build(&self, seed: u64) -> Result<Box<dyn gadrl_core::Env>, gadrl_core::EnvError> {
                 let python = $crate::python::interpreter(self.python.as_deref());
-                let mut env = ($new)(self.reward, python.as_str())?;
+                let mut env = ($new)(self.reward, python.as_str(), self)?;
                 gadrl_core::Env::reset(&mut env, Some(seed))?;
                 Ok(Box::new(env))
             }

@@ -3,7 +3,7 @@
 //! goals, reward and success from the shared spec (`gadrl_tasks::door`).
 
 use gadrl_core::{Env, EnvError, EnvSpec, Obs, RewardKind, Step};
-use gadrl_tasks::door::{self as spec, DoorTask, ACTION_DIM, OBS_DIM};
+use gadrl_tasks::door::{self as spec, DoorStart, DoorTask, ACTION_DIM, OBS_DIM};
 use gadrl_tasks::{Episode, GoalRule};
 use pyo3::prelude::*;
 
@@ -26,6 +26,8 @@ pub struct DoorEnv {
     sim: MjcfSim,
     /// The reset RNG, step count and truncation at T.
     episode: Episode,
+    /// Where episodes start.
+    start: DoorStart,
 }
 
 impl DoorEnv {
@@ -52,7 +54,13 @@ impl DoorEnv {
             rule: task.rule(reward),
             sim: MjcfSim::new(python, &DOOR_SIM, DOOR_XML)?,
             episode: Episode::new(seed),
+            start: DoorStart::Far,
         })
+    }
+
+    /// The same env with episodes starting at `start`.
+    pub fn with_start(self, start: DoorStart) -> Self {
+        Self { start, ..self }
     }
 
     /// The hinge angle in radians.
@@ -80,7 +88,7 @@ impl Env for DoorEnv {
     }
 
     fn reset(&mut self, seed: Option<u64>) -> Result<Obs, EnvError> {
-        let start = spec::sample_reset(self.episode.begin(seed));
+        let start = spec::sample_start(self.episode.begin(seed), self.start);
         let grip: Vec<f64> = start.grip.iter().map(|&x| f64::from(x)).collect();
         self.sim
             .call("reset", (f64::from(start.hinge), grip), |out| {
@@ -106,13 +114,18 @@ mujoco_task!(
     MujocoDoorReachConfig,
     "mujoco.door_reach",
     RewardKind::Sparse,
-    |reward, python: &str| DoorEnv::new(DoorTask::Reach, reward, python, 0),
+    |reward, python: &str, _| DoorEnv::new(DoorTask::Reach, reward, python, 0),
     "`mujoco.door_reach`: reach the target point near the door handle (reward sparse by default)."
 );
 mujoco_task!(
     MujocoDoorOpenConfig,
     "mujoco.door_open",
     RewardKind::Sparse,
-    |reward, python: &str| DoorEnv::new(DoorTask::Open, reward, python, 0),
-    "`mujoco.door_open`: push the door open to at least 0.35 rad (reward sparse by default)."
+    |reward, python: &str, c: &MujocoDoorOpenConfig| {
+        DoorEnv::new(DoorTask::Open, reward, python, 0).map(|env| env.with_start(c.start))
+    },
+    "`mujoco.door_open`: push the door open to at least 0.35 rad (reward sparse by default).",
+    "Where the gripper starts: `far` (default, about 0.3 m from the door: a random policy \
+     never touches it) or `near` (7 cm in front of the handle, where exploration opens it)."
+    start: DoorStart = DoorStart::Far
 );

@@ -188,28 +188,28 @@ mujoco_task!(
     MujocoFetchReachConfig,
     "mujoco.fetch_reach",
     RewardKind::Sparse,
-    |reward, python: &str| FetchEnv::new(FetchKind::Reach, reward, python, "mujoco.fetch_reach"),
+    |reward, python: &str, _| FetchEnv::new(FetchKind::Reach, reward, python, "mujoco.fetch_reach"),
     "`mujoco.fetch_reach`: FetchReach-v4 in MuJoCo (reward sparse by default)."
 );
 mujoco_task!(
     MujocoFetchPushConfig,
     "mujoco.fetch_push",
     RewardKind::Sparse,
-    |reward, python: &str| FetchEnv::new(FetchKind::Push, reward, python, "mujoco.fetch_push"),
+    |reward, python: &str, _| FetchEnv::new(FetchKind::Push, reward, python, "mujoco.fetch_push"),
     "`mujoco.fetch_push`: FetchPush-v4 in MuJoCo (reward sparse by default)."
 );
 mujoco_task!(
     MujocoFetchSlideConfig,
     "mujoco.fetch_slide",
     RewardKind::Sparse,
-    |reward, python: &str| FetchEnv::new(FetchKind::Slide, reward, python, "mujoco.fetch_slide"),
+    |reward, python: &str, _| FetchEnv::new(FetchKind::Slide, reward, python, "mujoco.fetch_slide"),
     "`mujoco.fetch_slide`: FetchSlide-v4 in MuJoCo (reward sparse by default)."
 );
 mujoco_task!(
     MujocoFetchPickAndPlaceConfig,
     "mujoco.fetch_pick_and_place",
     RewardKind::Sparse,
-    |reward, python: &str| FetchEnv::new(
+    |reward, python: &str, _| FetchEnv::new(
         FetchKind::PickAndPlace,
         reward,
         python,

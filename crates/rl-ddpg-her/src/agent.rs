@@ -76,6 +76,7 @@ impl<V: Variant> DdpgAgent<V> {
     /// A fresh agent for a task of `spec`, initialised from `seed`.
     pub fn new(config: &DdpgConfig<V>, spec: &EnvSpec, seed: u64) -> Result<Self, AgentError> {
         config.validate()?;
+        let max_u = config.resolved_max_u(spec)?;
         let (od, gd, ad) = (spec.obs_dim, spec.goal_dim, spec.action_dim);
         if ad == 0 || spec.max_episode_steps == 0 {
             return Err(
@@ -120,11 +121,11 @@ impl<V: Variant> DdpgAgent<V> {
             settings: UpdateSettings {
                 gamma: config.gamma as f32,
                 clip_return: config.effective_clip_return() as f32,
-                max_u: config.max_u as f32,
+                max_u: max_u as f32,
                 action_l2: config.action_l2 as f32,
             },
             replay: EpisodeReplay::new(shape, config.buffer_size / spec.max_episode_steps),
-            recent: EpisodeReplay::new(shape, config.rollout_batch_size),
+            recent: EpisodeReplay::new(shape, config.episodes_per_cycle()),
             config: config.clone(),
             spec: spec.clone(),
             nets,
@@ -132,7 +133,7 @@ impl<V: Variant> DdpgAgent<V> {
             scratch: Scratch::default(),
             act: ActScratch::default(),
             batch: Transitions::default(),
-            episodes: vec![Episode::default(); config.rollout_batch_size],
+            episodes: vec![Episode::default(); config.episodes_per_cycle()],
         })
     }
 
@@ -290,7 +291,7 @@ impl<V: Variant> DdpgAgent<V> {
     /// One gradient step on a batch sampled from the replay buffer.
     fn train_batch(&mut self, envs: &VecEnv) -> Result<(), AgentError> {
         self.replay.sample(
-            self.config.batch_size,
+            self.config.transitions_per_update(),
             &self.config.her,
             envs.first(),
             &mut self.rng,
@@ -442,10 +443,16 @@ macro_rules! register_agent_type {
                 Ok(Box::new(DdpgAgent::new(self, spec, seed)?))
             }
             fn n_envs(&self) -> usize {
-                self.rollout_batch_size
+                self.episodes_per_cycle()
+            }
+            fn workers(&self) -> usize {
+                self.workers
             }
             fn validate(&self) -> Result<(), ConfigError> {
                 DdpgConfig::validate(self)
+            }
+            fn validate_for(&self, spec: &EnvSpec) -> Result<(), ConfigError> {
+                self.resolved_max_u(spec).map(|_| ())
             }
         }
     };

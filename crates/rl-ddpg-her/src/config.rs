@@ -104,14 +104,23 @@ pub struct DdpgConfig<V: Variant> {
     pub buffer_size: usize,
     /// Weight of the actor's action penalty `mean((π/max_u)²)`.
     pub action_l2: f64,
-    /// Action scale of the actor's `max_u·tanh` head.
-    pub max_u: f64,
+    /// Action scale of the actor's `max_u·tanh` head; `null` (default) = the task's action
+    /// bound, which must then be symmetric and equal in every dimension (±1 on Fetch, ±1.7 on
+    /// aubo_reach, whose goal joints lie beyond ±1).
+    pub max_u: Option<f64>,
     /// Probability that an exploration action is uniform random.
     pub random_eps: f64,
     /// Std of the Gaussian exploration noise, as a fraction of `max_u`.
     pub noise_eps: f64,
     /// Hindsight relabelling.
     pub her: HerConfig,
+    /// Emulated parallel workers, as the paper's 4 MPI workers of baselines: per cycle
+    /// `workers ×` the rollout episodes, each update on `workers × batch_size` transitions
+    /// (baselines sums the workers' gradients; under Adam that is the mean over the larger
+    /// batch), and `workers ×` the test episodes and the epoch's episodes — so an epoch means
+    /// what the paper's did. 1 is baselines' default; object tasks (Push, PickAndPlace, Slide)
+    /// need more: one worker does not learn FetchPush.
+    pub workers: usize,
     /// Observations and goals are clipped to ±clip_obs before normalising.
     pub clip_obs: f64,
     /// Floor of the normaliser's std.
@@ -140,10 +149,11 @@ impl<V: Variant> Default for DdpgConfig<V> {
             n_cycles: None,
             buffer_size: 1_000_000,
             action_l2: 1.0,
-            max_u: 1.0,
+            max_u: None,
             random_eps: 0.3,
             noise_eps: 0.2,
             her: V::her(),
+            workers: 1,
             clip_obs: 200.0,
             norm_eps: 0.01,
             norm_clip: 5.0,
@@ -159,10 +169,48 @@ impl<V: Variant> DdpgConfig<V> {
         self.clip_return.unwrap_or(1.0 / (1.0 - self.gamma))
     }
 
-    /// Cycles per epoch on a task with `epoch_episodes` training episodes per epoch.
-    pub fn cycles_per_epoch(&self, epoch_episodes: usize) -> usize {
+    /// Episodes collected per cycle: `workers × rollout_batch_size`.
+    pub fn episodes_per_cycle(&self) -> usize {
+        self.workers.max(1) * self.rollout_batch_size
+    }
+
+    /// Transitions per gradient step: `workers × batch_size`.
+    pub fn transitions_per_update(&self) -> usize {
+        self.workers.max(1) * self.batch_size
+    }
+
+    /// Cycles per epoch when an epoch is `episodes` training episodes (the trainer asks for
+    /// `workers ×` the task's `epoch_episodes`): `episodes / episodes_per_cycle`.
+    pub fn cycles_per_epoch(&self, episodes: usize) -> usize {
         self.n_cycles
-            .unwrap_or_else(|| (epoch_episodes / self.rollout_batch_size.max(1)).max(1))
+            .unwrap_or_else(|| (episodes / self.episodes_per_cycle().max(1)).max(1))
+    }
+
+    /// The action scale on a task of `spec`: `max_u`, or the task's bound when it is
+    /// symmetric and the same in every dimension.
+    pub fn resolved_max_u(&self, spec: &gadrl_core::EnvSpec) -> Result<f64, ConfigError> {
+        if let Some(m) = self.max_u {
+            return Ok(m);
+        }
+        let high = spec.action_high.first().copied().unwrap_or(1.0);
+        let symmetric = spec.action_high.len() == spec.action_low.len()
+            && spec
+                .action_high
+                .iter()
+                .zip(&spec.action_low)
+                .all(|(h, l)| *h == high && *l == -high);
+        if symmetric && high > 0.0 && high.is_finite() {
+            Ok(f64::from(high))
+        } else {
+            Err(ConfigError::new(
+                "max_u",
+                format!(
+                    "{} has action bounds low {:?}, high {:?}: not one symmetric bound, so \
+                     the actor's max_u·tanh scale cannot follow it; set max_u",
+                    spec.name, spec.action_low, spec.action_high
+                ),
+            ))
+        }
     }
 
     /// Checks every field; the error names the field.
@@ -184,11 +232,27 @@ impl<V: Variant> DdpgConfig<V> {
                 ))
             }
         };
-        let count = |key: &str, v: usize| {
-            if v > 0 {
+        let non_negative = |key: &str, v: f64| {
+            if v >= 0.0 && v.is_finite() {
                 Ok(())
             } else {
+                Err(ConfigError::new(
+                    key,
+                    format!("must be ≥ 0 and finite, got {v}"),
+                ))
+            }
+        };
+        // Sizes are bounded before anything is allocated from them.
+        let count = |key: &str, v: usize, max: usize| {
+            if v == 0 {
                 Err(ConfigError::new(key, "must be at least 1"))
+            } else if v > max {
+                Err(ConfigError::new(
+                    key,
+                    format!("must be at most {max}, got {v}"),
+                ))
+            } else {
+                Ok(())
             }
         };
         if self.hidden.is_empty() || self.hidden.contains(&0) {
@@ -197,8 +261,15 @@ impl<V: Variant> DdpgConfig<V> {
                 "needs at least one layer, each at least 1 wide",
             ));
         }
-        positive("actor_lr", self.actor_lr)?;
-        positive("critic_lr", self.critic_lr)?;
+        if self.hidden.len() > MAX_LAYERS || self.hidden.iter().any(|&w| w > MAX_WIDTH) {
+            return Err(ConfigError::new(
+                "hidden",
+                format!("at most {MAX_LAYERS} layers of at most {MAX_WIDTH} units"),
+            ));
+        }
+        // A learning rate of 0 is legal (the paper's space holds it): it trains nothing.
+        non_negative("actor_lr", self.actor_lr)?;
+        non_negative("critic_lr", self.critic_lr)?;
         unit("polyak", self.polyak)?;
         if !(0.0..1.0).contains(&self.gamma) {
             return Err(ConfigError::new(
@@ -206,20 +277,32 @@ impl<V: Variant> DdpgConfig<V> {
                 format!("must be in [0, 1), got {}", self.gamma),
             ));
         }
-        count("batch_size", self.batch_size)?;
-        count("n_batches", self.n_batches)?;
-        count("rollout_batch_size", self.rollout_batch_size)?;
-        if let Some(n) = self.n_cycles {
-            count("n_cycles", n)?;
+        count("batch_size", self.batch_size, 1 << 20)?;
+        count("n_batches", self.n_batches, 1 << 20)?;
+        count("rollout_batch_size", self.rollout_batch_size, 4096)?;
+        count("workers", self.workers, 256)?;
+        if self.episodes_per_cycle() > 4096 {
+            return Err(ConfigError::new(
+                "workers",
+                format!(
+                    "workers × rollout_batch_size = {} envs at once; at most 4096",
+                    self.episodes_per_cycle()
+                ),
+            ));
         }
-        count("buffer_size", self.buffer_size)?;
+        if let Some(n) = self.n_cycles {
+            count("n_cycles", n, 1 << 20)?;
+        }
+        count("buffer_size", self.buffer_size, 100_000_000)?;
         if !(self.action_l2 >= 0.0 && self.action_l2.is_finite()) {
             return Err(ConfigError::new(
                 "action_l2",
                 format!("must be ≥ 0, got {}", self.action_l2),
             ));
         }
-        positive("max_u", self.max_u)?;
+        if let Some(m) = self.max_u {
+            positive("max_u", m)?;
+        }
         unit("random_eps", self.random_eps)?;
         if !(self.noise_eps >= 0.0 && self.noise_eps.is_finite()) {
             return Err(ConfigError::new(
@@ -242,6 +325,11 @@ impl<V: Variant> DdpgConfig<V> {
         Ok(())
     }
 }
+
+/// Most hidden layers a config may ask for.
+pub const MAX_LAYERS: usize = 64;
+/// Widest hidden layer a config may ask for.
+pub const MAX_WIDTH: usize = 1 << 16;
 
 /// The `ddpg_her` agent type.
 pub type DdpgHerConfig = DdpgConfig<WithHer>;

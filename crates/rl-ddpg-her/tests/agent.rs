@@ -226,3 +226,112 @@ fn training_gives_the_same_networks_on_one_thread_and_on_two() {
     assert!(one.len() > 1000);
     assert!(one == two, "the networks differ between 1 and 2 threads");
 }
+
+#[test]
+fn max_u_follows_the_tasks_symmetric_bound_and_asymmetric_bounds_need_it_set() {
+    let aubo = gadrl_tasks::AuboReachConfig::default()
+        .build(0)
+        .unwrap()
+        .spec()
+        .clone();
+    let agent = DdpgAgent::<WithHer>::new(&small(vec![8]), &aubo, 0).unwrap();
+    assert!((agent.update_settings().max_u - 1.7).abs() < 1e-6);
+    let agent = DdpgAgent::<WithHer>::new(&small(vec![8]), &spec(), 0).unwrap();
+    assert_eq!(agent.update_settings().max_u, 1.0);
+
+    let mut lopsided = spec();
+    lopsided.action_low = vec![-1.0, -1.0, 0.0];
+    let err = DdpgAgent::<WithHer>::new(&small(vec![8]), &lopsided, 0)
+        .err()
+        .expect("asymmetric bounds are refused without max_u");
+    assert!(err.to_string().contains("max_u"), "{err}");
+    let mut unequal = spec();
+    unequal.action_low = vec![-1.0, -2.0, -1.0];
+    unequal.action_high = vec![1.0, 2.0, 1.0];
+    assert!(DdpgAgent::<WithHer>::new(&small(vec![8]), &unequal, 0).is_err());
+    let set = DdpgHerConfig {
+        max_u: Some(0.5),
+        ..small(vec![8])
+    };
+    let agent = DdpgAgent::<WithHer>::new(&set, &lopsided, 0).unwrap();
+    assert_eq!(agent.update_settings().max_u, 0.5);
+}
+
+#[test]
+fn workers_multiply_the_episodes_and_the_batch_of_every_cycle() {
+    let one = small(vec![8]);
+    let four = DdpgHerConfig {
+        workers: 4,
+        ..small(vec![8])
+    };
+    // The trainer asks a `workers = 4` agent for 4 × the task's 20 epoch episodes.
+    let run = |config: &DdpgHerConfig, episodes: usize| {
+        let mut agent = DdpgAgent::<WithHer>::new(config, &spec(), 0).unwrap();
+        let mut envs = VecEnv::from_config(
+            &PointReachConfig::default(),
+            gadrl_core::AgentConfig::n_envs(config),
+            5,
+        )
+        .unwrap();
+        let stats = agent
+            .train_epoch(&mut envs, &EpochPlan { epoch: 1, episodes })
+            .unwrap();
+        (stats, agent.replay().len())
+    };
+    let (s1, stored1) = run(&one, 20);
+    let (s4, stored4) = run(&four, 80);
+    assert_eq!((s1.episodes, s4.episodes), (20, 80));
+    assert_eq!((stored1, stored4), (20, 80));
+    assert_eq!(s1.env_steps * 4, s4.env_steps);
+    // The same 10 cycles × 3 updates, each update on 4 × 32 transitions.
+    assert_eq!((s1.gradient_steps, s4.gradient_steps), (30, 30));
+    assert_eq!(four.transitions_per_update(), 128);
+    assert_eq!(gadrl_core::AgentConfig::workers(&four), 4);
+}
+
+#[test]
+fn the_trainer_runs_workers_times_the_test_episodes() {
+    let config = DdpgHerConfig {
+        workers: 3,
+        n_batches: 1,
+        ..small(vec![8])
+    };
+    let trainer = Trainer::new(TrainerConfig {
+        max_epochs: 1,
+        n_test_episodes: 4,
+        ..TrainerConfig::default()
+    });
+    let outcome = trainer
+        .run(&PointReachConfig::default(), &config, 0, None, &mut |_| {})
+        .unwrap();
+    let r = &outcome.records[0];
+    assert_eq!(r.episodes, 60, "3 × the 20 epoch episodes");
+    // 12 test episodes: every success rate is a multiple of 1/12.
+    let twelfths = r.test_success_rate * 12.0;
+    assert!(
+        (twelfths - twelfths.round()).abs() < 1e-9,
+        "{}",
+        r.test_success_rate
+    );
+    assert!(outcome.setup_s >= 0.0 && r.wall_s >= 0.0);
+}
+
+#[test]
+fn a_learning_rate_of_zero_is_valid_and_trains_nothing() {
+    let frozen = DdpgHerConfig {
+        actor_lr: 0.0,
+        critic_lr: 0.0,
+        ..small(vec![8])
+    };
+    assert!(frozen.validate().is_ok());
+    let mut agent = DdpgAgent::<WithHer>::new(&frozen, &spec(), 0).unwrap();
+    let before = agent.networks().actor.snapshot();
+    train_one_epoch(&mut agent);
+    assert_eq!(agent.networks().actor.snapshot().params, before.params);
+    assert!(DdpgHerConfig {
+        actor_lr: -1e-3,
+        ..small(vec![8])
+    }
+    .validate()
+    .is_err());
+}

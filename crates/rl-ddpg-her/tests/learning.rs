@@ -60,3 +60,33 @@ fn ddpg_her_reaches_085_within_10_epochs_and_ddpg_does_not() {
         "ddpg without HER reached {last} after 10 epochs"
     );
 }
+
+/// aubo_reach's action is the new joint state in ±1.7 and two goal joints (−1.676, 1.391) lie
+/// beyond ±1: with `max_u` following the task's bound the default agent solves it (seed 0:
+/// 1.0 from epoch 2; the paper reports 16 epochs to its 10-consecutive rule), where a fixed
+/// `max_u = 1` never succeeded.
+#[test]
+fn default_ddpg_her_solves_aubo_reach_within_30_epochs() {
+    let trainer = Trainer::new(TrainerConfig {
+        max_epochs: 30,
+        ..TrainerConfig::default()
+    });
+    let outcome = trainer
+        .run(
+            &gadrl_tasks::AuboReachConfig::default(),
+            &DdpgHerConfig::default(),
+            0,
+            None,
+            &mut |r| {
+                eprintln!(
+                    "aubo_reach epoch {} success {:.2}",
+                    r.epoch, r.test_success_rate
+                )
+            },
+        )
+        .expect("ddpg_her trains on aubo_reach");
+    let reached = outcome
+        .epochs_to_target
+        .expect("success ≥ 0.85 within 30 epochs");
+    assert!(reached <= 30, "{reached}");
+}

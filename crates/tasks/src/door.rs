@@ -49,13 +49,59 @@ pub struct DoorReset {
     pub grip: [f32; 3],
 }
 
-/// An episode's start: the hinge perturbed by U(±0.25) clipped to its range, the gripper
-/// U(±0.05)³ from home.
+/// Where a door episode's gripper starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DoorStart {
+    /// U(±0.05)³ from [`HOME`], about 0.3 m in front of the door: the paper's start. A random
+    /// policy never touches the door from here, so `door_open` gives HER nothing to relabel.
+    #[default]
+    Far,
+    /// [`NEAR_GAP`] in front of the handle's face (U(±[`NEAR_OFFSET`])³ about it), wherever
+    /// the perturbed hinge put the door: exploration pushes it.
+    Near,
+}
+
+/// The hinge's position in the model (m): the door swings about the vertical through it.
+pub const HINGE_POS: [f32; 3] = [1.0, -0.2, 0.55];
+/// The middle of the handle's front face in the door's frame (x towards the door's back, y
+/// along the door from the hinge; m).
+pub const HANDLE_FACE: [f32; 2] = [-0.08, 0.34];
+/// How far in front of the handle's face a `near` start puts the gripper (m).
+pub const NEAR_GAP: f32 = 0.07;
+/// A `near` start's perturbation per axis (m).
+pub const NEAR_OFFSET: f32 = 0.02;
+
+/// A point `local` (x, y in the door's frame, z the hinge's height) in the world with the
+/// hinge at `hinge` radians (positive angles swing the door away from the gripper).
+pub fn door_point(local: [f32; 2], hinge: f32) -> [f32; 3] {
+    let (s, c) = hinge.sin_cos();
+    [
+        HINGE_POS[0] + local[0] * c + local[1] * s,
+        HINGE_POS[1] - local[0] * s + local[1] * c,
+        HINGE_POS[2],
+    ]
+}
+
+/// An episode's start from the far (paper's) position: the hinge perturbed by U(±0.25)
+/// clipped to its range, the gripper U(±0.05)³ from home.
 pub fn sample_reset(rng: &mut impl Rng) -> DoorReset {
+    sample_start(rng, DoorStart::Far)
+}
+
+/// An episode's start from `start`: the hinge as [`sample_reset`], then the gripper.
+pub fn sample_start(rng: &mut impl Rng, start: DoorStart) -> DoorReset {
     let hinge = rng
         .gen_range(-HINGE_PERTURBATION..=HINGE_PERTURBATION)
         .clamp(HINGE_RANGE.0, HINGE_RANGE.1);
-    let grip = std::array::from_fn(|k| HOME[k] + rng.gen_range(-START_OFFSET..=START_OFFSET));
+    let (centre, offset) = match start {
+        DoorStart::Far => (HOME, START_OFFSET),
+        DoorStart::Near => (
+            door_point([HANDLE_FACE[0] - NEAR_GAP, HANDLE_FACE[1]], hinge),
+            NEAR_OFFSET,
+        ),
+    };
+    let grip = std::array::from_fn(|k| centre[k] + rng.gen_range(-offset..=offset));
     DoorReset { hinge, grip }
 }
 
@@ -202,6 +248,37 @@ mod tests {
         }
         // Half the perturbations are negative and clip to a closed door.
         assert!((70..130).contains(&closed), "{closed}");
+    }
+
+    #[test]
+    fn near_starts_sit_in_front_of_the_handle_and_far_ones_are_unchanged() {
+        use rand::SeedableRng;
+        let rng = |seed| rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        // The model's target site (door frame (−0.09, 0.34)) at a closed door.
+        let target = door_point([-0.09, 0.34], 0.0);
+        assert!((target[0] - 0.91).abs() < 1e-6 && (target[1] - 0.14).abs() < 1e-6);
+        // Opening swings the handle away from the gripper (+x).
+        assert!(door_point(HANDLE_FACE, 0.25)[0] > door_point(HANDLE_FACE, 0.0)[0]);
+        for seed in 0..100 {
+            let far = sample_start(&mut rng(seed), DoorStart::Far);
+            assert_eq!(far, sample_reset(&mut rng(seed)));
+            let near = sample_start(&mut rng(seed), DoorStart::Near);
+            assert_eq!(
+                near.hinge, far.hinge,
+                "the hinge draw comes first either way"
+            );
+            let face = door_point(HANDLE_FACE, near.hinge);
+            let gap = ((face[0] - near.grip[0]).powi(2) + (face[1] - near.grip[1]).powi(2)).sqrt();
+            assert!(
+                (0.04..=0.10).contains(&gap),
+                "seed {seed}: {gap} m from the handle"
+            );
+            let home = ((far.grip[0] - face[0]).powi(2) + (far.grip[1] - face[1]).powi(2)).sqrt();
+            assert!(
+                home > 0.2,
+                "seed {seed}: far start {home} m from the handle"
+            );
+        }
     }
 
     #[test]
