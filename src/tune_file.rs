@@ -87,17 +87,15 @@ impl TuneFile {
     /// Checks every field and builds the optimizer, objective and driver. Nothing is written.
     pub fn build(&self) -> Result<BuiltTune, InputError> {
         let t = &self.tune;
-        if t.name.trim().is_empty() || t.name.contains(['/', '\\']) {
-            return Err(ConfigError::new("tune.name", "must be a non-empty plain name").into());
-        }
-        if t.max_epochs == 0 {
-            return Err(ConfigError::new("tune.max_epochs", "must be at least 1").into());
-        }
-        if t.seeds_per_evaluation == 0 {
-            return Err(ConfigError::new("tune.seeds_per_evaluation", "must be at least 1").into());
-        }
-        if t.threads == Some(0) {
-            return Err(ConfigError::new("tune.threads", "must be at least 1").into());
+        check_name(&t.name).map_err(|e| e.under("tune"))?;
+        ConfigError::count("tune.max_epochs", u64::from(t.max_epochs), 100_000)?;
+        ConfigError::count(
+            "tune.seeds_per_evaluation",
+            t.seeds_per_evaluation as u64,
+            1_000,
+        )?;
+        if let Some(n) = t.threads {
+            ConfigError::count("tune.threads", n as u64, 4_096)?;
         }
         t.stop.validate().map_err(|e| e.under("tune.stop"))?;
         t.optimizer
@@ -148,6 +146,23 @@ impl TuneFile {
             threads,
             name: t.name.clone(),
         })
+    }
+}
+
+/// A results directory's name: one plain path component (no separator, not `.` or `..`).
+pub fn check_name(name: &str) -> Result<(), ConfigError> {
+    let plain = !name.trim().is_empty()
+        && !name.contains(['/', '\\'])
+        && name != "."
+        && name != ".."
+        && !name.chars().any(char::is_control);
+    if plain {
+        Ok(())
+    } else {
+        Err(ConfigError::new(
+            "name",
+            format!("must be a plain directory name (no path separators, not `.` or `..`), got {name:?}"),
+        ))
     }
 }
 

@@ -20,7 +20,7 @@ const OBJECTIVE: &str = "[objective]\ntype = \"synthetic_epochs\"\n";
 
 #[test]
 fn bad_input_exits_2_naming_the_key_and_writes_nothing() {
-    let cases: [(&str, &str); 7] = [
+    let cases: [(&str, &str); 13] = [
         ("[tune]\nnmae = \"x\"\n", "tune.nmae"),
         (
             "[tune]\noptimizer = { type = \"ga\", popsize = 3 }\n",
@@ -37,6 +37,24 @@ fn bad_input_exits_2_naming_the_key_and_writes_nothing() {
             "tune.stop.threshold",
         ),
         ("[tune]\nspace = \"paper7\"\n", "paper7"),
+        (
+            "[tune]\noptimizer = { type = \"ga\", population = 1099511627776 }\n",
+            "tune.optimizer.population",
+        ),
+        (
+            "[tune]\noptimizer = { type = \"random_search\", evaluations = 100000000000 }\n",
+            "tune.optimizer.evaluations",
+        ),
+        ("[tune]\nname = \"..\"\n", "tune.name"),
+        ("[tune]\nname = \"a/b\"\n", "tune.name"),
+        (
+            "[tune]\nseeds_per_evaluation = 1000000000\n",
+            "tune.seeds_per_evaluation",
+        ),
+        (
+            "[tune]\nspace = \"paper4\"\nencoding = \"paper\"\n",
+            "tune.encoding",
+        ),
     ];
     for (tune, key) in cases {
         let dir = tempfile::tempdir().unwrap();

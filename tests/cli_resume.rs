@@ -140,6 +140,176 @@ fn a_fresh_tune_refuses_a_directory_holding_one() {
     assert_eq!(before, after);
 }
 
+/// Runs `gadrl tune FILE --out o [--resume]` in `dir` and returns its output.
+fn tune_out(dir: &Path, file: &str, resume: bool) -> std::process::Output {
+    let mut args = vec!["tune", file, "--out", "o"];
+    if resume {
+        args.push("--resume");
+    }
+    gadrl(dir, &args).output().unwrap()
+}
+
+#[test]
+fn resuming_a_finished_tune_leaves_every_file_byte_identical() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("t.toml"),
+        CONFIG.replace("epoch_ms = 3", "epoch_ms = 0"),
+    )
+    .unwrap();
+    assert!(tune_out(dir.path(), "t.toml", false).status.success());
+    let files = ["best.json", "state.json", "evaluations.jsonl"];
+    let read = |f: &str| std::fs::read(dir.path().join("o/tune").join(f)).unwrap();
+    let before: Vec<Vec<u8>> = files.iter().map(|f| read(f)).collect();
+    // Fitnesses such as 1/11 must survive the JSON round trip exactly.
+    assert!(String::from_utf8_lossy(&before[0]).contains("\"fitness\""));
+    assert!(tune_out(dir.path(), "t.toml", true).status.success());
+    for (f, b) in files.iter().zip(&before) {
+        assert_eq!(&read(f), b, "{f} changed on resume");
+    }
+}
+
+#[test]
+fn a_second_writer_of_a_tune_directory_exits_2_naming_the_holder() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("t.toml"),
+        CONFIG.replace("epoch_ms = 3", "epoch_ms = 40"),
+    )
+    .unwrap();
+    let mut first = gadrl(dir.path(), &["tune", "t.toml", "--out", "o"])
+        .stdout(Stdio::null())
+        .spawn()
+        .unwrap();
+    let log = dir.path().join("o/tune/evaluations.jsonl");
+    let start = Instant::now();
+    while std::fs::read_to_string(&log).map_or(0, |t| t.lines().count()) < 2 {
+        assert!(start.elapsed() < Duration::from_secs(60), "no progress");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let second = tune_out(dir.path(), "t.toml", true);
+    let fresh = tune_out(dir.path(), "t.toml", false);
+    let still_running = first.try_wait().unwrap().is_none();
+    first.kill().unwrap();
+    first.wait().unwrap();
+    assert!(
+        still_running,
+        "the first tune ended before the second tried"
+    );
+    let err = String::from_utf8_lossy(&second.stderr);
+    assert_eq!(second.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("in use by another gadrl process")
+            && err.contains(&format!("pid {}", first.id())),
+        "{err}"
+    );
+    assert_eq!(fresh.status.code(), Some(2));
+    // Nothing was appended twice.
+    let indices: Vec<u64> = records(&dir.path().join("o"))
+        .iter()
+        .map(|r| r["index"].as_u64().unwrap())
+        .collect();
+    let mut unique = indices.clone();
+    unique.dedup();
+    assert_eq!(indices, unique);
+}
+
+#[test]
+fn resume_checks_the_records_without_a_state_and_the_log_against_the_state() {
+    let dir = tempfile::tempdir().unwrap();
+    let fast = CONFIG.replace("epoch_ms = 3", "epoch_ms = 0");
+    std::fs::write(dir.path().join("a.toml"), &fast).unwrap();
+    std::fs::write(
+        dir.path().join("b.toml"),
+        fast.replace("seed = 7", "seed = 8"),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.path().join("c.toml"),
+        fast.replace("population = 10", "population = 12"),
+    )
+    .unwrap();
+    assert!(tune_out(dir.path(), "a.toml", false).status.success());
+    let tune = dir.path().join("o/tune");
+
+    // A different config names the first key that differs.
+    let out = tune_out(dir.path(), "c.toml", true);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("tune.optimizer.population"), "{err}");
+
+    // Without state.json the records are checked against what the config asks for.
+    let state = std::fs::read(tune.join("state.json")).unwrap();
+    std::fs::remove_file(tune.join("state.json")).unwrap();
+    let log = std::fs::read(tune.join("evaluations.jsonl")).unwrap();
+    let out = tune_out(dir.path(), "b.toml", true);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("evaluation #"), "{err}");
+    assert_eq!(std::fs::read(tune.join("evaluations.jsonl")).unwrap(), log);
+    // With the right config it resumes from the records alone.
+    assert!(tune_out(dir.path(), "a.toml", true).status.success());
+
+    // A state that counts records beside a missing log is refused.
+    std::fs::write(tune.join("state.json"), &state).unwrap();
+    std::fs::remove_file(tune.join("evaluations.jsonl")).unwrap();
+    let out = tune_out(dir.path(), "a.toml", true);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("evaluations.jsonl"), "{err}");
+}
+
+/// A tiny space (3 bits: 8 genomes) makes the GA breed the same genomes again and again: a
+/// cache hit keeps the status of the record it copies, and a pruned bound is never the best.
+#[test]
+fn cache_hits_keep_the_pruned_status_and_the_best_is_measured() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = r#"
+[tune]
+name = "cache"
+seed = 1
+optimizer = { type = "ga", population = 6, generations = 12, children_per_generation = 4 }
+max_epochs = 30
+space = [{ key = "polyak", low = 0.0, high = 0.999, bits = 3 }, { key = "gamma", low = 0.0, high = 0.999, bits = 3 }]
+
+[objective]
+type = "synthetic_epochs"
+"#;
+    std::fs::write(dir.path().join("t.toml"), config).unwrap();
+    let out = tune_out(dir.path(), "t.toml", false);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let all = records(&dir.path().join("o"));
+    let by_index = |i: u64| all.iter().find(|r| r["index"] == i).unwrap();
+    let (mut hits, mut pruned_hits) = (0, 0);
+    for r in &all {
+        if let Some(of) = r.get("cached_of").and_then(Value::as_u64) {
+            hits += 1;
+            let source = by_index(of);
+            assert_eq!(
+                r["status"], source["status"],
+                "#{} copies #{of}",
+                r["index"]
+            );
+            assert_eq!(r["fitness"], source["fitness"]);
+            pruned_hits += usize::from(r["status"]["kind"] == "pruned");
+        }
+    }
+    assert!(hits > 0, "no cache hits in {} records", all.len());
+    assert!(pruned_hits > 0, "no pruned record was copied");
+    let best: Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("o/tune/best.json")).unwrap(),
+    )
+    .unwrap();
+    let chosen = by_index(best["index"].as_u64().unwrap());
+    assert_eq!(chosen["status"]["kind"], "ok");
+    assert_eq!(best["fitness"], chosen["fitness"]);
+    assert_eq!(best["seeds"], chosen["seeds"]);
+}
+
 #[test]
 fn resume_with_another_config_exits_2() {
     let dir = tempfile::tempdir().unwrap();

@@ -126,10 +126,17 @@ fn run_to_cap_records_full_curves_and_the_first_target_epoch() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let run_dir = dir.path().join("ddpg_her/point_reach/seed-0");
     let csv = std::fs::read_to_string(run_dir.join("progress.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 5, "4 epochs, not stopped at the target: {csv}");
+    assert_eq!(
+        csv.lines().count(),
+        5,
+        "4 epochs, not stopped at the target: {csv}"
+    );
     let run: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(run_dir.join("run.json")).unwrap()).unwrap();
-    assert_eq!(run["outcome"]["epochs_to_target"], 2, "two epochs in a row ≥ 0");
+    assert_eq!(
+        run["outcome"]["epochs_to_target"], 2,
+        "two epochs in a row ≥ 0"
+    );
     assert_eq!(run["outcome"]["epochs_run"], 4);
     assert_eq!(run["config"]["trainer"]["run_to_cap"], true);
     assert_eq!(
@@ -152,8 +159,15 @@ fn an_earlier_run_is_kept_unless_forced() {
     let again = train_point_reach(&["--set", "n_batches=2", "--max-epochs", "1"], out);
     assert_eq!(again.status.code(), Some(2));
     let err = String::from_utf8_lossy(&again.stderr);
-    assert!(err.contains("--force") && err.contains("already holds a run"), "{err}");
-    assert_eq!(snapshot(&run_dir), before, "a refused run changed the directory");
+    assert!(
+        err.contains("--force") && err.contains("already holds a run"),
+        "{err}"
+    );
+    assert_eq!(
+        snapshot(&run_dir),
+        before,
+        "a refused run changed the directory"
+    );
 
     let forced = ["--set", "n_batches=2", "--max-epochs", "1", "--force"];
     let o = train_point_reach(&forced, out);

@@ -93,3 +93,65 @@ agent = { type = "ddpg_her" }
     assert!(err.contains("polyakk"), "{err}");
     assert!(!dir.path().join("out").exists());
 }
+
+/// The paper's own space holds learning rates of 0 (they train nothing): a `paper6` tune of
+/// the real agent must run to its end, each evaluation ok or a failed one with its reason.
+#[test]
+fn a_paper6_tune_of_ddpg_her_runs_to_the_end() {
+    let (dir, out) = tune(
+        r#"
+[tune]
+name = "paper6"
+seed = 3
+optimizer = { type = "ga", population = 4, generations = 1, children_per_generation = 2 }
+max_epochs = 2
+space = "paper6"
+threads = 1
+
+[objective]
+type = "train"
+n_test_episodes = 2
+task = { type = "point_reach" }
+agent = { type = "ddpg_her", hidden = [8], batch_size = 16, n_batches = 2 }
+"#,
+        &["--quiet"],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(dir.path().join("out/tune/evaluations.jsonl")).unwrap();
+    assert_eq!(text.lines().count(), 6, "4 + 2 evaluations");
+    let best: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("out/tune/best.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(best["finished"], true);
+    assert_eq!(best["seeds"].as_array().map(Vec::len), Some(1));
+}
+
+#[test]
+fn both_ends_of_every_range_must_be_valid_for_the_agent() {
+    let (dir, out) = tune(
+        r#"
+[tune]
+name = "gamma-high"
+optimizer = { type = "random_search", evaluations = 2 }
+space = [{ key = "gamma", low = 0.9, high = 1.5 }]
+
+[objective]
+type = "train"
+task = { type = "point_reach" }
+agent = { type = "ddpg_her" }
+"#,
+        &[],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("space[0].high") && err.contains("gamma"),
+        "{err}"
+    );
+    assert!(!dir.path().join("out").exists());
+}

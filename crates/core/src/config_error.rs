@@ -18,6 +18,21 @@ impl ConfigError {
         }
     }
 
+    /// Checks a count against its bounds, `1..=max`: sizes are checked before anything is
+    /// allocated from them (a `population = 2^40` is an error, not an allocation abort).
+    pub fn count(path: &str, value: u64, max: u64) -> Result<(), ConfigError> {
+        if value == 0 {
+            Err(ConfigError::new(path, "must be at least 1"))
+        } else if value > max {
+            Err(ConfigError::new(
+                path,
+                format!("must be at most {max}, got {value}"),
+            ))
+        } else {
+            Ok(())
+        }
+    }
+
     /// The same error with `prefix.` put in front of its path (for nested configs).
     pub fn under(mut self, prefix: &str) -> Self {
         self.path = if self.path.is_empty() {

@@ -65,9 +65,7 @@ impl ObjectiveConfig for TrainObjectiveConfig {
     }
 
     fn validate(&self, space: &SearchSpace) -> Result<(), ConfigError> {
-        if self.n_test_episodes == 0 {
-            return Err(ConfigError::new("n_test_episodes", "must be at least 1"));
-        }
+        ConfigError::count("n_test_episodes", self.n_test_episodes as u64, 1_000_000)?;
         self.task.validate().map_err(|e| e.under("task"))?;
         self.agent.validate().map_err(|e| e.under("agent"))?;
         // Every key of the space must name a field of the agent, and both ends of its range

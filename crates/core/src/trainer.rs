@@ -40,12 +40,8 @@ impl Default for TrainerConfig {
 impl TrainerConfig {
     /// Checks the fields.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        if self.n_test_episodes == 0 {
-            return Err(ConfigError::new("n_test_episodes", "must be at least 1"));
-        }
-        if self.max_epochs == 0 {
-            return Err(ConfigError::new("max_epochs", "must be at least 1"));
-        }
+        ConfigError::count("n_test_episodes", self.n_test_episodes as u64, 1_000_000)?;
+        ConfigError::count("max_epochs", u64::from(self.max_epochs), 100_000)?;
         self.stop.validate().map_err(|e| e.under("stop"))
     }
 }

@@ -116,8 +116,28 @@ impl OptimizerConfig for GaConfig {
                 format!("must be at least 2, got {}", self.population),
             ));
         }
-        if self.generations == 0 {
-            return Err(ConfigError::new("generations", "must be at least 1"));
+        ConfigError::count("population", self.population as u64, crate::MAX_BATCH)?;
+        ConfigError::count(
+            "generations",
+            self.generations as u64,
+            crate::MAX_EVALUATIONS,
+        )?;
+        ConfigError::count(
+            "children_per_generation",
+            self.children_per_generation as u64,
+            crate::MAX_BATCH,
+        )?;
+        let total = (self.population as u64).saturating_add(
+            (self.breeding_rounds() as u64).saturating_mul(self.children_per_round() as u64),
+        );
+        if total > crate::MAX_EVALUATIONS {
+            return Err(ConfigError::new(
+                "generations",
+                format!(
+                    "{total} evaluations in all; at most {}",
+                    crate::MAX_EVALUATIONS
+                ),
+            ));
         }
         if !(1.0..=2.0).contains(&self.selective_pressure) {
             return Err(ConfigError::new(
@@ -127,12 +147,6 @@ impl OptimizerConfig for GaConfig {
         }
         unit_interval("crossover_rate", self.crossover_rate)?;
         unit_interval("mutation_rate", self.mutation_rate)?;
-        if self.children_per_generation == 0 {
-            return Err(ConfigError::new(
-                "children_per_generation",
-                "must be at least 1",
-            ));
-        }
         if self.elites >= self.population {
             return Err(ConfigError::new(
                 "elites",

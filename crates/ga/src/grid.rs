@@ -90,10 +90,8 @@ impl OptimizerConfig for GridConfig {
     }
 
     fn validate(&self) -> Result<(), ConfigError> {
-        if self.points == 0 {
-            return Err(ConfigError::new("points", "must be at least 1"));
-        }
-        Ok(())
+        // Two parameters at most: points² evaluations.
+        ConfigError::count("points", self.points as u64, 1 << 12)
     }
 
     fn max_candidates(&self, space: &SearchSpace) -> Option<u64> {

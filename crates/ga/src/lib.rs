@@ -29,6 +29,11 @@ pub use space::{paper4, paper6, recommended, SpaceSpec, PRESETS};
 pub use sphere::{Sphere, SphereConfig};
 pub use synthetic_epochs::{SyntheticEpochs, SyntheticEpochsConfig, SyntheticParam};
 
+/// Most evaluations one tune may ask for.
+pub const MAX_EVALUATIONS: u64 = 10_000_000;
+/// Most candidates in one batch (a population, a generation's children).
+pub const MAX_BATCH: u64 = 100_000;
+
 /// The typetag names this crate registers, by plugin kind (for the facade's registry check).
 pub const OPTIMIZER_NAMES: [&str; 3] = ["ga", "random_search", "grid"];
 /// The objective names this crate registers.

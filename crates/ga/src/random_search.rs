@@ -53,13 +53,12 @@ impl OptimizerConfig for RandomSearchConfig {
     }
 
     fn validate(&self) -> Result<(), ConfigError> {
-        if self.evaluations == 0 {
-            return Err(ConfigError::new("evaluations", "must be at least 1"));
-        }
-        if self.batch == 0 {
-            return Err(ConfigError::new("batch", "must be at least 1"));
-        }
-        Ok(())
+        ConfigError::count(
+            "evaluations",
+            self.evaluations as u64,
+            crate::MAX_EVALUATIONS,
+        )?;
+        ConfigError::count("batch", self.batch as u64, crate::MAX_BATCH)
     }
 
     fn max_candidates(&self, _space: &SearchSpace) -> Option<u64> {
