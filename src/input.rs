@@ -15,6 +15,18 @@ impl From<gadrl_core::ConfigError> for InputError {
     }
 }
 
+/// The fix for a message about an unknown plugin type that this build lacks: `mujoco.*`
+/// tasks are the optional MuJoCo backend.
+pub fn missing_feature_hint(message: &str) -> &'static str {
+    if cfg!(not(feature = "mujoco")) && message.contains("unknown variant `mujoco.") {
+        "; the mujoco.* tasks are the MuJoCo backend, not in this build: build with \
+         `--features mujoco` (e.g. `cargo run --release --features mujoco -- ...`) after \
+         `python3 -m pip install -r python/requirements-mujoco.txt`"
+    } else {
+        ""
+    }
+}
+
 /// Parses TOML `text` (from `origin`) into `T`; unknown keys, wrong types and unknown plugin
 /// types are errors naming the key path.
 pub fn parse_toml<T: DeserializeOwned>(text: &str, origin: &str) -> Result<T, InputError> {
@@ -23,6 +35,7 @@ pub fn parse_toml<T: DeserializeOwned>(text: &str, origin: &str) -> Result<T, In
         let path = e.path().to_string();
         let inner = e.into_inner();
         let message = inner.message().trim().to_string();
+        let message = format!("{message}{}", missing_feature_hint(&message));
         let location = inner
             .span()
             .map(|s| {
@@ -43,4 +56,21 @@ pub fn read_toml<T: DeserializeOwned>(path: &Path) -> Result<T, InputError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| InputError(format!("cannot read {}: {e}", path.display())))?;
     parse_toml(&text, &path.display().to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_unknown_mujoco_task_names_the_feature_only_where_it_is_missing() {
+        let message = "unknown variant `mujoco.fetch_push`, expected one of `point_reach`";
+        let hint = missing_feature_hint(message);
+        if cfg!(feature = "mujoco") {
+            assert_eq!(hint, "");
+        } else {
+            assert!(hint.contains("--features mujoco"), "{hint}");
+        }
+        assert_eq!(missing_feature_hint("unknown variant `nope`"), "");
+    }
 }

@@ -56,6 +56,8 @@ pub struct PluginInfo {
     pub summary: &'static str,
     /// Its fields with their default values.
     pub defaults: serde_json::Map<String, Value>,
+    /// Fields a config must give (shown as required, not with the example value).
+    pub required: Vec<&'static str>,
 }
 
 fn info<T: Serialize + ?Sized>(kind: PluginKind, summary: &'static str, plugin: &T) -> PluginInfo {
@@ -72,6 +74,7 @@ fn info<T: Serialize + ?Sized>(kind: PluginKind, summary: &'static str, plugin: 
         name,
         summary,
         defaults,
+        required: Vec::new(),
     }
 }
 
@@ -182,14 +185,17 @@ fn builtin_plugins() -> Vec<PluginInfo> {
             "mean test success over all epochs (area under the curve)",
             Box::new(gadrl_core::MeanSuccess {}),
         ),
-        objective(
-            "train an agent on a task with the candidate's hyperparameters (the paper's GA)",
-            Box::new(gadrl_core::TrainObjectiveConfig {
-                task: Box::new(gadrl_tasks::PointReachConfig::default()),
-                agent: Box::new(gadrl_ddpg_her::DdpgHerConfig::default()),
-                n_test_episodes: 20,
-            }),
-        ),
+        PluginInfo {
+            required: vec!["task", "agent"],
+            ..objective(
+                "train an agent on a task with the candidate's hyperparameters (the paper's GA)",
+                Box::new(gadrl_core::TrainObjectiveConfig {
+                    task: Box::new(gadrl_tasks::PointReachConfig::default()),
+                    agent: Box::new(gadrl_ddpg_her::DdpgHerConfig::default()),
+                    n_test_episodes: 20,
+                }),
+            )
+        },
         objective(
             "minus the distance of the decoded point to a target (optimizer tests)",
             Box::new(gadrl_ga::SphereConfig::default()),
@@ -201,7 +207,121 @@ fn builtin_plugins() -> Vec<PluginInfo> {
     ]
 }
 
-/// Prints the registry as `gadrl list` shows it.
+/// What a `null` default means, by field name.
+fn null_meaning(field: &str) -> Option<&'static str> {
+    Some(match field {
+        "max_u" => "the task's action bound",
+        "n_cycles" => "epoch episodes / (workers × rollout_batch_size)",
+        "clip_return" => "1 / (1 − gamma)",
+        "python" => "$GADRL_PYTHON, else python3",
+        _ => return None,
+    })
+}
+
+fn render_field(out: &mut String, key: &str, value: &Value, required: bool) {
+    let shown = if required {
+        "(required)".to_string()
+    } else {
+        match (value, null_meaning(key)) {
+            (Value::Null, Some(meaning)) => format!("null ({meaning})"),
+            _ => render_value(value),
+        }
+    };
+    out.push_str(&format!("      {key} = {shown}\n"));
+}
+
+/// What each field of the `[tune]` table is, in the table's order.
+const TUNE_FIELDS: [(&str, &str); 10] = [
+    (
+        "name",
+        "results go to results/<name>/tune/ (one plain directory name)",
+    ),
+    ("seed", "drives the optimizer and the evaluation seeds"),
+    ("optimizer", "an [optimizer] plugin"),
+    ("fitness", "a [fitness] plugin"),
+    ("stop", "a [stop] rule"),
+    ("max_epochs", "epoch cap per evaluation"),
+    ("space", "a [space] preset or a list of parameters"),
+    ("encoding", "an [encoding]; default binary"),
+    ("seeds_per_evaluation", "seeds averaged per evaluation"),
+    ("threads", "evaluations run at once; default one per core"),
+];
+
+/// The `[tune]` table's fields with their defaults, read from the table itself.
+pub fn tune_defaults() -> serde_json::Map<String, Value> {
+    let section: Result<crate::tune_file::TuneSection, _> =
+        serde_json::from_value(Value::Object(serde_json::Map::new()));
+    match section.map(|s| serde_json::to_value(s)) {
+        Ok(Ok(Value::Object(map))) => map,
+        _ => serde_json::Map::new(),
+    }
+}
+
+fn render_tune_file(out: &mut String) {
+    out.push_str("[tune]  the table of a `gadrl tune FILE`; [objective] (an objective plugin) is required beside it\n");
+    let defaults = tune_defaults();
+    for (key, what) in TUNE_FIELDS {
+        let value = defaults.get(key).map_or("(derived)".into(), render_value);
+        out.push_str(&format!("      {key} = {value}    # {what}\n"));
+    }
+    out.push('\n');
+    out.push_str("[stop]  `stop = { rule = ... }` in [tune]; `gadrl train --stop RULE`\n");
+    out.push_str("  first_reach        the first epoch with test success ≥ threshold (the paper: 0.85); --stop first_reach:0.85\n");
+    out.push_str("      threshold = (required)\n");
+    out.push_str("  consecutive        n epochs in a row with success ≥ threshold (the paper's AuboReach: 10 × 1.0); --stop consecutive:10:1.0\n");
+    out.push_str("      n = (required)\n      threshold = (required)\n\n");
+}
+
+fn render_spaces(out: &mut String) {
+    out.push_str("[space]  `space = \"NAME\"` in [tune], or a list of { key, low, high, bits = 11, resolution, scale = \"linear\" | \"log\" } in chromosome order\n");
+    let presets = [
+        (
+            "paper6",
+            "the paper's six hyperparameters in its order",
+            gadrl_ga::paper6(),
+        ),
+        (
+            "paper4",
+            "the original code's last variant: learning rates fixed",
+            gadrl_ga::paper4(),
+        ),
+        (
+            "recommended",
+            "ranges that all train, learning rates in log (for new work)",
+            gadrl_ga::recommended(),
+        ),
+    ];
+    for (name, summary, space) in presets {
+        out.push_str(&format!(
+            "  {name:<18} {summary}; {} bits, decoding binary\n",
+            space.total_bits()
+        ));
+        for p in &space.params {
+            let scale = match p.scale {
+                gadrl_core::Scale::Linear => "linear",
+                gadrl_core::Scale::Log => "log",
+            };
+            let resolution = p
+                .resolution
+                .map_or(String::new(), |r| format!(", resolution {r}"));
+            out.push_str(&format!(
+                "      {} in [{}, {}], {scale}, {} bits{resolution}\n",
+                p.key, p.low, p.high, p.bits
+            ));
+        }
+        for (k, v) in space.fixed.iter() {
+            out.push_str(&format!("      {k} = {v} (fixed)\n"));
+        }
+    }
+    out.push('\n');
+    out.push_str("[encoding]  `encoding = \"...\"` in [tune]\n");
+    out.push_str("  binary             (default) each field's unsigned integer maps linearly onto [low, high] (log space for log parameters), rounded to the resolution\n");
+    out.push_str("  paper              the original code's reading, for reproducing it: six 11-bit fields read at bits [0:10] [11:21] [22:33] [34:44] [45:55] [56:66], value k / 1000, ≥ 1 → 0.999\n\n");
+}
+
+/// Prints the registry as `gadrl list` shows it: every plugin with its fields and defaults
+/// (required fields marked), then the tune file's own fields, the stop rules, the space
+/// presets and the encodings.
 pub fn render() -> String {
     let mut out = String::new();
     for kind in PluginKind::ALL {
@@ -209,11 +329,16 @@ pub fn render() -> String {
         for p in plugins().iter().filter(|p| p.kind == kind) {
             out.push_str(&format!("  {:<18} {}\n", p.name, p.summary));
             for (k, v) in &p.defaults {
-                out.push_str(&format!("      {k} = {}\n", render_value(v)));
+                render_field(&mut out, k, v, p.required.contains(&k.as_str()));
             }
+        }
+        if kind == PluginKind::Task && cfg!(not(feature = "mujoco")) {
+            out.push_str("  (mujoco.* tasks: build with `--features mujoco`; they need python/requirements-mujoco.txt)\n");
         }
         out.push('\n');
     }
+    render_tune_file(&mut out);
+    render_spaces(&mut out);
     out
 }
 

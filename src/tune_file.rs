@@ -1,4 +1,4 @@
-//! The `gadrl tune FILE` config: one objective, one optimizer (DESIGN §3).
+//! The `gadrl tune FILE` config: one objective, one optimizer (`gadrl list` shows every field).
 
 use std::sync::Arc;
 

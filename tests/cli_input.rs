@@ -156,4 +156,28 @@ fn list_shows_every_registered_plugin() {
         listing.contains("mutation_rate = 0.1"),
         "defaults shown:\n{listing}"
     );
+    // The tune file's own fields, the stop rules, the presets with ranges and decodings.
+    for key in gadrl::registry::tune_defaults().keys() {
+        assert!(
+            listing.contains(&format!("      {key} = ")),
+            "[tune] lacks {key}"
+        );
+    }
+    for text in [
+        "seeds_per_evaluation = 1",
+        "threads = (derived)",
+        "encoding = (derived)",
+        "  first_reach ",
+        "  consecutive ",
+        "polyak in [0, 0.999], linear, 11 bits",
+        "critic_lr in [0.0001, 0.01], log",
+        "  paper   ",
+        "task = (required)",
+        "max_u = null (the task's action bound)",
+    ] {
+        assert!(
+            listing.contains(text),
+            "`gadrl list` lacks {text:?}:\n{listing}"
+        );
+    }
 }

@@ -155,3 +155,103 @@ agent = { type = "ddpg_her" }
     );
     assert!(!dir.path().join("out").exists());
 }
+
+/// best.json records the seeds of its evaluation: `gadrl train` with those seeds and its
+/// hyperparameters reproduces the evaluation's curve exactly.
+#[test]
+fn gadrl_train_reproduces_the_best_evaluation_from_best_json() {
+    let (dir, out) = tune(
+        r#"
+[tune]
+name = "reproduce"
+seed = 5
+optimizer = { type = "random_search", evaluations = 2 }
+max_epochs = 3
+space = [{ key = "polyak", low = 0.5, high = 0.9 }, { key = "gamma", low = 0.9, high = 0.99 }]
+threads = 1
+
+[objective]
+type = "train"
+task = { type = "point_reach" }
+agent = { type = "ddpg_her", hidden = [16], batch_size = 32, n_batches = 4 }
+"#,
+        &["--quiet"],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let tune_dir = dir.path().join("out/tune");
+    let best: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tune_dir.join("best.json")).unwrap())
+            .unwrap();
+    let index = best["index"].as_u64().unwrap();
+    let text = std::fs::read_to_string(tune_dir.join("evaluations.jsonl")).unwrap();
+    let record: serde_json::Value = text
+        .lines()
+        .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap())
+        .find(|r| r["index"] == index)
+        .unwrap();
+    let seed = best["seeds"][0].as_u64().unwrap().to_string();
+    let mut args: Vec<String> = [
+        "train",
+        "--task",
+        "point_reach",
+        "--agent",
+        "ddpg_her",
+        "--max-epochs",
+        "3",
+        "--quiet",
+        "--seed",
+        &seed,
+        "--set",
+        "hidden=[16]",
+        "--set",
+        "batch_size=32",
+        "--set",
+        "n_batches=4",
+    ]
+    .map(String::from)
+    .to_vec();
+    for (k, v) in best["hyperparams"].as_object().unwrap() {
+        args.extend(["--set".to_string(), format!("{k}={v}")]);
+    }
+    args.extend([
+        "--out".to_string(),
+        dir.path().join("train").display().to_string(),
+    ]);
+    let o = Command::new(env!("CARGO_BIN_EXE_gadrl"))
+        .args(&args)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(dir.path().join(format!(
+        "train/ddpg_her/point_reach/seed-{seed}/progress.csv"
+    )))
+    .unwrap();
+    let success: Vec<f64> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(5).unwrap().parse().unwrap())
+        .collect();
+    let recorded: Vec<f64> = record["runs"][0]["success"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert_eq!(success, recorded);
+    let returns: Vec<f64> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(6).unwrap().parse().unwrap())
+        .collect();
+    let recorded: Vec<f64> = record["runs"][0]["return"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert_eq!(returns, recorded);
+}

@@ -11,7 +11,7 @@ use rand_chacha::ChaCha8Rng;
 use serde_json::{json, Value};
 
 use super::CliError;
-use crate::input::InputError;
+use crate::input::{missing_feature_hint, InputError};
 
 /// The actions a golden run takes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -32,8 +32,11 @@ fn obs_json(o: &Obs) -> Value {
 
 /// The task `task`, validated and built (seed 0; runs reset with their own seeds).
 fn build_task(task: &str) -> Result<Box<dyn Env>, CliError> {
-    let config: Box<dyn EnvConfig> = serde_json::from_value(json!({ "type": task }))
-        .map_err(|e| InputError(format!("--task {task}: {e}")))?;
+    let config: Box<dyn EnvConfig> =
+        serde_json::from_value(json!({ "type": task })).map_err(|e| {
+            let e = e.to_string();
+            InputError(format!("--task {task}: {e}{}", missing_feature_hint(&e)))
+        })?;
     config
         .validate()
         .map_err(|e| InputError(format!("--task {task}: {e}")))?;

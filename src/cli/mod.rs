@@ -38,7 +38,8 @@ pub enum Command {
         #[command(subcommand)]
         action: GoldenAction,
     },
-    /// Tune hyperparameters as a TOML file describes (DESIGN §3).
+    /// Tune hyperparameters as a TOML file describes (`[tune]` and `[objective]`; `gadrl list`
+    /// shows every field, plugin, stop rule and space preset).
     Tune {
         /// The tune config.
         file: PathBuf,

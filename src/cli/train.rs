@@ -17,7 +17,7 @@ use serde::Serialize;
 use serde_json::json;
 
 use super::CliError;
-use crate::input::InputError;
+use crate::input::{missing_feature_hint, InputError};
 
 /// Version of the run.json layout (docs/results.md).
 pub const RUN_SCHEMA: u32 = 2;
@@ -73,8 +73,10 @@ fn plugin<T: Serialize + DeserializeOwned>(
     assignments: &[String],
     set_flag: &str,
 ) -> Result<(T, Hyperparams), InputError> {
-    let base: T = serde_json::from_value(json!({ "type": name }))
-        .map_err(|e| InputError(format!("{flag} {name}: {e}")))?;
+    let base: T = serde_json::from_value(json!({ "type": name })).map_err(|e| {
+        let e = e.to_string();
+        InputError(format!("{flag} {name}: {e}{}", missing_feature_hint(&e)))
+    })?;
     let mut hp = Hyperparams::new();
     for a in assignments {
         let (k, v) = Hyperparams::parse_assignment(a)

@@ -1,6 +1,6 @@
 //! gadrl-core: the traits and framework-free pieces every other gadrl crate builds on.
 //!
-//! The concepts (see `DESIGN.md` §2 in the project's shared notes):
+//! The concepts:
 //! - [`Env`] / [`EnvSpec`] / [`Obs`] / [`Step`]: goal-conditioned episodic environments, built
 //!   from an [`EnvConfig`] plugin; [`VecEnv`] steps several together.
 //! - [`Agent`] / [`AgentConfig`] / [`EpochPlan`]: learners that run one epoch of their own kind

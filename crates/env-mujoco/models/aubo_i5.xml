@@ -1,4 +1,4 @@
-<!-- AuboReach's dynamic arm (DESIGN §7.3): the four joints of an Aubo i5 that the task
+<!-- AuboReach's dynamic arm (docs/tasks.md): the four joints of an Aubo i5 that the task
      drives (shoulder, upper arm, forearm, wrist 1) on its 0.21 m base, shoulder 0.0985 m
      above the base, upper arm 0.408 m, forearm 0.376 m; each joint limited to ±1.7 rad and
      driven by a position servo whose target the task re-bases on the measured angle every

@@ -1,4 +1,4 @@
-<!-- DoorOpening (DESIGN §7.2): a door on a vertical hinge with a handle (positive angles
+<!-- DoorOpening (docs/tasks.md): a door on a vertical hinge with a handle (positive angles
      swing it away from the gripper, so it opens by pushing), and the end effector: a sphere
      welded to a mocap body that is moved 0.05 m per unit action from where the sphere is,
      as Fetch's gripper (the arm carrying it is not observed, as in the Fetch tasks). The

@@ -1,5 +1,5 @@
 """The door tasks' step, reset and observation on the mujoco package (loaded by gadrl's
-MuJoCo backend from door.xml). DESIGN §7.2: 20 substeps of 0.002 s per step, the end
+MuJoCo backend from door.xml). docs/tasks.md: 20 substeps of 0.002 s per step, the end
 effector moved 0.05 m per unit action; the reset state comes from the Rust side.
 Returns the observation, the target point fixed at reset and the hinge angle; the Rust side
 makes each task's goals from them (gadrl_tasks::door)."""

@@ -115,7 +115,7 @@ fn reset_and_steps_replay_exactly_for_a_seed() {
     };
     let (a, b) = (run(), run());
     assert_eq!(a, b);
-    // The gripper starts where the real v4 env puts it (DESIGN §7.1).
+    // The gripper starts where the real v4 env puts it (docs/tasks.md).
     assert!(
         (a[0] - 1.3418).abs() < 1e-3 && (a[2] - 0.5347).abs() < 1e-3,
         "{:?}",

@@ -1,4 +1,4 @@
-//! The genetic algorithm (paper §3, Algorithm 1; DESIGN §4).
+//! The genetic algorithm (paper §3, Algorithm 1).
 
 use std::sync::Arc;
 

@@ -1,5 +1,5 @@
 //! The agent's configuration: every field is a hyperparameter, addressable by key path
-//! (`gamma`, `her.k`, `hidden`), defaults = baselines' HER (DESIGN §5).
+//! (`gamma`, `her.k`, `hidden`), defaults = baselines' HER.
 
 use std::marker::PhantomData;
 

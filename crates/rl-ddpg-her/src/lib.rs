@@ -1,6 +1,6 @@
 //! DDPG with optional hindsight experience replay, as OpenAI baselines' `her` implemented it
 //! (the version Sehgal et al. tuned): agent types `ddpg_her` (HER `future`, k = 4) and
-//! `ddpg` (no relabelling), one implementation. DESIGN §5 lists every default.
+//! `ddpg` (no relabelling), one implementation. `gadrl list` shows every default.
 //!
 //! Reading order: [`config`] (every hyperparameter), [`replay`] (episodes and HER
 //! sampling), [`update`] (one gradient step, top to bottom), [`agent`] (rollouts, the epoch,

@@ -1,4 +1,4 @@
-//! `aubo_reach_dynamic` as the physics backends share it (DESIGN §7.3): a real 4-joint Aubo
+//! `aubo_reach_dynamic` as the physics backends share it (docs/tasks.md): a real 4-joint Aubo
 //! i5 chain whose joint servos track `q + 0.05·a`, so motion takes time. Start and goal are
 //! uniform in the joint range (as `aubo_reach_random`), sampled here from the episode's RNG;
 //! a backend sets the start, applies [`servo_targets`] and reports the joint angles and

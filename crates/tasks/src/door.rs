@@ -1,5 +1,5 @@
 //! The paper's DoorOpening task and its harder `door_open` variant as the backends share them
-//! (DESIGN §7.2): dimensions, goals, goal rules and scripted experts.
+//! (docs/tasks.md): dimensions, goals, goal rules and scripted experts.
 //!
 //! A backend starts an episode from [`sample_reset`] (drawn from the episode's RNG), and
 //! reports the gripper position, the target point near the handle fixed at reset, the hinge

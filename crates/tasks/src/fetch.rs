@@ -1,4 +1,4 @@
-//! The four Fetch tasks of Gymnasium-Robotics v4 (DESIGN §7.1) as both backends see them:
+//! The four Fetch tasks of Gymnasium-Robotics v4 (docs/tasks.md) as both backends see them:
 //! dimensions, horizon, epoch size, the goal rule, and per-task sampling parameters.
 
 use gadrl_core::RewardKind;
@@ -68,7 +68,7 @@ impl FetchKind {
         }
     }
 
-    /// Training episodes per epoch (DESIGN §7): 20 for Reach, 100 with an object.
+    /// Training episodes per epoch: 20 for Reach, 100 with an object.
     pub fn epoch_episodes(self) -> usize {
         match self {
             FetchKind::Reach => 20,
