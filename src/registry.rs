@@ -251,7 +251,7 @@ const TUNE_FIELDS: [(&str, &str); 10] = [
 pub fn tune_defaults() -> serde_json::Map<String, Value> {
     let section: Result<crate::tune_file::TuneSection, _> =
         serde_json::from_value(Value::Object(serde_json::Map::new()));
-    match section.map(|s| serde_json::to_value(s)) {
+    match section.map(serde_json::to_value) {
         Ok(Ok(Value::Object(map))) => map,
         _ => serde_json::Map::new(),
     }
