@@ -233,10 +233,15 @@ fn resume_checks_the_records_without_a_state_and_the_log_against_the_state() {
     let tune = dir.path().join("o/tune");
 
     // A different config names the first key that differs.
-    let out = tune_out(dir.path(), "c.toml", true);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.contains("tune.optimizer.population"), "{err}");
+    for (file, key) in [
+        ("c.toml", "tune.optimizer.population"),
+        ("b.toml", "tune.seed"),
+    ] {
+        let out = tune_out(dir.path(), file, true);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains(key), "{file}: {err}");
+    }
 
     // Without state.json the records are checked against what the config asks for.
     let state = std::fs::read(tune.join("state.json")).unwrap();
@@ -308,32 +313,6 @@ type = "synthetic_epochs"
     assert_eq!(chosen["status"]["kind"], "ok");
     assert_eq!(best["fitness"], chosen["fitness"]);
     assert_eq!(best["seeds"], chosen["seeds"]);
-}
-
-#[test]
-fn resume_with_another_config_exits_2() {
-    let dir = tempfile::tempdir().unwrap();
-    let fast = CONFIG.replace("epoch_ms = 3", "epoch_ms = 0");
-    std::fs::write(dir.path().join("a.toml"), &fast).unwrap();
-    std::fs::write(
-        dir.path().join("b.toml"),
-        fast.replace("seed = 7", "seed = 8"),
-    )
-    .unwrap();
-    assert!(gadrl(dir.path(), &["tune", "a.toml", "--out", "o"])
-        .stdout(Stdio::null())
-        .status()
-        .unwrap()
-        .success());
-    let out = gadrl(dir.path(), &["tune", "b.toml", "--out", "o", "--resume"])
-        .output()
-        .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(2),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
 }
 
 #[test]

@@ -72,26 +72,35 @@ agent = { type = "ddpg_her", hidden = [8], batch_size = 16, n_batches = 2 }
     assert_eq!(ok["runs"][0]["success"].as_array().unwrap().len(), 2);
 }
 
+/// Every key of the space must name a field of the agent, and both ends of every range must
+/// be values the agent accepts: refused with the key path, before anything is written.
 #[test]
-fn a_space_key_the_agent_lacks_exits_2_naming_it() {
-    let (dir, out) = tune(
-        r#"
-[tune]
-name = "bad-key"
-optimizer = { type = "random_search", evaluations = 2 }
-space = [{ key = "polyakk", low = 0.5, high = 1.0 }]
-
-[objective]
-type = "train"
-task = { type = "point_reach" }
-agent = { type = "ddpg_her" }
-"#,
-        &[],
-    );
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("polyakk"), "{err}");
-    assert!(!dir.path().join("out").exists());
+fn a_space_the_agent_cannot_take_exits_2_naming_it() {
+    for (space, names) in [
+        (
+            r#"[{ key = "polyakk", low = 0.5, high = 1.0 }]"#,
+            ["space[0]", "polyakk"],
+        ),
+        (
+            r#"[{ key = "gamma", low = 0.9, high = 1.5 }]"#,
+            ["space[0].high", "gamma"],
+        ),
+        (
+            r#"[{ key = "polyak", low = -0.5, high = 0.9 }]"#,
+            ["space[0].low", "polyak"],
+        ),
+    ] {
+        let config = format!(
+            "[tune]\noptimizer = {{ type = \"random_search\", evaluations = 2 }}\nspace = {space}\n\n\
+             [objective]\ntype = \"train\"\ntask = {{ type = \"point_reach\" }}\n\
+             agent = {{ type = \"ddpg_her\" }}\n"
+        );
+        let (dir, out) = tune(&config, &[]);
+        assert_eq!(out.status.code(), Some(2), "{space}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(names.iter().all(|n| err.contains(n)), "{space}: {err}");
+        assert!(!dir.path().join("out").exists());
+    }
 }
 
 /// The paper's own space holds learning rates of 0 (they train nothing): a `paper6` tune of
@@ -129,31 +138,6 @@ agent = { type = "ddpg_her", hidden = [8], batch_size = 16, n_batches = 2 }
     .unwrap();
     assert_eq!(best["finished"], true);
     assert_eq!(best["seeds"].as_array().map(Vec::len), Some(1));
-}
-
-#[test]
-fn both_ends_of_every_range_must_be_valid_for_the_agent() {
-    let (dir, out) = tune(
-        r#"
-[tune]
-name = "gamma-high"
-optimizer = { type = "random_search", evaluations = 2 }
-space = [{ key = "gamma", low = 0.9, high = 1.5 }]
-
-[objective]
-type = "train"
-task = { type = "point_reach" }
-agent = { type = "ddpg_her" }
-"#,
-        &[],
-    );
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        err.contains("space[0].high") && err.contains("gamma"),
-        "{err}"
-    );
-    assert!(!dir.path().join("out").exists());
 }
 
 /// best.json records the seeds of its evaluation: `gadrl train` with those seeds and its

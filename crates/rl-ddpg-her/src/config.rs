@@ -243,18 +243,7 @@ impl<V: Variant> DdpgConfig<V> {
             }
         };
         // Sizes are bounded before anything is allocated from them.
-        let count = |key: &str, v: usize, max: usize| {
-            if v == 0 {
-                Err(ConfigError::new(key, "must be at least 1"))
-            } else if v > max {
-                Err(ConfigError::new(
-                    key,
-                    format!("must be at most {max}, got {v}"),
-                ))
-            } else {
-                Ok(())
-            }
-        };
+        let count = |key: &str, v: usize, max: usize| ConfigError::count(key, v as u64, max as u64);
         if self.hidden.is_empty() || self.hidden.contains(&0) {
             return Err(ConfigError::new(
                 "hidden",
