@@ -28,6 +28,10 @@ fn train_point_reach(extra: &[&str], out: &str) -> std::process::Output {
     gadrl(&args)
 }
 
+fn read_json(path: &std::path::Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
 #[test]
 fn train_writes_progress_run_and_agent() {
     let dir = tempfile::tempdir().unwrap();
@@ -57,8 +61,7 @@ fn train_writes_progress_run_and_agent() {
     );
     assert_eq!(lines.len(), 3, "{csv}");
     assert!(lines[2].starts_with("2,2000,40,40,"), "{csv}");
-    let run: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(run_dir.join("run.json")).unwrap()).unwrap();
+    let run: serde_json::Value = read_json(&run_dir.join("run.json"));
     assert_eq!(run["schema"], 2);
     assert_eq!(run["seed"], 4);
     assert_eq!(run["config"]["agent"]["hidden"], serde_json::json!([8]));
@@ -131,8 +134,7 @@ fn run_to_cap_records_full_curves_and_the_first_target_epoch() {
         5,
         "4 epochs, not stopped at the target: {csv}"
     );
-    let run: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(run_dir.join("run.json")).unwrap()).unwrap();
+    let run: serde_json::Value = read_json(&run_dir.join("run.json"));
     assert_eq!(
         run["outcome"]["epochs_to_target"], 2,
         "two epochs in a row ≥ 0"
@@ -172,8 +174,7 @@ fn an_earlier_run_is_kept_unless_forced() {
     let forced = ["--set", "n_batches=2", "--max-epochs", "1", "--force"];
     let o = train_point_reach(&forced, out);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let run: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(run_dir.join("run.json")).unwrap()).unwrap();
+    let run: serde_json::Value = read_json(&run_dir.join("run.json"));
     assert_eq!(run["hyperparams"]["n_batches"], 2);
 }
 

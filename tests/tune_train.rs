@@ -19,6 +19,28 @@ fn tune(config: &str, extra: &[&str]) -> (tempfile::TempDir, Output) {
     (dir, out)
 }
 
+/// Asserts the command succeeded, showing its stderr if not.
+fn assert_ok(out: &Output) {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+fn read_json(path: &std::path::Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// The records of the tune in `<dir>/out/tune`, in file order.
+fn records(dir: &std::path::Path) -> Vec<serde_json::Value> {
+    std::fs::read_to_string(dir.join("out/tune/evaluations.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect()
+}
+
 #[test]
 fn a_diverging_candidate_is_a_failed_evaluation_and_the_tune_goes_on() {
     let (dir, out) = tune(
@@ -37,16 +59,8 @@ agent = { type = "ddpg_her", hidden = [8], batch_size = 16, n_batches = 2 }
 "#,
         &["--quiet"],
     );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = std::fs::read_to_string(dir.path().join("out/tune/evaluations.jsonl")).unwrap();
-    let records: Vec<serde_json::Value> = text
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
+    assert_ok(&out);
+    let records = records(dir.path());
     assert_eq!(records.len(), 2);
     let status = |lr_high: bool| {
         records
@@ -125,17 +139,9 @@ agent = { type = "ddpg_her", hidden = [8], batch_size = 16, n_batches = 2 }
 "#,
         &["--quiet"],
     );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = std::fs::read_to_string(dir.path().join("out/tune/evaluations.jsonl")).unwrap();
-    assert_eq!(text.lines().count(), 6, "4 + 2 evaluations");
-    let best: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(dir.path().join("out/tune/best.json")).unwrap(),
-    )
-    .unwrap();
+    assert_ok(&out);
+    assert_eq!(records(dir.path()).len(), 6, "4 + 2 evaluations");
+    let best = read_json(&dir.path().join("out/tune/best.json"));
     assert_eq!(best["finished"], true);
     assert_eq!(best["seeds"].as_array().map(Vec::len), Some(1));
 }
