@@ -26,8 +26,9 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Print every registered plugin (tasks, optimizers, fitnesses, objectives) with its
-    /// fields and defaults.
+    /// Print every registered plugin (tasks, agents, optimizers, fitnesses, objectives) with
+    /// its fields and defaults (required ones marked), then the `[tune]` fields, the stop
+    /// rules, the space presets with their ranges, and the encodings.
     List,
     /// Train one agent on one task: progress.csv, run.json and agent.json in
     /// `<out>/<agent>/<task>/seed-<seed>/`.
