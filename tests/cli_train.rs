@@ -57,10 +57,21 @@ fn train_writes_progress_run_and_agent() {
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(
         lines[0],
-        "epoch,env_steps,episodes,gradient_steps,wall_s,test_success_rate,test_mean_return"
+        "epoch,env_steps,episodes,gradient_steps,wall_s,test_success_rate,test_mean_return,\
+         critic_loss,actor_loss,q_mean"
     );
     assert_eq!(lines.len(), 3, "{csv}");
     assert!(lines[2].starts_with("2,2000,40,40,"), "{csv}");
+    // The agent's diagnostics: finite numbers; sparse rewards in [-1, 0] keep Q ≤ 0-ish and
+    // the squared TD error non-negative.
+    for line in &lines[1..] {
+        let cells: Vec<f64> = line.split(',').map(|c| c.parse().unwrap()).collect();
+        assert_eq!(cells.len(), 10, "{line}");
+        assert!(
+            cells[7] >= 0.0 && cells[7..].iter().all(|v| v.is_finite()),
+            "{line}"
+        );
+    }
     let run: serde_json::Value = read_json(&run_dir.join("run.json"));
     assert_eq!(run["schema"], 2);
     assert_eq!(run["seed"], 4);

@@ -60,6 +60,7 @@ impl Agent for ScriptedAgent {
             episodes: plan.episodes as u64,
             env_steps: (plan.episodes * 50) as u64,
             gradient_steps: 400,
+            diagnostics: vec![("skill".into(), self.skill)],
         })
     }
 
@@ -118,6 +119,17 @@ fn success_grows_with_skill_and_first_reach_stops_the_run() {
     assert_eq!(last.gradient_steps, 400 * u64::from(target));
     assert!(last.test_mean_return > -50.0 && last.test_mean_return < 0.0);
     assert!(last.wall_s >= o.records[0].wall_s);
+    // The agent's diagnostics reach the epoch's record as they were reported.
+    for r in &o.records {
+        let skill = 0.1 * f64::from(r.epoch);
+        assert_eq!(r.diagnostics.len(), 1);
+        assert_eq!(r.diagnostics[0].0, "skill");
+        assert!(
+            (r.diagnostics[0].1 - skill).abs() < 1e-9,
+            "{:?}",
+            r.diagnostics
+        );
+    }
 }
 
 #[test]

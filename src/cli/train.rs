@@ -172,11 +172,16 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
         File::create(&progress_path)
             .with_context(|| format!("creating {}", progress_path.display()))?,
     );
-    writeln!(
-        csv,
+    // The agent's own losses and diagnostics follow the common columns, named by the agent.
+    let diagnostics = agent.diagnostic_names();
+    let mut header =
         "epoch,env_steps,episodes,gradient_steps,wall_s,test_success_rate,test_mean_return"
-    )
-    .context("writing progress.csv")?;
+            .to_string();
+    for name in &diagnostics {
+        header.push(',');
+        header.push_str(name);
+    }
+    writeln!(csv, "{header}").context("writing progress.csv")?;
     csv.flush().context("writing progress.csv")?;
 
     let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
@@ -193,8 +198,7 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
     let mut csv_error: Option<std::io::Error> = None;
     let start = Instant::now();
     let mut on_epoch = |r: &EpochRecord| {
-        let line = writeln!(
-            csv,
+        let mut line = format!(
             "{},{},{},{},{:.3},{},{}",
             r.epoch,
             r.env_steps,
@@ -203,8 +207,14 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
             r.wall_s,
             r.test_success_rate,
             r.test_mean_return
-        )
-        .and_then(|()| csv.flush());
+        );
+        for name in &diagnostics {
+            line.push(',');
+            if let Some((_, v)) = r.diagnostics.iter().find(|(n, _)| n == name) {
+                line.push_str(&v.to_string());
+            }
+        }
+        let line = writeln!(csv, "{line}").and_then(|()| csv.flush());
         if let Err(e) = line {
             csv_error.get_or_insert(e);
         }

@@ -33,6 +33,10 @@ pub struct EpochStats {
     pub env_steps: u64,
     /// Gradient steps (network updates) made.
     pub gradient_steps: u64,
+    /// The epoch's losses and diagnostics (means over its updates), under the names the
+    /// agent's config lists in [`AgentConfig::diagnostic_names`].
+    #[serde(default)]
+    pub diagnostics: Vec<(String, f64)>,
 }
 
 /// Errors an agent can report.
@@ -95,6 +99,13 @@ pub trait AgentConfig: Send + Sync + std::fmt::Debug {
     /// and runs `workers ×` its test episodes, so an epoch means what one of n workers' did.
     fn workers(&self) -> usize {
         1
+    }
+
+    /// The names of the losses and diagnostics this agent reports per epoch
+    /// ([`EpochStats::diagnostics`]), fixed before training so `progress.csv` has a column
+    /// for each.
+    fn diagnostic_names(&self) -> Vec<&'static str> {
+        Vec::new()
     }
 
     /// Checks every field once; the error names the field.

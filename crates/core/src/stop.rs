@@ -127,6 +127,9 @@ pub struct EpochRecord {
     pub test_success_rate: f64,
     /// Mean test episode return after this epoch.
     pub test_mean_return: f64,
+    /// The agent's losses and diagnostics of this epoch's training, by name.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub diagnostics: Vec<(String, f64)>,
 }
 
 /// How many epochs a run may take.

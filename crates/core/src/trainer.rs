@@ -147,6 +147,7 @@ impl Trainer {
                 wall_s: start.elapsed().as_secs_f64(),
                 test_success_rate: successes as f64 / n,
                 test_mean_return: total_return / n,
+                diagnostics: stats.diagnostics,
                 ..totals.clone()
             };
             on_epoch(&record);

@@ -17,6 +17,19 @@ pub struct HeadWorkspace {
     actions: Vec<f32>,
 }
 
+impl HeadWorkspace {
+    /// The mean of the outputs of the last traced forward pass through the first network
+    /// (after [`squared_error_gradients`] of a critic: the mean Q of its batch).
+    pub fn first_output_mean(&self) -> f32 {
+        let out = self.first.output();
+        if out.is_empty() {
+            0.0
+        } else {
+            out.iter().sum::<f32>() / out.len() as f32
+        }
+    }
+}
+
 fn check(net: &Mlp, x: &[f32], rows: usize) -> Result<(), NnError> {
     let cols = net.input_dim();
     if x.len() == rows * cols {

@@ -16,7 +16,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{DdpgConfig, NoHer, Variant, WithHer};
 use crate::replay::{Episode, EpisodeReplay, EpisodeShape, Transitions};
-use crate::update::{pack_rows_into, Networks, Scratch, UpdateSettings};
+use crate::update::{pack_rows_into, Networks, Scratch, UpdateSettings, UpdateStats};
+
+/// What an epoch reports (means over its updates, before each step): the critic's mean
+/// squared TD error, the actor's loss, the critic's mean Q of the sampled transitions.
+pub const DIAGNOSTICS: [&str; 3] = ["critic_loss", "actor_loss", "q_mean"];
 
 /// The `format` field of a saved agent (layout in docs/results.md).
 pub const SAVE_FORMAT: &str = "gadrl-ddpg/1";
@@ -288,8 +292,8 @@ impl<V: Variant> DdpgAgent<V> {
         self.nets.g_norm.update(&self.batch.goals);
     }
 
-    /// One gradient step on a batch sampled from the replay buffer.
-    fn train_batch(&mut self, envs: &VecEnv) -> Result<(), AgentError> {
+    /// One gradient step on a batch sampled from the replay buffer; its losses.
+    fn train_batch(&mut self, envs: &VecEnv) -> Result<UpdateStats, AgentError> {
         self.replay.sample(
             self.config.transitions_per_update(),
             &self.config.her,
@@ -308,7 +312,6 @@ impl<V: Variant> DdpgAgent<V> {
                 &b.rewards,
                 &mut self.scratch,
             )
-            .map(|_| ())
             .map_err(AgentError::Diverged)
     }
 }
@@ -347,16 +350,26 @@ impl<V: Variant> Agent for DdpgAgent<V> {
     ) -> Result<EpochStats, AgentError> {
         let cycles = self.config.cycles_per_epoch(plan.episodes);
         let mut stats = EpochStats::default();
+        let mut sums = [0.0f64; DIAGNOSTICS.len()];
         for _ in 0..cycles {
             stats.env_steps += self.rollout(envs)?;
             stats.episodes += self.episodes.len() as u64;
             self.store_episodes(envs);
             for _ in 0..self.config.n_batches {
-                self.train_batch(envs)?;
+                let u = self.train_batch(envs)?;
+                for (sum, v) in sums.iter_mut().zip([u.critic_loss, u.actor_loss, u.q_mean]) {
+                    *sum += f64::from(v);
+                }
                 stats.gradient_steps += 1;
             }
             self.nets.update_targets(self.config.polyak as f32);
         }
+        let updates = stats.gradient_steps.max(1) as f64;
+        stats.diagnostics = DIAGNOSTICS
+            .iter()
+            .zip(sums)
+            .map(|(name, sum)| (name.to_string(), sum / updates))
+            .collect();
         Ok(stats)
     }
 
@@ -447,6 +460,9 @@ macro_rules! register_agent_type {
             }
             fn workers(&self) -> usize {
                 self.workers
+            }
+            fn diagnostic_names(&self) -> Vec<&'static str> {
+                DIAGNOSTICS.to_vec()
             }
             fn validate(&self) -> Result<(), ConfigError> {
                 DdpgConfig::validate(self)

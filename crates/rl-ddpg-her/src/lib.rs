@@ -12,7 +12,7 @@ pub mod config;
 pub mod replay;
 pub mod update;
 
-pub use agent::{DdpgAgent, SAVE_FORMAT};
+pub use agent::{DdpgAgent, DIAGNOSTICS, SAVE_FORMAT};
 pub use config::{
     DdpgConfig, DdpgHerConfig, HerConfig, HerStrategy, NoHer, PlainDdpgConfig, Variant, WithHer,
 };

@@ -47,6 +47,8 @@ pub struct UpdateStats {
     pub critic_loss: f32,
     /// −mean Q(o, g, π) + action penalty before the step.
     pub actor_loss: f32,
+    /// Mean Q(o, g, u) of the batch's transitions before the step.
+    pub q_mean: f32,
 }
 
 /// Scratch buffers reused across updates: the normalised batch, and one part for each of
@@ -74,6 +76,8 @@ struct CriticScratch {
     actions: Vec<f32>,
     values: Vec<f32>,
     targets: Vec<f32>,
+    /// Mean Q of the last batch, read off the critic's forward pass.
+    q_mean: f32,
 }
 
 /// The actor gradient's buffers.
@@ -216,6 +220,7 @@ impl Networks {
             // the work, and its cache, to the pool's thread).
             let hw = heads.get_mut().unwrap_or_else(|p| p.into_inner());
             let critic_loss = nets.critic_gradients(s, &batch, critic, hw);
+            critic.q_mean = hw.first_output_mean();
             (critic_loss, nets.actor_gradients(s, &batch, actor, hw))
         } else {
             let shared: &Mutex<HeadWorkspace> = heads;
@@ -224,6 +229,7 @@ impl Networks {
                 || {
                     let mut hw = shared.lock().unwrap_or_else(|p| p.into_inner());
                     let loss = nets.critic_gradients(s, &batch, critic, &mut hw);
+                    critic.q_mean = hw.first_output_mean();
                     drop(hw);
                     critic_done.store(true, Ordering::Release);
                     loss
@@ -259,6 +265,7 @@ impl Networks {
         Ok(UpdateStats {
             critic_loss,
             actor_loss,
+            q_mean: critic.q_mean,
         })
     }
 

@@ -335,3 +335,21 @@ fn a_learning_rate_of_zero_is_valid_and_trains_nothing() {
     .validate()
     .is_err());
 }
+
+#[test]
+fn an_epoch_reports_its_losses_and_mean_q_under_fixed_names() {
+    let mut agent = DdpgAgent::<WithHer>::new(&small(vec![8]), &spec(), 0).unwrap();
+    let stats = train_one_epoch(&mut agent);
+    let names: Vec<&str> = stats.diagnostics.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(names, gadrl_ddpg_her::DIAGNOSTICS);
+    assert_eq!(
+        gadrl_core::AgentConfig::diagnostic_names(&small(vec![8])),
+        gadrl_ddpg_her::DIAGNOSTICS
+    );
+    let value = |name: &str| stats.diagnostics.iter().find(|(n, _)| n == name).unwrap().1;
+    assert!(value("critic_loss") >= 0.0 && value("critic_loss").is_finite());
+    // Sparse rewards in {−1, 0}: after a few updates the critic's Q is near its targets,
+    // within the clip [−1/(1 − γ), 0] up to the untrained start.
+    assert!(value("q_mean").is_finite() && value("q_mean") > -50.0 && value("q_mean") < 5.0);
+    assert!(value("actor_loss").is_finite());
+}
