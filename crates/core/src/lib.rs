@@ -13,6 +13,7 @@
 //! - [`Executor`], [`TuneRecorder`], [`Tuner`]: running, recording and resuming a tune.
 #![warn(missing_docs)]
 
+mod advantage;
 mod agent;
 mod config_error;
 mod encoding;
@@ -34,6 +35,7 @@ mod trainer;
 mod tune;
 mod vec_env;
 
+pub use advantage::{gae, GaeStep};
 pub use agent::{ActMode, Agent, AgentConfig, AgentError, EpochPlan, EpochStats};
 pub use config_error::ConfigError;
 pub use encoding::{Encoding, EncodingError};

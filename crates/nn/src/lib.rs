@@ -1,5 +1,6 @@
-//! gadrl's networks: runtime-sized MLPs on dfdx (forward and autodiff), Adam on the flat
-//! parameter buffers, the running normaliser and the deterministic actor head.
+//! gadrl's networks: runtime-sized MLPs on dfdx (forward and autodiff), Adam and RMSprop on
+//! the flat parameter buffers, gradient-norm clipping, the running normaliser, the
+//! deterministic actor head and the diagonal Gaussian policy.
 //!
 //! The only crate that uses dfdx, so the hot path can be tuned (or the library swapped) in
 //! one place. The agents' hot path ([`heads`]) runs on [`native`]-style forward and backward
@@ -15,11 +16,14 @@
 #![warn(missing_docs)]
 
 mod adam;
+pub mod clip;
 pub mod denormals;
+pub mod gaussian;
 pub mod heads;
 mod mlp;
 pub mod native;
 mod normalizer;
+mod rmsprop;
 
 pub use adam::{Adam, AdamSettings};
 pub use denormals::FlushDenormals;
@@ -27,6 +31,7 @@ pub use heads::HeadWorkspace;
 pub use mlp::{Activation, Batch, Mlp, MlpSnapshot, Tracked};
 pub use native::{Trace, Workspace};
 pub use normalizer::{Normalizer, NormalizerSnapshot};
+pub use rmsprop::{Rmsprop, RmspropSettings};
 
 /// The dfdx device every network runs on.
 pub type Device = dfdx::tensor::Cpu;
