@@ -59,9 +59,33 @@ pub enum AgentError {
         /// The underlying error.
         source: std::io::Error,
     },
-    /// Any other failure, described.
-    #[error("{0}")]
-    Other(String),
+    /// The task ended an episode earlier than the agent can learn from.
+    #[error("{agent} needs episodes of exactly {steps} steps; the task ended one early")]
+    EpisodeLength {
+        /// The agent type.
+        agent: &'static str,
+        /// The episode length it needs.
+        steps: usize,
+    },
+    /// An action buffer of the wrong length.
+    #[error("action buffer of {got} for {expected} action components")]
+    ActionBuffer {
+        /// The task's action width.
+        expected: usize,
+        /// The buffer's length.
+        got: usize,
+    },
+    /// A saved agent that does not fit: another format or type, another task's shapes.
+    #[error("{}: {reason}", path.display())]
+    SavedAgent {
+        /// The file.
+        path: std::path::PathBuf,
+        /// What does not fit.
+        reason: String,
+    },
+    /// The agent's own machinery failed (e.g. a network given inputs of the wrong shape).
+    #[error(transparent)]
+    Internal(Box<dyn std::error::Error + Send + Sync>),
 }
 
 /// A learner. The trainer calls [`Agent::train_epoch`] then runs greedy test episodes with

@@ -192,7 +192,7 @@ impl<V: Variant> DdpgAgent<V> {
             &mut s.actions,
             &mut s.heads,
         )
-        .map_err(|e| AgentError::Other(e.to_string()))
+        .map_err(|e| AgentError::Internal(Box::new(e)))
     }
 
     /// Baselines' exploration: Gaussian noise of std `noise_eps·max_u`, clipped to ±max_u,
@@ -255,10 +255,10 @@ impl<V: Variant> DdpgAgent<V> {
                     ep.achieved.extend_from_slice(&step.obs.achieved_goal);
                     let early = step.terminated && ep.actions.len() < t_max * ad;
                     if early {
-                        return Err(AgentError::Other(format!(
-                            "{} needs episodes of exactly {t_max} steps; the task ended one early",
-                            V::NAME
-                        )));
+                        return Err(AgentError::EpisodeLength {
+                            agent: V::NAME,
+                            steps: t_max,
+                        });
                     }
                     current[i] = step.obs;
                 }
@@ -331,11 +331,10 @@ impl<V: Variant> Agent for DdpgAgent<V> {
         self.act = act;
         policy?;
         if !fits {
-            return Err(AgentError::Other(format!(
-                "action buffer of {} for {} action components",
-                action.len(),
-                self.spec.action_dim
-            )));
+            return Err(AgentError::ActionBuffer {
+                expected: self.spec.action_dim,
+                got: action.len(),
+            });
         }
         if mode == ActMode::Explore {
             self.explore(action);
@@ -401,17 +400,15 @@ impl<V: Variant> Agent for DdpgAgent<V> {
             source: e,
         };
         let bytes = std::fs::read(path).map_err(io)?;
-        let saved: SavedAgent<V> = serde_json::from_slice(&bytes).map_err(|e| {
-            AgentError::Other(format!(
-                "{}: not a saved {} agent: {e}",
-                path.display(),
-                V::NAME
-            ))
-        })?;
+        let unfit = |reason: String| AgentError::SavedAgent {
+            path: path.to_path_buf(),
+            reason,
+        };
+        let saved: SavedAgent<V> = serde_json::from_slice(&bytes)
+            .map_err(|e| unfit(format!("not a saved {} agent: {e}", V::NAME)))?;
         if saved.format != SAVE_FORMAT || saved.agent_type != V::NAME {
-            return Err(AgentError::Other(format!(
-                "{}: format {} of type {}, expected {SAVE_FORMAT} of type {}",
-                path.display(),
+            return Err(unfit(format!(
+                "format {} of type {}, expected {SAVE_FORMAT} of type {}",
                 saved.format,
                 saved.agent_type,
                 V::NAME
@@ -419,14 +416,13 @@ impl<V: Variant> Agent for DdpgAgent<V> {
         }
         let dims = |s: &EnvSpec| (s.obs_dim, s.goal_dim, s.action_dim);
         if dims(&saved.spec) != dims(&self.spec) {
-            return Err(AgentError::Other(format!(
-                "{}: saved for (obs, goal, action) = {:?}, this task has {:?}",
-                path.display(),
+            return Err(unfit(format!(
+                "saved for (obs, goal, action) = {:?}, this task has {:?}",
                 dims(&saved.spec),
                 dims(&self.spec)
             )));
         }
-        let shape = |e: gadrl_nn::NnError| AgentError::Other(format!("{}: {e}", path.display()));
+        let shape = |e: gadrl_nn::NnError| unfit(e.to_string());
         let mut fresh = Self::new(&saved.config, &self.spec, 0)?;
         fresh.nets.actor.restore(&saved.actor).map_err(shape)?;
         fresh.nets.critic.restore(&saved.critic).map_err(shape)?;

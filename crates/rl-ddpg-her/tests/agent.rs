@@ -150,9 +150,41 @@ fn save_then_load_gives_identical_greedy_actions() {
         loaded.act(&obs, ActMode::Greedy, &mut b).unwrap();
         assert_eq!(a, b, "observation {i}");
     }
-    // A file that is not a saved agent is an error, not a panic.
+    // A file that is not a saved agent is an error naming the file, not a panic.
     std::fs::write(&path, b"{\"format\": 3}").unwrap();
-    assert!(loaded.load(&path).is_err());
+    let err = loaded.load(&path).unwrap_err();
+    assert!(
+        matches!(&err, AgentError::SavedAgent { path: p, .. } if *p == path),
+        "{err}"
+    );
+    // A saved agent of another task's shapes is refused the same way.
+    trained.save(&path).unwrap();
+    let mut wider = spec();
+    wider.obs_dim = 4;
+    let mut other = DdpgAgent::<WithHer>::new(&cfg, &wider, 0).unwrap();
+    assert!(matches!(
+        other.load(&path),
+        Err(AgentError::SavedAgent { .. })
+    ));
+    // A wrong action buffer is its own error.
+    let obs = Obs {
+        observation: vec![0.0; 3],
+        achieved_goal: vec![0.0; 3],
+        desired_goal: vec![0.0; 3],
+    };
+    let err = loaded
+        .act(&obs, ActMode::Greedy, &mut [0.0; 2])
+        .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            AgentError::ActionBuffer {
+                expected: 3,
+                got: 2
+            }
+        ),
+        "{err}"
+    );
 }
 
 #[test]
