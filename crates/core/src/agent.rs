@@ -111,7 +111,8 @@ pub trait Agent: Send {
 /// An agent configuration (typetag plugin): its fields are its hyperparameters.
 #[typetag::serde(tag = "type")]
 pub trait AgentConfig: Send + Sync + std::fmt::Debug {
-    /// Builds an agent for `spec`, seeded with `seed`.
+    /// Builds an agent for `spec`, seeded with `seed`: checks the config (its fields and
+    /// what depends on the task) once, here, so a run validates it exactly once.
     fn build(&self, spec: &EnvSpec, seed: u64) -> Result<Box<dyn Agent>, AgentError>;
 
     /// How many environments the agent's rollouts run in parallel.

@@ -106,9 +106,8 @@ impl Objective for TrainObjective {
         let agent = hyperparams
             .apply(&self.agent)
             .map_err(|e| ObjectiveError(e.to_string()))?;
-        agent
-            .validate()
-            .map_err(|e| ObjectiveError(e.to_string()))?;
+        // The agent checks its config once, when the trainer builds it; an invalid candidate
+        // is a failed evaluation with the config error as its reason.
         let outcome = self
             .trainer
             .run(

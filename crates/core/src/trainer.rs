@@ -99,7 +99,7 @@ impl Trainer {
         let mut envs = VecEnv::from_config(task, agent.n_envs(), derive_seed(seed, "train", 0))?;
         let mut test_env = task.build(derive_seed(seed, "test", 0))?;
         let spec = envs.spec().clone();
-        agent.validate_for(&spec).map_err(AgentError::from)?;
+        // `build` checks the config against the task once (AgentConfig's contract).
         let mut learner = agent.build(&spec, derive_seed(seed, "agent", 0))?;
         let setup_s = setup.elapsed().as_secs_f64();
         let workers = agent.workers().max(1);
