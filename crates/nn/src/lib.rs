@@ -24,6 +24,8 @@ mod mlp;
 pub mod native;
 mod normalizer;
 mod rmsprop;
+mod rows;
+pub mod schedule;
 
 pub use adam::{Adam, AdamSettings};
 pub use denormals::FlushDenormals;
@@ -32,6 +34,8 @@ pub use mlp::{Activation, Batch, Mlp, MlpSnapshot, Tracked};
 pub use native::{Trace, Workspace};
 pub use normalizer::{Normalizer, NormalizerSnapshot};
 pub use rmsprop::{Rmsprop, RmspropSettings};
+pub use rows::{pack_rows, pack_rows_into};
+pub use schedule::{join_halves, HalvesWorkspace};
 
 /// The dfdx device every network runs on.
 pub type Device = dfdx::tensor::Cpu;

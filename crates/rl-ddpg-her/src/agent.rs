@@ -8,7 +8,8 @@ use gadrl_core::{
     EpochStats, Obs, VecEnv,
 };
 use gadrl_nn::{
-    heads, Adam, AdamSettings, HeadWorkspace, Mlp, MlpSnapshot, Normalizer, NormalizerSnapshot,
+    heads, pack_rows_into, Adam, AdamSettings, HeadWorkspace, Mlp, MlpSnapshot, Normalizer,
+    NormalizerSnapshot,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -16,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{DdpgConfig, NoHer, Variant, WithHer};
 use crate::replay::{Episode, EpisodeReplay, EpisodeShape, Transitions};
-use crate::update::{pack_rows_into, Networks, Scratch, UpdateSettings, UpdateStats};
+use crate::update::{Networks, Scratch, UpdateSettings, UpdateStats};
 
 /// What an epoch reports (means over its updates, before each step): the critic's mean
 /// squared TD error, the actor's loss, the critic's mean Q of the sampled transitions.

@@ -2,10 +2,9 @@
 //! loss, actor loss, both Adam steps (gradients of both computed before either is applied,
 //! as baselines does).
 
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Mutex;
-
-use gadrl_nn::{heads, Adam, HeadWorkspace, Mlp, Normalizer};
+use gadrl_nn::{
+    heads, join_halves, pack_rows_into, Adam, HalvesWorkspace, HeadWorkspace, Mlp, Normalizer,
+};
 
 /// The networks and optimiser states one update changes or reads.
 pub struct Networks {
@@ -60,11 +59,8 @@ pub struct Scratch {
     g_n: Vec<f32>,
     critic: CriticScratch,
     actor: ActorScratch,
-    /// The network workspace the critic gradient uses, and the actor gradient after it when
-    /// both run on one thread (one working set stays in cache).
-    heads: Mutex<HeadWorkspace>,
-    /// The actor gradient's workspace when it runs beside the critic's.
-    side: HeadWorkspace,
+    /// The network workspaces of the two gradient computations.
+    halves: HalvesWorkspace,
 }
 
 /// The critic gradient's buffers (targets included).
@@ -95,23 +91,6 @@ struct Batch<'a> {
     g_n: &'a [f32],
     actions: &'a [f32],
     rewards: &'a [f32],
-}
-
-/// Packs row-wise `[a_i, b_i, …]` from blocks of the given widths.
-pub fn pack_rows(blocks: &[(&[f32], usize)], rows: usize) -> Vec<f32> {
-    let mut out = Vec::new();
-    pack_rows_into(&mut out, blocks, rows);
-    out
-}
-
-/// [`pack_rows`] into `out`, reusing its allocation.
-pub fn pack_rows_into(out: &mut Vec<f32>, blocks: &[(&[f32], usize)], rows: usize) {
-    out.clear();
-    for r in 0..rows {
-        for &(data, w) in blocks {
-            out.extend_from_slice(&data[r * w..(r + 1) * w]);
-        }
-    }
 }
 
 /// The clipped critic target `clip(r + γ·q', −clip_return, 0)` (no terminal mask: the
@@ -175,7 +154,7 @@ impl Networks {
     /// goals, actions, rewards, packed). Fails with the quantity that became non-finite.
     ///
     /// The two gradients are independent (both read the networks before either changes), so
-    /// they are computed side by side with `rayon::join`: on an idle second core a lone
+    /// they are computed side by side ([`gadrl_nn::join_halves`]): on an idle second core a lone
     /// training run updates faster; inside a busy pool (parallel evaluations) the actor's
     /// half is not stolen and runs after the critic's on the calling thread, in the same
     /// workspace. The numbers do not depend on which.
@@ -204,8 +183,7 @@ impl Networks {
             g_n,
             critic,
             actor,
-            heads,
-            side,
+            halves,
         } = scratch;
         let batch = Batch {
             o_n,
@@ -215,37 +193,16 @@ impl Networks {
             rewards,
         };
         let nets = &*self;
-        let (critic_loss, actor_loss) = if rayon::current_num_threads() == 1 {
-            // No second thread: stay on this one (a join from outside the pool would move
-            // the work, and its cache, to the pool's thread).
-            let hw = heads.get_mut().unwrap_or_else(|p| p.into_inner());
-            let critic_loss = nets.critic_gradients(s, &batch, critic, hw);
-            critic.q_mean = hw.first_output_mean();
-            (critic_loss, nets.actor_gradients(s, &batch, actor, hw))
-        } else {
-            let shared: &Mutex<HeadWorkspace> = heads;
-            let critic_done = AtomicBool::new(false);
-            rayon::join(
-                || {
-                    let mut hw = shared.lock().unwrap_or_else(|p| p.into_inner());
-                    let loss = nets.critic_gradients(s, &batch, critic, &mut hw);
-                    critic.q_mean = hw.first_output_mean();
-                    drop(hw);
-                    critic_done.store(true, Ordering::Release);
-                    loss
-                },
-                || {
-                    if critic_done.load(Ordering::Acquire) {
-                        // Not stolen, so after the critic's half on this thread: reuse its
-                        // warm workspace.
-                        let mut hw = shared.lock().unwrap_or_else(|p| p.into_inner());
-                        nets.actor_gradients(s, &batch, actor, &mut hw)
-                    } else {
-                        nets.actor_gradients(s, &batch, actor, side)
-                    }
-                },
-            )
-        };
+        // The critic's and the actor's gradients, side by side when a second thread is free.
+        let (critic_loss, actor_loss) = join_halves(
+            halves,
+            |hw| {
+                let loss = nets.critic_gradients(s, &batch, critic, hw);
+                critic.q_mean = hw.first_output_mean();
+                loss
+            },
+            |hw| nets.actor_gradients(s, &batch, actor, hw),
+        );
         let (critic_loss, actor_loss) = (critic_loss?, actor_loss?);
         if !critic_loss.is_finite() || !actor_loss.is_finite() {
             return Err(format!(
