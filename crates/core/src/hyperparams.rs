@@ -32,6 +32,17 @@ pub enum HyperparamError {
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Hyperparams(Vec<(String, Value)>);
 
+impl<K: Into<String>, V: Into<Value>> FromIterator<(K, V)> for Hyperparams {
+    /// Inserts each pair in order (a repeated key keeps its first place, last value).
+    fn from_iter<I: IntoIterator<Item = (K, V)>>(pairs: I) -> Self {
+        let mut hp = Hyperparams::new();
+        for (k, v) in pairs {
+            hp.insert(k, v);
+        }
+        hp
+    }
+}
+
 impl Hyperparams {
     /// An empty set.
     pub fn new() -> Self {
@@ -237,6 +248,16 @@ impl fmt::Display for Hyperparams {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn collecting_pairs_keeps_their_order_and_a_repeated_key_its_place() {
+        let hp: Hyperparams = [("gamma", 0.9), ("polyak", 0.5), ("gamma", 0.99)]
+            .into_iter()
+            .collect();
+        let keys: Vec<&str> = hp.iter().map(|(k, _)| k).collect();
+        assert_eq!(keys, ["gamma", "polyak"]);
+        assert_eq!(hp.get_f64("gamma"), Some(0.99));
+    }
 
     #[derive(Debug, Serialize, Deserialize, PartialEq)]
     #[serde(deny_unknown_fields)]

@@ -163,11 +163,7 @@ mod tests {
     }
 
     fn values(pairs: [(&str, f64); 6]) -> Hyperparams {
-        let mut hp = Hyperparams::new();
-        for (k, v) in pairs {
-            hp.insert(k, v);
-        }
-        hp
+        pairs.into_iter().collect()
     }
 
     fn decoded(enc: &BinaryEncoding, bits: &str) -> Vec<f64> {
@@ -299,14 +295,8 @@ mod tests {
 
     #[test]
     fn paper_presets_default_to_binary_and_paper_is_opt_in() {
-        let found = values([
-            ("polyak", 0.95),
-            ("gamma", 0.98),
-            ("critic_lr", 0.001),
-            ("actor_lr", 0.001),
-            ("random_eps", 0.3),
-            ("noise_eps", 0.2),
-        ]);
+        // The sphere objective's default target is DDPG+HER's defaults of the six.
+        let found = crate::SphereConfig::default().target;
         // The defaults round-trip through the binary decoding to within its resolution.
         let back = binary().decode(&binary().encode(&found).unwrap()).unwrap();
         for (k, v) in found.iter() {

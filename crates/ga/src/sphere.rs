@@ -17,18 +17,16 @@ pub struct SphereConfig {
 
 /// The DDPG+HER defaults of the six paper hyperparameters.
 fn baselines_point() -> Hyperparams {
-    let mut hp = Hyperparams::new();
-    for (k, v) in [
+    [
         ("polyak", 0.95),
         ("gamma", 0.98),
         ("critic_lr", 0.001),
         ("actor_lr", 0.001),
         ("random_eps", 0.3),
         ("noise_eps", 0.2),
-    ] {
-        hp.insert(k, v);
-    }
-    hp
+    ]
+    .into_iter()
+    .collect()
 }
 
 impl Default for SphereConfig {
