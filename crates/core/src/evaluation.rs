@@ -77,13 +77,19 @@ pub struct Evaluation {
 impl Evaluation {
     /// A failed evaluation of `candidate` on `seeds` that trained nothing, with its reason.
     pub fn failed(candidate: &crate::Candidate, seeds: &[u64], reason: String) -> Self {
+        Self::untrained(candidate, seeds, EvalStatus::Failed { reason })
+    }
+
+    /// The record of `candidate` on `seeds` with `status`, before any result: nothing
+    /// trained, the worst fitness.
+    pub fn untrained(candidate: &crate::Candidate, seeds: &[u64], status: EvalStatus) -> Self {
         Evaluation {
             schema: EVALUATION_SCHEMA,
             index: candidate.index,
             genome: candidate.genome.clone(),
             hyperparams: candidate.hyperparams.clone(),
             seeds: seeds.to_vec(),
-            status: EvalStatus::Failed { reason },
+            status,
             cached_of: None,
             fitness: f64::NEG_INFINITY,
             epochs_to_target: None,

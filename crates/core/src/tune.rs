@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use crate::seeds::evaluation_seeds;
 use crate::{
     fitness_serde, Candidate, EvalStatus, Evaluation, Executor, Fitness, Objective, Optimizer,
-    OptimizerError, Outcome, Scored, SeedRun, TuneRecorder, EVALUATION_SCHEMA,
+    OptimizerError, Outcome, Scored, SeedRun, TuneRecorder,
 };
 
 /// Version of the `state.json` and `best.json` layouts (documented in `docs/results.md`).
@@ -322,19 +322,9 @@ impl Evaluator<'_> {
             })
             .collect();
         let mut record = Evaluation {
-            schema: EVALUATION_SCHEMA,
-            index: candidate.index,
-            genome: candidate.genome.clone(),
-            hyperparams: candidate.hyperparams.clone(),
-            seeds: seeds.to_vec(),
-            status: EvalStatus::Ok,
-            cached_of: None,
-            fitness: f64::NEG_INFINITY,
-            epochs_to_target: None,
             epochs_trained,
             runs,
-            value: None,
-            wall_s: 0.0,
+            ..Evaluation::untrained(candidate, seeds, EvalStatus::Ok)
         };
         if let Some(reason) = failure {
             record.status = EvalStatus::Failed { reason };
@@ -554,12 +544,10 @@ impl Tuner {
                 .map_or(true, |e| e.has_measured_fitness())
         };
         summary.best = self.optimizer.best().filter(measured).or_else(|| {
+            // The first of the fittest, as the optimizers keep their best.
             done.values()
                 .filter(|e| e.has_measured_fitness())
-                .fold(None::<&Evaluation>, |best, e| match best {
-                    Some(b) if b.fitness >= e.fitness => Some(b),
-                    _ => Some(e),
-                })
+                .min_by(|a, b| b.fitness.total_cmp(&a.fitness))
                 .map(|e| Scored {
                     index: e.index,
                     genome: e.genome.clone(),
