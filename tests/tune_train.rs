@@ -220,28 +220,19 @@ agent = { type = "ddpg_her", hidden = [16], batch_size = 32, n_batches = 4 }
         "train/ddpg_her/point_reach/seed-{seed}/progress.csv"
     )))
     .unwrap();
-    let success: Vec<f64> = csv
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').nth(5).unwrap().parse().unwrap())
-        .collect();
-    let recorded: Vec<f64> = record["runs"][0]["success"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect();
-    assert_eq!(success, recorded);
-    let returns: Vec<f64> = csv
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').nth(6).unwrap().parse().unwrap())
-        .collect();
-    let recorded: Vec<f64> = record["runs"][0]["return"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect();
-    assert_eq!(returns, recorded);
+    // progress.csv's success and return columns against the record's per-epoch curves.
+    for (column, curve) in [(5, "success"), (6, "return")] {
+        let trained: Vec<f64> = csv
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(column).unwrap().parse().unwrap())
+            .collect();
+        let recorded: Vec<f64> = record["runs"][0][curve]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        assert_eq!(trained, recorded, "{curve}");
+    }
 }
