@@ -115,9 +115,6 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
         plugin("--agent", &args.agent, &args.set, "--set")?;
     task.validate()
         .map_err(|e| InputError(format!("--task-set: {e}")))?;
-    agent
-        .validate()
-        .map_err(|e| InputError(format!("--set: {e}")))?;
     let trainer = Trainer::new(TrainerConfig {
         max_epochs: args.max_epochs,
         stop: args.stop,
@@ -128,15 +125,10 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
         .config
         .validate()
         .map_err(|e| InputError(format!("--max-epochs/--stop: {e}")))?;
-    // What depends on the task (an action scale following its bounds) is checked on a
-    // built env, still before anything is written.
-    let probe = task
-        .build(args.seed)
-        .map_err(|e| InputError(format!("--task {}: {e}", args.task)))?;
-    agent
-        .validate_for(probe.spec())
-        .map_err(|e| InputError(format!("--set: invalid config: {e}")))?;
-    drop(probe);
+    // The agent's fields, and what depends on the task (an action scale following its
+    // bounds, checked on a built env), before anything is written.
+    gadrl_core::check_agent_for_task(task.as_ref(), agent.as_ref())
+        .map_err(|e| InputError(format!("--set/--task: invalid config: {e}")))?;
     let dir = args
         .out
         .join(&args.agent)

@@ -53,7 +53,7 @@ pub use recorder::{write_atomic, DirLock, TuneRecorder};
 pub use search_space::{ParamSpec, Scale, SearchSpace};
 pub use stop::{run_epochs, EpochLimits, EpochRecord, StopRule, TrainOutcome};
 pub use train_objective::TrainObjectiveConfig;
-pub use trainer::{TrainError, Trainer, TrainerConfig};
+pub use trainer::{check_agent_for_task, TrainError, Trainer, TrainerConfig};
 pub use tune::{
     first_difference, BestRecord, CostCounters, TuneError, TuneObserver, TuneSettings, TuneState,
     TuneSummary, Tuner, STATE_SCHEMA,

@@ -67,16 +67,7 @@ impl ObjectiveConfig for TrainObjectiveConfig {
     fn validate(&self, space: &SearchSpace) -> Result<(), ConfigError> {
         ConfigError::count("n_test_episodes", self.n_test_episodes as u64, 1_000_000)?;
         self.task.validate().map_err(|e| e.under("task"))?;
-        self.agent.validate().map_err(|e| e.under("agent"))?;
-        // What depends on the task (an action scale following its bounds) is checked on one
-        // built env, before any evaluation runs.
-        let env = self
-            .task
-            .build(0)
-            .map_err(|e| ConfigError::new("task", e.to_string()))?;
-        self.agent
-            .validate_for(env.spec())
-            .map_err(|e| e.under("agent"))?;
+        crate::check_agent_for_task(self.task.as_ref(), self.agent.as_ref())?;
         // Every key of the space must name a field of the agent, and both ends of its range
         // must be values the agent accepts (every range is an interval, so every value in
         // between is then accepted too).

@@ -46,6 +46,19 @@ impl TrainerConfig {
     }
 }
 
+/// Checks `agent` for `task` before anything runs: its own fields, then what depends on the
+/// task (e.g. an action scale following its bounds), on one env built for the check.
+pub fn check_agent_for_task(
+    task: &dyn EnvConfig,
+    agent: &dyn AgentConfig,
+) -> Result<(), ConfigError> {
+    agent.validate().map_err(|e| e.under("agent"))?;
+    let env = task
+        .build(0)
+        .map_err(|e| ConfigError::new("task", e.to_string()))?;
+    agent.validate_for(env.spec()).map_err(|e| e.under("agent"))
+}
+
 /// Why a training run stopped without an outcome.
 #[derive(Debug, thiserror::Error)]
 pub enum TrainError {

@@ -21,7 +21,7 @@ use crate::update::{Networks, Scratch, UpdateSettings, UpdateStats};
 
 /// What an epoch reports (means over its updates, before each step): the critic's mean
 /// squared TD error, the actor's loss, the critic's mean Q of the sampled transitions.
-pub const DIAGNOSTICS: [&str; 3] = ["critic_loss", "actor_loss", "q_mean"];
+pub const DIAGNOSTICS: [&str; 3] = UpdateStats::NAMES;
 
 /// The `format` field of a saved agent (layout in docs/results.md).
 pub const SAVE_FORMAT: &str = "gadrl-ddpg/1";
@@ -357,7 +357,7 @@ impl<V: Variant> Agent for DdpgAgent<V> {
             self.store_episodes(envs);
             for _ in 0..self.config.n_batches {
                 let u = self.train_batch(envs)?;
-                for (sum, v) in sums.iter_mut().zip([u.critic_loss, u.actor_loss, u.q_mean]) {
+                for (sum, v) in sums.iter_mut().zip(u.values()) {
                     *sum += f64::from(v);
                 }
                 stats.gradient_steps += 1;

@@ -50,6 +50,16 @@ pub struct UpdateStats {
     pub q_mean: f32,
 }
 
+impl UpdateStats {
+    /// The names an epoch reports these under, in the order of [`UpdateStats::values`].
+    pub const NAMES: [&'static str; 3] = ["critic_loss", "actor_loss", "q_mean"];
+
+    /// The values, in the order of [`UpdateStats::NAMES`].
+    pub fn values(&self) -> [f32; 3] {
+        [self.critic_loss, self.actor_loss, self.q_mean]
+    }
+}
+
 /// Scratch buffers reused across updates: the normalised batch, and one part for each of
 /// the two gradient computations, which may run side by side.
 #[derive(Debug, Default)]
