@@ -102,6 +102,13 @@ pub trait Env: Send {
     /// Applies one action (clipped to the action bounds by the task).
     fn step(&mut self, action: &[f32]) -> Result<Step, EnvError>;
 
+    /// [`Env::step`] into a reused `out` (rollouts call this every step): a task that
+    /// overrides it writes into `out`'s buffers and allocates nothing.
+    fn step_into(&mut self, action: &[f32], out: &mut Step) -> Result<(), EnvError> {
+        *out = self.step(action)?;
+        Ok(())
+    }
+
     /// The reward the task would give for reaching `achieved` when `desired` was asked for.
     fn compute_reward(&self, achieved: &[f32], desired: &[f32]) -> f32;
 

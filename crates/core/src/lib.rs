@@ -2,7 +2,8 @@
 //!
 //! The concepts:
 //! - [`Env`] / [`EnvSpec`] / [`Obs`] / [`Step`]: goal-conditioned episodic environments, built
-//!   from an [`EnvConfig`] plugin; [`VecEnv`] steps several together.
+//!   from an [`EnvConfig`] plugin; [`VecEnv`] steps several together and a [`Rollout`]
+//!   steps them into packed, reused buffers (the acting loop every agent shares).
 //! - [`Agent`] / [`AgentConfig`] / [`EpochPlan`]: learners that run one epoch of their own kind
 //!   of learning at a time.
 //! - [`Hyperparams`]: dotted key paths with values, applied to any serialisable config.
@@ -27,6 +28,7 @@ mod hyperparams;
 mod objective;
 mod optimizer;
 mod recorder;
+pub mod rollout;
 mod search_space;
 pub mod seeds;
 mod stop;
@@ -50,6 +52,7 @@ pub use optimizer::{
     Candidate, Optimizer, OptimizerConfig, OptimizerContext, OptimizerError, Scored,
 };
 pub use recorder::{write_atomic, DirLock, TuneRecorder};
+pub use rollout::{ObsBatch, Reset, Rollout, StepBatch};
 pub use search_space::{ParamSpec, Scale, SearchSpace};
 pub use stop::{run_epochs, EpochLimits, EpochRecord, StopRule, TrainOutcome};
 pub use train_objective::TrainObjectiveConfig;

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use gadrl_core::{
     write_atomic, ActMode, Agent, AgentConfig, AgentError, ConfigError, EnvSpec, EpochPlan,
-    EpochStats, Obs, VecEnv,
+    EpochStats, Obs, Reset, Rollout, VecEnv,
 };
 use gadrl_nn::{
     heads, pack_rows_into, Adam, AdamSettings, HeadWorkspace, Mlp, MlpSnapshot, Normalizer,
@@ -15,7 +15,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::config::{DdpgConfig, NoHer, Variant, WithHer};
+use crate::config::{CheckedDdpg, DdpgConfig, NoHer, Variant, WithHer};
 use crate::replay::{Episode, EpisodeReplay, EpisodeShape, Transitions};
 use crate::update::{Networks, Scratch, UpdateSettings, UpdateStats};
 
@@ -37,6 +37,7 @@ pub struct DdpgAgent<V: Variant> {
     rng: ChaCha8Rng,
     scratch: Scratch,
     act: ActScratch,
+    rollout: Rollout,
     batch: Transitions,
     episodes: Vec<Episode>,
 }
@@ -44,8 +45,6 @@ pub struct DdpgAgent<V: Variant> {
 /// Buffers of the acting path, reused every step.
 #[derive(Debug, Clone, Default)]
 struct ActScratch {
-    obs: Vec<f32>,
-    goals: Vec<f32>,
     o_n: Vec<f32>,
     g_n: Vec<f32>,
     input: Vec<f32>,
@@ -78,16 +77,16 @@ fn standard_normal(rng: &mut impl Rng) -> f32 {
 }
 
 impl<V: Variant> DdpgAgent<V> {
-    /// A fresh agent for a task of `spec`, initialised from `seed`.
+    /// A fresh agent for a task of `spec`, initialised from `seed`: checks `config`
+    /// ([`DdpgConfig::check`]) and builds from it.
     pub fn new(config: &DdpgConfig<V>, spec: &EnvSpec, seed: u64) -> Result<Self, AgentError> {
-        config.validate()?;
-        let max_u = config.resolved_max_u(spec)?;
+        Ok(Self::build(config.check(spec)?, seed))
+    }
+
+    /// A fresh agent from a checked config, initialised from `seed`.
+    pub fn build(checked: CheckedDdpg<V>, seed: u64) -> Self {
+        let (config, spec, max_u) = (checked.config(), checked.spec(), checked.max_u());
         let (od, gd, ad) = (spec.obs_dim, spec.goal_dim, spec.action_dim);
-        if ad == 0 || spec.max_episode_steps == 0 {
-            return Err(
-                ConfigError::new("", "the task needs actions and at least one step").into(),
-            );
-        }
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let dev = gadrl_nn::Device::seed_from_u64(seed);
         let layers = |input: usize, output: usize| {
@@ -122,7 +121,7 @@ impl<V: Variant> DdpgAgent<V> {
             goal: gd,
             action: ad,
         };
-        Ok(Self {
+        Self {
             settings: UpdateSettings {
                 gamma: config.gamma as f32,
                 clip_return: config.effective_clip_return() as f32,
@@ -137,9 +136,10 @@ impl<V: Variant> DdpgAgent<V> {
             rng,
             scratch: Scratch::default(),
             act: ActScratch::default(),
+            rollout: Rollout::new(),
             batch: Transitions::default(),
             episodes: vec![Episode::default(); config.episodes_per_cycle()],
-        })
+        }
     }
 
     /// The networks (for inspection and tests).
@@ -170,20 +170,24 @@ impl<V: Variant> DdpgAgent<V> {
         rows: usize,
     ) -> Result<Vec<f32>, AgentError> {
         let mut scratch = ActScratch::default();
-        scratch.obs.extend_from_slice(obs);
-        scratch.goals.extend_from_slice(goals);
-        self.policy(&mut scratch, rows)?;
+        self.policy(obs, goals, rows, &mut scratch)?;
         Ok(scratch.actions)
     }
 
-    /// Greedy actions for the rows packed in `s.obs` and `s.goals`, into `s.actions`,
-    /// reusing the scratch buffers (the rollout calls this every step).
-    fn policy(&self, s: &mut ActScratch, rows: usize) -> Result<(), AgentError> {
+    /// Greedy actions for packed rows of observations and goals, into `s.actions`, reusing
+    /// the scratch buffers (the rollout calls this every step).
+    fn policy(
+        &self,
+        obs: &[f32],
+        goals: &[f32],
+        rows: usize,
+        s: &mut ActScratch,
+    ) -> Result<(), AgentError> {
         let (od, gd) = (self.spec.obs_dim, self.spec.goal_dim);
-        s.o_n.resize(s.obs.len(), 0.0);
-        s.g_n.resize(s.goals.len(), 0.0);
-        self.nets.o_norm.normalize_into(&s.obs, &mut s.o_n);
-        self.nets.g_norm.normalize_into(&s.goals, &mut s.g_n);
+        s.o_n.resize(obs.len(), 0.0);
+        s.g_n.resize(goals.len(), 0.0);
+        self.nets.o_norm.normalize_into(obs, &mut s.o_n);
+        self.nets.g_norm.normalize_into(goals, &mut s.g_n);
         pack_rows_into(&mut s.input, &[(&s.o_n, od), (&s.g_n, gd)], rows);
         heads::deterministic_action_into(
             &self.nets.actor,
@@ -213,63 +217,65 @@ impl<V: Variant> DdpgAgent<V> {
 
     /// Collects `rollout_batch_size` episodes of exactly T exploring steps.
     fn rollout(&mut self, envs: &mut VecEnv) -> Result<u64, AgentError> {
-        let (od, gd, ad) = (self.spec.obs_dim, self.spec.goal_dim, self.spec.action_dim);
+        let mut rollout = std::mem::take(&mut self.rollout);
+        let collected = self.rollout_into(envs, &mut rollout);
+        self.rollout = rollout;
+        collected
+    }
+
+    fn rollout_into(
+        &mut self,
+        envs: &mut VecEnv,
+        rollout: &mut Rollout,
+    ) -> Result<u64, AgentError> {
+        let ad = self.spec.action_dim;
         let t_max = self.spec.max_episode_steps;
+        let mut act = std::mem::take(&mut self.act);
         let mut done = 0;
         let mut steps = 0u64;
         while done < self.episodes.len() {
             let m = (self.episodes.len() - done).min(envs.len());
-            let mut current: Vec<Obs> = Vec::with_capacity(m);
-            for (i, env) in envs.envs_mut()[..m].iter_mut().enumerate() {
-                let obs = env.reset(None)?;
-                let ep = &mut self.episodes[done + i];
+            rollout.start(envs, m)?;
+            for (i, ep) in self.episodes[done..done + m].iter_mut().enumerate() {
                 ep.clear();
-                ep.obs.extend_from_slice(&obs.observation);
-                ep.achieved.extend_from_slice(&obs.achieved_goal);
-                current.push(obs);
+                ep.obs.extend_from_slice(rollout.current().observation(i));
+                ep.achieved
+                    .extend_from_slice(rollout.current().achieved_goal(i));
             }
             for _ in 0..t_max {
-                let mut act = std::mem::take(&mut self.act);
-                act.obs.clear();
-                act.goals.clear();
-                for c in &current {
-                    act.obs.extend_from_slice(&c.observation);
-                    act.goals.extend_from_slice(&c.desired_goal);
+                let now = rollout.current();
+                let policy = self.policy(&now.observation, &now.desired_goal, m, &mut act);
+                if let Err(e) = policy {
+                    self.act = act;
+                    return Err(e);
                 }
-                let policy = self.policy(&mut act, m);
-                let u = &mut act.actions;
-                if policy.is_ok() {
-                    for row in u.chunks_exact_mut(ad) {
-                        self.explore(row);
-                    }
+                for row in act.actions.chunks_exact_mut(ad) {
+                    self.explore(row);
                 }
-                self.act = act;
-                policy?;
-                let u = &self.act.actions;
-                for (i, env) in envs.envs_mut()[..m].iter_mut().enumerate() {
-                    let action = &u[i * ad..(i + 1) * ad];
-                    let step = env.step(action)?;
-                    let ep = &mut self.episodes[done + i];
-                    ep.goals.extend_from_slice(&current[i].desired_goal);
-                    ep.actions.extend_from_slice(action);
-                    ep.obs.extend_from_slice(&step.obs.observation);
-                    ep.achieved.extend_from_slice(&step.obs.achieved_goal);
-                    let early = step.terminated && ep.actions.len() < t_max * ad;
-                    if early {
+                rollout.actions_mut().copy_from_slice(&act.actions);
+                for (i, ep) in self.episodes[done..done + m].iter_mut().enumerate() {
+                    ep.goals
+                        .extend_from_slice(rollout.current().desired_goal(i));
+                    ep.actions
+                        .extend_from_slice(&act.actions[i * ad..(i + 1) * ad]);
+                }
+                let step = rollout.step(envs, Reset::Never)?;
+                for (i, ep) in self.episodes[done..done + m].iter_mut().enumerate() {
+                    ep.obs.extend_from_slice(step.next.observation(i));
+                    ep.achieved.extend_from_slice(step.next.achieved_goal(i));
+                    if step.terminated[i] && ep.actions.len() < t_max * ad {
+                        self.act = act;
                         return Err(AgentError::EpisodeLength {
                             agent: V::NAME,
                             steps: t_max,
                         });
                     }
-                    current[i] = step.obs;
                 }
                 steps += m as u64;
             }
-            debug_assert!(self.episodes[done..done + m]
-                .iter()
-                .all(|e| e.obs.len() == (t_max + 1) * od && e.goals.len() == t_max * gd));
             done += m;
         }
+        self.act = act;
         Ok(steps)
     }
 
@@ -313,18 +319,14 @@ impl<V: Variant> DdpgAgent<V> {
                 &b.rewards,
                 &mut self.scratch,
             )
-            .map_err(AgentError::Diverged)
+            .map_err(AgentError::from)
     }
 }
 
 impl<V: Variant> Agent for DdpgAgent<V> {
     fn act(&mut self, obs: &Obs, mode: ActMode, action: &mut [f32]) -> Result<(), AgentError> {
         let mut act = std::mem::take(&mut self.act);
-        act.obs.clear();
-        act.obs.extend_from_slice(&obs.observation);
-        act.goals.clear();
-        act.goals.extend_from_slice(&obs.desired_goal);
-        let policy = self.policy(&mut act, 1);
+        let policy = self.policy(&obs.observation, &obs.desired_goal, 1, &mut act);
         let fits = act.actions.len() == action.len();
         if fits {
             action.copy_from_slice(&act.actions);
@@ -424,7 +426,7 @@ impl<V: Variant> Agent for DdpgAgent<V> {
             )));
         }
         let shape = |e: gadrl_nn::NnError| unfit(e.to_string());
-        let mut fresh = Self::new(&saved.config, &self.spec, 0)?;
+        let mut fresh = Self::build(saved.config.check(&self.spec)?, 0);
         fresh.nets.actor.restore(&saved.actor).map_err(shape)?;
         fresh.nets.critic.restore(&saved.critic).map_err(shape)?;
         fresh
@@ -450,7 +452,7 @@ macro_rules! register_agent_type {
         #[typetag::serde(name = $name)]
         impl AgentConfig for DdpgConfig<$variant> {
             fn build(&self, spec: &EnvSpec, seed: u64) -> Result<Box<dyn Agent>, AgentError> {
-                Ok(Box::new(DdpgAgent::new(self, spec, seed)?))
+                Ok(Box::new(DdpgAgent::build(self.check(spec)?, seed)))
             }
             fn n_envs(&self) -> usize {
                 self.episodes_per_cycle()
@@ -465,7 +467,7 @@ macro_rules! register_agent_type {
                 DdpgConfig::validate(self)
             }
             fn validate_for(&self, spec: &EnvSpec) -> Result<(), ConfigError> {
-                self.resolved_max_u(spec).map(|_| ())
+                self.check(spec).map(drop)
             }
         }
     };

@@ -213,6 +213,24 @@ impl<V: Variant> DdpgConfig<V> {
         }
     }
 
+    /// Checks every field and what depends on the task, once: the checked config is what an
+    /// agent is built from ([`crate::DdpgAgent::build`]).
+    pub fn check(&self, spec: &gadrl_core::EnvSpec) -> Result<CheckedDdpg<V>, ConfigError> {
+        self.validate()?;
+        let max_u = self.resolved_max_u(spec)?;
+        if spec.action_dim == 0 || spec.max_episode_steps == 0 {
+            return Err(ConfigError::new(
+                "",
+                format!("{} needs actions and at least one step", V::NAME),
+            ));
+        }
+        Ok(CheckedDdpg {
+            config: self.clone(),
+            spec: spec.clone(),
+            max_u,
+        })
+    }
+
     /// Checks every field; the error names the field.
     pub fn validate(&self) -> Result<(), ConfigError> {
         let unit = |key: &str, v: f64| {
@@ -324,3 +342,29 @@ pub const MAX_WIDTH: usize = 1 << 16;
 pub type DdpgHerConfig = DdpgConfig<WithHer>;
 /// The `ddpg` agent type (no HER).
 pub type PlainDdpgConfig = DdpgConfig<NoHer>;
+
+/// A [`DdpgConfig`] checked against a task by [`DdpgConfig::check`]: every field valid and the
+/// action scale resolved. Only `check` makes one, so an agent built from it never checks again.
+#[derive(Debug, Clone)]
+pub struct CheckedDdpg<V: Variant> {
+    config: DdpgConfig<V>,
+    spec: gadrl_core::EnvSpec,
+    max_u: f64,
+}
+
+impl<V: Variant> CheckedDdpg<V> {
+    /// The config.
+    pub fn config(&self) -> &DdpgConfig<V> {
+        &self.config
+    }
+
+    /// The task it was checked against.
+    pub fn spec(&self) -> &gadrl_core::EnvSpec {
+        &self.spec
+    }
+
+    /// The actor's action scale on this task.
+    pub fn max_u(&self) -> f64 {
+        self.max_u
+    }
+}

@@ -14,9 +14,11 @@ pub mod update;
 
 pub use agent::{DdpgAgent, DIAGNOSTICS, SAVE_FORMAT};
 pub use config::{
-    DdpgConfig, DdpgHerConfig, HerConfig, HerStrategy, NoHer, PlainDdpgConfig, Variant, WithHer,
+    CheckedDdpg, DdpgConfig, DdpgHerConfig, HerConfig, HerStrategy, NoHer, PlainDdpgConfig,
+    Variant, WithHer,
 };
 pub use replay::{Episode, EpisodeReplay, EpisodeShape, Transitions};
+pub use update::UpdateError;
 
 /// The agent types this crate registers.
 pub fn plugin_names() -> &'static [&'static str] {

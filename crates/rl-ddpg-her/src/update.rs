@@ -2,9 +2,42 @@
 //! loss, actor loss, both Adam steps (gradients of both computed before either is applied,
 //! as baselines does).
 
+use gadrl_core::AgentError;
 use gadrl_nn::{
     heads, join_halves, pack_rows_into, Adam, HalvesWorkspace, HeadWorkspace, Mlp, Normalizer,
 };
+
+/// Why an update failed: a quantity became non-finite (the run diverged), or the networks
+/// were given inputs of the wrong shape.
+#[derive(Debug, thiserror::Error)]
+pub enum UpdateError {
+    /// A loss is NaN or infinite.
+    #[error("losses not finite (critic {critic}, actor {actor})")]
+    Losses {
+        /// The critic's loss.
+        critic: f32,
+        /// The actor's loss.
+        actor: f32,
+    },
+    /// A critic target is NaN or infinite.
+    #[error("critic target is not finite")]
+    Target,
+    /// A weight is NaN or infinite after the Adam step (a non-finite gradient).
+    #[error("weights not finite after the Adam step")]
+    Weights,
+    /// Inputs of the wrong shape.
+    #[error(transparent)]
+    Shape(#[from] gadrl_nn::NnError),
+}
+
+impl From<UpdateError> for AgentError {
+    fn from(e: UpdateError) -> Self {
+        match e {
+            UpdateError::Shape(e) => AgentError::Internal(Box::new(e)),
+            diverged => AgentError::Diverged(diverged.to_string()),
+        }
+    }
+}
 
 /// The networks and optimiser states one update changes or reads.
 pub struct Networks {
@@ -178,7 +211,7 @@ impl Networks {
         actions: &[f32],
         rewards: &[f32],
         scratch: &mut Scratch,
-    ) -> Result<UpdateStats, String> {
+    ) -> Result<UpdateStats, UpdateError> {
         // Normalised inputs.
         scratch.o_n.resize(obs.len(), 0.0);
         scratch.o2_n.resize(next_obs.len(), 0.0);
@@ -215,9 +248,10 @@ impl Networks {
         );
         let (critic_loss, actor_loss) = (critic_loss?, actor_loss?);
         if !critic_loss.is_finite() || !actor_loss.is_finite() {
-            return Err(format!(
-                "losses not finite (critic {critic_loss}, actor {actor_loss})"
-            ));
+            return Err(UpdateError::Losses {
+                critic: critic_loss,
+                actor: actor_loss,
+            });
         }
 
         // Both Adam steps, from gradients taken before either network changed.
@@ -227,7 +261,7 @@ impl Networks {
         net.update_params(|p| adam.step(p, g));
         if !self.critic.is_finite() || !self.actor.is_finite() {
             // A non-finite gradient with finite losses shows up here, one step later.
-            return Err("weights not finite after the Adam step".into());
+            return Err(UpdateError::Weights);
         }
         Ok(UpdateStats {
             critic_loss,
@@ -244,14 +278,13 @@ impl Networks {
         b: &Batch<'_>,
         sc: &mut CriticScratch,
         hw: &mut HeadWorkspace,
-    ) -> Result<f32, String> {
+    ) -> Result<f32, UpdateError> {
         let n = b.rewards.len();
         let (od, gd) = (self.o_norm.dim(), self.g_norm.dim());
         let ad = b.actions.len() / n.max(1);
-        self.critic_targets_into(s, b.o2_n, b.g_n, b.rewards, sc, hw)
-            .map_err(|e| e.to_string())?;
+        self.critic_targets_into(s, b.o2_n, b.g_n, b.rewards, sc, hw)?;
         if sc.targets.iter().any(|v| !v.is_finite()) {
-            return Err("critic target is not finite".into());
+            return Err(UpdateError::Target);
         }
         if sc.grads.is_empty() {
             sc.grads = self.critic.zeros_like_params();
@@ -268,7 +301,7 @@ impl Networks {
             &mut sc.grads,
             hw,
         )
-        .map_err(|e| e.to_string())
+        .map_err(UpdateError::from)
     }
 
     /// The gradient of the actor loss −mean Q(o, g, π(o, g)) + action_l2·mean((π/max_u)²)
@@ -279,7 +312,7 @@ impl Networks {
         b: &Batch<'_>,
         sc: &mut ActorScratch,
         heads: &mut HeadWorkspace,
-    ) -> Result<f32, String> {
+    ) -> Result<f32, UpdateError> {
         let n = b.rewards.len();
         let (od, gd) = (self.o_norm.dim(), self.g_norm.dim());
         if sc.grads.is_empty() {
@@ -295,7 +328,7 @@ impl Networks {
             &mut sc.grads,
             heads,
         )
-        .map_err(|e| e.to_string())
+        .map_err(UpdateError::from)
     }
 
     /// `target ← polyak·target + (1 − polyak)·main` for actor and critic.

@@ -44,6 +44,15 @@ impl Episode {
         Ok(clip_action(spec, action))
     }
 
+    /// Checks that an episode runs and that `action` fits `spec` (the allocation-free form of
+    /// [`Episode::action`]; clip with [`clip_component`]).
+    pub fn check(&self, spec: &EnvSpec, action: &[f32]) -> Result<(), EnvError> {
+        if !self.running {
+            return Err(EnvError::NotRunning);
+        }
+        check_action(spec, action)
+    }
+
     /// Counts one step; returns whether the episode is now truncated (T = the spec's
     /// `max_episode_steps` steps taken), which ends it.
     pub fn advance(&mut self, spec: &EnvSpec) -> bool {
@@ -64,6 +73,11 @@ impl Episode {
     pub fn is_running(&self) -> bool {
         self.running
     }
+}
+
+/// Component `i` of an action clipped to `spec`'s bounds.
+pub fn clip_component(spec: &EnvSpec, i: usize, a: f32) -> f32 {
+    a.clamp(spec.action_low[i], spec.action_high[i])
 }
 
 /// `action` clipped component-wise to `spec`'s action bounds.

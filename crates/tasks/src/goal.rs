@@ -118,6 +118,14 @@ impl GoalRule {
         is_success(self.metric.gap(achieved, desired), self.threshold)
     }
 
+    /// Fills `out`'s reward, success and flags from the observation already in `out.obs`.
+    pub fn finish_step(&self, out: &mut Step, terminated: bool, truncated: bool) {
+        out.reward = self.reward(&out.obs.achieved_goal, &out.obs.desired_goal);
+        out.is_success = self.is_success(&out.obs.achieved_goal, &out.obs.desired_goal);
+        out.terminated = terminated;
+        out.truncated = truncated;
+    }
+
     /// The step result for arriving at `obs`: reward and success from its goals.
     pub fn step(&self, obs: Obs, terminated: bool, truncated: bool) -> Step {
         Step {

@@ -25,7 +25,7 @@ pub mod point_reach;
 
 pub use aubo_reach::{AuboReach, AuboReachConfig};
 pub use aubo_reach_random::{AuboReachRandom, AuboReachRandomConfig};
-pub use episode::Episode;
+pub use episode::{clip_component, Episode};
 pub use fetch::FetchKind;
 pub use goal::{GoalMetric, GoalRule};
 pub use point_reach::{PointReach, PointReachConfig};

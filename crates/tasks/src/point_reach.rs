@@ -4,7 +4,7 @@ use gadrl_core::{ConfigError, Env, EnvConfig, EnvError, EnvSpec, Obs, RewardKind
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::episode::Episode;
+use crate::episode::{clip_component, Episode};
 use crate::expert::straight_to_goal;
 use crate::goal::GoalRule;
 
@@ -121,13 +121,27 @@ impl Env for PointReach {
     }
 
     fn step(&mut self, action: &[f32]) -> Result<Step, EnvError> {
-        let action = self.episode.action(&self.spec, action)?;
-        for (p, a) in self.pos.iter_mut().zip(&action) {
-            *p += STEP_SCALE * a;
+        let mut out = Step::default();
+        self.step_into(action, &mut out)?;
+        Ok(out)
+    }
+
+    fn step_into(&mut self, action: &[f32], out: &mut Step) -> Result<(), EnvError> {
+        self.episode.check(&self.spec, action)?;
+        for (i, (p, &a)) in self.pos.iter_mut().zip(action).enumerate() {
+            *p += STEP_SCALE * clip_component(&self.spec, i, a);
         }
         let truncated = self.episode.advance(&self.spec);
-        let obs = self.obs();
-        Ok(self.rule.step(obs, false, truncated))
+        for (buf, src) in [
+            (&mut out.obs.observation, &self.pos),
+            (&mut out.obs.achieved_goal, &self.pos),
+            (&mut out.obs.desired_goal, &self.goal),
+        ] {
+            buf.clear();
+            buf.extend_from_slice(src);
+        }
+        self.rule.finish_step(out, false, truncated);
+        Ok(())
     }
 
     fn compute_reward(&self, achieved: &[f32], desired: &[f32]) -> f32 {
