@@ -44,12 +44,11 @@ pub fn log_prob_gradients(
 /// A sample `mean + exp(log_std)·ε`, ε standard normal (Box–Muller), into `out`.
 pub fn sample(mean: &[f32], log_std: &[f32], rng: &mut impl Rng, out: &mut Vec<f32>) {
     out.clear();
-    out.extend(mean.iter().zip(log_std).map(|(&m, &s)| {
-        let u1: f64 = 1.0 - rng.gen::<f64>();
-        let u2: f64 = rng.gen();
-        let eps = ((-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()) as f32;
-        m + s.exp() * eps
-    }));
+    out.extend(
+        mean.iter()
+            .zip(log_std)
+            .map(|(&m, &s)| m + s.exp() * crate::standard_normal(rng)),
+    );
 }
 
 #[cfg(test)]

@@ -8,7 +8,7 @@ use dfdx::prelude::*;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::{Device, NnError};
+use crate::{Device, Init, NnError};
 
 /// A batch of row vectors without a gradient tape.
 pub type Batch = Tensor<(usize, usize), f32, Device>;
@@ -62,12 +62,23 @@ pub struct MlpSnapshot {
 impl Mlp {
     /// Xavier-uniform weights (U(±√(6/(fan_in+fan_out)))) and zero biases, from `rng`.
     pub fn new(dev: &Device, sizes: &[usize], activation: Activation, rng: &mut impl Rng) -> Self {
+        Self::with_init(dev, sizes, activation, Init::Xavier, rng)
+    }
+
+    /// Layers initialised by `init`, from `rng`.
+    pub fn with_init(
+        dev: &Device,
+        sizes: &[usize],
+        activation: Activation,
+        init: Init,
+        rng: &mut impl Rng,
+    ) -> Self {
         let mut host = Vec::new();
-        for pair in sizes.windows(2) {
-            let (i, o) = (pair[0], pair[1]);
-            let a = (6.0 / (i + o) as f32).sqrt();
-            host.push((0..i * o).map(|_| rng.gen_range(-a..=a)).collect());
-            host.push(vec![0.0; o]);
+        let layers = sizes.len().saturating_sub(1);
+        for (l, pair) in sizes.windows(2).enumerate() {
+            let (w, b) = init.layer(pair[0], pair[1], l + 1 == layers, rng);
+            host.push(w);
+            host.push(b);
         }
         Self {
             dev: dev.clone(),

@@ -8,8 +8,8 @@ use gadrl_core::{
     EpochStats, Obs, Reset, Rollout, VecEnv,
 };
 use gadrl_nn::{
-    heads, pack_rows_into, Adam, AdamSettings, HeadWorkspace, Mlp, MlpSnapshot, Normalizer,
-    NormalizerSnapshot,
+    heads, pack_rows_into, standard_normal, Adam, AdamSettings, HeadWorkspace, Mlp, MlpSnapshot,
+    Normalizer, NormalizerSnapshot,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -67,13 +67,6 @@ struct SavedAgent<V: Variant> {
     critic_target: MlpSnapshot,
     o_norm: NormalizerSnapshot,
     g_norm: NormalizerSnapshot,
-}
-
-fn standard_normal(rng: &mut impl Rng) -> f32 {
-    // Box–Muller; 1 − U keeps the logarithm finite.
-    let u1: f64 = 1.0 - rng.gen::<f64>();
-    let u2: f64 = rng.gen();
-    ((-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()) as f32
 }
 
 impl<V: Variant> DdpgAgent<V> {
