@@ -13,6 +13,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub use gadrl_a2c as a2c;
 pub use gadrl_core as core;
 pub use gadrl_ddpg_her as ddpg_her;
 /// The MuJoCo backend (feature `mujoco`).
@@ -20,6 +21,7 @@ pub use gadrl_ddpg_her as ddpg_her;
 pub use gadrl_env_mujoco as env_mujoco;
 pub use gadrl_ga as ga;
 pub use gadrl_nn as nn;
+pub use gadrl_ppo as ppo;
 pub use gadrl_tasks as tasks;
 
 pub mod cli;

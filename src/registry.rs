@@ -165,6 +165,14 @@ fn builtin_plugins() -> Vec<PluginInfo> {
             "DDPG without HER (the baselines preset, her.strategy none)",
             Box::new(gadrl_ddpg_her::PlainDdpgConfig::default()),
         ),
+        agent(
+            "PPO with Stable-Baselines3's defaults (Gaussian policy, GAE, clipped surrogate)",
+            Box::new(gadrl_ppo::PpoConfig::default()),
+        ),
+        agent(
+            "A2C with Stable-Baselines3's defaults (5-step rollouts, RMSprop)",
+            Box::new(gadrl_a2c::A2cConfig::default()),
+        ),
         optimizer(
             "the paper's GA: rank selection, uniform crossover, flip mutation, exact pruning",
             Box::new(gadrl_ga::GaConfig::default()),

@@ -144,7 +144,10 @@ fn list_shows_every_registered_plugin() {
     names.extend(registered::<Box<dyn OptimizerConfig>>());
     names.extend(registered::<Box<dyn Fitness>>());
     names.extend(registered::<Box<dyn ObjectiveConfig>>());
-    assert!(names.len() >= 12, "{names:?}");
+    assert!(names.len() >= 14, "{names:?}");
+    for agent in ["ddpg_her", "ddpg", "ppo", "a2c"] {
+        assert!(names.iter().any(|n| n == agent), "{agent} not registered");
+    }
     for name in names {
         let line = format!("  {name} ");
         assert!(

@@ -202,8 +202,11 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
         );
         for name in &diagnostics {
             line.push(',');
+            // Empty where the epoch measured nothing (an on-policy epoch without an update).
             if let Some((_, v)) = r.diagnostics.iter().find(|(n, _)| n == name) {
-                line.push_str(&v.to_string());
+                if v.is_finite() {
+                    line.push_str(&v.to_string());
+                }
             }
         }
         let line = writeln!(csv, "{line}").and_then(|()| csv.flush());

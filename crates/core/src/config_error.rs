@@ -33,6 +33,64 @@ impl ConfigError {
         }
     }
 
+    /// Checks that `value` lies in `[low, high]` (so it is finite too).
+    pub fn within(path: &str, value: f64, low: f64, high: f64) -> Result<(), ConfigError> {
+        if (low..=high).contains(&value) {
+            Ok(())
+        } else {
+            Err(ConfigError::new(
+                path,
+                format!("must be in [{low}, {high}], got {value}"),
+            ))
+        }
+    }
+
+    /// Checks that `value` is finite and > 0.
+    pub fn positive(path: &str, value: f64) -> Result<(), ConfigError> {
+        if value > 0.0 && value.is_finite() {
+            Ok(())
+        } else {
+            Err(ConfigError::new(
+                path,
+                format!("must be > 0 and finite, got {value}"),
+            ))
+        }
+    }
+
+    /// Checks that `value` is finite and ≥ 0.
+    pub fn non_negative(path: &str, value: f64) -> Result<(), ConfigError> {
+        if value >= 0.0 && value.is_finite() {
+            Ok(())
+        } else {
+            Err(ConfigError::new(
+                path,
+                format!("must be ≥ 0 and finite, got {value}"),
+            ))
+        }
+    }
+
+    /// Checks hidden-layer widths: `1..=max_layers` layers of `1..=max_width` units.
+    pub fn layers(
+        path: &str,
+        hidden: &[usize],
+        max_layers: usize,
+        max_width: usize,
+    ) -> Result<(), ConfigError> {
+        if hidden.is_empty() || hidden.contains(&0) {
+            return Err(ConfigError::new(
+                path,
+                "needs at least one layer, each at least 1 wide",
+            ));
+        }
+        if hidden.len() > max_layers || hidden.iter().any(|&w| w > max_width) {
+            return Err(ConfigError::new(
+                path,
+                format!("at most {max_layers} layers of at most {max_width} units"),
+            ));
+        }
+        Ok(())
+    }
+
     /// The same error with `prefix.` put in front of its path (for nested configs).
     pub fn under(mut self, prefix: &str) -> Self {
         self.path = if self.path.is_empty() {

@@ -15,6 +15,7 @@
 //! slow x86 arithmetic down many times.
 #![warn(missing_docs)]
 
+mod actor_critic;
 mod adam;
 pub mod clip;
 pub mod denormals;
@@ -24,10 +25,16 @@ mod init;
 mod mlp;
 pub mod native;
 mod normalizer;
+pub mod on_policy;
+pub mod on_policy_agent;
 mod rmsprop;
 mod rows;
 pub mod schedule;
 
+pub use actor_critic::{
+    ActorCritic, ActorCriticShape, ActorCriticSnapshot, ActorCriticWorkspace, NonFinite,
+    PartsOptimizer, StepRule,
+};
 pub use adam::{Adam, AdamSettings};
 pub use denormals::FlushDenormals;
 pub use heads::HeadWorkspace;
@@ -35,6 +42,8 @@ pub use init::{standard_normal, Init};
 pub use mlp::{Activation, Batch, Mlp, MlpSnapshot, Tracked};
 pub use native::{Trace, Workspace};
 pub use normalizer::{Normalizer, NormalizerSnapshot};
+pub use on_policy::{Collected, OnPolicyBuffer, OnPolicyRollout};
+pub use on_policy_agent::{OnPolicyAgent, OnPolicyUpdate, RolloutSettings, UpdateReport};
 pub use rmsprop::{Rmsprop, RmspropSettings};
 pub use rows::{pack_rows, pack_rows_into};
 pub use schedule::{join_halves, HalvesWorkspace};

@@ -72,6 +72,7 @@ fn bench(c: &mut Criterion) {
     let mut nets = networks(&mut rng);
     let s = UpdateSettings {
         gamma: 0.98,
+        clip_target: true,
         clip_return: 50.0,
         max_u: 1.0,
         action_l2: 1.0,

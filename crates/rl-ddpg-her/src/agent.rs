@@ -1,5 +1,8 @@
-//! The DDPG(+HER) agent: rollouts with Gaussian noise and random actions, episode storage,
-//! the normaliser update, `n_batches` updates and one target update per cycle; save/load.
+//! The DDPG(+HER) agent: rollouts with Gaussian noise and random actions, and one of two
+//! epoch schedules — `cycles` (baselines: episode storage, the normaliser update, `n_batches`
+//! updates and one target update per cycle) or `steps` (SB3: one env step at a time, each
+//! transition stored as it happens, updates every `train_freq` steps after a random warm-up,
+//! a target update after each); save/load.
 
 use std::path::Path;
 
@@ -15,8 +18,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::config::{CheckedDdpg, DdpgConfig, NoHer, Variant, WithHer};
+use crate::config::{CheckedDdpg, DdpgConfig, NoHer, Schedule, Variant, WithHer};
 use crate::replay::{Episode, EpisodeReplay, EpisodeShape, Transitions};
+use crate::transition_replay::TransitionReplay;
 use crate::update::{Networks, Scratch, UpdateSettings, UpdateStats};
 
 /// What an epoch reports (means over its updates, before each step): the critic's mean
@@ -34,6 +38,11 @@ pub struct DdpgAgent<V: Variant> {
     settings: UpdateSettings,
     replay: EpisodeReplay,
     recent: EpisodeReplay,
+    /// The `steps` schedule's buffer.
+    transitions: TransitionReplay,
+    /// Env steps the `steps` schedule has taken, over all epochs (for the warm-up and
+    /// `train_freq`).
+    steps_taken: u64,
     rng: ChaCha8Rng,
     scratch: Scratch,
     act: ActScratch,
@@ -50,6 +59,35 @@ struct ActScratch {
     input: Vec<f32>,
     actions: Vec<f32>,
     heads: HeadWorkspace,
+    /// The observation and goal a `steps` transition starts from.
+    obs_t: Vec<f32>,
+    goal_t: Vec<f32>,
+}
+
+/// Sums of an epoch's update diagnostics.
+#[derive(Debug, Clone, Copy, Default)]
+struct UpdateMeans {
+    sums: [f64; DIAGNOSTICS.len()],
+    updates: u64,
+}
+
+impl UpdateMeans {
+    fn add(&mut self, u: &UpdateStats) {
+        for (sum, v) in self.sums.iter_mut().zip(u.values()) {
+            *sum += f64::from(v);
+        }
+        self.updates += 1;
+    }
+
+    /// The means under their names (0 without updates).
+    fn named(&self) -> Vec<(String, f64)> {
+        let updates = self.updates.max(1) as f64;
+        DIAGNOSTICS
+            .iter()
+            .zip(self.sums)
+            .map(|(name, sum)| (name.to_string(), sum / updates))
+            .collect()
+    }
 }
 
 /// What a saved agent file holds.
@@ -88,13 +126,22 @@ impl<V: Variant> DdpgAgent<V> {
             sizes.push(output);
             sizes
         };
-        let actor = Mlp::new(&dev, &layers(od + gd, ad), config.activation, &mut rng);
-        let critic = Mlp::new(&dev, &layers(ad + od + gd, 1), config.activation, &mut rng);
+        let (activation, init) = (config.activation, config.init);
+        let actor = Mlp::with_init(&dev, &layers(od + gd, ad), activation, init, &mut rng);
+        let critic = Mlp::with_init(&dev, &layers(ad + od + gd, 1), activation, init, &mut rng);
         let (clip_obs, eps, clip) = (
             config.clip_obs as f32,
             config.norm_eps,
             config.norm_clip as f32,
         );
+        let normalizer = |dim: usize| {
+            if config.normalize {
+                Normalizer::new(dim, eps, clip_obs, clip)
+            } else {
+                // Never updated and clipping nothing: the identity ((x − 0)/1, exactly).
+                Normalizer::new(dim, eps, f32::INFINITY, f32::INFINITY)
+            }
+        };
         let nets = Networks {
             actor_adam: Adam::new(AdamSettings::with_lr(config.actor_lr), &actor.param_sizes()),
             critic_adam: Adam::new(
@@ -105,8 +152,8 @@ impl<V: Variant> DdpgAgent<V> {
             critic_target: critic.clone(),
             actor,
             critic,
-            o_norm: Normalizer::new(od, eps, clip_obs, clip),
-            g_norm: Normalizer::new(gd, eps, clip_obs, clip),
+            o_norm: normalizer(od),
+            g_norm: normalizer(gd),
         };
         let shape = EpisodeShape {
             steps: spec.max_episode_steps,
@@ -117,12 +164,15 @@ impl<V: Variant> DdpgAgent<V> {
         Self {
             settings: UpdateSettings {
                 gamma: config.gamma as f32,
+                clip_target: config.clip_target,
                 clip_return: config.effective_clip_return() as f32,
                 max_u: max_u as f32,
                 action_l2: config.action_l2 as f32,
             },
             replay: EpisodeReplay::new(shape, config.buffer_size / spec.max_episode_steps),
             recent: EpisodeReplay::new(shape, config.episodes_per_cycle()),
+            transitions: TransitionReplay::new(od, gd, ad, config.buffer_size),
+            steps_taken: 0,
             config: config.clone(),
             spec: spec.clone(),
             nets,
@@ -150,9 +200,19 @@ impl<V: Variant> DdpgAgent<V> {
         self.settings
     }
 
-    /// The replay buffer.
+    /// The replay buffer of the `cycles` schedule.
     pub fn replay(&self) -> &EpisodeReplay {
         &self.replay
+    }
+
+    /// The replay buffer of the `steps` schedule.
+    pub fn transition_replay(&self) -> &TransitionReplay {
+        &self.transitions
+    }
+
+    /// Env steps the `steps` schedule has taken so far.
+    pub fn steps_taken(&self) -> u64 {
+        self.steps_taken
     }
 
     /// Greedy actions `max_u·tanh(π(o_n, g_n))` for packed rows of observations and goals.
@@ -272,13 +332,16 @@ impl<V: Variant> DdpgAgent<V> {
         Ok(steps)
     }
 
-    /// Stores the new episodes and updates the normaliser from transitions sampled (with
-    /// relabelling) from them alone, as baselines does.
+    /// Stores the new episodes and updates the normaliser (with `normalize`) from
+    /// transitions sampled (with relabelling) from them alone, as baselines does.
     fn store_episodes(&mut self, envs: &VecEnv) {
         self.recent.clear();
         for ep in &self.episodes {
             self.replay.store(ep, &mut self.rng);
             self.recent.store(ep, &mut self.rng);
+        }
+        if !self.config.normalize {
+            return;
         }
         let n = self.spec.max_episode_steps * self.episodes.len();
         self.recent.sample(
@@ -292,7 +355,7 @@ impl<V: Variant> DdpgAgent<V> {
         self.nets.g_norm.update(&self.batch.goals);
     }
 
-    /// One gradient step on a batch sampled from the replay buffer; its losses.
+    /// One gradient step on a batch sampled from the episode replay buffer; its losses.
     fn train_batch(&mut self, envs: &VecEnv) -> Result<UpdateStats, AgentError> {
         self.replay.sample(
             self.config.transitions_per_update(),
@@ -301,6 +364,11 @@ impl<V: Variant> DdpgAgent<V> {
             &mut self.rng,
             &mut self.batch,
         );
+        self.update_on_batch()
+    }
+
+    /// One gradient step on the sampled batch in `self.batch`; its losses.
+    fn update_on_batch(&mut self) -> Result<UpdateStats, AgentError> {
         let b = &self.batch;
         self.nets
             .update(
@@ -313,6 +381,131 @@ impl<V: Variant> DdpgAgent<V> {
                 &mut self.scratch,
             )
             .map_err(AgentError::from)
+    }
+}
+
+/// The two epoch schedules.
+impl<V: Variant> DdpgAgent<V> {
+    /// Baselines: `cycles_per_epoch` cycles of rollout → store → `n_batches` updates → one
+    /// target update.
+    fn train_cycles(
+        &mut self,
+        envs: &mut VecEnv,
+        plan: &EpochPlan,
+        stats: &mut EpochStats,
+        means: &mut UpdateMeans,
+    ) -> Result<(), AgentError> {
+        for _ in 0..self.config.cycles_per_epoch(plan.episodes) {
+            stats.env_steps += self.rollout(envs)?;
+            stats.episodes += self.episodes.len() as u64;
+            self.store_episodes(envs);
+            for _ in 0..self.config.n_batches {
+                means.add(&self.train_batch(envs)?);
+            }
+            self.nets.update_targets(self.config.polyak as f32);
+        }
+        Ok(())
+    }
+
+    /// SB3: `episodes` episodes of exactly T steps on the first env, one step at a time.
+    fn train_steps(
+        &mut self,
+        envs: &mut VecEnv,
+        episodes: usize,
+        stats: &mut EpochStats,
+        means: &mut UpdateMeans,
+    ) -> Result<(), AgentError> {
+        let mut rollout = std::mem::take(&mut self.rollout);
+        let mut act = std::mem::take(&mut self.act);
+        let result = self.steps_into(envs, episodes, &mut rollout, &mut act, stats, means);
+        self.rollout = rollout;
+        self.act = act;
+        result
+    }
+
+    fn steps_into(
+        &mut self,
+        envs: &mut VecEnv,
+        episodes: usize,
+        rollout: &mut Rollout,
+        act: &mut ActScratch,
+        stats: &mut EpochStats,
+        means: &mut UpdateMeans,
+    ) -> Result<(), AgentError> {
+        let t_max = self.spec.max_episode_steps;
+        let (learning_starts, train_freq) = (
+            self.config.learning_starts as u64,
+            self.config.train_freq.max(1) as u64,
+        );
+        for _ in 0..episodes {
+            rollout.start(envs, 1)?;
+            for t in 0..t_max {
+                let now = rollout.current();
+                if self.steps_taken < learning_starts {
+                    self.warmup_action(&mut act.actions);
+                } else {
+                    self.policy(&now.observation, &now.desired_goal, 1, act)?;
+                    self.explore(&mut act.actions);
+                }
+                act.obs_t.clear();
+                act.obs_t.extend_from_slice(now.observation(0));
+                act.goal_t.clear();
+                act.goal_t.extend_from_slice(now.desired_goal(0));
+                rollout.actions_mut().copy_from_slice(&act.actions);
+                let step = rollout.step(envs, Reset::Never)?;
+                if step.terminated[0] && t + 1 < t_max {
+                    return Err(AgentError::EpisodeLength {
+                        agent: V::NAME,
+                        steps: t_max,
+                    });
+                }
+                self.transitions.push(
+                    &act.obs_t,
+                    &act.goal_t,
+                    &act.actions,
+                    step.reward[0],
+                    step.next.observation(0),
+                );
+                if self.config.normalize {
+                    self.nets.o_norm.update(&act.obs_t);
+                    self.nets.g_norm.update(&act.goal_t);
+                }
+                self.steps_taken += 1;
+                stats.env_steps += 1;
+                if self.steps_taken > learning_starts && self.steps_taken % train_freq == 0 {
+                    for _ in 0..self.config.gradient_steps {
+                        self.transitions.sample(
+                            self.config.batch_size,
+                            &mut self.rng,
+                            &mut self.batch,
+                        );
+                        means.add(&self.update_on_batch()?);
+                        self.nets.update_targets(self.config.polyak as f32);
+                    }
+                }
+            }
+            stats.episodes += 1;
+        }
+        Ok(())
+    }
+
+    /// SB3's warm-up action: uniform in the task's action bounds (±max_u where a bound is
+    /// not finite).
+    fn warmup_action(&mut self, action: &mut Vec<f32>) {
+        let max_u = self.settings.max_u;
+        action.clear();
+        for (&low, &high) in self.spec.action_low.iter().zip(&self.spec.action_high) {
+            let (low, high) = if low.is_finite() && high.is_finite() && low <= high {
+                (low, high)
+            } else {
+                (-max_u, max_u)
+            };
+            action.push(if high > low {
+                self.rng.gen_range(low..=high)
+            } else {
+                low
+            });
+        }
     }
 }
 
@@ -343,28 +536,14 @@ impl<V: Variant> Agent for DdpgAgent<V> {
         envs: &mut VecEnv,
         plan: &EpochPlan,
     ) -> Result<EpochStats, AgentError> {
-        let cycles = self.config.cycles_per_epoch(plan.episodes);
         let mut stats = EpochStats::default();
-        let mut sums = [0.0f64; DIAGNOSTICS.len()];
-        for _ in 0..cycles {
-            stats.env_steps += self.rollout(envs)?;
-            stats.episodes += self.episodes.len() as u64;
-            self.store_episodes(envs);
-            for _ in 0..self.config.n_batches {
-                let u = self.train_batch(envs)?;
-                for (sum, v) in sums.iter_mut().zip(u.values()) {
-                    *sum += f64::from(v);
-                }
-                stats.gradient_steps += 1;
-            }
-            self.nets.update_targets(self.config.polyak as f32);
+        let mut means = UpdateMeans::default();
+        match self.config.schedule {
+            Schedule::Cycles => self.train_cycles(envs, plan, &mut stats, &mut means)?,
+            Schedule::Steps => self.train_steps(envs, plan.episodes, &mut stats, &mut means)?,
         }
-        let updates = stats.gradient_steps.max(1) as f64;
-        stats.diagnostics = DIAGNOSTICS
-            .iter()
-            .zip(sums)
-            .map(|(name, sum)| (name.to_string(), sum / updates))
-            .collect();
+        stats.gradient_steps = means.updates;
+        stats.diagnostics = means.named();
         Ok(stats)
     }
 
@@ -448,7 +627,7 @@ macro_rules! register_agent_type {
                 Ok(Box::new(DdpgAgent::build(self.check(spec)?, seed)))
             }
             fn n_envs(&self) -> usize {
-                self.episodes_per_cycle()
+                DdpgConfig::n_envs(self)
             }
             fn workers(&self) -> usize {
                 self.workers

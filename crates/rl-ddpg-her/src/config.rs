@@ -1,10 +1,29 @@
 //! The agent's configuration: every field is a hyperparameter, addressable by key path
-//! (`gamma`, `her.k`, `hidden`), defaults = baselines' HER.
+//! (`gamma`, `her.k`, `hidden`). Its defaults come from a preset: `baselines` (OpenAI
+//! baselines' HER, the default) or `sb3` (Stable-Baselines3's DDPG); fields set beside the
+//! preset override it (see [`crate::preset`]).
 
 use std::marker::PhantomData;
 
 use gadrl_core::ConfigError;
+use gadrl_nn::Init;
 use serde::{Deserialize, Serialize};
+
+pub use crate::preset::Preset;
+
+/// How an epoch interleaves acting and learning.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Schedule {
+    /// Baselines: cycles of `rollout_batch_size` whole episodes, then `n_batches` gradient
+    /// steps, then one target update.
+    Cycles,
+    /// Stable-Baselines3: one env stepped at a time; after each step, once more than
+    /// `learning_starts` steps have been taken, every `train_freq` steps `gradient_steps`
+    /// gradient steps, each followed by a target update. Transitions are stored as they
+    /// happen, in a flat FIFO buffer; no HER.
+    Steps,
+}
 
 /// How hindsight goals are chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -75,11 +94,22 @@ impl Variant for NoHer {
     }
 }
 
-/// DDPG(+HER) as OpenAI baselines' `her` ran it (the `baselines` preset). `V` picks the
-/// registered type, `ddpg_her` or `ddpg`, which differ only in the `her` default.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default, bound = "")]
+/// DDPG(+HER): by default as OpenAI baselines' `her` ran it (the `baselines` preset), or as
+/// Stable-Baselines3 runs DDPG (`preset = "sb3"`). `V` picks the registered type, `ddpg_her`
+/// or `ddpg`, which differ only in the `her` default.
+///
+/// Deserialising starts from the named preset's defaults and overlays the given keys (an
+/// unknown key is an error); serialising writes every field, `preset` included, so a round
+/// trip is exact.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(bound = "")]
 pub struct DdpgConfig<V: Variant> {
+    /// Which library's defaults the other fields start from: `baselines` (default) or `sb3`.
+    /// It is chosen where the agent is defined (`preset = "sb3"` in its table or
+    /// `--set preset=sb3`); fields set beside it override it. Once a config is built, the
+    /// preset only names where its values came from (and `sb3` is rejected for `ddpg_her`
+    /// with HER on).
+    pub preset: Preset,
     /// Hidden layer widths of actor and critic.
     pub hidden: Vec<usize>,
     /// Hidden activation.
@@ -88,19 +118,22 @@ pub struct DdpgConfig<V: Variant> {
     pub actor_lr: f64,
     /// Critic learning rate (Adam).
     pub critic_lr: f64,
-    /// Target-network averaging: `target ← polyak·target + (1 − polyak)·main`, once per cycle.
+    /// Target-network averaging: `target ← polyak·target + (1 − polyak)·main`, once per cycle
+    /// (`cycles` schedule) or after every gradient step (`steps`).
     pub polyak: f64,
     /// Discount.
     pub gamma: f64,
     /// Transitions per gradient step.
     pub batch_size: usize,
-    /// Gradient steps per cycle.
+    /// Gradient steps per cycle (`cycles` schedule only).
     pub n_batches: usize,
-    /// Episodes collected per cycle (and envs stepped together).
+    /// Episodes collected per cycle (and envs stepped together) (`cycles` schedule only).
     pub rollout_batch_size: usize,
-    /// Cycles per epoch; `null` = the task's `epoch_episodes / rollout_batch_size`.
+    /// Cycles per epoch; `null` = the task's `epoch_episodes / rollout_batch_size`
+    /// (`cycles` schedule only).
     pub n_cycles: Option<usize>,
-    /// Replay capacity in transitions (whole episodes of T are stored).
+    /// Replay capacity in transitions (`cycles`: whole episodes of T are stored; `steps`:
+    /// single transitions, first in first out).
     pub buffer_size: usize,
     /// Weight of the actor's action penalty `mean((π/max_u)²)`.
     pub action_l2: f64,
@@ -121,22 +154,44 @@ pub struct DdpgConfig<V: Variant> {
     /// what the paper's did. 1 is baselines' default; object tasks (Push, PickAndPlace, Slide)
     /// need more: one worker does not learn FetchPush.
     pub workers: usize,
-    /// Observations and goals are clipped to ±clip_obs before normalising.
+    /// Observations and goals are clipped to ±clip_obs before normalising (with `normalize`).
     pub clip_obs: f64,
-    /// Floor of the normaliser's std.
+    /// Floor of the normaliser's std (with `normalize`).
     pub norm_eps: f64,
-    /// Normalised inputs are clipped to ±norm_clip.
+    /// Normalised inputs are clipped to ±norm_clip (with `normalize`).
     pub norm_clip: f64,
-    /// Critic targets are clipped to [−clip_return, 0]; `null` = 1/(1 − gamma), following gamma.
+    /// Critic targets are clipped to [−clip_return, 0] (with `clip_target`); `null` =
+    /// 1/(1 − gamma), following gamma.
     pub clip_return: Option<f64>,
+    /// How an epoch interleaves acting and learning: `cycles` (baselines) or `steps` (SB3).
+    pub schedule: Schedule,
+    /// `steps` schedule: env steps (in total, over all epochs) of uniform random actions in
+    /// the task's action bounds before the first gradient step (SB3's warm-up).
+    pub learning_starts: usize,
+    /// `steps` schedule: gradient steps happen every `train_freq` env steps.
+    pub train_freq: usize,
+    /// `steps` schedule: gradient steps (each followed by a target update) each time.
+    pub gradient_steps: usize,
+    /// Whether observations and goals go through baselines' running normaliser (clipped to
+    /// ±clip_obs, normalised, clipped to ±norm_clip); `false` = raw into the networks.
+    pub normalize: bool,
+    /// Whether critic targets `r + γ·Q'(o', g, π'(o', g))` are clipped to [−clip_return, 0]
+    /// (baselines, for rewards ≤ 0); `false` = unclipped (SB3).
+    pub clip_target: bool,
+    /// Weight initialisation of actor and critic: `{ kind = "xavier" }` (baselines'
+    /// TensorFlow), `{ kind = "torch" }` (PyTorch's Linear default, SB3), or
+    /// `{ kind = "orthogonal", hidden_gain, output_gain }`.
+    pub init: Init,
     /// The agent type (no data; not serialised).
     #[serde(skip)]
     pub variant: PhantomData<V>,
 }
 
 impl<V: Variant> Default for DdpgConfig<V> {
+    /// The `baselines` preset.
     fn default() -> Self {
         Self {
+            preset: Preset::Baselines,
             hidden: vec![256, 256, 256],
             activation: gadrl_nn::Activation::Relu,
             actor_lr: 1e-3,
@@ -158,12 +213,60 @@ impl<V: Variant> Default for DdpgConfig<V> {
             norm_eps: 0.01,
             norm_clip: 5.0,
             clip_return: None,
+            schedule: Schedule::Cycles,
+            learning_starts: 0,
+            train_freq: 1,
+            gradient_steps: 1,
+            normalize: true,
+            clip_target: true,
+            init: Init::Xavier,
             variant: PhantomData,
         }
     }
 }
 
 impl<V: Variant> DdpgConfig<V> {
+    /// The `sb3` preset: Stable-Baselines3's DDPG defaults — 400×300 ReLU, both learning
+    /// rates 1e-3, gamma 0.99, tau 0.005 (polyak 0.995), batch 256, a buffer of 10⁶
+    /// transitions, 100 warm-up steps, one gradient step after every env step, Gaussian
+    /// action noise of σ = 0.1 of the action scale, no random actions, no action penalty, no
+    /// normaliser, no target clip, PyTorch's initialisation. The fields of the `cycles`
+    /// schedule keep the baselines values (unused). HER stays the type's default, so for
+    /// `ddpg_her` this config fails [`DdpgConfig::validate`] (SB3's DDPG has no HER here).
+    pub fn sb3() -> Self {
+        Self {
+            preset: Preset::Sb3,
+            hidden: vec![400, 300],
+            activation: gadrl_nn::Activation::Relu,
+            actor_lr: 1e-3,
+            critic_lr: 1e-3,
+            polyak: 0.995,
+            gamma: 0.99,
+            batch_size: 256,
+            buffer_size: 1_000_000,
+            action_l2: 0.0,
+            random_eps: 0.0,
+            noise_eps: 0.1,
+            workers: 1,
+            schedule: Schedule::Steps,
+            learning_starts: 100,
+            train_freq: 1,
+            gradient_steps: 1,
+            normalize: false,
+            clip_target: false,
+            init: Init::Torch,
+            ..Self::default()
+        }
+    }
+
+    /// The defaults of `preset`.
+    pub fn for_preset(preset: Preset) -> Self {
+        match preset {
+            Preset::Baselines => Self::default(),
+            Preset::Sb3 => Self::sb3(),
+        }
+    }
+
     /// The critic-target clip in use: `clip_return`, or 1/(1 − gamma).
     pub fn effective_clip_return(&self) -> f64 {
         self.clip_return.unwrap_or(1.0 / (1.0 - self.gamma))
@@ -179,7 +282,15 @@ impl<V: Variant> DdpgConfig<V> {
         self.workers.max(1) * self.batch_size
     }
 
-    /// Cycles per epoch when an epoch is `episodes` training episodes (the trainer asks for
+    /// Envs stepped together: `workers × rollout_batch_size` (`cycles`), 1 (`steps`).
+    pub fn n_envs(&self) -> usize {
+        match self.schedule {
+            Schedule::Cycles => self.episodes_per_cycle(),
+            Schedule::Steps => 1,
+        }
+    }
+
+    /// Cycles per epoch (`cycles` schedule) when an epoch is `episodes` training episodes (the trainer asks for
     /// `workers ×` the task's `epoch_episodes`): `episodes / episodes_per_cycle`.
     pub fn cycles_per_epoch(&self, episodes: usize) -> usize {
         self.n_cycles
@@ -329,7 +440,56 @@ impl<V: Variant> DdpgConfig<V> {
         if let Some(c) = self.clip_return {
             positive("clip_return", c)?;
         }
+        count("train_freq", self.train_freq, 1 << 20)?;
+        count("gradient_steps", self.gradient_steps, 1 << 20)?;
+        if self.schedule == Schedule::Steps {
+            self.validate_steps()?;
+        }
         Ok(())
+    }
+
+    /// What the `steps` schedule cannot do: HER (it stores single transitions) and emulated
+    /// workers (it steps one env).
+    fn validate_steps(&self) -> Result<(), ConfigError> {
+        if self.her.strategy != HerStrategy::None {
+            return Err(if self.preset == Preset::Sb3 {
+                ConfigError::new(
+                    "preset",
+                    format!(
+                        "sb3 (Stable-Baselines3's DDPG) has no HER, and {} relabels with `{}`: \
+                         use type = \"ddpg\" (or set her.strategy = \"none\")",
+                        V::NAME,
+                        strategy_name(self.her.strategy)
+                    ),
+                )
+            } else {
+                ConfigError::new(
+                    "schedule",
+                    "the steps schedule stores single transitions and has no HER: set \
+                     her.strategy = \"none\" or schedule = \"cycles\"",
+                )
+            });
+        }
+        if self.workers != 1 {
+            return Err(ConfigError::new(
+                "workers",
+                format!(
+                    "the steps schedule steps one env and emulates no workers; got {}",
+                    self.workers
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The strategy's name as configs write it.
+fn strategy_name(s: HerStrategy) -> &'static str {
+    match s {
+        HerStrategy::Future => "future",
+        HerStrategy::Final => "final",
+        HerStrategy::Episode => "episode",
+        HerStrategy::None => "none",
     }
 }
 

@@ -2,22 +2,29 @@
 //! (the version Sehgal et al. tuned): agent types `ddpg_her` (HER `future`, k = 4) and
 //! `ddpg` (no relabelling), one implementation. `gadrl list` shows every default.
 //!
-//! Reading order: [`config`] (every hyperparameter), [`replay`] (episodes and HER
-//! sampling), [`update`] (one gradient step, top to bottom), [`agent`] (rollouts, the epoch,
-//! save/load).
+//! Two presets set the defaults: `baselines` (the default) and `sb3` (Stable-Baselines3's
+//! DDPG, the paper's plain-DDPG baseline: `type = "ddpg"`, `preset = "sb3"`).
+//!
+//! Reading order: [`config`] (every hyperparameter), [`preset`] (defaults by preset),
+//! [`replay`] (episodes and HER sampling), [`transition_replay`] (the flat buffer of the
+//! `steps` schedule), [`update`] (one gradient step, top to bottom), [`agent`] (rollouts,
+//! both epoch schedules, save/load).
 #![warn(missing_docs)]
 
 pub mod agent;
 pub mod config;
+pub mod preset;
 pub mod replay;
+pub mod transition_replay;
 pub mod update;
 
 pub use agent::{DdpgAgent, DIAGNOSTICS, SAVE_FORMAT};
 pub use config::{
     CheckedDdpg, DdpgConfig, DdpgHerConfig, HerConfig, HerStrategy, NoHer, PlainDdpgConfig,
-    Variant, WithHer,
+    Preset, Schedule, Variant, WithHer,
 };
 pub use replay::{Episode, EpisodeReplay, EpisodeShape, Transitions};
+pub use transition_replay::TransitionReplay;
 pub use update::UpdateError;
 
 /// The agent types this crate registers.

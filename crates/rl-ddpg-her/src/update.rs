@@ -64,7 +64,9 @@ pub struct Networks {
 pub struct UpdateSettings {
     /// Discount.
     pub gamma: f32,
-    /// Targets are clipped to [−clip_return, 0].
+    /// Whether targets are clipped to [−clip_return, 0].
+    pub clip_target: bool,
+    /// The lower bound of the target clip.
     pub clip_return: f32,
     /// Action scale.
     pub max_u: f32,
@@ -136,14 +138,19 @@ struct Batch<'a> {
     rewards: &'a [f32],
 }
 
-/// The clipped critic target `clip(r + γ·q', −clip_return, 0)` (no terminal mask: the
-/// tasks never terminate early).
+/// The critic target `r + γ·q'`, clipped to [−clip_return, 0] when `clip_target` (no
+/// terminal mask: the tasks never terminate early; an episode cut at T is not terminal).
 pub fn critic_target(reward: f32, next_q: f32, s: &UpdateSettings) -> f32 {
-    (reward + s.gamma * next_q).clamp(-s.clip_return, 0.0)
+    let y = reward + s.gamma * next_q;
+    if s.clip_target {
+        y.clamp(-s.clip_return, 0.0)
+    } else {
+        y
+    }
 }
 
 impl Networks {
-    /// Critic targets `y = clip(r + γ·Q'(o', g, π'(o', g)), −clip_return, 0)` from
+    /// Critic targets `y = r + γ·Q'(o', g, π'(o', g))` (clipped per [`critic_target`]) from
     /// normalised next observations and goals; the critic sees actions scaled by 1/max_u,
     /// so π'/max_u = tanh(·).
     pub fn critic_targets(

@@ -1,0 +1,248 @@
+//! The agent PPO and A2C share around their update: acting with the Gaussian actor-critic,
+//! the epoch of `episodes × T` env steps through a rollout carried across epochs, an update
+//! each time the rollout is full, save and load. An algorithm is its config and its
+//! [`OnPolicyUpdate::update`]; everything else is here, once.
+
+use std::path::Path;
+
+use gadrl_core::{
+    write_atomic, ActMode, Agent, AgentError, EnvSpec, EpochPlan, EpochStats, Obs, VecEnv,
+};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::{
+    pack_rows_into, ActorCritic, ActorCriticShape, ActorCriticSnapshot, ActorCriticWorkspace,
+    OnPolicyBuffer, OnPolicyRollout,
+};
+
+/// The rollout shape an algorithm asks for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RolloutSettings {
+    /// Steps per env per rollout.
+    pub n_steps: usize,
+    /// Envs stepped together.
+    pub n_envs: usize,
+    /// Discount.
+    pub gamma: f32,
+    /// GAE's λ.
+    pub gae_lambda: f32,
+}
+
+/// What one update did.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct UpdateReport {
+    /// Gradient steps taken.
+    pub gradient_steps: u64,
+    /// The algorithm's diagnostics, in the order of [`OnPolicyUpdate::DIAGNOSTICS`].
+    pub diagnostics: Vec<f64>,
+}
+
+/// An on-policy algorithm: the update from a full rollout.
+pub trait OnPolicyUpdate: Send + 'static {
+    /// The registered agent type.
+    const NAME: &'static str;
+    /// The diagnostics every update reports (means over its gradient steps), fixed names.
+    const DIAGNOSTICS: &'static [&'static str];
+    /// The rollout it learns from.
+    fn rollout(&self) -> RolloutSettings;
+    /// Learns from a full rollout (advantages and returns computed).
+    fn update(
+        &mut self,
+        ac: &mut ActorCritic,
+        buffer: &OnPolicyBuffer,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<UpdateReport, AgentError>;
+    /// The config, for the saved agent.
+    fn config_json(&self) -> serde_json::Value;
+}
+
+/// An on-policy agent: the networks, the carried rollout and the algorithm.
+pub struct OnPolicyAgent<U: OnPolicyUpdate> {
+    update: U,
+    ac: ActorCritic,
+    spec: EnvSpec,
+    rollout: OnPolicyRollout,
+    rng: ChaCha8Rng,
+    input: Vec<f32>,
+    ws: ActorCriticWorkspace,
+    actions: Vec<f32>,
+    log_probs: Vec<f32>,
+}
+
+/// What a saved on-policy agent holds.
+#[derive(Serialize, Deserialize)]
+struct SavedAgent {
+    format: String,
+    agent_type: String,
+    gadrl_version: String,
+    config: serde_json::Value,
+    spec: EnvSpec,
+    networks: ActorCriticSnapshot,
+}
+
+fn format_of(name: &str) -> String {
+    format!("gadrl-{name}/1")
+}
+
+impl<U: OnPolicyUpdate> OnPolicyAgent<U> {
+    /// An agent for `spec` with networks of `shape` (input = observation + goal), log-std
+    /// starting at `log_std_init`, seeded with `seed`.
+    pub fn new(
+        update: U,
+        spec: &EnvSpec,
+        hidden: &[usize],
+        activation: crate::Activation,
+        log_std_init: f32,
+        seed: u64,
+    ) -> Self {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let shape = ActorCriticShape {
+            input: spec.obs_dim + spec.goal_dim,
+            action: spec.action_dim,
+            hidden: hidden.to_vec(),
+            activation,
+        };
+        let ac = ActorCritic::new(&shape, log_std_init, &mut rng);
+        let r = update.rollout();
+        Self {
+            rollout: OnPolicyRollout::new(r.n_steps, r.n_envs, shape.input, shape.action),
+            update,
+            ac,
+            spec: spec.clone(),
+            rng,
+            input: Vec::new(),
+            ws: ActorCriticWorkspace::default(),
+            actions: Vec::new(),
+            log_probs: Vec::new(),
+        }
+    }
+
+    /// The networks.
+    pub fn networks(&self) -> &ActorCritic {
+        &self.ac
+    }
+
+    /// The networks, mutable (tests that fix weights).
+    pub fn networks_mut(&mut self) -> &mut ActorCritic {
+        &mut self.ac
+    }
+
+    /// The algorithm.
+    pub fn algorithm(&self) -> &U {
+        &self.update
+    }
+}
+
+impl<U: OnPolicyUpdate> Agent for OnPolicyAgent<U> {
+    fn act(&mut self, obs: &Obs, mode: ActMode, action: &mut [f32]) -> Result<(), AgentError> {
+        if action.len() != self.spec.action_dim {
+            return Err(AgentError::ActionBuffer {
+                expected: self.spec.action_dim,
+                got: action.len(),
+            });
+        }
+        let blocks = [
+            (&obs.observation[..], self.spec.obs_dim),
+            (&obs.desired_goal[..], self.spec.goal_dim),
+        ];
+        pack_rows_into(&mut self.input, &blocks, 1);
+        self.ac
+            .forward(&self.input, 1, &mut self.ws)
+            .map_err(|e| AgentError::Internal(Box::new(e)))?;
+        let sample = mode == ActMode::Explore;
+        self.ac.actions_into(
+            &self.ws,
+            sample,
+            &mut self.rng,
+            &mut self.actions,
+            &mut self.log_probs,
+        );
+        action.copy_from_slice(&self.actions);
+        Ok(())
+    }
+
+    /// `plan.episodes × T` env steps (rounded up to whole steps of every env), the rollout
+    /// carried across epoch ends; an update whenever it holds `n_steps` of every env.
+    fn train_epoch(
+        &mut self,
+        envs: &mut VecEnv,
+        plan: &EpochPlan,
+    ) -> Result<EpochStats, AgentError> {
+        let settings = self.update.rollout();
+        let budget = (plan.episodes * self.spec.max_episode_steps) as u64;
+        let mut stats = EpochStats::default();
+        let mut sums = vec![0.0f64; U::DIAGNOSTICS.len()];
+        let mut updates = 0u64;
+        while stats.env_steps < budget {
+            let got = self.rollout.step(&self.ac, envs, &mut self.rng)?;
+            stats.env_steps += got.env_steps;
+            stats.episodes += got.episodes;
+            if self.rollout.buffer.is_full() {
+                self.rollout
+                    .finish(&self.ac, settings.gamma, settings.gae_lambda)?;
+                let report =
+                    self.update
+                        .update(&mut self.ac, &self.rollout.buffer, &mut self.rng)?;
+                self.rollout.clear();
+                stats.gradient_steps += report.gradient_steps;
+                for (s, v) in sums.iter_mut().zip(&report.diagnostics) {
+                    *s += v;
+                }
+                updates += 1;
+            }
+        }
+        stats.diagnostics = U::DIAGNOSTICS
+            .iter()
+            .zip(sums)
+            .map(|(name, sum)| {
+                let mean = if updates == 0 { f64::NAN } else { sum / updates as f64 };
+                (name.to_string(), mean)
+            })
+            .collect();
+        Ok(stats)
+    }
+
+    fn save(&self, path: &Path) -> Result<(), AgentError> {
+        let saved = SavedAgent {
+            format: format_of(U::NAME),
+            agent_type: U::NAME.into(),
+            gadrl_version: gadrl_core::VERSION.into(),
+            config: self.update.config_json(),
+            spec: self.spec.clone(),
+            networks: self.ac.snapshot(),
+        };
+        let io = |e: std::io::Error| AgentError::Io {
+            context: format!("saving the agent to {}", path.display()),
+            source: e,
+        };
+        let bytes = serde_json::to_vec(&saved).map_err(|e| io(std::io::Error::other(e)))?;
+        write_atomic(path, &bytes).map_err(io)
+    }
+
+    fn load(&mut self, path: &Path) -> Result<(), AgentError> {
+        let bytes = std::fs::read(path).map_err(|e| AgentError::Io {
+            context: format!("loading the agent from {}", path.display()),
+            source: e,
+        })?;
+        let unfit = |reason: String| AgentError::SavedAgent {
+            path: path.to_path_buf(),
+            reason,
+        };
+        let saved: SavedAgent = serde_json::from_slice(&bytes)
+            .map_err(|e| unfit(format!("not a saved {} agent: {e}", U::NAME)))?;
+        let format = format_of(U::NAME);
+        if saved.format != format || saved.agent_type != U::NAME {
+            return Err(unfit(format!(
+                "format {} of type {}, expected {format} of type {}",
+                saved.format,
+                saved.agent_type,
+                U::NAME
+            )));
+        }
+        self.ac
+            .restore(&saved.networks)
+            .map_err(|e| unfit(e.to_string()))
+    }
+}
