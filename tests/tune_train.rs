@@ -236,3 +236,42 @@ agent = { type = "ddpg_her", hidden = [16], batch_size = 32, n_batches = 4 }
         assert_eq!(trained, recorded, "{curve}");
     }
 }
+
+/// The GA tunes PPO too: a space over `learning_rate` and `clip_range` on dense point_reach
+/// runs to its end, every evaluation measured, and the records hold values inside the space.
+#[test]
+fn a_tune_of_ppo_over_learning_rate_and_clip_range_runs_to_the_end() {
+    let (dir, out) = tune(
+        r#"
+[tune]
+name = "ppo"
+seed = 2
+optimizer = { type = "ga", population = 4, generations = 1, children_per_generation = 2 }
+max_epochs = 2
+space = [
+  { key = "learning_rate", low = 1e-4, high = 3e-3, bits = 6, scale = "log" },
+  { key = "clip_range", low = 0.1, high = 0.3, bits = 5 },
+]
+threads = 1
+
+[objective]
+type = "train"
+n_test_episodes = 2
+task = { type = "point_reach", reward = "dense" }
+agent = { type = "ppo", hidden = [8], n_steps = 64, batch_size = 32, n_epochs = 2 }
+"#,
+        &["--quiet"],
+    );
+    assert_ok(&out);
+    let records = records(dir.path());
+    assert_eq!(records.len(), 6, "4 + 2 evaluations");
+    for r in &records {
+        assert_eq!(r["status"]["kind"], "ok", "{r}");
+        let lr = r["hyperparams"]["learning_rate"].as_f64().unwrap();
+        let clip = r["hyperparams"]["clip_range"].as_f64().unwrap();
+        assert!((1e-4..=3e-3 + 1e-12).contains(&lr), "{lr}");
+        assert!((0.1..=0.3 + 1e-12).contains(&clip), "{clip}");
+    }
+    let best = read_json(&dir.path().join("out/tune/best.json"));
+    assert_eq!(best["finished"], true);
+}

@@ -34,7 +34,9 @@ pub struct TrainArgs {
     /// Agent type, e.g. `ddpg_her`.
     #[arg(long)]
     pub agent: String,
-    /// Set an agent field by key path, e.g. `--set polyak=0.8 --set her.k=8`.
+    /// Set an agent field by key path, e.g. `--set polyak=0.8 --set her.k=8`; `--set
+    /// preset=sb3` first picks the preset's defaults (DDPG's Stable-Baselines3 settings),
+    /// which the other assignments then override.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
     /// Set a task field by key path, e.g. `--task-set reward=dense`.
@@ -73,16 +75,23 @@ fn plugin<T: Serialize + DeserializeOwned>(
     assignments: &[String],
     set_flag: &str,
 ) -> Result<(T, Hyperparams), InputError> {
-    let base: T = serde_json::from_value(json!({ "type": name })).map_err(|e| {
-        let e = e.to_string();
-        InputError(format!("{flag} {name}: {e}{}", missing_feature_hint(&e)))
-    })?;
+    // A `preset` picks the defaults the other assignments then override, so it goes into
+    // the table the plugin is read from.
+    let mut table = json!({ "type": name });
     let mut hp = Hyperparams::new();
     for a in assignments {
         let (k, v) = Hyperparams::parse_assignment(a)
             .map_err(|e| InputError(format!("{set_flag} {a}: {e}")))?;
-        hp.insert(k, v);
+        if k == "preset" {
+            table["preset"] = v;
+        } else {
+            hp.insert(k, v);
+        }
     }
+    let base: T = serde_json::from_value(table).map_err(|e| {
+        let e = e.to_string();
+        InputError(format!("{flag} {name}: {e}{}", missing_feature_hint(&e)))
+    })?;
     let configured = hp
         .apply(&base)
         .map_err(|e| InputError(format!("{set_flag}: {e}")))?;

@@ -117,6 +117,17 @@ impl Hyperparams {
     /// integer field.
     pub fn apply_to_value(&self, target: &mut Value) -> Result<(), HyperparamError> {
         for (key, value) in &self.0 {
+            // A preset picks the defaults of a config as it is read; set on a config already
+            // read it would change the name and none of the values.
+            if key == "preset" || key.ends_with(".preset") {
+                return Err(HyperparamError::Invalid {
+                    key: key.clone(),
+                    message: "a preset is chosen where the config is written \
+                              (`agent = { type = \"ddpg\", preset = \"sb3\" }`, or \
+                              `gadrl train --set preset=sb3`), not by key path"
+                        .into(),
+                });
+            }
             let slot = lookup_mut(target, key)?;
             *slot = coerce(key, slot, value)?;
         }
