@@ -10,7 +10,9 @@
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::{gaussian, Activation, Adam, Init, Mlp, MlpSnapshot, NnError, Rmsprop, Trace, Workspace};
+use crate::{
+    gaussian, Activation, Adam, Init, Mlp, MlpSnapshot, NnError, Rmsprop, Trace, Workspace,
+};
 
 /// An optimizer's step on flat parameter buffers (Adam, RMSprop).
 pub trait StepRule {
@@ -221,9 +223,11 @@ impl ActorCritic {
         let np = self.policy.param_sizes().len();
         let (pi, rest) = grads.split_at_mut(np);
         let (ls, vf) = rest.split_at_mut(1);
-        self.policy.backward(&ws.pi, d_means, Some(pi), None, &mut ws.ws);
+        self.policy
+            .backward(&ws.pi, d_means, Some(pi), None, &mut ws.ws);
         ls[0].copy_from_slice(d_log_std);
-        self.value.backward(&ws.vf, d_values, Some(vf), None, &mut ws.ws);
+        self.value
+            .backward(&ws.vf, d_values, Some(vf), None, &mut ws.ws);
     }
 
     /// Clips `grads` to a global norm of `max_grad_norm` (PyTorch's `clip_grad_norm_`) and
@@ -318,8 +322,11 @@ mod tests {
             (0..rows)
                 .map(|r| {
                     let m = &ws.means()[r * 2..r * 2 + 2];
-                    f64::from(gaussian::log_prob(m, &ac.log_std, &actions[r * 2..r * 2 + 2]))
-                        + f64::from(ws.values()[r])
+                    f64::from(gaussian::log_prob(
+                        m,
+                        &ac.log_std,
+                        &actions[r * 2..r * 2 + 2],
+                    )) + f64::from(ws.values()[r])
                 })
                 .sum()
         };
@@ -329,7 +336,13 @@ mod tests {
         for r in 0..rows {
             let (mut dm, mut dl) = ([0.0; 2], [0.0; 2]);
             let m = ws.means()[r * 2..r * 2 + 2].to_vec();
-            gaussian::log_prob_gradients(&m, &ac.log_std, &actions[r * 2..r * 2 + 2], &mut dm, &mut dl);
+            gaussian::log_prob_gradients(
+                &m,
+                &ac.log_std,
+                &actions[r * 2..r * 2 + 2],
+                &mut dm,
+                &mut dl,
+            );
             d_means[r * 2..r * 2 + 2].copy_from_slice(&dm);
             d_ls.iter_mut().zip(dl).for_each(|(a, b)| *a += b);
         }

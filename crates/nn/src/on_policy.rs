@@ -250,9 +250,8 @@ impl OnPolicyBuffer {
     /// without an env.
     pub fn synthetic(ac: &ActorCritic, n_steps: usize, n_envs: usize, rng: &mut impl Rng) -> Self {
         let (id, ad, n) = (ac.input_dim(), ac.action_dim(), n_steps * n_envs);
-        let mut normal = |k: usize| -> Vec<f32> {
-            (0..k).map(|_| crate::standard_normal(rng)).collect()
-        };
+        let mut normal =
+            |k: usize| -> Vec<f32> { (0..k).map(|_| crate::standard_normal(rng)).collect() };
         let inputs = normal(n * id);
         let actions = normal(n * ad);
         let advantages = normal(n);

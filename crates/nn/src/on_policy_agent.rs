@@ -197,7 +197,11 @@ impl<U: OnPolicyUpdate> Agent for OnPolicyAgent<U> {
             .iter()
             .zip(sums)
             .map(|(name, sum)| {
-                let mean = if updates == 0 { f64::NAN } else { sum / updates as f64 };
+                let mean = if updates == 0 {
+                    f64::NAN
+                } else {
+                    sum / updates as f64
+                };
                 (name.to_string(), mean)
             })
             .collect();

@@ -5,8 +5,8 @@
 
 use gadrl_core::{AgentError, EnvSpec};
 use gadrl_nn::{
-    gaussian, ActorCritic, ActorCriticWorkspace, OnPolicyBuffer, OnPolicyUpdate,
-    PartsOptimizer, Rmsprop, RmspropSettings, RolloutSettings, UpdateReport,
+    gaussian, ActorCritic, ActorCriticWorkspace, OnPolicyBuffer, OnPolicyUpdate, PartsOptimizer,
+    Rmsprop, RmspropSettings, RolloutSettings, UpdateReport,
 };
 use rand_chacha::ChaCha8Rng;
 
@@ -104,10 +104,16 @@ impl OnPolicyUpdate for A2c {
         self.advantages.clone_from(&b.advantages);
         if c.normalize_advantage && n > 1 {
             let mean = self.advantages.iter().sum::<f32>() / n as f32;
-            let var = self.advantages.iter().map(|a| (a - mean).powi(2)).sum::<f32>()
+            let var = self
+                .advantages
+                .iter()
+                .map(|a| (a - mean).powi(2))
+                .sum::<f32>()
                 / (n - 1) as f32;
             let std = var.sqrt() + 1e-8;
-            self.advantages.iter_mut().for_each(|a| *a = (*a - mean) / std);
+            self.advantages
+                .iter_mut()
+                .for_each(|a| *a = (*a - mean) / std);
         }
         ac.forward(&b.inputs, n, &mut self.ws)
             .map_err(|e| AgentError::Internal(Box::new(e)))?;

@@ -1,8 +1,8 @@
 //! A2C with Stable-Baselines3's defaults learns dense `point_reach` (3-D, 20 episodes of 50
 //! steps per epoch): test success ≥ 0.85 within 60 epochs on seed 0.
 
-use gadrl_core::{RewardKind, StopRule, Trainer, TrainerConfig};
 use gadrl_a2c::A2cConfig;
+use gadrl_core::{RewardKind, StopRule, Trainer, TrainerConfig};
 use gadrl_tasks::PointReachConfig;
 
 #[test]
@@ -24,6 +24,8 @@ fn a2c_reaches_085_on_dense_point_reach_within_60_epochs() {
             )
         })
         .expect("a2c trains");
-    let reached = outcome.epochs_to_target.expect("a2c reaches 0.85 within 60 epochs");
+    let reached = outcome
+        .epochs_to_target
+        .expect("a2c reaches 0.85 within 60 epochs");
     assert!(reached <= 60, "{reached}");
 }

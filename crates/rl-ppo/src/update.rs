@@ -67,8 +67,10 @@ impl Minibatch {
         self.advantages.clear();
         self.returns.clear();
         for &i in rows {
-            self.inputs.extend_from_slice(&b.inputs[i * id..(i + 1) * id]);
-            self.actions.extend_from_slice(&b.actions[i * ad..(i + 1) * ad]);
+            self.inputs
+                .extend_from_slice(&b.inputs[i * id..(i + 1) * id]);
+            self.actions
+                .extend_from_slice(&b.actions[i * ad..(i + 1) * ad]);
             self.old_log_probs.push(b.log_probs[i]);
             self.advantages.push(b.advantages[i]);
             self.returns.push(b.returns[i]);
@@ -80,7 +82,11 @@ impl Minibatch {
 fn normalize(x: &mut [f32]) {
     let n = x.len() as f64;
     let mean = x.iter().map(|&v| f64::from(v)).sum::<f64>() / n;
-    let var = x.iter().map(|&v| (f64::from(v) - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    let var = x
+        .iter()
+        .map(|&v| (f64::from(v) - mean).powi(2))
+        .sum::<f64>()
+        / (n - 1.0);
     let std = var.sqrt() + 1e-8;
     x.iter_mut()
         .for_each(|v| *v = ((f64::from(*v) - mean) / std) as f32);
@@ -275,8 +281,14 @@ mod tests {
         ];
         for (ratio, adv, loss, grad) in cases {
             let (l, g) = clipped_surrogate(ratio, adv, 0.2);
-            assert!((l - loss).abs() < 1e-6, "r {ratio} A {adv}: loss {l}, want {loss}");
-            assert!((g - grad).abs() < 1e-6, "r {ratio} A {adv}: grad {g}, want {grad}");
+            assert!(
+                (l - loss).abs() < 1e-6,
+                "r {ratio} A {adv}: loss {l}, want {loss}"
+            );
+            assert!(
+                (g - grad).abs() < 1e-6,
+                "r {ratio} A {adv}: grad {g}, want {grad}"
+            );
         }
     }
 

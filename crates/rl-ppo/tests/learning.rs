@@ -24,6 +24,8 @@ fn ppo_reaches_085_on_dense_point_reach_within_60_epochs() {
             )
         })
         .expect("ppo trains");
-    let reached = outcome.epochs_to_target.expect("ppo reaches 0.85 within 60 epochs");
+    let reached = outcome
+        .epochs_to_target
+        .expect("ppo reaches 0.85 within 60 epochs");
     assert!(reached <= 60, "{reached}");
 }
