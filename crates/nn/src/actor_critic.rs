@@ -372,8 +372,9 @@ mod tests {
                 "part {part}[{idx}]: numeric {numeric}, analytic {analytic}"
             );
         };
-        for part in 0..grads.len() {
-            for idx in [0, grads[part].len() - 1] {
+        let lens: Vec<usize> = grads.iter().map(Vec::len).collect();
+        for (part, len) in lens.into_iter().enumerate() {
+            for idx in [0, len - 1] {
                 check(part, idx, &mut ac);
             }
         }
