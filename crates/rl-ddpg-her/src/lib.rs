@@ -20,11 +20,11 @@ pub mod update;
 
 pub use agent::{DdpgAgent, DIAGNOSTICS, SAVE_FORMAT};
 pub use config::{
-    CheckedDdpg, DdpgConfig, DdpgHerConfig, HerConfig, HerStrategy, NoHer, PlainDdpgConfig,
-    Preset, Schedule, Variant, WithHer,
+    CheckedDdpg, DdpgConfig, DdpgHerConfig, HerConfig, HerStrategy, NoHer, PlainDdpgConfig, Preset,
+    Schedule, Variant, WithHer,
 };
 pub use replay::{Episode, EpisodeReplay, EpisodeShape, Transitions};
-pub use transition_replay::TransitionReplay;
+pub use transition_replay::{Transition, TransitionReplay};
 pub use update::UpdateError;
 
 /// The agent types this crate registers.

@@ -6,6 +6,21 @@ use rand::Rng;
 
 use crate::replay::Transitions;
 
+/// One stored transition, borrowed from the buffer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transition<'a> {
+    /// Observation at t.
+    pub obs: &'a [f32],
+    /// Desired goal at t.
+    pub goal: &'a [f32],
+    /// Action at t.
+    pub action: &'a [f32],
+    /// The env's reward for the step.
+    pub reward: f32,
+    /// Observation at t+1.
+    pub next_obs: &'a [f32],
+}
+
 /// Up to `capacity` transitions `(o, g, u, r, o')`, each of fixed widths.
 #[derive(Debug, Clone)]
 pub struct TransitionReplay {
@@ -86,20 +101,20 @@ impl TransitionReplay {
         self.next = (i + 1) % self.capacity;
     }
 
-    /// Transition `i` (0 = the oldest slot filled first; after wrapping, slots are reused in
-    /// order): `(obs, goal, action, reward, next_obs)`.
-    pub fn get(&self, i: usize) -> Option<(&[f32], &[f32], &[f32], f32, &[f32])> {
+    /// The transition in slot `i` (slots fill in order; once full, the oldest slot is
+    /// overwritten first).
+    pub fn get(&self, i: usize) -> Option<Transition<'_>> {
         if i >= self.len {
             return None;
         }
         let (od, gd, ad) = (self.obs_dim, self.goal_dim, self.action_dim);
-        Some((
-            &self.obs[i * od..(i + 1) * od],
-            &self.goals[i * gd..(i + 1) * gd],
-            &self.actions[i * ad..(i + 1) * ad],
-            self.rewards[i],
-            &self.next_obs[i * od..(i + 1) * od],
-        ))
+        Some(Transition {
+            obs: &self.obs[i * od..(i + 1) * od],
+            goal: &self.goals[i * gd..(i + 1) * gd],
+            action: &self.actions[i * ad..(i + 1) * ad],
+            reward: self.rewards[i],
+            next_obs: &self.next_obs[i * od..(i + 1) * od],
+        })
     }
 
     /// Samples `n` transitions uniformly with replacement into `out` (reusing its
@@ -124,7 +139,8 @@ impl TransitionReplay {
             out.obs.extend_from_slice(&self.obs[i * od..(i + 1) * od]);
             out.next_obs
                 .extend_from_slice(&self.next_obs[i * od..(i + 1) * od]);
-            out.goals.extend_from_slice(&self.goals[i * gd..(i + 1) * gd]);
+            out.goals
+                .extend_from_slice(&self.goals[i * gd..(i + 1) * gd]);
             out.actions
                 .extend_from_slice(&self.actions[i * ad..(i + 1) * ad]);
             out.rewards.push(self.rewards[i]);
@@ -154,10 +170,15 @@ mod tests {
         push_n(&mut buf, 3, 5);
         assert_eq!(buf.len(), 3);
         // Slots 0 and 1 hold transitions 3 and 4; slot 2 still transition 2.
-        let rewards: Vec<f32> = (0..3).map(|i| buf.get(i).map_or(f32::NAN, |t| t.3)).collect();
+        let rewards: Vec<f32> = (0..3)
+            .map(|i| buf.get(i).map_or(f32::NAN, |t| t.reward))
+            .collect();
         assert_eq!(rewards, vec![-3.0, -4.0, -2.0]);
-        let (o, g, u, _, o2) = buf.get(1).expect("slot 1");
-        assert_eq!((o, g, u, o2), (&[4.0, 4.0][..], &[-4.0][..], &[0.4][..], &[5.0, 5.0][..]));
+        let t = buf.get(1).expect("slot 1");
+        assert_eq!(
+            (t.obs, t.goal, t.action, t.next_obs),
+            (&[4.0, 4.0][..], &[-4.0][..], &[0.4][..], &[5.0, 5.0][..])
+        );
         assert!(buf.get(3).is_none());
     }
 
