@@ -5,17 +5,17 @@ use nalgebra::DMatrix;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-/// How an [`crate::Mlp`]'s layers start.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+/// How an [`crate::Mlp`]'s layers start (`init = { kind = "torch" }`). The field-less kinds
+/// are written `Xavier {}` so that a key beside their `kind` is an error, not ignored.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", tag = "kind", deny_unknown_fields)]
 pub enum Init {
     /// Xavier-uniform weights `U(±√(6/(fan_in+fan_out)))`, zero biases (TensorFlow's default,
     /// as OpenAI baselines' HER).
-    #[default]
-    Xavier,
+    Xavier {},
     /// PyTorch's `nn.Linear` default: weights and biases `U(±1/√fan_in)` (Stable-Baselines3's
     /// DDPG).
-    Torch,
+    Torch {},
     /// Orthogonal weights times `hidden_gain` (hidden layers) or `output_gain` (the last
     /// layer), zero biases (Stable-Baselines3's PPO and A2C: √2, and 0.01 for the policy mean
     /// or 1 for the value).
@@ -25,6 +25,12 @@ pub enum Init {
         /// Gain of the output layer.
         output_gain: f32,
     },
+}
+
+impl Default for Init {
+    fn default() -> Self {
+        Init::Xavier {}
+    }
 }
 
 /// A standard normal draw (Box–Muller; 1 − U keeps the logarithm finite).
@@ -45,14 +51,14 @@ impl Init {
         rng: &mut impl Rng,
     ) -> (Vec<f32>, Vec<f32>) {
         match self {
-            Init::Xavier => {
+            Init::Xavier {} => {
                 let a = (6.0 / (fan_in + fan_out) as f32).sqrt();
                 let w = (0..fan_in * fan_out)
                     .map(|_| rng.gen_range(-a..=a))
                     .collect();
                 (w, vec![0.0; fan_out])
             }
-            Init::Torch => {
+            Init::Torch {} => {
                 let a = 1.0 / (fan_in.max(1) as f32).sqrt();
                 let w = (0..fan_in * fan_out)
                     .map(|_| rng.gen_range(-a..=a))
@@ -143,13 +149,21 @@ mod tests {
     }
 
     #[test]
+    fn a_key_beside_a_field_less_kind_is_an_error() {
+        let ok: Init = serde_json::from_str(r#"{"kind": "torch"}"#).unwrap();
+        assert_eq!(ok, Init::Torch {});
+        let bad = serde_json::from_str::<Init>(r#"{"kind": "torch", "hidden_gain": 1.0}"#);
+        assert!(bad.is_err());
+    }
+
+    #[test]
     fn torch_and_xavier_bounds() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
-        let (w, b) = Init::Torch.layer(25, 400, false, &mut rng);
+        let (w, b) = Init::Torch {}.layer(25, 400, false, &mut rng);
         let a = 1.0 / 5.0;
         assert!(w.iter().chain(&b).all(|x| x.abs() <= a));
         assert!(w.iter().any(|x| x.abs() > 0.9 * a) && b.iter().any(|&x| x != 0.0));
-        let (w, b) = Init::Xavier.layer(10, 6, true, &mut rng);
+        let (w, b) = Init::Xavier {}.layer(10, 6, true, &mut rng);
         let a = (6.0f32 / 16.0).sqrt();
         assert!(w.iter().all(|x| x.abs() <= a) && b.iter().all(|&x| x == 0.0));
     }

@@ -62,7 +62,7 @@ pub struct MlpSnapshot {
 impl Mlp {
     /// Xavier-uniform weights (U(±√(6/(fan_in+fan_out)))) and zero biases, from `rng`.
     pub fn new(dev: &Device, sizes: &[usize], activation: Activation, rng: &mut impl Rng) -> Self {
-        Self::with_init(dev, sizes, activation, Init::Xavier, rng)
+        Self::with_init(dev, sizes, activation, Init::Xavier {}, rng)
     }
 
     /// Layers initialised by `init`, from `rng`.

@@ -219,7 +219,7 @@ impl<V: Variant> Default for DdpgConfig<V> {
             gradient_steps: 1,
             normalize: true,
             clip_target: true,
-            init: Init::Xavier,
+            init: Init::Xavier {},
             variant: PhantomData,
         }
     }
@@ -254,7 +254,7 @@ impl<V: Variant> DdpgConfig<V> {
             gradient_steps: 1,
             normalize: false,
             clip_target: false,
-            init: Init::Torch,
+            init: Init::Torch {},
             ..Self::default()
         }
     }

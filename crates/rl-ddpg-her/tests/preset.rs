@@ -41,7 +41,7 @@ fn preset_sb3_gives_the_stable_baselines3_defaults() {
     );
     assert_eq!((c.noise_eps, c.random_eps, c.action_l2), (0.1, 0.0, 0.0));
     assert!(!c.normalize && !c.clip_target);
-    assert_eq!(c.init, Init::Torch);
+    assert_eq!(c.init, Init::Torch {});
     assert_eq!(c.her.strategy, HerStrategy::None);
     assert_eq!(c, PlainDdpgConfig::sb3());
     c.validate().expect("the sb3 preset of ddpg is valid");
@@ -53,7 +53,7 @@ fn preset_sb3_gives_the_stable_baselines3_defaults() {
     assert_eq!(b.preset, Preset::Baselines);
     assert_eq!(b.schedule, Schedule::Cycles);
     assert!(b.normalize && b.clip_target);
-    assert_eq!(b.init, Init::Xavier);
+    assert_eq!(b.init, Init::Xavier {});
     let named: PlainDdpgConfig = toml::from_str(r#"preset = "baselines""#).expect("parses");
     assert_eq!(named, b);
 }
@@ -163,7 +163,7 @@ fn every_new_field_is_settable_by_key_path() {
         normalize: true,
         clip_target: true,
         schedule: Schedule::Cycles,
-        init: Init::Xavier,
+        init: Init::Xavier {},
         ..PlainDdpgConfig::sb3()
     };
     assert_eq!(set, want);
