@@ -5,8 +5,8 @@
 
 use gadrl_core::{AgentError, EnvSpec};
 use gadrl_nn::{
-    gaussian, ActorCritic, ActorCriticWorkspace, OnPolicyBuffer, OnPolicyUpdate, PartsOptimizer,
-    Rmsprop, RmspropSettings, RolloutSettings, UpdateReport,
+    normalize_advantages, ActorCritic, ActorCriticWorkspace, OnPolicyBuffer, OnPolicyUpdate,
+    OutputGradients, PartsOptimizer, Rmsprop, RmspropSettings, RolloutSettings, UpdateReport,
 };
 use rand_chacha::ChaCha8Rng;
 
@@ -23,11 +23,7 @@ pub struct A2c {
     config: A2cConfig,
     rmsprop: Option<PartsOptimizer<Rmsprop>>,
     advantages: Vec<f32>,
-    d_means: Vec<f32>,
-    d_log_std: Vec<f32>,
-    d_values: Vec<f32>,
-    dm: Vec<f32>,
-    dl: Vec<f32>,
+    out: OutputGradients,
     grads: Vec<Vec<f32>>,
     ws: ActorCriticWorkspace,
 }
@@ -39,11 +35,7 @@ impl A2c {
             config: checked.config().clone(),
             rmsprop: None,
             advantages: Vec::new(),
-            d_means: Vec::new(),
-            d_log_std: Vec::new(),
-            d_values: Vec::new(),
-            dm: Vec::new(),
-            dl: Vec::new(),
+            out: OutputGradients::default(),
             grads: Vec::new(),
             ws: ActorCriticWorkspace::default(),
         }
@@ -100,56 +92,26 @@ impl OnPolicyUpdate for A2c {
         if self.grads.is_empty() {
             self.grads = ac.zeros_like_params();
         }
-        let (n, ad) = (b.samples(), ac.action_dim());
+        let n = b.samples();
         self.advantages.clone_from(&b.advantages);
-        if c.normalize_advantage && n > 1 {
-            let mean = self.advantages.iter().sum::<f32>() / n as f32;
-            let var = self
-                .advantages
-                .iter()
-                .map(|a| (a - mean).powi(2))
-                .sum::<f32>()
-                / (n - 1) as f32;
-            let std = var.sqrt() + 1e-8;
-            self.advantages
-                .iter_mut()
-                .for_each(|a| *a = (*a - mean) / std);
+        if c.normalize_advantage {
+            normalize_advantages(&mut self.advantages);
         }
         ac.forward(&b.inputs, n, &mut self.ws)
             .map_err(|e| AgentError::Internal(Box::new(e)))?;
 
-        // The policy gradient −mean(A·log π(a|s)) through the Gaussian head.
-        self.d_means.clear();
-        self.d_means.resize(n * ad, 0.0);
-        self.d_log_std.clear();
-        self.d_log_std.resize(ad, 0.0);
-        self.dm.resize(ad, 0.0);
-        self.dl.resize(ad, 0.0);
+        // The policy gradient −mean(A·log π(a|s)).
+        let g = &mut self.out;
+        g.reset(&self.ws, ac.action_dim());
         let mut policy_loss = 0.0f64;
-        for i in 0..n {
-            let mean = &self.ws.means()[i * ad..(i + 1) * ad];
-            let action = &b.actions[i * ad..(i + 1) * ad];
-            let a = self.advantages[i];
-            policy_loss -= f64::from(a * gaussian::log_prob(mean, &ac.log_std, action)) / n as f64;
-            gaussian::log_prob_gradients(mean, &ac.log_std, action, &mut self.dm, &mut self.dl);
-            let d = -a / n as f32;
-            for j in 0..ad {
-                self.d_means[i * ad + j] = d * self.dm[j];
-                self.d_log_std[j] += d * self.dl[j];
-            }
-        }
-
-        // The entropy bonus −ent_coef·H: dH/dlog_std = 1 per dimension.
-        let entropy = gaussian::entropy(&ac.log_std);
-        self.d_log_std.iter_mut().for_each(|g| *g -= ent_coef);
-
-        // The value loss vf_coef·mean((R − V)²).
-        self.d_values.clear();
-        let mut value_loss = 0.0f64;
-        for (v, r) in self.ws.values().iter().zip(&b.returns) {
-            value_loss += f64::from((r - v) * (r - v)) / n as f64;
-            self.d_values.push(vf_coef * 2.0 * (v - r) / n as f32);
-        }
+        let advantages = &self.advantages;
+        g.through_log_prob(&self.ws, &ac.log_std, &b.actions, |i, log_prob| {
+            policy_loss -= f64::from(advantages[i] * log_prob) / n as f64;
+            -advantages[i] / n as f32
+        });
+        // The entropy bonus and the value loss.
+        let entropy = g.entropy_bonus(&ac.log_std, ent_coef);
+        let value_loss = g.value_loss(&self.ws, &b.returns, vf_coef);
         if !(policy_loss.is_finite() && value_loss.is_finite()) {
             return Err(AgentError::Diverged(format!(
                 "losses not finite (policy {policy_loss}, value {value_loss})"
@@ -157,13 +119,7 @@ impl OnPolicyUpdate for A2c {
         }
 
         // Backward through both networks, clip the global norm, one RMSprop step.
-        ac.backward(
-            &mut self.ws,
-            &self.d_means,
-            &self.d_log_std,
-            &self.d_values,
-            &mut self.grads,
-        );
+        g.backward(ac, &mut self.ws, &mut self.grads);
         ac.apply(rmsprop, &mut self.grads, c.max_grad_norm as f32)
             .map_err(|e| AgentError::Diverged(e.to_string()))?;
         Ok(UpdateReport {

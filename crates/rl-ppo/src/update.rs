@@ -5,8 +5,8 @@
 
 use gadrl_core::{AgentError, EnvSpec};
 use gadrl_nn::{
-    gaussian, ActorCritic, ActorCriticWorkspace, Adam, AdamSettings, OnPolicyBuffer,
-    OnPolicyUpdate, PartsOptimizer, RolloutSettings, UpdateReport,
+    normalize_advantages, ActorCritic, ActorCriticWorkspace, Adam, AdamSettings, OnPolicyBuffer,
+    OnPolicyUpdate, OutputGradients, PartsOptimizer, RolloutSettings, UpdateReport,
 };
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
@@ -49,11 +49,7 @@ struct Minibatch {
     old_log_probs: Vec<f32>,
     advantages: Vec<f32>,
     returns: Vec<f32>,
-    d_means: Vec<f32>,
-    d_log_std: Vec<f32>,
-    d_values: Vec<f32>,
-    dm: Vec<f32>,
-    dl: Vec<f32>,
+    out: OutputGradients,
     grads: Vec<Vec<f32>>,
     ws: ActorCriticWorkspace,
 }
@@ -76,20 +72,6 @@ impl Minibatch {
             self.returns.push(b.returns[i]);
         }
     }
-}
-
-/// `(x − mean)/(std + 1e-8)` with the unbiased std, as Stable-Baselines3 (PyTorch's `std`).
-fn normalize(x: &mut [f32]) {
-    let n = x.len() as f64;
-    let mean = x.iter().map(|&v| f64::from(v)).sum::<f64>() / n;
-    let var = x
-        .iter()
-        .map(|&v| (f64::from(v) - mean).powi(2))
-        .sum::<f64>()
-        / (n - 1.0);
-    let std = var.sqrt() + 1e-8;
-    x.iter_mut()
-        .for_each(|v| *v = ((f64::from(*v) - mean) / std) as f32);
 }
 
 /// PPO's state between updates: its config, Adam's moments, the minibatch buffers.
@@ -175,48 +157,28 @@ impl OnPolicyUpdate for Ppo {
                 let m = rows.len();
                 mb.gather(buffer, rows);
                 if c.normalize_advantage && m > 1 {
-                    normalize(&mut mb.advantages);
+                    normalize_advantages(&mut mb.advantages);
                 }
                 ac.forward(&mb.inputs, m, &mut mb.ws)
                     .map_err(|e| AgentError::Internal(Box::new(e)))?;
 
-                // The clipped surrogate and its gradient through log π(a|s).
-                mb.d_means.clear();
-                mb.d_means.resize(m * ad, 0.0);
-                mb.d_log_std.clear();
-                mb.d_log_std.resize(ad, 0.0);
-                mb.dm.resize(ad, 0.0);
-                mb.dl.resize(ad, 0.0);
+                // The clipped surrogate, through log π(a|s).
+                let g = &mut mb.out;
+                g.reset(&mb.ws, ad);
                 let (mut policy_loss, mut approx_kl, mut clipped) = (0.0f64, 0.0f64, 0usize);
-                for i in 0..m {
-                    let mean = &mb.ws.means()[i * ad..(i + 1) * ad];
-                    let action = &mb.actions[i * ad..(i + 1) * ad];
-                    let log_prob = gaussian::log_prob(mean, &ac.log_std, action);
-                    let log_ratio = log_prob - mb.old_log_probs[i];
+                let (old, advantages) = (&mb.old_log_probs, &mb.advantages);
+                g.through_log_prob(&mb.ws, &ac.log_std, &mb.actions, |i, log_prob| {
+                    let log_ratio = log_prob - old[i];
                     let ratio = log_ratio.exp();
-                    let (loss, d_log_prob) = clipped_surrogate(ratio, mb.advantages[i], clip);
+                    let (loss, d_log_prob) = clipped_surrogate(ratio, advantages[i], clip);
                     policy_loss += f64::from(loss) / m as f64;
                     approx_kl += f64::from((ratio - 1.0) - log_ratio) / m as f64;
                     clipped += usize::from((ratio - 1.0).abs() > clip);
-                    let d = d_log_prob / m as f32;
-                    gaussian::log_prob_gradients(mean, &ac.log_std, action, &mut mb.dm, &mut mb.dl);
-                    for j in 0..ad {
-                        mb.d_means[i * ad + j] = d * mb.dm[j];
-                        mb.d_log_std[j] += d * mb.dl[j];
-                    }
-                }
-
-                // The entropy bonus −ent_coef·H: dH/dlog_std = 1 per dimension.
-                let entropy = gaussian::entropy(&ac.log_std);
-                mb.d_log_std.iter_mut().for_each(|g| *g -= ent_coef);
-
-                // The value loss vf_coef·mean((R − V)²).
-                mb.d_values.clear();
-                let mut value_loss = 0.0f64;
-                for (v, r) in mb.ws.values().iter().zip(&mb.returns) {
-                    value_loss += f64::from((r - v) * (r - v)) / m as f64;
-                    mb.d_values.push(vf_coef * 2.0 * (v - r) / m as f32);
-                }
+                    d_log_prob / m as f32
+                });
+                // The entropy bonus and the value loss.
+                let entropy = g.entropy_bonus(&ac.log_std, ent_coef);
+                let value_loss = g.value_loss(&mb.ws, &mb.returns, vf_coef);
                 if !(policy_loss.is_finite() && value_loss.is_finite()) {
                     return Err(AgentError::Diverged(format!(
                         "losses not finite (policy {policy_loss}, value {value_loss})"
@@ -224,13 +186,7 @@ impl OnPolicyUpdate for Ppo {
                 }
 
                 // Backward through both networks, clip the global norm, one Adam step.
-                ac.backward(
-                    &mut mb.ws,
-                    &mb.d_means,
-                    &mb.d_log_std,
-                    &mb.d_values,
-                    &mut mb.grads,
-                );
+                g.backward(ac, &mut mb.ws, &mut mb.grads);
                 ac.apply(adam, &mut mb.grads, c.max_grad_norm as f32)
                     .map_err(|e| AgentError::Diverged(e.to_string()))?;
 
@@ -290,13 +246,5 @@ mod tests {
                 "r {ratio} A {adv}: grad {g}, want {grad}"
             );
         }
-    }
-
-    #[test]
-    fn advantages_are_normalised_with_the_unbiased_std() {
-        let mut x = [1.0f32, 2.0, 3.0, 4.0];
-        normalize(&mut x);
-        // mean 2.5, unbiased std √(5/3) = 1.2910.
-        assert!((x[0] + 1.161_895).abs() < 1e-5 && (x[3] - 1.161_895).abs() < 1e-5);
     }
 }
