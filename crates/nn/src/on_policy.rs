@@ -287,3 +287,123 @@ impl OnPolicyBuffer {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Activation, ActorCriticShape};
+    use gadrl_core::{Env, EnvError, EnvSpec, Obs, Step};
+    use rand::SeedableRng;
+
+    /// Observation = [step count]; reward 1 per step; episodes truncated after 3 steps.
+    struct Clock {
+        spec: EnvSpec,
+        t: usize,
+    }
+
+    impl Env for Clock {
+        fn spec(&self) -> &EnvSpec {
+            &self.spec
+        }
+        fn reset(&mut self, _: Option<u64>) -> Result<Obs, EnvError> {
+            self.t = 0;
+            Ok(self.obs())
+        }
+        fn step(&mut self, _: &[f32]) -> Result<Step, EnvError> {
+            self.t += 1;
+            Ok(Step {
+                obs: self.obs(),
+                reward: 1.0,
+                terminated: false,
+                truncated: self.t == 3,
+                is_success: false,
+            })
+        }
+        fn compute_reward(&self, _: &[f32], _: &[f32]) -> f32 {
+            0.0
+        }
+    }
+
+    impl Clock {
+        fn obs(&self) -> Obs {
+            Obs {
+                observation: vec![self.t as f32],
+                achieved_goal: vec![],
+                desired_goal: vec![],
+            }
+        }
+    }
+
+    fn value_of(ac: &ActorCritic, t: f32) -> f32 {
+        let mut ws = ActorCriticWorkspace::default();
+        ac.forward(&[t], 1, &mut ws).unwrap();
+        ws.values()[0]
+    }
+
+    #[test]
+    fn a_time_limit_bootstraps_with_the_final_observations_value_and_cuts_the_advantage() {
+        let spec = EnvSpec {
+            name: "clock".into(),
+            obs_dim: 1,
+            goal_dim: 0,
+            action_dim: 1,
+            action_low: vec![-1.0],
+            action_high: vec![1.0],
+            max_episode_steps: 3,
+            dt: 1.0,
+            epoch_episodes: 1,
+        };
+        let env = Box::new(Clock { spec, t: 0 }) as Box<dyn Env>;
+        let mut envs = VecEnv::new(vec![env]).unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+        let shape = ActorCriticShape {
+            input: 1,
+            action: 1,
+            hidden: vec![4],
+            activation: Activation::Tanh,
+        };
+        let ac = ActorCritic::new(&shape, 0.0, &mut rng);
+        let mut r = OnPolicyRollout::new(5, 1, 1, 1);
+        let mut episodes = 0;
+        for _ in 0..5 {
+            episodes += r.step(&ac, &mut envs, &mut rng).unwrap().episodes;
+        }
+        assert!(r.buffer.is_full());
+        assert_eq!(episodes, 1);
+        // Inputs: steps 0, 1, 2 of the first episode, then 0, 1 of the second.
+        assert_eq!(r.buffer.inputs, vec![0.0, 1.0, 2.0, 0.0, 1.0]);
+        let (gamma, lambda) = (0.9f32, 0.8f32);
+        r.finish(&ac, gamma, lambda).unwrap();
+        let v = |t: f32| value_of(&ac, t);
+        // Hand GAE: the first episode ends at its time limit, bootstrapped with V(3) (the
+        // final observation, never an input); the second with V(2), the current observation.
+        let deltas = [
+            1.0 + gamma * v(1.0) - v(0.0),
+            1.0 + gamma * v(2.0) - v(1.0),
+            1.0 + gamma * v(3.0) - v(2.0),
+            1.0 + gamma * v(1.0) - v(0.0),
+            1.0 + gamma * v(2.0) - v(1.0),
+        ];
+        let gl = gamma * lambda;
+        let a2 = deltas[2];
+        let a1 = deltas[1] + gl * a2;
+        let a0 = deltas[0] + gl * a1;
+        let a4 = deltas[4];
+        let a3 = deltas[3] + gl * a4;
+        for (got, want) in r.buffer.advantages.iter().zip([a0, a1, a2, a3, a4]) {
+            assert!((got - want).abs() < 1e-5, "{:?}", r.buffer.advantages);
+        }
+        let inputs = [0.0, 1.0, 2.0, 0.0, 1.0];
+        for ((ret, adv), t) in r
+            .buffer
+            .returns
+            .iter()
+            .zip(&r.buffer.advantages)
+            .zip(inputs)
+        {
+            assert!((ret - (adv + v(t))).abs() < 1e-5);
+        }
+        r.clear();
+        assert_eq!(r.buffer.samples(), 0);
+    }
+}
