@@ -1,11 +1,12 @@
-//! Train each of the paper's methods once on dense point_reach and compare epochs to 0.85.
+//! Train each of the paper's four methods once on point_reach and compare epochs to 0.85.
 //!
 //! `cargo run --release --example compare_agents`
 //!
 //! Every agent goes through the same `Trainer`: an epoch is the task's episodes × T env
 //! steps of the agent's own learning, then the same greedy test, so the epochs compare.
 //! DDPG+HER runs on the sparse reward it was made for; PPO, A2C and Stable-Baselines3's
-//! DDPG on the dense one, as the paper ran its baselines. About a minute on two cores.
+//! DDPG on the dense one, as the paper ran its baselines. About four minutes on two cores,
+//! most of it Stable-Baselines3's DDPG (one update of 256 transitions per env step).
 
 use gadrl::a2c::A2cConfig;
 use gadrl::core::{AgentConfig, RewardKind, StopRule, Trainer, TrainerConfig};

@@ -23,14 +23,21 @@ pub const FIXED_GOAL: [f32; JOINTS] = [-0.503, 0.605, -1.676, 1.391];
 
 /// The observation at joint state `q` with goal `goal`.
 pub fn observation(q: &[f32], goal: &[f32]) -> Obs {
-    let mut observation = Vec::with_capacity(OBS_DIM);
-    observation.extend_from_slice(q);
-    observation.extend(q.iter().zip(goal).map(|(q, g)| q - g));
-    Obs {
-        observation,
-        achieved_goal: q.to_vec(),
-        desired_goal: goal.to_vec(),
-    }
+    let mut obs = Obs::default();
+    observation_into(q, goal, &mut obs);
+    obs
+}
+
+/// [`observation`] into a reused `out` (no allocation once its buffers have grown).
+pub fn observation_into(q: &[f32], goal: &[f32], out: &mut Obs) {
+    out.observation.clear();
+    out.observation.extend_from_slice(q);
+    out.observation
+        .extend(q.iter().zip(goal).map(|(q, g)| q - g));
+    out.achieved_goal.clear();
+    out.achieved_goal.extend_from_slice(q);
+    out.desired_goal.clear();
+    out.desired_goal.extend_from_slice(goal);
 }
 
 /// A joint vector uniform in the joint range `[−1.7, 1.7]^4`.

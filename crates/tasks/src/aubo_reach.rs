@@ -4,7 +4,7 @@ use gadrl_core::{Env, EnvConfig, EnvError, EnvSpec, Obs, RewardKind, Step};
 use serde::{Deserialize, Serialize};
 
 use crate::aubo::{self, FIXED_GOAL, FIXED_START, JOINTS, JOINT_LIMIT};
-use crate::episode::Episode;
+use crate::episode::{clip_component, Episode};
 use crate::goal::GoalRule;
 
 /// The task's type name (`type = "aubo_reach"`).
@@ -76,11 +76,20 @@ impl Env for AuboReach {
     }
 
     fn step(&mut self, action: &[f32]) -> Result<Step, EnvError> {
-        let action = self.episode.action(&self.spec, action)?;
-        self.q.copy_from_slice(&action);
+        let mut out = Step::default();
+        self.step_into(action, &mut out)?;
+        Ok(out)
+    }
+
+    fn step_into(&mut self, action: &[f32], out: &mut Step) -> Result<(), EnvError> {
+        self.episode.check(&self.spec, action)?;
+        for (i, (q, &a)) in self.q.iter_mut().zip(action).enumerate() {
+            *q = clip_component(&self.spec, i, a);
+        }
         let truncated = self.episode.advance(&self.spec);
-        let obs = self.obs();
-        Ok(self.rule.step(obs, false, truncated))
+        aubo::observation_into(&self.q, &FIXED_GOAL, &mut out.obs);
+        self.rule.finish_step(out, false, truncated);
+        Ok(())
     }
 
     fn compute_reward(&self, achieved: &[f32], desired: &[f32]) -> f32 {
