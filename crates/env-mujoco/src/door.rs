@@ -68,7 +68,7 @@ impl DoorEnv {
         self.sim.call("hinge_angle", (), |v| {
             v.extract::<f64>()
                 .map(|a| a as f32)
-                .map_err(crate::mjcf::backend)
+                .map_err(crate::convert::backend)
         })
     }
 

@@ -3,11 +3,10 @@
 
 use gadrl_core::{check_action, Env, EnvError, EnvSpec, Obs, RewardKind, Step};
 use gadrl_tasks::{FetchKind, GoalRule};
-use pyo3::buffer::PyBuffer;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use crate::mjcf::backend;
+use crate::convert::{backend, read_array};
 use crate::python::ensure_ready;
 
 /// A Fetch task on MuJoCo.
@@ -17,28 +16,6 @@ pub struct FetchEnv {
     rule: GoalRule,
     env: Py<PyAny>,
     running: bool,
-}
-
-/// Copies a float64 numpy array (C-contiguous or not) into f32s, checking dtype and length.
-pub(crate) fn read_array(
-    obj: &Bound<'_, PyAny>,
-    expect: usize,
-    what: &str,
-    out: &mut Vec<f32>,
-) -> Result<(), EnvError> {
-    let buf = PyBuffer::<f64>::get(obj)
-        .map_err(|e| backend(format!("{what}: not a float64 array ({e})")))?;
-    if buf.item_count() != expect {
-        return Err(backend(format!(
-            "{what}: {} values, expected {expect}",
-            buf.item_count()
-        )));
-    }
-    let mut tmp = vec![0.0f64; expect];
-    buf.copy_to_slice(obj.py(), &mut tmp).map_err(backend)?;
-    out.clear();
-    out.extend(tmp.iter().map(|&v| v as f32));
-    Ok(())
 }
 
 impl FetchEnv {

@@ -11,6 +11,7 @@
 #[macro_use]
 mod config;
 pub mod aubo;
+mod convert;
 pub mod door;
 pub mod fetch;
 mod mjcf;

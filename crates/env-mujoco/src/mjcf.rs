@@ -9,12 +9,8 @@ use pyo3::call::PyCallArgs;
 use pyo3::prelude::*;
 use pyo3::types::PyModule;
 
-use crate::fetch::read_array;
+use crate::convert::{backend, read_array};
 use crate::python::ensure_ready;
-
-pub(crate) fn backend(e: impl std::fmt::Display) -> EnvError {
-    EnvError::Backend(e.to_string())
-}
 
 /// The Python side of one MJCF task.
 pub(crate) struct MjcfSim {

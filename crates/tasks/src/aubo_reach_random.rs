@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::aubo::{self, JOINTS};
 use crate::episode::{clip_component, Episode};
-use crate::expert::straight_to_goal;
+use crate::goal::straight_to_goal;
 use crate::goal::GoalRule;
 
 /// The task's type name (`type = "aubo_reach_random"`).

@@ -9,7 +9,7 @@
 use gadrl_core::{Obs, RewardKind};
 use rand::Rng;
 
-use crate::expert::straight_to_goal;
+use crate::goal::straight_to_goal;
 use crate::GoalRule;
 
 /// Observation width: grip 3, target 3, target − grip 3, target euler 3, relative velocity·dt

@@ -3,6 +3,7 @@
 use gadrl_core::Obs;
 
 use crate::door::DoorTask;
+pub use crate::goal::straight_to_goal;
 use crate::{aubo_reach, aubo_reach_dynamic, aubo_reach_random, fetch_expert, point_reach};
 
 /// A scripted expert: the action for an observation.
@@ -27,22 +28,6 @@ pub fn for_task(name: &str) -> Option<Expert> {
     })
 }
 
-/// The action that moves `achieved` straight towards `desired` when one unit of action moves
-/// `step_per_unit`: `(desired − achieved) / step_per_unit`, scaled down as a whole (keeping its
-/// direction) so no component leaves `[−1, 1]`.
-pub fn straight_to_goal(achieved: &[f32], desired: &[f32], step_per_unit: f32) -> Vec<f32> {
-    let mut action: Vec<f32> = desired
-        .iter()
-        .zip(achieved)
-        .map(|(d, a)| (d - a) / step_per_unit)
-        .collect();
-    let largest = action.iter().fold(0.0f32, |m, a| m.max(a.abs()));
-    if largest > 1.0 {
-        action.iter_mut().for_each(|a| *a /= largest);
-    }
-    action
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -65,13 +50,5 @@ mod tests {
         };
         let a = for_task("mujoco.aubo_reach_dynamic").unwrap()(&obs);
         assert!((a[0] - 0.2).abs() < 1e-6 && a[1] == 0.0, "{a:?}");
-    }
-
-    #[test]
-    fn lands_on_a_near_goal_and_keeps_direction_for_a_far_one() {
-        let near = straight_to_goal(&[0.0, 0.0], &[0.02, -0.01], 0.05);
-        assert!((near[0] - 0.4).abs() < 1e-6 && (near[1] + 0.2).abs() < 1e-6);
-        let far = straight_to_goal(&[0.0, 0.0], &[0.4, -0.2], 0.05);
-        assert!((far[0] - 1.0).abs() < 1e-6 && (far[1] + 0.5).abs() < 1e-6);
     }
 }

@@ -4,8 +4,8 @@
 
 use gadrl_core::Obs;
 
-use crate::expert::straight_to_goal;
 use crate::fetch::FetchKind;
+use crate::goal::straight_to_goal;
 
 /// Gripper displacement per unit of action.
 const STEP: f32 = 0.05;

@@ -5,7 +5,7 @@ use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::episode::{clip_component, Episode};
-use crate::expert::straight_to_goal;
+use crate::goal::straight_to_goal;
 use crate::goal::GoalRule;
 
 /// The task's type name (`type = "point_reach"`).
