@@ -5,7 +5,8 @@
 //! - [`episode`]: the RNG, step counter and action checks every task's episode follows.
 //! - [`expert`]: scripted experts used as sanity baselines.
 //! - [`aubo`]: the AuboReach family's joints, fixed setup and observation layout.
-//! - Specs the physics backends share: [`fetch`] and [`fetch_expert`], [`door`],
+//! - Specs the physics backends share: [`fetch`] (with its samplers, [`fetch_layout`], and
+//!   observation builders, [`fetch_obs`]) and [`fetch_expert`], [`door`],
 //!   [`aubo_reach_dynamic`].
 //! - The physics-free tasks, each a typetag [`gadrl_core::EnvConfig`] plugin:
 //!   [`point_reach`], [`aubo_reach`] and [`aubo_reach_random`].
@@ -20,6 +21,8 @@ pub mod episode;
 pub mod expert;
 pub mod fetch;
 pub mod fetch_expert;
+pub mod fetch_layout;
+pub mod fetch_obs;
 pub mod goal;
 pub mod point_reach;
 
@@ -27,6 +30,8 @@ pub use aubo_reach::{AuboReach, AuboReachConfig};
 pub use aubo_reach_random::{AuboReachRandom, AuboReachRandomConfig};
 pub use episode::{clip_component, Episode};
 pub use fetch::FetchKind;
+pub use fetch_layout::FetchLayout;
+pub use fetch_obs::{FetchState, ObjectState};
 pub use goal::{GoalMetric, GoalRule};
 pub use point_reach::{PointReach, PointReachConfig};
 
