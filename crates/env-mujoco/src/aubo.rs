@@ -7,7 +7,7 @@
 use gadrl_core::{Env, EnvError, EnvSpec, Obs, RewardKind, Step};
 use gadrl_tasks::aubo::JOINTS;
 use gadrl_tasks::aubo_reach_dynamic as spec;
-use gadrl_tasks::{Episode, GoalRule};
+use gadrl_tasks::GoalTask;
 use pyo3::prelude::*;
 
 use crate::mjcf::{read_vec, to_f64, MjcfSim, SimSource};
@@ -23,10 +23,8 @@ const AUBO_SIM: SimSource = SimSource {
 
 /// `aubo_reach_dynamic` on MuJoCo.
 pub struct AuboDynamicEnv {
-    spec: EnvSpec,
-    rule: GoalRule,
+    task: GoalTask,
     sim: MjcfSim,
-    episode: Episode,
     q: [f32; JOINTS],
     qvel: [f32; JOINTS],
     goal: [f32; JOINTS],
@@ -46,10 +44,12 @@ impl AuboDynamicEnv {
     /// The task in the interpreter `python`, its episode RNG seeded with `seed`.
     pub fn new(reward: RewardKind, python: &str, seed: u64) -> Result<Self, EnvError> {
         Ok(Self {
-            spec: spec::spec(format!("mujoco.{}", spec::NAME)),
-            rule: spec::rule(reward),
+            task: GoalTask::new(
+                spec::spec(format!("mujoco.{}", spec::NAME)),
+                spec::rule(reward),
+                seed,
+            ),
             sim: MjcfSim::new(python, &AUBO_SIM, AUBO_XML)?,
-            episode: Episode::new(seed),
             q: [0.0; JOINTS],
             qvel: [0.0; JOINTS],
             goal: [0.0; JOINTS],
@@ -64,27 +64,26 @@ impl AuboDynamicEnv {
 
 impl Env for AuboDynamicEnv {
     fn spec(&self) -> &EnvSpec {
-        &self.spec
+        &self.task.spec
     }
 
     fn reset(&mut self, seed: Option<u64>) -> Result<Obs, EnvError> {
-        let (start, goal) = spec::sample_episode(self.episode.begin(seed));
+        let (start, goal) = spec::sample_episode(self.task.begin(seed));
         (self.q, self.qvel) = self.sim.call("reset", (to_f64(&start),), joints)?;
         self.goal = goal;
         Ok(spec::observation(&self.q, &self.qvel, &self.goal))
     }
 
     fn step(&mut self, action: &[f32]) -> Result<Step, EnvError> {
-        let action = self.episode.action(&self.spec, action)?;
+        let action = self.task.clipped(action)?;
         let targets = spec::servo_targets(&self.q, &action);
         (self.q, self.qvel) = self.sim.call("step", (to_f64(&targets),), joints)?;
-        let truncated = self.episode.advance(&self.spec);
         let obs = spec::observation(&self.q, &self.qvel, &self.goal);
-        Ok(self.rule.step(obs, false, truncated))
+        Ok(self.task.finish(obs))
     }
 
     fn compute_reward(&self, achieved: &[f32], desired: &[f32]) -> f32 {
-        self.rule.reward(achieved, desired)
+        self.task.reward(achieved, desired)
     }
 }
 

@@ -4,7 +4,7 @@
 
 use gadrl_core::{Env, EnvError, EnvSpec, Obs, RewardKind, Step};
 use gadrl_tasks::door::{self as spec, DoorStart, DoorTask, ACTION_DIM, OBS_DIM};
-use gadrl_tasks::{Episode, GoalRule};
+use gadrl_tasks::GoalTask;
 use pyo3::prelude::*;
 
 use crate::mjcf::{read_f32, read_vec, to_f64, MjcfSim, SimSource};
@@ -21,11 +21,9 @@ const DOOR_SIM: SimSource = SimSource {
 /// A door task on MuJoCo.
 pub struct DoorEnv {
     task: DoorTask,
-    spec: EnvSpec,
-    rule: GoalRule,
+    /// Spec, goal rule, reset RNG, step count and truncation at T.
+    goal_task: GoalTask,
     sim: MjcfSim,
-    /// The reset RNG, step count and truncation at T.
-    episode: Episode,
     /// Where episodes start.
     start: DoorStart,
 }
@@ -38,22 +36,21 @@ impl DoorEnv {
         python: &str,
         seed: u64,
     ) -> Result<Self, EnvError> {
+        let spec = EnvSpec {
+            name: format!("mujoco.{}", task.name()),
+            obs_dim: OBS_DIM,
+            goal_dim: task.goal_dim(),
+            action_dim: ACTION_DIM,
+            action_low: vec![-1.0; ACTION_DIM],
+            action_high: vec![1.0; ACTION_DIM],
+            max_episode_steps: spec::MAX_EPISODE_STEPS,
+            dt: 0.04,
+            epoch_episodes: spec::EPOCH_EPISODES,
+        };
         Ok(Self {
             task,
-            spec: EnvSpec {
-                name: format!("mujoco.{}", task.name()),
-                obs_dim: OBS_DIM,
-                goal_dim: task.goal_dim(),
-                action_dim: ACTION_DIM,
-                action_low: vec![-1.0; ACTION_DIM],
-                action_high: vec![1.0; ACTION_DIM],
-                max_episode_steps: spec::MAX_EPISODE_STEPS,
-                dt: 0.04,
-                epoch_episodes: spec::EPOCH_EPISODES,
-            },
-            rule: task.rule(reward),
+            goal_task: GoalTask::new(spec, task.rule(reward), seed),
             sim: MjcfSim::new(python, &DOOR_SIM, DOOR_XML)?,
-            episode: Episode::new(seed),
             start: DoorStart::Far,
         })
     }
@@ -84,11 +81,11 @@ impl DoorEnv {
 
 impl Env for DoorEnv {
     fn spec(&self) -> &EnvSpec {
-        &self.spec
+        &self.goal_task.spec
     }
 
     fn reset(&mut self, seed: Option<u64>) -> Result<Obs, EnvError> {
-        let start = spec::sample_start(self.episode.begin(seed), self.start);
+        let start = spec::sample_start(self.goal_task.begin(seed), self.start);
         let grip: Vec<f64> = start.grip.iter().map(|&x| f64::from(x)).collect();
         self.sim
             .call("reset", (f64::from(start.hinge), grip), |out| {
@@ -97,16 +94,15 @@ impl Env for DoorEnv {
     }
 
     fn step(&mut self, action: &[f32]) -> Result<Step, EnvError> {
-        let action = self.episode.action(&self.spec, action)?;
+        let action = self.goal_task.clipped(action)?;
         let obs = self
             .sim
             .call("step", (to_f64(&action),), |out| self.read(out))?;
-        let truncated = self.episode.advance(&self.spec);
-        Ok(self.rule.step(obs, false, truncated))
+        Ok(self.goal_task.finish(obs))
     }
 
     fn compute_reward(&self, achieved: &[f32], desired: &[f32]) -> f32 {
-        self.rule.reward(achieved, desired)
+        self.goal_task.reward(achieved, desired)
     }
 }
 

@@ -4,8 +4,8 @@ use gadrl_core::{Env, EnvConfig, EnvError, EnvSpec, Obs, RewardKind, Step};
 use serde::{Deserialize, Serialize};
 
 use crate::aubo::{self, FIXED_GOAL, FIXED_START, JOINTS, JOINT_LIMIT};
-use crate::episode::{clip_component, Episode};
 use crate::goal::GoalRule;
+use crate::GoalTask;
 
 /// The task's type name (`type = "aubo_reach"`).
 pub const NAME: &str = "aubo_reach";
@@ -31,9 +31,7 @@ impl EnvConfig for AuboReachConfig {
 /// (clipped to ±1.7 rad) becomes the joint state.
 #[derive(Debug, Clone)]
 pub struct AuboReach {
-    spec: EnvSpec,
-    rule: GoalRule,
-    episode: Episode,
+    task: GoalTask,
     q: [f32; JOINTS],
 }
 
@@ -42,19 +40,21 @@ impl AuboReach {
     /// nothing, so the seed changes nothing).
     pub fn new(config: &AuboReachConfig, seed: u64) -> Self {
         Self {
-            spec: EnvSpec {
-                name: NAME.into(),
-                obs_dim: aubo::OBS_DIM,
-                goal_dim: JOINTS,
-                action_dim: JOINTS,
-                action_low: vec![-JOINT_LIMIT; JOINTS],
-                action_high: vec![JOINT_LIMIT; JOINTS],
-                max_episode_steps: MAX_EPISODE_STEPS,
-                dt: aubo::DT,
-                epoch_episodes: aubo::EPOCH_EPISODES,
-            },
-            rule: GoalRule::new(aubo::SUCCESS_THRESHOLD, config.reward),
-            episode: Episode::new(seed),
+            task: GoalTask::new(
+                EnvSpec {
+                    name: NAME.into(),
+                    obs_dim: aubo::OBS_DIM,
+                    goal_dim: JOINTS,
+                    action_dim: JOINTS,
+                    action_low: vec![-JOINT_LIMIT; JOINTS],
+                    action_high: vec![JOINT_LIMIT; JOINTS],
+                    max_episode_steps: MAX_EPISODE_STEPS,
+                    dt: aubo::DT,
+                    epoch_episodes: aubo::EPOCH_EPISODES,
+                },
+                GoalRule::new(aubo::SUCCESS_THRESHOLD, config.reward),
+                seed,
+            ),
             q: FIXED_START,
         }
     }
@@ -66,11 +66,11 @@ impl AuboReach {
 
 impl Env for AuboReach {
     fn spec(&self) -> &EnvSpec {
-        &self.spec
+        &self.task.spec
     }
 
     fn reset(&mut self, seed: Option<u64>) -> Result<Obs, EnvError> {
-        self.episode.begin(seed);
+        self.task.begin(seed);
         self.q = FIXED_START;
         Ok(self.obs())
     }
@@ -82,18 +82,17 @@ impl Env for AuboReach {
     }
 
     fn step_into(&mut self, action: &[f32], out: &mut Step) -> Result<(), EnvError> {
-        self.episode.check(&self.spec, action)?;
+        self.task.check(action)?;
         for (i, (q, &a)) in self.q.iter_mut().zip(action).enumerate() {
-            *q = clip_component(&self.spec, i, a);
+            *q = self.task.clip(i, a);
         }
-        let truncated = self.episode.advance(&self.spec);
         aubo::observation_into(&self.q, &FIXED_GOAL, &mut out.obs);
-        self.rule.finish_step(out, false, truncated);
+        self.task.finish_into(out);
         Ok(())
     }
 
     fn compute_reward(&self, achieved: &[f32], desired: &[f32]) -> f32 {
-        self.rule.reward(achieved, desired)
+        self.task.reward(achieved, desired)
     }
 }
 

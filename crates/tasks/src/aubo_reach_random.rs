@@ -4,9 +4,9 @@ use gadrl_core::{Env, EnvConfig, EnvError, EnvSpec, Obs, RewardKind, Step};
 use serde::{Deserialize, Serialize};
 
 use crate::aubo::{self, JOINTS};
-use crate::episode::{clip_component, Episode};
 use crate::goal::straight_to_goal;
 use crate::goal::GoalRule;
+use crate::GoalTask;
 
 /// The task's type name (`type = "aubo_reach_random"`).
 pub const NAME: &str = "aubo_reach_random";
@@ -42,9 +42,7 @@ impl EnvConfig for AuboReachRandomConfig {
 /// `q += 0.05·a` per step (`a ∈ [−1, 1]^4`), clipped to the joint range.
 #[derive(Debug, Clone)]
 pub struct AuboReachRandom {
-    spec: EnvSpec,
-    rule: GoalRule,
-    episode: Episode,
+    task: GoalTask,
     q: [f32; JOINTS],
     goal: [f32; JOINTS],
 }
@@ -53,19 +51,21 @@ impl AuboReachRandom {
     /// Builds the environment from `config`, its RNG seeded with `seed`.
     pub fn new(config: &AuboReachRandomConfig, seed: u64) -> Self {
         Self {
-            spec: EnvSpec {
-                name: NAME.into(),
-                obs_dim: aubo::OBS_DIM,
-                goal_dim: JOINTS,
-                action_dim: JOINTS,
-                action_low: vec![-1.0; JOINTS],
-                action_high: vec![1.0; JOINTS],
-                max_episode_steps: MAX_EPISODE_STEPS,
-                dt: aubo::DT,
-                epoch_episodes: aubo::EPOCH_EPISODES,
-            },
-            rule: GoalRule::new(aubo::SUCCESS_THRESHOLD, config.reward),
-            episode: Episode::new(seed),
+            task: GoalTask::new(
+                EnvSpec {
+                    name: NAME.into(),
+                    obs_dim: aubo::OBS_DIM,
+                    goal_dim: JOINTS,
+                    action_dim: JOINTS,
+                    action_low: vec![-1.0; JOINTS],
+                    action_high: vec![1.0; JOINTS],
+                    max_episode_steps: MAX_EPISODE_STEPS,
+                    dt: aubo::DT,
+                    epoch_episodes: aubo::EPOCH_EPISODES,
+                },
+                GoalRule::new(aubo::SUCCESS_THRESHOLD, config.reward),
+                seed,
+            ),
             q: [0.0; JOINTS],
             goal: [0.0; JOINTS],
         }
@@ -78,11 +78,11 @@ impl AuboReachRandom {
 
 impl Env for AuboReachRandom {
     fn spec(&self) -> &EnvSpec {
-        &self.spec
+        &self.task.spec
     }
 
     fn reset(&mut self, seed: Option<u64>) -> Result<Obs, EnvError> {
-        let rng = self.episode.begin(seed);
+        let rng = self.task.begin(seed);
         self.q = aubo::sample_joints(rng);
         self.goal = aubo::sample_joints(rng);
         Ok(self.obs())
@@ -95,18 +95,17 @@ impl Env for AuboReachRandom {
     }
 
     fn step_into(&mut self, action: &[f32], out: &mut Step) -> Result<(), EnvError> {
-        self.episode.check(&self.spec, action)?;
+        self.task.check(action)?;
         for (i, (q, &a)) in self.q.iter_mut().zip(action).enumerate() {
-            *q = aubo::clamp_joint(*q + STEP_SCALE * clip_component(&self.spec, i, a));
+            *q = aubo::clamp_joint(*q + STEP_SCALE * self.task.clip(i, a));
         }
-        let truncated = self.episode.advance(&self.spec);
         aubo::observation_into(&self.q, &self.goal, &mut out.obs);
-        self.rule.finish_step(out, false, truncated);
+        self.task.finish_into(out);
         Ok(())
     }
 
     fn compute_reward(&self, achieved: &[f32], desired: &[f32]) -> f32 {
-        self.rule.reward(achieved, desired)
+        self.task.reward(achieved, desired)
     }
 }
 

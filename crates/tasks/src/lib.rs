@@ -2,7 +2,8 @@
 //!
 //! - [`goal`]: goal distance, sparse and dense rewards and success, shared by every task and
 //!   backend.
-//! - [`episode`]: the RNG, step counter and action checks every task's episode follows.
+//! - [`episode`]: the RNG, step counter and action checks every task's episode follows;
+//!   [`goal_task`]: a task's spec, rule and episode with the step tail they all end with.
 //! - [`expert`]: scripted experts used as sanity baselines.
 //! - [`aubo`]: the AuboReach family's joints, fixed setup and observation layout.
 //! - Specs the physics backends share: [`fetch`] (with its samplers, [`fetch_layout`], and
@@ -24,6 +25,7 @@ pub mod fetch_expert;
 pub mod fetch_layout;
 pub mod fetch_obs;
 pub mod goal;
+pub mod goal_task;
 pub mod point_reach;
 
 pub use aubo_reach::{AuboReach, AuboReachConfig};
@@ -33,6 +35,7 @@ pub use fetch::FetchKind;
 pub use fetch_layout::FetchLayout;
 pub use fetch_obs::{FetchState, ObjectState};
 pub use goal::{GoalMetric, GoalRule};
+pub use goal_task::GoalTask;
 pub use point_reach::{PointReach, PointReachConfig};
 
 /// The `type` names of the task plugins this crate registers.

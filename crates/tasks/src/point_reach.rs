@@ -4,9 +4,9 @@ use gadrl_core::{ConfigError, Env, EnvConfig, EnvError, EnvSpec, Obs, RewardKind
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::episode::{clip_component, Episode};
 use crate::goal::straight_to_goal;
 use crate::goal::GoalRule;
+use crate::GoalTask;
 
 /// The task's type name (`type = "point_reach"`).
 pub const NAME: &str = "point_reach";
@@ -66,9 +66,7 @@ impl EnvConfig for PointReachConfig {
 /// `[−0.5, 0.5]^dim`. Observation and achieved goal are the position.
 #[derive(Debug, Clone)]
 pub struct PointReach {
-    spec: EnvSpec,
-    rule: GoalRule,
-    episode: Episode,
+    task: GoalTask,
     pos: Vec<f32>,
     goal: Vec<f32>,
 }
@@ -78,20 +76,19 @@ impl PointReach {
     pub fn new(config: &PointReachConfig, seed: u64) -> Result<Self, EnvError> {
         config.validate()?;
         let dim = config.dim;
+        let spec = EnvSpec {
+            name: NAME.into(),
+            obs_dim: dim,
+            goal_dim: dim,
+            action_dim: dim,
+            action_low: vec![-1.0; dim],
+            action_high: vec![1.0; dim],
+            max_episode_steps: MAX_EPISODE_STEPS,
+            dt: DT,
+            epoch_episodes: EPOCH_EPISODES,
+        };
         Ok(Self {
-            spec: EnvSpec {
-                name: NAME.into(),
-                obs_dim: dim,
-                goal_dim: dim,
-                action_dim: dim,
-                action_low: vec![-1.0; dim],
-                action_high: vec![1.0; dim],
-                max_episode_steps: MAX_EPISODE_STEPS,
-                dt: DT,
-                epoch_episodes: EPOCH_EPISODES,
-            },
-            rule: GoalRule::new(SUCCESS_THRESHOLD, config.reward),
-            episode: Episode::new(seed),
+            task: GoalTask::new(spec, GoalRule::new(SUCCESS_THRESHOLD, config.reward), seed),
             pos: vec![0.0; dim],
             goal: vec![0.0; dim],
         })
@@ -108,11 +105,11 @@ impl PointReach {
 
 impl Env for PointReach {
     fn spec(&self) -> &EnvSpec {
-        &self.spec
+        &self.task.spec
     }
 
     fn reset(&mut self, seed: Option<u64>) -> Result<Obs, EnvError> {
-        let rng = self.episode.begin(seed);
+        let rng = self.task.begin(seed);
         for g in &mut self.goal {
             *g = rng.gen_range(-GOAL_RANGE..=GOAL_RANGE);
         }
@@ -127,11 +124,10 @@ impl Env for PointReach {
     }
 
     fn step_into(&mut self, action: &[f32], out: &mut Step) -> Result<(), EnvError> {
-        self.episode.check(&self.spec, action)?;
+        self.task.check(action)?;
         for (i, (p, &a)) in self.pos.iter_mut().zip(action).enumerate() {
-            *p += STEP_SCALE * clip_component(&self.spec, i, a);
+            *p += STEP_SCALE * self.task.clip(i, a);
         }
-        let truncated = self.episode.advance(&self.spec);
         for (buf, src) in [
             (&mut out.obs.observation, &self.pos),
             (&mut out.obs.achieved_goal, &self.pos),
@@ -140,12 +136,12 @@ impl Env for PointReach {
             buf.clear();
             buf.extend_from_slice(src);
         }
-        self.rule.finish_step(out, false, truncated);
+        self.task.finish_into(out);
         Ok(())
     }
 
     fn compute_reward(&self, achieved: &[f32], desired: &[f32]) -> f32 {
-        self.rule.reward(achieved, desired)
+        self.task.reward(achieved, desired)
     }
 }
 
