@@ -162,7 +162,7 @@ fn builtin_plugins() -> Vec<PluginInfo> {
             Box::new(gadrl_ddpg_her::DdpgHerConfig::default()),
         ),
         agent(
-            "DDPG without HER (the baselines preset, her.strategy none)",
+            "DDPG without HER (her.strategy none); preset = \"sb3\" gives Stable-Baselines3's DDPG",
             Box::new(gadrl_ddpg_her::PlainDdpgConfig::default()),
         ),
         agent(
