@@ -164,3 +164,56 @@ fn gadrl_train_writes_the_same_leading_columns_for_every_agent() {
         assert_eq!(text.lines().count(), 2, "{label}: one epoch");
     }
 }
+
+/// Every agent saved after an epoch and loaded into a fresh one of its type acts exactly as
+/// the saved one; a file of another agent type is refused with a reason, not a panic.
+#[test]
+fn every_agent_saves_and_loads_to_identical_greedy_actions() {
+    use gadrl::core::{ActMode, AgentError, Obs};
+    let dir = tempfile::tempdir().unwrap();
+    let task: Box<dyn EnvConfig> =
+        serde_json::from_value(json!({ "type": "point_reach" })).unwrap();
+    let spec = task.build(1).unwrap().spec().clone();
+    let agents = small_agents();
+    let path = |label: &str| dir.path().join(format!("{}.json", label.replace(' ', "_")));
+    for (label, settings) in &agents {
+        let config: Box<dyn AgentConfig> = serde_json::from_value(settings.clone()).unwrap();
+        let mut envs = VecEnv::from_config(task.as_ref(), config.n_envs(), 2).unwrap();
+        let mut trained = config.build(&spec, 3).unwrap();
+        let plan = EpochPlan {
+            epoch: 1,
+            episodes: 2,
+        };
+        trained.train_epoch(&mut envs, &plan).unwrap();
+        trained.save(&path(label)).unwrap();
+        let mut loaded = config.build(&spec, 99).unwrap();
+        loaded.load(&path(label)).unwrap();
+        for k in 0..5 {
+            let obs = Obs {
+                observation: vec![0.1 * k as f32, -0.2, 0.3],
+                achieved_goal: vec![0.1 * k as f32, -0.2, 0.3],
+                desired_goal: vec![0.25, 0.1 * k as f32, -0.4],
+            };
+            let (mut a, mut b) = (vec![0.0; 3], vec![0.0; 3]);
+            trained.act(&obs, ActMode::Greedy, &mut a).unwrap();
+            loaded.act(&obs, ActMode::Greedy, &mut b).unwrap();
+            assert_eq!(a, b, "{label}");
+        }
+    }
+    // Another type's file: PPO's into DDPG+HER and the other way round.
+    let ddpg: Box<dyn AgentConfig> = serde_json::from_value(agents[0].1.clone()).unwrap();
+    let ppo_label = &agents.iter().find(|(l, _)| l == "ppo").unwrap().0;
+    let err = ddpg
+        .build(&spec, 0)
+        .unwrap()
+        .load(&path(ppo_label))
+        .unwrap_err();
+    assert!(matches!(err, AgentError::SavedAgent { .. }), "{err}");
+    let ppo: Box<dyn AgentConfig> = serde_json::from_value(json!({ "type": "ppo" })).unwrap();
+    let err = ppo
+        .build(&spec, 0)
+        .unwrap()
+        .load(&path(&agents[0].0))
+        .unwrap_err();
+    assert!(matches!(err, AgentError::SavedAgent { .. }), "{err}");
+}
