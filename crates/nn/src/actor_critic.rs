@@ -220,7 +220,7 @@ impl ActorCritic {
         d_values: &[f32],
         grads: &mut [Vec<f32>],
     ) {
-        let np = self.policy.param_sizes().len();
+        let np = self.policy.params().len();
         let (pi, rest) = grads.split_at_mut(np);
         let (ls, vf) = rest.split_at_mut(1);
         self.policy
@@ -240,7 +240,7 @@ impl ActorCritic {
         max_grad_norm: f32,
     ) -> Result<f32, NonFinite> {
         let norm = crate::clip::clip_grad_norm(grads, max_grad_norm);
-        let np = self.policy.param_sizes().len();
+        let np = self.policy.params().len();
         let (pi, rest) = grads.split_at(np);
         let (ls, vf) = rest.split_at(1);
         self.policy.update_params(|p| opt.policy.step(p, pi));
@@ -348,7 +348,7 @@ mod tests {
         }
         let mut grads = ac.zeros_like_params();
         ac.backward(&mut ws, &d_means, &d_ls, &vec![1.0; rows], &mut grads);
-        let np = ac.policy.param_sizes().len();
+        let np = ac.policy.params().len();
         let h = 1e-3f32;
         let check = |part: usize, idx: usize, ac: &mut ActorCritic| {
             let bump = |ac: &mut ActorCritic, by: f32| {

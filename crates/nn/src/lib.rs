@@ -44,7 +44,10 @@ pub use mlp::{Activation, Batch, Mlp, MlpSnapshot, Tracked};
 pub use native::{Trace, Workspace};
 pub use normalizer::{Normalizer, NormalizerSnapshot};
 pub use on_policy::{Collected, OnPolicyBuffer, OnPolicyRollout};
-pub use on_policy_agent::{OnPolicyAgent, OnPolicyUpdate, RolloutSettings, UpdateReport};
+pub use on_policy_agent::{
+    check_on_policy_fields, NetworkSettings, OnPolicyAgent, OnPolicyUpdate, RolloutSettings,
+    UpdateReport,
+};
 pub use output_gradients::{normalize_advantages, OutputGradients};
 pub use rmsprop::{Rmsprop, RmspropSettings};
 pub use rows::{pack_rows, pack_rows_into};

@@ -30,6 +30,54 @@ pub struct RolloutSettings {
     pub gae_lambda: f32,
 }
 
+/// The networks an algorithm asks for (the input and action widths come from the task).
+#[derive(Debug, Clone, PartialEq)]
+pub struct NetworkSettings {
+    /// Hidden widths of the policy and of the value network.
+    pub hidden: Vec<usize>,
+    /// Hidden activation.
+    pub activation: crate::Activation,
+    /// Initial log standard deviation of the policy.
+    pub log_std_init: f32,
+}
+
+/// Checks the fields PPO and A2C share, under their names: the rollout's shape and
+/// discounting, the loss weights and the networks. Sizes are bounded before anything is
+/// allocated from them (at most 2^22 samples per rollout).
+#[allow(clippy::too_many_arguments)]
+pub fn check_on_policy_fields(
+    n_steps: usize,
+    n_envs: usize,
+    gamma: f64,
+    gae_lambda: f64,
+    ent_coef: f64,
+    vf_coef: f64,
+    max_grad_norm: f64,
+    hidden: &[usize],
+    log_std_init: f64,
+) -> Result<(), gadrl_core::ConfigError> {
+    use gadrl_core::ConfigError;
+    const MAX_SAMPLES: usize = 1 << 22;
+    ConfigError::count("n_steps", n_steps as u64, 1 << 20)?;
+    ConfigError::count("n_envs", n_envs as u64, 256)?;
+    if n_steps * n_envs > MAX_SAMPLES {
+        return Err(ConfigError::new(
+            "n_steps",
+            format!(
+                "n_steps × n_envs = {} samples per rollout; at most {MAX_SAMPLES}",
+                n_steps * n_envs
+            ),
+        ));
+    }
+    ConfigError::within("gamma", gamma, 0.0, 1.0)?;
+    ConfigError::within("gae_lambda", gae_lambda, 0.0, 1.0)?;
+    ConfigError::within("ent_coef", ent_coef, -1e3, 1e3)?;
+    ConfigError::non_negative("vf_coef", vf_coef)?;
+    ConfigError::positive("max_grad_norm", max_grad_norm)?;
+    ConfigError::layers("hidden", hidden, 16, 4096)?;
+    ConfigError::within("log_std_init", log_std_init, -20.0, 5.0)
+}
+
 /// What one update did.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct UpdateReport {
@@ -47,6 +95,8 @@ pub trait OnPolicyUpdate: Send + 'static {
     const DIAGNOSTICS: &'static [&'static str];
     /// The rollout it learns from.
     fn rollout(&self) -> RolloutSettings;
+    /// The networks it trains.
+    fn networks(&self) -> NetworkSettings;
     /// Learns from a full rollout (advantages and returns computed).
     fn update(
         &mut self,
@@ -87,24 +137,18 @@ fn format_of(name: &str) -> String {
 }
 
 impl<U: OnPolicyUpdate> OnPolicyAgent<U> {
-    /// An agent for `spec` with networks of `shape` (input = observation + goal), log-std
-    /// starting at `log_std_init`, seeded with `seed`.
-    pub fn new(
-        update: U,
-        spec: &EnvSpec,
-        hidden: &[usize],
-        activation: crate::Activation,
-        log_std_init: f32,
-        seed: u64,
-    ) -> Self {
+    /// An agent of `update` for `spec` (network input = observation + goal), with the
+    /// networks `update` asks for, seeded with `seed`.
+    pub fn new(update: U, spec: &EnvSpec, seed: u64) -> Self {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let nets = update.networks();
         let shape = ActorCriticShape {
             input: spec.obs_dim + spec.goal_dim,
             action: spec.action_dim,
-            hidden: hidden.to_vec(),
-            activation,
+            hidden: nets.hidden,
+            activation: nets.activation,
         };
-        let ac = ActorCritic::new(&shape, log_std_init, &mut rng);
+        let ac = ActorCritic::new(&shape, nets.log_std_init, &mut rng);
         let r = update.rollout();
         Self {
             rollout: OnPolicyRollout::new(r.n_steps, r.n_envs, shape.input, shape.action),
@@ -248,5 +292,22 @@ impl<U: OnPolicyUpdate> Agent for OnPolicyAgent<U> {
         self.ac
             .restore(&saved.networks)
             .map_err(|e| unfit(e.to_string()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_shared_checks_name_the_field_and_bound_the_rollout() {
+        let ok = |n_steps, n_envs, gamma, hidden: &[usize]| {
+            check_on_policy_fields(n_steps, n_envs, gamma, 0.95, 0.0, 0.5, 0.5, hidden, 0.0)
+        };
+        assert!(ok(2048, 1, 0.99, &[64, 64]).is_ok());
+        assert_eq!(ok(1 << 20, 256, 0.99, &[64]).unwrap_err().path, "n_steps");
+        assert_eq!(ok(5, 0, 0.99, &[64]).unwrap_err().path, "n_envs");
+        assert_eq!(ok(5, 1, 1.5, &[64]).unwrap_err().path, "gamma");
+        assert_eq!(ok(5, 1, 0.99, &[]).unwrap_err().path, "hidden");
     }
 }

@@ -2,10 +2,11 @@
 //! hyperparameter addressable by key path.
 
 use gadrl_core::{Agent, AgentConfig, AgentError, ConfigError, EnvSpec};
-use gadrl_nn::Activation;
+use gadrl_nn::{check_on_policy_fields, Activation};
 use serde::{Deserialize, Serialize};
 
 use crate::update::{A2c, DIAGNOSTICS};
+use crate::A2cAgent;
 
 /// The registered agent type.
 pub const NAME: &str = "a2c";
@@ -82,21 +83,23 @@ impl A2cConfig {
         ConfigError::non_negative("learning_rate", self.learning_rate)?;
         ConfigError::within("rms_prop_alpha", self.rms_prop_alpha, 0.0, 1.0)?;
         ConfigError::positive("rms_prop_eps", self.rms_prop_eps)?;
-        ConfigError::count("n_steps", self.n_steps as u64, 1 << 20)?;
-        ConfigError::count("n_envs", self.n_envs as u64, 256)?;
+        check_on_policy_fields(
+            self.n_steps,
+            self.n_envs,
+            self.gamma,
+            self.gae_lambda,
+            self.ent_coef,
+            self.vf_coef,
+            self.max_grad_norm,
+            &self.hidden,
+            self.log_std_init,
+        )?;
         if self.normalize_advantage && self.n_steps * self.n_envs < 2 {
             return Err(ConfigError::new(
                 "normalize_advantage",
                 "needs rollouts of at least 2 samples (n_steps × n_envs)",
             ));
         }
-        ConfigError::within("gamma", self.gamma, 0.0, 1.0)?;
-        ConfigError::within("gae_lambda", self.gae_lambda, 0.0, 1.0)?;
-        ConfigError::within("ent_coef", self.ent_coef, -1e3, 1e3)?;
-        ConfigError::non_negative("vf_coef", self.vf_coef)?;
-        ConfigError::positive("max_grad_norm", self.max_grad_norm)?;
-        ConfigError::layers("hidden", &self.hidden, 16, 4096)?;
-        ConfigError::within("log_std_init", self.log_std_init, -20.0, 5.0)?;
         Ok(CheckedA2c(self.clone()))
     }
 }
@@ -104,7 +107,7 @@ impl A2cConfig {
 #[typetag::serde(name = "a2c")]
 impl AgentConfig for A2cConfig {
     fn build(&self, spec: &EnvSpec, seed: u64) -> Result<Box<dyn Agent>, AgentError> {
-        Ok(Box::new(A2c::agent(self.check()?, spec, seed)))
+        Ok(Box::new(A2cAgent::new(A2c::new(self.check()?), spec, seed)))
     }
     fn n_envs(&self) -> usize {
         self.n_envs

@@ -3,15 +3,15 @@
 //! gradients through the Gaussian head and both networks, one global gradient-norm clip and
 //! one RMSprop step.
 
-use gadrl_core::{AgentError, EnvSpec};
+use gadrl_core::AgentError;
 use gadrl_nn::{
-    normalize_advantages, ActorCritic, ActorCriticWorkspace, OnPolicyBuffer, OnPolicyUpdate,
-    OutputGradients, PartsOptimizer, Rmsprop, RmspropSettings, RolloutSettings, UpdateReport,
+    normalize_advantages, ActorCritic, ActorCriticWorkspace, NetworkSettings, OnPolicyBuffer,
+    OnPolicyUpdate, OutputGradients, PartsOptimizer, Rmsprop, RmspropSettings, RolloutSettings,
+    UpdateReport,
 };
 use rand_chacha::ChaCha8Rng;
 
 use crate::config::{A2cConfig, CheckedA2c, NAME};
-use crate::A2cAgent;
 
 /// What an update reports, Stable-Baselines3's names: the policy-gradient loss, the value
 /// loss, the policy's entropy, and the fraction of the returns' variance the rollout's
@@ -41,19 +41,6 @@ impl A2c {
         }
     }
 
-    /// An A2C agent for a task of `spec`, initialised from `seed`.
-    pub fn agent(checked: CheckedA2c, spec: &EnvSpec, seed: u64) -> A2cAgent {
-        let c = checked.config().clone();
-        A2cAgent::new(
-            Self::new(checked),
-            spec,
-            &c.hidden,
-            c.activation,
-            c.log_std_init as f32,
-            seed,
-        )
-    }
-
     /// The config.
     pub fn config(&self) -> &A2cConfig {
         &self.config
@@ -70,6 +57,14 @@ impl OnPolicyUpdate for A2c {
             n_envs: self.config.n_envs,
             gamma: self.config.gamma as f32,
             gae_lambda: self.config.gae_lambda as f32,
+        }
+    }
+
+    fn networks(&self) -> NetworkSettings {
+        NetworkSettings {
+            hidden: self.config.hidden.clone(),
+            activation: self.config.activation,
+            log_std_init: self.config.log_std_init as f32,
         }
     }
 

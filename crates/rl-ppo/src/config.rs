@@ -2,10 +2,11 @@
 //! addressable by key path (`learning_rate`, `clip_range`, `hidden`).
 
 use gadrl_core::{Agent, AgentConfig, AgentError, ConfigError, EnvSpec};
-use gadrl_nn::Activation;
+use gadrl_nn::{check_on_policy_fields, Activation};
 use serde::{Deserialize, Serialize};
 
 use crate::update::{Ppo, DIAGNOSTICS};
+use crate::PpoAgent;
 
 /// The registered agent type.
 pub const NAME: &str = "ppo";
@@ -88,18 +89,17 @@ impl PpoConfig {
     pub fn check(&self) -> Result<CheckedPpo, ConfigError> {
         ConfigError::non_negative("learning_rate", self.learning_rate)?;
         ConfigError::positive("adam_eps", self.adam_eps)?;
-        ConfigError::count("n_steps", self.n_steps as u64, 1 << 20)?;
-        ConfigError::count("n_envs", self.n_envs as u64, 256)?;
-        if self.n_steps * self.n_envs > 1 << 22 {
-            return Err(ConfigError::new(
-                "n_steps",
-                format!(
-                    "n_steps × n_envs = {} samples per rollout; at most {}",
-                    self.n_steps * self.n_envs,
-                    1 << 22
-                ),
-            ));
-        }
+        check_on_policy_fields(
+            self.n_steps,
+            self.n_envs,
+            self.gamma,
+            self.gae_lambda,
+            self.ent_coef,
+            self.vf_coef,
+            self.max_grad_norm,
+            &self.hidden,
+            self.log_std_init,
+        )?;
         ConfigError::count("batch_size", self.batch_size as u64, 1 << 22)?;
         if self.normalize_advantage && self.batch_size < 2 {
             return Err(ConfigError::new(
@@ -108,14 +108,7 @@ impl PpoConfig {
             ));
         }
         ConfigError::count("n_epochs", self.n_epochs as u64, 10_000)?;
-        ConfigError::within("gamma", self.gamma, 0.0, 1.0)?;
-        ConfigError::within("gae_lambda", self.gae_lambda, 0.0, 1.0)?;
         ConfigError::positive("clip_range", self.clip_range)?;
-        ConfigError::within("ent_coef", self.ent_coef, -1e3, 1e3)?;
-        ConfigError::non_negative("vf_coef", self.vf_coef)?;
-        ConfigError::positive("max_grad_norm", self.max_grad_norm)?;
-        ConfigError::layers("hidden", &self.hidden, 16, 4096)?;
-        ConfigError::within("log_std_init", self.log_std_init, -20.0, 5.0)?;
         Ok(CheckedPpo(self.clone()))
     }
 }
@@ -123,7 +116,7 @@ impl PpoConfig {
 #[typetag::serde(name = "ppo")]
 impl AgentConfig for PpoConfig {
     fn build(&self, spec: &EnvSpec, seed: u64) -> Result<Box<dyn Agent>, AgentError> {
-        Ok(Box::new(Ppo::agent(self.check()?, spec, seed)))
+        Ok(Box::new(PpoAgent::new(Ppo::new(self.check()?), spec, seed)))
     }
     fn n_envs(&self) -> usize {
         self.n_envs

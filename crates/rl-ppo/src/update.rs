@@ -3,16 +3,15 @@
 //! the entropy bonus, their gradients through the Gaussian head and both networks, one
 //! global gradient-norm clip and one Adam step.
 
-use gadrl_core::{AgentError, EnvSpec};
+use gadrl_core::AgentError;
 use gadrl_nn::{
-    normalize_advantages, ActorCritic, ActorCriticWorkspace, Adam, AdamSettings, OnPolicyBuffer,
-    OnPolicyUpdate, OutputGradients, PartsOptimizer, RolloutSettings, UpdateReport,
+    normalize_advantages, ActorCritic, ActorCriticWorkspace, Adam, AdamSettings, NetworkSettings,
+    OnPolicyBuffer, OnPolicyUpdate, OutputGradients, PartsOptimizer, RolloutSettings, UpdateReport,
 };
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 
 use crate::config::{CheckedPpo, PpoConfig, NAME};
-use crate::PpoAgent;
 
 /// What an update reports, Stable-Baselines3's names: means over its minibatches of the
 /// clipped surrogate loss, the value loss, the policy's entropy, the approximate KL
@@ -93,20 +92,6 @@ impl Ppo {
         }
     }
 
-    /// A PPO agent for a task of `spec`, initialised from `seed`.
-    pub fn agent(checked: CheckedPpo, spec: &EnvSpec, seed: u64) -> PpoAgent {
-        let c = checked.config().clone();
-        let activation = c.activation;
-        PpoAgent::new(
-            Self::new(checked),
-            spec,
-            &c.hidden,
-            activation,
-            c.log_std_init as f32,
-            seed,
-        )
-    }
-
     /// The config.
     pub fn config(&self) -> &PpoConfig {
         &self.config
@@ -123,6 +108,14 @@ impl OnPolicyUpdate for Ppo {
             n_envs: self.config.n_envs,
             gamma: self.config.gamma as f32,
             gae_lambda: self.config.gae_lambda as f32,
+        }
+    }
+
+    fn networks(&self) -> NetworkSettings {
+        NetworkSettings {
+            hidden: self.config.hidden.clone(),
+            activation: self.config.activation,
+            log_std_init: self.config.log_std_init as f32,
         }
     }
 
