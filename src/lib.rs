@@ -19,6 +19,7 @@ pub use gadrl_ddpg_her as ddpg_her;
 /// The MuJoCo backend (feature `mujoco`).
 #[cfg(feature = "mujoco")]
 pub use gadrl_env_mujoco as env_mujoco;
+pub use gadrl_env_rapier as env_rapier;
 pub use gadrl_ga as ga;
 pub use gadrl_nn as nn;
 pub use gadrl_ppo as ppo;

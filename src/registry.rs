@@ -135,9 +135,33 @@ fn mujoco_tasks() -> Vec<PluginInfo> {
     Vec::new()
 }
 
+/// The rapier backend's tasks (the default backend, always built).
+fn rapier_tasks() -> Vec<PluginInfo> {
+    use gadrl_env_rapier as rp;
+    vec![
+        task(
+            "FetchReach-v4 on rapier (pure Rust)",
+            Box::new(rp::RapierFetchReachConfig::default()),
+        ),
+        task(
+            "FetchPush-v4 on rapier (pure Rust)",
+            Box::new(rp::RapierFetchPushConfig::default()),
+        ),
+        task(
+            "FetchSlide-v4 on rapier (pure Rust)",
+            Box::new(rp::RapierFetchSlideConfig::default()),
+        ),
+        task(
+            "FetchPickAndPlace-v4 on rapier (pure Rust)",
+            Box::new(rp::RapierFetchPickAndPlaceConfig::default()),
+        ),
+    ]
+}
+
 /// Every plugin this build registers, grouped by kind.
 pub fn plugins() -> Vec<PluginInfo> {
     let mut all = builtin_plugins();
+    all.extend(rapier_tasks());
     all.extend(mujoco_tasks());
     all
 }

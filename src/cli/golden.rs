@@ -22,6 +22,17 @@ pub enum Actions {
     Expert,
 }
 
+/// How `gadrl golden compare` starts each run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum StartArg {
+    /// `seed` if the file was recorded by the task replaying it, else `recorded`.
+    Auto,
+    /// Reset with the run's seed.
+    Seed,
+    /// Start from the recorded reset state.
+    Recorded,
+}
+
 fn obs_json(o: &Obs) -> Value {
     json!({
         "observation": o.observation,
@@ -114,7 +125,12 @@ pub(super) fn record(
     Ok(())
 }
 
-pub(super) fn compare(task: &str, fixture: &Path, tolerance: f64) -> Result<(), CliError> {
+pub(super) fn compare(
+    task: &str,
+    fixture: &Path,
+    tolerance: f64,
+    start: StartArg,
+) -> Result<(), CliError> {
     let text = std::fs::read_to_string(fixture)
         .map_err(|e| InputError(format!("--fixture {}: {e}", fixture.display())))?;
     let doc: GoldenFile = serde_json::from_str(&text).map_err(|e| {
@@ -130,15 +146,33 @@ pub(super) fn compare(task: &str, fixture: &Path, tolerance: f64) -> Result<(), 
         return Err(InputError(format!("--tolerance {tolerance}: must be ≥ 0")).into());
     }
     let mut env = build_task(task)?;
+    let start = match start {
+        StartArg::Seed => golden::Start::Seed,
+        StartArg::Recorded => golden::Start::Recorded,
+        StartArg::Auto if doc.task == task => golden::Start::Seed,
+        // Another task's file: its recorded state if this task can start from one.
+        StartArg::Auto => match doc
+            .runs
+            .first()
+            .map(|run| env.reset_to(&run.reset.to_obs()))
+        {
+            Some(Err(gadrl_core::EnvError::Unsupported(_))) => golden::Start::Seed,
+            _ => golden::Start::Recorded,
+        },
+    };
     println!(
-        "{task} replaying {} ({} run(s) recorded of {}), tolerance {tolerance:e}",
+        "{task} replaying {} ({} run(s) recorded of {}), tolerance {tolerance:e}, start {}",
         fixture.display(),
         doc.runs.len(),
-        doc.task
+        doc.task,
+        match start {
+            golden::Start::Seed => "from the seed",
+            golden::Start::Recorded => "from the recorded state",
+        }
     );
     let mut worst = 0.0f64;
     for run in &doc.runs {
-        let r = golden::replay(env.as_mut(), run, tolerance).map_err(|e| match e {
+        let r = golden::replay(env.as_mut(), run, tolerance, start).map_err(|e| match e {
             ReplayError::Width { .. } => InputError(e.to_string()),
             ReplayError::Env { .. } => {
                 InputError(format!("the task cannot replay the recorded run: {e}"))

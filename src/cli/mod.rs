@@ -91,6 +91,12 @@ pub enum GoldenAction {
         /// Largest absolute difference that counts as equal.
         #[arg(long, default_value_t = 1e-6)]
         tolerance: f64,
+        /// How each run starts: `seed` resets with the recorded seed (the task that recorded
+        /// the file), `recorded` puts the task in the recorded reset state (another backend:
+        /// its RNG made the start); `auto` picks `seed` when the file was recorded by this
+        /// very task type, else `recorded`.
+        #[arg(long, value_enum, default_value_t = golden::StartArg::Auto)]
+        start: golden::StartArg,
     },
 }
 
@@ -160,8 +166,9 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                     task,
                     fixture,
                     tolerance,
+                    start,
                 },
-        } => golden::compare(&task, &fixture, tolerance),
+        } => golden::compare(&task, &fixture, tolerance, start),
         Command::Train(args) => train::train(args),
     }
 }

@@ -88,6 +88,9 @@ pub enum EnvError {
     /// A physics backend or bridge failed.
     #[error("backend error: {0}")]
     Backend(String),
+    /// The task cannot do what was asked (e.g. start from a recorded observation).
+    #[error("{0}")]
+    Unsupported(String),
 }
 
 /// A goal-conditioned episodic environment.
@@ -107,6 +110,18 @@ pub trait Env: Send {
     fn step_into(&mut self, action: &[f32], out: &mut Step) -> Result<(), EnvError> {
         *out = self.step(action)?;
         Ok(())
+    }
+
+    /// Starts an episode from the state a recorded observation shows (its reset in a golden
+    /// file): how a backend replays another backend's episodes, whose starts came from that
+    /// backend's RNG. A task whose state the observation does not determine returns
+    /// [`EnvError::Unsupported`] (the default).
+    fn reset_to(&mut self, recorded: &Obs) -> Result<Obs, EnvError> {
+        let _ = recorded;
+        Err(EnvError::Unsupported(format!(
+            "{} cannot start from a recorded observation",
+            self.spec().name
+        )))
     }
 
     /// The reward the task would give for reaching `achieved` when `desired` was asked for.

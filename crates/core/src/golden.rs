@@ -21,6 +21,18 @@ pub struct GoldenObs {
     pub is_success: Option<bool>,
 }
 
+impl GoldenObs {
+    /// The recorded observation in single precision, as a task reports it.
+    pub fn to_obs(&self) -> Obs {
+        let f32s = |v: &[f64]| v.iter().map(|&x| x as f32).collect();
+        Obs {
+            observation: f32s(&self.observation),
+            achieved_goal: f32s(&self.achieved_goal),
+            desired_goal: f32s(&self.desired_goal),
+        }
+    }
+}
+
 /// One recorded run: a seed, its actions, the reset and every step.
 #[derive(Debug, Clone, Deserialize)]
 pub struct GoldenRun {
@@ -148,18 +160,31 @@ fn obs_diff(what: &str, got: &Obs, want: &GoldenObs) -> Result<[f64; 2], ReplayE
     Ok([obs.max(desired), achieved])
 }
 
-/// Replays `run` on `env`: `reset(seed)`, then the recorded actions until the recording or
-/// the episode ends, comparing every observation, reward and success.
+/// How a replay starts its episode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Start {
+    /// `reset(seed)`: the task's own RNG makes the recorded start (same backend).
+    Seed,
+    /// `reset_to(recorded reset)`: the task is put in the recorded start (another backend,
+    /// whose RNG made it).
+    Recorded,
+}
+
+/// Replays `run` on `env`: the start `start`, then the recorded actions until the recording
+/// or the episode ends, comparing every observation, reward and success.
 pub fn replay(
     env: &mut dyn Env,
     run: &GoldenRun,
     tolerance: f64,
+    start: Start,
 ) -> Result<ReplayReport, ReplayError> {
     let name = format!("seed {}", run.seed);
     let env_error = |what: String| move |source| ReplayError::Env { what, source };
-    let obs = env
-        .reset(Some(run.seed))
-        .map_err(env_error(format!("{name} reset")))?;
+    let obs = match start {
+        Start::Seed => env.reset(Some(run.seed)),
+        Start::Recorded => env.reset_to(&run.reset.to_obs()),
+    }
+    .map_err(env_error(format!("{name} reset")))?;
     let [reset_obs, reset_achieved] = obs_diff(&format!("{name} reset"), &obs, &run.reset)?;
     let mut report = ReplayReport {
         seed: run.seed,

@@ -22,7 +22,7 @@ fn replays_within_1e6(env: &mut dyn Env, fixture: &GoldenFile) -> Vec<ReplayRepo
     let reports: Vec<ReplayReport> = fixture
         .runs
         .iter()
-        .map(|run| replay(env, run, 1e-6).unwrap())
+        .map(|run| replay(env, run, 1e-6, gadrl_core::golden::Start::Seed).unwrap())
         .collect();
     for r in &reports {
         let what = format!("{} seed {}", fixture.task, r.seed);

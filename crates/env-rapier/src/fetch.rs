@@ -1,0 +1,186 @@
+//! `rapier.fetch_reach`, `rapier.fetch_push`, `rapier.fetch_slide`,
+//! `rapier.fetch_pick_and_place`: the Gymnasium-Robotics v4 Fetch tasks on rapier — layouts,
+//! sampling, observations, reward and success from `gadrl_tasks`, physics from
+//! [`FetchScene`].
+
+use gadrl_core::{Env, EnvError, EnvSpec, Obs, RewardKind, Step};
+use gadrl_tasks::{FetchKind, GoalTask};
+
+use crate::fetch_scene::{FetchScene, FetchStart};
+
+/// A Fetch task on rapier.
+pub struct RapierFetchEnv {
+    kind: FetchKind,
+    /// Spec, goal rule, reset RNG, step count and truncation at T.
+    task: GoalTask,
+    scene: FetchScene,
+    goal: [f32; 3],
+    /// The clipped action, reused.
+    action: Vec<f32>,
+}
+
+impl RapierFetchEnv {
+    /// The task `kind` with reward `reward`, its reset RNG seeded with `seed`; call
+    /// [`Env::reset`] before stepping.
+    pub fn new(kind: FetchKind, reward: RewardKind, seed: u64) -> Self {
+        let spec = kind.spec(format!("rapier.{}", kind.name()));
+        Self {
+            kind,
+            task: GoalTask::new(spec, kind.goal_rule(reward), seed),
+            scene: FetchScene::new(kind),
+            goal: kind.layout().initial_grip,
+            action: Vec::with_capacity(4),
+        }
+    }
+
+    /// The world, for drawing and tests.
+    pub fn scene(&self) -> &FetchScene {
+        &self.scene
+    }
+
+    /// The current goal.
+    pub fn goal(&self) -> [f32; 3] {
+        self.goal
+    }
+
+    /// Starts an episode at `start` (gripper, fingers, object pose, goal).
+    pub fn start(&mut self, start: &FetchStart) -> Obs {
+        self.scene.start(start);
+        self.goal = start.goal;
+        self.observe()
+    }
+
+    fn observe(&self) -> Obs {
+        let mut obs = Obs::default();
+        self.kind
+            .observation_into(&self.scene.state(), &self.goal, &mut obs);
+        obs
+    }
+
+    /// The start a recorded observation shows (velocities of the object zero: gymnasium's
+    /// resets place it at rest).
+    fn recorded_start(&self, obs: &Obs) -> Result<FetchStart, EnvError> {
+        let o = &obs.observation;
+        if o.len() != self.kind.obs_dim() || obs.desired_goal.len() != 3 {
+            return Err(EnvError::Unsupported(format!(
+                "{}: a recorded reset needs {} observation values and a 3-wide goal, got {} and {}",
+                self.task.spec.name,
+                self.kind.obs_dim(),
+                o.len(),
+                obs.desired_goal.len()
+            )));
+        }
+        let dt = gadrl_tasks::fetch::DT;
+        let at = |i: usize| [o[i], o[i + 1], o[i + 2]];
+        let goal = [
+            obs.desired_goal[0],
+            obs.desired_goal[1],
+            obs.desired_goal[2],
+        ];
+        Ok(match self.kind {
+            FetchKind::Reach => FetchStart {
+                grip: at(0),
+                grip_vel: at(5).map(|v| v / dt),
+                fingers: [o[3], o[4]],
+                object: None,
+                goal,
+            },
+            _ => FetchStart {
+                grip: at(0),
+                grip_vel: at(20).map(|v| v / dt),
+                fingers: [o[9], o[10]],
+                object: Some((at(3), at(11))),
+                goal,
+            },
+        })
+    }
+}
+
+impl Env for RapierFetchEnv {
+    fn spec(&self) -> &EnvSpec {
+        &self.task.spec
+    }
+
+    fn reset(&mut self, seed: Option<u64>) -> Result<Obs, EnvError> {
+        let layout = self.kind.layout();
+        let rng = self.task.begin(seed);
+        // Gymnasium's order: the object's start, then the goal.
+        let object = layout
+            .sample_object_xy(rng)
+            .zip(layout.object_height)
+            .map(|([x, y], z)| ([x, y, z], [0.0; 3]));
+        let goal = layout.sample_goal(rng);
+        Ok(self.start(&FetchStart {
+            grip: layout.initial_grip,
+            grip_vel: [0.0; 3],
+            fingers: [0.0; 2],
+            object,
+            goal,
+        }))
+    }
+
+    fn reset_to(&mut self, recorded: &Obs) -> Result<Obs, EnvError> {
+        let start = self.recorded_start(recorded)?;
+        self.task.begin(None);
+        Ok(self.start(&start))
+    }
+
+    fn step(&mut self, action: &[f32]) -> Result<Step, EnvError> {
+        let mut out = Step::default();
+        self.step_into(action, &mut out)?;
+        Ok(out)
+    }
+
+    fn step_into(&mut self, action: &[f32], out: &mut Step) -> Result<(), EnvError> {
+        self.task.check(action)?;
+        self.action.clear();
+        self.action.extend(
+            action
+                .iter()
+                .enumerate()
+                .map(|(i, &a)| self.task.clip(i, a)),
+        );
+        self.scene.step(&self.action);
+        self.kind
+            .observation_into(&self.scene.state(), &self.goal, &mut out.obs);
+        self.task.finish_into(out);
+        Ok(())
+    }
+
+    fn compute_reward(&self, achieved: &[f32], desired: &[f32]) -> f32 {
+        self.task.reward(achieved, desired)
+    }
+}
+
+rapier_task!(
+    RapierFetchReachConfig,
+    "rapier.fetch_reach",
+    RewardKind::Sparse,
+    |c: &RapierFetchReachConfig, seed| Ok(RapierFetchEnv::new(FetchKind::Reach, c.reward, seed)),
+    "`rapier.fetch_reach`: FetchReach-v4 on rapier (reward sparse by default)."
+);
+rapier_task!(
+    RapierFetchPushConfig,
+    "rapier.fetch_push",
+    RewardKind::Sparse,
+    |c: &RapierFetchPushConfig, seed| Ok(RapierFetchEnv::new(FetchKind::Push, c.reward, seed)),
+    "`rapier.fetch_push`: FetchPush-v4 on rapier (reward sparse by default)."
+);
+rapier_task!(
+    RapierFetchSlideConfig,
+    "rapier.fetch_slide",
+    RewardKind::Sparse,
+    |c: &RapierFetchSlideConfig, seed| Ok(RapierFetchEnv::new(FetchKind::Slide, c.reward, seed)),
+    "`rapier.fetch_slide`: FetchSlide-v4 on rapier (reward sparse by default)."
+);
+rapier_task!(
+    RapierFetchPickAndPlaceConfig,
+    "rapier.fetch_pick_and_place",
+    RewardKind::Sparse,
+    |c: &RapierFetchPickAndPlaceConfig, seed| Ok(RapierFetchEnv::new(
+        FetchKind::PickAndPlace,
+        c.reward,
+        seed
+    )),
+    "`rapier.fetch_pick_and_place`: FetchPickAndPlace-v4 on rapier (reward sparse by default)."
+);

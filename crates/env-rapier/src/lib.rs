@@ -1,0 +1,36 @@
+//! gadrl's default physics backend: the Fetch tasks of Gymnasium-Robotics v4
+//! (`rapier.fetch_reach`, `rapier.fetch_push`, `rapier.fetch_slide`,
+//! `rapier.fetch_pick_and_place`) on rapier3d, in pure Rust. Layouts, sampling, observations,
+//! rewards and success come from `gadrl-tasks`, shared with the MuJoCo backend; this crate
+//! holds only the physics: a driven gripper that follows displacement targets the way
+//! MuJoCo's mocap weld pulls the Fetch arm ([`tracker`]), fingers that grasp by friction, the
+//! table and the objects.
+//!
+//! Every task can also start from a recorded observation ([`gadrl_core::Env::reset_to`]),
+//! which is how `gadrl golden compare` replays MuJoCo's episodes on rapier.
+#![warn(missing_docs)]
+
+#[macro_use]
+mod config;
+pub mod euler;
+pub mod fetch;
+pub mod fetch_scene;
+pub mod gripper;
+pub mod physics;
+pub mod tracker;
+
+pub use fetch::{
+    RapierFetchEnv, RapierFetchPickAndPlaceConfig, RapierFetchPushConfig, RapierFetchReachConfig,
+    RapierFetchSlideConfig,
+};
+pub use fetch_scene::{FetchScene, FetchStart};
+
+/// The task types this crate registers.
+pub fn plugin_names() -> &'static [&'static str] {
+    &[
+        "rapier.fetch_reach",
+        "rapier.fetch_push",
+        "rapier.fetch_slide",
+        "rapier.fetch_pick_and_place",
+    ]
+}

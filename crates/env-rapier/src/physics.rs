@@ -1,0 +1,111 @@
+//! The rapier world every task steps: z up, gravity, a few large substeps per control step,
+//! Coulomb friction (rapier's default model approximates friction per contact manifold, which
+//! lets a pushed block turn differently), and MuJoCo's rule for combining friction (the larger
+//! of the two coefficients).
+
+use rapier3d::prelude::*;
+
+/// Gravity (m/s²), along −z as in MuJoCo's models.
+pub const GRAVITY: f32 = -9.81;
+
+/// What a collider is, for friction overrides by pair (its `user_data`).
+pub mod tag {
+    /// Anything without an override.
+    pub const NONE: u128 = 0;
+    /// A table top.
+    pub const TABLE: u128 = 1;
+    /// The gripper's palm and fingers.
+    pub const GRIPPER: u128 = 2;
+}
+
+/// Friction coefficients for pairs of collider tags, overriding the combined coefficient:
+/// MuJoCo's soft contacts let the weld-driven gripper slide along the table although both
+/// surfaces have friction 1, while a block on the same table sticks.
+#[derive(Debug, Clone, Default)]
+pub struct PairFriction {
+    /// `(tag, tag, friction)`, in either order.
+    pub pairs: Vec<(u128, u128, f32)>,
+}
+
+impl PhysicsHooks for PairFriction {
+    fn modify_solver_contacts(&self, context: &mut ContactModificationContext) {
+        let a = context.colliders[context.collider1].user_data;
+        let b = context.colliders[context.collider2].user_data;
+        let Some(&(_, _, friction)) = self
+            .pairs
+            .iter()
+            .find(|(x, y, _)| (*x == a && *y == b) || (*x == b && *y == a))
+        else {
+            return;
+        };
+        if let ModifiableContacts::Rigid(m) = &mut context.contacts {
+            *m.friction = friction;
+        }
+    }
+}
+
+/// A rapier world stepped `substeps` times per control step of `dt` seconds.
+pub struct Physics {
+    /// The bodies, colliders, joints and pipeline.
+    pub world: PhysicsWorld,
+    /// Physics steps per control step.
+    pub substeps: usize,
+    /// Friction overrides by pair.
+    pub friction: PairFriction,
+}
+
+impl Physics {
+    /// An empty world for control steps of `dt` seconds split into `substeps`.
+    pub fn new(dt: f32, substeps: usize) -> Self {
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::new(0.0, 0.0, GRAVITY);
+        let p = &mut world.integration_parameters;
+        p.dt = dt / substeps as f32;
+        p.friction_model = FrictionModel::Coulomb;
+        // Millimetre accuracy: the default lets contacts sink 5 mm before correcting.
+        p.normalized_allowed_linear_error = 0.0005;
+        p.num_solver_iterations = 4;
+        Self {
+            world,
+            substeps,
+            friction: PairFriction::default(),
+        }
+    }
+
+    /// One physics step.
+    pub fn step(&mut self) {
+        self.world.step_with_events(&self.friction, &());
+    }
+
+    /// The physics step (s).
+    pub fn h(&self) -> f32 {
+        self.world.integration_parameters.dt
+    }
+
+    /// A fixed box: centre `centre`, half extents `half`, friction `friction`, tagged `tag`.
+    pub fn fixed_box(
+        &mut self,
+        centre: [f32; 3],
+        half: [f32; 3],
+        friction: f32,
+        tag: u128,
+    ) -> ColliderHandle {
+        let collider = ColliderBuilder::cuboid(half[0], half[1], half[2])
+            .translation(vec3(centre))
+            .user_data(tag)
+            .friction(friction)
+            .friction_combine_rule(CoefficientCombineRule::Max)
+            .build();
+        self.world.colliders.insert(collider)
+    }
+}
+
+/// `[x, y, z]` as rapier's vector.
+pub fn vec3(v: [f32; 3]) -> Vector {
+    Vector::new(v[0], v[1], v[2])
+}
+
+/// Rapier's vector as `[x, y, z]`.
+pub fn arr3(v: Vector) -> [f32; 3] {
+    [v.x, v.y, v.z]
+}

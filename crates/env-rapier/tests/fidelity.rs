@@ -1,0 +1,98 @@
+//! rapier against MuJoCo on the committed golden files (MuJoCo's resets replayed from their
+//! recorded states): starts within 1 mm, and the gripper within 5 mm of MuJoCo's at every step
+//! until the first contact with an object.
+
+use gadrl_core::golden::GoldenFile;
+use gadrl_core::{Env, RewardKind};
+use gadrl_env_rapier::RapierFetchEnv;
+use gadrl_tasks::FetchKind;
+
+const FIXTURES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../env-mujoco/tests/fixtures");
+
+/// The committed MuJoCo fixtures of a Fetch task: Python's random actions and gadrl's expert.
+fn fixtures(kind: FetchKind) -> Vec<(String, GoldenFile)> {
+    let name = kind.name();
+    [
+        format!("{FIXTURES}/{name}.json"),
+        format!("{FIXTURES}/gadrl/mujoco.{name}.expert.json"),
+    ]
+    .into_iter()
+    .map(|path| {
+        let text = std::fs::read_to_string(&path).unwrap();
+        (path, serde_json::from_str(&text).unwrap())
+    })
+    .collect()
+}
+
+fn env(kind: FetchKind) -> RapierFetchEnv {
+    RapierFetchEnv::new(kind, RewardKind::Sparse, 0)
+}
+
+/// Largest gripper position error over the free-motion part of each run, and the steps
+/// compared; free motion ends once the recorded or the simulated object has moved 1 mm.
+fn free_motion_errors(kind: FetchKind) -> Vec<(String, u64, f64, usize, f64)> {
+    let mut out = Vec::new();
+    for (path, file) in fixtures(kind) {
+        for run in &file.runs {
+            let mut env = env(kind);
+            let reset = env.reset_to(&run.reset.to_obs()).unwrap();
+            let start_err = reset.observation[..3]
+                .iter()
+                .zip(&run.reset.observation)
+                .map(|(&a, &b)| (f64::from(a) - b).abs())
+                .fold(0.0, f64::max);
+            let object0 = |o: &[f64]| o[3..6].to_vec();
+            let mut worst = 0.0f64;
+            let mut steps = 0;
+            for (action, want) in run.actions.iter().zip(&run.steps) {
+                let step = env.step(action).unwrap();
+                let got = &step.obs.observation;
+                if kind != FetchKind::Reach {
+                    let moved = |o: &[f64]| {
+                        o.iter()
+                            .zip(object0(&run.reset.observation))
+                            .map(|(a, b)| (a - b).abs())
+                            .fold(0.0, f64::max)
+                    };
+                    let rec = moved(&want.observation[3..6]);
+                    let sim: Vec<f64> = got[3..6].iter().map(|&x| f64::from(x)).collect();
+                    let sim = sim
+                        .iter()
+                        .zip(&run.reset.observation[3..6])
+                        .map(|(a, b)| (a - b).abs())
+                        .fold(0.0, f64::max);
+                    if rec > 1e-3 || sim > 1e-3 {
+                        break;
+                    }
+                }
+                let err = got[..3]
+                    .iter()
+                    .zip(&want.observation)
+                    .map(|(&a, &b)| (f64::from(a) - b).abs())
+                    .fold(0.0, f64::max);
+                worst = worst.max(err);
+                steps += 1;
+            }
+            out.push((path.clone(), run.seed, start_err, steps, worst));
+        }
+    }
+    out
+}
+
+#[test]
+fn free_motion_follows_mujoco_within_5_mm() {
+    let mut failures = Vec::new();
+    for kind in FetchKind::ALL {
+        for (path, seed, start, steps, worst) in free_motion_errors(kind) {
+            let file = path.rsplit('/').next().unwrap_or(&path).to_string();
+            println!(
+                "{file} seed {seed}: start {start:.1e} m, {steps} free steps, max {worst:.4} m"
+            );
+            assert!(start < 1e-3, "{file} seed {seed}: start {start}");
+            if worst >= 5e-3 {
+                failures.push(format!("{file} seed {seed}: {worst:.4} m"));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "beyond 5 mm: {failures:?}");
+}
