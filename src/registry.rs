@@ -155,6 +155,18 @@ fn rapier_tasks() -> Vec<PluginInfo> {
             "FetchPickAndPlace-v4 on rapier (pure Rust)",
             Box::new(rp::RapierFetchPickAndPlaceConfig::default()),
         ),
+        task(
+            "the paper's DoorOpening: reach the point by the handle (rapier, pure Rust)",
+            Box::new(rp::RapierDoorReachConfig::default()),
+        ),
+        task(
+            "push the door open to at least 0.35 rad (rapier, pure Rust)",
+            Box::new(rp::RapierDoorOpenConfig::default()),
+        ),
+        task(
+            "AuboReach on a servo-driven Aubo i5 arm: motion takes time (rapier, pure Rust)",
+            Box::new(rp::RapierAuboReachDynamicConfig::default()),
+        ),
     ]
 }
 

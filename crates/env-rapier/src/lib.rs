@@ -1,10 +1,13 @@
 //! gadrl's default physics backend: the Fetch tasks of Gymnasium-Robotics v4
 //! (`rapier.fetch_reach`, `rapier.fetch_push`, `rapier.fetch_slide`,
-//! `rapier.fetch_pick_and_place`) on rapier3d, in pure Rust. Layouts, sampling, observations,
-//! rewards and success come from `gadrl-tasks`, shared with the MuJoCo backend; this crate
-//! holds only the physics: a driven gripper that follows displacement targets the way
-//! MuJoCo's mocap weld pulls the Fetch arm ([`tracker`]), fingers that grasp by friction, the
-//! table and the objects.
+//! `rapier.fetch_pick_and_place`), the door tasks (`rapier.door_reach`, `rapier.door_open`)
+//! and the servo-driven Aubo arm (`rapier.aubo_reach_dynamic`) on rapier3d, in pure Rust.
+//! Layouts, sampling, observations, rewards and success come from `gadrl-tasks`, shared with
+//! the MuJoCo backend; this crate holds only the physics: a driven gripper that follows
+//! displacement targets the way MuJoCo's mocap weld pulls the Fetch arm ([`tracker`]),
+//! fingers that grasp by friction, the table and the objects ([`fetch_scene`]); the door on
+//! its damped hinge and the driven sphere that pushes it ([`door_scene`]); the Aubo's joint
+//! chain with its position servos ([`aubo_scene`]).
 //!
 //! Every task can also start from a recorded observation ([`gadrl_core::Env::reset_to`]),
 //! which is how `gadrl golden compare` replays MuJoCo's episodes on rapier.
@@ -12,6 +15,10 @@
 
 #[macro_use]
 mod config;
+pub mod aubo;
+pub mod aubo_scene;
+pub mod door;
+pub mod door_scene;
 pub mod euler;
 pub mod fetch;
 pub mod fetch_scene;
@@ -19,6 +26,10 @@ pub mod gripper;
 pub mod physics;
 pub mod tracker;
 
+pub use aubo::{RapierAuboReachDynamicConfig, RapierAuboReachDynamicEnv};
+pub use aubo_scene::AuboScene;
+pub use door::{RapierDoorEnv, RapierDoorOpenConfig, RapierDoorReachConfig};
+pub use door_scene::{DoorScene, DoorState};
 pub use fetch::{
     RapierFetchEnv, RapierFetchPickAndPlaceConfig, RapierFetchPushConfig, RapierFetchReachConfig,
     RapierFetchSlideConfig,
@@ -32,5 +43,8 @@ pub fn plugin_names() -> &'static [&'static str] {
         "rapier.fetch_push",
         "rapier.fetch_slide",
         "rapier.fetch_pick_and_place",
+        "rapier.door_reach",
+        "rapier.door_open",
+        "rapier.aubo_reach_dynamic",
     ]
 }
