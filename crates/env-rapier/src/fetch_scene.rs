@@ -8,7 +8,7 @@ use rapier3d::prelude::*;
 
 use crate::euler::{from_euler, to_euler};
 use crate::gripper::Gripper;
-use crate::physics::{arr3, tag, vec3, Physics};
+use crate::physics::{arr3, tag, vec3, PairRule, Physics};
 use crate::tracker::Tracker;
 
 /// Physics steps per 0.04 s control step (MuJoCo takes 20).
@@ -27,6 +27,10 @@ pub const PUCK: [f32; 2] = [0.025, 0.02];
 /// Friction between the gripper and the table: MuJoCo's gripper slides along the table
 /// while pressed onto it (fitted to the fixtures' table contacts).
 pub const GRIPPER_TABLE_FRICTION: f32 = 0.25;
+
+/// Restitution of the gripper striking the puck: MuJoCo's puck leaves at about 1.55 times
+/// the gripper's speed (the Slide expert fixture), a rigid inelastic hit at 1.0.
+pub const PUCK_RESTITUTION: f32 = 0.26;
 
 /// Where a Fetch episode starts: what a reset observation shows.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -67,10 +71,22 @@ impl FetchScene {
         let mut physics = Physics::new(DT, SUBSTEPS);
         let (centre, half, friction) = table(kind);
         physics.fixed_box(centre, half, friction, tag::TABLE);
-        physics
-            .friction
-            .pairs
-            .push((tag::TABLE, tag::GRIPPER, GRIPPER_TABLE_FRICTION));
+        // MuJoCo's floor plane, so a block pushed off the table lands.
+        physics.fixed_box([1.0, 0.75, -0.5], [3.0, 3.0, 0.5], 1.0, tag::NONE);
+        physics.pairs.rules.push(PairRule {
+            a: tag::TABLE,
+            b: tag::GRIPPER,
+            friction: Some(GRIPPER_TABLE_FRICTION),
+            restitution: None,
+        });
+        if kind == FetchKind::Slide {
+            physics.pairs.rules.push(PairRule {
+                a: tag::GRIPPER,
+                b: tag::OBJECT,
+                friction: None,
+                restitution: Some(PUCK_RESTITUTION),
+            });
+        }
         let gripper = Gripper::build(
             &mut physics,
             layout.initial_grip,
@@ -93,6 +109,8 @@ impl FetchScene {
             );
             let collider = shape
                 .friction_combine_rule(CoefficientCombineRule::Max)
+                .user_data(tag::OBJECT)
+                .active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS)
                 .mass(OBJECT_MASS)
                 .build();
             physics.world.insert_collider(collider, Some(body));

@@ -24,9 +24,9 @@ pub const PALM_HALF: [f32; 3] = [0.03, 0.06, 0.02];
 /// See [`PALM_HALF`].
 pub const PALM_RAISE: f32 = 0.08;
 /// The palm's mass (kg): heavy beside a 2 kg block, as the arm behind MuJoCo's weld is.
-pub const PALM_MASS: f32 = 10.0;
+pub const PALM_MASS: f32 = 100.0;
 /// A finger's mass (kg).
-pub const FINGER_MASS: f32 = 10.0;
+pub const FINGER_MASS: f32 = 100.0;
 /// The finger servo per kg of finger: MuJoCo's kp 30000 N/m and damping 1000 N·s/m over its
 /// armature of 100 kg.
 pub const FINGER_STIFFNESS: f32 = 300.0;
@@ -58,9 +58,10 @@ pub struct Gripper {
     target: [f32; 3],
 }
 
-fn finger_collider(side: f32, q: f32) -> Collider {
+/// A finger box centred at `centre` in its body's frame.
+fn finger_collider(centre: Vector) -> Collider {
     ColliderBuilder::cuboid(FINGER_HALF[0], FINGER_HALF[1], FINGER_HALF[2])
-        .translation(Vector::new(0.0, side * (FINGER_INSET + q), FINGER_RAISE))
+        .translation(centre)
         .friction(FINGER_FRICTION)
         .friction_combine_rule(CoefficientCombineRule::Max)
         .collision_groups(InteractionGroups::new(
@@ -103,9 +104,7 @@ impl Gripper {
                         .lock_rotations()
                         .can_sleep(false),
                 );
-                let mut c = finger_collider(side, 0.0);
-                c.set_translation_wrt_parent(Vector::ZERO);
-                w.insert_collider(c, Some(body));
+                w.insert_collider(finger_collider(Vector::ZERO), Some(body));
                 let joint = PrismaticJointBuilder::new(Vector::new(0.0, side, 0.0))
                     .local_anchor1(anchor)
                     .local_anchor2(Vector::ZERO)
@@ -122,7 +121,8 @@ impl Gripper {
             }))
         } else {
             for side in [1.0, -1.0] {
-                w.insert_collider(finger_collider(side, 0.0), Some(palm));
+                let centre = Vector::new(0.0, side * FINGER_INSET, FINGER_RAISE);
+                w.insert_collider(finger_collider(centre), Some(palm));
             }
             None
         };

@@ -16,30 +16,52 @@ pub mod tag {
     pub const TABLE: u128 = 1;
     /// The gripper's palm and fingers.
     pub const GRIPPER: u128 = 2;
+    /// A task's object.
+    pub const OBJECT: u128 = 3;
 }
 
-/// Friction coefficients for pairs of collider tags, overriding the combined coefficient:
-/// MuJoCo's soft contacts let the weld-driven gripper slide along the table although both
-/// surfaces have friction 1, while a block on the same table sticks.
+/// A contact rule for a pair of collider tags (in either order), overriding what rapier
+/// combines from the two colliders.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairRule {
+    /// One tag.
+    pub a: u128,
+    /// The other.
+    pub b: u128,
+    /// The pair's friction coefficient, if overridden.
+    pub friction: Option<f32>,
+    /// The pair's restitution, if overridden.
+    pub restitution: Option<f32>,
+}
+
+/// Contact rules by pair, where MuJoCo's soft contacts behave unlike rigid ones: they let
+/// the weld-driven gripper slide along the table although both surfaces have friction 1
+/// (while a block on the same table sticks), and a struck puck leaves faster than the
+/// gripper that hit it.
 #[derive(Debug, Clone, Default)]
-pub struct PairFriction {
-    /// `(tag, tag, friction)`, in either order.
-    pub pairs: Vec<(u128, u128, f32)>,
+pub struct PairRules {
+    /// The rules.
+    pub rules: Vec<PairRule>,
 }
 
-impl PhysicsHooks for PairFriction {
+impl PhysicsHooks for PairRules {
     fn modify_solver_contacts(&self, context: &mut ContactModificationContext) {
         let a = context.colliders[context.collider1].user_data;
         let b = context.colliders[context.collider2].user_data;
-        let Some(&(_, _, friction)) = self
-            .pairs
+        let Some(rule) = self
+            .rules
             .iter()
-            .find(|(x, y, _)| (*x == a && *y == b) || (*x == b && *y == a))
+            .find(|r| (r.a == a && r.b == b) || (r.a == b && r.b == a))
         else {
             return;
         };
         if let ModifiableContacts::Rigid(m) = &mut context.contacts {
-            *m.friction = friction;
+            if let Some(f) = rule.friction {
+                *m.friction = f;
+            }
+            if let Some(e) = rule.restitution {
+                *m.restitution = e;
+            }
         }
     }
 }
@@ -50,8 +72,8 @@ pub struct Physics {
     pub world: PhysicsWorld,
     /// Physics steps per control step.
     pub substeps: usize,
-    /// Friction overrides by pair.
-    pub friction: PairFriction,
+    /// Contact rules by pair.
+    pub pairs: PairRules,
 }
 
 impl Physics {
@@ -68,13 +90,13 @@ impl Physics {
         Self {
             world,
             substeps,
-            friction: PairFriction::default(),
+            pairs: PairRules::default(),
         }
     }
 
     /// One physics step.
     pub fn step(&mut self) {
-        self.world.step_with_events(&self.friction, &());
+        self.world.step_with_events(&self.pairs, &());
     }
 
     /// The physics step (s).
