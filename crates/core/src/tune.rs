@@ -539,9 +539,7 @@ impl Tuner {
     ) -> Result<(), TuneError> {
         // The optimizer's best, unless its record is not a measurement (a pruned run's bound
         // can tie, never beat, what it had to beat): then the best measured record.
-        let measured = |b: &Scored| {
-            done.get(&b.index).is_none_or(|e| e.has_measured_fitness())
-        };
+        let measured = |b: &Scored| done.get(&b.index).is_none_or(|e| e.has_measured_fitness());
         summary.best = self.optimizer.best().filter(measured).or_else(|| {
             // The first of the fittest, as the optimizers keep their best.
             done.values()
