@@ -43,8 +43,14 @@ impl RapierFetchEnv {
         self.goal
     }
 
-    /// Starts an episode at `start` (gripper, fingers, object pose, goal).
+    /// Starts an episode at `start` (gripper, fingers, object pose, goal); the reset RNG's
+    /// stream goes on.
     pub fn start(&mut self, start: &FetchStart) -> Obs {
+        self.task.begin(None);
+        self.place(start)
+    }
+
+    fn place(&mut self, start: &FetchStart) -> Obs {
         self.scene.start(start);
         self.goal = start.goal;
         self.observe()
@@ -110,7 +116,7 @@ impl Env for RapierFetchEnv {
             .zip(layout.object_height)
             .map(|([x, y], z)| ([x, y, z], [0.0; 3]));
         let goal = layout.sample_goal(rng);
-        Ok(self.start(&FetchStart {
+        Ok(self.place(&FetchStart {
             grip: layout.initial_grip,
             grip_vel: [0.0; 3],
             fingers: [0.0; 2],
@@ -121,7 +127,6 @@ impl Env for RapierFetchEnv {
 
     fn reset_to(&mut self, recorded: &Obs) -> Result<Obs, EnvError> {
         let start = self.recorded_start(recorded)?;
-        self.task.begin(None);
         Ok(self.start(&start))
     }
 

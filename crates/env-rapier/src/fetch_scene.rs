@@ -61,6 +61,10 @@ pub struct FetchScene {
     physics: Physics,
     gripper: Gripper,
     object: Option<RigidBodyHandle>,
+    /// Whether the gripper touched the object during the last step.
+    touched: bool,
+    /// Whether the object was moving when the last step began.
+    was_moving: bool,
 }
 
 impl FetchScene {
@@ -121,7 +125,43 @@ impl FetchScene {
             physics,
             gripper,
             object,
+            touched: false,
+            was_moving: false,
         }
+    }
+
+    /// Whether the object moves faster than 1 mm/s or turns faster than 0.01 rad/s.
+    fn object_speeding(&self) -> bool {
+        self.object.is_some_and(|h| {
+            let b = &self.physics.world.bodies[h];
+            b.linvel().length() > 1e-3 || b.angvel().length() > 1e-2
+        })
+    }
+
+    /// Whether any gripper collider is in contact with the object now.
+    fn gripper_on_object(&self) -> bool {
+        let Some(h) = self.object else { return false };
+        let w = &self.physics.world;
+        w.bodies[h].colliders().iter().any(|&c| {
+            w.narrow_phase.contact_pairs_with(c).any(|pair| {
+                let other = if pair.collider1 == c {
+                    pair.collider2
+                } else {
+                    pair.collider1
+                };
+                w.colliders[other].user_data == tag::GRIPPER && pair.has_any_active_contact()
+            })
+        })
+    }
+
+    /// Whether the gripper touched the object during the last step.
+    pub fn touched(&self) -> bool {
+        self.touched
+    }
+
+    /// Whether the object was still moving (sliding, settling) when the last step began.
+    pub fn object_moving(&self) -> bool {
+        self.was_moving
     }
 
     /// Puts every body where `start` says, at rest (the gripper at its recorded velocity).
@@ -141,9 +181,12 @@ impl FetchScene {
         let d = [0, 1, 2].map(|k| action[k] * ACTION_SCALE);
         let finger = action.get(3).copied().unwrap_or(0.0);
         self.gripper.command(&mut self.physics, d, finger);
+        self.was_moving = self.object_speeding();
+        self.touched = false;
         for _ in 0..self.physics.substeps {
             self.gripper.drive(&mut self.physics);
             self.physics.step();
+            self.touched |= self.gripper_on_object();
         }
     }
 
