@@ -114,7 +114,10 @@ fn free_motion_follows_mujoco_within_5_mm() {
 fn free_motion_stays_within_1_cm_of_mujoco() {
     for kind in FetchKind::ALL {
         for (path, seed, _, steps, worst) in free_motion_errors(kind) {
-            assert!(worst < 1e-2, "{path} seed {seed}: {worst} m over {steps} steps");
+            assert!(
+                worst < 1e-2,
+                "{path} seed {seed}: {worst} m over {steps} steps"
+            );
         }
     }
 }
