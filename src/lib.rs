@@ -28,4 +28,5 @@ pub use gadrl_tasks as tasks;
 pub mod cli;
 pub mod input;
 pub mod registry;
+pub mod render;
 pub mod tune_file;

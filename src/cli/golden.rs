@@ -42,7 +42,7 @@ fn obs_json(o: &Obs) -> Value {
 }
 
 /// The task `task`, validated and built (seed 0; runs reset with their own seeds).
-fn build_task(task: &str) -> Result<Box<dyn Env>, CliError> {
+pub(super) fn build_task(task: &str) -> Result<Box<dyn Env>, CliError> {
     let config: Box<dyn EnvConfig> =
         serde_json::from_value(json!({ "type": task })).map_err(|e| {
             let e = e.to_string();

@@ -2,9 +2,11 @@
 
 mod golden;
 mod progress;
+mod render;
 mod train;
 mod tune;
 
+pub use render::RenderArgs;
 pub use train::TrainArgs;
 
 use std::path::PathBuf;
@@ -33,6 +35,9 @@ pub enum Command {
     /// Train one agent on one task: progress.csv, run.json and agent.json in
     /// `<out>/<agent>/<task>/seed-<seed>/`.
     Train(TrainArgs),
+    /// Draw one episode of a task (from above and from the front, step by step) into an
+    /// animated GIF or PNG frames, acted by a saved agent or the task's scripted expert.
+    Render(RenderArgs),
     /// Golden trajectories for comparing backends.
     Golden {
         /// What to do with them.
@@ -170,5 +175,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                 },
         } => golden::compare(&task, &fixture, tolerance, start),
         Command::Train(args) => train::train(args),
+        Command::Render(args) => render::render(args),
     }
 }

@@ -124,6 +124,12 @@ pub trait Env: Send {
         )))
     }
 
+    /// What the world looks like now, for drawing; `None` (the default) for a task without
+    /// a physical world.
+    fn scene(&self) -> Option<crate::Scene> {
+        None
+    }
+
     /// The reward the task would give for reaching `achieved` when `desired` was asked for.
     fn compute_reward(&self, achieved: &[f32], desired: &[f32]) -> f32;
 

@@ -29,6 +29,7 @@ mod objective;
 mod optimizer;
 mod recorder;
 pub mod rollout;
+mod scene;
 mod search_space;
 pub mod seeds;
 mod stop;
@@ -53,6 +54,7 @@ pub use optimizer::{
 };
 pub use recorder::{write_atomic, DirLock, TuneRecorder};
 pub use rollout::{ObsBatch, Reset, Rollout, StepBatch};
+pub use scene::{Role, Scene, SceneBody};
 pub use search_space::{ParamSpec, Scale, SearchSpace};
 pub use stop::{run_epochs, EpochLimits, EpochRecord, StopRule, TrainOutcome};
 pub use train_objective::TrainObjectiveConfig;

@@ -123,6 +123,14 @@ impl Env for RapierAuboReachDynamicEnv {
     fn compute_reward(&self, achieved: &[f32], desired: &[f32]) -> f32 {
         self.task.reward(achieved, desired)
     }
+
+    fn scene(&self) -> Option<gadrl_core::Scene> {
+        // The goal is in joint space: no point to mark.
+        Some(gadrl_core::Scene {
+            bodies: self.scene.physics().scene_bodies(),
+            goal: None,
+        })
+    }
 }
 
 rapier_task!(

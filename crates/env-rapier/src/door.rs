@@ -166,6 +166,14 @@ impl Env for RapierDoorEnv {
     fn compute_reward(&self, achieved: &[f32], desired: &[f32]) -> f32 {
         self.goal_task.reward(achieved, desired)
     }
+
+    fn scene(&self) -> Option<gadrl_core::Scene> {
+        Some(gadrl_core::Scene {
+            bodies: self.scene.physics().scene_bodies(),
+            // The point by the handle (door_reach's goal; door_open's is the hinge angle).
+            goal: (self.task == DoorTask::Reach).then_some(self.goal),
+        })
+    }
 }
 
 rapier_task!(

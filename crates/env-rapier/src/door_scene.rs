@@ -123,7 +123,7 @@ impl DoorScene {
         physics.world.integration_parameters.contact_softness =
             SpringCoefficients::new(CONTACT_FREQUENCY, CONTACT_DAMPING_RATIO);
         // The floor: MuJoCo's 3 × 3 m plane, its top at z = 0.
-        physics.fixed_box([0.0, 0.0, -0.1], [3.0, 3.0, 0.1], FRICTION, tag::NONE);
+        physics.fixed_box([0.0, 0.0, -0.1], [3.0, 3.0, 0.1], FRICTION, tag::FLOOR);
         physics.fixed_box(POST_CENTRE, POST_HALF, FRICTION, tag::NONE);
         let w = &mut physics.world;
         let frame = w.insert_body(RigidBodyBuilder::fixed().translation(vec3(HINGE_POS)));
@@ -161,7 +161,10 @@ impl DoorScene {
                 .can_sleep(false),
         );
         w.insert_collider(
-            collider(ColliderBuilder::ball(TIP_RADIUS), TIP_MASS),
+            collider(
+                ColliderBuilder::ball(TIP_RADIUS).user_data(tag::GRIPPER),
+                TIP_MASS,
+            ),
             Some(tip),
         );
         Self {

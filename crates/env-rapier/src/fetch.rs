@@ -155,6 +155,13 @@ impl Env for RapierFetchEnv {
     fn compute_reward(&self, achieved: &[f32], desired: &[f32]) -> f32 {
         self.task.reward(achieved, desired)
     }
+
+    fn scene(&self) -> Option<gadrl_core::Scene> {
+        Some(gadrl_core::Scene {
+            bodies: self.scene.physics().scene_bodies(),
+            goal: Some(self.goal),
+        })
+    }
 }
 
 rapier_task!(

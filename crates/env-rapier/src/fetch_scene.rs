@@ -76,7 +76,7 @@ impl FetchScene {
         let (centre, half, friction) = table(kind);
         physics.fixed_box(centre, half, friction, tag::TABLE);
         // MuJoCo's floor plane, so a block pushed off the table lands.
-        physics.fixed_box([1.0, 0.75, -0.5], [3.0, 3.0, 0.5], 1.0, tag::NONE);
+        physics.fixed_box([1.0, 0.75, -0.5], [3.0, 3.0, 0.5], 1.0, tag::FLOOR);
         physics.pairs.rules.push(PairRule {
             a: tag::TABLE,
             b: tag::GRIPPER,

@@ -3,6 +3,7 @@
 //! lets a pushed block turn differently), and MuJoCo's rule for combining friction (the larger
 //! of the two coefficients).
 
+use gadrl_core::{Role, SceneBody};
 use rapier3d::prelude::*;
 
 /// Gravity (m/s²), along −z as in MuJoCo's models.
@@ -18,6 +19,8 @@ pub mod tag {
     pub const GRIPPER: u128 = 2;
     /// A task's object.
     pub const OBJECT: u128 = 3;
+    /// The floor.
+    pub const FLOOR: u128 = 4;
 }
 
 /// A contact rule for a pair of collider tags (in either order), overriding what rapier
@@ -119,6 +122,72 @@ impl Physics {
             .friction_combine_rule(CoefficientCombineRule::Max)
             .build();
         self.world.colliders.insert(collider)
+    }
+}
+
+/// Points on the surface of `shape` (local frame) whose hull is its outline: a box's corners,
+/// rims of circles for round shapes.
+fn outline(shape: &dyn Shape) -> Vec<Vector> {
+    let circle = |centre: Vector, radius: f32, axis: usize| {
+        (0..16).map(move |i| {
+            let t = i as f32 * std::f32::consts::TAU / 16.0;
+            let (s, c) = t.sin_cos();
+            let mut v = centre;
+            let (u, w) = ((axis + 1) % 3, (axis + 2) % 3);
+            v[u] += radius * c;
+            v[w] += radius * s;
+            v
+        })
+    };
+    if let Some(b) = shape.as_cuboid() {
+        let h = b.half_extents;
+        (0..8)
+            .map(|i| {
+                let sign = |bit: usize| if i & bit == 0 { -1.0 } else { 1.0 };
+                Vector::new(sign(1) * h.x, sign(2) * h.y, sign(4) * h.z)
+            })
+            .collect()
+    } else if let Some(b) = shape.as_ball() {
+        (0..3)
+            .flat_map(|axis| circle(Vector::ZERO, b.radius, axis))
+            .collect()
+    } else if let Some(c) = shape.as_cylinder() {
+        let (top, bottom) = (Vector::Y * c.half_height, Vector::Y * -c.half_height);
+        circle(top, c.radius, 1)
+            .chain(circle(bottom, c.radius, 1))
+            .collect()
+    } else if let Some(c) = shape.as_capsule() {
+        let (a, b, r) = (c.segment.a, c.segment.b, c.radius);
+        (0..3)
+            .flat_map(|axis| circle(a, r, axis).chain(circle(b, r, axis)))
+            .collect()
+    } else {
+        Vec::new()
+    }
+}
+
+impl Physics {
+    /// Every collider as a scene body in world coordinates, its role from its tag.
+    pub fn scene_bodies(&self) -> Vec<SceneBody> {
+        self.world
+            .colliders
+            .iter()
+            .map(|(_, c)| {
+                let pose = c.position();
+                let role = match c.user_data {
+                    tag::FLOOR => Role::Floor,
+                    tag::TABLE => Role::Table,
+                    tag::GRIPPER => Role::Gripper,
+                    tag::OBJECT => Role::Object,
+                    _ => Role::Other,
+                };
+                let points = outline(c.shape())
+                    .into_iter()
+                    .map(|p| arr3(pose.transform_point(p)))
+                    .collect();
+                SceneBody { role, points }
+            })
+            .collect()
     }
 }
 
