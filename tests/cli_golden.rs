@@ -111,3 +111,29 @@ fn an_incomparable_task_or_file_exits_2() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("not a golden file"));
 }
+
+#[test]
+fn rapier_replays_mujocos_reach_from_its_recorded_starts_within_a_centimetre() {
+    let fixture = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/crates/env-mujoco/tests/fixtures/fetch_reach.json"
+    );
+    let o = gadrl(&[
+        "golden",
+        "compare",
+        "--task",
+        "rapier.fetch_reach",
+        "--fixture",
+        fixture,
+        "--tolerance",
+        "0.01",
+    ]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{out}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(out.contains("from the recorded state"), "{out}");
+    assert!(out.contains("successes 50/50"), "{out}");
+}
