@@ -29,4 +29,5 @@ pub mod cli;
 pub mod input;
 pub mod registry;
 pub mod render;
+pub mod saved_agent;
 pub mod tune_file;

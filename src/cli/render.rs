@@ -5,8 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use gadrl_core::{ActMode, Agent, AgentConfig, Env};
-use serde_json::Value;
+use gadrl_core::{ActMode, Agent, Env};
 
 use super::golden::build_task;
 use super::CliError;
@@ -33,25 +32,8 @@ pub struct RenderArgs {
 
 /// The saved agent at `path`, built for `env`'s spec and loaded.
 fn load_agent(path: &Path, env: &dyn Env) -> Result<Box<dyn Agent>, CliError> {
-    let bad = |e: String| InputError(format!("--agent-file {}: {e}", path.display()));
-    let text = std::fs::read_to_string(path).map_err(|e| bad(e.to_string()))?;
-    let saved: Value = serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
-    let kind = saved
-        .get("agent_type")
-        .and_then(Value::as_str)
-        .ok_or_else(|| bad("not a saved agent (no `agent_type`)".into()))?;
-    let mut config = saved.get("config").cloned().unwrap_or(Value::Null);
-    let Value::Object(map) = &mut config else {
-        return Err(bad("not a saved agent (no `config` table)".into()).into());
-    };
-    map.insert("type".into(), Value::String(kind.into()));
-    let config: Box<dyn AgentConfig> =
-        serde_json::from_value(config).map_err(|e| bad(e.to_string()))?;
-    let mut agent = config
-        .build(env.spec(), 0)
-        .map_err(|e| bad(format!("does not fit {}: {e}", env.spec().name)))?;
-    agent.load(path).map_err(|e| bad(e.to_string()))?;
-    Ok(agent)
+    crate::saved_agent::load(path, env.spec())
+        .map_err(|e| InputError(format!("--agent-file {}: {e}", path.display())).into())
 }
 
 /// Runs `gadrl render`.
