@@ -40,11 +40,15 @@ fn finish(
 }
 
 /// Each scripted expert's success rate on rapier within 0.1 of MuJoCo's over 50 paired
-/// episodes (seeds 3000–3049; rapier's puck restitution was fitted on seeds 1000–1049).
-fn experts_match(kinds: &[FetchKind]) {
-    for &kind in kinds {
-        let expert = expert::for_task(kind.name()).unwrap();
-        let (mut mj, mut rp) = both(kind);
+/// episodes (seeds 3000–3049; rapier's puck restitution was fitted on seeds 1000–1049);
+/// `name` is the task without its backend prefix.
+fn experts_match(tasks: &[&str]) {
+    for &name in tasks {
+        let expert = expert::for_task(name).unwrap();
+        let (mut mj, mut rp) = (
+            task(&format!("mujoco.{name}")),
+            task(&format!("rapier.{name}")),
+        );
         let (mut on_mj, mut on_rp) = (0, 0);
         let episodes = 50;
         for seed in 0..episodes {
@@ -57,15 +61,8 @@ fn experts_match(kinds: &[FetchKind]) {
             on_mj as f64 / episodes as f64,
             on_rp as f64 / episodes as f64,
         );
-        println!(
-            "{}: expert success MuJoCo {m:.2}, rapier {r:.2}",
-            kind.name()
-        );
-        assert!(
-            (m - r).abs() <= 0.1,
-            "{}: MuJoCo {m}, rapier {r}",
-            kind.name()
-        );
+        println!("{name}: expert success MuJoCo {m:.2}, rapier {r:.2}");
+        assert!((m - r).abs() <= 0.1, "{name}: MuJoCo {m}, rapier {r}");
     }
 }
 
@@ -163,12 +160,18 @@ fn reach_policies_transfer_between_backends() {
 
 #[test]
 fn scripted_experts_succeed_as_often_as_on_mujoco() {
-    experts_match(&[FetchKind::Reach, FetchKind::Push, FetchKind::PickAndPlace]);
+    experts_match(&[
+        "fetch_reach",
+        "fetch_push",
+        "fetch_pick_and_place",
+        "door_reach",
+        "door_open",
+    ]);
 }
 
 #[test]
 #[ignore = "bound not met: on held-out seeds the Slide expert succeeds 0.46 on rapier vs 0.28 \
             on MuJoCo (the strike's restitution, fitted on other seeds, gives 0.28 vs 0.30 there)"]
 fn the_slide_expert_succeeds_as_often_as_on_mujoco() {
-    experts_match(&[FetchKind::Slide]);
+    experts_match(&["fetch_slide"]);
 }
