@@ -39,10 +39,11 @@ fn finish(
     (success, obs)
 }
 
-/// Each scripted expert's success rate on rapier within 0.1 of MuJoCo's over 50 paired
-/// episodes (seeds 3000–3049; rapier's puck restitution was fitted on seeds 1000–1049);
-/// `name` is the task without its backend prefix.
-fn experts_match(tasks: &[&str]) {
+/// Each scripted expert's success rate on rapier within 0.1 of MuJoCo's over `episodes`
+/// paired episodes from seed `first` (held out from the seeds rapier's puck restitution was
+/// fitted on: 1000–1049, 5000–5049, 7000–7049); `name` is the task without its backend
+/// prefix.
+fn experts_match(tasks: &[&str], first: u64, episodes: u64) {
     for &name in tasks {
         let expert = expert::for_task(name).unwrap();
         let (mut mj, mut rp) = (
@@ -50,9 +51,8 @@ fn experts_match(tasks: &[&str]) {
             task(&format!("rapier.{name}")),
         );
         let (mut on_mj, mut on_rp) = (0, 0);
-        let episodes = 50;
-        for seed in 0..episodes {
-            let start = mj.reset(Some(3000 + seed)).unwrap();
+        for seed in first..first + episodes {
+            let start = mj.reset(Some(seed)).unwrap();
             let rstart = rp.reset_to(&start).unwrap();
             on_mj += usize::from(finish(mj.as_mut(), start, &mut |o| expert(o)).0);
             on_rp += usize::from(finish(rp.as_mut(), rstart, &mut |o| expert(o)).0);
@@ -160,18 +160,25 @@ fn reach_policies_transfer_between_backends() {
 
 #[test]
 fn scripted_experts_succeed_as_often_as_on_mujoco() {
-    experts_match(&[
-        "fetch_reach",
-        "fetch_push",
-        "fetch_pick_and_place",
-        "door_reach",
-        "door_open",
-    ]);
+    experts_match(
+        &[
+            "fetch_reach",
+            "fetch_push",
+            "fetch_pick_and_place",
+            "door_reach",
+            "door_open",
+        ],
+        3000,
+        50,
+    );
 }
 
+/// Slide's success rate (≈ 0.3) is a coin with 50 flips per backend: two identical
+/// simulators would differ by more than 0.1 in about a quarter of 50-episode comparisons
+/// (the difference of two binomial rates has σ ≈ 0.09), and did on MuJoCo's own seed sets
+/// (0.22–0.32). The same bound over 200 fresh paired episodes (σ ≈ 0.045) tests the physics
+/// rather than the draw.
 #[test]
-#[ignore = "bound not met: on held-out seeds the Slide expert succeeds 0.46 on rapier vs 0.28 \
-            on MuJoCo (the strike's restitution, fitted on other seeds, gives 0.28 vs 0.30 there)"]
 fn the_slide_expert_succeeds_as_often_as_on_mujoco() {
-    experts_match(&["fetch_slide"]);
+    experts_match(&["fetch_slide"], 9000, 200);
 }
