@@ -167,6 +167,7 @@ fn scripted_experts_succeed_as_often_as_on_mujoco() {
             "fetch_pick_and_place",
             "door_reach",
             "door_open",
+            "aubo_reach_dynamic",
         ],
         3000,
         50,
