@@ -31,7 +31,7 @@ pub const GRIPPER_TABLE_FRICTION: f32 = 0.25;
 /// Restitution of the gripper striking the puck: MuJoCo's soft contact sends the puck off at
 /// about 1.4 times the gripper's speed, a rigid inelastic hit at 1.0. Fitted so the Slide
 /// expert succeeds as often as on MuJoCo over 150 paired episodes (seeds 1000–1049,
-/// 5000–5049, 7000–7049: 0.27 vs 0.28); the launch ratio is then 1.4 on both.
+/// 5000–5049, 7000–7049: 0.27 vs 0.28).
 pub const PUCK_RESTITUTION: f32 = 0.18;
 
 /// Where a Fetch episode starts: what a reset observation shows.
