@@ -3,7 +3,7 @@
 //! A [`Rollout`] holds the current observation of each env (row `i` = env `i`), packed
 //! `obs_dim` / `goal_dim` floats apart, an action buffer the agent fills, and the packed result
 //! of the last step. Steady-state stepping allocates nothing here: the buffers are sized once
-//! and the envs write into a reused [`Step`] ([`Env::step_into`]).
+//! and the envs write into a reused [`Step`] ([`crate::Env::step_into`]).
 //!
 //! ```text
 //! rollout.start(envs, rows)?;                  // reset envs[..rows]
