@@ -3,7 +3,7 @@
 //! goals, reward and success from the shared spec (`gadrl_tasks::door`).
 
 use gadrl_core::{Env, EnvError, EnvSpec, Obs, RewardKind, Step};
-use gadrl_tasks::door::{self as spec, DoorStart, DoorTask, ACTION_DIM, OBS_DIM};
+use gadrl_tasks::door::{self as spec, DoorStart, DoorTask, OBS_DIM};
 use gadrl_tasks::GoalTask;
 use pyo3::prelude::*;
 
@@ -36,17 +36,7 @@ impl DoorEnv {
         python: &str,
         seed: u64,
     ) -> Result<Self, EnvError> {
-        let spec = EnvSpec {
-            name: format!("mujoco.{}", task.name()),
-            obs_dim: OBS_DIM,
-            goal_dim: task.goal_dim(),
-            action_dim: ACTION_DIM,
-            action_low: vec![-1.0; ACTION_DIM],
-            action_high: vec![1.0; ACTION_DIM],
-            max_episode_steps: spec::MAX_EPISODE_STEPS,
-            dt: 0.04,
-            epoch_episodes: spec::EPOCH_EPISODES,
-        };
+        let spec = task.spec(format!("mujoco.{}", task.name()));
         Ok(Self {
             task,
             goal_task: GoalTask::new(spec, task.rule(reward), seed),

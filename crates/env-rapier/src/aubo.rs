@@ -108,10 +108,7 @@ impl Env for RapierAuboReachDynamicEnv {
     }
 
     fn step_into(&mut self, action: &[f32], out: &mut Step) -> Result<(), EnvError> {
-        self.task.check(action)?;
-        for (i, (a, &raw)) in self.action.iter_mut().zip(action).enumerate() {
-            *a = self.task.clip(i, raw);
-        }
+        self.task.clip_into(action, &mut self.action)?;
         let targets = spec::servo_targets(&self.q, &self.action);
         self.scene.step(&targets);
         (self.q, self.qvel) = self.scene.joints();

@@ -26,17 +26,7 @@ impl RapierDoorEnv {
     /// The door task `task` with reward `reward`, its reset RNG seeded with `seed`, episodes
     /// starting far from the door; call [`Env::reset`] before stepping.
     pub fn new(task: DoorTask, reward: RewardKind, seed: u64) -> Self {
-        let spec = EnvSpec {
-            name: format!("rapier.{}", task.name()),
-            obs_dim: OBS_DIM,
-            goal_dim: task.goal_dim(),
-            action_dim: ACTION_DIM,
-            action_low: vec![-1.0; ACTION_DIM],
-            action_high: vec![1.0; ACTION_DIM],
-            max_episode_steps: spec::MAX_EPISODE_STEPS,
-            dt: DT,
-            epoch_episodes: spec::EPOCH_EPISODES,
-        };
+        let spec = task.spec(format!("rapier.{}", task.name()));
         let scene = DoorScene::new();
         let goal = scene.target_point();
         Self {
@@ -153,10 +143,7 @@ impl Env for RapierDoorEnv {
     }
 
     fn step_into(&mut self, action: &[f32], out: &mut Step) -> Result<(), EnvError> {
-        self.goal_task.check(action)?;
-        for (i, (a, &raw)) in self.action.iter_mut().zip(action).enumerate() {
-            *a = self.goal_task.clip(i, raw);
-        }
+        self.goal_task.clip_into(action, &mut self.action)?;
         self.scene.step(&self.action);
         self.observe_into(&mut out.obs);
         self.goal_task.finish_into(out);

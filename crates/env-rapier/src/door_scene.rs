@@ -14,8 +14,8 @@ use rapier3d::prelude::*;
 use crate::physics::{arr3, tag, vec3, Physics};
 use crate::tracker::Tracker;
 
-/// Control step (s): MuJoCo's 20 physics steps of 0.002 s.
-pub const DT: f32 = 0.04;
+/// Control step (s), the task's.
+pub use gadrl_tasks::door::DT;
 /// Physics steps per control step.
 pub const SUBSTEPS: usize = 4;
 /// The end effector's radius (m).

@@ -27,6 +27,8 @@ pub const OPEN_TOLERANCE: f32 = 1e-6;
 pub const STEP: f32 = 0.05;
 /// Episode length T.
 pub const MAX_EPISODE_STEPS: usize = 50;
+/// Control step (s): 20 MuJoCo substeps of 0.002 s.
+pub const DT: f32 = 0.04;
 /// Training episodes per epoch.
 pub const EPOCH_EPISODES: usize = 20;
 /// The hinge's range (radians); positive angles swing the door away from the gripper.
@@ -139,6 +141,21 @@ impl DoorTask {
         match self {
             Self::Reach => 3,
             Self::Open => 1,
+        }
+    }
+
+    /// The task's spec under a backend's name for it.
+    pub fn spec(self, name: String) -> gadrl_core::EnvSpec {
+        gadrl_core::EnvSpec {
+            name,
+            obs_dim: OBS_DIM,
+            goal_dim: self.goal_dim(),
+            action_dim: ACTION_DIM,
+            action_low: vec![-1.0; ACTION_DIM],
+            action_high: vec![1.0; ACTION_DIM],
+            max_episode_steps: MAX_EPISODE_STEPS,
+            dt: DT,
+            epoch_episodes: EPOCH_EPISODES,
         }
     }
 

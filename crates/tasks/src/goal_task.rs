@@ -42,6 +42,16 @@ impl GoalTask {
         self.episode.action(&self.spec, action)
     }
 
+    /// [`GoalTask::check`], then `action` clipped to the bounds into the reused `out` (of the
+    /// action's width): the allocation-free [`GoalTask::clipped`].
+    pub fn clip_into(&self, action: &[f32], out: &mut [f32]) -> Result<(), EnvError> {
+        self.check(action)?;
+        for (i, (o, &a)) in out.iter_mut().zip(action).enumerate() {
+            *o = self.clip(i, a);
+        }
+        Ok(())
+    }
+
     /// Component `i` of an action clipped to the bounds.
     pub fn clip(&self, i: usize, a: f32) -> f32 {
         clip_component(&self.spec, i, a)
