@@ -4,6 +4,7 @@
 //! [`FetchScene`].
 
 use gadrl_core::{Env, EnvError, EnvSpec, Obs, RewardKind, Step};
+use gadrl_tasks::fetch::ACTION_DIM;
 use gadrl_tasks::{FetchKind, GoalTask};
 
 use crate::fetch_scene::{FetchScene, FetchStart};
@@ -16,7 +17,7 @@ pub struct RapierFetchEnv {
     scene: FetchScene,
     goal: [f32; 3],
     /// The clipped action, reused.
-    action: Vec<f32>,
+    action: [f32; ACTION_DIM],
 }
 
 impl RapierFetchEnv {
@@ -29,7 +30,7 @@ impl RapierFetchEnv {
             task: GoalTask::new(spec, kind.goal_rule(reward), seed),
             scene: FetchScene::new(kind),
             goal: kind.layout().initial_grip,
-            action: Vec::with_capacity(4),
+            action: [0.0; ACTION_DIM],
         }
     }
 
@@ -63,41 +64,29 @@ impl RapierFetchEnv {
         obs
     }
 
-    /// The start a recorded observation shows (velocities of the object zero: gymnasium's
-    /// resets place it at rest).
+    /// The start a recorded observation shows (the object at rest: gymnasium's resets place
+    /// it so).
     fn recorded_start(&self, obs: &Obs) -> Result<FetchStart, EnvError> {
-        let o = &obs.observation;
-        if o.len() != self.kind.obs_dim() || obs.desired_goal.len() != 3 {
-            return Err(EnvError::Unsupported(format!(
-                "{}: a recorded reset needs {} observation values and a 3-wide goal, got {} and {}",
-                self.task.spec.name,
-                self.kind.obs_dim(),
-                o.len(),
-                obs.desired_goal.len()
-            )));
-        }
-        let dt = gadrl_tasks::fetch::DT;
-        let at = |i: usize| [o[i], o[i + 1], o[i + 2]];
-        let goal = [
-            obs.desired_goal[0],
-            obs.desired_goal[1],
-            obs.desired_goal[2],
-        ];
-        Ok(match self.kind {
-            FetchKind::Reach => FetchStart {
-                grip: at(0),
-                grip_vel: at(5).map(|v| v / dt),
-                fingers: [o[3], o[4]],
-                object: None,
-                goal,
-            },
-            _ => FetchStart {
-                grip: at(0),
-                grip_vel: at(20).map(|v| v / dt),
-                fingers: [o[9], o[10]],
-                object: Some((at(3), at(11))),
-                goal,
-            },
+        let state = self
+            .kind
+            .state_of(&obs.observation)
+            .filter(|_| obs.desired_goal.len() == 3)
+            .ok_or_else(|| {
+                EnvError::Unsupported(format!(
+                    "{}: a recorded reset needs {} observation values and a 3-wide goal, got {} and {}",
+                    self.task.spec.name,
+                    self.kind.obs_dim(),
+                    obs.observation.len(),
+                    obs.desired_goal.len()
+                ))
+            })?;
+        let g = &obs.desired_goal;
+        Ok(FetchStart {
+            grip: state.grip_pos,
+            grip_vel: state.grip_velp,
+            fingers: state.fingers,
+            object: state.object.map(|o| (o.pos, o.euler)),
+            goal: [g[0], g[1], g[2]],
         })
     }
 }
@@ -137,14 +126,7 @@ impl Env for RapierFetchEnv {
     }
 
     fn step_into(&mut self, action: &[f32], out: &mut Step) -> Result<(), EnvError> {
-        self.task.check(action)?;
-        self.action.clear();
-        self.action.extend(
-            action
-                .iter()
-                .enumerate()
-                .map(|(i, &a)| self.task.clip(i, a)),
-        );
+        self.task.clip_into(action, &mut self.action)?;
         self.scene.step(&self.action);
         self.kind
             .observation_into(&self.scene.state(), &self.goal, &mut out.obs);

@@ -69,6 +69,44 @@ impl FetchKind {
     }
 }
 
+impl FetchKind {
+    /// The state an observation of this task shows — the inverse of
+    /// [`FetchKind::observation_into`] — or `None` if `observation` has another width. How a
+    /// backend starts from another backend's recorded reset.
+    pub fn state_of(self, observation: &[f32]) -> Option<FetchState> {
+        if observation.len() != self.obs_dim() {
+            return None;
+        }
+        let at = |i: usize| [observation[i], observation[i + 1], observation[i + 2]];
+        let per_s = |v: [f32; 3]| v.map(|x| x / DT);
+        let pair = |i: usize| [observation[i], observation[i + 1]];
+        Some(if self == FetchKind::Reach {
+            FetchState {
+                grip_pos: at(0),
+                fingers: pair(3),
+                grip_velp: per_s(at(5)),
+                finger_vel: pair(8).map(|x| x / DT),
+                object: None,
+            }
+        } else {
+            let grip_velp = per_s(at(20));
+            let relative = per_s(at(14));
+            FetchState {
+                grip_pos: at(0),
+                fingers: pair(9),
+                grip_velp,
+                finger_vel: pair(23).map(|x| x / DT),
+                object: Some(ObjectState {
+                    pos: at(3),
+                    euler: at(11),
+                    velp: std::array::from_fn(|k| relative[k] + grip_velp[k]),
+                    velr: per_s(at(17)),
+                }),
+            }
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -86,6 +124,32 @@ mod tests {
                 velr: [0.0, 2.0, 0.0],
             }),
         }
+    }
+
+    #[test]
+    fn state_of_inverts_the_observation() {
+        for kind in [FetchKind::Reach, FetchKind::Push] {
+            let mut want = state();
+            if kind == FetchKind::Reach {
+                want.object = None;
+            }
+            let mut out = Obs::default();
+            kind.observation_into(&want, &[0.0; 3], &mut out);
+            let got = kind.state_of(&out.observation).unwrap();
+            let flat = |s: &FetchState| {
+                let o = s.object.unwrap_or_default();
+                [s.grip_pos, s.grip_velp, o.pos, o.euler, o.velp, o.velr]
+                    .concat()
+                    .into_iter()
+                    .chain(s.fingers.into_iter().chain(s.finger_vel))
+                    .collect::<Vec<f32>>()
+            };
+            for (g, w) in flat(&got).iter().zip(flat(&want)) {
+                assert!((g - w).abs() < 1e-5, "{kind:?}: {got:?} vs {want:?}");
+            }
+            assert_eq!(got.object.is_some(), kind != FetchKind::Reach);
+        }
+        assert!(FetchKind::Push.state_of(&[0.0; 10]).is_none());
     }
 
     #[test]
