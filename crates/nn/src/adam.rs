@@ -70,11 +70,7 @@ impl Adam {
             .zip(&mut self.m)
             .zip(&mut self.v)
         {
-            for (((p, &g), m), v) in p.iter_mut().zip(g).zip(m.iter_mut()).zip(v.iter_mut()) {
-                *m = b1 * *m + (1.0 - b1) * g;
-                *v = b2 * *v + (1.0 - b2) * g * g;
-                *p -= step * *m / (v.sqrt() / c2_sqrt + eps);
-            }
+            crate::elementwise::adam(p, g, m, v, (b1, b2), step, c2_sqrt, eps);
         }
     }
 }

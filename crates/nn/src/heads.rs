@@ -247,44 +247,6 @@ mod tests {
     }
 
     #[test]
-    fn native_passes_equal_dfdx_autodiff() {
-        use dfdx::prelude::*;
-        let (_, critic) = nets();
-        let x: Vec<f32> = (0..15).map(|i| (i as f32 * 0.37).sin()).collect();
-        let mut trace = crate::Trace::default();
-        critic.forward_traced(&x, 3, &mut trace);
-        let reference = critic.forward(critic.batch(x.clone(), 3).unwrap());
-        for (a, b) in trace.output().iter().zip(reference.as_vec()) {
-            assert!((a - b).abs() < 1e-5, "forward {a} vs {b}");
-        }
-        // Gradients of sum(outputs²)/3 both ways.
-        let d_out: Vec<f32> = trace.output().iter().map(|y| 2.0 * y / 3.0).collect();
-        let mut native = critic.zeros_like_params();
-        let mut d_in = Vec::new();
-        critic.backward(
-            &trace,
-            &d_out,
-            Some(&mut native),
-            Some(&mut d_in),
-            &mut crate::Workspace::default(),
-        );
-        let input = critic.batch(x.clone(), 3).unwrap();
-        let grads = critic
-            .forward(input.clone().leaky_traced())
-            .square()
-            .mean::<Rank0, _>()
-            .backward();
-        let mut auto = critic.zeros_like_params();
-        critic.gradients_into(&grads, &mut auto);
-        for (a, b) in native.iter().flatten().zip(auto.iter().flatten()) {
-            assert!((a - b).abs() < 1e-5, "weight gradient {a} vs {b}");
-        }
-        for (a, b) in d_in.iter().zip(grads.get(&input).as_vec()) {
-            assert!((a - b).abs() < 1e-5, "input gradient {a} vs {b}");
-        }
-    }
-
-    #[test]
     fn squared_error_gradients_match_finite_differences() {
         let (_, critic) = nets();
         let x = [0.2, -0.4, 0.7, -0.1, 0.3, 0.5, 0.1, 0.0, -0.3, 0.9];

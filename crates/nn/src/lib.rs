@@ -4,13 +4,14 @@
 //!
 //! The only crate that uses dfdx, so the hot path can be tuned (or the library swapped) in
 //! one place. The agents' hot path ([`heads`]) runs on [`native`]-style forward and backward
-//! passes over `matrixmultiply` with reused workspaces — no allocation per update — because
-//! dfdx allocates every op's output and every gradient and computes gradients for every
-//! tensor on the tape (including a critic's weights in the actor's step); the dfdx path
-//! (`Mlp::forward` with a tape) stays as the general tensor API and as the reference the
-//! native passes are tested against. Parameters live in flat host buffers (Adam, Polyak
-//! averaging, save/load and the native passes use them); the dfdx tensors are built from
-//! them when the tensor API needs them. The native passes, Adam and Polyak averaging flush
+//! passes over the [`gemm`] layer (faer or matrixmultiply, by shape) with reused workspaces
+//! — no allocation per update — because dfdx allocates every op's output and every gradient
+//! and computes gradients for every tensor on the tape (including a critic's weights in the
+//! actor's step); the dfdx path (`Mlp::forward` with a tape) stays as the general tensor API
+//! and as the reference the native passes are tested against. Parameters live in flat host
+//! buffers (Adam, Polyak averaging, save/load and the native passes use them); the dfdx
+//! tensors are built from them when the tensor API needs them. Adam, RMSprop and Polyak
+//! averaging run in the CPU's widest SIMD. The native passes, Adam and Polyak averaging flush
 //! subnormal floats to zero ([`FlushDenormals`]), which training otherwise produces and which
 //! slow x86 arithmetic down many times.
 #![warn(missing_docs)]
@@ -19,7 +20,9 @@ mod actor_critic;
 mod adam;
 pub mod clip;
 pub mod denormals;
+mod elementwise;
 pub mod gaussian;
+pub mod gemm;
 pub mod heads;
 mod init;
 mod mlp;

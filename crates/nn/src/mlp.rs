@@ -210,9 +210,7 @@ impl Mlp {
     pub fn polyak_update(&mut self, main: &Mlp, polyak: f32) {
         let _flush = crate::FlushDenormals::new();
         for (t, m) in self.host.iter_mut().zip(&main.host) {
-            for (t, &m) in t.iter_mut().zip(m) {
-                *t = polyak * *t + (1.0 - polyak) * m;
-            }
+            crate::elementwise::polyak(t, m, polyak);
         }
         self.params_changed();
     }
@@ -224,7 +222,7 @@ impl Mlp {
 
     /// Whether every parameter is finite.
     pub fn is_finite(&self) -> bool {
-        self.host.iter().flatten().all(|x| x.is_finite())
+        self.host.iter().all(|b| crate::elementwise::all_finite(b))
     }
 
     /// Parameters and layout.

@@ -1,82 +1,10 @@
 //! The hot path without a tensor library: MLP forward and backward on the flat parameter
-//! buffers, over `matrixmultiply`'s sgemm, with every intermediate in a reused
+//! buffers, over the [`gemm`](crate::gemm) layer, with every intermediate in a reused
 //! [`Workspace`] — no allocation per update once the workspace has grown. The dfdx path in
 //! [`Mlp::forward`](crate::Mlp::forward) is the reference these are tested against.
 
+use crate::gemm::{matmul, Operand};
 use crate::{Activation, Mlp};
-
-/// A row-major matrix operand: data, rows, columns, and whether to use its transpose.
-#[derive(Clone, Copy)]
-struct Operand<'a> {
-    data: &'a [f32],
-    rows: usize,
-    cols: usize,
-    transposed: bool,
-}
-
-impl<'a> Operand<'a> {
-    fn plain(data: &'a [f32], rows: usize, cols: usize) -> Self {
-        Self {
-            data,
-            rows,
-            cols,
-            transposed: false,
-        }
-    }
-    fn t(data: &'a [f32], rows: usize, cols: usize) -> Self {
-        Self {
-            data,
-            rows,
-            cols,
-            transposed: true,
-        }
-    }
-    /// (rows, cols) as used, and (row stride, column stride) into `data`.
-    fn used(&self) -> (usize, usize, isize, isize) {
-        if self.transposed {
-            (self.cols, self.rows, 1, self.cols as isize)
-        } else {
-            (self.rows, self.cols, self.cols as isize, 1)
-        }
-    }
-}
-
-/// `c = a·b` (or `c += a·b` with `accumulate`); `c` is row-major `m × n`.
-fn matmul(a: Operand, b: Operand, c: &mut [f32], accumulate: bool) {
-    let (m, k, rsa, csa) = a.used();
-    let (k2, n, rsb, csb) = b.used();
-    assert!(
-        k == k2 && c.len() == m * n,
-        "matmul shapes {m}×{k} · {k2}×{n} into {}",
-        c.len()
-    );
-    assert!(a.data.len() >= a.rows * a.cols && b.data.len() >= b.rows * b.cols);
-    if m == 0 || n == 0 {
-        return;
-    }
-    let beta = if accumulate { 1.0 } else { 0.0 };
-    // SAFETY: the asserts above bound every index sgemm forms from these strides:
-    // a is m×k with strides (rsa, csa) inside a.data, b is k×n inside b.data, c is m×n
-    // row-major and exclusively borrowed.
-    unsafe {
-        matrixmultiply::sgemm(
-            m,
-            k,
-            n,
-            1.0,
-            a.data.as_ptr(),
-            rsa,
-            csa,
-            b.data.as_ptr(),
-            rsb,
-            csb,
-            beta,
-            c.as_mut_ptr(),
-            n as isize,
-            1,
-        );
-    }
-}
 
 /// Activations of one forward pass, kept for the backward pass.
 #[derive(Debug, Clone, Default)]
@@ -167,26 +95,24 @@ impl Mlp {
         ws.delta.clear();
         ws.delta.extend_from_slice(d_out);
         let want_input = d_input.is_some();
+        if let Some(g) = grads.as_deref_mut() {
+            column_sums(&ws.delta, sizes[layers], &mut g[2 * layers - 1]);
+        }
         for l in (0..layers).rev() {
             let (i, o) = (sizes[l], sizes[l + 1]);
             if let Some(g) = grads.as_deref_mut() {
-                let (gw, rest) = g[2 * l..].split_at_mut(1);
                 matmul(
                     Operand::t(&trace.acts[l], rows, i),
                     Operand::plain(&ws.delta, rows, o),
-                    &mut gw[0],
+                    &mut g[2 * l],
                     false,
                 );
-                let gb = &mut rest[0];
-                gb.iter_mut().for_each(|v| *v = 0.0);
-                for row in ws.delta.chunks_exact(o) {
-                    gb.iter_mut().zip(row).for_each(|(g, d)| *g += d);
-                }
             }
             if l == 0 && !want_input {
                 break;
             }
-            // Gradient into this layer's input, then through the previous activation.
+            // Gradient into this layer's input, then through the previous activation (whose
+            // layer's bias gradient is summed in the same pass).
             ws.prev.resize(rows * i, 0.0);
             matmul(
                 Operand::plain(&ws.delta, rows, o),
@@ -195,19 +121,14 @@ impl Mlp {
                 false,
             );
             if l > 0 {
-                let act = &trace.acts[l];
-                match self.activation() {
-                    Activation::Relu => ws.prev.iter_mut().zip(act).for_each(|(d, &a)| {
-                        if a <= 0.0 {
-                            *d = 0.0;
-                        }
-                    }),
-                    Activation::Tanh => ws
-                        .prev
-                        .iter_mut()
-                        .zip(act)
-                        .for_each(|(d, &a)| *d *= 1.0 - a * a),
-                }
+                let bias_grad = grads.as_deref_mut().map(|g| g[2 * l - 1].as_mut_slice());
+                activation_backward(
+                    self.activation(),
+                    &mut ws.prev,
+                    &trace.acts[l],
+                    i,
+                    bias_grad,
+                );
             }
             std::mem::swap(&mut ws.delta, &mut ws.prev);
         }
@@ -215,5 +136,61 @@ impl Mlp {
             d.clear();
             d.extend_from_slice(&ws.delta);
         }
+    }
+}
+
+/// `sums[j] = Σ_rows d[row][j]` (the bias gradient of a layer from its output gradient).
+fn column_sums(d: &[f32], width: usize, sums: &mut [f32]) {
+    sums.iter_mut().for_each(|v| *v = 0.0);
+    for row in d.chunks_exact(width) {
+        sums.iter_mut().zip(row).for_each(|(s, &x)| *s += x);
+    }
+}
+
+/// `d ← d·f′` through a hidden activation, from its outputs `a` (ReLU: 0 where `a ≤ 0`;
+/// tanh: `1 − a²`), and, when given, the column sums of the result into `bias_grad` in the
+/// same pass. Branch-free per element, so it vectorises (a data-dependent branch here cost a
+/// fifth of an update in mispredictions).
+fn activation_backward(
+    activation: Activation,
+    d: &mut [f32],
+    a: &[f32],
+    width: usize,
+    bias_grad: Option<&mut [f32]>,
+) {
+    fn pass(
+        d: &mut [f32],
+        a: &[f32],
+        width: usize,
+        sums: Option<&mut [f32]>,
+        f: impl Fn(f32, f32) -> f32,
+    ) {
+        let rows = d.chunks_exact_mut(width).zip(a.chunks_exact(width));
+        match sums {
+            Some(sums) => {
+                sums.iter_mut().for_each(|v| *v = 0.0);
+                for (dr, ar) in rows {
+                    for ((x, &y), s) in dr.iter_mut().zip(ar).zip(sums.iter_mut()) {
+                        *x = f(*x, y);
+                        *s += *x;
+                    }
+                }
+            }
+            None => {
+                for (dr, ar) in rows {
+                    dr.iter_mut().zip(ar).for_each(|(x, &y)| *x = f(*x, y));
+                }
+            }
+        }
+    }
+    match activation {
+        Activation::Relu => pass(
+            d,
+            a,
+            width,
+            bias_grad,
+            |x, y| if y <= 0.0 { 0.0 } else { x },
+        ),
+        Activation::Tanh => pass(d, a, width, bias_grad, |x, y| x * (1.0 - y * y)),
     }
 }

@@ -47,10 +47,7 @@ impl Rmsprop {
         let s = self.settings;
         let (lr, alpha, eps) = (s.lr as f32, s.alpha as f32, s.eps as f32);
         for ((p, g), v) in params.iter_mut().zip(grads).zip(&mut self.square_avg) {
-            for ((p, &g), v) in p.iter_mut().zip(g).zip(v.iter_mut()) {
-                *v = alpha * *v + (1.0 - alpha) * g * g;
-                *p -= lr * g / (v.sqrt() + eps);
-            }
+            crate::elementwise::rmsprop(p, g, v, lr, alpha, eps);
         }
     }
 }
