@@ -114,7 +114,7 @@ fn every_agent_trains_one_epoch_on_every_task() {
 #[test]
 fn gadrl_train_writes_the_same_leading_columns_for_every_agent() {
     let dir = tempfile::tempdir().unwrap();
-    let common = "epoch,env_steps,episodes,gradient_steps,wall_s,test_success_rate,\
+    let common = "epoch,env_steps,episodes,gradient_steps,wall_s,env_s,test_success_rate,\
                   test_mean_return";
     for (label, settings) in small_agents() {
         let config: Box<dyn AgentConfig> = serde_json::from_value(settings.clone()).unwrap();

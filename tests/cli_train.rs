@@ -57,8 +57,8 @@ fn train_writes_progress_run_and_agent() {
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(
         lines[0],
-        "epoch,env_steps,episodes,gradient_steps,wall_s,test_success_rate,test_mean_return,\
-         critic_loss,actor_loss,q_mean"
+        "epoch,env_steps,episodes,gradient_steps,wall_s,env_s,test_success_rate,\
+         test_mean_return,critic_loss,actor_loss,q_mean"
     );
     assert_eq!(lines.len(), 3, "{csv}");
     assert!(lines[2].starts_with("2,2000,40,40,"), "{csv}");
@@ -66,11 +66,13 @@ fn train_writes_progress_run_and_agent() {
     // the squared TD error non-negative.
     for line in &lines[1..] {
         let cells: Vec<f64> = line.split(',').map(|c| c.parse().unwrap()).collect();
-        assert_eq!(cells.len(), 10, "{line}");
+        assert_eq!(cells.len(), 11, "{line}");
         assert!(
-            cells[7] >= 0.0 && cells[7..].iter().all(|v| v.is_finite()),
+            cells[8] >= 0.0 && cells[8..].iter().all(|v| v.is_finite()),
             "{line}"
         );
+        // The envs' seconds are part of the run's.
+        assert!((0.0..=cells[4] + 1e-3).contains(&cells[5]), "{line}");
     }
     let run: serde_json::Value = read_json(&run_dir.join("run.json"));
     assert_eq!(run["schema"], 2);

@@ -221,7 +221,7 @@ agent = { type = "ddpg_her", hidden = [16], batch_size = 32, n_batches = 4 }
     )))
     .unwrap();
     // progress.csv's success and return columns against the record's per-epoch curves.
-    for (column, curve) in [(5, "success"), (6, "return")] {
+    for (column, curve) in [(6, "success"), (7, "return")] {
         let trained: Vec<f64> = csv
             .lines()
             .skip(1)

@@ -176,7 +176,7 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
     // The agent's own losses and diagnostics follow the common columns, named by the agent.
     let diagnostics = agent.diagnostic_names();
     let mut header =
-        "epoch,env_steps,episodes,gradient_steps,wall_s,test_success_rate,test_mean_return"
+        "epoch,env_steps,episodes,gradient_steps,wall_s,env_s,test_success_rate,test_mean_return"
             .to_string();
     for name in &diagnostics {
         header.push(',');
@@ -200,12 +200,13 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
     let start = Instant::now();
     let mut on_epoch = |r: &EpochRecord| {
         let mut line = format!(
-            "{},{},{},{},{:.3},{},{}",
+            "{},{},{},{},{:.3},{:.3},{},{}",
             r.epoch,
             r.env_steps,
             r.episodes,
             r.gradient_steps,
             r.wall_s,
+            r.env_s,
             r.test_success_rate,
             r.test_mean_return
         );
@@ -290,6 +291,7 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
             "wall_s_to_target": at_target.map(|r| r.wall_s),
             "setup_s": outcome.setup_s,
             "train_wall_s": outcome.records.last().map_or(0.0, |r| r.wall_s),
+            "train_env_s": outcome.records.last().map_or(0.0, |r| r.env_s),
             "wall_s": start.elapsed().as_secs_f64(),
         },
         "agent_file": saved.as_ref().ok().map(|_| "agent.json"),

@@ -19,6 +19,7 @@ mod agent;
 mod config_error;
 mod encoding;
 mod env;
+mod env_clock;
 mod evaluation;
 mod executor;
 mod fitness;
@@ -43,6 +44,7 @@ pub use agent::{ActMode, Agent, AgentConfig, AgentError, EpochPlan, EpochStats};
 pub use config_error::ConfigError;
 pub use encoding::{Encoding, EncodingError};
 pub use env::{check_action, Env, EnvConfig, EnvError, EnvSpec, Obs, RewardKind, Step};
+pub use env_clock::EnvClock;
 pub use evaluation::{fitness_serde, EvalStatus, Evaluation, SeedRun, EVALUATION_SCHEMA};
 pub use executor::Executor;
 pub use fitness::{Fitness, InverseEpochs, MeanSuccess};
@@ -52,7 +54,7 @@ pub use objective::{Objective, ObjectiveConfig, ObjectiveContext, ObjectiveError
 pub use optimizer::{
     Candidate, Optimizer, OptimizerConfig, OptimizerContext, OptimizerError, Scored,
 };
-pub use recorder::{write_atomic, DirLock, TuneRecorder};
+pub use recorder::{write_atomic, write_atomic_with, DirLock, TuneRecorder};
 pub use rollout::{ObsBatch, Reset, Rollout, StepBatch};
 pub use scene::{Role, Scene, SceneBody};
 pub use search_space::{ParamSpec, Scale, SearchSpace};

@@ -123,6 +123,10 @@ pub struct EpochRecord {
     pub gradient_steps: u64,
     /// Wall seconds of training and test since the first epoch began (setup excluded).
     pub wall_s: f64,
+    /// Of `wall_s`, the seconds spent inside the environments' resets and steps (training
+    /// and test episodes); the rest is the agent's (acting, sampling, updates).
+    #[serde(default)]
+    pub env_s: f64,
     /// Test success rate after this epoch.
     pub test_success_rate: f64,
     /// Mean test episode return after this epoch.

@@ -7,8 +7,8 @@ use serde::{Deserialize, Serialize};
 use crate::seeds::derive_seed;
 use crate::Agent;
 use crate::{
-    run_epochs, ActMode, AgentConfig, AgentError, ConfigError, EnvConfig, EnvError, EpochLimits,
-    EpochPlan, EpochRecord, StopRule, TrainOutcome, VecEnv,
+    run_epochs, ActMode, AgentConfig, AgentError, ConfigError, EnvClock, EnvConfig, EnvError,
+    EpochLimits, EpochPlan, EpochRecord, StopRule, TrainOutcome, VecEnv,
 };
 
 /// The trainer's settings.
@@ -109,8 +109,10 @@ impl Trainer {
     ) -> Result<(TrainOutcome, Box<dyn Agent>), TrainError> {
         // Setup (envs, agent) is timed apart: running times are training and test only.
         let setup = Instant::now();
-        let mut envs = VecEnv::from_config(task, agent.n_envs(), derive_seed(seed, "train", 0))?;
-        let mut test_env = task.build(derive_seed(seed, "test", 0))?;
+        let clock = EnvClock::default();
+        let mut envs =
+            VecEnv::from_config(task, agent.n_envs(), derive_seed(seed, "train", 0))?.timed(&clock);
+        let mut test_env = clock.wrap(task.build(derive_seed(seed, "test", 0))?);
         let spec = envs.spec().clone();
         // `build` checks the config against the task once (AgentConfig's contract).
         let mut learner = agent.build(&spec, derive_seed(seed, "agent", 0))?;
@@ -158,6 +160,7 @@ impl Trainer {
             let record = EpochRecord {
                 epoch,
                 wall_s: start.elapsed().as_secs_f64(),
+                env_s: clock.seconds(),
                 test_success_rate: successes as f64 / n,
                 test_mean_return: total_return / n,
                 diagnostics: stats.diagnostics,

@@ -46,6 +46,13 @@ impl VecEnv {
         self.envs[0].spec()
     }
 
+    /// These environments, each timed by `clock` (see [`EnvClock`](crate::EnvClock)).
+    pub fn timed(self, clock: &crate::EnvClock) -> Self {
+        Self {
+            envs: self.envs.into_iter().map(|e| clock.wrap(e)).collect(),
+        }
+    }
+
     /// The environments, for agents that drive them one by one.
     pub fn envs_mut(&mut self) -> &mut [Box<dyn Env>] {
         &mut self.envs

@@ -144,7 +144,7 @@ impl Objective for SyntheticEpochs {
                 wall_s: start.elapsed().as_secs_f64(),
                 test_success_rate: s,
                 test_mean_return: -(T as f64) * (1.0 - s),
-                diagnostics: Vec::new(),
+                ..EpochRecord::default()
             })
         })?;
         Ok(Outcome::Train(outcome))

@@ -1,5 +1,6 @@
-//! The element-wise passes over flat parameter buffers — Adam, RMSprop, Polyak averaging, the
-//! finiteness check — compiled for the widest SIMD the CPU has, chosen at run time.
+//! The element-wise passes — Adam, RMSprop, Polyak averaging and the finiteness check over
+//! flat parameter buffers, tanh over activations — compiled for the widest SIMD the CPU has,
+//! chosen at run time.
 //!
 //! Each is one loop of IEEE-exact operations (no fused multiply-add: Rust never contracts),
 //! so every SIMD width gives the same bits as the scalar loop.
@@ -64,6 +65,62 @@ pub(crate) fn all_finite(x: &[f32]) -> bool {
     max < EXPONENT
 }
 
+/// Coefficients of `tanh(a) = a + a³·P(a²)` on [0, 0.625] (a least-squares fit of the
+/// relative error, evaluated in f32).
+const TANH_SMALL: [f32; 5] = [
+    -0.333_332_87,
+    0.133_315_13,
+    -0.053_744_64,
+    0.020_653_063,
+    -0.005_718_891_5,
+];
+/// Coefficients of `eʳ = 1 + r + r²·Q(r)` on [−ln2/2, ln2/2] (fit as above).
+const EXP_REDUCED: [f32; 5] = [
+    0.499_999_88,
+    0.166_665_18,
+    0.041_669_533,
+    0.008_368_919,
+    0.001_375_140_9,
+];
+
+fn horner(c: &[f32; 5], z: f32) -> f32 {
+    (((c[4] * z + c[3]) * z + c[2]) * z + c[1]) * z + c[0]
+}
+
+/// tanh in straight-line f32 arithmetic (no call, no branch, so loops of it vectorise):
+/// a polynomial below |x| = 0.625, `1 − 2/(e^{2|x|} + 1)` above, with `e^y = 2^k·e^r` from a
+/// polynomial on the reduced `r`. Within 1.32 ulp of the exact value over [−12, 12] (glibc's
+/// `tanhf`: within 1.37); exactly ±1 from |x| ≈ 9.01 on, as the rounded exact value; NaN for NaN.
+#[inline(always)]
+pub(crate) fn tanh(x: f32) -> f32 {
+    const LOG2E: f32 = std::f32::consts::LOG2_E;
+    const LN2_HI: f32 = 0.693_145_75; // ln 2 split so k·LN2_HI is exact for k < 2⁸
+    const LN2_LO: f32 = 1.428_606_8e-6;
+    let a = x.abs().min(10.0);
+    let z = a * a;
+    let small = a + a * z * horner(&TANH_SMALL, z);
+    let y = a + a;
+    let k = (y * LOG2E + 0.5).floor();
+    let r = y - k * LN2_HI - k * LN2_LO;
+    let exp_r = 1.0 + r + r * r * horner(&EXP_REDUCED, r);
+    let two_k = f32::from_bits(((k as i32 + 127) as u32) << 23);
+    let large = 1.0 - 2.0 / (exp_r * two_k + 1.0);
+    let t = if a < 0.625 { small } else { large };
+    if x.is_nan() {
+        x
+    } else {
+        t.copysign(x)
+    }
+}
+
+/// `x ← scale · tanh(x)`.
+#[multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2+fma", "x86_64+sse4.1"))]
+pub(crate) fn scaled_tanh(x: &mut [f32], scale: f32) {
+    for v in x.iter_mut() {
+        *v = scale * tanh(*v);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -108,6 +165,38 @@ mod tests {
             .zip(&g)
             .for_each(|(t, &m)| *t = 0.95 * *t + (1.0 - 0.95) * m);
         assert_eq!(t, t2);
+    }
+
+    /// Against the exact value (f64) over a dense grid and the special values; and every SIMD
+    /// width gives the scalar function's bits.
+    #[test]
+    fn tanh_is_within_two_ulp_everywhere() {
+        let mut worst = 0.0f64;
+        for i in 0..=2_000_000 {
+            let x = -12.0 + 24.0 * i as f32 / 2_000_000.0;
+            let exact = f64::from(x).tanh();
+            // The spacing of f32 values around the exact one.
+            let ulp = 2f64.powi(exact.abs().max(1e-30).log2().floor() as i32 - 23);
+            worst = worst.max((f64::from(tanh(x)) - exact).abs() / ulp);
+        }
+        assert!(worst <= 2.0, "worst error {worst} ulp");
+        for x in [1e-30f32, -1e-20, 1e-8, 0.624_999, 0.625, 8.999, 9.0, 30.0] {
+            let exact = f64::from(x).tanh();
+            assert!(
+                (f64::from(tanh(x)) - exact).abs() <= 2.0 * f64::from(f32::EPSILON) * exact.abs(),
+                "{x}"
+            );
+        }
+        assert_eq!(tanh(0.0).to_bits(), 0.0f32.to_bits());
+        assert_eq!(tanh(-0.0).to_bits(), (-0.0f32).to_bits());
+        assert_eq!((tanh(f32::INFINITY), tanh(f32::NEG_INFINITY)), (1.0, -1.0));
+        assert!(tanh(f32::NAN).is_nan());
+
+        let xs = values(1037, 9).iter().map(|v| v * 7.0).collect::<Vec<_>>();
+        let mut simd = xs.clone();
+        scaled_tanh(&mut simd, 0.5);
+        let scalar: Vec<f32> = xs.iter().map(|&x| 0.5 * tanh(x)).collect();
+        assert_eq!(simd, scalar);
     }
 
     #[test]

@@ -128,6 +128,7 @@ pub fn matmul_with(kernel: Kernel, a: Operand, b: Operand, c: &mut [f32], accumu
             };
             let dst = MatMut::from_row_major_slice_mut(c, m, n);
             faer_matmul(dst, accum, a.faer(), b.faer(), 1.0f32, Par::Seq);
+            clear_upper_vector_state();
         }
         Kernel::MatrixMultiply => {
             let ((rsa, csa), (rsb, csb)) = (a.strides(), b.strides());
@@ -155,6 +156,24 @@ pub fn matmul_with(kernel: Kernel, a: Operand, b: Operand, c: &mut [f32], accumu
             }
         }
     }
+}
+
+/// `vzeroupper` after faer's AVX kernels, which return with the upper halves of the vector
+/// registers dirty: the scalar SSE code that follows (libm's `tanhf`, for one) otherwise runs
+/// with a false dependency on them — PPO's update ran 1.8× slower without this.
+fn clear_upper_vector_state() {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: AVX is present (checked above); vzeroupper only zeroes upper vector halves,
+        // which hold nothing live between Rust statements.
+        unsafe { zeroupper() }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn zeroupper() {
+    std::arch::x86_64::_mm256_zeroupper();
 }
 
 #[cfg(test)]

@@ -95,7 +95,8 @@ pub fn deterministic_action_into(
     check(actor, x, rows)?;
     actor.forward_traced(x, rows, &mut hw.first);
     out.clear();
-    out.extend(hw.first.output().iter().map(|p| max_u * p.tanh()));
+    out.extend_from_slice(hw.first.output());
+    crate::elementwise::scaled_tanh(out, max_u);
     Ok(())
 }
 
@@ -153,8 +154,8 @@ pub fn policy_gradients(
     check(actor, x, rows)?;
     actor.forward_traced(x, rows, &mut hw.first);
     hw.actions.clear();
-    hw.actions
-        .extend(hw.first.output().iter().map(|p| p.tanh()));
+    hw.actions.extend_from_slice(hw.first.output());
+    crate::elementwise::scaled_tanh(&mut hw.actions, 1.0);
     hw.joined.clear();
     for r in 0..rows {
         hw.joined

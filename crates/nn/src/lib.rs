@@ -4,7 +4,7 @@
 //!
 //! The only crate that uses dfdx, so the hot path can be tuned (or the library swapped) in
 //! one place. The agents' hot path ([`heads`]) runs on [`native`]-style forward and backward
-//! passes over the [`gemm`] layer (faer or matrixmultiply, by shape) with reused workspaces
+//! passes over the [`gemm`] layer (faer's matmul) with reused workspaces
 //! — no allocation per update — because dfdx allocates every op's output and every gradient
 //! and computes gradients for every tensor on the tape (including a critic's weights in the
 //! actor's step); the dfdx path (`Mlp::forward` with a tape) stays as the general tensor API

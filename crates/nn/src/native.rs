@@ -67,7 +67,7 @@ impl Mlp {
             if l + 1 < layers {
                 match self.activation() {
                     Activation::Relu => out.iter_mut().for_each(|v| *v = v.max(0.0)),
-                    Activation::Tanh => out.iter_mut().for_each(|v| *v = v.tanh()),
+                    Activation::Tanh => crate::elementwise::scaled_tanh(out, 1.0),
                 }
             }
         }

@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use gadrl_core::{
-    write_atomic, ActMode, Agent, AgentError, EnvSpec, EpochPlan, EpochStats, Obs, VecEnv,
+    write_atomic_with, ActMode, Agent, AgentError, EnvSpec, EpochPlan, EpochStats, Obs, VecEnv,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -265,8 +265,10 @@ impl<U: OnPolicyUpdate> Agent for OnPolicyAgent<U> {
             context: format!("saving the agent to {}", path.display()),
             source: e,
         };
-        let bytes = serde_json::to_vec(&saved).map_err(|e| io(std::io::Error::other(e)))?;
-        write_atomic(path, &bytes).map_err(io)
+        write_atomic_with(path, |w| {
+            serde_json::to_writer(w, &saved).map_err(std::io::Error::other)
+        })
+        .map_err(io)
     }
 
     fn load(&mut self, path: &Path) -> Result<(), AgentError> {

@@ -7,7 +7,7 @@
 use std::path::Path;
 
 use gadrl_core::{
-    write_atomic, ActMode, Agent, AgentConfig, AgentError, ConfigError, EnvSpec, EpochPlan,
+    write_atomic_with, ActMode, Agent, AgentConfig, AgentError, ConfigError, EnvSpec, EpochPlan,
     EpochStats, Obs, Reset, Rollout, VecEnv,
 };
 use gadrl_nn::{
@@ -565,8 +565,10 @@ impl<V: Variant> Agent for DdpgAgent<V> {
             context: format!("saving the agent to {}", path.display()),
             source: e,
         };
-        let bytes = serde_json::to_vec(&saved).map_err(|e| io(std::io::Error::other(e)))?;
-        write_atomic(path, &bytes).map_err(io)
+        write_atomic_with(path, |w| {
+            serde_json::to_writer(w, &saved).map_err(std::io::Error::other)
+        })
+        .map_err(io)
     }
 
     fn load(&mut self, path: &Path) -> Result<(), AgentError> {

@@ -4,7 +4,7 @@
 
 use rand::Rng;
 
-use crate::replay::Transitions;
+use crate::replay::{reserved, Transitions};
 
 /// One stored transition, borrowed from the buffer.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -40,20 +40,21 @@ pub struct TransitionReplay {
 
 impl TransitionReplay {
     /// Room for `capacity` transitions (at least one) of observations, goals and actions of
-    /// the given widths. Memory grows as transitions arrive.
+    /// the given widths, reserved at once (pages are mapped as they are written).
     pub fn new(obs_dim: usize, goal_dim: usize, action_dim: usize, capacity: usize) -> Self {
+        let capacity = capacity.max(1);
         Self {
             obs_dim,
             goal_dim,
             action_dim,
-            capacity: capacity.max(1),
+            capacity,
             len: 0,
             next: 0,
-            obs: Vec::new(),
-            next_obs: Vec::new(),
-            goals: Vec::new(),
-            actions: Vec::new(),
-            rewards: Vec::new(),
+            obs: reserved(capacity * obs_dim),
+            next_obs: reserved(capacity * obs_dim),
+            goals: reserved(capacity * goal_dim),
+            actions: reserved(capacity * action_dim),
+            rewards: reserved(capacity),
         }
     }
 
