@@ -216,3 +216,44 @@ impl EpisodeReplay {
         env.compute_rewards(&out.next_achieved, &out.goals, &mut out.rewards);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    /// Storage is reserved once: filling the buffer (and replacing into it) never moves it,
+    /// so the allocator never holds an old copy beside a new one.
+    #[test]
+    fn filling_the_buffer_never_moves_its_storage() {
+        let shape = EpisodeShape {
+            steps: 5,
+            obs: 4,
+            goal: 2,
+            action: 3,
+        };
+        let mut replay = EpisodeReplay::new(shape, 100);
+        let ptrs = |r: &EpisodeReplay| {
+            [
+                r.obs.as_ptr(),
+                r.achieved.as_ptr(),
+                r.goals.as_ptr(),
+                r.actions.as_ptr(),
+            ]
+        };
+        let before = ptrs(&replay);
+        let ep = Episode {
+            obs: vec![1.0; 6 * 4],
+            achieved: vec![2.0; 6 * 2],
+            goals: vec![3.0; 5 * 2],
+            actions: vec![4.0; 5 * 3],
+        };
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+        for _ in 0..150 {
+            replay.store(&ep, &mut rng);
+        }
+        assert_eq!(replay.len(), 100);
+        assert_eq!(ptrs(&replay), before);
+        assert_eq!(replay.obs.len(), 100 * 6 * 4);
+    }
+}
