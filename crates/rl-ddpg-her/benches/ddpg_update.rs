@@ -8,7 +8,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use gadrl_core::{Env, EnvError, EnvSpec, Obs, Step};
 use gadrl_ddpg_her::update::{Networks, Scratch, UpdateSettings};
 use gadrl_ddpg_her::{Episode, EpisodeReplay, EpisodeShape, HerConfig, HerStrategy};
-use gadrl_nn::{Activation, Adam, AdamSettings, Device, Mlp, Normalizer};
+use gadrl_nn::{Activation, Device, Mlp, Normalizer};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -32,16 +32,13 @@ fn networks(rng: &mut ChaCha8Rng) -> Networks {
         Activation::Relu,
         rng,
     );
-    Networks {
-        actor_adam: Adam::new(AdamSettings::with_lr(1e-3), &actor.param_sizes()),
-        critic_adam: Adam::new(AdamSettings::with_lr(1e-3), &critic.param_sizes()),
-        actor_target: actor.clone(),
-        critic_target: critic.clone(),
+    Networks::new(
         actor,
         critic,
-        o_norm: Normalizer::new(OBS, 0.01, 200.0, 5.0),
-        g_norm: Normalizer::new(GOAL, 0.01, 200.0, 5.0),
-    }
+        (1e-3, 1e-3),
+        Normalizer::new(OBS, 0.01, 200.0, 5.0),
+        Normalizer::new(GOAL, 0.01, 200.0, 5.0),
+    )
 }
 
 /// A goal env that only computes rewards (what HER sampling calls).

@@ -11,8 +11,8 @@ use gadrl_core::{
     EpochStats, Obs, Reset, Rollout, VecEnv,
 };
 use gadrl_nn::{
-    heads, pack_rows_into, standard_normal, Adam, AdamSettings, HeadWorkspace, Mlp, MlpSnapshot,
-    Normalizer, NormalizerSnapshot,
+    heads, pack_rows_into, standard_normal, HeadWorkspace, Mlp, MlpSnapshot, Normalizer,
+    NormalizerSnapshot,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -142,19 +142,13 @@ impl<V: Variant> DdpgAgent<V> {
                 Normalizer::new(dim, eps, f32::INFINITY, f32::INFINITY)
             }
         };
-        let nets = Networks {
-            actor_adam: Adam::new(AdamSettings::with_lr(config.actor_lr), &actor.param_sizes()),
-            critic_adam: Adam::new(
-                AdamSettings::with_lr(config.critic_lr),
-                &critic.param_sizes(),
-            ),
-            actor_target: actor.clone(),
-            critic_target: critic.clone(),
+        let nets = Networks::new(
             actor,
             critic,
-            o_norm: normalizer(od),
-            g_norm: normalizer(gd),
-        };
+            (config.actor_lr, config.critic_lr),
+            normalizer(od),
+            normalizer(gd),
+        );
         let shape = EpisodeShape {
             steps: spec.max_episode_steps,
             obs: od,

@@ -4,7 +4,8 @@
 
 use gadrl_core::AgentError;
 use gadrl_nn::{
-    heads, join_halves, pack_rows_into, Adam, HalvesWorkspace, HeadWorkspace, Mlp, Normalizer,
+    heads, join_halves, pack_rows_into, Adam, AdamSettings, HalvesWorkspace, HeadWorkspace, Mlp,
+    Normalizer,
 };
 
 /// Why an update failed: a quantity became non-finite (the run diverged), or the networks
@@ -150,6 +151,27 @@ pub fn critic_target(reward: f32, next_q: f32, s: &UpdateSettings) -> f32 {
 }
 
 impl Networks {
+    /// Fresh networks around `actor` and `critic`: targets equal to them, Adam at the given
+    /// learning rates with no step taken.
+    pub fn new(
+        actor: Mlp,
+        critic: Mlp,
+        (actor_lr, critic_lr): (f64, f64),
+        o_norm: Normalizer,
+        g_norm: Normalizer,
+    ) -> Self {
+        Self {
+            actor_adam: Adam::new(AdamSettings::with_lr(actor_lr), &actor.param_sizes()),
+            critic_adam: Adam::new(AdamSettings::with_lr(critic_lr), &critic.param_sizes()),
+            actor_target: actor.clone(),
+            critic_target: critic.clone(),
+            actor,
+            critic,
+            o_norm,
+            g_norm,
+        }
+    }
+
     /// Critic targets `y = r + γ·Q'(o', g, π'(o', g))` (clipped per [`critic_target`]) from
     /// normalised next observations and goals; the critic sees actions scaled by 1/max_u,
     /// so π'/max_u = tanh(·).

@@ -6,7 +6,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use gadrl_ddpg_her::update::{Networks, Scratch, UpdateSettings};
-use gadrl_nn::{Activation, Adam, AdamSettings, Device, Mlp, Normalizer};
+use gadrl_nn::{Activation, Device, Mlp, Normalizer};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -38,16 +38,13 @@ fn updates_allocate_nothing_after_warm_up() {
     let net = |sizes: &[usize], rng: &mut ChaCha8Rng| Mlp::new(&dev, sizes, Activation::Relu, rng);
     let actor = net(&[OBS + GOAL, 256, 256, 256, ACT], &mut rng);
     let critic = net(&[ACT + OBS + GOAL, 256, 256, 256, 1], &mut rng);
-    let mut nets = Networks {
-        actor_adam: Adam::new(AdamSettings::with_lr(1e-3), &actor.param_sizes()),
-        critic_adam: Adam::new(AdamSettings::with_lr(1e-3), &critic.param_sizes()),
-        actor_target: actor.clone(),
-        critic_target: critic.clone(),
+    let mut nets = Networks::new(
         actor,
         critic,
-        o_norm: Normalizer::new(OBS, 0.01, 200.0, 5.0),
-        g_norm: Normalizer::new(GOAL, 0.01, 200.0, 5.0),
-    };
+        (1e-3, 1e-3),
+        Normalizer::new(OBS, 0.01, 200.0, 5.0),
+        Normalizer::new(GOAL, 0.01, 200.0, 5.0),
+    );
     let settings = UpdateSettings {
         gamma: 0.98,
         clip_target: true,
