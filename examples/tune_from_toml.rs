@@ -31,12 +31,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let dir = std::env::temp_dir().join("gadrl-example-sphere");
     let _ = std::fs::remove_dir_all(&dir);
     let mut recorder = TuneRecorder::create(&dir)?;
-    let summary = tuner.run(&mut recorder, None, &mut ())?;
+    let summary = tuner.run(
+        &mut recorder,
+        None,
+        &mut (),
+        &gadrl::core::CancelFlag::new(),
+    )?;
 
     let best = summary.best.as_ref().ok_or("no candidate succeeded")?;
     println!(
         "{} evaluations; best fitness {:.5}",
-        summary.evaluations, best.fitness
+        summary.cost.evaluations, best.fitness
     );
     for (key, value) in best.hyperparams.iter() {
         println!("  {key} = {value}");

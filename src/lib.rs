@@ -29,5 +29,8 @@ pub mod cli;
 pub mod input;
 pub mod registry;
 pub mod render;
+pub mod report;
+pub mod run_dir;
 pub mod saved_agent;
+pub mod study;
 pub mod tune_file;

@@ -1,12 +1,15 @@
 //! The `gadrl` command line.
 
+mod cancel;
 mod golden;
 mod progress;
 mod render;
+mod run;
 mod train;
 mod tune;
 
 pub use render::RenderArgs;
+pub use run::RunArgs;
 pub use train::TrainArgs;
 
 use std::path::PathBuf;
@@ -43,6 +46,17 @@ pub enum Command {
         /// What to do with them.
         #[command(subcommand)]
         action: GoldenAction,
+    },
+    /// Run a whole study as a TOML file describes — per task and method, tune where the
+    /// method says so, then final runs on fresh seeds to the epoch cap — and write its report
+    /// (`[experiment]`, `[[task]]`, `[[method]]`, `[[sweep]]`; configs/quickstart.toml is a
+    /// small one, configs/paper.toml the paper's).
+    Run(RunArgs),
+    /// Write the report of a study directory made by `gadrl run` (tables, figures and
+    /// report.md in `DIR/report/`).
+    Report {
+        /// The study directory.
+        dir: PathBuf,
     },
     /// Tune hyperparameters as a TOML file describes (`[tune]` and `[objective]`; `gadrl list`
     /// shows every field, plugin, stop rule and space preset).
@@ -112,6 +126,8 @@ pub enum CliError {
     Input(InputError),
     /// Failure at run time.
     Run(anyhow::Error),
+    /// Stopped by Ctrl-C at a safe point (exit 130); the message says how to go on.
+    Cancelled(String),
 }
 
 impl From<InputError> for CliError {
@@ -138,6 +154,10 @@ pub fn main() -> ExitCode {
         Err(CliError::Run(e)) => {
             eprintln!("error: {e:#}");
             ExitCode::from(1)
+        }
+        Err(CliError::Cancelled(m)) => {
+            eprintln!("{m}");
+            ExitCode::from(130)
         }
     }
 }
@@ -175,6 +195,8 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                 },
         } => golden::compare(&task, &fixture, tolerance, start),
         Command::Train(args) => train::train(args),
+        Command::Run(args) => run::run(args),
+        Command::Report { dir } => run::report(&dir),
         Command::Render(args) => render::render(args),
     }
 }

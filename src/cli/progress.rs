@@ -62,7 +62,7 @@ impl TuneObserver for TuneProgress {
             .unwrap_or_else(|_| ProgressStyle::default_bar())
             .progress_chars("=> "),
         );
-        bar.set_position(done.evaluations);
+        bar.set_position(done.cost.evaluations);
         self.bar = Some(bar);
     }
 
@@ -72,12 +72,16 @@ impl TuneObserver for TuneProgress {
         }
         match &self.bar {
             Some(bar) => {
-                bar.set_position(summary.evaluations);
+                bar.set_position(summary.cost.evaluations);
                 bar.set_message(describe(evaluation));
             }
             None => {
                 let total = self.total.map_or(String::new(), |t| format!("/{t}"));
-                eprintln!("[{}{total}] {}", summary.evaluations, describe(evaluation));
+                eprintln!(
+                    "[{}{total}] {}",
+                    summary.cost.evaluations,
+                    describe(evaluation)
+                );
             }
         }
     }

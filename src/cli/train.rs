@@ -1,14 +1,12 @@
 //! `gadrl train`: one agent on one task through the Trainer; progress.csv, run.json and the
 //! trained agent in `<out>/<agent>/<task>/seed-<k>/`.
 
-use std::fs::File;
-use std::io::{BufWriter, IsTerminal, Write};
+use std::io::IsTerminal;
 use std::path::PathBuf;
-use std::time::Instant;
 
 use anyhow::Context;
 use gadrl_core::{
-    write_atomic, AgentConfig, DirLock, EnvConfig, EpochRecord, Hyperparams, StopRule, Trainer,
+    AgentConfig, DirLock, EnvConfig, EpochRecord, Hyperparams, RunOutcome, StopRule, Trainer,
     TrainerConfig,
 };
 use indicatif::{ProgressBar, ProgressStyle};
@@ -18,9 +16,7 @@ use serde_json::json;
 
 use super::CliError;
 use crate::input::{missing_feature_hint, InputError};
-
-/// Version of the run.json layout (docs/results.md).
-pub const RUN_SCHEMA: u32 = 2;
+use crate::run_dir::{train_run, RunSpec};
 
 /// The files a run directory holds.
 const RUN_FILES: [&str; 3] = ["progress.csv", "run.json", "agent.json"];
@@ -107,17 +103,17 @@ fn describe_rule(rule: &StopRule) -> String {
     }
 }
 
-fn host() -> serde_json::Value {
-    json!({
-        "os": std::env::consts::OS,
-        "arch": std::env::consts::ARCH,
-        "cpus": std::thread::available_parallelism().map_or(1, |n| n.get()),
-        "rayon_threads": rayon::current_num_threads(),
-    })
+/// `gadrl train`'s input, every check passed.
+struct Resolved {
+    task: Box<dyn EnvConfig>,
+    task_hp: Hyperparams,
+    agent: Box<dyn AgentConfig>,
+    agent_hp: Hyperparams,
+    trainer: Trainer,
 }
 
-pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
-    // Everything about the input is checked before a file is written.
+/// Reads and checks everything about the input; nothing is written.
+fn resolve(args: &TrainArgs) -> Result<Resolved, InputError> {
     let (task, task_hp): (Box<dyn EnvConfig>, _) =
         plugin("--task", &args.task, &args.task_set, "--task-set")?;
     let (agent, agent_hp): (Box<dyn AgentConfig>, _) =
@@ -138,6 +134,18 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
     // bounds, checked on a built env), before anything is written.
     gadrl_core::check_agent_for_task(task.as_ref(), agent.as_ref())
         .map_err(|e| InputError(format!("--set/--task: invalid config: {e}")))?;
+    Ok(Resolved {
+        task,
+        task_hp,
+        agent,
+        agent_hp,
+        trainer,
+    })
+}
+
+/// The run directory, created and locked; an earlier run's files are refused, or removed
+/// with `--force`.
+fn prepare_dir(args: &TrainArgs) -> Result<(PathBuf, DirLock), CliError> {
     let dir = args
         .out
         .join(&args.agent)
@@ -162,163 +170,101 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
             dir.display()
         ))
     })?;
-    let _lock = DirLock::acquire(&dir).map_err(|e| InputError(format!("--out: {e}")))?;
+    let lock = DirLock::acquire(&dir).map_err(|e| InputError(format!("--out: {e}")))?;
     for f in earlier {
         std::fs::remove_file(dir.join(f))
             .with_context(|| format!("removing the earlier {f} (--force)"))?;
     }
+    Ok((dir, lock))
+}
 
-    let progress_path = dir.join("progress.csv");
-    let mut csv = BufWriter::new(
-        File::create(&progress_path)
-            .with_context(|| format!("creating {}", progress_path.display()))?,
-    );
-    // The agent's own losses and diagnostics follow the common columns, named by the agent.
-    let diagnostics = agent.diagnostic_names();
-    let mut header =
-        "epoch,env_steps,episodes,gradient_steps,wall_s,env_s,test_success_rate,test_mean_return"
-            .to_string();
-    for name in &diagnostics {
-        header.push(',');
-        header.push_str(name);
+/// Per-epoch progress: a bar on a terminal, a line per epoch otherwise, nothing if quiet.
+struct EpochProgress {
+    bar: Option<ProgressBar>,
+    quiet: bool,
+}
+
+impl EpochProgress {
+    fn new(max_epochs: u32, quiet: bool) -> Self {
+        let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
+            let bar = ProgressBar::new(u64::from(max_epochs));
+            bar.set_style(
+                ProgressStyle::with_template(
+                    "{elapsed_precise} [{bar:30}] epoch {pos}/{len}, ETA {eta} {msg}",
+                )
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                .progress_chars("=> "),
+            );
+            bar
+        });
+        Self { bar, quiet }
     }
-    writeln!(csv, "{header}").context("writing progress.csv")?;
-    csv.flush().context("writing progress.csv")?;
 
-    let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
-        let bar = ProgressBar::new(u64::from(args.max_epochs));
-        bar.set_style(
-            ProgressStyle::with_template(
-                "{elapsed_precise} [{bar:30}] epoch {pos}/{len}, ETA {eta} {msg}",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
-        );
-        bar
-    });
-    let mut csv_error: Option<std::io::Error> = None;
-    let start = Instant::now();
-    let mut on_epoch = |r: &EpochRecord| {
-        let mut line = format!(
-            "{},{},{},{},{:.3},{:.3},{},{}",
-            r.epoch,
-            r.env_steps,
-            r.episodes,
-            r.gradient_steps,
-            r.wall_s,
-            r.env_s,
-            r.test_success_rate,
-            r.test_mean_return
-        );
-        for name in &diagnostics {
-            line.push(',');
-            // Empty where the epoch measured nothing (an on-policy epoch without an update).
-            if let Some((_, v)) = r.diagnostics.iter().find(|(n, _)| n == name) {
-                if v.is_finite() {
-                    line.push_str(&v.to_string());
-                }
-            }
-        }
-        let line = writeln!(csv, "{line}").and_then(|()| csv.flush());
-        if let Err(e) = line {
-            csv_error.get_or_insert(e);
-        }
-        match &bar {
+    fn epoch(&self, r: &EpochRecord) {
+        match &self.bar {
             Some(bar) => {
                 bar.set_position(u64::from(r.epoch));
                 bar.set_message(format!("success {:.2}", r.test_success_rate));
             }
-            None if !args.quiet => eprintln!(
+            None if !self.quiet => eprintln!(
                 "epoch {}: success {:.2}, return {:.1}, {:.1} s",
                 r.epoch, r.test_success_rate, r.test_mean_return, r.wall_s
             ),
             None => {}
         }
-    };
-    let result = trainer.run_keeping_agent(
-        task.as_ref(),
-        agent.as_ref(),
-        args.seed,
-        None,
-        &mut on_epoch,
-    );
-    if let Some(bar) = &bar {
-        bar.finish_and_clear();
     }
-    if let Some(e) = csv_error {
-        return Err(anyhow::Error::new(e).context("writing progress.csv").into());
-    }
-    let (outcome, learner) = result.context("training failed")?;
 
-    // The paper's measures at the target epoch: episodes, env steps, running time.
-    let at_target = outcome
-        .epochs_to_target
-        .and_then(|e| outcome.records.get(e as usize - 1));
-    let saved = learner.save(&dir.join("agent.json"));
-    let mut hyperparams = serde_json::Map::new();
-    for (k, v) in agent_hp.iter() {
-        hyperparams.insert(k.to_string(), v.clone());
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
     }
-    let mut task_set = serde_json::Map::new();
-    for (k, v) in task_hp.iter() {
-        task_set.insert(k.to_string(), v.clone());
-    }
-    let run = json!({
-        "schema": RUN_SCHEMA,
-        "gadrl_version": gadrl_core::VERSION,
-        "git_revision": option_env!("GADRL_GIT_REVISION"),
-        "seed": args.seed,
-        "config": {
-            "task": &task,
-            "agent": &agent,
-            "trainer": {
-                "max_epochs": args.max_epochs,
-                "stop": trainer.config.stop,
-                "run_to_cap": args.run_to_cap,
-                "n_test_episodes": trainer.config.n_test_episodes,
-                "workers": agent.workers(),
-            },
-        },
-        "hyperparams": hyperparams,
-        "task_set": task_set,
-        "host": host(),
-        "outcome": {
-            "epochs_to_target": outcome.epochs_to_target,
-            "epochs_run": outcome.records.len(),
-            "final_success_rate": outcome.records.last().map(|r| r.test_success_rate),
-            "episodes_to_target": at_target.map(|r| r.episodes),
-            "env_steps_to_target": at_target.map(|r| r.env_steps),
-            "wall_s_to_target": at_target.map(|r| r.wall_s),
-            "setup_s": outcome.setup_s,
-            "train_wall_s": outcome.records.last().map_or(0.0, |r| r.wall_s),
-            "train_env_s": outcome.records.last().map_or(0.0, |r| r.env_s),
-            "wall_s": start.elapsed().as_secs_f64(),
-        },
-        "agent_file": saved.as_ref().ok().map(|_| "agent.json"),
-    });
-    let bytes = serde_json::to_vec_pretty(&run).context("serialising run.json")?;
-    write_atomic(&dir.join("run.json"), &bytes).context("writing run.json")?;
-    if let Err(e) = saved {
+}
+
+pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
+    // Everything about the input is checked before a file is written.
+    let input = resolve(&args)?;
+    let (dir, _lock) = prepare_dir(&args)?;
+    let progress = EpochProgress::new(args.max_epochs, args.quiet);
+    let spec = RunSpec {
+        task: input.task.as_ref(),
+        agent: input.agent.as_ref(),
+        trainer: &input.trainer,
+        seed: args.seed,
+        hyperparams: &input.agent_hp,
+        task_set: &input.task_hp,
+        save_agent: true,
+    };
+    let result = train_run(&dir, &spec, &mut |r| progress.epoch(r));
+    progress.finish();
+    let (run, save_error) = result.map_err(anyhow::Error::new)?;
+    if let Some(e) = save_error {
         eprintln!("warning: the trained agent was not saved: {e}");
     }
-    let rule = describe_rule(&args.stop);
-    match (outcome.epochs_to_target, at_target) {
-        (Some(e), Some(r)) => println!(
-            "reached {rule} at epoch {e} ({} episodes, {} env steps, {:.1} s of training and \
-             test; setup {:.1} s apart)",
-            r.episodes, r.env_steps, r.wall_s, outcome.setup_s
+    print_outcome(&run.outcome, &args.stop, args.run_to_cap);
+    println!("results in {}", dir.display());
+    Ok(())
+}
+
+fn print_outcome(outcome: &RunOutcome, stop: &StopRule, run_to_cap: bool) {
+    let rule = describe_rule(stop);
+    match (outcome.epochs_to_target, outcome.episodes_to_target) {
+        (Some(e), Some(episodes)) => println!(
+            "reached {rule} at epoch {e} ({episodes} episodes, {} env steps, {:.1} s of \
+             training and test; setup {:.1} s apart)",
+            outcome.env_steps_to_target.unwrap_or_default(),
+            outcome.wall_s_to_target.unwrap_or_default(),
+            outcome.setup_s
         ),
         (Some(e), None) => println!("reached {rule} at epoch {e}"),
-        (None, _) => println!("did not reach {rule} in {} epochs", outcome.records.len()),
+        (None, _) => println!("did not reach {rule} in {} epochs", outcome.epochs_run),
     }
-    if args.run_to_cap {
-        if let Some(last) = outcome.records.last() {
+    if run_to_cap {
+        if let Some(rate) = outcome.final_success_rate {
             println!(
-                "final success rate {:.2} after {} epochs",
-                last.test_success_rate, last.epoch
+                "final success rate {rate:.2} after {} epochs",
+                outcome.epochs_run
             );
         }
     }
-    println!("results in {}", dir.display());
-    Ok(())
 }

@@ -5,6 +5,8 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use gadrl_core::{TuneRecorder, TuneSummary};
 
+use super::cancel::cancel_flag;
+
 use super::progress::TuneProgress;
 use super::CliError;
 use crate::input::{read_toml, InputError};
@@ -53,11 +55,15 @@ pub(super) fn tune(
     }
     let mut progress = TuneProgress::new(quiet);
     let summary = tuner
-        .run(&mut recorder, resumed, &mut progress)
+        .run(&mut recorder, resumed, &mut progress, &cancel_flag())
         .map_err(|e| match e {
             gadrl_core::TuneError::Resume(m) => {
                 CliError::Input(InputError(format!("--resume: {m}")))
             }
+            gadrl_core::TuneError::Cancelled => CliError::Cancelled(format!(
+                "cancelled: the finished evaluations are in {}; continue with --resume",
+                dir.display()
+            )),
             other => CliError::Run(anyhow::Error::new(other).context("tune failed")),
         })?;
     progress.finish();
@@ -83,12 +89,12 @@ fn print_summary(summary: &TuneSummary, dir: &Path) -> anyhow::Result<()> {
     println!("fitness {:.6}, epochs to target: {epochs}", best.fitness);
     println!(
         "{} evaluations ({} run, {} cache hits, {} pruned, {} failed), {} epochs trained",
-        summary.evaluations,
-        summary.evaluated,
-        summary.cache_hits,
-        summary.pruned,
-        summary.failed,
-        summary.epochs_trained
+        summary.cost.evaluations,
+        summary.cost.evaluated,
+        summary.cost.cache_hits,
+        summary.cost.pruned,
+        summary.cost.failed,
+        summary.cost.epochs_trained
     );
     println!("results in {}", dir.display());
     Ok(())

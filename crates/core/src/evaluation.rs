@@ -47,6 +47,10 @@ pub struct Evaluation {
     pub schema: u32,
     /// Ask-order index.
     pub index: u64,
+    /// The optimizer batch (for the GA, the generation; 0 is the initial population) in
+    /// which it was asked. Absent in records written before gadrl 0.1 kept it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub batch: Option<u64>,
     /// The genome, for genome-based optimizers.
     pub genome: Option<Genome>,
     /// The hyperparameters evaluated.
@@ -86,6 +90,7 @@ impl Evaluation {
         Evaluation {
             schema: EVALUATION_SCHEMA,
             index: candidate.index,
+            batch: None,
             genome: candidate.genome.clone(),
             hyperparams: candidate.hyperparams.clone(),
             seeds: seeds.to_vec(),

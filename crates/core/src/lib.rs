@@ -11,16 +11,21 @@
 //!   bound (pruning), returning a [`TrainOutcome`].
 //! - [`SearchSpace`], [`Genome`], [`Encoding`], [`Optimizer`]: what is searched and how.
 //! - [`Objective`], [`Fitness`], [`Evaluation`]: what a candidate is worth.
-//! - [`Executor`], [`TuneRecorder`], [`Tuner`]: running, recording and resuming a tune.
+//! - [`Executor`], [`Recorder`] ([`TuneRecorder`] in files), [`Tuner`], [`CancelFlag`]:
+//!   running, recording, cancelling and resuming a tune.
+//! - [`RunRecord`], [`ProgressCsv`]: a training run's `run.json` and `progress.csv`.
 #![warn(missing_docs)]
 
 mod advantage;
 mod agent;
+mod cancel;
+mod config_diff;
 mod config_error;
 mod encoding;
 mod env;
 mod env_clock;
 mod evaluation;
+mod evaluator;
 mod executor;
 mod fitness;
 mod genome;
@@ -28,8 +33,10 @@ pub mod golden;
 mod hyperparams;
 mod objective;
 mod optimizer;
+mod progress_csv;
 mod recorder;
 pub mod rollout;
+mod run_record;
 mod scene;
 mod search_space;
 pub mod seeds;
@@ -37,10 +44,13 @@ mod stop;
 mod train_objective;
 mod trainer;
 mod tune;
+mod tune_records;
 mod vec_env;
 
 pub use advantage::{gae, GaeStep};
 pub use agent::{ActMode, Agent, AgentConfig, AgentError, EpochPlan, EpochStats};
+pub use cancel::CancelFlag;
+pub use config_diff::first_difference;
 pub use config_error::ConfigError;
 pub use encoding::{Encoding, EncodingError};
 pub use env::{check_action, Env, EnvConfig, EnvError, EnvSpec, Obs, RewardKind, Step};
@@ -54,16 +64,20 @@ pub use objective::{Objective, ObjectiveConfig, ObjectiveContext, ObjectiveError
 pub use optimizer::{
     Candidate, Optimizer, OptimizerConfig, OptimizerContext, OptimizerError, Scored,
 };
-pub use recorder::{write_atomic, write_atomic_with, DirLock, TuneRecorder};
+pub use progress_csv::{read_progress, ProgressCsv, ProgressRow, PROGRESS_COLUMNS};
+pub use recorder::{
+    write_atomic, write_atomic_with, DirLock, MemoryRecorder, Recorder, TuneRecorder,
+};
 pub use rollout::{ObsBatch, Reset, Rollout, StepBatch};
+pub use run_record::{Host, RunConfig, RunOutcome, RunRecord, TrainerRecord, RUN_SCHEMA};
 pub use scene::{Role, Scene, SceneBody};
 pub use search_space::{ParamSpec, Scale, SearchSpace};
 pub use stop::{run_epochs, EpochLimits, EpochRecord, StopRule, TrainOutcome};
 pub use train_objective::TrainObjectiveConfig;
 pub use trainer::{check_agent_for_task, TrainError, Trainer, TrainerConfig};
-pub use tune::{
-    first_difference, BestRecord, CostCounters, TuneError, TuneObserver, TuneSettings, TuneState,
-    TuneSummary, Tuner, STATE_SCHEMA,
+pub use tune::{Resumed, TuneError, TuneObserver, Tuner};
+pub use tune_records::{
+    BestRecord, CostCounters, TuneSettings, TuneState, TuneSummary, STATE_SCHEMA,
 };
 pub use vec_env::VecEnv;
 

@@ -7,7 +7,47 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use crate::{Evaluation, TuneState};
+use crate::{BestRecord, Evaluation, TuneState};
+
+/// Where a tune's results go. The [`crate::Tuner`] appends every evaluation as it finishes and
+/// replaces the checkpoint and the best-so-far after every batch; [`TuneRecorder`] keeps
+/// them in files, [`MemoryRecorder`] in memory (library use, tests).
+pub trait Recorder {
+    /// Appends one finished evaluation; it must survive a kill once this returns.
+    fn append(&mut self, evaluation: &Evaluation) -> io::Result<()>;
+    /// Replaces the checkpoint.
+    fn write_state(&mut self, state: &TuneState) -> io::Result<()>;
+    /// Replaces the best-so-far.
+    fn write_best(&mut self, best: &BestRecord) -> io::Result<()>;
+}
+
+/// A recorder that keeps everything in memory.
+#[derive(Debug, Clone, Default)]
+pub struct MemoryRecorder {
+    /// Every evaluation, in the order appended.
+    pub evaluations: Vec<Evaluation>,
+    /// The last checkpoint.
+    pub state: Option<TuneState>,
+    /// The last best-so-far.
+    pub best: Option<BestRecord>,
+}
+
+impl Recorder for MemoryRecorder {
+    fn append(&mut self, evaluation: &Evaluation) -> io::Result<()> {
+        self.evaluations.push(evaluation.clone());
+        Ok(())
+    }
+
+    fn write_state(&mut self, state: &TuneState) -> io::Result<()> {
+        self.state = Some(state.clone());
+        Ok(())
+    }
+
+    fn write_best(&mut self, best: &BestRecord) -> io::Result<()> {
+        self.best = Some(best.clone());
+        Ok(())
+    }
+}
 
 /// Writes `bytes` to `path` through a temporary file and a rename, so readers (and a resume
 /// after a kill) see the old file or the new one, never half of one.
@@ -98,7 +138,7 @@ fn host_name() -> String {
         .unwrap_or_else(|| "this host".into())
 }
 
-/// The files of one tune directory, locked while this recorder lives.
+/// The file recorder: the files of one tune directory, locked while it lives.
 #[derive(Debug)]
 pub struct TuneRecorder {
     dir: PathBuf,
@@ -106,7 +146,6 @@ pub struct TuneRecorder {
     _lock: DirLock,
 }
 
-/// File names inside a tune directory.
 impl TuneRecorder {
     /// Name of the append-only evaluation log.
     pub const EVALUATIONS: &'static str = "evaluations.jsonl";
@@ -170,13 +209,44 @@ impl TuneRecorder {
         ))
     }
 
+    /// Reads every complete evaluation record of the tune in `dir` without opening it for
+    /// writing (no lock; a line being written is skipped). No log: no records.
+    pub fn read_evaluations(dir: &Path) -> io::Result<Vec<Evaluation>> {
+        let path = dir.join(Self::EVALUATIONS);
+        let text = match fs::read_to_string(&path) {
+            Ok(t) => t,
+            Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(Vec::new()),
+            Err(e) => return Err(e),
+        };
+        text.split_inclusive('\n')
+            .filter(|line| line.ends_with('\n'))
+            .enumerate()
+            .map(|(i, line)| {
+                serde_json::from_str(line.trim_end()).map_err(|e| {
+                    io::Error::new(
+                        io::ErrorKind::InvalidData,
+                        format!("{} record {}: {e}", path.display(), i + 1),
+                    )
+                })
+            })
+            .collect()
+    }
+
     /// The tune directory.
     pub fn dir(&self) -> &Path {
         &self.dir
     }
 
+    fn write_json<T: Serialize>(&self, name: &str, value: &T) -> io::Result<()> {
+        let mut bytes = serde_json::to_vec_pretty(value).map_err(io::Error::other)?;
+        bytes.push(b'\n');
+        write_atomic(&self.dir.join(name), &bytes)
+    }
+}
+
+impl Recorder for TuneRecorder {
     /// Appends one record and flushes it to the OS, so a kill loses nothing finished.
-    pub fn append(&mut self, evaluation: &Evaluation) -> io::Result<()> {
+    fn append(&mut self, evaluation: &Evaluation) -> io::Result<()> {
         let mut line = serde_json::to_vec(evaluation).map_err(io::Error::other)?;
         line.push(b'\n');
         self.evaluations.write_all(&line)?;
@@ -184,19 +254,13 @@ impl TuneRecorder {
     }
 
     /// Replaces `state.json`.
-    pub fn write_state(&self, state: &TuneState) -> io::Result<()> {
+    fn write_state(&mut self, state: &TuneState) -> io::Result<()> {
         self.write_json(Self::STATE, state)
     }
 
     /// Replaces `best.json`.
-    pub fn write_best<T: Serialize>(&self, best: &T) -> io::Result<()> {
+    fn write_best(&mut self, best: &BestRecord) -> io::Result<()> {
         self.write_json(Self::BEST, best)
-    }
-
-    fn write_json<T: Serialize>(&self, name: &str, value: &T) -> io::Result<()> {
-        let mut bytes = serde_json::to_vec_pretty(value).map_err(io::Error::other)?;
-        bytes.push(b'\n');
-        write_atomic(&self.dir.join(name), &bytes)
     }
 }
 

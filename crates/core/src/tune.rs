@@ -1,144 +1,17 @@
-//! The tune driver: ask → evaluate (cache, prune, run in parallel, record) → tell → checkpoint.
+//! The tune driver. Each batch goes through named phases: **plan** (which candidates are
+//! already recorded, answered by the cache, or must run), **evaluate** (in parallel, each
+//! record appended as it finishes), **commit** (cache, tell the optimizer) and
+//! **checkpoint** (state and best so far); a resume first **restores** from the records.
 
 use std::collections::BTreeMap;
-use std::time::Instant;
 
-use serde::{Deserialize, Serialize};
-
+use crate::evaluator::Evaluator;
 use crate::seeds::evaluation_seeds;
 use crate::{
-    fitness_serde, Candidate, EvalStatus, Evaluation, Executor, Fitness, Objective, Optimizer,
-    OptimizerError, Outcome, Scored, SeedRun, TuneRecorder,
+    first_difference, BestRecord, CancelFlag, Candidate, EvalStatus, Evaluation, Executor, Fitness,
+    Genome, Hyperparams, Objective, Optimizer, OptimizerError, Recorder, Scored, TuneSettings,
+    TuneState, TuneSummary, STATE_SCHEMA,
 };
-
-/// Version of the `state.json` and `best.json` layouts (documented in `docs/results.md`).
-pub const STATE_SCHEMA: u32 = 1;
-
-/// The checkpoint: the optimizer's state after its last `tell`, and what made the tune. The
-/// evaluations themselves live in `evaluations.jsonl`; counters are recomputed from it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct TuneState {
-    /// Layout version.
-    pub schema: u32,
-    /// gadrl version that wrote it.
-    pub gadrl_version: String,
-    /// The resolved tune config; a resume must match it.
-    pub config: serde_json::Value,
-    /// Batches asked, evaluated and told so far.
-    pub batches_done: u64,
-    /// Records in `evaluations.jsonl` when this state was written: a resume finding fewer
-    /// refuses to go on (the log was lost or replaced).
-    #[serde(default)]
-    pub evaluations: u64,
-    /// The optimizer's own state.
-    pub optimizer: serde_json::Value,
-}
-
-/// What a tune has done so far.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct TuneSummary {
-    /// Evaluation records (cached ones included).
-    pub evaluations: u64,
-    /// Evaluations actually run (cache hits excluded).
-    pub evaluated: u64,
-    /// Candidates answered from the genome cache.
-    pub cache_hits: u64,
-    /// Failed evaluations.
-    pub failed: u64,
-    /// Evaluations stopped by their epoch bound.
-    pub pruned: u64,
-    /// Epochs trained over all evaluations.
-    pub epochs_trained: u64,
-    /// The best candidate so far.
-    pub best: Option<Scored>,
-    /// The best candidate's mean epochs to target.
-    pub best_epochs_to_target: Option<f64>,
-}
-
-impl TuneSummary {
-    fn count(&mut self, e: &Evaluation) {
-        self.evaluations += 1;
-        if e.cached_of.is_some() {
-            self.cache_hits += 1;
-            return;
-        }
-        match e.status {
-            EvalStatus::Failed { .. } => {
-                self.evaluated += 1;
-                self.failed += 1;
-            }
-            EvalStatus::Pruned { .. } => {
-                self.evaluated += 1;
-                self.pruned += 1;
-            }
-            EvalStatus::Ok => self.evaluated += 1,
-        }
-        self.epochs_trained += u64::from(e.epochs_trained);
-    }
-}
-
-/// `best.json`: the best hyperparameters found and what finding them cost.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct BestRecord {
-    /// Layout version.
-    pub schema: u32,
-    /// gadrl version.
-    pub gadrl_version: String,
-    /// The tune's seed.
-    pub seed: u64,
-    /// True once the optimizer finished.
-    pub finished: bool,
-    /// Ask index of the best candidate (the best measured fitness: a pruned run's bound
-    /// never counts).
-    pub index: Option<u64>,
-    /// The seeds its evaluation trained on (`gadrl train --seed` reproduces each).
-    #[serde(default)]
-    pub seeds: Vec<u64>,
-    /// Its genome.
-    pub genome: Option<crate::Genome>,
-    /// Its hyperparameters.
-    pub hyperparams: Option<crate::Hyperparams>,
-    /// Its fitness.
-    #[serde(with = "fitness_serde")]
-    pub fitness: f64,
-    /// Its mean epochs to target.
-    pub epochs_to_target: Option<f64>,
-    /// Counters.
-    #[serde(flatten)]
-    pub cost: CostCounters,
-}
-
-/// What a tune cost, as written into `best.json`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct CostCounters {
-    /// Evaluation records.
-    pub evaluations: u64,
-    /// Evaluations run.
-    pub evaluated: u64,
-    /// Cache hits.
-    pub cache_hits: u64,
-    /// Failed evaluations.
-    pub failed: u64,
-    /// Pruned evaluations.
-    pub pruned: u64,
-    /// Epochs trained in all.
-    pub epochs_trained: u64,
-}
-
-/// Fixed settings of a tune.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TuneSettings {
-    /// Drives the optimizer and the evaluation seeds.
-    pub seed: u64,
-    /// Seeds averaged per evaluation.
-    pub seeds_per_evaluation: usize,
-    /// Epoch cap per evaluation (for the fitness's pruning bound).
-    pub max_epochs: u32,
-    /// Run evaluations in parallel on rayon's global pool.
-    pub parallel: bool,
-    /// The resolved config, stored in the checkpoint.
-    pub config: serde_json::Value,
-}
 
 /// Receives progress as a tune runs.
 pub trait TuneObserver {
@@ -167,6 +40,10 @@ pub enum TuneError {
     /// The directory holds a different tune, or a state that cannot be continued.
     #[error("cannot resume: {0}")]
     Resume(String),
+    /// The cancellation flag was set: the evaluations that were running are recorded and
+    /// the tune can be resumed.
+    #[error("cancelled; the finished evaluations are recorded (resume to go on)")]
+    Cancelled,
 }
 
 fn io_err(context: &str) -> impl FnOnce(std::io::Error) -> TuneError + '_ {
@@ -175,6 +52,9 @@ fn io_err(context: &str) -> impl FnOnce(std::io::Error) -> TuneError + '_ {
         source,
     }
 }
+
+/// What a resume read back: the checkpoint, if one was written, and every complete record.
+pub type Resumed = (Option<TuneState>, Vec<Evaluation>);
 
 /// Drives one tune: owns the loop, the cache and the checkpoint; the optimizer only steps.
 pub struct Tuner {
@@ -185,20 +65,12 @@ pub struct Tuner {
     max_candidates: Option<u64>,
 }
 
-/// The cache key: the genome, or the hyperparameters for genome-free optimizers.
-fn key_of(genome: Option<&crate::Genome>, hyperparams: &crate::Hyperparams) -> String {
+/// The cache key of a genome (or of the hyperparameters, for genome-free optimizers).
+fn cache_key(genome: Option<&Genome>, hyperparams: &Hyperparams) -> String {
     match genome {
         Some(g) => g.to_string(),
         None => hyperparams.to_string(),
     }
-}
-
-fn cache_key(c: &Candidate) -> String {
-    key_of(c.genome.as_ref(), &c.hyperparams)
-}
-
-fn record_key(r: &Evaluation) -> String {
-    key_of(r.genome.as_ref(), &r.hyperparams)
 }
 
 /// Whether a stored result answers a candidate with this epoch bound: any finished result
@@ -211,51 +83,14 @@ fn answers(stored: &Evaluation, bound: Option<u32>) -> bool {
 }
 
 /// A cache hit: the source's result (its status too, `pruned` included) under the new index.
-fn cached_copy(source: &Evaluation, candidate: &Candidate) -> Evaluation {
+fn cached_copy(source: &Evaluation, candidate: &Candidate, batch: u64) -> Evaluation {
     Evaluation {
         index: candidate.index,
+        batch: Some(batch),
         cached_of: Some(source.index),
         epochs_trained: 0,
         wall_s: 0.0,
         ..source.clone()
-    }
-}
-
-/// The first key path at which two resolved configs differ (`tune.optimizer.population`),
-/// or `None` if they are equal.
-pub fn first_difference(a: &serde_json::Value, b: &serde_json::Value) -> Option<String> {
-    use serde_json::Value;
-    match (a, b) {
-        (Value::Object(x), Value::Object(y)) => {
-            for (k, va) in x {
-                match y.get(k) {
-                    None => return Some(k.clone()),
-                    Some(vb) => {
-                        if let Some(rest) = first_difference(va, vb) {
-                            return Some(join_path(k, &rest));
-                        }
-                    }
-                }
-            }
-            y.keys().find(|k| !x.contains_key(*k)).cloned()
-        }
-        (Value::Array(x), Value::Array(y)) => {
-            for (i, (va, vb)) in x.iter().zip(y).enumerate() {
-                if let Some(rest) = first_difference(va, vb) {
-                    return Some(join_path(&format!("[{i}]"), &rest));
-                }
-            }
-            (x.len() != y.len()).then(|| format!("[{}]", x.len().min(y.len())))
-        }
-        _ => (a != b).then(String::new),
-    }
-}
-
-fn join_path(head: &str, rest: &str) -> String {
-    match (rest.is_empty(), rest.starts_with('[')) {
-        (true, _) => head.to_string(),
-        (false, true) => format!("{head}{rest}"),
-        (false, false) => format!("{head}.{rest}"),
     }
 }
 
@@ -285,76 +120,55 @@ fn check_record(
     }
 }
 
-/// The parts of a tune an evaluation needs, shareable across threads.
-struct Evaluator<'a> {
-    objective: &'a dyn Objective,
-    fitness: &'a dyn Fitness,
-    max_epochs: u32,
-    seeds_per_evaluation: usize,
+/// Everything the driver knows between batches: the records, the cache over them and the
+/// counters.
+#[derive(Default)]
+struct Progress {
+    summary: TuneSummary,
+    done: BTreeMap<u64, Evaluation>,
+    cache: BTreeMap<String, Evaluation>,
+    batches_done: u64,
 }
 
-impl Evaluator<'_> {
-    /// Evaluates one candidate on every evaluation seed.
-    fn evaluate(&self, candidate: &Candidate, seeds: &[u64]) -> Evaluation {
-        let start = Instant::now();
-        let bound = self.bound(candidate);
-        let mut values = Vec::new();
-        let mut outcomes = Vec::new();
-        let mut failure = None;
-        for &seed in seeds {
-            match self.objective.evaluate(&candidate.hyperparams, seed, bound) {
-                Ok(Outcome::Value(v)) => values.push(v),
-                Ok(Outcome::Train(o)) => outcomes.push((seed, o)),
-                Err(e) => {
-                    failure = Some(e.0);
-                    break;
-                }
-            }
+impl Progress {
+    /// Takes a record that was just made (or read back): counted, cached if it ran.
+    fn add(&mut self, record: Evaluation) {
+        self.summary.cost.count(&record);
+        if record.cached_of.is_none() {
+            let key = cache_key(record.genome.as_ref(), &record.hyperparams);
+            self.cache.insert(key, record.clone());
         }
-        let epochs_trained = outcomes.iter().map(|(_, o)| o.epochs_run()).sum();
-        let runs: Vec<SeedRun> = outcomes
-            .iter()
-            .map(|(seed, o)| SeedRun {
-                seed: *seed,
-                epochs_to_target: o.epochs_to_target,
-                success: o.success_curve(),
-                returns: o.return_curve(),
-            })
-            .collect();
-        let mut record = Evaluation {
-            epochs_trained,
-            runs,
-            ..Evaluation::untrained(candidate, seeds, EvalStatus::Ok)
-        };
-        if let Some(reason) = failure {
-            record.status = EvalStatus::Failed { reason };
-        } else if !values.is_empty() && outcomes.is_empty() {
-            let mean = values.iter().sum::<f64>() / values.len() as f64;
-            record.fitness = mean;
-            record.value = Some(mean);
-        } else if values.is_empty() {
-            let runs: Vec<_> = outcomes.into_iter().map(|(_, o)| o).collect();
-            record.fitness = self.fitness.score(&runs);
-            if let Some(at) = runs.iter().find_map(|o| o.pruned_at) {
-                record.status = EvalStatus::Pruned { at };
-            }
-            let reached: Option<Vec<u32>> = runs.iter().map(|o| o.epochs_to_target).collect();
-            record.epochs_to_target =
-                reached.map(|r| r.iter().map(|e| f64::from(*e)).sum::<f64>() / r.len() as f64);
-        } else {
-            record.status = EvalStatus::Failed {
-                reason: "the objective mixed values and training runs".into(),
-            };
-        }
-        record.wall_s = start.elapsed().as_secs_f64();
-        record
+        self.done.insert(record.index, record);
     }
+}
 
-    fn bound(&self, candidate: &Candidate) -> Option<u32> {
-        candidate.must_beat.and_then(|m| {
-            self.fitness
-                .epoch_bound(m, self.max_epochs, self.seeds_per_evaluation)
-        })
+/// Where each candidate of a batch gets its record from.
+enum Source {
+    /// Recorded before a resume.
+    Recorded(Evaluation),
+    /// Answered by the cache: a new record, appended when planned.
+    Cached(Evaluation),
+    /// Runs: job `k` of the batch.
+    Run,
+    /// The same genome as candidate `j` of this batch, which runs.
+    SameAs(usize),
+}
+
+/// The parts of a run the phases share: where records go and who hears of them.
+struct Sink<'r> {
+    recorder: &'r mut dyn Recorder,
+    observer: &'r mut dyn TuneObserver,
+}
+
+impl Sink<'_> {
+    /// Appends a new record, counts it and tells the observer.
+    fn append(&mut self, progress: &mut Progress, record: &Evaluation) -> Result<(), TuneError> {
+        self.recorder
+            .append(record)
+            .map_err(io_err("appending to evaluations.jsonl"))?;
+        progress.add(record.clone());
+        self.observer.on_evaluation(record, &progress.summary);
+        Ok(())
     }
 }
 
@@ -381,6 +195,252 @@ impl Tuner {
         self.optimizer.as_ref()
     }
 
+    /// Runs evaluations in parallel on rayon's global pool, or one at a time.
+    pub fn set_parallel(&mut self, parallel: bool) {
+        self.settings.parallel = parallel;
+    }
+
+    /// At most this many candidates will be asked, if the optimizer knows.
+    pub fn max_candidates(&self) -> Option<u64> {
+        self.max_candidates
+    }
+
+    /// The seeds every evaluation of this tune trains on.
+    pub fn evaluation_seeds(&self) -> Vec<u64> {
+        evaluation_seeds(self.settings.seed, self.settings.seeds_per_evaluation)
+    }
+
+    /// Runs the tune to the end, writing through `recorder`. `resumed` is what
+    /// [`crate::TuneRecorder::resume`] read: the optimizer continues from the state, and
+    /// candidates whose records exist are not evaluated again (resume never re-initialises).
+    /// Once `cancel` is set no new evaluation starts; the running ones finish and are
+    /// recorded, and the tune returns [`TuneError::Cancelled`].
+    pub fn run(
+        &mut self,
+        recorder: &mut dyn Recorder,
+        resumed: Option<Resumed>,
+        observer: &mut dyn TuneObserver,
+        cancel: &CancelFlag,
+    ) -> Result<TuneSummary, TuneError> {
+        let mut sink = Sink { recorder, observer };
+        let mut progress = self.restore(&mut sink, resumed)?;
+        sink.observer
+            .on_start(&progress.summary, self.max_candidates);
+        let seeds = self.evaluation_seeds();
+        loop {
+            if cancel.is_cancelled() {
+                return Err(TuneError::Cancelled);
+            }
+            let candidates = self.optimizer.ask()?;
+            if candidates.is_empty() {
+                break;
+            }
+            let plan = self.plan(&candidates, &seeds, &mut progress, &mut sink)?;
+            let results =
+                self.evaluate(&candidates, plan, &seeds, &mut progress, &mut sink, cancel)?;
+            self.commit(&results)?;
+            progress.batches_done += 1;
+            self.checkpoint(&mut progress, sink.recorder)?;
+        }
+        self.write_best(sink.recorder, &mut progress)?;
+        Ok(progress.summary)
+    }
+
+    /// **Restore**: a fresh tune writes its first checkpoint; a resumed one checks the
+    /// checkpoint against this config, loads the optimizer's state and takes back every
+    /// record (counted and cached).
+    fn restore(
+        &mut self,
+        sink: &mut Sink,
+        resumed: Option<Resumed>,
+    ) -> Result<Progress, TuneError> {
+        let mut progress = Progress::default();
+        let Some((state, records)) = resumed else {
+            sink.recorder
+                .write_state(&self.state(0, 0)?)
+                .map_err(io_err("writing state.json"))?;
+            return Ok(progress);
+        };
+        if let Some(state) = state {
+            if let Some(key) = first_difference(&state.config, &self.settings.config) {
+                return Err(TuneError::Resume(format!(
+                    "the directory holds a tune of a different config (first difference at \
+                     `{key}`)"
+                )));
+            }
+            if (records.len() as u64) < state.evaluations {
+                return Err(TuneError::Resume(format!(
+                    "state.json counts {} evaluation records but evaluations.jsonl holds {}: \
+                     the log was lost or replaced",
+                    state.evaluations,
+                    records.len()
+                )));
+            }
+            self.optimizer.load_state(state.optimizer)?;
+            progress.batches_done = state.batches_done;
+        }
+        for record in records {
+            if progress.done.contains_key(&record.index) {
+                return Err(TuneError::Resume(format!(
+                    "evaluations.jsonl holds evaluation #{} twice",
+                    record.index
+                )));
+            }
+            progress.add(record);
+        }
+        Ok(progress)
+    }
+
+    /// **Plan** a batch: each candidate is already recorded (a resume), answered by the cache
+    /// (its record appended now), the same genome as an earlier candidate of the batch, or a
+    /// job to run.
+    fn plan(
+        &self,
+        candidates: &[Candidate],
+        seeds: &[u64],
+        progress: &mut Progress,
+        sink: &mut Sink,
+    ) -> Result<Vec<Source>, TuneError> {
+        let evaluator = self.evaluator();
+        let mut first_in_batch: BTreeMap<String, usize> = BTreeMap::new();
+        let mut plan = Vec::with_capacity(candidates.len());
+        for (i, c) in candidates.iter().enumerate() {
+            if let Some(r) = progress.done.get(&c.index) {
+                check_record(r, c, seeds)?;
+                plan.push(Source::Recorded(r.clone()));
+                continue;
+            }
+            let key = cache_key(c.genome.as_ref(), &c.hyperparams);
+            let bound = evaluator.bound(c);
+            let hit = progress.cache.get(&key).filter(|s| answers(s, bound));
+            if let Some(source) = hit {
+                let record = cached_copy(source, c, progress.batches_done);
+                sink.append(progress, &record)?;
+                plan.push(Source::Cached(record));
+            } else if let Some(&j) = first_in_batch.get(&key) {
+                plan.push(Source::SameAs(j));
+            } else {
+                first_in_batch.insert(key, i);
+                plan.push(Source::Run);
+            }
+        }
+        Ok(plan)
+    }
+
+    /// **Evaluate** the planned jobs on the executor, appending each record as it finishes,
+    /// then the in-batch duplicates as copies. Returns one record per candidate.
+    fn evaluate(
+        &self,
+        candidates: &[Candidate],
+        plan: Vec<Source>,
+        seeds: &[u64],
+        progress: &mut Progress,
+        sink: &mut Sink,
+        cancel: &CancelFlag,
+    ) -> Result<Vec<Evaluation>, TuneError> {
+        let evaluator = self.evaluator();
+        let executor = if self.settings.parallel {
+            Executor::parallel()
+        } else {
+            Executor::sequential()
+        };
+        let jobs: Vec<usize> = (0..plan.len())
+            .filter(|&i| matches!(plan[i], Source::Run))
+            .collect();
+        let mut results: Vec<Option<Evaluation>> = plan
+            .iter()
+            .map(|s| match s {
+                Source::Recorded(r) | Source::Cached(r) => Some(r.clone()),
+                Source::Run | Source::SameAs(_) => None,
+            })
+            .collect();
+        let batch = progress.batches_done;
+        let mut io_failure = None;
+        executor.run(
+            &jobs,
+            // Once cancelled, jobs not yet started do not start.
+            |&i| (!cancel.is_cancelled()).then(|| evaluator.evaluate(&candidates[i], seeds)),
+            |k, result| {
+                let i = jobs[k];
+                let record = match result {
+                    Ok(None) => return,
+                    Ok(Some(record)) => record,
+                    Err(reason) => Evaluation::failed(&candidates[i], seeds, reason),
+                };
+                let record = Evaluation {
+                    batch: Some(batch),
+                    ..record
+                };
+                if io_failure.is_none() {
+                    if let Err(e) = sink.append(progress, &record) {
+                        io_failure = Some(e);
+                    }
+                }
+                results[i] = Some(record);
+            },
+        );
+        if let Some(e) = io_failure {
+            return Err(e);
+        }
+        if results
+            .iter()
+            .zip(&plan)
+            .any(|(r, s)| r.is_none() && matches!(s, Source::Run))
+        {
+            return Err(TuneError::Cancelled);
+        }
+        for (i, source) in plan.iter().enumerate() {
+            if let Source::SameAs(j) = *source {
+                let Some(original) = results[j].clone() else {
+                    return Err(TuneError::Cancelled);
+                };
+                let record = cached_copy(&original, &candidates[i], batch);
+                sink.append(progress, &record)?;
+                results[i] = Some(record);
+            }
+        }
+        Ok(results.into_iter().flatten().collect())
+    }
+
+    /// **Commit** a batch: tell the optimizer its fitnesses, in ask order.
+    fn commit(&mut self, results: &[Evaluation]) -> Result<(), TuneError> {
+        let fitness: Vec<f64> = results.iter().map(|r| r.fitness).collect();
+        self.optimizer.tell(&fitness)?;
+        Ok(())
+    }
+
+    /// **Checkpoint**: the optimizer's state and the best so far, replaced atomically.
+    fn checkpoint(
+        &self,
+        progress: &mut Progress,
+        recorder: &mut dyn Recorder,
+    ) -> Result<(), TuneError> {
+        recorder
+            .write_state(&self.state(progress.batches_done, progress.done.len() as u64)?)
+            .map_err(io_err("writing state.json"))?;
+        self.write_best(recorder, progress)
+    }
+
+    fn write_best(
+        &self,
+        recorder: &mut dyn Recorder,
+        progress: &mut Progress,
+    ) -> Result<(), TuneError> {
+        let best = self.best_record(&progress.done, &mut progress.summary)?;
+        recorder
+            .write_best(&best)
+            .map_err(io_err("writing best.json"))
+    }
+
+    fn evaluator(&self) -> Evaluator<'_> {
+        Evaluator {
+            objective: self.objective.as_ref(),
+            fitness: self.fitness.as_ref(),
+            max_epochs: self.settings.max_epochs,
+            seeds_per_evaluation: self.settings.seeds_per_evaluation,
+        }
+    }
+
     fn state(&self, batches_done: u64, evaluations: u64) -> Result<TuneState, TuneError> {
         Ok(TuneState {
             schema: STATE_SCHEMA,
@@ -392,151 +452,12 @@ impl Tuner {
         })
     }
 
-    /// Runs the tune to the end, writing through `recorder`. `resumed` is what
-    /// [`TuneRecorder::resume`] read: the optimizer continues from the state, and candidates
-    /// whose records exist are not evaluated again (resume never re-initialises).
-    pub fn run(
-        &mut self,
-        recorder: &mut TuneRecorder,
-        resumed: Option<(Option<TuneState>, Vec<Evaluation>)>,
-        observer: &mut dyn TuneObserver,
-    ) -> Result<TuneSummary, TuneError> {
-        let seeds = evaluation_seeds(self.settings.seed, self.settings.seeds_per_evaluation);
-        let executor = if self.settings.parallel {
-            Executor::parallel()
-        } else {
-            Executor::sequential()
-        };
-        let evaluator = Evaluator {
-            objective: self.objective.as_ref(),
-            fitness: self.fitness.as_ref(),
-            max_epochs: self.settings.max_epochs,
-            seeds_per_evaluation: self.settings.seeds_per_evaluation,
-        };
-        let mut summary = TuneSummary::default();
-        let mut done: BTreeMap<u64, Evaluation> = BTreeMap::new();
-        let mut cache: BTreeMap<String, Evaluation> = BTreeMap::new();
-        let mut batches_done = 0;
-        match resumed {
-            Some((state, records)) => {
-                if let Some(state) = state {
-                    if let Some(key) = first_difference(&state.config, &self.settings.config) {
-                        return Err(TuneError::Resume(format!(
-                            "the directory holds a tune of a different config (first \
-                             difference at `{key}`)"
-                        )));
-                    }
-                    if (records.len() as u64) < state.evaluations {
-                        return Err(TuneError::Resume(format!(
-                            "state.json counts {} evaluation records but evaluations.jsonl \
-                             holds {}: the log was lost or replaced",
-                            state.evaluations,
-                            records.len()
-                        )));
-                    }
-                    self.optimizer.load_state(state.optimizer)?;
-                    batches_done = state.batches_done;
-                }
-                for record in records {
-                    if done.contains_key(&record.index) {
-                        return Err(TuneError::Resume(format!(
-                            "evaluations.jsonl holds evaluation #{} twice",
-                            record.index
-                        )));
-                    }
-                    summary.count(&record);
-                    if record.cached_of.is_none() {
-                        cache.insert(record_key(&record), record.clone());
-                    }
-                    done.insert(record.index, record);
-                }
-            }
-            None => recorder
-                .write_state(&self.state(0, 0)?)
-                .map_err(io_err("writing state.json"))?,
-        }
-        observer.on_start(&summary, self.max_candidates);
-
-        loop {
-            let candidates = self.optimizer.ask()?;
-            if candidates.is_empty() {
-                break;
-            }
-            let mut results: Vec<Option<Evaluation>> = vec![None; candidates.len()];
-            let mut jobs = Vec::new();
-            let mut same_as: Vec<(usize, usize)> = Vec::new();
-            let mut first_in_batch: BTreeMap<String, usize> = BTreeMap::new();
-            for (i, c) in candidates.iter().enumerate() {
-                if let Some(r) = done.get(&c.index) {
-                    check_record(r, c, &seeds)?;
-                    results[i] = Some(r.clone());
-                    continue;
-                }
-                let key = cache_key(c);
-                let bound = evaluator.bound(c);
-                if let Some(src) = cache.get(&key).filter(|s| answers(s, bound)) {
-                    let record = cached_copy(src, c);
-                    append_record(recorder, &mut summary, observer, &record)?;
-                    results[i] = Some(record);
-                } else if let Some(&j) = first_in_batch.get(&key) {
-                    same_as.push((i, j));
-                } else {
-                    first_in_batch.insert(key, i);
-                    jobs.push(i);
-                }
-            }
-
-            let mut io_failure = None;
-            executor.run(
-                &jobs,
-                |&i| evaluator.evaluate(&candidates[i], &seeds),
-                |k, result| {
-                    let i = jobs[k];
-                    let record = result.unwrap_or_else(|reason| {
-                        Evaluation::failed(&candidates[i], &seeds, reason)
-                    });
-                    if io_failure.is_none() {
-                        if let Err(e) = append_record(recorder, &mut summary, observer, &record) {
-                            io_failure = Some(e);
-                        }
-                    }
-                    results[i] = Some(record);
-                },
-            );
-            if let Some(e) = io_failure {
-                return Err(e);
-            }
-            for &(i, j) in &same_as {
-                let src = results[j].clone().expect("evaluated above");
-                let record = cached_copy(&src, &candidates[i]);
-                append_record(recorder, &mut summary, observer, &record)?;
-                results[i] = Some(record);
-            }
-            for (c, r) in candidates.iter().zip(&results) {
-                let r = r.as_ref().expect("every candidate has a result");
-                if r.cached_of.is_none() {
-                    cache.insert(cache_key(c), r.clone());
-                }
-                done.insert(c.index, r.clone());
-            }
-            let fitness: Vec<f64> = results.iter().flatten().map(|r| r.fitness).collect();
-            self.optimizer.tell(&fitness)?;
-            batches_done += 1;
-            recorder
-                .write_state(&self.state(batches_done, done.len() as u64)?)
-                .map_err(io_err("writing state.json"))?;
-            self.write_best(recorder, &mut summary, &done)?;
-        }
-        self.write_best(recorder, &mut summary, &done)?;
-        Ok(summary)
-    }
-
-    fn write_best(
+    /// The best-so-far record; sets the summary's best.
+    fn best_record(
         &self,
-        recorder: &TuneRecorder,
-        summary: &mut TuneSummary,
         done: &BTreeMap<u64, Evaluation>,
-    ) -> Result<(), TuneError> {
+        summary: &mut TuneSummary,
+    ) -> Result<BestRecord, TuneError> {
         // The optimizer's best, unless its record is not a measurement (a pruned run's bound
         // can tie, never beat, what it had to beat): then the best measured record.
         let measured = |b: &Scored| done.get(&b.index).is_none_or(|e| e.has_measured_fitness());
@@ -554,46 +475,19 @@ impl Tuner {
         });
         let record = summary.best.as_ref().and_then(|b| done.get(&b.index));
         summary.best_epochs_to_target = record.and_then(|e| e.epochs_to_target);
-        let best = BestRecord {
+        let best = summary.best.as_ref();
+        Ok(BestRecord {
             schema: STATE_SCHEMA,
             gadrl_version: crate::VERSION.to_string(),
             seed: self.settings.seed,
             finished: self.optimizer.is_finished(),
-            index: summary.best.as_ref().map(|b| b.index),
+            index: best.map(|b| b.index),
             seeds: record.map(|e| e.seeds.clone()).unwrap_or_default(),
-            genome: summary.best.as_ref().and_then(|b| b.genome.clone()),
-            hyperparams: summary.best.as_ref().map(|b| b.hyperparams.clone()),
-            fitness: summary
-                .best
-                .as_ref()
-                .map_or(f64::NEG_INFINITY, |b| b.fitness),
+            genome: best.and_then(|b| b.genome.clone()),
+            hyperparams: best.map(|b| b.hyperparams.clone()),
+            fitness: best.map_or(f64::NEG_INFINITY, |b| b.fitness),
             epochs_to_target: summary.best_epochs_to_target,
-            cost: CostCounters {
-                evaluations: summary.evaluations,
-                evaluated: summary.evaluated,
-                cache_hits: summary.cache_hits,
-                failed: summary.failed,
-                pruned: summary.pruned,
-                epochs_trained: summary.epochs_trained,
-            },
-        };
-        recorder
-            .write_best(&best)
-            .map_err(io_err("writing best.json"))
+            cost: summary.cost.clone(),
+        })
     }
-}
-
-/// Appends a new record, counts it and tells the observer.
-fn append_record(
-    recorder: &mut TuneRecorder,
-    summary: &mut TuneSummary,
-    observer: &mut dyn TuneObserver,
-    record: &Evaluation,
-) -> Result<(), TuneError> {
-    recorder
-        .append(record)
-        .map_err(io_err("appending to evaluations.jsonl"))?;
-    summary.count(record);
-    observer.on_evaluation(record, summary);
-    Ok(())
 }

@@ -138,14 +138,14 @@ fn a_duplicate_genome_costs_no_evaluation() {
         50,
     );
     let calls = calls.load(Ordering::SeqCst) as u64;
-    assert_eq!(summary.evaluations, 330);
-    assert!(summary.cache_hits > 200, "{summary:?}");
+    assert_eq!(summary.cost.evaluations, 330);
+    assert!(summary.cost.cache_hits > 200, "{summary:?}");
     assert!(
         calls <= 64,
         "{calls} objective calls for at most 64 genomes"
     );
-    assert_eq!(calls, summary.evaluated);
-    assert_eq!(summary.evaluated + summary.cache_hits, 330);
+    assert_eq!(calls, summary.cost.evaluated);
+    assert_eq!(summary.cost.evaluated + summary.cost.cache_hits, 330);
 }
 
 #[test]

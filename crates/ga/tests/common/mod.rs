@@ -87,7 +87,9 @@ pub fn tune(
         config: serde_json::Value::Null,
     };
     let mut tuner = Tuner::new(settings, opt, obj, fitness, None);
-    let summary = tuner.run(&mut recorder, None, &mut ()).unwrap();
+    let summary = tuner
+        .run(&mut recorder, None, &mut (), &gadrl_core::CancelFlag::new())
+        .unwrap();
     let population = tuner.optimizer().population();
     (summary, population)
 }

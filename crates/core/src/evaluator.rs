@@ -1,0 +1,80 @@
+//! One evaluation of one candidate: the objective on every evaluation seed, scored by the
+//! fitness, as a record.
+
+use std::time::Instant;
+
+use crate::{Candidate, EvalStatus, Evaluation, Fitness, Objective, Outcome, SeedRun};
+
+/// The parts of a tune an evaluation needs, shareable across threads.
+pub(crate) struct Evaluator<'a> {
+    pub objective: &'a dyn Objective,
+    pub fitness: &'a dyn Fitness,
+    pub max_epochs: u32,
+    pub seeds_per_evaluation: usize,
+}
+
+impl Evaluator<'_> {
+    /// Evaluates one candidate on every evaluation seed.
+    pub fn evaluate(&self, candidate: &Candidate, seeds: &[u64]) -> Evaluation {
+        let start = Instant::now();
+        let bound = self.bound(candidate);
+        let mut values = Vec::new();
+        let mut outcomes = Vec::new();
+        let mut failure = None;
+        for &seed in seeds {
+            match self.objective.evaluate(&candidate.hyperparams, seed, bound) {
+                Ok(Outcome::Value(v)) => values.push(v),
+                Ok(Outcome::Train(o)) => outcomes.push((seed, o)),
+                Err(e) => {
+                    failure = Some(e.0);
+                    break;
+                }
+            }
+        }
+        if failure.is_none() && !values.is_empty() && !outcomes.is_empty() {
+            failure = Some("the objective mixed values and training runs".into());
+        }
+        let epochs_trained = outcomes.iter().map(|(_, o)| o.epochs_run()).sum();
+        let runs: Vec<SeedRun> = outcomes
+            .iter()
+            .map(|(seed, o)| SeedRun {
+                seed: *seed,
+                epochs_to_target: o.epochs_to_target,
+                success: o.success_curve(),
+                returns: o.return_curve(),
+            })
+            .collect();
+        let mut record = match failure {
+            Some(reason) => Evaluation::failed(candidate, seeds, reason),
+            None => Evaluation::untrained(candidate, seeds, EvalStatus::Ok),
+        };
+        record.epochs_trained = epochs_trained;
+        record.runs = runs;
+        if matches!(record.status, EvalStatus::Ok) {
+            if outcomes.is_empty() {
+                let mean = values.iter().sum::<f64>() / values.len() as f64;
+                record.fitness = mean;
+                record.value = Some(mean);
+            } else {
+                let runs: Vec<_> = outcomes.into_iter().map(|(_, o)| o).collect();
+                record.fitness = self.fitness.score(&runs);
+                if let Some(at) = runs.iter().find_map(|o| o.pruned_at) {
+                    record.status = EvalStatus::Pruned { at };
+                }
+                let reached: Option<Vec<u32>> = runs.iter().map(|o| o.epochs_to_target).collect();
+                record.epochs_to_target =
+                    reached.map(|r| r.iter().map(|e| f64::from(*e)).sum::<f64>() / r.len() as f64);
+            }
+        }
+        record.wall_s = start.elapsed().as_secs_f64();
+        record
+    }
+
+    /// The epoch bound a candidate trains under (exact pruning), if any.
+    pub fn bound(&self, candidate: &Candidate) -> Option<u32> {
+        candidate.must_beat.and_then(|m| {
+            self.fitness
+                .epoch_bound(m, self.max_epochs, self.seeds_per_evaluation)
+        })
+    }
+}

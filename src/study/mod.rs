@@ -1,0 +1,11 @@
+//! `gadrl run`: the paper's study from one config — tunes, final runs on fresh seeds, and
+//! the files a report is made from.
+
+pub mod config;
+pub mod layout;
+pub mod plan;
+pub mod run;
+
+pub use config::ExperimentFile;
+pub use plan::StudyPlan;
+pub use run::{run_study, StudyError, StudyObserver, StudyOptions, StudyOutcome};

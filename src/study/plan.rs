@@ -1,0 +1,447 @@
+//! An experiment file checked once and turned into units: the tunes, the sweeps and the final
+//! runs, with every config built. Nothing is written here.
+
+use gadrl_core::seeds::derive_seed;
+use gadrl_core::{
+    check_agent_for_task, AgentConfig, ConfigError, EnvConfig, Fitness, Hyperparams, InverseEpochs,
+    MeanSuccess, StopRule, TrainObjectiveConfig, TrainerConfig,
+};
+use gadrl_ga::GridConfig;
+use serde::de::DeserializeOwned;
+use serde::Serialize;
+
+use super::config::{ExperimentFile, MethodTune};
+use super::layout::{MethodEntry, StudyManifest, SweepEntry, TaskEntry, TuneEntry, STUDY_SCHEMA};
+use crate::input::InputError;
+use crate::tune_file::{check_name, TuneFile, TuneSection};
+
+/// A checked task.
+pub struct PlannedTask {
+    /// Its name (directory, table row).
+    pub name: String,
+    /// The task as configured.
+    pub env: Box<dyn EnvConfig>,
+    /// Its stop rule.
+    pub stop: StopRule,
+}
+
+/// A checked method.
+pub struct PlannedMethod {
+    /// Its name.
+    pub name: String,
+    /// Its agent with the fixed settings.
+    pub agent: Box<dyn AgentConfig>,
+    /// Task fields it changes.
+    pub task_set: Hyperparams,
+    /// How it is tuned, if it is.
+    pub tune: Option<PlannedTuneSettings>,
+}
+
+/// A method's tune settings that the runner needs after planning.
+pub struct PlannedTuneSettings {
+    /// The task index it tunes on, if one task serves all.
+    pub tune_on: Option<usize>,
+    /// Candidates re-evaluated before choosing.
+    pub reevaluate_top: usize,
+    /// Fresh seeds per re-evaluated candidate.
+    pub reevaluate_seeds: Vec<u64>,
+}
+
+/// One tune to run: a method on a task (or a sweep), as a tune file.
+pub struct TuneUnit {
+    /// The method's index (`None` for a sweep).
+    pub method: Option<usize>,
+    /// The task's index.
+    pub task: usize,
+    /// The sweep's index, for sweeps.
+    pub sweep: Option<usize>,
+    /// The tune, as `gadrl tune` would read it.
+    pub file: TuneFile,
+}
+
+/// One final run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FinalUnit {
+    /// The method's index.
+    pub method: usize,
+    /// The task's index.
+    pub task: usize,
+    /// The seed.
+    pub seed: u64,
+}
+
+/// A checked experiment.
+pub struct StudyPlan {
+    /// The manifest `experiment.json` will hold.
+    pub manifest: StudyManifest,
+    /// The tasks.
+    pub tasks: Vec<PlannedTask>,
+    /// The methods.
+    pub methods: Vec<PlannedMethod>,
+    /// Tunes of tuned methods.
+    pub tunes: Vec<TuneUnit>,
+    /// Sweeps.
+    pub sweeps: Vec<TuneUnit>,
+    /// Final runs, method-major.
+    pub finals: Vec<FinalUnit>,
+    /// The final runs' trainer settings (per task: its stop rule).
+    pub trainer: TrainerConfig,
+}
+
+/// A copy of a plugin trait object through its serialised form.
+fn copy<T: Serialize + DeserializeOwned>(value: &T, what: &str) -> Result<T, InputError> {
+    serde_json::to_value(value)
+        .and_then(serde_json::from_value)
+        .map_err(|e| InputError(format!("{what} cannot be copied: {e}")))
+}
+
+/// Names used as directories must be plain, unique and not collide with the study's own.
+fn check_names<'a>(section: &str, names: impl Iterator<Item = &'a str>) -> Result<(), InputError> {
+    let mut seen = std::collections::BTreeSet::new();
+    for (i, name) in names.enumerate() {
+        check_name(name).map_err(|e| e.under(&format!("{section}[{i}]")))?;
+        if ["report", "sweeps", "experiment.json"].contains(&name) {
+            return Err(InputError(format!(
+                "invalid config: `{section}[{i}].name`: `{name}` is reserved for the study's own files"
+            )));
+        }
+        if !seen.insert(name) {
+            return Err(InputError(format!(
+                "invalid config: `{section}[{i}].name`: `{name}` is used twice"
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// The task as a method runs it: its reward and task fields applied.
+pub fn task_with(
+    env: &dyn EnvConfig,
+    task_set: &Hyperparams,
+) -> Result<Box<dyn EnvConfig>, ConfigError> {
+    let boxed: Box<dyn EnvConfig> = serde_json::to_value(env)
+        .and_then(serde_json::from_value)
+        .map_err(|e| ConfigError::new("task", e.to_string()))?;
+    let applied = task_set
+        .apply(&boxed)
+        .map_err(|e| ConfigError::new("task_set", e.to_string()))?;
+    applied.validate()?;
+    Ok(applied)
+}
+
+/// The value at a dotted key path of a serialised config.
+fn value_at(config: &serde_json::Value, key: &str) -> Option<serde_json::Value> {
+    key.split('.').try_fold(config, |v, k| v.get(k)).cloned()
+}
+
+impl StudyPlan {
+    /// Checks every field of `file` and builds every unit.
+    pub fn build(file: &ExperimentFile) -> Result<Self, InputError> {
+        let x = &file.experiment;
+        check_name(&x.name).map_err(|e| e.under("experiment"))?;
+        ConfigError::count("experiment.seeds", x.seeds as u64, 10_000)?;
+        ConfigError::count("experiment.max_epochs", u64::from(x.max_epochs), 100_000)?;
+        ConfigError::count(
+            "experiment.n_test_episodes",
+            x.n_test_episodes as u64,
+            100_000,
+        )?;
+        x.stop.validate().map_err(|e| e.under("experiment.stop"))?;
+        if file.tasks.is_empty() || file.methods.is_empty() {
+            return Err(InputError(
+                "invalid config: an experiment needs at least one [[task]] and one [[method]]"
+                    .into(),
+            ));
+        }
+
+        let mut tasks = Vec::new();
+        for (i, t) in file.tasks.iter().enumerate() {
+            let at = format!("task[{i}]");
+            t.env
+                .validate()
+                .map_err(|e| e.under(&format!("{at}.env")))?;
+            let stop = t.stop.unwrap_or(x.stop);
+            stop.validate()
+                .map_err(|e| e.under(&format!("{at}.stop")))?;
+            let task_type = serde_json::to_value(&t.env)
+                .ok()
+                .and_then(|v| v.get("type").and_then(|s| s.as_str()).map(String::from))
+                .unwrap_or_default();
+            tasks.push(PlannedTask {
+                name: t.name.clone().unwrap_or(task_type),
+                env: copy(&t.env, &format!("`{at}.env`"))?,
+                stop,
+            });
+        }
+        check_names("task", tasks.iter().map(|t| t.name.as_str()))?;
+        check_names("method", file.methods.iter().map(|m| m.name.as_str()))?;
+        let task_index = |name: &str, at: &str| {
+            tasks.iter().position(|t| t.name == name).ok_or_else(|| {
+                let known: Vec<&str> = tasks.iter().map(|t| t.name.as_str()).collect();
+                InputError(format!(
+                    "invalid config: `{at}`: `{name}` is not a task of this experiment (its \
+                     tasks: {})",
+                    known.join(", ")
+                ))
+            })
+        };
+
+        let trainer = TrainerConfig {
+            n_test_episodes: x.n_test_episodes,
+            max_epochs: x.max_epochs,
+            stop: x.stop,
+            run_to_cap: true,
+        };
+        let final_seeds: Vec<u64> = (0..x.seeds as u64).collect();
+        let mut used_seeds: Vec<(u64, String)> = Vec::new();
+        let mut methods = Vec::new();
+        let mut entries = Vec::new();
+        let mut tunes = Vec::new();
+        for (mi, m) in file.methods.iter().enumerate() {
+            let at = format!("method[{mi}]");
+            m.agent
+                .validate()
+                .map_err(|e| e.under(&format!("{at}.agent")))?;
+            let mut task_set = m.task_set.clone();
+            if let Some(reward) = &m.reward {
+                task_set.insert("reward", reward.clone());
+            }
+            for (ti, t) in tasks.iter().enumerate() {
+                let task = task_with(t.env.as_ref(), &task_set)
+                    .map_err(|e| e.under(&format!("{at} on task[{ti}] ({})", t.name)))?;
+                check_agent_for_task(task.as_ref(), m.agent.as_ref())
+                    .map_err(|e| e.under(&format!("{at} on task[{ti}] ({})", t.name)))?;
+            }
+            let agent_json = serde_json::to_value(&m.agent)
+                .map_err(|e| InputError(format!("`{at}.agent` cannot be recorded: {e}")))?;
+            let agent_type = value_at(&agent_json, "type")
+                .and_then(|v| v.as_str().map(String::from))
+                .unwrap_or_default();
+            let mut planned_tune = None;
+            let mut tune_entry = None;
+            let mut defaults = Hyperparams::new();
+            if let Some(tune) = &m.tune {
+                let tat = format!("{at}.tune");
+                let tune_on = match &tune.tune_on {
+                    Some(name) => Some(task_index(name, &format!("{tat}.tune_on"))?),
+                    None => None,
+                };
+                ConfigError::count(
+                    &format!("{tat}.reevaluate_seeds"),
+                    tune.reevaluate_seeds as u64,
+                    1_000,
+                )?;
+                let targets: Vec<usize> = match tune_on {
+                    Some(t) => vec![t],
+                    None => (0..tasks.len()).collect(),
+                };
+                let mut keys = Vec::new();
+                for &ti in &targets {
+                    let unit = tune_unit(
+                        x.tune_seed,
+                        tune,
+                        m,
+                        &task_set,
+                        &tasks[ti],
+                        x.n_test_episodes,
+                    )
+                    .map_err(|e| {
+                        InputError(format!("{e} (in `{tat}` on task {})", tasks[ti].name))
+                    })?;
+                    let built = unit.build()?;
+                    for s in built.tuner.evaluation_seeds() {
+                        used_seeds.push((s, format!("a tuning seed of {}", m.name)));
+                    }
+                    let (space, _) = unit.tune.space.resolve().map_err(|e| e.under(&tat))?;
+                    keys = space.params.iter().map(|p| p.key.clone()).collect();
+                    tunes.push(TuneUnit {
+                        method: Some(mi),
+                        task: ti,
+                        sweep: None,
+                        file: unit,
+                    });
+                }
+                for key in &keys {
+                    if let Some(v) = value_at(&agent_json, key) {
+                        defaults.insert(key.clone(), v);
+                    }
+                }
+                let reevaluate_seeds: Vec<u64> = (0..tune.reevaluate_seeds as u64)
+                    .map(|i| derive_seed(x.tune_seed, "reevaluation", i) >> 1)
+                    .collect();
+                if tune.reevaluate_top > 0 {
+                    for &s in &reevaluate_seeds {
+                        used_seeds.push((s, format!("a re-evaluation seed of {}", m.name)));
+                    }
+                }
+                let optimizer_type = serde_json::to_value(&tune.optimizer)
+                    .ok()
+                    .and_then(|v| value_at(&v, "type"))
+                    .and_then(|v| v.as_str().map(String::from))
+                    .unwrap_or_default();
+                tune_entry = Some(TuneEntry {
+                    optimizer: optimizer_type,
+                    tune_on: tune_on.map(|t| tasks[t].name.clone()),
+                    max_epochs: tune.max_epochs,
+                    reevaluate_top: tune.reevaluate_top,
+                    keys,
+                });
+                planned_tune = Some(PlannedTuneSettings {
+                    tune_on,
+                    reevaluate_top: tune.reevaluate_top,
+                    reevaluate_seeds,
+                });
+            }
+            entries.push(MethodEntry {
+                name: m.name.clone(),
+                agent_type,
+                workers: m.agent.workers(),
+                defaults,
+                tune: tune_entry,
+            });
+            methods.push(PlannedMethod {
+                name: m.name.clone(),
+                agent: copy(&m.agent, &format!("`{at}.agent`"))?,
+                task_set,
+                tune: planned_tune,
+            });
+        }
+        // Final runs are the measurement: none may reuse a seed the tuning saw.
+        for (seed, what) in &used_seeds {
+            if final_seeds.contains(seed) {
+                return Err(InputError(format!(
+                    "invalid config: final seed {seed} is also {what}; change `experiment.tune_seed`"
+                )));
+            }
+        }
+
+        check_names("sweep", file.sweeps.iter().map(|s| s.name.as_str()))?;
+        let mut sweeps = Vec::new();
+        let mut sweep_entries = Vec::new();
+        for (si, s) in file.sweeps.iter().enumerate() {
+            let at = format!("sweep[{si}]");
+            let ti = task_index(&s.task, &format!("{at}.task"))?;
+            let (space, _) = s
+                .space
+                .resolve()
+                .map_err(|e| e.under(&format!("{at}.space")))?;
+            if space.params.len() != 1 {
+                return Err(InputError(format!(
+                    "invalid config: `{at}.space`: a sweep varies one parameter, this space has {}",
+                    space.params.len()
+                )));
+            }
+            let file = TuneFile {
+                tune: TuneSection {
+                    name: s.name.clone(),
+                    seed: x.tune_seed,
+                    optimizer: Box::new(GridConfig { points: s.points }),
+                    fitness: Box::new(MeanSuccess {}),
+                    stop: tasks[ti].stop,
+                    max_epochs: s.max_epochs.unwrap_or(x.max_epochs),
+                    space: copy(&s.space, "a sweep's space")?,
+                    encoding: None,
+                    seeds_per_evaluation: 1,
+                    threads: None,
+                },
+                objective: Box::new(TrainObjectiveConfig {
+                    task: copy(&tasks[ti].env, "a task")?,
+                    agent: copy(&s.agent, &format!("`{at}.agent`"))?,
+                    n_test_episodes: x.n_test_episodes,
+                }),
+            };
+            file.build()
+                .map_err(|e| InputError(format!("{e} (in `{at}`)")))?;
+            sweep_entries.push(SweepEntry {
+                name: s.name.clone(),
+                task: tasks[ti].name.clone(),
+                key: space.params[0].key.clone(),
+            });
+            sweeps.push(TuneUnit {
+                method: None,
+                task: ti,
+                sweep: Some(si),
+                file,
+            });
+        }
+
+        let finals = (0..methods.len())
+            .flat_map(|method| {
+                let seeds = final_seeds.clone();
+                (0..tasks.len()).flat_map(move |task| {
+                    seeds
+                        .clone()
+                        .into_iter()
+                        .map(move |seed| FinalUnit { method, task, seed })
+                })
+            })
+            .collect();
+        let config = serde_json::to_value(file)
+            .map_err(|e| InputError(format!("the config cannot be recorded: {e}")))?;
+        let manifest = StudyManifest {
+            schema: STUDY_SCHEMA,
+            gadrl_version: gadrl_core::VERSION.into(),
+            name: x.name.clone(),
+            config,
+            max_epochs: x.max_epochs,
+            final_seeds,
+            tasks: tasks
+                .iter()
+                .map(|t| TaskEntry {
+                    name: t.name.clone(),
+                    task_type: serde_json::to_value(&t.env)
+                        .ok()
+                        .and_then(|v| value_at(&v, "type"))
+                        .and_then(|v| v.as_str().map(String::from))
+                        .unwrap_or_default(),
+                    stop: t.stop,
+                })
+                .collect(),
+            methods: entries,
+            sweeps: sweep_entries,
+        };
+        Ok(Self {
+            manifest,
+            tasks,
+            methods,
+            tunes,
+            sweeps,
+            finals,
+            trainer,
+        })
+    }
+}
+
+/// The tune file of `method` on `task`.
+fn tune_unit(
+    tune_seed: u64,
+    tune: &MethodTune,
+    method: &super::config::MethodSection,
+    task_set: &Hyperparams,
+    task: &PlannedTask,
+    n_test_episodes: usize,
+) -> Result<TuneFile, InputError> {
+    let fitness: Box<dyn Fitness> = match &tune.fitness {
+        Some(f) => copy(f, "the fitness")?,
+        None => Box::new(InverseEpochs {}),
+    };
+    Ok(TuneFile {
+        tune: TuneSection {
+            name: "tune".into(),
+            seed: tune_seed,
+            optimizer: copy(&tune.optimizer, "the optimizer")?,
+            fitness,
+            stop: task.stop,
+            max_epochs: tune.max_epochs,
+            space: copy(&tune.space, "the space")?,
+            encoding: tune.encoding,
+            seeds_per_evaluation: tune.seeds_per_evaluation,
+            threads: None,
+        },
+        objective: Box::new(TrainObjectiveConfig {
+            task: task_with(task.env.as_ref(), task_set).map_err(InputError::from)?,
+            agent: copy(&method.agent, "the agent")?,
+            n_test_episodes,
+        }),
+    })
+}
