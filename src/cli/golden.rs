@@ -4,11 +4,11 @@
 use std::path::Path;
 
 use anyhow::Context;
-use gadrl_core::golden::{self, GoldenFile, ReplayError};
-use gadrl_core::{write_atomic, Env, EnvConfig, Obs};
+use gadrl_core::golden::{self, GoldenFile, GoldenObs, GoldenRun, ReplayError};
+use gadrl_core::{write_atomic, Env, EnvConfig};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use serde_json::{json, Value};
+use serde_json::json;
 
 use super::CliError;
 use crate::input::{missing_feature_hint, InputError};
@@ -31,14 +31,6 @@ pub enum StartArg {
     Seed,
     /// Start from the recorded reset state.
     Recorded,
-}
-
-fn obs_json(o: &Obs) -> Value {
-    json!({
-        "observation": o.observation,
-        "achieved_goal": o.achieved_goal,
-        "desired_goal": o.desired_goal,
-    })
 }
 
 /// The task `task`, validated and built (seed 0; runs reset with their own seeds).
@@ -92,27 +84,35 @@ pub(super) fn record(
             };
             let s = env.step(&a).context("step")?;
             obs = s.obs.clone();
-            let mut rec = obs_json(&s.obs);
-            rec["reward"] = json!(s.reward);
-            rec["is_success"] = json!(s.is_success);
-            rec["terminated"] = json!(s.terminated);
-            rec["truncated"] = json!(s.truncated);
-            recorded.push(rec);
+            recorded.push(GoldenObs::from_step(&s));
             actions.push(a);
             if s.terminated || s.truncated {
                 break;
             }
         }
-        runs.push(json!({ "seed": seed, "actions": actions, "reset": obs_json(&reset), "steps": recorded }));
+        runs.push(GoldenRun {
+            seed,
+            actions,
+            reset: GoldenObs::from_obs(&reset),
+            steps: recorded,
+        });
     }
-    let doc = json!({
-        "schema": 1,
-        "task": task,
-        "recorded_by": "gadrl",
-        "actions": match actions { Actions::Random => "random", Actions::Expert => "expert" },
-        "versions": { "gadrl": gadrl_core::VERSION },
-        "runs": runs,
-    });
+    let mut versions = serde_json::Map::new();
+    versions.insert("gadrl".into(), gadrl_core::VERSION.into());
+    let doc = GoldenFile {
+        schema: 1,
+        task: task.to_string(),
+        recorded_by: Some("gadrl".into()),
+        actions: Some(
+            match actions {
+                Actions::Random => "random",
+                Actions::Expert => "expert",
+            }
+            .into(),
+        ),
+        versions: Some(versions),
+        runs,
+    };
     std::fs::create_dir_all(out)
         .map_err(|e| InputError(format!("--out: cannot write {}: {e}", out.display())))?;
     let path = match actions {

@@ -2,12 +2,12 @@
 //! for fixed seeds and actions, and their replay on any [`Env`] — how one backend is measured
 //! against another, and how a backend is checked against what it recorded.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::{Env, EnvError, Obs};
 
 /// One recorded observation; after a step also its reward and success.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct GoldenObs {
     /// The observation.
     pub observation: Vec<f64>,
@@ -16,12 +16,45 @@ pub struct GoldenObs {
     /// The desired goal.
     pub desired_goal: Vec<f64>,
     /// The step's reward (absent for a reset).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub reward: Option<f64>,
     /// The step's success (absent for a reset).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub is_success: Option<bool>,
+    /// Whether the step ended the episode (absent for a reset).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub terminated: Option<bool>,
+    /// Whether the step hit the time limit (absent for a reset).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub truncated: Option<bool>,
 }
 
 impl GoldenObs {
+    /// The record of an observation (a reset: no reward, success or episode end).
+    pub fn from_obs(obs: &Obs) -> Self {
+        let f64s = |v: &[f32]| v.iter().map(|&x| f64::from(x)).collect();
+        Self {
+            observation: f64s(&obs.observation),
+            achieved_goal: f64s(&obs.achieved_goal),
+            desired_goal: f64s(&obs.desired_goal),
+            reward: None,
+            is_success: None,
+            terminated: None,
+            truncated: None,
+        }
+    }
+
+    /// The record of a step.
+    pub fn from_step(step: &crate::Step) -> Self {
+        Self {
+            reward: Some(f64::from(step.reward)),
+            is_success: Some(step.is_success),
+            terminated: Some(step.terminated),
+            truncated: Some(step.truncated),
+            ..Self::from_obs(&step.obs)
+        }
+    }
+
     /// The recorded observation in single precision, as a task reports it.
     pub fn to_obs(&self) -> Obs {
         let f32s = |v: &[f64]| v.iter().map(|&x| x as f32).collect();
@@ -34,7 +67,7 @@ impl GoldenObs {
 }
 
 /// One recorded run: a seed, its actions, the reset and every step.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct GoldenRun {
     /// The seed passed to `reset`.
     pub seed: u64,
@@ -47,12 +80,21 @@ pub struct GoldenRun {
 }
 
 /// A golden file, as `gadrl golden record` and `python/record_golden.py` write it.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct GoldenFile {
     /// Schema version (1).
     pub schema: u32,
     /// The task recorded (its type, or the bare task name for Python's files).
     pub task: String,
+    /// Who recorded it (`gadrl`, or absent/`python` for the Python recorder).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub recorded_by: Option<String>,
+    /// Which actions were taken (`random` or `expert`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub actions: Option<String>,
+    /// Versions of what recorded it, by name.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub versions: Option<serde_json::Map<String, serde_json::Value>>,
     /// The runs.
     pub runs: Vec<GoldenRun>,
 }

@@ -35,16 +35,3 @@ pub use fetch::{
     RapierFetchSlideConfig,
 };
 pub use fetch_scene::{FetchScene, FetchStart};
-
-/// The task types this crate registers.
-pub fn plugin_names() -> &'static [&'static str] {
-    &[
-        "rapier.fetch_reach",
-        "rapier.fetch_push",
-        "rapier.fetch_slide",
-        "rapier.fetch_pick_and_place",
-        "rapier.door_reach",
-        "rapier.door_open",
-        "rapier.aubo_reach_dynamic",
-    ]
-}

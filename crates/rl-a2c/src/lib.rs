@@ -16,8 +16,3 @@ pub use update::{A2c, DIAGNOSTICS};
 
 /// The agent type.
 pub type A2cAgent = gadrl_nn::OnPolicyAgent<A2c>;
-
-/// The agent types this crate registers.
-pub fn plugin_names() -> &'static [&'static str] {
-    &[config::NAME]
-}

@@ -26,8 +26,3 @@ pub use config::{
 pub use replay::{Episode, EpisodeReplay, EpisodeShape, Transitions};
 pub use transition_replay::{Transition, TransitionReplay};
 pub use update::UpdateError;
-
-/// The agent types this crate registers.
-pub fn plugin_names() -> &'static [&'static str] {
-    &[WithHer::NAME, NoHer::NAME]
-}

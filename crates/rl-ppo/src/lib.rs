@@ -17,8 +17,3 @@ pub use update::{clipped_surrogate, Ppo, DIAGNOSTICS};
 
 /// The agent type.
 pub type PpoAgent = gadrl_nn::OnPolicyAgent<Ppo>;
-
-/// The agent types this crate registers.
-pub fn plugin_names() -> &'static [&'static str] {
-    &[config::NAME]
-}
