@@ -1,0 +1,236 @@
+//! `report.md`: the explanation, the tables and the figures in one Markdown file.
+
+use std::fmt::Write;
+
+use super::figures::FigureSpec;
+use super::measures::Measure;
+use super::stats::{BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED};
+use super::study::{RunState, Study};
+use super::table_text::TableText;
+
+/// The tables `report.md` shows, already rendered.
+#[derive(Debug, Clone)]
+pub struct RenderedTables {
+    /// The four measure tables, in [`Measure::ALL`] order.
+    pub measures: Vec<(Measure, TableText)>,
+    /// The all-tasks aggregate.
+    pub aggregate: TableText,
+    /// Default against chosen hyperparameters.
+    pub hyperparams: TableText,
+    /// The chosen candidates.
+    pub choice: TableText,
+    /// The re-evaluated candidates (shown when there are any).
+    pub reevaluations: Option<TableText>,
+    /// The tuning cost.
+    pub cost: TableText,
+    /// Every final run.
+    pub runs: TableText,
+}
+
+fn unit(measure: Measure) -> &'static str {
+    match measure {
+        Measure::Episodes => {
+            "Training episodes (all workers of an epoch together) up to and including the \
+             target epoch; test episodes are not counted."
+        }
+        Measure::WallS => {
+            "Seconds of training and testing up to the end of the target epoch, as the run's \
+             `progress.csv` recorded them (setup — building the envs and the agent — \
+             excluded); wall time on the machine that ran it, so compare within one study."
+        }
+        Measure::EnvSteps => "Training env steps up to and including the target epoch.",
+        Measure::Epochs => {
+            "The target epoch itself, in each agent's own epochs (see the notes on epochs \
+             above)."
+        }
+    }
+}
+
+fn how_to_read(study: &Study, out: &mut String) {
+    let m = &study.manifest;
+    let seeds: Vec<String> = m.final_seeds.iter().map(u64::to_string).collect();
+    let tuning = study.tuning_seed_count();
+    let _ = writeln!(out, "## How to read this\n");
+    let _ = writeln!(
+        out,
+        "Every number below is recomputed from the final runs' `progress.csv` files: for each \
+         (method, task) the {} final seeds ({}) ran to the cap of {} epochs, and a run's \
+         measures are taken at the **first epoch its task's stop rule held** ({}). The final \
+         seeds are disjoint from the {tuning} seeds the tunes trained on (checked; a warning \
+         below says otherwise), so the chosen hyperparameters are judged on runs they were \
+         not picked on.\n",
+        m.final_seeds.len(),
+        seeds.join(", "),
+        m.max_epochs,
+        m.tasks
+            .iter()
+            .map(|t| format!("{}: `{}`", t.name, t.stop))
+            .collect::<Vec<_>>()
+            .join("; "),
+    );
+    let _ = writeln!(
+        out,
+        "- **reached / runs**: runs that reached the target out of the runs that finished. \
+         A run that never reached it is never dropped: it counts in `runs`, and as +∞ in the \
+         IQM. (The paper reported the cap for such runs, which hides them.)\n\
+         - **mean ± std**: over the runs that reached the target only (sample standard \
+         deviation, divisor n − 1); read it together with `reached / runs`.\n\
+         - **IQM**: the interquartile mean over *all* finished runs, never reached = +∞: the \
+         mean of the empirical quantile function over [0.25, 0.75] — sorted values, the \
+         bottom and top quarter dropped, the values straddling a quartile weighted by the \
+         part of their 1/n that lies inside (rliable's definition; `scipy.stats.trim_mean(x, \
+         0.25)`, which rliable's code calls, drops ⌊n/4⌋ whole values instead; the two agree \
+         when n is a multiple of 4). It is finite only while at most a quarter of the runs \
+         never reached the target; otherwise it reads `not reached (∞)` — censoring shown, \
+         not guessed.\n\
+         - **95 % CI**: percentile bootstrap of the IQM, {BOOTSTRAP_RESAMPLES} resamples of \
+         the runs with replacement (ChaCha8 seeded with {BOOTSTRAP_SEED:#x}, so the report is \
+         reproducible), nearest-rank 2.5 % and 97.5 % percentiles; an upper end of ∞ means \
+         more than a quarter never reaching the target is plausible.\n\
+         - **not finished**: units that failed (`failed: <reason>`, from `failed.json`) or \
+         have no result yet (`missing`). They are left out of every statistic.\n\
+         - **All tasks**: per method, the IQM over every (task, seed) run of epochs to target \
+         ÷ the cap ({}), never = ∞, with a *stratified* bootstrap (seeds resampled within \
+         each task, then pooled).\n",
+        m.max_epochs
+    );
+    let _ = writeln!(out, "**Epochs are each agent's own.**\n");
+    for method in &m.methods {
+        let on_policy = matches!(method.agent_type.as_str(), "ppo" | "a2c");
+        let text = if on_policy {
+            format!(
+                "one epoch is one of the agent's own rollout epochs (`{}`): not the paper's \
+                 DDPG+HER epoch — compare it with the others in episodes, env steps or time",
+                method.agent_type
+            )
+        } else if method.workers > 1 {
+            format!(
+                "one epoch is {} emulated workers' epochs together (`{}`; the paper ran \
+                 DDPG+HER with {} MPI workers and counted those epochs)",
+                method.workers, method.agent_type, method.workers
+            )
+        } else {
+            format!("one epoch is one worker's epoch (`{}`)", method.agent_type)
+        };
+        let _ = writeln!(out, "- {}: {text}.", method.name);
+    }
+    out.push('\n');
+}
+
+fn section(out: &mut String, heading: &str, table: &TableText, intro: &str) {
+    let _ = writeln!(out, "{heading}\n");
+    if !intro.is_empty() {
+        let _ = writeln!(out, "{intro}\n");
+    }
+    let _ = writeln!(out, "{}", table.markdown);
+    let _ = writeln!(out, "CSV: [`{0}.csv`]({0}.csv)\n", table.stem);
+}
+
+fn figures(out: &mut String, heading: &str, figs: &[&FigureSpec]) {
+    if figs.is_empty() {
+        return;
+    }
+    let _ = writeln!(out, "### {heading}\n");
+    for f in figs {
+        let _ = writeln!(
+            out,
+            "![{0}]({1}.png)\n\n*{0}* ([SVG]({1}.svg))\n",
+            f.caption, f.stem
+        );
+    }
+}
+
+/// The text of `report.md`.
+pub fn markdown(
+    study: &Study,
+    tables: &RenderedTables,
+    warnings: &[String],
+    figs: &[FigureSpec],
+) -> String {
+    let m = &study.manifest;
+    let mut out = String::new();
+    let _ = writeln!(out, "# {} — report\n", m.name);
+    let (mut finished, mut failed, mut missing) = (0, 0, 0);
+    for r in &study.finals {
+        match r.state {
+            RunState::Finished { .. } => finished += 1,
+            RunState::Failed { .. } => failed += 1,
+            RunState::Missing => missing += 1,
+        }
+    }
+    let _ = writeln!(
+        out,
+        "{} tasks × {} methods × {} seeds: {finished} final runs finished, {failed} failed, \
+         {missing} missing. Study written by gadrl {}; report by gadrl {}.\n",
+        m.tasks.len(),
+        m.methods.len(),
+        m.final_seeds.len(),
+        m.gadrl_version,
+        env!("CARGO_PKG_VERSION"),
+    );
+    how_to_read(study, &mut out);
+    if !warnings.is_empty() {
+        let _ = writeln!(out, "## Warnings\n");
+        for w in warnings {
+            let _ = writeln!(out, "- {w}");
+        }
+        out.push('\n');
+    }
+    let _ = writeln!(out, "## Results per task\n");
+    for (i, (measure, table)) in tables.measures.iter().enumerate() {
+        let heading = format!("### {}. {}", i + 1, measure.title());
+        section(&mut out, &heading, table, unit(*measure));
+    }
+    section(
+        &mut out,
+        "### All tasks",
+        &tables.aggregate,
+        "Epochs to target as a fraction of the cap, pooled over tasks (lower is better).",
+    );
+    let _ = writeln!(out, "## Figures\n");
+    if figs.is_empty() {
+        let _ = writeln!(
+            out,
+            "No figures yet: no final run, tune or sweep has results.\n"
+        );
+    }
+    let pick = |prefix: &str| -> Vec<&FigureSpec> {
+        figs.iter().filter(|f| f.stem.starts_with(prefix)).collect()
+    };
+    figures(&mut out, "Test success per epoch", &pick("success-"));
+    figures(&mut out, "Tuning progress", &pick("tune-progress-"));
+    figures(&mut out, "Sweeps", &pick("sweep-"));
+    let _ = writeln!(out, "## Hyperparameters\n");
+    section(
+        &mut out,
+        "### Searched keys: defaults and chosen values",
+        &tables.hyperparams,
+        "",
+    );
+    section(
+        &mut out,
+        "### The chosen candidates",
+        &tables.choice,
+        "A tune's best fitness is the best of many noisy measurements and so biased high; \
+         the re-evaluated fitness, on fresh seeds, is the honest estimate.",
+    );
+    if let Some(r) = &tables.reevaluations {
+        section(&mut out, "### Re-evaluated candidates", r, "");
+    }
+    section(
+        &mut out,
+        "## Tuning cost",
+        &tables.cost,
+        "`run`: evaluations that trained (the rest were cache hits). Epochs saved: per pruned \
+         run, the cap minus the epochs it ran (an upper bound: it might have reached the \
+         target sooner), plus the epochs a cache hit's source trained. Core-hours: the sum of \
+         the evaluations' wall seconds ÷ 3600.",
+    );
+    section(
+        &mut out,
+        "## Every final run",
+        &tables.runs,
+        "The measures of each run at its target epoch, recomputed from its `progress.csv`.",
+    );
+    out
+}

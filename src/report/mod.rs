@@ -1,0 +1,148 @@
+//! `gadrl report DIR`: tables and figures from a study directory.
+//!
+//! [`write_report`] reads a study directory (its layout is [`crate::study::layout`]) into a
+//! [`Study`], computes the [`Tables`] (pure: [`Study::tables`]) and writes into
+//! `<DIR>/report/`:
+//!
+//! - `report.md`: how to read it, the tables, the figures, the hyperparameters and the cost;
+//! - one CSV per table: `measure-episodes.csv`, `measure-wall_s.csv`,
+//!   `measure-env_steps.csv`, `measure-epochs.csv`, `aggregate.csv`, `hyperparams.csv`,
+//!   `choice.csv`, `reevaluations.csv`, `cost.csv` and `runs.csv` (every final run's
+//!   measures);
+//! - each figure as PNG and SVG: `success-<task>`, `tune-progress-<task>`, `sweep-<name>`
+//!   (see [`plot`] for what a reader of the SVG can count on).
+//!
+//! The statistics are in [`stats`]: mean ± std over the runs that reached the target, and
+//! the interquartile mean over all runs (never reached = +∞) with a seeded percentile
+//! bootstrap interval.
+
+use std::io;
+use std::path::{Path, PathBuf};
+
+use gadrl_core::write_atomic;
+
+pub mod document;
+pub mod figures;
+pub mod format;
+pub mod measures;
+pub mod plot;
+pub mod stats;
+pub mod study;
+pub mod table_text;
+pub mod tables;
+
+pub use measures::{at_target, AtTarget, Measure};
+pub use study::{FinalRun, RunState, Study, SweepData, TuneData};
+pub use tables::{Cell, RunResult, Tables};
+
+use crate::study::layout::report_dir;
+use document::RenderedTables;
+
+/// What [`write_report`] wrote.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReportSummary {
+    /// `report/report.md`.
+    pub markdown: PathBuf,
+    /// The CSV files, one per table.
+    pub tables: Vec<PathBuf>,
+    /// The figure files (PNG and SVG of each).
+    pub figures: Vec<PathBuf>,
+}
+
+/// Why a report could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// The directory has no `experiment.json`.
+    #[error("{0} not found: not a study directory (made by `gadrl run`)")]
+    NoManifest(PathBuf),
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}", path = path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        #[source]
+        source: io::Error,
+    },
+    /// A file exists but does not hold what it should.
+    #[error("{path}: {message}", path = path.display())]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// Drawing or encoding a figure failed.
+    #[error("drawing {path}: {message}", path = path.display())]
+    Draw {
+        /// The figure file.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+}
+
+fn write_file(path: &Path, text: &str) -> Result<(), ReportError> {
+    write_atomic(path, text.as_bytes()).map_err(|source| ReportError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// Writes the report of the study in `study_dir` into `<study_dir>/report/` (created if
+/// missing; files of an earlier report are replaced).
+pub fn write_report(study_dir: &Path) -> Result<ReportSummary, ReportError> {
+    let study = Study::load(study_dir)?;
+    let tables = study.tables();
+    let out = report_dir(study_dir);
+    std::fs::create_dir_all(&out).map_err(|source| ReportError::Io {
+        path: out.clone(),
+        source,
+    })?;
+    let rendered = RenderedTables {
+        measures: tables
+            .measures
+            .iter()
+            .map(|t| (t.measure, table_text::measure_table(t)))
+            .collect(),
+        aggregate: table_text::aggregate_table(&tables),
+        hyperparams: table_text::hyperparam_table(&tables),
+        choice: table_text::choice_table(&tables),
+        reevaluations: (!tables.reevaluations.is_empty())
+            .then(|| table_text::reevaluation_table(&tables)),
+        cost: table_text::cost_table(&tables),
+        runs: table_text::runs_table(&tables),
+    };
+    let mut csvs: Vec<&table_text::TableText> = rendered.measures.iter().map(|(_, t)| t).collect();
+    csvs.extend([
+        &rendered.aggregate,
+        &rendered.hyperparams,
+        &rendered.choice,
+        &rendered.cost,
+        &rendered.runs,
+    ]);
+    csvs.extend(rendered.reevaluations.as_ref());
+    let mut table_paths = Vec::new();
+    for t in csvs {
+        let path = out.join(format!("{}.csv", t.stem));
+        write_file(&path, &t.csv)?;
+        table_paths.push(path);
+    }
+    let mut specs = figures::success_figures(&study);
+    specs.extend(figures::tune_figures(&study));
+    specs.extend(figures::sweep_figures(&study));
+    let mut figure_paths = Vec::new();
+    for spec in &specs {
+        figure_paths.extend(spec.chart.save(&out, &spec.stem)?);
+    }
+    let markdown = out.join("report.md");
+    write_file(
+        &markdown,
+        &document::markdown(&study, &rendered, &tables.warnings, &specs),
+    )?;
+    Ok(ReportSummary {
+        markdown,
+        tables: table_paths,
+        figures: figure_paths,
+    })
+}

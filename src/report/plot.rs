@@ -1,0 +1,285 @@
+//! Drawing a line chart to PNG (plotters' bitmap backend, encoded with `png`) and SVG.
+//!
+//! What the SVG holds, for readers that parse it: every **series** (a [`Line`] of width 2,
+//! e.g. a method's median curve) is exactly one `<polyline stroke-width="2" points="x,y …">`
+//! with one vertex per data point; nothing else is drawn 2 px wide (axes and ticks are
+//! 1 px `<polyline>`s, grid lines `<line>`s, a band is one `<polygon>`, legend swatches are
+//! `<rect>`s, markers `<circle>`s, labels `<text>`).
+
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+use gadrl_core::write_atomic;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::ReportError;
+
+/// The stroke width of a series: what a reader of the SVG counts.
+pub const SERIES_WIDTH: u32 = 2;
+
+/// One drawn line.
+#[derive(Debug, Clone)]
+pub struct Line {
+    /// Its legend text.
+    pub label: String,
+    /// Its colour.
+    pub colour: RGBColor,
+    /// Its points, in x order.
+    pub points: Vec<(f64, f64)>,
+    /// Stroke width: [`SERIES_WIDTH`] for a series, 1 for a secondary line.
+    pub width: u32,
+    /// Circle markers at each point (radius in px; 0: none).
+    pub marker: u32,
+    /// A translucent band around it: (x, low, high) per point.
+    pub band: Vec<(f64, f64, f64)>,
+}
+
+/// A chart of lines over a numeric x axis, with the legend in a column on its right.
+#[derive(Debug, Clone)]
+pub struct LineChart {
+    /// The caption.
+    pub title: String,
+    /// The x axis's description.
+    pub x_desc: String,
+    /// The y axis's description.
+    pub y_desc: String,
+    /// The x range.
+    pub x_range: (f64, f64),
+    /// The y range.
+    pub y_range: (f64, f64),
+    /// Whether x is a count (whole-number tick labels).
+    pub integer_x: bool,
+    /// The lines, drawn in order (bands first).
+    pub lines: Vec<Line>,
+    /// A horizontal reference line and its legend text (e.g. the target success rate).
+    pub reference: Option<(f64, String)>,
+}
+
+/// The categorical palette (Tableau 10), by method index.
+pub const PALETTE: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
+
+/// The font every text uses (registered once, from `epaint_default_fonts`).
+const FONT: &str = "sans-serif";
+const PLOT: (u32, u32) = (720, 460);
+const LEGEND_ROW: i32 = 22;
+const LEGEND_FONT: u32 = 14;
+
+static FONT_ONCE: Once = Once::new();
+
+fn register_font() {
+    FONT_ONCE.call_once(|| {
+        // The font is compiled in and valid; if registration ever failed, drawing text would
+        // report it as a drawing error.
+        let _ = plotters::style::register_font(
+            FONT,
+            FontStyle::Normal,
+            epaint_default_fonts::HACK_REGULAR,
+        );
+    });
+}
+
+impl LineChart {
+    /// The picture's pixel size: the plot and a legend column wide enough for its labels.
+    pub fn size(&self) -> (u32, u32) {
+        let longest = self
+            .legend()
+            .iter()
+            .map(|(l, _, _)| l.chars().count())
+            .max()
+            .unwrap_or(0) as u32;
+        // Hack is monospaced; plotters draws it at about 0.47 em per character.
+        let legend_w = (56 + longest * LEGEND_FONT / 2).clamp(120, 560);
+        let rows = self.legend().len() as u32;
+        let h = PLOT.1.max(60 + rows * LEGEND_ROW as u32);
+        (PLOT.0 + legend_w, h)
+    }
+
+    /// Legend entries: text, colour, swatch height (px).
+    fn legend(&self) -> Vec<(String, RGBColor, u32)> {
+        let mut out: Vec<_> = self
+            .lines
+            .iter()
+            .map(|l| (l.label.clone(), l.colour, 2 * l.width + 2))
+            .collect();
+        if let Some((_, label)) = &self.reference {
+            out.push((label.clone(), RGBColor(90, 90, 90), 2));
+        }
+        out
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        root.fill(&WHITE).map_err(e)?;
+        let (plot, legend) = root.split_horizontally(PLOT.0);
+        let (x0, x1) = self.x_range;
+        let (y0, y1) = self.y_range;
+        let mut chart = ChartBuilder::on(&plot)
+            .caption(&self.title, (FONT, 18))
+            .margin(12)
+            .x_label_area_size(44)
+            .y_label_area_size(64)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(e)?;
+        let integer_x = self.integer_x;
+        // Enough decimals to tell about six ticks apart, the same on every tick.
+        let y_decimals = (-((y1 - y0) / 6.0).log10()).ceil().clamp(0.0, 6.0) as usize;
+        let span = (x1 - x0).floor().max(1.0) as usize;
+        let x_labels = if integer_x { span.clamp(1, 12) } else { 10 };
+        chart
+            .configure_mesh()
+            .x_desc(&self.x_desc)
+            .y_desc(&self.y_desc)
+            .x_labels(x_labels)
+            .y_labels(6)
+            .light_line_style(RGBColor(238, 238, 238))
+            .bold_line_style(RGBColor(215, 215, 215))
+            .x_label_formatter(&|x| {
+                if integer_x {
+                    format!("{x:.0}")
+                } else {
+                    format!("{x}")
+                }
+            })
+            .y_label_formatter(&|y| format!("{y:.y_decimals$}"))
+            .label_style((FONT, 13))
+            .axis_desc_style((FONT, 14))
+            .draw()
+            .map_err(e)?;
+        for line in self.lines.iter().filter(|l| l.band.len() > 1) {
+            let mut outline: Vec<(f64, f64)> =
+                line.band.iter().map(|(x, _, hi)| (*x, *hi)).collect();
+            outline.extend(line.band.iter().rev().map(|(x, lo, _)| (*x, *lo)));
+            chart
+                .draw_series(std::iter::once(Polygon::new(
+                    outline,
+                    line.colour.mix(0.18).filled(),
+                )))
+                .map_err(e)?;
+        }
+        if let Some((y, _)) = &self.reference {
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(x0, *y), (x1, *y)],
+                    RGBColor(90, 90, 90).stroke_width(1),
+                )))
+                .map_err(e)?;
+        }
+        for line in &self.lines {
+            let style = line.colour.stroke_width(line.width);
+            chart
+                .draw_series(LineSeries::new(line.points.iter().copied(), style))
+                .map_err(e)?;
+            if line.marker > 0 {
+                chart
+                    .draw_series(
+                        line.points
+                            .iter()
+                            .map(|p| Circle::new(*p, line.marker, line.colour.filled())),
+                    )
+                    .map_err(e)?;
+            }
+        }
+        self.draw_legend(&legend).map_err(e)?;
+        Ok(())
+    }
+
+    fn draw_legend<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+        let top = 44;
+        for (i, (label, colour, h)) in self.legend().iter().enumerate() {
+            let y = top + i as i32 * LEGEND_ROW;
+            let half = (*h as i32).max(2) / 2;
+            area.draw(&Rectangle::new(
+                [(4, y - half), (28, y + half)],
+                colour.filled(),
+            ))?;
+            area.draw(&Text::new(
+                label.clone(),
+                (36, y - LEGEND_FONT as i32 / 2 - 1),
+                (FONT, LEGEND_FONT),
+            ))?;
+        }
+        Ok(())
+    }
+
+    /// Writes `<dir>/<stem>.png` and `<dir>/<stem>.svg` (each atomically); returns both
+    /// paths.
+    pub fn save(&self, dir: &Path, stem: &str) -> Result<[PathBuf; 2], ReportError> {
+        register_font();
+        let (w, h) = self.size();
+        let png_path = dir.join(format!("{stem}.png"));
+        let svg_path = dir.join(format!("{stem}.svg"));
+        let draw_err = |path: &Path| {
+            let path = path.to_path_buf();
+            move |message: String| ReportError::Draw { path, message }
+        };
+        let mut pixels = vec![255u8; (w * h * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut pixels, (w, h)).into_drawing_area();
+            self.draw(&root).map_err(draw_err(&png_path))?;
+            root.present()
+                .map_err(|e| draw_err(&png_path)(e.to_string()))?;
+        }
+        let png = encode_png(&pixels, w, h).map_err(draw_err(&png_path))?;
+        write_atomic(&png_path, &png).map_err(|source| ReportError::Io {
+            path: png_path.clone(),
+            source,
+        })?;
+        let mut svg = String::new();
+        {
+            let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
+            self.draw(&root).map_err(draw_err(&svg_path))?;
+            root.present()
+                .map_err(|e| draw_err(&svg_path)(e.to_string()))?;
+        }
+        write_atomic(&svg_path, svg.as_bytes()).map_err(|source| ReportError::Io {
+            path: svg_path.clone(),
+            source,
+        })?;
+        Ok([png_path, svg_path])
+    }
+}
+
+fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, String> {
+    let mut bytes = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut bytes, w, h);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut writer = enc.write_header().map_err(|e| e.to_string())?;
+        writer.write_image_data(rgb).map_err(|e| e.to_string())?;
+    }
+    Ok(bytes)
+}
+
+/// A range around `values` with 5 % padding (±0.5 when they are all equal; 0..1 when
+/// there are none).
+pub fn padded_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    if lo > hi {
+        (0.0, 1.0)
+    } else if lo == hi {
+        (lo - 0.5, hi + 0.5)
+    } else {
+        let pad = 0.05 * (hi - lo);
+        (lo - pad, hi + pad)
+    }
+}

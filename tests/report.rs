@@ -1,0 +1,818 @@
+//! `gadrl::report` on a small study directory written by hand: every table number is checked
+//! against values recomputed here from the curves the test wrote, the failed and missing
+//! units show, and the figures are what `report.md` links (SVG series countable, PNGs
+//! decodable).
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+use gadrl::report::{write_report, ReportError, Study};
+use gadrl::study::layout::{
+    final_dir, report_dir, sweep_dir, tune_dir, write_json, Chosen, MethodEntry, Reevaluation,
+    StudyManifest, SweepEntry, TaskEntry, TuneEntry, UnitFailure, STUDY_SCHEMA,
+};
+use gadrl_core::{
+    BestRecord, CostCounters, EpochRecord, EvalStatus, Evaluation, Host, Hyperparams, ProgressCsv,
+    RunConfig, RunOutcome, RunRecord, SeedRun, StopRule, TrainerRecord, EVALUATION_SCHEMA,
+    RUN_SCHEMA,
+};
+use serde_json::json;
+
+const MAX_EPOCHS: u32 = 6;
+const SEEDS: [u64; 4] = [100, 101, 102, 103];
+const GA: &str = "GA+DDPG+HER";
+const RS: &str = "RS+DDPG+HER";
+const PPO: &str = "PPO";
+const FAILED_REASON: &str = "agent diverged: critic loss NaN at epoch 3, step 1200 | \
+    the replay held 24000 transitions and the last update clipped every gradient norm to 1.0";
+
+/// The tasks: name and stop rule.
+fn tasks() -> Vec<(&'static str, StopRule)> {
+    vec![
+        ("reach", StopRule::FirstReach { threshold: 0.85 }),
+        (
+            "door",
+            StopRule::Consecutive {
+                n: 2,
+                threshold: 1.0,
+            },
+        ),
+    ]
+}
+
+/// The methods: name, agent type, workers.
+fn methods() -> Vec<(&'static str, &'static str, usize)> {
+    vec![(GA, "ddpg_her", 4), (RS, "ddpg_her", 4), (PPO, "ppo", 1)]
+}
+
+/// What the unit (method, task, seed) is: a curve, a failure or nothing.
+enum Unit {
+    Curve(Vec<f64>),
+    Failed,
+    Missing,
+}
+
+fn unit(m: usize, t: usize, seed: u64) -> Unit {
+    let (method, task) = (methods()[m].0, tasks()[t].0);
+    match (method, task, seed) {
+        (PPO, "door", 102) => return Unit::Failed,
+        (RS, "door", 103) => return Unit::Missing,
+        (PPO, "reach", 103) => return Unit::Curve(vec![0.4; MAX_EPOCHS as usize]),
+        (PPO, "door", 101) => return Unit::Curve(vec![0.6; MAX_EPOCHS as usize]),
+        _ => {}
+    }
+    let speed = 1.0 + 0.25 * ((seed + m as u64) % 3) as f64 + 0.1 * m as f64 + 0.05 * t as f64;
+    let mut curve: Vec<f64> = (1..=MAX_EPOCHS)
+        .map(|e| (0.2 * f64::from(e) * speed).min(1.0))
+        .collect();
+    if task == "door" && seed % 2 == 0 {
+        curve[3] = 0.5; // breaks a streak: the consecutive rule must wait
+    }
+    Unit::Curve(curve)
+}
+
+/// The progress.csv rows of a curve (the counters follow from the epoch and the workers).
+fn records(curve: &[f64], workers: usize, seed: u64) -> Vec<EpochRecord> {
+    curve
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let e = i as u32 + 1;
+            let episodes = u64::from(e) * 10 * workers as u64;
+            EpochRecord {
+                epoch: e,
+                env_steps: episodes * 50,
+                episodes,
+                gradient_steps: u64::from(e) * 40,
+                // Three decimals at most: progress.csv keeps three.
+                wall_s: f64::from(e) * 1.5 + seed as f64 * 0.125,
+                env_s: 0.25,
+                test_success_rate: *s,
+                test_mean_return: -1.0,
+                diagnostics: vec![],
+            }
+        })
+        .collect()
+}
+
+/// The first epoch (1-based) where the rule holds, computed here without the library.
+fn first_target(curve: &[f64], stop: StopRule) -> Option<usize> {
+    match stop {
+        StopRule::FirstReach { threshold } => curve.iter().position(|s| *s >= threshold),
+        StopRule::Consecutive { n, threshold } => {
+            let n = n as usize;
+            (n - 1..curve.len()).find(|&i| curve[i + 1 - n..=i].iter().all(|s| *s >= threshold))
+        }
+    }
+    .map(|i| i + 1)
+}
+
+fn hp(pairs: &[(&str, f64)]) -> Hyperparams {
+    pairs.iter().map(|(k, v)| (*k, json!(v))).collect()
+}
+
+fn evaluation(index: u64, batch: Option<u64>, fitness: f64, status: EvalStatus) -> Evaluation {
+    Evaluation {
+        schema: EVALUATION_SCHEMA,
+        index,
+        batch,
+        genome: None,
+        hyperparams: hp(&[("polyak", 0.9 + index as f64 * 0.01), ("gamma", 0.98)]),
+        seeds: vec![index + 1],
+        status,
+        cached_of: None,
+        fitness,
+        epochs_to_target: None,
+        epochs_trained: 0,
+        runs: vec![],
+        value: None,
+        wall_s: 0.0,
+    }
+}
+
+fn jsonl(path: &Path, records: &[Evaluation]) {
+    std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+    let lines: Vec<String> = records
+        .iter()
+        .map(|e| serde_json::to_string(e).unwrap())
+        .collect();
+    std::fs::write(path, lines.join("\n") + "\n").unwrap();
+}
+
+/// The GA tune on reach: two generations of three. Epochs saved: the pruned record 3 ran
+/// 2 of 6 epochs (4 saved); the cache hit 4 copies record 1, which trained 4.
+fn ga_evaluations() -> Vec<Evaluation> {
+    let mut e = vec![
+        evaluation(0, Some(0), 0.2, EvalStatus::Ok),
+        evaluation(1, Some(0), 0.25, EvalStatus::Ok),
+        evaluation(
+            2,
+            Some(0),
+            f64::NEG_INFINITY,
+            EvalStatus::Failed {
+                reason: "boom".into(),
+            },
+        ),
+        evaluation(3, Some(1), 0.1, EvalStatus::Pruned { at: 2 }),
+        evaluation(4, Some(1), 0.25, EvalStatus::Ok),
+        evaluation(5, Some(1), 0.5, EvalStatus::Ok),
+    ];
+    for (r, (trained, wall)) in
+        e.iter_mut()
+            .zip([(5, 10.0), (4, 8.0), (0, 1.0), (2, 4.0), (0, 0.0), (2, 3.0)])
+    {
+        r.epochs_trained = trained;
+        r.wall_s = wall;
+    }
+    e[3].runs = vec![SeedRun {
+        seed: 4,
+        epochs_to_target: None,
+        success: vec![0.1, 0.2],
+        returns: vec![-1.0, -1.0],
+    }];
+    e[4].cached_of = Some(1);
+    e[4].hyperparams = e[1].hyperparams.clone();
+    e
+}
+
+struct Fixture {
+    _tmp: tempfile::TempDir,
+    dir: PathBuf,
+}
+
+fn write_study() -> Fixture {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("study");
+    std::fs::create_dir_all(&dir).unwrap();
+    let defaults = hp(&[("polyak", 0.95), ("gamma", 0.98)]);
+    let tune = |optimizer: &str| TuneEntry {
+        optimizer: optimizer.into(),
+        tune_on: Some("reach".into()),
+        max_epochs: MAX_EPOCHS,
+        reevaluate_top: 2,
+        keys: vec!["polyak".into(), "gamma".into()],
+    };
+    let manifest = StudyManifest {
+        schema: STUDY_SCHEMA,
+        gadrl_version: "0.1.0".into(),
+        name: "tiny study".into(),
+        config: json!({}),
+        max_epochs: MAX_EPOCHS,
+        final_seeds: SEEDS.to_vec(),
+        tasks: tasks()
+            .into_iter()
+            .map(|(name, stop)| TaskEntry {
+                name: name.into(),
+                task_type: format!("point_{name}"),
+                stop,
+            })
+            .collect(),
+        methods: methods()
+            .into_iter()
+            .map(|(name, agent, workers)| MethodEntry {
+                name: name.into(),
+                agent_type: agent.into(),
+                workers,
+                defaults: if agent == "ppo" {
+                    Hyperparams::new()
+                } else {
+                    defaults.clone()
+                },
+                tune: match name {
+                    GA => Some(tune("ga")),
+                    RS => Some(tune("random_search")),
+                    _ => None,
+                },
+            })
+            .collect(),
+        sweeps: vec![SweepEntry {
+            name: "polyak".into(),
+            task: "reach".into(),
+            key: "polyak".into(),
+        }],
+    };
+    write_json(&dir.join(StudyManifest::FILE), &manifest).unwrap();
+    for (m, (method, agent, workers)) in methods().into_iter().enumerate() {
+        for (t, (task, stop)) in tasks().into_iter().enumerate() {
+            for seed in SEEDS {
+                let run_dir = final_dir(&dir, method, task, seed);
+                std::fs::create_dir_all(&run_dir).unwrap();
+                let curve = match unit(m, t, seed) {
+                    Unit::Curve(c) => c,
+                    Unit::Failed => {
+                        let f = UnitFailure {
+                            schema: STUDY_SCHEMA,
+                            reason: FAILED_REASON.into(),
+                        };
+                        write_json(&run_dir.join(UnitFailure::FILE), &f).unwrap();
+                        continue;
+                    }
+                    Unit::Missing => continue,
+                };
+                let recs = records(&curve, workers, seed);
+                let mut csv =
+                    ProgressCsv::create(&run_dir.join(ProgressCsv::FILE), vec!["loss".into()])
+                        .unwrap();
+                for r in &recs {
+                    csv.append(r).unwrap();
+                }
+                let target = first_target(&curve, stop);
+                let at = target.map(|e| &recs[e - 1]);
+                // One run.json disagrees with its curve: the report must say so.
+                let recorded = if (method, task, seed) == (GA, "reach", 100) {
+                    Some(MAX_EPOCHS)
+                } else {
+                    target.map(|e| e as u32)
+                };
+                RunRecord {
+                    schema: RUN_SCHEMA,
+                    gadrl_version: "0.1.0".into(),
+                    git_revision: None,
+                    seed,
+                    config: RunConfig {
+                        task: json!({"type": task}),
+                        agent: json!({"type": agent}),
+                        trainer: TrainerRecord {
+                            max_epochs: MAX_EPOCHS,
+                            stop,
+                            run_to_cap: true,
+                            n_test_episodes: 10,
+                            workers,
+                        },
+                    },
+                    hyperparams: serde_json::Map::new(),
+                    task_set: serde_json::Map::new(),
+                    host: Host::current(),
+                    outcome: RunOutcome {
+                        epochs_to_target: recorded,
+                        epochs_run: recs.len(),
+                        final_success_rate: curve.last().copied(),
+                        episodes_to_target: at.map(|r| r.episodes),
+                        env_steps_to_target: at.map(|r| r.env_steps),
+                        wall_s_to_target: at.map(|r| r.wall_s),
+                        setup_s: 0.5,
+                        train_wall_s: recs.last().unwrap().wall_s,
+                        train_env_s: 0.25,
+                        wall_s: 20.0,
+                    },
+                    agent_file: None,
+                }
+                .write(&run_dir)
+                .unwrap();
+            }
+        }
+    }
+    // The GA's tune, with best.json and a chosen.json with two re-evaluations.
+    let ga_dir = tune_dir(&dir, GA, "reach");
+    jsonl(&ga_dir.join("evaluations.jsonl"), &ga_evaluations());
+    let best = BestRecord {
+        schema: 1,
+        gadrl_version: "0.1.0".into(),
+        seed: 7,
+        finished: true,
+        index: Some(5),
+        seeds: vec![6],
+        genome: None,
+        hyperparams: Some(ga_evaluations()[5].hyperparams.clone()),
+        fitness: 0.5,
+        epochs_to_target: Some(2.0),
+        cost: CostCounters {
+            evaluations: 6,
+            evaluated: 5,
+            cache_hits: 1,
+            failed: 1,
+            pruned: 1,
+            epochs_trained: 13,
+        },
+    };
+    write_json(&ga_dir.join("best.json"), &best).unwrap();
+    let reeval = |index: u64, tune_fitness: f64, fitness: f64| Reevaluation {
+        index,
+        hyperparams: ga_evaluations()[index as usize].hyperparams.clone(),
+        tune_fitness,
+        seeds: vec![50, 51],
+        epochs_to_target: vec![Some(3), None],
+        fitness,
+    };
+    let chosen = Chosen {
+        schema: STUDY_SCHEMA,
+        index: 5,
+        hyperparams: hp(&[("polyak", 0.9), ("gamma", 0.99)]),
+        tune_fitness: 0.5,
+        reevaluated: vec![reeval(5, 0.5, 0.3), reeval(1, 0.25, 0.28)],
+    };
+    write_json(&ga_dir.join(Chosen::FILE), &chosen).unwrap();
+    // Random search: no batch field (grouped by index / 10), no best.json, no re-evaluation.
+    let rs_dir = tune_dir(&dir, RS, "reach");
+    let rs: Vec<Evaluation> = [0.1, 0.3, 0.2]
+        .iter()
+        .enumerate()
+        .map(|(i, f)| {
+            let mut e = evaluation(i as u64 + 10, None, *f, EvalStatus::Ok);
+            e.epochs_trained = 3;
+            e.wall_s = 36.0;
+            e
+        })
+        .collect();
+    jsonl(&rs_dir.join("evaluations.jsonl"), &rs);
+    let rs_chosen = Chosen {
+        schema: STUDY_SCHEMA,
+        index: 11,
+        hyperparams: rs[1].hyperparams.clone(),
+        tune_fitness: 0.3,
+        reevaluated: vec![],
+    };
+    write_json(&rs_dir.join(Chosen::FILE), &rs_chosen).unwrap();
+    // The sweep: three values of polyak.
+    let sweep: Vec<Evaluation> = [0.9, 0.95, 0.99]
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            let mut e = evaluation(i as u64, Some(0), 0.2, EvalStatus::Ok);
+            e.hyperparams = hp(&[("polyak", *v)]);
+            e.runs = vec![SeedRun {
+                seed: 30 + i as u64,
+                epochs_to_target: None,
+                success: (1..=MAX_EPOCHS)
+                    .map(|k| f64::from(k) / (6.0 + i as f64))
+                    .collect(),
+                returns: vec![0.0; MAX_EPOCHS as usize],
+            }];
+            e
+        })
+        .collect();
+    jsonl(&sweep_dir(&dir, "polyak").join("evaluations.jsonl"), &sweep);
+    Fixture { _tmp: tmp, dir }
+}
+
+/// A CSV file as header → value maps (quoted fields with commas and doubled quotes).
+fn read_csv(path: &Path) -> Vec<BTreeMap<String, String>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut rows: Vec<Vec<String>> = Vec::new();
+    let (mut row, mut field, mut quoted) = (Vec::new(), String::new(), false);
+    let mut chars = text.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                field.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => row.push(std::mem::take(&mut field)),
+            ('\n', false) => {
+                row.push(std::mem::take(&mut field));
+                rows.push(std::mem::take(&mut row));
+            }
+            (c, _) => field.push(c),
+        }
+    }
+    let header = rows.remove(0);
+    rows.into_iter()
+        .map(|r| {
+            assert_eq!(r.len(), header.len(), "{}: {r:?}", path.display());
+            header.iter().cloned().zip(r).collect()
+        })
+        .collect()
+}
+
+fn num(row: &BTreeMap<String, String>, key: &str) -> Option<f64> {
+    let v = &row[key];
+    (!v.is_empty()).then(|| {
+        if v == "inf" {
+            f64::INFINITY
+        } else {
+            v.parse().unwrap_or_else(|e| panic!("{key} = {v:?}: {e}"))
+        }
+    })
+}
+
+fn assert_close(got: Option<f64>, want: Option<f64>, what: &str) {
+    match (got, want) {
+        (Some(g), Some(w)) if g == w || (g - w).abs() <= 1e-9 * w.abs().max(1.0) => {}
+        (None, None) => {}
+        _ => panic!("{what}: got {got:?}, want {want:?}"),
+    }
+}
+
+/// The IQM as the mean of the quantile function over [0.25, 0.75], by interval overlap in
+/// floating point (the library counts in integer units instead).
+fn reference_iqm(values: &[f64]) -> f64 {
+    let mut s = values.to_vec();
+    s.sort_by(f64::total_cmp);
+    let n = s.len() as f64;
+    let mut sum = 0.0;
+    for (i, v) in s.iter().enumerate() {
+        let w = ((i as f64 + 1.0) / n).min(0.75) - (i as f64 / n).max(0.25);
+        if w > 1e-12 {
+            sum += w * v;
+        }
+    }
+    sum / 0.5
+}
+
+/// What the test expects of one unit's measure: Some(value) reached, Some(None) never.
+fn expected(m: usize, t: usize, seed: u64) -> Result<Option<[f64; 4]>, &'static str> {
+    let workers = methods()[m].2;
+    match unit(m, t, seed) {
+        Unit::Failed => Err("failed"),
+        Unit::Missing => Err("missing"),
+        Unit::Curve(curve) => Ok(first_target(&curve, tasks()[t].1).map(|e| {
+            let r = &records(&curve, workers, seed)[e - 1];
+            [r.episodes as f64, r.wall_s, r.env_steps as f64, e as f64]
+        })),
+    }
+}
+
+fn mean_std(x: &[f64]) -> (Option<f64>, Option<f64>) {
+    if x.is_empty() {
+        return (None, None);
+    }
+    let m = x.iter().sum::<f64>() / x.len() as f64;
+    let sd = (x.len() > 1)
+        .then(|| (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (x.len() - 1) as f64).sqrt());
+    (Some(m), sd)
+}
+
+#[test]
+fn every_table_number_matches_the_progress_files() {
+    let fx = write_study();
+    let summary = write_report(&fx.dir).unwrap();
+    let out = report_dir(&fx.dir);
+    for (k, measure) in ["episodes", "wall_s", "env_steps", "epochs"]
+        .into_iter()
+        .enumerate()
+    {
+        let rows = read_csv(&out.join(format!("measure-{measure}.csv")));
+        assert!(summary
+            .tables
+            .contains(&out.join(format!("measure-{measure}.csv"))));
+        assert_eq!(rows.len(), tasks().len() * methods().len());
+        let mut seen = BTreeSet::new();
+        for row in &rows {
+            let t = tasks().iter().position(|x| x.0 == row["task"]).unwrap();
+            let m = methods().iter().position(|x| x.0 == row["method"]).unwrap();
+            seen.insert((t, m));
+            let results: Vec<_> = SEEDS.iter().map(|s| expected(m, t, *s)).collect();
+            let finished: Vec<f64> = results
+                .iter()
+                .filter_map(|r| r.as_ref().ok())
+                .map(|r| r.map_or(f64::INFINITY, |v| v[k]))
+                .collect();
+            let reached: Vec<f64> = finished.iter().copied().filter(|v| v.is_finite()).collect();
+            let what = format!("{measure} {} {}", row["task"], row["method"]);
+            let count = |want: &str| {
+                results
+                    .iter()
+                    .filter(|r| r.as_ref().err() == Some(&want))
+                    .count()
+            };
+            assert_eq!(num(row, "runs"), Some(finished.len() as f64), "{what}");
+            assert_eq!(num(row, "reached"), Some(reached.len() as f64), "{what}");
+            assert_eq!(
+                num(row, "never"),
+                Some((finished.len() - reached.len()) as f64),
+                "{what}"
+            );
+            assert_eq!(num(row, "failed"), Some(count("failed") as f64));
+            assert_eq!(num(row, "missing"), Some(count("missing") as f64));
+            let (mean, sd) = mean_std(&reached);
+            assert_close(num(row, "mean"), mean, &format!("{what} mean"));
+            assert_close(num(row, "std"), sd, &format!("{what} std"));
+            let iqm = reference_iqm(&finished);
+            assert_close(num(row, "iqm"), Some(iqm), &format!("{what} iqm"));
+            let (lo, hi) = (num(row, "iqm_lo").unwrap(), num(row, "iqm_hi").unwrap());
+            let min = finished.iter().copied().fold(f64::INFINITY, f64::min);
+            let max = finished.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            assert!(
+                min <= lo && lo <= iqm && iqm <= hi && hi <= max,
+                "{what}: {lo} {hi}"
+            );
+        }
+        assert_eq!(seen.len(), rows.len());
+    }
+    // Every run, one row each.
+    let runs = read_csv(&out.join("runs.csv"));
+    assert_eq!(runs.len(), methods().len() * tasks().len() * SEEDS.len());
+    for row in &runs {
+        let t = tasks().iter().position(|x| x.0 == row["task"]).unwrap();
+        let m = methods().iter().position(|x| x.0 == row["method"]).unwrap();
+        let seed: u64 = row["seed"].parse().unwrap();
+        let keys = [
+            "episodes_to_target",
+            "wall_s_to_target",
+            "env_steps_to_target",
+            "epochs_to_target",
+        ];
+        match expected(m, t, seed) {
+            Err(status) => assert_eq!(row["status"], status),
+            Ok(None) => {
+                assert_eq!(row["status"], "never");
+                assert_eq!(num(row, "epochs_run"), Some(f64::from(MAX_EPOCHS)));
+            }
+            Ok(Some(v)) => {
+                assert_eq!(row["status"], "reached");
+                for (key, want) in keys.iter().zip(v) {
+                    assert_close(num(row, key), Some(want), key);
+                }
+            }
+        }
+    }
+    // All tasks: epochs ÷ the cap, never = ∞, pooled.
+    for row in read_csv(&out.join("aggregate.csv")) {
+        let m = methods().iter().position(|x| x.0 == row["method"]).unwrap();
+        let pooled: Vec<f64> = (0..tasks().len())
+            .flat_map(|t| SEEDS.iter().map(move |s| expected(m, t, *s)))
+            .filter_map(Result::ok)
+            .map(|r| r.map_or(f64::INFINITY, |v| v[3] / f64::from(MAX_EPOCHS)))
+            .collect();
+        assert_eq!(num(&row, "runs"), Some(pooled.len() as f64));
+        let iqm = reference_iqm(&pooled);
+        assert_close(num(&row, "iqm"), Some(iqm), "aggregate iqm");
+        let (lo, hi) = (num(&row, "iqm_lo").unwrap(), num(&row, "iqm_hi").unwrap());
+        assert!(lo <= iqm && iqm <= hi, "{lo} {iqm} {hi}");
+    }
+    // The same numbers from the pure API, and no warning but the one planted.
+    let tables = Study::load(&fx.dir).unwrap().tables();
+    assert_eq!(tables.runs.len(), runs.len());
+    assert_eq!(tables.warnings.len(), 1, "{:?}", tables.warnings);
+    let epochs = &tables.measures[3];
+    let cell = epochs
+        .cells
+        .iter()
+        .find(|c| c.task == "door" && c.method == PPO)
+        .unwrap();
+    assert_eq!((cell.finished, cell.reached), (3, 2));
+    assert_eq!(cell.failed, vec![(102, FAILED_REASON.to_string())]);
+}
+
+#[test]
+fn failed_missing_and_inconsistent_units_are_shown() {
+    let fx = write_study();
+    write_report(&fx.dir).unwrap();
+    let out = report_dir(&fx.dir);
+    let rows = read_csv(&out.join("measure-epochs.csv"));
+    let cell = |task: &str, method: &str| {
+        rows.iter()
+            .find(|r| r["task"] == task && r["method"] == method)
+            .unwrap()
+            .clone()
+    };
+    let ppo_door = cell("door", PPO);
+    assert_eq!(ppo_door["failures"], format!("seed 102: {FAILED_REASON}"));
+    assert_eq!(cell("door", RS)["missing"], "1");
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    // The Markdown cell: the reason truncated, its pipe escaped, the seed named.
+    let line = md
+        .lines()
+        .find(|l| l.starts_with("| door | PPO |") && l.contains("failed: "))
+        .expect("the failed PPO door cell");
+    assert!(
+        line.contains("failed: agent diverged: critic loss NaN at epoch 3"),
+        "{line}"
+    );
+    assert!(line.contains("…") && line.contains("(seed 102)"), "{line}");
+    assert!(line.contains("\\|"), "{line}");
+    assert!(md.contains("missing (seed 103)"), "{md}");
+    // One of four PPO reach runs never reached: the count shows, the IQM stays finite.
+    let ppo_reach = cell("reach", PPO);
+    assert_eq!(
+        (&ppo_reach["reached"][..], &ppo_reach["runs"][..]),
+        ("3", "4")
+    );
+    assert!(num(&ppo_reach, "iqm").unwrap().is_finite());
+    // PPO door: one of three finished runs never reached (> 25 %): IQM ∞, printed so.
+    assert_eq!(num(&ppo_door, "iqm"), Some(f64::INFINITY));
+    assert!(md
+        .lines()
+        .any(|l| l.starts_with("| door | PPO |") && l.contains("not reached (∞)")));
+    // The run.json that disagrees with its progress.csv is named.
+    assert!(md.contains("GA+DDPG+HER / reach / seed 100: run.json says epochs to target 6"));
+    // Units and conventions are explained.
+    for needle in [
+        "4 emulated workers",
+        "agent's own rollout epochs",
+        "disjoint",
+        "setup",
+        "stratified",
+    ] {
+        assert!(md.contains(needle), "report.md lacks {needle:?}");
+    }
+}
+
+#[test]
+fn hyperparameter_and_cost_tables() {
+    let fx = write_study();
+    write_report(&fx.dir).unwrap();
+    let out = report_dir(&fx.dir);
+    let hp = read_csv(&out.join("hyperparams.csv"));
+    let find = |method: &str, key: &str| {
+        hp.iter()
+            .find(|r| r["method"] == method && r["key"] == key)
+            .unwrap()
+            .clone()
+    };
+    let polyak = find(GA, "polyak");
+    assert_eq!(
+        (&polyak["default"][..], &polyak["chosen"][..]),
+        ("0.95", "0.9")
+    );
+    assert_eq!(polyak["tuned_on"], "reach");
+    assert_eq!(find(GA, "gamma")["chosen"], "0.99");
+    assert_eq!(hp.len(), 4);
+    let choice = read_csv(&out.join("choice.csv"));
+    let ga = choice.iter().find(|r| r["method"] == GA).unwrap();
+    assert_eq!(num(ga, "tune_fitness"), Some(0.5));
+    assert_eq!(num(ga, "reevaluated_fitness"), Some(0.3));
+    let rs = choice.iter().find(|r| r["method"] == RS).unwrap();
+    assert_eq!(num(rs, "reevaluated_fitness"), None);
+    assert_eq!(read_csv(&out.join("reevaluations.csv")).len(), 2);
+    let cost = read_csv(&out.join("cost.csv"));
+    let ga = cost.iter().find(|r| r["method"] == GA).unwrap();
+    for (key, want) in [
+        ("evaluations", 6.0),
+        ("evaluated", 5.0),
+        ("cache_hits", 1.0),
+        ("pruned", 1.0),
+        ("failed", 1.0),
+        ("epochs_trained", 13.0),
+        ("epochs_saved_pruned", 4.0),
+        ("epochs_saved_cached", 4.0),
+        ("epochs_saved", 8.0),
+    ] {
+        assert_eq!(num(ga, key), Some(want), "{key}");
+    }
+    assert_close(num(ga, "core_hours"), Some(26.0 / 3600.0), "core hours");
+    // Without best.json the counters come from the records.
+    let rs = cost.iter().find(|r| r["method"] == RS).unwrap();
+    assert_eq!(num(rs, "evaluations"), Some(3.0));
+    assert_eq!(num(rs, "epochs_trained"), Some(9.0));
+    assert_close(num(rs, "core_hours"), Some(0.03), "core hours");
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("0.300 (chosen among 2 re-evaluated)"), "{md}");
+}
+
+/// `(stroke colour, vertex count)` of every series (2 px `<polyline>`) in an SVG.
+fn series(svg: &str) -> Vec<(String, usize)> {
+    let attr = |tag: &str, name: &str| -> Option<String> {
+        let start = tag.find(&format!(" {name}=\""))? + name.len() + 3;
+        Some(tag[start..].split('"').next()?.to_string())
+    };
+    svg.split("<polyline")
+        .skip(1)
+        .map(|rest| &rest[..rest.find("/>").unwrap()])
+        .filter(|tag| attr(tag, "stroke-width").as_deref() == Some("2"))
+        .map(|tag| {
+            let points = attr(tag, "points").unwrap();
+            (
+                attr(tag, "stroke").unwrap(),
+                points.split_whitespace().count(),
+            )
+        })
+        .collect()
+}
+
+fn svg_size(svg: &str) -> (u32, u32) {
+    let head = &svg[svg.find("<svg").unwrap()..];
+    let get = |name: &str| -> u32 {
+        let s = head.find(&format!("{name}=\"")).unwrap() + name.len() + 2;
+        head[s..].split('"').next().unwrap().parse().unwrap()
+    };
+    (get("width"), get("height"))
+}
+
+#[test]
+fn figures_are_linked_and_well_formed() {
+    let fx = write_study();
+    let summary = write_report(&fx.dir).unwrap();
+    let out = report_dir(&fx.dir);
+    let md = std::fs::read_to_string(&summary.markdown).unwrap();
+    // Every link of report.md names a file that exists.
+    let links: Vec<&str> = md
+        .split("](")
+        .skip(1)
+        .map(|rest| &rest[..rest.find(')').unwrap()])
+        .collect();
+    for link in &links {
+        assert!(out.join(link).is_file(), "{link} is linked but missing");
+    }
+    let stems = [
+        "success-reach",
+        "success-door",
+        "tune-progress-reach",
+        "sweep-polyak",
+    ];
+    for stem in stems {
+        for ext in ["png", "svg"] {
+            let file = format!("{stem}.{ext}");
+            assert!(
+                links.contains(&file.as_str()),
+                "report.md does not link {file}"
+            );
+            assert!(summary.figures.contains(&out.join(&file)));
+        }
+        let svg = std::fs::read_to_string(out.join(format!("{stem}.svg"))).unwrap();
+        // The PNG decodes, at the SVG's size, and is not blank.
+        let decoder =
+            png::Decoder::new(std::fs::File::open(out.join(format!("{stem}.png"))).unwrap());
+        let mut reader = decoder.read_info().unwrap();
+        let mut buf = vec![0; reader.output_buffer_size()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        assert_eq!((info.width, info.height), svg_size(&svg), "{stem}");
+        assert!(info.width >= 720 && info.height >= 400);
+        let pixels = &buf[..info.buffer_size()];
+        let white = pixels.iter().filter(|b| **b == 255).count();
+        assert!(white < pixels.len() * 99 / 100, "{stem}.png is blank");
+        let found = series(&svg);
+        let want = match stem {
+            // One median series per method (every method finished a run on each task).
+            "success-reach" | "success-door" => methods().len(),
+            // GA and random search, best so far each.
+            "tune-progress-reach" => 2,
+            _ => 3,
+        };
+        assert_eq!(found.len(), want, "{stem}: {found:?}");
+        let colours: BTreeSet<&String> = found.iter().map(|(c, _)| c).collect();
+        assert_eq!(colours.len(), want, "{stem}: series share a colour");
+        if stem.starts_with("success-") || stem.starts_with("sweep-") {
+            assert!(
+                found.iter().all(|(_, n)| *n == MAX_EPOCHS as usize),
+                "{stem}: {found:?}"
+            );
+            for (name, _, _) in methods() {
+                assert!(
+                    stem.starts_with("sweep-") || svg.contains(name),
+                    "{stem} lacks {name}"
+                );
+            }
+        } else {
+            // Two generations of the GA; one fallback generation of random search.
+            let mut counts: Vec<usize> = found.iter().map(|(_, n)| *n).collect();
+            counts.sort();
+            assert_eq!(counts, vec![1, 2]);
+        }
+    }
+    assert!(std::fs::read_to_string(out.join("sweep-polyak.svg"))
+        .unwrap()
+        .contains("polyak = 0.95"));
+}
+
+#[test]
+fn bad_directories_are_typed_errors() {
+    let tmp = tempfile::tempdir().unwrap();
+    assert!(matches!(
+        write_report(tmp.path()),
+        Err(ReportError::NoManifest(_))
+    ));
+    let fx = write_study();
+    let run = final_dir(&fx.dir, GA, "door", 101).join(RunRecord::FILE);
+    std::fs::write(&run, "{ not json").unwrap();
+    match write_report(&fx.dir) {
+        Err(ReportError::Parse { path, .. }) => assert_eq!(path, run),
+        other => panic!("{other:?}"),
+    }
+    std::fs::write(fx.dir.join(StudyManifest::FILE), "[]").unwrap();
+    assert!(matches!(
+        write_report(&fx.dir),
+        Err(ReportError::Parse { .. })
+    ));
+}
