@@ -165,7 +165,7 @@ pub fn tune_figures(study: &Study) -> Vec<FigureSpec> {
         }
         let mut lines = Vec::new();
         let mut max_x = 1u64;
-        for tune in &tunes {
+        for (i, tune) in tunes.iter().enumerate() {
             let k = study
                 .manifest
                 .methods
@@ -187,8 +187,9 @@ pub fn tune_figures(study: &Study) -> Vec<FigureSpec> {
                 colour,
                 points: progress.iter().filter_map(|p| point(p.0, p.1)).collect(),
                 width: SERIES_WIDTH,
-                // A marker per batch, so a one-batch tune still shows.
-                marker: 4,
+                // A marker per batch, so a one-batch tune still shows; smaller for each later
+                // tune, so equal curves show as rings around each other.
+                marker: 7u32.saturating_sub(2 * i as u32).max(3),
                 band: Vec::new(),
             });
             lines.push(Line {

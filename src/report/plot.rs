@@ -266,8 +266,9 @@ fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, String> {
     Ok(bytes)
 }
 
-/// A range around `values` with 5 % padding (±0.5 when they are all equal; 0..1 when
-/// there are none).
+/// A range around `values` with 5 % padding, at least a tenth of their magnitude wide
+/// (±0.5 around zero) so that nearly equal values do not fill the plot with noise; 0..1
+/// when there are none.
 pub fn padded_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
@@ -275,11 +276,34 @@ pub fn padded_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
             (a.min(v), b.max(v))
         });
     if lo > hi {
-        (0.0, 1.0)
-    } else if lo == hi {
-        (lo - 0.5, hi + 0.5)
+        return (0.0, 1.0);
+    }
+    let magnitude = lo.abs().max(hi.abs());
+    let min_span = if magnitude > 0.0 {
+        0.1 * magnitude
+    } else {
+        1.0
+    };
+    if hi - lo < min_span {
+        let mid = (lo + hi) / 2.0;
+        (mid - min_span / 2.0, mid + min_span / 2.0)
     } else {
         let pad = 0.05 * (hi - lo);
         (lo - pad, hi + pad)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_pad_and_widen_nearly_equal_values() {
+        let (lo, hi) = padded_range([0.0, 10.0].into_iter());
+        assert!((lo + 0.5).abs() < 1e-12 && (hi - 10.5).abs() < 1e-12);
+        let (lo, hi) = padded_range([0.2, 0.200001, f64::NEG_INFINITY].into_iter());
+        assert!((hi - lo - 0.0200001).abs() < 1e-9 && lo < 0.2 && hi > 0.200001);
+        assert_eq!(padded_range([0.0].into_iter()), (-0.5, 0.5));
+        assert_eq!(padded_range(std::iter::empty()), (0.0, 1.0));
     }
 }
