@@ -316,9 +316,9 @@ type = "synthetic_epochs"
 }
 
 #[test]
-fn the_quickstart_prints_the_best_hyperparameters() {
+fn the_synthetic_ga_prints_the_best_hyperparameters() {
     let dir = tempfile::tempdir().unwrap();
-    let config = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/quickstart.toml");
+    let config = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/synthetic-ga.toml");
     let out = Command::new(env!("CARGO_BIN_EXE_gadrl"))
         .current_dir(dir.path())
         .args(["tune", config.to_str().unwrap(), "--quiet"])
@@ -339,6 +339,6 @@ fn the_quickstart_prints_the_best_hyperparameters() {
     assert!(text.contains("330 evaluations"), "{text}");
     assert!(dir
         .path()
-        .join("results/quickstart/tune/best.json")
+        .join("results/synthetic-ga/tune/best.json")
         .exists());
 }
