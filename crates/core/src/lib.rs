@@ -14,7 +14,7 @@
 //! - [`Executor`], [`Recorder`] ([`TuneRecorder`] in files), [`Tuner`], [`CancelFlag`]:
 //!   running, recording, cancelling and resuming a tune.
 //! - [`RunRecord`], [`ProgressCsv`]: a training run's `run.json` and `progress.csv`.
-#![warn(missing_docs)]
+#![deny(missing_docs)]
 
 mod advantage;
 mod agent;

@@ -10,7 +10,7 @@
 //! - [`BinaryEncoding`] with [`Decoding::Binary`] or [`Decoding::Paper`]; [`SpaceSpec`] presets
 //!   `paper6`, `paper4`, `recommended`, or explicit lists.
 //! - Objectives [`Sphere`] and [`SyntheticEpochs`].
-#![warn(missing_docs)]
+#![deny(missing_docs)]
 
 mod encoding;
 mod ga;

@@ -14,7 +14,7 @@
 //! averaging run in the CPU's widest SIMD. The native passes, Adam and Polyak averaging flush
 //! subnormal floats to zero ([`FlushDenormals`]), which training otherwise produces and which
 //! slow x86 arithmetic down many times.
-#![warn(missing_docs)]
+#![deny(missing_docs)]
 
 mod actor_critic;
 mod adam;

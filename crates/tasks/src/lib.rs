@@ -11,7 +11,7 @@
 //!   [`aubo_reach_dynamic`].
 //! - The physics-free tasks, each a typetag [`gadrl_core::EnvConfig`] plugin:
 //!   [`point_reach`], [`aubo_reach`] and [`aubo_reach_random`].
-#![warn(missing_docs)]
+#![deny(missing_docs)]
 
 pub mod aubo;
 pub mod aubo_reach;
