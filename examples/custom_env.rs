@@ -141,11 +141,20 @@ agent = {{ type = "ddpg_her", hidden = [32, 32], n_batches = 10 }}
     )
 }
 
-fn run(population: usize, generations: usize, max_epochs: u32) -> Result<(), Box<dyn std::error::Error>> {
+fn run(
+    population: usize,
+    generations: usize,
+    max_epochs: u32,
+) -> Result<(), Box<dyn std::error::Error>> {
     let file: TuneFile = parse_toml(&config(population, generations, max_epochs), "the example")?;
     let mut tuner = file.build()?.tuner;
     let mut recorder = MemoryRecorder::default();
-    let summary = tuner.run(&mut recorder, None, &mut (), &gadrl::core::CancelFlag::new())?;
+    let summary = tuner.run(
+        &mut recorder,
+        None,
+        &mut (),
+        &gadrl::core::CancelFlag::new(),
+    )?;
     println!(
         "{} evaluations of DDPG+HER on line_reach ({} ran, {} cache hits)",
         summary.cost.evaluations, summary.cost.evaluated, summary.cost.cache_hits

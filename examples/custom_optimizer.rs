@@ -32,7 +32,12 @@ struct HillClimbConfig {
 impl OptimizerConfig for HillClimbConfig {
     fn build(&self, context: &OptimizerContext) -> Result<Box<dyn Optimizer>, OptimizerError> {
         self.validate()?;
-        let centre = context.space.params.iter().map(|p| (p.low + p.high) / 2.0).collect();
+        let centre = context
+            .space
+            .params
+            .iter()
+            .map(|p| (p.low + p.high) / 2.0)
+            .collect();
         Ok(Box::new(HillClimb {
             config: self.clone(),
             space: context.space.clone(),
@@ -88,7 +93,8 @@ impl Optimizer for HillClimb {
             .map(|_| {
                 let mut hp = self.space.fixed.clone();
                 for (p, &x) in self.space.params.iter().zip(&s.current) {
-                    let step = self.config.sigma * (p.high - p.low) * (s.rng.gen::<f64>() * 2.0 - 1.0);
+                    let step =
+                        self.config.sigma * (p.high - p.low) * (s.rng.gen::<f64>() * 2.0 - 1.0);
                     hp.insert(p.key.clone(), p.snap((x + step).clamp(p.low, p.high)));
                 }
                 let index = s.next_index;
@@ -141,7 +147,8 @@ impl Optimizer for HillClimb {
     }
 
     fn load_state(&mut self, state: serde_json::Value) -> Result<(), OptimizerError> {
-        self.state = serde_json::from_value(state).map_err(|e| OptimizerError::State(e.to_string()))?;
+        self.state =
+            serde_json::from_value(state).map_err(|e| OptimizerError::State(e.to_string()))?;
         Ok(())
     }
 }
@@ -165,7 +172,12 @@ target = {{ polyak = 0.95, gamma = 0.98 }}
     let file: TuneFile = parse_toml(&text, "the example")?;
     let mut tuner = file.build()?.tuner;
     let mut recorder = MemoryRecorder::default();
-    let summary = tuner.run(&mut recorder, None, &mut (), &gadrl::core::CancelFlag::new())?;
+    let summary = tuner.run(
+        &mut recorder,
+        None,
+        &mut (),
+        &gadrl::core::CancelFlag::new(),
+    )?;
     let best = summary.best.ok_or("nothing was evaluated")?;
     println!(
         "{} evaluations; best {} (fitness {:.5})",

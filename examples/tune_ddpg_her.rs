@@ -86,9 +86,14 @@ fn run(s: &Settings) -> Result<(), Box<dyn std::error::Error>> {
         stop,
         run_to_cap: false,
     });
-    let tuned: Box<dyn AgentConfig> = best.hyperparams.apply(&(Box::new(agent()) as Box<dyn AgentConfig>))?;
+    let tuned: Box<dyn AgentConfig> = best
+        .hyperparams
+        .apply(&(Box::new(agent()) as Box<dyn AgentConfig>))?;
     let task: Box<dyn EnvConfig> = Box::new(PointReachConfig::default());
-    for (name, config) in [("default", Box::new(agent()) as Box<dyn AgentConfig>), ("GA", tuned)] {
+    for (name, config) in [
+        ("default", Box::new(agent()) as Box<dyn AgentConfig>),
+        ("GA", tuned),
+    ] {
         let mut epochs = Vec::new();
         for k in 0..s.final_seeds {
             let seed = derive_seed(99, "final", k);

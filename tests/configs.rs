@@ -39,5 +39,9 @@ fn every_shipped_config_builds() {
         }
     }
     assert!(tunes >= 4, "only {tunes} tune configs in {}", dir.display());
-    assert!(studies >= 2, "only {studies} experiment configs in {}", dir.display());
+    assert!(
+        studies >= 2,
+        "only {studies} experiment configs in {}",
+        dir.display()
+    );
 }

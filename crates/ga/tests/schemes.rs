@@ -183,13 +183,13 @@ fn pruning_changes_no_result_and_saves_epochs() {
             (pb.index, pb.genome, pb.fitness),
             (fb.index, fb.genome, fb.fitness)
         );
-        assert!(pruned.pruned > 0, "seed {seed}: nothing was pruned");
+        assert!(pruned.cost.pruned > 0, "seed {seed}: nothing was pruned");
         assert!(
-            pruned.epochs_trained < full.epochs_trained,
+            pruned.cost.epochs_trained < full.cost.epochs_trained,
             "seed {seed}: {} epochs with pruning vs {} without",
-            pruned.epochs_trained,
-            full.epochs_trained
+            pruned.cost.epochs_trained,
+            full.cost.epochs_trained
         );
-        assert_eq!(full.pruned, 0);
+        assert_eq!(full.cost.pruned, 0);
     }
 }
