@@ -663,6 +663,10 @@ fn hyperparameter_and_cost_tables() {
     let ga = choice.iter().find(|r| r["method"] == GA).unwrap();
     assert_eq!(num(ga, "tune_fitness"), Some(0.5));
     assert_eq!(num(ga, "reevaluated_fitness"), Some(0.3));
+    assert_eq!(
+        ga["any_reached"], "true",
+        "some GA evaluation reached the target"
+    );
     let rs = choice.iter().find(|r| r["method"] == RS).unwrap();
     assert_eq!(num(rs, "reevaluated_fitness"), None);
     assert_eq!(read_csv(&out.join("reevaluations.csv")).len(), 2);

@@ -339,7 +339,13 @@ pub fn choice_table(t: &Tables) -> TableText {
                 c.method.clone(),
                 c.tuned_on.clone(),
                 c.optimizer.clone(),
-                c.index.map_or("not chosen yet".into(), |i| i.to_string()),
+                match (c.index, c.any_reached) {
+                    (None, _) => "not chosen yet".into(),
+                    (Some(i), true) => i.to_string(),
+                    (Some(i), false) => {
+                        format!("{i} (no evaluation reached the target: an arbitrary pick)")
+                    }
+                },
                 c.tune_fitness.map_or("—".into(), fitness_text),
                 match (c.reevaluated_fitness, c.reevaluated) {
                     (Some(f), n) => format!("{} (chosen among {n} re-evaluated)", fitness_text(f)),
@@ -361,6 +367,7 @@ pub fn choice_table(t: &Tables) -> TableText {
                 csv_opt(c.tune_fitness.filter(|f| f.is_finite())),
                 csv_opt(c.reevaluated_fitness.filter(|f| f.is_finite())),
                 c.reevaluated.to_string(),
+                c.any_reached.to_string(),
             ]
         })
         .collect();
@@ -386,6 +393,7 @@ pub fn choice_table(t: &Tables) -> TableText {
                 "tune_fitness",
                 "reevaluated_fitness",
                 "reevaluated_candidates",
+                "any_reached",
             ],
             &csv,
         ),
@@ -473,7 +481,8 @@ pub fn cost_table(t: &Tables) -> TableText {
     for c in &t.costs {
         let k = &c.counters;
         let saved = c.epochs_saved_pruned + c.epochs_saved_cached;
-        md.push(vec![
+        // The columns both forms share, then each form's own.
+        let shared = vec![
             c.method.clone(),
             c.tuned_on.clone(),
             c.optimizer.clone(),
@@ -483,27 +492,24 @@ pub fn cost_table(t: &Tables) -> TableText {
             k.pruned.to_string(),
             k.failed.to_string(),
             k.epochs_trained.to_string(),
+        ];
+        let mut row = shared.clone();
+        row.extend([
             format!(
                 "{saved} ({} pruned + {} cached)",
                 c.epochs_saved_pruned, c.epochs_saved_cached
             ),
             sig3(c.core_hours),
         ]);
-        csv.push(vec![
-            c.method.clone(),
-            c.tuned_on.clone(),
-            c.optimizer.clone(),
-            k.evaluations.to_string(),
-            k.evaluated.to_string(),
-            k.cache_hits.to_string(),
-            k.pruned.to_string(),
-            k.failed.to_string(),
-            k.epochs_trained.to_string(),
+        md.push(row);
+        let mut row = shared;
+        row.extend([
             c.epochs_saved_pruned.to_string(),
             c.epochs_saved_cached.to_string(),
             saved.to_string(),
             csv_number(c.core_hours),
         ]);
+        csv.push(row);
     }
     TableText {
         stem: "cost".into(),

@@ -139,6 +139,9 @@ pub struct ChoiceRow {
     pub reevaluated_fitness: Option<f64>,
     /// Candidates re-evaluated before choosing.
     pub reevaluated: usize,
+    /// Whether any evaluation of the tune reached the target: if none did, every candidate
+    /// scored the same "never" and the choice says nothing.
+    pub any_reached: bool,
 }
 
 /// One candidate re-run on fresh seeds before choosing.
@@ -233,6 +236,10 @@ impl Study {
                         .map(|r| r.fitness)
                 }),
                 reevaluated: chosen.map_or(0, |c| c.reevaluated.len()),
+                any_reached: tune
+                    .evaluations
+                    .iter()
+                    .any(|e| e.epochs_to_target.is_some()),
             });
             if let Some(c) = chosen {
                 reevaluations.extend(c.reevaluated.iter().map(|r| ReevaluationRow {

@@ -26,8 +26,17 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+/// The counter is global: tests counting allocations must not run at the same time (the
+/// harness runs tests in parallel), or each counts the other's.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn alone() -> std::sync::MutexGuard<'static, ()> {
+    ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 #[test]
 fn fetch_steps_allocate_little_after_warm_up() {
+    let _alone = alone();
     for kind in FetchKind::ALL {
         let mut env = RapierFetchEnv::new(kind, RewardKind::Sparse, 0);
         let mut out = Step::default();
@@ -51,6 +60,7 @@ fn fetch_steps_allocate_little_after_warm_up() {
 
 #[test]
 fn a_bare_rapier_step_allocates_as_much() {
+    let _alone = alone();
     use gadrl_env_rapier::physics::{tag, Physics};
     use rapier3d::prelude::*;
     let mut p = Physics::new(0.04, 4);
