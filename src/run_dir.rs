@@ -46,6 +46,9 @@ pub enum RunError {
     /// A config could not be recorded.
     #[error("recording the config: {0}")]
     Record(#[from] serde_json::Error),
+    /// The run could not be set up (its directory, its configs).
+    #[error("{0}")]
+    Setup(String),
 }
 
 /// The saved agent's file name.

@@ -164,6 +164,8 @@ fn ga_evaluations() -> Vec<Evaluation> {
         r.epochs_trained = trained;
         r.wall_s = wall;
     }
+    // The best (fitness 1/2) reached the target at epoch 2, as best.json says.
+    e[5].epochs_to_target = Some(2.0);
     e[3].runs = vec![SeedRun {
         seed: 4,
         epochs_to_target: None,
@@ -669,6 +671,10 @@ fn hyperparameter_and_cost_tables() {
     );
     let rs = choice.iter().find(|r| r["method"] == RS).unwrap();
     assert_eq!(num(rs, "reevaluated_fitness"), None);
+    assert_eq!(
+        rs["any_reached"], "false",
+        "no random-search evaluation reached it"
+    );
     assert_eq!(read_csv(&out.join("reevaluations.csv")).len(), 2);
     let cost = read_csv(&out.join("cost.csv"));
     let ga = cost.iter().find(|r| r["method"] == GA).unwrap();

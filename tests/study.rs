@@ -230,6 +230,52 @@ fn the_tables_are_the_runs_and_a_killed_study_resumes_to_the_same_result() {
     }
 }
 
+/// Ctrl-C (SIGINT) in the middle: the study exits 130 with every finished evaluation
+/// recorded, and `--resume` ends where an uninterrupted run does.
+#[test]
+fn ctrl_c_exits_resumable() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("interrupted");
+    let config = config();
+    let child = gadrl(&[
+        "run",
+        config.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--jobs",
+        "2",
+    ])
+    .stdout(Stdio::null())
+    .stderr(Stdio::piped())
+    .spawn()
+    .unwrap();
+    let log = out.join("GA+DDPG+HER/point_reach/tune/evaluations.jsonl");
+    let start = Instant::now();
+    while std::fs::read_to_string(&log).map_or(0, |t| t.lines().count()) < 3 {
+        assert!(start.elapsed() < Duration::from_secs(120), "no progress");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert!(err.contains("--resume"), "{err}");
+    let text = std::fs::read_to_string(&log).unwrap();
+    assert!(text.ends_with('\n'), "a record was cut");
+    let before = text.lines().count();
+    assert_ok(&run(&out, &["--resume", "--jobs", "2"]));
+    let after = records(&out.join("GA+DDPG+HER/point_reach/tune"));
+    assert_eq!(after.len(), 14);
+    assert!(before <= 14);
+    let whole = dir.path().join("whole");
+    assert_ok(&run(&whole, &["--jobs", "2"]));
+    assert_eq!(records(&whole.join("GA+DDPG+HER/point_reach/tune")), after);
+}
+
 /// A tune's records by index, wall times removed.
 fn records(tune: &Path) -> Vec<Value> {
     let text = std::fs::read_to_string(tune.join("evaluations.jsonl")).unwrap();

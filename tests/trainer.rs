@@ -181,3 +181,24 @@ fn divergence_is_an_error() {
         "{err}"
     );
 }
+
+#[test]
+fn a_set_cancel_flag_stops_the_run_before_its_next_epoch() {
+    let flag = gadrl::core::CancelFlag::new();
+    let t = trainer(StopRule::default(), 30, true).cancelled_by(flag.clone());
+    let mut epochs = 0;
+    let out = t.run(
+        &PointReachConfig::default(),
+        &Scripted { rate: 0.1 },
+        11,
+        None,
+        &mut |r| {
+            epochs = r.epoch;
+            if r.epoch == 3 {
+                flag.cancel();
+            }
+        },
+    );
+    assert!(matches!(out, Err(TrainError::Cancelled)), "{out:?}");
+    assert_eq!(epochs, 3, "no epoch starts after the flag is set");
+}

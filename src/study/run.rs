@@ -10,8 +10,8 @@ use std::sync::Mutex;
 
 use gadrl_core::{
     first_difference, CancelFlag, DirLock, Evaluation, Executor, Hyperparams, ObjectiveContext,
-    Outcome, ProgressCsv, RunRecord, TrainOutcome, Trainer, TrainerConfig, TuneError, TuneObserver,
-    TuneRecorder, TuneSummary,
+    Outcome, ProgressCsv, RunRecord, TrainError, TrainOutcome, Trainer, TrainerConfig, TuneError,
+    TuneObserver, TuneRecorder, TuneSummary,
 };
 use serde::{Deserialize, Serialize};
 
@@ -20,7 +20,7 @@ use super::layout::{
     UnitFailure, STUDY_SCHEMA,
 };
 use super::plan::{FinalUnit, StudyPlan, TuneUnit};
-use crate::run_dir::{train_run, RunSpec};
+use crate::run_dir::{train_run, RunError, RunSpec};
 
 /// How to run a study.
 #[derive(Debug, Clone)]
@@ -533,30 +533,58 @@ fn final_hyperparams(plan: &StudyPlan, out: &Path, f: &FinalUnit) -> Result<Hype
     }
 }
 
-/// One final run into its directory; `Err` is the reason it failed.
+/// How a final run ended.
+enum FinalEnd {
+    /// Finished: its run.json.
+    Done(Box<RunRecord>),
+    /// Failed, with the reason.
+    Failed(String),
+    /// Stopped by the cancellation flag between epochs; redone on resume.
+    Cancelled,
+}
+
+/// One final run into its directory.
 fn final_run(
     plan: &StudyPlan,
     out: &Path,
     f: &FinalUnit,
     hp: &Hyperparams,
     observer: &dyn StudyObserver,
-) -> Result<RunRecord, String> {
+    cancel: &CancelFlag,
+) -> FinalEnd {
+    match try_final_run(plan, out, f, hp, observer, cancel) {
+        Ok(record) => FinalEnd::Done(Box::new(record)),
+        Err(RunError::Train(TrainError::Cancelled)) => FinalEnd::Cancelled,
+        Err(e) => FinalEnd::Failed(e.to_string()),
+    }
+}
+
+fn try_final_run(
+    plan: &StudyPlan,
+    out: &Path,
+    f: &FinalUnit,
+    hp: &Hyperparams,
+    observer: &dyn StudyObserver,
+    cancel: &CancelFlag,
+) -> Result<RunRecord, RunError> {
+    let setup = RunError::Setup;
     let method = &plan.methods[f.method];
     let task = &plan.tasks[f.task];
     let dir = final_path(plan, out, f);
-    std::fs::create_dir_all(&dir).map_err(|e| format!("creating {}: {e}", dir.display()))?;
-    let _lock = DirLock::acquire(&dir).map_err(|e| e.to_string())?;
+    std::fs::create_dir_all(&dir).map_err(|e| setup(format!("creating {}: {e}", dir.display())))?;
+    let _lock = DirLock::acquire(&dir).map_err(|e| setup(e.to_string()))?;
     // A run a kill cut short starts again.
     let _ = std::fs::remove_file(dir.join(ProgressCsv::FILE));
-    let env =
-        super::plan::task_with(task.env.as_ref(), &method.task_set).map_err(|e| e.to_string())?;
+    let env = super::plan::task_with(task.env.as_ref(), &method.task_set)
+        .map_err(|e| setup(e.to_string()))?;
     let agent = hp
         .apply(&method.agent)
-        .map_err(|e| format!("the chosen hyperparameters: {e}"))?;
+        .map_err(|e| setup(format!("the chosen hyperparameters: {e}")))?;
     let trainer = Trainer::new(TrainerConfig {
         stop: task.stop,
         ..plan.trainer.clone()
-    });
+    })
+    .cancelled_by(cancel.clone());
     let spec = RunSpec {
         task: env.as_ref(),
         agent: agent.as_ref(),
@@ -573,8 +601,7 @@ fn final_run(
             "{label}: epoch {}/{max}, success {:.2}",
             r.epoch, r.test_success_rate
         ));
-    })
-    .map_err(|e| e.to_string())?;
+    })?;
     Ok(record)
 }
 
@@ -599,9 +626,10 @@ fn run_finals(
             if cancel.is_cancelled() {
                 return None;
             }
-            let result = final_hyperparams(plan, out, f)
-                .and_then(|hp| final_run(plan, out, f, &hp, observer));
-            Some(result)
+            Some(match final_hyperparams(plan, out, f) {
+                Ok(hp) => final_run(plan, out, f, &hp, observer, cancel),
+                Err(reason) => FinalEnd::Failed(reason),
+            })
         },
         |k, result| {
             let f = &pending[k];
@@ -611,15 +639,15 @@ fn run_finals(
                 plan.methods[f.method].name, plan.tasks[f.task].name, f.seed
             );
             let line = match result {
-                Ok(None) => return,
-                Ok(Some(Ok(run))) => match run.outcome.epochs_to_target {
+                Ok(None) | Ok(Some(FinalEnd::Cancelled)) => return,
+                Ok(Some(FinalEnd::Done(run))) => match run.outcome.epochs_to_target {
                     Some(e) => format!("{label}: target at epoch {e}"),
                     None => format!(
                         "{label}: target not reached in {} epochs",
                         run.outcome.epochs_run
                     ),
                 },
-                Ok(Some(Err(reason))) | Err(reason) => {
+                Ok(Some(FinalEnd::Failed(reason))) | Err(reason) => {
                     let failure = UnitFailure {
                         schema: STUDY_SCHEMA,
                         reason: reason.clone(),

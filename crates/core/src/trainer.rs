@@ -7,8 +7,8 @@ use serde::{Deserialize, Serialize};
 use crate::seeds::derive_seed;
 use crate::Agent;
 use crate::{
-    run_epochs, ActMode, AgentConfig, AgentError, ConfigError, EnvClock, EnvConfig, EnvError,
-    EpochLimits, EpochPlan, EpochRecord, StopRule, TrainOutcome, VecEnv,
+    run_epochs, ActMode, AgentConfig, AgentError, CancelFlag, ConfigError, EnvClock, EnvConfig,
+    EnvError, EpochLimits, EpochPlan, EpochRecord, StopRule, TrainOutcome, VecEnv,
 };
 
 /// The trainer's settings.
@@ -68,6 +68,9 @@ pub enum TrainError {
     /// The environment failed.
     #[error(transparent)]
     Env(#[from] EnvError),
+    /// The trainer's cancellation flag was set; the run stopped before an epoch.
+    #[error("cancelled")]
+    Cancelled,
 }
 
 /// Runs an agent on a task: per epoch, `train_epoch`, then greedy test episodes
@@ -76,12 +79,25 @@ pub enum TrainError {
 pub struct Trainer {
     /// The settings.
     pub config: TrainerConfig,
+    /// Once set, runs stop before their next epoch with [`TrainError::Cancelled`].
+    pub cancel: Option<CancelFlag>,
 }
 
 impl Trainer {
     /// A trainer with these settings.
     pub fn new(config: TrainerConfig) -> Self {
-        Self { config }
+        Self {
+            config,
+            cancel: None,
+        }
+    }
+
+    /// The same trainer, stopping its runs before the next epoch once `cancel` is set.
+    pub fn cancelled_by(self, cancel: CancelFlag) -> Self {
+        Self {
+            cancel: Some(cancel),
+            ..self
+        }
     }
 
     /// Trains a fresh agent from `agent` on `task` with `seed`. `bound` prunes (stop after that
@@ -129,6 +145,9 @@ impl Trainer {
         };
         let mut first_test = true;
         let outcome = run_epochs(limits, &self.config.stop, |epoch| {
+            if self.cancel.as_ref().is_some_and(CancelFlag::is_cancelled) {
+                return Err(TrainError::Cancelled);
+            }
             let plan = EpochPlan {
                 epoch,
                 episodes: spec.epoch_episodes * workers,
