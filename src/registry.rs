@@ -382,8 +382,88 @@ pub fn render() -> String {
         out.push('\n');
     }
     render_tune_file(&mut out);
+    render_experiment_file(&mut out);
     render_spaces(&mut out);
     out
+}
+
+/// The fields of a `gadrl run FILE` experiment, in each table's order: `(key, what)`; the
+/// defaults are read from the tables themselves.
+const EXPERIMENT_FIELDS: [(&str, &str); 6] = [
+    (
+        "name",
+        "results go to results/<name>/ (one plain directory name)",
+    ),
+    (
+        "seeds",
+        "final runs per (method, task), on seeds 0..seeds, disjoint from every tuning seed",
+    ),
+    (
+        "max_epochs",
+        "epoch cap of the final runs; they always run to it",
+    ),
+    ("stop", "a [stop] rule; a [[task]] may override it"),
+    (
+        "n_test_episodes",
+        "greedy test episodes per worker after each epoch",
+    ),
+    (
+        "tune_seed",
+        "drives every tune; a task's tunes share their evaluation seeds",
+    ),
+];
+
+const METHOD_TUNE_FIELDS: [(&str, &str); 9] = [
+    ("optimizer", "an [optimizer] plugin"),
+    ("space", "a [space] preset or a list of parameters"),
+    ("encoding", "an [encoding]; default binary"),
+    ("fitness", "a [fitness] plugin; default inverse_epochs"),
+    ("max_epochs", "epoch cap per evaluation"),
+    ("seeds_per_evaluation", "seeds averaged per evaluation"),
+    (
+        "tune_on",
+        "a task name: tune once there, use the result on every task; default each task",
+    ),
+    (
+        "reevaluate_top",
+        "re-run the k best on fresh seeds before choosing (0: the tune's best)",
+    ),
+    ("reevaluate_seeds", "fresh seeds per re-evaluated candidate"),
+];
+
+fn defaults_of<T: serde::de::DeserializeOwned + Serialize>(
+    required: Value,
+) -> serde_json::Map<String, Value> {
+    match serde_json::from_value::<T>(required).map(|t| serde_json::to_value(t)) {
+        Ok(Ok(Value::Object(map))) => map,
+        _ => serde_json::Map::new(),
+    }
+}
+
+fn render_experiment_file(out: &mut String) {
+    use crate::study::config::{ExperimentSection, MethodTune};
+    out.push_str("[experiment]  the study of a `gadrl run FILE`, with [[task]]s, [[method]]s and optional [[sweep]]s
+");
+    let defaults = defaults_of::<ExperimentSection>(serde_json::json!({ "name": "" }));
+    for (key, what) in EXPERIMENT_FIELDS {
+        let value = match key {
+            "name" => "(required)".to_string(),
+            _ => defaults.get(key).map_or("(derived)".into(), render_value),
+        };
+        out.push_str(&format!("      {key} = {value}    # {what}\n"));
+    }
+    out.push_str("[[task]]\n      env = (required)    # a [task] plugin\n      name = null (the task type)    # its directory and table name\n      stop = null (the experiment's)    # a [stop] rule for this task\n");
+    out.push_str("[[method]]\n      name = (required)    # its table name and directory\n      agent = (required)    # an [agent] plugin with its fixed settings\n      reward = null (the task's)    # \"sparse\" or \"dense\" for this method\n      task_set = {}    # other task fields by key path\n      tune = null (not tuned)    # the table below\n");
+    out.push_str("  tune = { ... }\n");
+    let defaults = defaults_of::<MethodTune>(serde_json::json!({ "optimizer": { "type": "ga" } }));
+    for (key, what) in METHOD_TUNE_FIELDS {
+        let value = match key {
+            "optimizer" => "(required)".to_string(),
+            _ => defaults.get(key).map_or("null".into(), render_value),
+        };
+        out.push_str(&format!("      {key} = {value}    # {what}\n"));
+    }
+    out.push_str("[[sweep]]\n      name = (required)    # directory sweeps/<name>\n      task = (required)    # a task name\n      agent = (required)    # an [agent] plugin\n      space = (required)    # one parameter: [{ key, low, high, ... }]\n      points = 11    # values on the grid, ends included\n      max_epochs = null (the experiment's)    # every value runs to it\n\n");
 }
 
 fn render_value(v: &Value) -> String {

@@ -2,9 +2,11 @@
 //! the files a report is made from.
 
 pub mod config;
+mod final_runs;
 pub mod layout;
 pub mod plan;
 pub mod run;
+mod tune_units;
 
 pub use config::ExperimentFile;
 pub use plan::StudyPlan;

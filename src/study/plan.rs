@@ -10,7 +10,7 @@ use gadrl_ga::GridConfig;
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 
-use super::config::{ExperimentFile, MethodTune};
+use super::config::{ExperimentFile, ExperimentSection, MethodSection, MethodTune, SweepSection};
 use super::layout::{MethodEntry, StudyManifest, SweepEntry, TaskEntry, TuneEntry, STUDY_SCHEMA};
 use crate::input::InputError;
 use crate::tune_file::{check_name, TuneFile, TuneSection};
@@ -134,237 +134,78 @@ fn value_at(config: &serde_json::Value, key: &str) -> Option<serde_json::Value> 
     key.split('.').try_fold(config, |v, k| v.get(k)).cloned()
 }
 
+/// What planning one method gives.
+struct MethodPlan {
+    planned: PlannedMethod,
+    entry: MethodEntry,
+    tunes: Vec<TuneUnit>,
+    /// Seeds its tuning uses, with what uses them (for the disjointness check).
+    seeds: Vec<(u64, String)>,
+}
+
+/// What planning a method's tune gives.
+struct TunePlan {
+    settings: PlannedTuneSettings,
+    entry: TuneEntry,
+    units: Vec<TuneUnit>,
+    seeds: Vec<(u64, String)>,
+}
+
+/// The task named `name`, or an error listing the experiment's tasks.
+fn task_index(tasks: &[PlannedTask], name: &str, at: &str) -> Result<usize, InputError> {
+    tasks.iter().position(|t| t.name == name).ok_or_else(|| {
+        let known: Vec<&str> = tasks.iter().map(|t| t.name.as_str()).collect();
+        InputError(format!(
+            "invalid config: `{at}`: `{name}` is not a task of this experiment (its tasks: {})",
+            known.join(", ")
+        ))
+    })
+}
+
+/// A plugin's `type` name.
+fn type_of<T: Serialize + ?Sized>(plugin: &T) -> String {
+    serde_json::to_value(plugin)
+        .ok()
+        .and_then(|v| value_at(&v, "type"))
+        .and_then(|v| v.as_str().map(String::from))
+        .unwrap_or_default()
+}
+
 impl StudyPlan {
     /// Checks every field of `file` and builds every unit.
     pub fn build(file: &ExperimentFile) -> Result<Self, InputError> {
         let x = &file.experiment;
-        check_name(&x.name).map_err(|e| e.under("experiment"))?;
-        ConfigError::count("experiment.seeds", x.seeds as u64, 10_000)?;
-        ConfigError::count("experiment.max_epochs", u64::from(x.max_epochs), 100_000)?;
-        ConfigError::count(
-            "experiment.n_test_episodes",
-            x.n_test_episodes as u64,
-            100_000,
-        )?;
-        x.stop.validate().map_err(|e| e.under("experiment.stop"))?;
-        if file.tasks.is_empty() || file.methods.is_empty() {
-            return Err(InputError(
-                "invalid config: an experiment needs at least one [[task]] and one [[method]]"
-                    .into(),
-            ));
-        }
-
-        let mut tasks = Vec::new();
-        for (i, t) in file.tasks.iter().enumerate() {
-            let at = format!("task[{i}]");
-            t.env
-                .validate()
-                .map_err(|e| e.under(&format!("{at}.env")))?;
-            let stop = t.stop.unwrap_or(x.stop);
-            stop.validate()
-                .map_err(|e| e.under(&format!("{at}.stop")))?;
-            let task_type = serde_json::to_value(&t.env)
-                .ok()
-                .and_then(|v| v.get("type").and_then(|s| s.as_str()).map(String::from))
-                .unwrap_or_default();
-            tasks.push(PlannedTask {
-                name: t.name.clone().unwrap_or(task_type),
-                env: copy(&t.env, &format!("`{at}.env`"))?,
-                stop,
-            });
-        }
-        check_names("task", tasks.iter().map(|t| t.name.as_str()))?;
+        check_experiment(file)?;
+        let tasks = plan_tasks(file)?;
         check_names("method", file.methods.iter().map(|m| m.name.as_str()))?;
-        let task_index = |name: &str, at: &str| {
-            tasks.iter().position(|t| t.name == name).ok_or_else(|| {
-                let known: Vec<&str> = tasks.iter().map(|t| t.name.as_str()).collect();
-                InputError(format!(
-                    "invalid config: `{at}`: `{name}` is not a task of this experiment (its \
-                     tasks: {})",
-                    known.join(", ")
-                ))
-            })
-        };
-
-        let trainer = TrainerConfig {
-            n_test_episodes: x.n_test_episodes,
-            max_epochs: x.max_epochs,
-            stop: x.stop,
-            run_to_cap: true,
-        };
-        let final_seeds: Vec<u64> = (0..x.seeds as u64).collect();
-        let mut used_seeds: Vec<(u64, String)> = Vec::new();
         let mut methods = Vec::new();
         let mut entries = Vec::new();
         let mut tunes = Vec::new();
+        let mut tuning_seeds = Vec::new();
         for (mi, m) in file.methods.iter().enumerate() {
-            let at = format!("method[{mi}]");
-            m.agent
-                .validate()
-                .map_err(|e| e.under(&format!("{at}.agent")))?;
-            let mut task_set = m.task_set.clone();
-            if let Some(reward) = &m.reward {
-                task_set.insert("reward", reward.clone());
-            }
-            for (ti, t) in tasks.iter().enumerate() {
-                let task = task_with(t.env.as_ref(), &task_set)
-                    .map_err(|e| e.under(&format!("{at} on task[{ti}] ({})", t.name)))?;
-                check_agent_for_task(task.as_ref(), m.agent.as_ref())
-                    .map_err(|e| e.under(&format!("{at} on task[{ti}] ({})", t.name)))?;
-            }
-            let agent_json = serde_json::to_value(&m.agent)
-                .map_err(|e| InputError(format!("`{at}.agent` cannot be recorded: {e}")))?;
-            let agent_type = value_at(&agent_json, "type")
-                .and_then(|v| v.as_str().map(String::from))
-                .unwrap_or_default();
-            let mut planned_tune = None;
-            let mut tune_entry = None;
-            let mut defaults = Hyperparams::new();
-            if let Some(tune) = &m.tune {
-                let tat = format!("{at}.tune");
-                let tune_on = match &tune.tune_on {
-                    Some(name) => Some(task_index(name, &format!("{tat}.tune_on"))?),
-                    None => None,
-                };
-                ConfigError::count(
-                    &format!("{tat}.reevaluate_seeds"),
-                    tune.reevaluate_seeds as u64,
-                    1_000,
-                )?;
-                let targets: Vec<usize> = match tune_on {
-                    Some(t) => vec![t],
-                    None => (0..tasks.len()).collect(),
-                };
-                let mut keys = Vec::new();
-                for &ti in &targets {
-                    let unit = tune_unit(
-                        x.tune_seed,
-                        tune,
-                        m,
-                        &task_set,
-                        &tasks[ti],
-                        x.n_test_episodes,
-                    )
-                    .map_err(|e| {
-                        InputError(format!("{e} (in `{tat}` on task {})", tasks[ti].name))
-                    })?;
-                    let built = unit.build()?;
-                    for s in built.tuner.evaluation_seeds() {
-                        used_seeds.push((s, format!("a tuning seed of {}", m.name)));
-                    }
-                    let (space, _) = unit.tune.space.resolve().map_err(|e| e.under(&tat))?;
-                    keys = space.params.iter().map(|p| p.key.clone()).collect();
-                    tunes.push(TuneUnit {
-                        method: Some(mi),
-                        task: ti,
-                        sweep: None,
-                        file: unit,
-                    });
-                }
-                for key in &keys {
-                    if let Some(v) = value_at(&agent_json, key) {
-                        defaults.insert(key.clone(), v);
-                    }
-                }
-                let reevaluate_seeds: Vec<u64> = (0..tune.reevaluate_seeds as u64)
-                    .map(|i| derive_seed(x.tune_seed, "reevaluation", i) >> 1)
-                    .collect();
-                if tune.reevaluate_top > 0 {
-                    for &s in &reevaluate_seeds {
-                        used_seeds.push((s, format!("a re-evaluation seed of {}", m.name)));
-                    }
-                }
-                let optimizer_type = serde_json::to_value(&tune.optimizer)
-                    .ok()
-                    .and_then(|v| value_at(&v, "type"))
-                    .and_then(|v| v.as_str().map(String::from))
-                    .unwrap_or_default();
-                tune_entry = Some(TuneEntry {
-                    optimizer: optimizer_type,
-                    tune_on: tune_on.map(|t| tasks[t].name.clone()),
-                    max_epochs: tune.max_epochs,
-                    reevaluate_top: tune.reevaluate_top,
-                    keys,
-                });
-                planned_tune = Some(PlannedTuneSettings {
-                    tune_on,
-                    reevaluate_top: tune.reevaluate_top,
-                    reevaluate_seeds,
-                });
-            }
-            entries.push(MethodEntry {
-                name: m.name.clone(),
-                agent_type,
-                workers: m.agent.workers(),
-                defaults,
-                tune: tune_entry,
-            });
-            methods.push(PlannedMethod {
-                name: m.name.clone(),
-                agent: copy(&m.agent, &format!("`{at}.agent`"))?,
-                task_set,
-                tune: planned_tune,
-            });
+            let plan = plan_method(x, mi, m, &tasks)?;
+            methods.push(plan.planned);
+            entries.push(plan.entry);
+            tunes.extend(plan.tunes);
+            tuning_seeds.extend(plan.seeds);
         }
         // Final runs are the measurement: none may reuse a seed the tuning saw.
-        for (seed, what) in &used_seeds {
+        let final_seeds: Vec<u64> = (0..x.seeds as u64).collect();
+        for (seed, what) in &tuning_seeds {
             if final_seeds.contains(seed) {
                 return Err(InputError(format!(
                     "invalid config: final seed {seed} is also {what}; change `experiment.tune_seed`"
                 )));
             }
         }
-
         check_names("sweep", file.sweeps.iter().map(|s| s.name.as_str()))?;
         let mut sweeps = Vec::new();
         let mut sweep_entries = Vec::new();
         for (si, s) in file.sweeps.iter().enumerate() {
-            let at = format!("sweep[{si}]");
-            let ti = task_index(&s.task, &format!("{at}.task"))?;
-            let (space, _) = s
-                .space
-                .resolve()
-                .map_err(|e| e.under(&format!("{at}.space")))?;
-            if space.params.len() != 1 {
-                return Err(InputError(format!(
-                    "invalid config: `{at}.space`: a sweep varies one parameter, this space has {}",
-                    space.params.len()
-                )));
-            }
-            let file = TuneFile {
-                tune: TuneSection {
-                    name: s.name.clone(),
-                    seed: x.tune_seed,
-                    optimizer: Box::new(GridConfig { points: s.points }),
-                    fitness: Box::new(MeanSuccess {}),
-                    stop: tasks[ti].stop,
-                    max_epochs: s.max_epochs.unwrap_or(x.max_epochs),
-                    space: copy(&s.space, "a sweep's space")?,
-                    encoding: None,
-                    seeds_per_evaluation: 1,
-                    threads: None,
-                },
-                objective: Box::new(TrainObjectiveConfig {
-                    task: copy(&tasks[ti].env, "a task")?,
-                    agent: copy(&s.agent, &format!("`{at}.agent`"))?,
-                    n_test_episodes: x.n_test_episodes,
-                }),
-            };
-            file.build()
-                .map_err(|e| InputError(format!("{e} (in `{at}`)")))?;
-            sweep_entries.push(SweepEntry {
-                name: s.name.clone(),
-                task: tasks[ti].name.clone(),
-                key: space.params[0].key.clone(),
-            });
-            sweeps.push(TuneUnit {
-                method: None,
-                task: ti,
-                sweep: Some(si),
-                file,
-            });
+            let (unit, entry) = plan_sweep(x, si, s, &tasks)?;
+            sweeps.push(unit);
+            sweep_entries.push(entry);
         }
-
         let finals = (0..methods.len())
             .flat_map(|method| {
                 let seeds = final_seeds.clone();
@@ -376,24 +217,19 @@ impl StudyPlan {
                 })
             })
             .collect();
-        let config = serde_json::to_value(file)
-            .map_err(|e| InputError(format!("the config cannot be recorded: {e}")))?;
         let manifest = StudyManifest {
             schema: STUDY_SCHEMA,
             gadrl_version: gadrl_core::VERSION.into(),
             name: x.name.clone(),
-            config,
+            config: serde_json::to_value(file)
+                .map_err(|e| InputError(format!("the config cannot be recorded: {e}")))?,
             max_epochs: x.max_epochs,
             final_seeds,
             tasks: tasks
                 .iter()
                 .map(|t| TaskEntry {
                     name: t.name.clone(),
-                    task_type: serde_json::to_value(&t.env)
-                        .ok()
-                        .and_then(|v| value_at(&v, "type"))
-                        .and_then(|v| v.as_str().map(String::from))
-                        .unwrap_or_default(),
+                    task_type: type_of(&t.env),
                     stop: t.stop,
                 })
                 .collect(),
@@ -407,16 +243,250 @@ impl StudyPlan {
             tunes,
             sweeps,
             finals,
-            trainer,
+            trainer: TrainerConfig {
+                n_test_episodes: x.n_test_episodes,
+                max_epochs: x.max_epochs,
+                stop: x.stop,
+                run_to_cap: true,
+            },
         })
     }
+}
+
+/// The `[experiment]` table's own fields, and that there is something to compare.
+fn check_experiment(file: &ExperimentFile) -> Result<(), InputError> {
+    let x = &file.experiment;
+    check_name(&x.name).map_err(|e| e.under("experiment"))?;
+    ConfigError::count("experiment.seeds", x.seeds as u64, 10_000)?;
+    ConfigError::count("experiment.max_epochs", u64::from(x.max_epochs), 100_000)?;
+    ConfigError::count(
+        "experiment.n_test_episodes",
+        x.n_test_episodes as u64,
+        100_000,
+    )?;
+    x.stop.validate().map_err(|e| e.under("experiment.stop"))?;
+    if file.tasks.is_empty() || file.methods.is_empty() {
+        return Err(InputError(
+            "invalid config: an experiment needs at least one [[task]] and one [[method]]".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// Every `[[task]]`, checked, with its name and stop rule resolved.
+fn plan_tasks(file: &ExperimentFile) -> Result<Vec<PlannedTask>, InputError> {
+    let mut tasks = Vec::new();
+    for (i, t) in file.tasks.iter().enumerate() {
+        let at = format!("task[{i}]");
+        t.env
+            .validate()
+            .map_err(|e| e.under(&format!("{at}.env")))?;
+        let stop = t.stop.unwrap_or(file.experiment.stop);
+        stop.validate()
+            .map_err(|e| e.under(&format!("{at}.stop")))?;
+        tasks.push(PlannedTask {
+            name: t.name.clone().unwrap_or_else(|| type_of(&t.env)),
+            env: copy(&t.env, &format!("`{at}.env`"))?,
+            stop,
+        });
+    }
+    check_names("task", tasks.iter().map(|t| t.name.as_str()))?;
+    Ok(tasks)
+}
+
+/// One `[[method]]`: its agent checked on every task (as the method changes the task), and
+/// its tunes.
+fn plan_method(
+    x: &ExperimentSection,
+    mi: usize,
+    m: &MethodSection,
+    tasks: &[PlannedTask],
+) -> Result<MethodPlan, InputError> {
+    let at = format!("method[{mi}]");
+    m.agent
+        .validate()
+        .map_err(|e| e.under(&format!("{at}.agent")))?;
+    let mut task_set = m.task_set.clone();
+    if let Some(reward) = &m.reward {
+        task_set.insert("reward", reward.clone());
+    }
+    for (ti, t) in tasks.iter().enumerate() {
+        let task = task_with(t.env.as_ref(), &task_set)
+            .map_err(|e| e.under(&format!("{at} on task[{ti}] ({})", t.name)))?;
+        check_agent_for_task(task.as_ref(), m.agent.as_ref())
+            .map_err(|e| e.under(&format!("{at} on task[{ti}] ({})", t.name)))?;
+    }
+    let agent_json = serde_json::to_value(&m.agent)
+        .map_err(|e| InputError(format!("`{at}.agent` cannot be recorded: {e}")))?;
+    let tune = match &m.tune {
+        Some(tune) => Some(plan_tune(x, mi, m, tune, &task_set, tasks)?),
+        None => None,
+    };
+    // The agent's own values of the searched keys: the "defaults" column of the report.
+    let mut defaults = Hyperparams::new();
+    for key in tune.iter().flat_map(|t| &t.entry.keys) {
+        if let Some(v) = value_at(&agent_json, key) {
+            defaults.insert(key.clone(), v);
+        }
+    }
+    let (settings, entry, units, seeds) = match tune {
+        Some(t) => (Some(t.settings), Some(t.entry), t.units, t.seeds),
+        None => (None, None, Vec::new(), Vec::new()),
+    };
+    Ok(MethodPlan {
+        entry: MethodEntry {
+            name: m.name.clone(),
+            agent_type: type_of(&m.agent),
+            workers: m.agent.workers(),
+            defaults,
+            tune: entry,
+        },
+        planned: PlannedMethod {
+            name: m.name.clone(),
+            agent: copy(&m.agent, &format!("`{at}.agent`"))?,
+            task_set,
+            tune: settings,
+        },
+        tunes: units,
+        seeds,
+    })
+}
+
+/// A method's `tune`: one tune file per task it tunes on (each built, so checked), and the
+/// seeds they and the re-evaluations use.
+fn plan_tune(
+    x: &ExperimentSection,
+    mi: usize,
+    m: &MethodSection,
+    tune: &MethodTune,
+    task_set: &Hyperparams,
+    tasks: &[PlannedTask],
+) -> Result<TunePlan, InputError> {
+    let at = format!("method[{mi}].tune");
+    let tune_on = match &tune.tune_on {
+        Some(name) => Some(task_index(tasks, name, &format!("{at}.tune_on"))?),
+        None => None,
+    };
+    ConfigError::count(
+        &format!("{at}.reevaluate_seeds"),
+        tune.reevaluate_seeds as u64,
+        1_000,
+    )?;
+    let targets: Vec<usize> = match tune_on {
+        Some(t) => vec![t],
+        None => (0..tasks.len()).collect(),
+    };
+    let mut keys = Vec::new();
+    let mut units = Vec::new();
+    let mut seeds = Vec::new();
+    for ti in targets {
+        let file = tune_unit(
+            x.tune_seed,
+            tune,
+            m,
+            task_set,
+            &tasks[ti],
+            x.n_test_episodes,
+        )
+        .map_err(|e| InputError(format!("{e} (in `{at}` on task {})", tasks[ti].name)))?;
+        let built = file.build()?;
+        for s in built.tuner.evaluation_seeds() {
+            seeds.push((s, format!("a tuning seed of {}", m.name)));
+        }
+        let (space, _) = file.tune.space.resolve().map_err(|e| e.under(&at))?;
+        keys = space.params.iter().map(|p| p.key.clone()).collect();
+        units.push(TuneUnit {
+            method: Some(mi),
+            task: ti,
+            sweep: None,
+            file,
+        });
+    }
+    let reevaluate_seeds: Vec<u64> = (0..tune.reevaluate_seeds as u64)
+        .map(|i| derive_seed(x.tune_seed, "reevaluation", i) >> 1)
+        .collect();
+    if tune.reevaluate_top > 0 {
+        for &s in &reevaluate_seeds {
+            seeds.push((s, format!("a re-evaluation seed of {}", m.name)));
+        }
+    }
+    Ok(TunePlan {
+        entry: TuneEntry {
+            optimizer: type_of(&tune.optimizer),
+            tune_on: tune_on.map(|t| tasks[t].name.clone()),
+            max_epochs: tune.max_epochs,
+            reevaluate_top: tune.reevaluate_top,
+            keys,
+        },
+        settings: PlannedTuneSettings {
+            tune_on,
+            reevaluate_top: tune.reevaluate_top,
+            reevaluate_seeds,
+        },
+        units,
+        seeds,
+    })
+}
+
+/// One `[[sweep]]`: a grid over one parameter, every value to the cap (mean success).
+fn plan_sweep(
+    x: &ExperimentSection,
+    si: usize,
+    s: &SweepSection,
+    tasks: &[PlannedTask],
+) -> Result<(TuneUnit, SweepEntry), InputError> {
+    let at = format!("sweep[{si}]");
+    let ti = task_index(tasks, &s.task, &format!("{at}.task"))?;
+    let (space, _) = s
+        .space
+        .resolve()
+        .map_err(|e| e.under(&format!("{at}.space")))?;
+    if space.params.len() != 1 {
+        return Err(InputError(format!(
+            "invalid config: `{at}.space`: a sweep varies one parameter, this space has {}",
+            space.params.len()
+        )));
+    }
+    let file = TuneFile {
+        tune: TuneSection {
+            name: s.name.clone(),
+            seed: x.tune_seed,
+            optimizer: Box::new(GridConfig { points: s.points }),
+            fitness: Box::new(MeanSuccess {}),
+            stop: tasks[ti].stop,
+            max_epochs: s.max_epochs.unwrap_or(x.max_epochs),
+            space: copy(&s.space, "a sweep's space")?,
+            encoding: None,
+            seeds_per_evaluation: 1,
+            threads: None,
+        },
+        objective: Box::new(TrainObjectiveConfig {
+            task: copy(&tasks[ti].env, "a task")?,
+            agent: copy(&s.agent, &format!("`{at}.agent`"))?,
+            n_test_episodes: x.n_test_episodes,
+        }),
+    };
+    file.build()
+        .map_err(|e| InputError(format!("{e} (in `{at}`)")))?;
+    let entry = SweepEntry {
+        name: s.name.clone(),
+        task: tasks[ti].name.clone(),
+        key: space.params[0].key.clone(),
+    };
+    let unit = TuneUnit {
+        method: None,
+        task: ti,
+        sweep: Some(si),
+        file,
+    };
+    Ok((unit, entry))
 }
 
 /// The tune file of `method` on `task`.
 fn tune_unit(
     tune_seed: u64,
     tune: &MethodTune,
-    method: &super::config::MethodSection,
+    method: &MethodSection,
     task_set: &Hyperparams,
     task: &PlannedTask,
     n_test_episodes: usize,

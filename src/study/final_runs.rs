@@ -1,0 +1,198 @@
+//! A study's final runs: every (method, task, seed) not yet finished, in parallel, each into
+//! its own directory; a failed one gets `failed.json`, a cancelled one starts again on resume.
+
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use gadrl_core::{
+    DirLock, Hyperparams, ProgressCsv, RunRecord, TrainError, Trainer, TrainerConfig,
+};
+
+use super::layout::{
+    final_dir, read_json, tune_dir, write_json, Chosen, UnitFailure, STUDY_SCHEMA,
+};
+use super::plan::FinalUnit;
+use super::plan::StudyPlan;
+use super::run::{executor, io_err, Runner, StudyError, StudyOutcome};
+use crate::run_dir::{train_run, RunError, RunSpec};
+
+pub(super) fn final_path(plan: &StudyPlan, out: &Path, f: &FinalUnit) -> PathBuf {
+    final_dir(
+        out,
+        &plan.methods[f.method].name,
+        &plan.tasks[f.task].name,
+        f.seed,
+    )
+}
+
+pub(super) fn final_finished(dir: &Path) -> bool {
+    dir.join(RunRecord::FILE).exists() || dir.join(UnitFailure::FILE).exists()
+}
+
+/// How a final run ended.
+enum FinalEnd {
+    /// Finished: its run.json.
+    Done(Box<RunRecord>),
+    /// Failed, with the reason.
+    Failed(String),
+    /// Stopped by the cancellation flag between epochs; redone on resume.
+    Cancelled,
+}
+
+impl Runner<'_> {
+    /// The hyperparameters a final run of `f` uses, or why it cannot run.
+    fn final_hyperparams(&self, f: &FinalUnit) -> Result<Hyperparams, String> {
+        let Runner { plan, out, .. } = *self;
+        let method = &plan.methods[f.method];
+        let Some(tune) = &method.tune else {
+            return Ok(Hyperparams::new());
+        };
+        let task = tune.tune_on.unwrap_or(f.task);
+        let dir = tune_dir(out, &method.name, &plan.tasks[task].name);
+        if let Some(failure) =
+            read_json::<UnitFailure>(&dir.join(UnitFailure::FILE)).map_err(|e| e.to_string())?
+        {
+            return Err(format!("its tune failed: {}", failure.reason));
+        }
+        match read_json::<Chosen>(&dir.join(Chosen::FILE)).map_err(|e| e.to_string())? {
+            Some(chosen) => Ok(chosen.hyperparams),
+            None => Err(format!("{} holds no chosen hyperparameters", dir.display())),
+        }
+    }
+
+    /// One final run into its directory.
+    fn final_run(&self, f: &FinalUnit, hp: &Hyperparams) -> FinalEnd {
+        match self.try_final_run(f, hp) {
+            Ok(record) => FinalEnd::Done(Box::new(record)),
+            Err(RunError::Train(TrainError::Cancelled)) => FinalEnd::Cancelled,
+            Err(e) => FinalEnd::Failed(e.to_string()),
+        }
+    }
+
+    fn try_final_run(&self, f: &FinalUnit, hp: &Hyperparams) -> Result<RunRecord, RunError> {
+        let Runner {
+            plan,
+            out,
+            observer,
+            cancel,
+            ..
+        } = *self;
+        let setup = RunError::Setup;
+        let method = &plan.methods[f.method];
+        let task = &plan.tasks[f.task];
+        let dir = final_path(plan, out, f);
+        std::fs::create_dir_all(&dir)
+            .map_err(|e| setup(format!("creating {}: {e}", dir.display())))?;
+        let _lock = DirLock::acquire(&dir).map_err(|e| setup(e.to_string()))?;
+        // A run a kill cut short starts again.
+        let _ = std::fs::remove_file(dir.join(ProgressCsv::FILE));
+        let env = super::plan::task_with(task.env.as_ref(), &method.task_set)
+            .map_err(|e| setup(e.to_string()))?;
+        let agent = hp
+            .apply(&method.agent)
+            .map_err(|e| setup(format!("the chosen hyperparameters: {e}")))?;
+        let trainer = Trainer::new(TrainerConfig {
+            stop: task.stop,
+            ..plan.trainer.clone()
+        })
+        .cancelled_by(cancel.clone());
+        let spec = RunSpec {
+            task: env.as_ref(),
+            agent: agent.as_ref(),
+            trainer: &trainer,
+            seed: f.seed,
+            hyperparams: hp,
+            task_set: &method.task_set,
+            save_agent: false,
+        };
+        let label = format!("{} on {} seed {}", method.name, task.name, f.seed);
+        let max = plan.trainer.max_epochs;
+        let (record, _) = train_run(&dir, &spec, &mut |r| {
+            observer.on_status(&format!(
+                "{label}: epoch {}/{max}, success {:.2}",
+                r.epoch, r.test_success_rate
+            ));
+        })?;
+        Ok(record)
+    }
+
+    /// Every final run not yet finished, in parallel; a failed one gets `failed.json`.
+    pub(super) fn run_finals(&self) -> Result<StudyOutcome, StudyError> {
+        let Runner {
+            plan,
+            out,
+            options,
+            cancel,
+            observer,
+            ..
+        } = *self;
+        let pending: Vec<FinalUnit> = plan
+            .finals
+            .iter()
+            .copied()
+            .filter(|f| !final_finished(&final_path(plan, out, f)))
+            .collect();
+        let io_failure = Mutex::new(None);
+        executor(options).run(
+            &pending,
+            |f| {
+                if cancel.is_cancelled() {
+                    return None;
+                }
+                Some(match self.final_hyperparams(f) {
+                    Ok(hp) => self.final_run(f, &hp),
+                    Err(reason) => FinalEnd::Failed(reason),
+                })
+            },
+            |k, result| {
+                let f = &pending[k];
+                let dir = final_path(plan, out, f);
+                let label = format!(
+                    "{} on {} seed {}",
+                    plan.methods[f.method].name, plan.tasks[f.task].name, f.seed
+                );
+                let line = match result {
+                    Ok(None) | Ok(Some(FinalEnd::Cancelled)) => return,
+                    Ok(Some(FinalEnd::Done(run))) => match run.outcome.epochs_to_target {
+                        Some(e) => format!("{label}: target at epoch {e}"),
+                        None => format!(
+                            "{label}: target not reached in {} epochs",
+                            run.outcome.epochs_run
+                        ),
+                    },
+                    Ok(Some(FinalEnd::Failed(reason))) | Err(reason) => {
+                        let failure = UnitFailure {
+                            schema: STUDY_SCHEMA,
+                            reason: reason.clone(),
+                        };
+                        let written = std::fs::create_dir_all(&dir)
+                            .and_then(|()| write_json(&dir.join(UnitFailure::FILE), &failure));
+                        if let Err(e) = written {
+                            if let Ok(mut slot) = io_failure.lock() {
+                                slot.get_or_insert(e);
+                            }
+                        }
+                        format!("{label}: failed ({reason})")
+                    }
+                };
+                observer.on_advance(1, Some(&line));
+            },
+        );
+        if let Some(e) = io_failure.into_inner().ok().flatten() {
+            return Err(io_err("writing failed.json")(e));
+        }
+        if cancel.is_cancelled() {
+            return Err(StudyError::Cancelled);
+        }
+        let mut outcome = StudyOutcome::default();
+        for f in &plan.finals {
+            let dir = final_path(plan, out, f);
+            if dir.join(RunRecord::FILE).exists() {
+                outcome.finals_ok += 1;
+            } else if dir.join(UnitFailure::FILE).exists() {
+                outcome.finals_failed += 1;
+            }
+        }
+        Ok(outcome)
+    }
+}
