@@ -748,6 +748,8 @@ fn figures_are_linked_and_well_formed() {
     let stems = [
         "success-reach",
         "success-door",
+        "return-reach",
+        "return-door",
         "tune-progress-reach",
         "sweep-polyak",
     ];
@@ -775,7 +777,7 @@ fn figures_are_linked_and_well_formed() {
         let found = series(&svg);
         let want = match stem {
             // One median series per method (every method finished a run on each task).
-            "success-reach" | "success-door" => methods().len(),
+            "success-reach" | "success-door" | "return-reach" | "return-door" => methods().len(),
             // GA and random search, best so far each.
             "tune-progress-reach" => 2,
             _ => 3,
@@ -783,7 +785,8 @@ fn figures_are_linked_and_well_formed() {
         assert_eq!(found.len(), want, "{stem}: {found:?}");
         let colours: BTreeSet<&String> = found.iter().map(|(c, _)| c).collect();
         assert_eq!(colours.len(), want, "{stem}: series share a colour");
-        if stem.starts_with("success-") || stem.starts_with("sweep-") {
+        if stem.starts_with("success-") || stem.starts_with("sweep-") || stem.starts_with("return-")
+        {
             assert!(
                 found.iter().all(|(_, n)| *n == MAX_EPOCHS as usize),
                 "{stem}: {found:?}"

@@ -198,6 +198,11 @@ pub fn markdown(
         figs.iter().filter(|f| f.stem.starts_with(prefix)).collect()
     };
     figures(&mut out, "Test success per epoch", &pick("success-"));
+    figures(
+        &mut out,
+        "Test return per training episode",
+        &pick("return-"),
+    );
     figures(&mut out, "Tuning progress", &pick("tune-progress-"));
     figures(&mut out, "Sweeps", &pick("sweep-"));
     let _ = writeln!(out, "## Hyperparameters\n");

@@ -1,6 +1,6 @@
 //! The report's figures, as [`LineChart`]s built from a loaded [`Study`]:
 //! `success-<task>` (test success per epoch of the final runs, one median series per method
-//! with its interquartile band), `tune-progress-<task>` (best-so-far and mean fitness per
+//! with its interquartile band), `return-<task>` (test return against training episodes), `tune-progress-<task>` (best-so-far and mean fitness per
 //! optimizer batch of every tune on the task, so the GA and random search share a figure)
 //! and `sweep-<name>` (one success curve per swept value).
 
@@ -113,6 +113,105 @@ pub fn success_figures(study: &Study) -> Vec<FigureSpec> {
                 reference: Some(target(&task.stop)),
             },
             stem,
+        });
+    }
+    out
+}
+
+/// The test return figure of every task against training episodes: the axis on which methods
+/// with different epochs (PPO's and A2C's rollouts, 4-worker DDPG+HER) compare directly.
+pub fn return_figures(study: &Study) -> Vec<FigureSpec> {
+    let mut out = Vec::new();
+    for task in &study.manifest.tasks {
+        let mut lines = Vec::new();
+        let mut max_episodes = 0u64;
+        for (k, m) in study.manifest.methods.iter().enumerate() {
+            // Per seed: (episodes, test mean return) by epoch.
+            let seeds: Vec<BTreeMap<u32, (u64, f64)>> = study
+                .runs_of(&m.name, &task.name)
+                .filter_map(|r| match &r.state {
+                    RunState::Finished { rows, .. } => Some(
+                        rows.iter()
+                            .map(|r| (r.epoch, (r.episodes, r.test_mean_return)))
+                            .collect(),
+                    ),
+                    _ => None,
+                })
+                .collect();
+            if seeds.is_empty() {
+                continue;
+            }
+            // Returns are only comparable within a reward kind: label each series with its.
+            let reward = study
+                .runs_of(&m.name, &task.name)
+                .find_map(|r| match &r.state {
+                    RunState::Finished { record, .. } => record
+                        .config
+                        .task
+                        .get("reward")
+                        .and_then(|v| v.as_str())
+                        .map(String::from),
+                    _ => None,
+                })
+                .unwrap_or_else(|| "?".into());
+            let last = seeds
+                .iter()
+                .filter_map(|s| s.keys().next_back().copied())
+                .max()
+                .unwrap_or(0);
+            let mut points = Vec::new();
+            let mut band = Vec::new();
+            for e in 1..=last {
+                let at: Vec<(u64, f64)> = seeds.iter().filter_map(|s| s.get(&e).copied()).collect();
+                let episodes = sorted(&at.iter().map(|(n, _)| *n as f64).collect::<Vec<_>>());
+                let returns = sorted(&at.iter().map(|(_, r)| *r).collect::<Vec<_>>());
+                if let (Some(x), Some(q1), Some(med), Some(q3)) = (
+                    quantile(&episodes, 0.5),
+                    quantile(&returns, 0.25),
+                    quantile(&returns, 0.5),
+                    quantile(&returns, 0.75),
+                ) {
+                    max_episodes = max_episodes.max(x as u64);
+                    points.push((x, med));
+                    band.push((x, q1, q3));
+                }
+            }
+            lines.push(Line {
+                label: format!("{}, {reward} (n = {})", m.name, seeds.len()),
+                colour: PALETTE[k % PALETTE.len()],
+                points,
+                width: SERIES_WIDTH,
+                marker: 0,
+                band,
+            });
+        }
+        if lines.is_empty() {
+            continue;
+        }
+        let y_range = padded_range(
+            lines
+                .iter()
+                .flat_map(|l| l.band.iter().flat_map(|&(_, lo, hi)| [lo, hi])),
+        );
+        out.push(FigureSpec {
+            stem: format!("return-{}", file_stem(&task.name)),
+            caption: format!(
+                "{}: mean test return against training episodes (all workers), median over \
+                 seeds with the 25–75 % band — the axis on which methods with different epochs \
+                 compare; a sparse return counts the steps away from the goal, a dense one sums \
+                 the distances, so compare returns within one reward kind only",
+                task.name
+            ),
+            chart: LineChart {
+                title: format!("{} — test return vs training episodes", task.name),
+                x_desc: "training episodes".into(),
+                y_desc: "mean test return".into(),
+                x_range: (0.0, (max_episodes.max(1) as f64) * 1.02),
+                y_range,
+                integer_x: false,
+                lines,
+                reference: None,
+            },
         });
     }
     out

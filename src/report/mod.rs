@@ -129,6 +129,7 @@ pub fn write_report(study_dir: &Path) -> Result<ReportSummary, ReportError> {
         table_paths.push(path);
     }
     let mut specs = figures::success_figures(&study);
+    specs.extend(figures::return_figures(&study));
     specs.extend(figures::tune_figures(&study));
     specs.extend(figures::sweep_figures(&study));
     let mut figure_paths = Vec::new();
