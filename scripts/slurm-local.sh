@@ -65,11 +65,17 @@ CONF
     pkill -x slurmd || true
     pkill -x slurmctld || true
     pkill -x munged || true
+    running() {
+      for d in slurmd slurmctld slurmscriptd munged; do
+        pgrep -x "$d" >/dev/null && echo "$d"
+      done
+      return 0
+    }
     for _ in $(seq 1 20); do
-      pgrep -x 'slurmd|slurmctld|slurmscriptd|munged' >/dev/null || exit 0
+      [ -z "$(running)" ] && exit 0
       sleep 0.25
     done
-    echo "slurm daemons still running after 5 s: $(pgrep -a -x 'slurmd|slurmctld|slurmscriptd|munged' | tr '\n' ' ')" >&2
+    echo "still running after 5 s: $(running | tr '\n' ' ')" >&2
     exit 1
     ;;
   *)
