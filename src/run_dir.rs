@@ -9,7 +9,6 @@ use gadrl_core::{
     AgentConfig, EnvConfig, EpochRecord, Host, Hyperparams, ProgressCsv, RunConfig, RunOutcome,
     RunRecord, TrainError, Trainer, TrainerRecord, RUN_SCHEMA,
 };
-use serde_json::{Map, Value};
 
 /// What one run trains.
 pub struct RunSpec<'a> {
@@ -53,10 +52,6 @@ pub enum RunError {
 
 /// The saved agent's file name.
 pub const AGENT_FILE: &str = "agent.json";
-
-fn map_of(hp: &Hyperparams) -> Map<String, Value> {
-    hp.iter().map(|(k, v)| (k.to_string(), v.clone())).collect()
-}
 
 /// Trains `spec` into `dir` (which must exist and be locked by the caller). `on_epoch` sees
 /// each record after its line is written. A failure to save the agent is reported in the
@@ -115,8 +110,8 @@ pub fn train_run(
                 workers: spec.agent.workers(),
             },
         },
-        hyperparams: map_of(spec.hyperparams),
-        task_set: map_of(spec.task_set),
+        hyperparams: spec.hyperparams.clone(),
+        task_set: spec.task_set.clone(),
         host: Host::current(),
         outcome: RunOutcome::of(&outcome, start.elapsed().as_secs_f64()),
         agent_file: matches!(saved, Some(Ok(()))).then(|| AGENT_FILE.into()),

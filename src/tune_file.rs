@@ -167,7 +167,7 @@ pub fn check_name(name: &str) -> Result<(), ConfigError> {
 }
 
 /// A copy of a plugin trait object through its serialised form.
-fn clone_plugin<T>(value: &T) -> Result<T, InputError>
+pub(crate) fn clone_plugin<T>(value: &T) -> Result<T, InputError>
 where
     T: Serialize + serde::de::DeserializeOwned,
 {

@@ -282,8 +282,8 @@ fn write_study() -> Fixture {
                             workers,
                         },
                     },
-                    hyperparams: serde_json::Map::new(),
-                    task_set: serde_json::Map::new(),
+                    hyperparams: Hyperparams::new(),
+                    task_set: Hyperparams::new(),
                     host: Host::current(),
                     outcome: RunOutcome {
                         epochs_to_target: recorded,

@@ -3,7 +3,9 @@
 use std::io;
 use std::path::{Path, PathBuf};
 
-use gadrl_core::{read_progress, BestRecord, Evaluation, ProgressCsv, ProgressRow, RunRecord};
+use gadrl_core::{
+    read_jsonl, read_progress, BestRecord, Evaluation, ProgressCsv, ProgressRow, RunRecord,
+};
 
 use super::ReportError;
 use crate::study::layout::{
@@ -102,25 +104,13 @@ fn json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<Option<T>, Report
 /// Reads `evaluations.jsonl` (a last line a kill cut short is ignored), sorted by index;
 /// empty if the file does not exist.
 pub fn read_evaluations(path: &Path) -> Result<Vec<Evaluation>, ReportError> {
-    let text = match std::fs::read_to_string(path) {
-        Ok(t) => t,
-        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(Vec::new()),
-        Err(e) => return Err(io_error(path)(e)),
-    };
-    let mut out = Vec::new();
-    for (i, line) in text.split_inclusive('\n').enumerate() {
-        if !line.ends_with('\n') {
-            break;
-        }
-        if line.trim().is_empty() {
-            continue;
-        }
-        let e: Evaluation = serde_json::from_str(line).map_err(|e| ReportError::Parse {
+    let mut out: Vec<Evaluation> = read_jsonl(path).map_err(|e| match e.kind() {
+        io::ErrorKind::InvalidData => ReportError::Parse {
             path: path.to_path_buf(),
-            message: format!("line {}: {e}", i + 1),
-        })?;
-        out.push(e);
-    }
+            message: e.to_string(),
+        },
+        _ => io_error(path)(e),
+    })?;
     out.sort_by_key(|e| e.index);
     Ok(out)
 }

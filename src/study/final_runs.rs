@@ -4,9 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-use gadrl_core::{
-    DirLock, Hyperparams, ProgressCsv, RunRecord, TrainError, Trainer, TrainerConfig,
-};
+use gadrl_core::{DirLock, Hyperparams, RunRecord, TrainError, Trainer, TrainerConfig};
 
 use super::layout::{
     final_dir, read_json, tune_dir, write_json, Chosen, UnitFailure, STUDY_SCHEMA,
@@ -84,8 +82,7 @@ impl Runner<'_> {
         std::fs::create_dir_all(&dir)
             .map_err(|e| setup(format!("creating {}: {e}", dir.display())))?;
         let _lock = DirLock::acquire(&dir).map_err(|e| setup(e.to_string()))?;
-        // A run a kill cut short starts again.
-        let _ = std::fs::remove_file(dir.join(ProgressCsv::FILE));
+        // A run a kill cut short starts again: train_run truncates its progress.csv.
         let env = super::plan::task_with(task.env.as_ref(), &method.task_set)
             .map_err(|e| setup(e.to_string()))?;
         let agent = hp

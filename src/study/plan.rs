@@ -7,13 +7,12 @@ use gadrl_core::{
     MeanSuccess, StopRule, TrainObjectiveConfig, TrainerConfig,
 };
 use gadrl_ga::GridConfig;
-use serde::de::DeserializeOwned;
 use serde::Serialize;
 
 use super::config::{ExperimentFile, ExperimentSection, MethodSection, MethodTune, SweepSection};
 use super::layout::{MethodEntry, StudyManifest, SweepEntry, TaskEntry, TuneEntry, STUDY_SCHEMA};
 use crate::input::InputError;
-use crate::tune_file::{check_name, TuneFile, TuneSection};
+use crate::tune_file::{check_name, clone_plugin, TuneFile, TuneSection};
 
 /// A checked task.
 pub struct PlannedTask {
@@ -57,6 +56,8 @@ pub struct TuneUnit {
     pub sweep: Option<usize>,
     /// The tune, as `gadrl tune` would read it.
     pub file: TuneFile,
+    /// At most this many candidates it asks (for progress), if its optimizer knows.
+    pub max_candidates: Option<u64>,
 }
 
 /// One final run.
@@ -86,13 +87,6 @@ pub struct StudyPlan {
     pub finals: Vec<FinalUnit>,
     /// The final runs' trainer settings (per task: its stop rule).
     pub trainer: TrainerConfig,
-}
-
-/// A copy of a plugin trait object through its serialised form.
-fn copy<T: Serialize + DeserializeOwned>(value: &T, what: &str) -> Result<T, InputError> {
-    serde_json::to_value(value)
-        .and_then(serde_json::from_value)
-        .map_err(|e| InputError(format!("{what} cannot be copied: {e}")))
 }
 
 /// Names used as directories must be plain, unique and not collide with the study's own.
@@ -286,7 +280,7 @@ fn plan_tasks(file: &ExperimentFile) -> Result<Vec<PlannedTask>, InputError> {
             .map_err(|e| e.under(&format!("{at}.stop")))?;
         tasks.push(PlannedTask {
             name: t.name.clone().unwrap_or_else(|| type_of(&t.env)),
-            env: copy(&t.env, &format!("`{at}.env`"))?,
+            env: clone_plugin(&t.env)?,
             stop,
         });
     }
@@ -343,7 +337,7 @@ fn plan_method(
         },
         planned: PlannedMethod {
             name: m.name.clone(),
-            agent: copy(&m.agent, &format!("`{at}.agent`"))?,
+            agent: clone_plugin(&m.agent)?,
             task_set,
             tune: settings,
         },
@@ -399,6 +393,7 @@ fn plan_tune(
             method: Some(mi),
             task: ti,
             sweep: None,
+            max_candidates: built.tuner.max_candidates(),
             file,
         });
     }
@@ -455,18 +450,19 @@ fn plan_sweep(
             fitness: Box::new(MeanSuccess {}),
             stop: tasks[ti].stop,
             max_epochs: s.max_epochs.unwrap_or(x.max_epochs),
-            space: copy(&s.space, "a sweep's space")?,
+            space: clone_plugin(&s.space)?,
             encoding: None,
             seeds_per_evaluation: 1,
             threads: None,
         },
         objective: Box::new(TrainObjectiveConfig {
-            task: copy(&tasks[ti].env, "a task")?,
-            agent: copy(&s.agent, &format!("`{at}.agent`"))?,
+            task: clone_plugin(&tasks[ti].env)?,
+            agent: clone_plugin(&s.agent)?,
             n_test_episodes: x.n_test_episodes,
         }),
     };
-    file.build()
+    let built = file
+        .build()
         .map_err(|e| InputError(format!("{e} (in `{at}`)")))?;
     let entry = SweepEntry {
         name: s.name.clone(),
@@ -477,6 +473,7 @@ fn plan_sweep(
         method: None,
         task: ti,
         sweep: Some(si),
+        max_candidates: built.tuner.max_candidates(),
         file,
     };
     Ok((unit, entry))
@@ -492,25 +489,25 @@ fn tune_unit(
     n_test_episodes: usize,
 ) -> Result<TuneFile, InputError> {
     let fitness: Box<dyn Fitness> = match &tune.fitness {
-        Some(f) => copy(f, "the fitness")?,
+        Some(f) => clone_plugin(f)?,
         None => Box::new(InverseEpochs {}),
     };
     Ok(TuneFile {
         tune: TuneSection {
             name: "tune".into(),
             seed: tune_seed,
-            optimizer: copy(&tune.optimizer, "the optimizer")?,
+            optimizer: clone_plugin(&tune.optimizer)?,
             fitness,
             stop: task.stop,
             max_epochs: tune.max_epochs,
-            space: copy(&tune.space, "the space")?,
+            space: clone_plugin(&tune.space)?,
             encoding: tune.encoding,
             seeds_per_evaluation: tune.seeds_per_evaluation,
             threads: None,
         },
         objective: Box::new(TrainObjectiveConfig {
             task: task_with(task.env.as_ref(), task_set).map_err(InputError::from)?,
-            agent: copy(&method.agent, "the agent")?,
+            agent: clone_plugin(&method.agent)?,
             n_test_episodes,
         }),
     })

@@ -178,15 +178,7 @@ fn work_total(plan: &StudyPlan) -> u64 {
         .tunes
         .iter()
         .chain(&plan.sweeps)
-        .map(|u| {
-            let candidates = u
-                .file
-                .build()
-                .ok()
-                .and_then(|b| b.tuner.max_candidates())
-                .unwrap_or(0);
-            candidates + reevaluation_items(plan, u)
-        })
+        .map(|u| u.max_candidates.unwrap_or(0) + reevaluation_items(plan, u))
         .sum();
     tunes + plan.finals.len() as u64
 }

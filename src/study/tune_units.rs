@@ -6,8 +6,8 @@ use std::io::{self, Write};
 use std::path::Path;
 
 use gadrl_core::{
-    Evaluation, Hyperparams, ObjectiveContext, Outcome, TrainOutcome, TuneError, TuneObserver,
-    TuneRecorder, TuneSummary,
+    read_jsonl, Evaluation, Hyperparams, ObjectiveContext, Outcome, TrainOutcome, TuneError,
+    TuneObserver, TuneRecorder, TuneSummary,
 };
 use serde::{Deserialize, Serialize};
 
@@ -42,16 +42,7 @@ impl TuneObserver for TuneForward<'_> {
 }
 
 pub(super) fn read_reevaluations(dir: &Path) -> io::Result<Vec<ReevaluationRun>> {
-    let text = match std::fs::read_to_string(dir.join(REEVALUATIONS)) {
-        Ok(t) => t,
-        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(Vec::new()),
-        Err(e) => return Err(e),
-    };
-    Ok(text
-        .split_inclusive('\n')
-        .filter(|l| l.ends_with('\n'))
-        .filter_map(|l| serde_json::from_str(l.trim_end()).ok())
-        .collect())
+    read_jsonl(&dir.join(REEVALUATIONS))
 }
 
 impl Runner<'_> {

@@ -66,7 +66,7 @@ pub use optimizer::{
 };
 pub use progress_csv::{read_progress, ProgressCsv, ProgressRow, PROGRESS_COLUMNS};
 pub use recorder::{
-    write_atomic, write_atomic_with, DirLock, MemoryRecorder, Recorder, TuneRecorder,
+    read_jsonl, write_atomic, write_atomic_with, DirLock, MemoryRecorder, Recorder, TuneRecorder,
 };
 pub use rollout::{ObsBatch, Reset, Rollout, StepBatch};
 pub use run_record::{Host, RunConfig, RunOutcome, RunRecord, TrainerRecord, RUN_SCHEMA};

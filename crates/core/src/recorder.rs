@@ -212,24 +212,7 @@ impl TuneRecorder {
     /// Reads every complete evaluation record of the tune in `dir` without opening it for
     /// writing (no lock; a line being written is skipped). No log: no records.
     pub fn read_evaluations(dir: &Path) -> io::Result<Vec<Evaluation>> {
-        let path = dir.join(Self::EVALUATIONS);
-        let text = match fs::read_to_string(&path) {
-            Ok(t) => t,
-            Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(Vec::new()),
-            Err(e) => return Err(e),
-        };
-        text.split_inclusive('\n')
-            .filter(|line| line.ends_with('\n'))
-            .enumerate()
-            .map(|(i, line)| {
-                serde_json::from_str(line.trim_end()).map_err(|e| {
-                    io::Error::new(
-                        io::ErrorKind::InvalidData,
-                        format!("{} record {}: {e}", path.display(), i + 1),
-                    )
-                })
-            })
-            .collect()
+        read_jsonl(&dir.join(Self::EVALUATIONS))
     }
 
     /// The tune directory.
@@ -262,6 +245,29 @@ impl Recorder for TuneRecorder {
     fn write_best(&mut self, best: &BestRecord) -> io::Result<()> {
         self.write_json(Self::BEST, best)
     }
+}
+
+/// Reads every complete (newline-terminated) line of a JSON-lines file as a `T`, skipping
+/// blank lines: a last line a kill cut short is ignored, a line that does not parse is an
+/// error naming the file and line. A missing file holds no records.
+pub fn read_jsonl<T: serde::de::DeserializeOwned>(path: &Path) -> io::Result<Vec<T>> {
+    let text = match fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(e),
+    };
+    text.split_inclusive('\n')
+        .enumerate()
+        .filter(|(_, line)| line.ends_with('\n') && !line.trim().is_empty())
+        .map(|(i, line)| {
+            serde_json::from_str(line.trim_end()).map_err(|e| {
+                io::Error::new(
+                    io::ErrorKind::InvalidData,
+                    format!("{} line {}: {e}", path.display(), i + 1),
+                )
+            })
+        })
+        .collect()
 }
 
 /// Reads every newline-terminated record; truncates the file after the last one, dropping a

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::{write_atomic, StopRule, TrainOutcome};
+use crate::{write_atomic, Hyperparams, StopRule, TrainOutcome};
 
 /// Version of the `run.json` layout (documented in `docs/results.md`).
 pub const RUN_SCHEMA: u32 = 2;
@@ -24,9 +24,9 @@ pub struct RunRecord {
     /// The resolved configs.
     pub config: RunConfig,
     /// Agent fields set on top of the agent type's defaults, by key path.
-    pub hyperparams: serde_json::Map<String, serde_json::Value>,
+    pub hyperparams: Hyperparams,
     /// Task fields set on top of the task type's defaults, by key path.
-    pub task_set: serde_json::Map<String, serde_json::Value>,
+    pub task_set: Hyperparams,
     /// The machine it ran on.
     pub host: Host,
     /// What the run reached.
