@@ -48,16 +48,23 @@ pub struct PlannedTuneSettings {
 
 /// One tune to run: a method on a task (or a sweep), as a tune file.
 pub struct TuneUnit {
-    /// The method's index (`None` for a sweep).
-    pub method: Option<usize>,
+    /// Whose tune it is.
+    pub of: TuneOf,
     /// The task's index.
     pub task: usize,
-    /// The sweep's index, for sweeps.
-    pub sweep: Option<usize>,
     /// The tune, as `gadrl tune` would read it.
     pub file: TuneFile,
     /// At most this many candidates it asks (for progress), if its optimizer knows.
     pub max_candidates: Option<u64>,
+}
+
+/// Whose tune a [`TuneUnit`] is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TuneOf {
+    /// A tuned method's (its index).
+    Method(usize),
+    /// A sweep's (its index).
+    Sweep(usize),
 }
 
 /// One final run.
@@ -390,9 +397,8 @@ fn plan_tune(
         let (space, _) = file.tune.space.resolve().map_err(|e| e.under(&at))?;
         keys = space.params.iter().map(|p| p.key.clone()).collect();
         units.push(TuneUnit {
-            method: Some(mi),
+            of: TuneOf::Method(mi),
             task: ti,
-            sweep: None,
             max_candidates: built.tuner.max_candidates(),
             file,
         });
@@ -470,9 +476,8 @@ fn plan_sweep(
         key: space.params[0].key.clone(),
     };
     let unit = TuneUnit {
-        method: None,
+        of: TuneOf::Sweep(si),
         task: ti,
-        sweep: Some(si),
         max_candidates: built.tuner.max_candidates(),
         file,
     };

@@ -10,7 +10,7 @@ use gadrl_core::{first_difference, CancelFlag, DirLock, Executor, TuneError, Tun
 
 use super::final_runs::{final_finished, final_path};
 use super::layout::{read_json, sweep_dir, tune_dir, write_json, StudyManifest};
-use super::plan::{StudyPlan, TuneUnit};
+use super::plan::{StudyPlan, TuneOf, TuneUnit};
 use super::tune_units::read_reevaluations;
 
 /// How to run a study.
@@ -152,24 +152,26 @@ fn open_study(plan: &StudyPlan, options: &StudyOptions) -> Result<DirLock, Study
 }
 
 pub(super) fn unit_dir(plan: &StudyPlan, unit: &TuneUnit, out: &Path) -> PathBuf {
-    match (unit.method, unit.sweep) {
-        (Some(m), _) => tune_dir(out, &plan.methods[m].name, &plan.tasks[unit.task].name),
-        (None, Some(s)) => sweep_dir(out, &plan.manifest.sweeps[s].name),
-        (None, None) => out.join("tune"),
+    match unit.of {
+        TuneOf::Method(m) => tune_dir(out, &plan.methods[m].name, &plan.tasks[unit.task].name),
+        TuneOf::Sweep(s) => sweep_dir(out, &plan.manifest.sweeps[s].name),
     }
 }
 
 pub(super) fn unit_label(plan: &StudyPlan, unit: &TuneUnit) -> String {
-    match (unit.method, unit.sweep) {
-        (Some(m), _) => format!("{} on {}", plan.methods[m].name, plan.tasks[unit.task].name),
-        (_, Some(s)) => format!("sweep {}", plan.manifest.sweeps[s].name),
-        _ => "tune".into(),
+    match unit.of {
+        TuneOf::Method(m) => format!("{} on {}", plan.methods[m].name, plan.tasks[unit.task].name),
+        TuneOf::Sweep(s) => format!("sweep {}", plan.manifest.sweeps[s].name),
     }
 }
 
 fn reevaluation_items(plan: &StudyPlan, unit: &TuneUnit) -> u64 {
-    unit.method
-        .and_then(|m| plan.methods[m].tune.as_ref())
+    let TuneOf::Method(m) = unit.of else {
+        return 0;
+    };
+    plan.methods[m]
+        .tune
+        .as_ref()
         .map_or(0, |t| (t.reevaluate_top * t.reevaluate_seeds.len()) as u64)
 }
 

@@ -12,7 +12,7 @@ use gadrl_core::{
 use serde::{Deserialize, Serialize};
 
 use super::layout::{read_json, write_json, Chosen, Reevaluation, UnitFailure, STUDY_SCHEMA};
-use super::plan::TuneUnit;
+use super::plan::{TuneOf, TuneUnit};
 use super::run::{executor, io_err, unit_dir, unit_label, Runner, StudyError, StudyObserver};
 
 /// One re-evaluation run, a line of `reevaluations.jsonl` (kept so a resume does not redo it).
@@ -97,7 +97,7 @@ impl Runner<'_> {
             Err(e) => return Err(tune_err(e)),
         };
         drop(recorder);
-        let Some(method) = unit.method else {
+        let TuneOf::Method(method) = unit.of else {
             if !finished_before {
                 observer.on_advance(
                     0,
