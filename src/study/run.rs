@@ -6,7 +6,7 @@
 use std::io;
 use std::path::{Path, PathBuf};
 
-use gadrl_core::{first_difference, CancelFlag, DirLock, Executor, TuneError, TuneRecorder};
+use gadrl_core::{first_difference, CancelFlag, DirLock, LocalPool, TuneError, TuneRecorder};
 
 use super::final_runs::{final_finished, final_path};
 use super::layout::{read_json, sweep_dir, tune_dir, write_json, StudyManifest};
@@ -205,10 +205,10 @@ fn work_done(plan: &StudyPlan, out: &Path) -> u64 {
     tunes + finals as u64
 }
 
-pub(super) fn executor(options: &StudyOptions) -> Executor {
+pub(super) fn executor(options: &StudyOptions) -> LocalPool {
     if options.jobs > 1 {
-        Executor::parallel()
+        LocalPool::parallel()
     } else {
-        Executor::sequential()
+        LocalPool::sequential()
     }
 }

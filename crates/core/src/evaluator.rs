@@ -1,19 +1,36 @@
 //! One evaluation of one candidate: the objective on every evaluation seed, scored by the
 //! fitness, as a record.
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use crate::{Candidate, EvalStatus, Evaluation, Fitness, Objective, Outcome, SeedRun};
 
-/// The parts of a tune an evaluation needs, shareable across threads.
-pub(crate) struct Evaluator<'a> {
-    pub objective: &'a dyn Objective,
-    pub fitness: &'a dyn Fitness,
+/// The parts of a tune an evaluation needs, cheap to clone and shareable across threads (an
+/// executor holds one; `gadrl evaluate` builds one from a tune directory's config).
+#[derive(Clone)]
+pub struct Evaluator {
+    /// What a candidate is trained or computed on.
+    pub objective: Arc<dyn Objective>,
+    /// How its outcome is scored.
+    pub fitness: Arc<dyn Fitness>,
+    /// Epoch cap per evaluation (for the pruning bound).
     pub max_epochs: u32,
+    /// Seeds averaged per evaluation.
     pub seeds_per_evaluation: usize,
 }
 
-impl Evaluator<'_> {
+impl std::fmt::Debug for Evaluator {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Evaluator")
+            .field("fitness", &self.fitness)
+            .field("max_epochs", &self.max_epochs)
+            .field("seeds_per_evaluation", &self.seeds_per_evaluation)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Evaluator {
     /// Evaluates one candidate on every evaluation seed.
     pub fn evaluate(&self, candidate: &Candidate, seeds: &[u64]) -> Evaluation {
         let start = Instant::now();

@@ -1,103 +1,152 @@
-//! Runs a batch of evaluations in parallel and hands each result back as it finishes.
+//! Where a tune's evaluations run: the [`Executor`] trait the driver submits to and waits on,
+//! and its configuration plugin. [`LocalExecutor`](crate::LocalExecutor) runs them in this
+//! process; `gadrl-slurm` submits them as Slurm job arrays.
 
-use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::sync::mpsc;
+use std::path::PathBuf;
 
-/// An in-process executor. Jobs run as tasks of rayon's global pool — the pool the network
-/// code's matmuls run on too — so N parallel evaluations never become 2N busy threads. Size
-/// that pool once at start-up (`rayon::ThreadPoolBuilder::build_global`).
-#[derive(Debug, Clone, Copy)]
-pub struct Executor {
-    parallel: bool,
+use serde::{Deserialize, Serialize};
+
+use crate::{CancelFlag, Candidate, ConfigError, Evaluation, Evaluator};
+
+/// One evaluation to run: a planned candidate and the seeds it trains on.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Job {
+    /// The candidate (its `must_beat` sets the epoch bound).
+    pub candidate: Candidate,
+    /// The tune's evaluation seeds.
+    pub seeds: Vec<u64>,
 }
 
-impl Executor {
-    /// Jobs one after the other on the calling thread (deterministic timing, no threads).
-    pub fn sequential() -> Self {
-        Self { parallel: false }
+/// How a submitted job ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum JobResult {
+    /// It wrote its record (a failed evaluation — divergence, an env error — included).
+    Done(Evaluation),
+    /// It ended without a record (a panic, a scheduler's timeout or cancellation, a crashed
+    /// node), after the executor's retries: a failed evaluation with this reason.
+    Failed(String),
+    /// It never ran, or was stopped by [`Executor::cancel`]: nothing is recorded and a resume
+    /// runs it again.
+    NotRun,
+}
+
+/// A finished job.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Finished {
+    /// The candidate's index.
+    pub index: u64,
+    /// How it ended.
+    pub result: JobResult,
+}
+
+/// A running job as a cluster scheduler knows it, kept in `state.json` so that a restarted
+/// driver finds it again instead of submitting it twice.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct JobHandle {
+    /// The candidate's index.
+    pub index: u64,
+    /// The scheduler's id of the job (Slurm: `<array job id>_<task id>`).
+    pub job: String,
+    /// Which attempt this is (0 first, then retries).
+    #[serde(default)]
+    pub attempt: u32,
+}
+
+/// Why an executor could not go on (distinct from a failed evaluation, which is a record).
+#[derive(Debug, thiserror::Error)]
+pub enum ExecutorError {
+    /// A scheduler command failed.
+    #[error("{command}: {message}")]
+    Command {
+        /// The command line.
+        command: String,
+        /// What went wrong (its stderr, or why it could not start).
+        message: String,
+    },
+    /// Reading or writing the tune directory failed.
+    #[error("{context}: {source}")]
+    Io {
+        /// What was being done.
+        context: String,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+}
+
+/// Runs a tune's evaluations. The driver submits jobs, then waits; an executor reports each
+/// submitted job exactly once.
+pub trait Executor: Send {
+    /// How many evaluations run at once (the asynchronous scheme keeps this many busy).
+    fn slots(&self) -> usize;
+
+    /// Starts these jobs (those beyond [`Executor::slots`] queue).
+    fn submit(&mut self, jobs: &[Job]) -> Result<(), ExecutorError>;
+
+    /// Blocks until at least one submitted job finished and returns every finished one; returns
+    /// early (possibly with none) once `cancel` is set. Empty when nothing is outstanding.
+    fn wait(&mut self, cancel: &CancelFlag) -> Result<Vec<Finished>, ExecutorError>;
+
+    /// Submitted jobs not yet reported.
+    fn outstanding(&self) -> usize;
+
+    /// Stops what it can (Ctrl-C): a cluster executor cancels its jobs, which then come back
+    /// from [`Executor::wait`] as [`JobResult::NotRun`]; evaluations running in this process
+    /// finish and are reported, queued ones do not start.
+    fn cancel(&mut self) -> Result<(), ExecutorError>;
+
+    /// The running jobs a restarted driver could find again (kept in `state.json`).
+    fn handles(&self) -> Vec<JobHandle> {
+        Vec::new()
     }
 
-    /// Jobs as tasks of rayon's global pool.
-    pub fn parallel() -> Self {
-        Self { parallel: true }
-    }
-
-    /// Runs `work` on every job; `on_done(i, result)` is called on the calling thread as each
-    /// job finishes, in finishing order. A panicking job yields `Err(message)`.
-    pub fn run<J, R>(
-        &self,
-        jobs: &[J],
-        work: impl Fn(&J) -> R + Sync,
-        mut on_done: impl FnMut(usize, Result<R, String>),
-    ) where
-        J: Sync,
-        R: Send,
-    {
-        let guarded = |job: &J| catch_unwind(AssertUnwindSafe(|| work(job))).map_err(panic_text);
-        if !self.parallel || jobs.len() <= 1 || rayon::current_num_threads() <= 1 {
-            for (i, job) in jobs.iter().enumerate() {
-                on_done(i, guarded(job));
-            }
-            return;
-        }
-        let (tx, rx) = mpsc::channel();
-        std::thread::scope(|scope| {
-            scope.spawn(|| {
-                rayon::scope(|s| {
-                    for (i, job) in jobs.iter().enumerate() {
-                        let tx = tx.clone();
-                        let guarded = &guarded;
-                        s.spawn(move |_| {
-                            // The receiver outlives every sender: it drains them all below.
-                            let _ = tx.send((i, guarded(job)));
-                        });
-                    }
-                });
-                drop(tx);
-            });
-            for (i, result) in rx.iter() {
-                on_done(i, result);
-            }
-        });
+    /// On resume: takes over the jobs among `jobs` that a previous driver submitted and that
+    /// still run or have finished (known from `handles` or the executor's own files), and
+    /// returns their indices; the driver submits the others.
+    fn reattach(&mut self, _jobs: &[Job], _handles: &[JobHandle]) -> Result<Vec<u64>, ExecutorError> {
+        Ok(Vec::new())
     }
 }
 
-fn panic_text(payload: Box<dyn std::any::Any + Send>) -> String {
-    if let Some(s) = payload.downcast_ref::<&str>() {
-        format!("panic: {s}")
-    } else if let Some(s) = payload.downcast_ref::<String>() {
-        format!("panic: {s}")
-    } else {
-        "panic".to_string()
-    }
+/// What an executor is built from.
+#[derive(Debug, Clone)]
+pub struct ExecutorContext {
+    /// Evaluates a candidate in this process.
+    pub evaluator: Evaluator,
+    /// Run local evaluations in parallel (on rayon's global pool).
+    pub parallel: bool,
+    /// The tune directory (on a filesystem the cluster's nodes share, for a cluster executor).
+    pub dir: PathBuf,
+    /// The `gadrl` program a cluster job runs (`gadrl evaluate DIR --index I`).
+    pub program: PathBuf,
+    /// The tune's name (in job names).
+    pub name: String,
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
+/// An executor configuration (`executor = { type = "...", ... }`, a typetag plugin).
+#[typetag::serde(tag = "type")]
+pub trait ExecutorConfig: Send + Sync + std::fmt::Debug {
+    /// Checks every field, and that what the executor needs is there (a scheduler's commands,
+    /// a partition): called once, before anything is written. The error names the field.
+    fn validate(&self) -> Result<(), ConfigError> {
+        Ok(())
+    }
 
-    #[test]
-    fn every_job_reports_once_and_panics_become_errors() {
-        for exec in [Executor::sequential(), Executor::parallel()] {
-            let jobs: Vec<u32> = (0..16).collect();
-            let mut seen = [0; 16];
-            exec.run(
-                &jobs,
-                |j| {
-                    if *j == 3 {
-                        panic!("three");
-                    }
-                    j * 2
-                },
-                |i, r| {
-                    seen[i] += 1;
-                    match r {
-                        Ok(v) => assert_eq!(v, jobs[i] * 2),
-                        Err(m) => assert!(i == 3 && m.contains("three")),
-                    }
-                },
-            );
-            assert!(seen.iter().all(|n| *n == 1));
-        }
+    /// Builds the executor for one tune.
+    fn build(&self, context: &ExecutorContext) -> Result<Box<dyn Executor>, ExecutorError>;
+}
+
+/// `executor = { type = "local" }`: evaluations in this process, on rayon's global pool (the
+/// default).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LocalExecutorConfig {}
+
+#[typetag::serde(name = "local")]
+impl ExecutorConfig for LocalExecutorConfig {
+    fn build(&self, context: &ExecutorContext) -> Result<Box<dyn Executor>, ExecutorError> {
+        Ok(Box::new(crate::LocalExecutor::new(
+            context.evaluator.clone(),
+            context.parallel,
+        )))
     }
 }

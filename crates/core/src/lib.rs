@@ -11,8 +11,10 @@
 //!   bound (pruning), returning a [`TrainOutcome`].
 //! - [`SearchSpace`], [`Genome`], [`Encoding`], [`Optimizer`]: what is searched and how.
 //! - [`Objective`], [`Fitness`], [`Evaluation`]: what a candidate is worth.
-//! - [`Executor`], [`Recorder`] ([`TuneRecorder`] in files), [`Tuner`], [`CancelFlag`]:
-//!   running, recording, cancelling and resuming a tune.
+//! - [`Executor`] ([`LocalExecutor`] in this process, [`SimulatedExecutor`] on a simulated
+//!   clock; a cluster's in `gadrl-slurm`), [`Recorder`] ([`TuneRecorder`] in files),
+//!   [`Tuner`], [`CancelFlag`]: running, recording, cancelling and resuming a tune.
+//! - [`LocalPool`]: runs a batch of jobs on rayon's pool (a study's final runs).
 //! - [`RunRecord`], [`ProgressCsv`]: a training run's `run.json` and `progress.csv`.
 #![deny(missing_docs)]
 
@@ -27,10 +29,13 @@ mod env_clock;
 mod evaluation;
 mod evaluator;
 mod executor;
+mod local_executor;
+mod local_pool;
 mod fitness;
 mod genome;
 pub mod golden;
 mod hyperparams;
+mod job_files;
 mod objective;
 mod optimizer;
 mod progress_csv;
@@ -38,12 +43,14 @@ mod recorder;
 pub mod rollout;
 mod run_record;
 mod scene;
+mod simulated_executor;
 mod search_space;
 pub mod seeds;
 mod stop;
 mod train_objective;
 mod trainer;
 mod tune;
+mod tune_async;
 mod tune_records;
 mod vec_env;
 
@@ -56,10 +63,17 @@ pub use encoding::{Encoding, EncodingError};
 pub use env::{check_action, Env, EnvConfig, EnvError, EnvSpec, Obs, RewardKind, Step};
 pub use env_clock::EnvClock;
 pub use evaluation::{fitness_serde, EvalStatus, Evaluation, SeedRun, EVALUATION_SCHEMA};
-pub use executor::Executor;
+pub use evaluator::Evaluator;
+pub use executor::{
+    Executor, ExecutorConfig, ExecutorContext, ExecutorError, Finished, Job, JobHandle, JobResult,
+    LocalExecutorConfig,
+};
+pub use local_executor::LocalExecutor;
+pub use local_pool::LocalPool;
 pub use fitness::{Fitness, InverseEpochs, MeanSuccess};
 pub use genome::{Genome, GenomeParseError};
 pub use hyperparams::{HyperparamError, Hyperparams};
+pub use job_files::JobFiles;
 pub use objective::{Objective, ObjectiveConfig, ObjectiveContext, ObjectiveError, Outcome};
 pub use optimizer::{
     Candidate, Optimizer, OptimizerConfig, OptimizerContext, OptimizerError, Scored,
@@ -72,6 +86,7 @@ pub use rollout::{ObsBatch, Reset, Rollout, StepBatch};
 pub use run_record::{Host, RunConfig, RunOutcome, RunRecord, TrainerRecord, RUN_SCHEMA};
 pub use scene::{Role, Scene, SceneBody};
 pub use search_space::{ParamSpec, Scale, SearchSpace};
+pub use simulated_executor::{DurationFn, SimulatedExecutor, SimulatedRun};
 pub use stop::{run_epochs, EpochLimits, EpochRecord, StopRule, TrainOutcome};
 pub use train_objective::TrainObjectiveConfig;
 pub use trainer::{check_agent_for_task, TrainError, Trainer, TrainerConfig};

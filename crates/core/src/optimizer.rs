@@ -94,6 +94,35 @@ pub trait Optimizer: Send {
     fn population(&self) -> Vec<Scored> {
         Vec::new()
     }
+
+    /// True for asynchronous optimizers: the driver then asks with [`Optimizer::ask_more`]
+    /// whenever an evaluation slot frees and tells each result with [`Optimizer::tell_one`] as
+    /// it arrives, instead of batch by batch.
+    fn is_asynchronous(&self) -> bool {
+        false
+    }
+
+    /// Asynchronous optimizers: at most `n` new candidates that can be evaluated now (fewer,
+    /// or none, while the optimizer waits for results it needs). Candidates come one at a
+    /// time from the optimizer's state, so the first k of `ask_more(n)` are those of
+    /// `ask_more(k)`.
+    fn ask_more(&mut self, _n: usize) -> Result<Vec<Candidate>, OptimizerError> {
+        Err(OptimizerError::State(
+            "this optimizer is not asynchronous".into(),
+        ))
+    }
+
+    /// Asynchronous optimizers: the fitness of the asked candidate `index`, in any order.
+    fn tell_one(&mut self, _index: u64, _fitness: f64) -> Result<(), OptimizerError> {
+        Err(OptimizerError::State(
+            "this optimizer is not asynchronous".into(),
+        ))
+    }
+
+    /// Asynchronous optimizers: the candidates asked and not yet told, in ask order.
+    fn in_flight(&self) -> Vec<Candidate> {
+        Vec::new()
+    }
 }
 
 /// What an optimizer is built over.

@@ -1,15 +1,17 @@
 //! The tune driver. Each batch goes through named phases: **plan** (which candidates are
-//! already recorded, answered by the cache, or must run), **evaluate** (in parallel, each
-//! record appended as it finishes), **commit** (cache, tell the optimizer) and
+//! already recorded, answered by the cache, or must run), **evaluate** (on the
+//! [`Executor`], each record appended as it finishes), **commit** (tell the optimizer) and
 //! **checkpoint** (state and best so far); a resume first **restores** from the records.
+//! Asynchronous optimizers skip the batches (`tune_async.rs`).
 
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
-use crate::evaluator::Evaluator;
 use crate::seeds::evaluation_seeds;
 use crate::{
-    first_difference, BestRecord, CancelFlag, Candidate, EvalStatus, Evaluation, Executor, Fitness,
-    Genome, Hyperparams, Objective, Optimizer, OptimizerError, Recorder, Scored, TuneSettings,
+    first_difference, BestRecord, CancelFlag, Candidate, EvalStatus, Evaluation, Evaluator,
+    Executor, ExecutorError, Finished, Fitness, Genome, Hyperparams, Job, JobHandle, JobResult,
+    LocalExecutor, Objective, Optimizer, OptimizerError, Recorder, Scored, TuneSettings,
     TuneState, TuneSummary, STATE_SCHEMA,
 };
 
@@ -37,6 +39,9 @@ pub enum TuneError {
     /// The optimizer failed.
     #[error(transparent)]
     Optimizer(#[from] OptimizerError),
+    /// The executor failed (a scheduler command, its files).
+    #[error(transparent)]
+    Executor(#[from] ExecutorError),
     /// The directory holds a different tune, or a state that cannot be continued.
     #[error("cannot resume: {0}")]
     Resume(String),
@@ -46,7 +51,7 @@ pub enum TuneError {
     Cancelled,
 }
 
-fn io_err(context: &str) -> impl FnOnce(std::io::Error) -> TuneError + '_ {
+pub(crate) fn io_err(context: &str) -> impl FnOnce(std::io::Error) -> TuneError + '_ {
     move |source| TuneError::Io {
         context: context.to_string(),
         source,
@@ -58,15 +63,16 @@ pub type Resumed = (Option<TuneState>, Vec<Evaluation>);
 
 /// Drives one tune: owns the loop, the cache and the checkpoint; the optimizer only steps.
 pub struct Tuner {
-    settings: TuneSettings,
-    optimizer: Box<dyn Optimizer>,
-    objective: Box<dyn Objective>,
-    fitness: Box<dyn Fitness>,
+    pub(crate) settings: TuneSettings,
+    pub(crate) optimizer: Box<dyn Optimizer>,
+    objective: Arc<dyn Objective>,
+    fitness: Arc<dyn Fitness>,
     max_candidates: Option<u64>,
+    executor: Option<Box<dyn Executor>>,
 }
 
 /// The cache key of a genome (or of the hyperparameters, for genome-free optimizers).
-fn cache_key(genome: Option<&Genome>, hyperparams: &Hyperparams) -> String {
+pub(crate) fn cache_key(genome: Option<&Genome>, hyperparams: &Hyperparams) -> String {
     match genome {
         Some(g) => g.to_string(),
         None => hyperparams.to_string(),
@@ -75,7 +81,7 @@ fn cache_key(genome: Option<&Genome>, hyperparams: &Hyperparams) -> String {
 
 /// Whether a stored result answers a candidate with this epoch bound: any finished result
 /// does; a pruned one only if it trained at least as far as the new bound allows.
-fn answers(stored: &Evaluation, bound: Option<u32>) -> bool {
+pub(crate) fn answers(stored: &Evaluation, bound: Option<u32>) -> bool {
     match stored.status {
         EvalStatus::Pruned { at } => bound.is_some_and(|b| b <= at),
         _ => true,
@@ -83,10 +89,14 @@ fn answers(stored: &Evaluation, bound: Option<u32>) -> bool {
 }
 
 /// A cache hit: the source's result (its status too, `pruned` included) under the new index.
-fn cached_copy(source: &Evaluation, candidate: &Candidate, batch: u64) -> Evaluation {
+pub(crate) fn cached_copy(
+    source: &Evaluation,
+    candidate: &Candidate,
+    batch: Option<u64>,
+) -> Evaluation {
     Evaluation {
         index: candidate.index,
-        batch: Some(batch),
+        batch,
         cached_of: Some(source.index),
         epochs_trained: 0,
         wall_s: 0.0,
@@ -96,7 +106,7 @@ fn cached_copy(source: &Evaluation, candidate: &Candidate, batch: u64) -> Evalua
 
 /// Checks that a stored record is the evaluation `candidate` would be: a record written by
 /// another config (or another seed) must not be taken for this one's.
-fn check_record(
+pub(crate) fn check_record(
     record: &Evaluation,
     candidate: &Candidate,
     seeds: &[u64],
@@ -123,11 +133,17 @@ fn check_record(
 /// Everything the driver knows between batches: the records, the cache over them and the
 /// counters.
 #[derive(Default)]
-struct Progress {
-    summary: TuneSummary,
-    done: BTreeMap<u64, Evaluation>,
-    cache: BTreeMap<String, Evaluation>,
-    batches_done: u64,
+pub(crate) struct Progress {
+    pub summary: TuneSummary,
+    pub done: BTreeMap<u64, Evaluation>,
+    /// Indices in log order (the asynchronous scheme tells results in this order).
+    pub order: Vec<u64>,
+    pub cache: BTreeMap<String, Evaluation>,
+    pub batches_done: u64,
+    /// The optimizer's state at the last checkpoint (written again beside running jobs).
+    pub checkpoint: serde_json::Value,
+    /// Jobs the previous driver left running (from `state.json`), for the executor to find.
+    pub handles: Vec<JobHandle>,
 }
 
 impl Progress {
@@ -138,8 +154,27 @@ impl Progress {
             let key = cache_key(record.genome.as_ref(), &record.hyperparams);
             self.cache.insert(key, record.clone());
         }
+        self.order.push(record.index);
         self.done.insert(record.index, record);
     }
+}
+
+/// The record a finished job leaves, `None` if it did not run.
+pub(crate) fn record_of(
+    finished: Finished,
+    candidate: &Candidate,
+    seeds: &[u64],
+    batch: Option<u64>,
+) -> Result<Option<Evaluation>, TuneError> {
+    let record = match finished.result {
+        JobResult::NotRun => return Ok(None),
+        JobResult::Done(record) => {
+            check_record(&record, candidate, seeds)?;
+            record
+        }
+        JobResult::Failed(reason) => Evaluation::failed(candidate, seeds, reason),
+    };
+    Ok(Some(Evaluation { batch, ..record }))
 }
 
 /// Where each candidate of a batch gets its record from.
@@ -155,14 +190,14 @@ enum Source {
 }
 
 /// The parts of a run the phases share: where records go and who hears of them.
-struct Sink<'r> {
-    recorder: &'r mut dyn Recorder,
-    observer: &'r mut dyn TuneObserver,
+pub(crate) struct Sink<'r> {
+    pub recorder: &'r mut dyn Recorder,
+    pub observer: &'r mut dyn TuneObserver,
 }
 
 impl Sink<'_> {
     /// Appends a new record, counts it and tells the observer.
-    fn append(&mut self, progress: &mut Progress, record: &Evaluation) -> Result<(), TuneError> {
+    pub fn append(&mut self, progress: &mut Progress, record: &Evaluation) -> Result<(), TuneError> {
         self.recorder
             .append(record)
             .map_err(io_err("appending to evaluations.jsonl"))?;
@@ -184,9 +219,27 @@ impl Tuner {
         Self {
             settings,
             optimizer,
-            objective,
-            fitness,
+            objective: Arc::from(objective),
+            fitness: Arc::from(fitness),
             max_candidates,
+            executor: None,
+        }
+    }
+
+    /// Runs the evaluations on `executor` instead of in this process (the default, a
+    /// [`LocalExecutor`] on rayon's global pool or sequential).
+    pub fn set_executor(&mut self, executor: Box<dyn Executor>) {
+        self.executor = Some(executor);
+    }
+
+    /// What evaluates one candidate of this tune, in this process (executors are built over
+    /// it; `gadrl evaluate` runs one).
+    pub fn evaluator(&self) -> Evaluator {
+        Evaluator {
+            objective: self.objective.clone(),
+            fitness: self.fitness.clone(),
+            max_epochs: self.settings.max_epochs,
+            seeds_per_evaluation: self.settings.seeds_per_evaluation,
         }
     }
 
@@ -195,7 +248,7 @@ impl Tuner {
         self.optimizer.as_ref()
     }
 
-    /// Runs evaluations in parallel on rayon's global pool, or one at a time.
+    /// Runs local evaluations in parallel on rayon's global pool, or one at a time.
     pub fn set_parallel(&mut self, parallel: bool) {
         self.settings.parallel = parallel;
     }
@@ -222,11 +275,32 @@ impl Tuner {
         observer: &mut dyn TuneObserver,
         cancel: &CancelFlag,
     ) -> Result<TuneSummary, TuneError> {
+        let mut executor = self.executor.take().unwrap_or_else(|| {
+            Box::new(LocalExecutor::new(self.evaluator(), self.settings.parallel))
+        });
+        let result = self.drive(executor.as_mut(), recorder, resumed, observer, cancel);
+        self.executor = Some(executor);
+        result
+    }
+
+    fn drive(
+        &mut self,
+        executor: &mut dyn Executor,
+        recorder: &mut dyn Recorder,
+        resumed: Option<Resumed>,
+        observer: &mut dyn TuneObserver,
+        cancel: &CancelFlag,
+    ) -> Result<TuneSummary, TuneError> {
         let mut sink = Sink { recorder, observer };
         let mut progress = self.restore(&mut sink, resumed)?;
         sink.observer
             .on_start(&progress.summary, self.max_candidates);
         let seeds = self.evaluation_seeds();
+        if self.optimizer.is_asynchronous() {
+            self.run_async(executor, &seeds, &mut progress, &mut sink, cancel)?;
+            self.write_best(sink.recorder, &mut progress)?;
+            return Ok(progress.summary);
+        }
         loop {
             if cancel.is_cancelled() {
                 return Err(TuneError::Cancelled);
@@ -236,11 +310,18 @@ impl Tuner {
                 break;
             }
             let plan = self.plan(&candidates, &seeds, &mut progress, &mut sink)?;
-            let results =
-                self.evaluate(&candidates, plan, &seeds, &mut progress, &mut sink, cancel)?;
+            let results = self.evaluate(
+                executor,
+                &candidates,
+                plan,
+                &seeds,
+                &mut progress,
+                &mut sink,
+                cancel,
+            )?;
             self.commit(&results)?;
             progress.batches_done += 1;
-            self.checkpoint(&mut progress, sink.recorder)?;
+            self.checkpoint(&mut progress, sink.recorder, Vec::new())?;
         }
         self.write_best(sink.recorder, &mut progress)?;
         Ok(progress.summary)
@@ -254,10 +335,13 @@ impl Tuner {
         sink: &mut Sink,
         resumed: Option<Resumed>,
     ) -> Result<Progress, TuneError> {
-        let mut progress = Progress::default();
+        let mut progress = Progress {
+            checkpoint: self.optimizer.save_state()?,
+            ..Progress::default()
+        };
         let Some((state, records)) = resumed else {
             sink.recorder
-                .write_state(&self.state(0, 0)?)
+                .write_state(&self.state(&progress, Vec::new()))
                 .map_err(io_err("writing state.json"))?;
             return Ok(progress);
         };
@@ -276,8 +360,10 @@ impl Tuner {
                     records.len()
                 )));
             }
+            progress.checkpoint = state.optimizer.clone();
             self.optimizer.load_state(state.optimizer)?;
             progress.batches_done = state.batches_done;
+            progress.handles = state.running;
         }
         for record in records {
             if progress.done.contains_key(&record.index) {
@@ -314,7 +400,7 @@ impl Tuner {
             let bound = evaluator.bound(c);
             let hit = progress.cache.get(&key).filter(|s| answers(s, bound));
             if let Some(source) = hit {
-                let record = cached_copy(source, c, progress.batches_done);
+                let record = cached_copy(source, c, Some(progress.batches_done));
                 sink.append(progress, &record)?;
                 plan.push(Source::Cached(record));
             } else if let Some(&j) = first_in_batch.get(&key) {
@@ -327,10 +413,13 @@ impl Tuner {
         Ok(plan)
     }
 
-    /// **Evaluate** the planned jobs on the executor, appending each record as it finishes,
-    /// then the in-batch duplicates as copies. Returns one record per candidate.
+    /// **Evaluate** the planned jobs on the executor (those a previous driver left running
+    /// are taken over), appending each record as it finishes, then the in-batch duplicates as
+    /// copies. Returns one record per candidate.
+    #[allow(clippy::too_many_arguments)]
     fn evaluate(
         &self,
+        executor: &mut dyn Executor,
         candidates: &[Candidate],
         plan: Vec<Source>,
         seeds: &[u64],
@@ -338,14 +427,14 @@ impl Tuner {
         sink: &mut Sink,
         cancel: &CancelFlag,
     ) -> Result<Vec<Evaluation>, TuneError> {
-        let evaluator = self.evaluator();
-        let executor = if self.settings.parallel {
-            Executor::parallel()
-        } else {
-            Executor::sequential()
-        };
-        let jobs: Vec<usize> = (0..plan.len())
-            .filter(|&i| matches!(plan[i], Source::Run))
+        let jobs: Vec<Job> = plan
+            .iter()
+            .zip(candidates)
+            .filter(|(s, _)| matches!(s, Source::Run))
+            .map(|(_, c)| Job {
+                candidate: c.clone(),
+                seeds: seeds.to_vec(),
+            })
             .collect();
         let mut results: Vec<Option<Evaluation>> = plan
             .iter()
@@ -354,33 +443,26 @@ impl Tuner {
                 Source::Run | Source::SameAs(_) => None,
             })
             .collect();
-        let batch = progress.batches_done;
-        let mut io_failure = None;
-        executor.run(
-            &jobs,
-            // Once cancelled, jobs not yet started do not start.
-            |&i| (!cancel.is_cancelled()).then(|| evaluator.evaluate(&candidates[i], seeds)),
-            |k, result| {
-                let i = jobs[k];
-                let record = match result {
-                    Ok(None) => return,
-                    Ok(Some(record)) => record,
-                    Err(reason) => Evaluation::failed(&candidates[i], seeds, reason),
+        let position: BTreeMap<u64, usize> = candidates
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (c.index, i))
+            .collect();
+        self.start(executor, &jobs, progress, sink.recorder)?;
+        let batch = Some(progress.batches_done);
+        while executor.outstanding() > 0 {
+            if cancel.is_cancelled() {
+                return Err(self.stop(executor, candidates, seeds, batch, progress, sink));
+            }
+            for finished in executor.wait(cancel)? {
+                let Some(&i) = position.get(&finished.index) else {
+                    continue;
                 };
-                let record = Evaluation {
-                    batch: Some(batch),
-                    ..record
-                };
-                if io_failure.is_none() {
-                    if let Err(e) = sink.append(progress, &record) {
-                        io_failure = Some(e);
-                    }
+                if let Some(record) = record_of(finished, &candidates[i], seeds, batch)? {
+                    sink.append(progress, &record)?;
+                    results[i] = Some(record);
                 }
-                results[i] = Some(record);
-            },
-        );
-        if let Some(e) = io_failure {
-            return Err(e);
+            }
         }
         if results
             .iter()
@@ -402,6 +484,73 @@ impl Tuner {
         Ok(results.into_iter().flatten().collect())
     }
 
+    /// Hands `jobs` to the executor — first those it finds from a previous driver — and records
+    /// the running jobs in `state.json`, so a killed driver finds them again.
+    pub(crate) fn start(
+        &self,
+        executor: &mut dyn Executor,
+        jobs: &[Job],
+        progress: &mut Progress,
+        recorder: &mut dyn Recorder,
+    ) -> Result<(), TuneError> {
+        if jobs.is_empty() {
+            return Ok(());
+        }
+        let handles = std::mem::take(&mut progress.handles);
+        let taken = executor.reattach(jobs, &handles)?;
+        let fresh: Vec<Job> = jobs
+            .iter()
+            .filter(|j| !taken.contains(&j.candidate.index))
+            .cloned()
+            .collect();
+        executor.submit(&fresh)?;
+        let running = executor.handles();
+        if !running.is_empty() {
+            recorder
+                .write_state(&self.state(progress, running))
+                .map_err(io_err("writing state.json"))?;
+        }
+        Ok(())
+    }
+
+    /// Cancelled: the executor stops what it can; what still finishes is recorded.
+    pub(crate) fn stop(
+        &self,
+        executor: &mut dyn Executor,
+        candidates: &[Candidate],
+        seeds: &[u64],
+        batch: Option<u64>,
+        progress: &mut Progress,
+        sink: &mut Sink,
+    ) -> TuneError {
+        if let Err(e) = executor.cancel() {
+            return e.into();
+        }
+        // A fresh flag: waiting now means waiting for the running evaluations to end.
+        let waiting = CancelFlag::new();
+        while executor.outstanding() > 0 {
+            let finished = match executor.wait(&waiting) {
+                Ok(f) => f,
+                Err(e) => return e.into(),
+            };
+            for f in finished {
+                let Some(c) = candidates.iter().find(|c| c.index == f.index) else {
+                    continue;
+                };
+                match record_of(f, c, seeds, batch) {
+                    Ok(Some(record)) => {
+                        if let Err(e) = sink.append(progress, &record) {
+                            return e;
+                        }
+                    }
+                    Ok(None) => {}
+                    Err(e) => return e,
+                }
+            }
+        }
+        TuneError::Cancelled
+    }
+
     /// **Commit** a batch: tell the optimizer its fitnesses, in ask order.
     fn commit(&mut self, results: &[Evaluation]) -> Result<(), TuneError> {
         let fitness: Vec<f64> = results.iter().map(|r| r.fitness).collect();
@@ -409,19 +558,22 @@ impl Tuner {
         Ok(())
     }
 
-    /// **Checkpoint**: the optimizer's state and the best so far, replaced atomically.
-    fn checkpoint(
+    /// **Checkpoint**: the optimizer's state (with the jobs still running) and the best so
+    /// far, replaced atomically.
+    pub(crate) fn checkpoint(
         &self,
         progress: &mut Progress,
         recorder: &mut dyn Recorder,
+        running: Vec<JobHandle>,
     ) -> Result<(), TuneError> {
+        progress.checkpoint = self.optimizer.save_state()?;
         recorder
-            .write_state(&self.state(progress.batches_done, progress.done.len() as u64)?)
+            .write_state(&self.state(progress, running))
             .map_err(io_err("writing state.json"))?;
         self.write_best(recorder, progress)
     }
 
-    fn write_best(
+    pub(crate) fn write_best(
         &self,
         recorder: &mut dyn Recorder,
         progress: &mut Progress,
@@ -432,24 +584,17 @@ impl Tuner {
             .map_err(io_err("writing best.json"))
     }
 
-    fn evaluator(&self) -> Evaluator<'_> {
-        Evaluator {
-            objective: self.objective.as_ref(),
-            fitness: self.fitness.as_ref(),
-            max_epochs: self.settings.max_epochs,
-            seeds_per_evaluation: self.settings.seeds_per_evaluation,
-        }
-    }
-
-    fn state(&self, batches_done: u64, evaluations: u64) -> Result<TuneState, TuneError> {
-        Ok(TuneState {
+    /// The checkpoint as of `progress`, with the jobs still running.
+    pub(crate) fn state(&self, progress: &Progress, running: Vec<JobHandle>) -> TuneState {
+        TuneState {
             schema: STATE_SCHEMA,
             gadrl_version: crate::VERSION.to_string(),
             config: self.settings.config.clone(),
-            batches_done,
-            evaluations,
-            optimizer: self.optimizer.save_state()?,
-        })
+            batches_done: progress.batches_done,
+            evaluations: progress.done.len() as u64,
+            optimizer: progress.checkpoint.clone(),
+            running,
+        }
     }
 
     /// The best-so-far record; sets the summary's best.

@@ -26,6 +26,9 @@ pub struct TuneState {
     pub evaluations: u64,
     /// The optimizer's own state.
     pub optimizer: serde_json::Value,
+    /// Jobs a cluster executor was running when this was written (found again on resume).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub running: Vec<crate::JobHandle>,
 }
 
 /// What a tune cost so far, as counted from its evaluation records.

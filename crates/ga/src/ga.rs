@@ -25,6 +25,16 @@ pub enum Scheme {
     SteadyState,
     /// The paper's wording: children replace the population, the `elites` best carried over.
     Generational,
+    /// Steady state without generations, for clusters: a candidate is asked whenever an
+    /// evaluation slot frees — the initial random genomes first, then children bred from the
+    /// results so far (a random genome while fewer than two have arrived) — and the first
+    /// `population` results form the population; each later one replaces the current worst
+    /// as soon as it arrives, if strictly fitter. The same budget as `steady_state`
+    /// (population + generations × children). Exact pruning still holds: a child is bounded
+    /// by the worst of the full population when it is asked, and the worst only improves.
+    /// What is bred from what depends on the order results arrive in (recorded, so a resume
+    /// continues exactly).
+    SteadyStateAsync,
 }
 
 /// The GA's settings (`optimizer = { type = "ga", ... }`).
@@ -50,8 +60,8 @@ pub struct GaConfig {
     pub children_per_generation: usize,
     /// Members carried over unchanged by the generational scheme.
     pub elites: usize,
-    /// Exact pruning (steady state): a child's training stops once it can no longer beat the
-    /// current worst. Changes no result, saves epochs.
+    /// Exact pruning (both steady states): a child's training stops once it can no longer
+    /// beat the current worst. Changes no result, saves epochs.
     pub prune: bool,
 }
 
@@ -74,14 +84,14 @@ impl Default for GaConfig {
 impl GaConfig {
     fn breeding_rounds(&self) -> usize {
         match self.scheme {
-            Scheme::SteadyState => self.generations,
+            Scheme::SteadyState | Scheme::SteadyStateAsync => self.generations,
             Scheme::Generational => self.generations.saturating_sub(1),
         }
     }
 
     fn children_per_round(&self) -> usize {
         match self.scheme {
-            Scheme::SteadyState => self.children_per_generation,
+            Scheme::SteadyState | Scheme::SteadyStateAsync => self.children_per_generation,
             Scheme::Generational => self.population - self.elites,
         }
     }
@@ -181,7 +191,7 @@ struct GaState {
     /// Breeding rounds told so far.
     rounds_done: usize,
     population: Vec<Member>,
-    /// The last ask, until told.
+    /// The last ask, until told (asynchronous: every candidate asked and not yet told).
     pending: Vec<Candidate>,
     best: Option<Scored>,
 }
@@ -272,6 +282,28 @@ impl Ga {
         children
     }
 
+    /// The steady state's pruning bound: the current worst member's fitness.
+    fn must_beat(&self) -> Option<f64> {
+        let steady = matches!(
+            self.config.scheme,
+            Scheme::SteadyState | Scheme::SteadyStateAsync
+        );
+        (steady && self.config.prune).then(|| self.state.population[self.worst_slot()].fitness)
+    }
+
+    /// A child takes the current worst member's place if strictly fitter.
+    fn replace_worst(&mut self, child: Member) {
+        let worst = self.worst_slot();
+        if child.fitness > self.state.population[worst].fitness {
+            self.state.population[worst] = child;
+        }
+    }
+
+    fn total_evaluations(&self) -> u64 {
+        (self.config.population + self.config.breeding_rounds() * self.config.children_per_round())
+            as u64
+    }
+
     fn worst_slot(&self) -> usize {
         ranked_slots(
             &self
@@ -286,6 +318,11 @@ impl Ga {
 
 impl Optimizer for Ga {
     fn ask(&mut self) -> Result<Vec<Candidate>, OptimizerError> {
+        if self.config.scheme == Scheme::SteadyStateAsync {
+            return Err(OptimizerError::State(
+                "scheme steady_state_async is driven by ask_more/tell_one".into(),
+            ));
+        }
         if !self.state.pending.is_empty() {
             return Ok(self.state.pending.clone());
         }
@@ -301,8 +338,7 @@ impl Optimizer for Ga {
         } else if self.state.rounds_done >= self.config.breeding_rounds() {
             Vec::new()
         } else {
-            let must_beat = (self.config.scheme == Scheme::SteadyState && self.config.prune)
-                .then(|| self.state.population[self.worst_slot()].fitness);
+            let must_beat = self.must_beat();
             let children = self.breed(self.config.children_per_round());
             children
                 .into_iter()
@@ -314,6 +350,11 @@ impl Optimizer for Ga {
     }
 
     fn tell(&mut self, fitness: &[f64]) -> Result<(), OptimizerError> {
+        if self.config.scheme == Scheme::SteadyStateAsync {
+            return Err(OptimizerError::State(
+                "scheme steady_state_async is driven by ask_more/tell_one".into(),
+            ));
+        }
         if fitness.len() != self.state.pending.len() {
             return Err(OptimizerError::TellMismatch {
                 asked: self.state.pending.len(),
@@ -335,12 +376,9 @@ impl Optimizer for Ga {
             return Ok(());
         }
         match self.config.scheme {
-            Scheme::SteadyState => {
+            Scheme::SteadyState | Scheme::SteadyStateAsync => {
                 for child in members {
-                    let worst = self.worst_slot();
-                    if child.fitness > self.state.population[worst].fitness {
-                        self.state.population[worst] = child;
-                    }
+                    self.replace_worst(child);
                 }
             }
             Scheme::Generational => {
@@ -370,6 +408,10 @@ impl Optimizer for Ga {
     }
 
     fn is_finished(&self) -> bool {
+        if self.config.scheme == Scheme::SteadyStateAsync {
+            return self.state.next_index >= self.total_evaluations()
+                && self.state.pending.is_empty();
+        }
         !self.state.population.is_empty()
             && self.state.pending.is_empty()
             && self.state.rounds_done >= self.config.breeding_rounds()
@@ -393,6 +435,74 @@ impl Optimizer for Ga {
         }
         self.state = state;
         Ok(())
+    }
+
+    fn is_asynchronous(&self) -> bool {
+        self.config.scheme == Scheme::SteadyStateAsync
+    }
+
+    fn ask_more(&mut self, n: usize) -> Result<Vec<Candidate>, OptimizerError> {
+        if !self.is_asynchronous() {
+            return Err(OptimizerError::State(format!(
+                "scheme {:?} is driven by ask/tell",
+                self.config.scheme
+            )));
+        }
+        let initial = self.config.population as u64;
+        let mut asked = Vec::new();
+        while asked.len() < n && self.state.next_index < self.total_evaluations() {
+            // A random genome while there is nothing to breed from, so no slot waits.
+            let candidate = if self.state.next_index < initial || self.state.population.len() < 2
+            {
+                let genome = random_genome(&mut self.state.rng, self.encoding.genome_len());
+                self.candidate(genome, None)?
+            } else {
+                // A bound only against a full population: before that every result enters.
+                let must_beat = if self.state.population.len() == self.config.population {
+                    self.must_beat()
+                } else {
+                    None
+                };
+                let mut children = self.breed(1);
+                let child = children.pop().unwrap_or_else(|| Genome::zeros(0));
+                self.candidate(child, must_beat)?
+            };
+            self.state.pending.push(candidate.clone());
+            asked.push(candidate);
+        }
+        Ok(asked)
+    }
+
+    fn tell_one(&mut self, index: u64, fitness: f64) -> Result<(), OptimizerError> {
+        let Some(at) = self.state.pending.iter().position(|c| c.index == index) else {
+            return Err(OptimizerError::State(format!(
+                "candidate #{index} was not asked or was already told"
+            )));
+        };
+        let c = self.state.pending.remove(at);
+        update_best(&mut self.state.best, &c, fitness);
+        let member = Member {
+            index: c.index,
+            genome: c.genome.unwrap_or_else(|| Genome::zeros(0)),
+            hyperparams: c.hyperparams,
+            fitness,
+        };
+        // The first `population` results to arrive fill the population; each later one
+        // replaces the current worst if strictly fitter.
+        if self.state.population.len() < self.config.population {
+            self.state.population.push(member);
+        } else {
+            self.replace_worst(member);
+        }
+        Ok(())
+    }
+
+    fn in_flight(&self) -> Vec<Candidate> {
+        if self.is_asynchronous() {
+            self.state.pending.clone()
+        } else {
+            Vec::new()
+        }
     }
 
     fn population(&self) -> Vec<Scored> {

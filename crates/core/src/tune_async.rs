@@ -1,0 +1,156 @@
+//! The driver for asynchronous optimizers: no batches; whenever an executor slot frees, a new
+//! candidate is asked, and each result is told the moment it arrives. `state.json` is written
+//! after every ask and every tell, so a resume continues from exactly where the driver was:
+//! candidates in flight are found again (or submitted), results recorded but not yet told are
+//! told in the order of the log.
+
+use std::collections::BTreeMap;
+
+use crate::tune::{answers, cache_key, cached_copy, check_record, record_of, Progress, Sink};
+use crate::{CancelFlag, Candidate, Executor, Job, OptimizerError, TuneError, Tuner};
+
+/// What is in flight: the running candidates, by index and by cache key, and the duplicates
+/// waiting for a running candidate's result.
+#[derive(Default)]
+struct Flight {
+    running: BTreeMap<u64, Candidate>,
+    by_key: BTreeMap<String, u64>,
+    followers: BTreeMap<u64, Vec<Candidate>>,
+}
+
+impl Tuner {
+    pub(crate) fn run_async(
+        &mut self,
+        executor: &mut dyn Executor,
+        seeds: &[u64],
+        progress: &mut Progress,
+        sink: &mut Sink,
+        cancel: &CancelFlag,
+    ) -> Result<(), TuneError> {
+        let mut flight = Flight::default();
+        // A resume: results that reached the log after the last state are told first, in
+        // log order; the other candidates in flight run (or are found running) again.
+        let asked = self.optimizer.in_flight();
+        let recorded: Vec<u64> = progress
+            .order
+            .iter()
+            .copied()
+            .filter(|i| asked.iter().any(|c| c.index == *i))
+            .collect();
+        for index in &recorded {
+            let record = &progress.done[index];
+            if let Some(c) = asked.iter().find(|c| c.index == *index) {
+                check_record(record, c, seeds)?;
+            }
+            self.optimizer.tell_one(*index, record.fitness)?;
+        }
+        let waiting: Vec<Candidate> = asked
+            .into_iter()
+            .filter(|c| !recorded.contains(&c.index))
+            .collect();
+        self.launch(executor, waiting, seeds, &mut flight, progress, sink)?;
+        loop {
+            if cancel.is_cancelled() {
+                let running: Vec<Candidate> = flight.running.values().cloned().collect();
+                return Err(self.stop(executor, &running, seeds, None, progress, sink));
+            }
+            let free = executor.slots().saturating_sub(flight.running.len());
+            let mut asked_any = false;
+            if free > 0 {
+                let fresh = self.optimizer.ask_more(free)?;
+                asked_any = !fresh.is_empty();
+                self.launch(executor, fresh, seeds, &mut flight, progress, sink)?;
+            }
+            if executor.outstanding() == 0 {
+                if self.optimizer.is_finished() {
+                    return Ok(());
+                }
+                if !asked_any {
+                    return Err(OptimizerError::State(
+                        "the asynchronous optimizer asked nothing while nothing was running"
+                            .into(),
+                    )
+                    .into());
+                }
+                continue;
+            }
+            for finished in executor.wait(cancel)? {
+                let Some(candidate) = flight.running.remove(&finished.index) else {
+                    continue;
+                };
+                flight
+                    .by_key
+                    .remove(&cache_key(candidate.genome.as_ref(), &candidate.hyperparams));
+                let followers = flight.followers.remove(&candidate.index);
+                let Some(record) = record_of(finished, &candidate, seeds, None)? else {
+                    // Not run (stopped): a resume runs it and its duplicates again.
+                    continue;
+                };
+                sink.append(progress, &record)?;
+                self.optimizer.tell_one(record.index, record.fitness)?;
+                for f in followers.unwrap_or_default() {
+                    let copy = cached_copy(&record, &f, None);
+                    sink.append(progress, &copy)?;
+                    self.optimizer.tell_one(copy.index, copy.fitness)?;
+                }
+            }
+            self.save(executor, progress, sink)?;
+        }
+    }
+
+    /// Plans newly asked (or resumed) candidates: a recorded one is told its record, a cache
+    /// hit is recorded and told at once, a duplicate of a running candidate waits for it, the
+    /// rest run. `state.json` is written before anything is submitted and again after.
+    fn launch(
+        &mut self,
+        executor: &mut dyn Executor,
+        candidates: Vec<Candidate>,
+        seeds: &[u64],
+        flight: &mut Flight,
+        progress: &mut Progress,
+        sink: &mut Sink,
+    ) -> Result<(), TuneError> {
+        if candidates.is_empty() {
+            return Ok(());
+        }
+        self.save(executor, progress, sink)?;
+        let evaluator = self.evaluator();
+        let mut jobs = Vec::new();
+        for c in candidates {
+            if let Some(record) = progress.done.get(&c.index) {
+                check_record(record, &c, seeds)?;
+                let fitness = record.fitness;
+                self.optimizer.tell_one(c.index, fitness)?;
+                continue;
+            }
+            let key = cache_key(c.genome.as_ref(), &c.hyperparams);
+            let bound = evaluator.bound(&c);
+            if let Some(source) = progress.cache.get(&key).filter(|s| answers(s, bound)) {
+                let record = cached_copy(source, &c, None);
+                sink.append(progress, &record)?;
+                self.optimizer.tell_one(c.index, record.fitness)?;
+            } else if let Some(&original) = flight.by_key.get(&key) {
+                flight.followers.entry(original).or_default().push(c);
+            } else {
+                flight.by_key.insert(key, c.index);
+                flight.running.insert(c.index, c.clone());
+                jobs.push(Job {
+                    candidate: c,
+                    seeds: seeds.to_vec(),
+                });
+            }
+        }
+        self.start(executor, &jobs, progress, sink.recorder)?;
+        self.save(executor, progress, sink)
+    }
+
+    /// Writes the optimizer's current state, the running jobs and the best so far.
+    fn save(
+        &self,
+        executor: &dyn Executor,
+        progress: &mut Progress,
+        sink: &mut Sink,
+    ) -> Result<(), TuneError> {
+        self.checkpoint(progress, sink.recorder, executor.handles())
+    }
+}

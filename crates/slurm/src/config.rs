@@ -1,0 +1,150 @@
+//! `executor = { type = "slurm", ... }`: what is submitted, checked once before a tune starts.
+
+use gadrl_core::{ConfigError, Executor, ExecutorConfig, ExecutorContext, ExecutorError};
+use serde::{Deserialize, Serialize};
+
+use crate::commands::{self, Command};
+use crate::SlurmExecutor;
+
+fn default_cpus() -> u32 {
+    1
+}
+fn default_max_parallel() -> u32 {
+    32
+}
+fn default_retries() -> u32 {
+    1
+}
+fn default_poll_s() -> f64 {
+    5.0
+}
+fn default_grace_s() -> f64 {
+    10.0
+}
+
+/// The Slurm executor's settings. Every evaluation is one array task running `gadrl
+/// evaluate`; each batch the optimizer asks is one job array.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SlurmConfig {
+    /// `--partition` (default: the cluster's default partition).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub partition: Option<String>,
+    /// `--time`, the limit of one evaluation, in any of Slurm's formats (`"30"`,
+    /// `"01:30:00"`, `"1-00:00:00"`; default: the partition's limit). A task that runs past
+    /// it is a failed evaluation ("TIMEOUT"), retried like any other failure.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time: Option<String>,
+    /// `--cpus-per-task`; `gadrl evaluate` sizes its thread pool to it.
+    #[serde(default = "default_cpus")]
+    pub cpus_per_task: u32,
+    /// Array tasks running at once (`--array=…%max_parallel`); the asynchronous GA keeps this
+    /// many evaluations in flight.
+    #[serde(default = "default_max_parallel")]
+    pub max_parallel: u32,
+    /// More `sbatch` arguments, passed as they are (`["--account=rl", "--mem=8G"]`).
+    #[serde(default)]
+    pub sbatch_args: Vec<String>,
+    /// Times a task that ended without a record (failed, timed out, cancelled, node lost) is
+    /// submitted again before it counts as a failed evaluation.
+    #[serde(default = "default_retries")]
+    pub retries: u32,
+    /// Seconds between two looks at `squeue` and the records.
+    #[serde(default = "default_poll_s")]
+    pub poll_s: f64,
+    /// Seconds a task may be gone from `squeue` before its record shows (a shared
+    /// filesystem's caching) and it counts as ended without one.
+    #[serde(default = "default_grace_s")]
+    pub grace_s: f64,
+}
+
+impl Default for SlurmConfig {
+    fn default() -> Self {
+        Self {
+            partition: None,
+            time: None,
+            cpus_per_task: default_cpus(),
+            max_parallel: default_max_parallel(),
+            sbatch_args: Vec::new(),
+            retries: default_retries(),
+            poll_s: default_poll_s(),
+            grace_s: default_grace_s(),
+        }
+    }
+}
+
+impl SlurmConfig {
+    /// Checks the fields alone (no Slurm command runs).
+    pub fn validate_fields(&self) -> Result<(), ConfigError> {
+        ConfigError::count("cpus_per_task", u64::from(self.cpus_per_task), 4_096)?;
+        ConfigError::count("max_parallel", u64::from(self.max_parallel), 100_000)?;
+        if self.retries > 100 {
+            return Err(ConfigError::new(
+                "retries",
+                format!("must be at most 100, got {}", self.retries),
+            ));
+        }
+        ConfigError::within("poll_s", self.poll_s, 0.01, 3_600.0)?;
+        ConfigError::within("grace_s", self.grace_s, 0.0, 3_600.0)?;
+        if let Some(t) = &self.time {
+            let ok = !t.is_empty()
+                && t.chars().all(|c| c.is_ascii_digit() || c == ':' || c == '-');
+            if !ok {
+                return Err(ConfigError::new(
+                    "time",
+                    format!(
+                        "must be a Slurm time limit (minutes, \"HH:MM:SS\" or \"D-HH:MM:SS\"), \
+                         got {t:?}"
+                    ),
+                ));
+            }
+        }
+        if let Some(p) = &self.partition {
+            if p.is_empty() || p.contains([',', ' ']) {
+                return Err(ConfigError::new(
+                    "partition",
+                    format!("must be one partition name, got {p:?}"),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+#[typetag::serde(name = "slurm")]
+impl ExecutorConfig for SlurmConfig {
+    fn validate(&self) -> Result<(), ConfigError> {
+        self.validate_fields()?;
+        for program in ["sbatch", "squeue", "scancel", "scontrol"] {
+            if !commands::on_path(program) {
+                return Err(ConfigError::new(
+                    "type",
+                    format!(
+                        "the slurm executor needs `{program}` on PATH and it is not there (run \
+                         the tune on a login node of the cluster)"
+                    ),
+                ));
+            }
+        }
+        if let Some(p) = &self.partition {
+            let listed = Command::new("sinfo", ["--noheader", "--format=%R"])
+                .output()
+                .map_err(|e| ConfigError::new("partition", e.to_string()))?;
+            let names: Vec<&str> = listed.split_whitespace().collect();
+            if !names.contains(&p.as_str()) {
+                return Err(ConfigError::new(
+                    "partition",
+                    format!(
+                        "no partition {p:?} on this cluster (sinfo lists: {})",
+                        names.join(", ")
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn build(&self, context: &ExecutorContext) -> Result<Box<dyn Executor>, ExecutorError> {
+        Ok(Box::new(SlurmExecutor::new(self.clone(), context)?))
+    }
+}

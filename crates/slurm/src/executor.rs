@@ -1,0 +1,313 @@
+//! The Slurm executor: submits with `sbatch --array`, follows with `squeue`, cancels with
+//! `scancel`; each array task's record arrives as a file in the tune directory.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use gadrl_core::{
+    CancelFlag, Executor, ExecutorContext, ExecutorError, Finished, Job, JobFiles, JobHandle,
+    JobResult,
+};
+
+use crate::commands::{end_reason, queued_tasks, Command, QueuedTask};
+use crate::submission::{slurm_dir, Submission};
+use crate::SlurmConfig;
+
+/// A submitted evaluation.
+#[derive(Debug)]
+struct Task {
+    job: Job,
+    /// `<array job id>_<task id>`; `None` for a job found finished on resume.
+    id: Option<String>,
+    attempt: u32,
+    /// When it was first seen gone from `squeue` without a record.
+    gone_since: Option<Instant>,
+}
+
+/// Runs a tune's evaluations as Slurm array tasks (see [`SlurmConfig`]).
+pub struct SlurmExecutor {
+    config: SlurmConfig,
+    dir: PathBuf,
+    files: JobFiles,
+    program: PathBuf,
+    /// Every job name of this tune directory starts with it.
+    prefix: String,
+    next_submission: u64,
+    tasks: BTreeMap<u64, Task>,
+    cancelled: bool,
+}
+
+fn io_err(context: String) -> impl FnOnce(std::io::Error) -> ExecutorError {
+    move |source| ExecutorError::Io { context, source }
+}
+
+/// FNV-1a: a stable short tag of the tune directory's path for job names.
+fn path_tag(path: &Path) -> u32 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in path.as_os_str().as_encoded_bytes() {
+        h ^= u64::from(*b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    (h ^ (h >> 32)) as u32
+}
+
+impl SlurmExecutor {
+    /// An executor for the tune in `context.dir` (which must exist, on a filesystem the nodes
+    /// share).
+    pub fn new(config: SlurmConfig, context: &ExecutorContext) -> Result<Self, ExecutorError> {
+        let dir = context.dir.canonicalize().map_err(io_err(format!(
+            "resolving the tune directory {}",
+            context.dir.display()
+        )))?;
+        let name: String = context
+            .name
+            .chars()
+            .map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' })
+            .take(40)
+            .collect();
+        let prefix = format!("gadrl-{name}-{:08x}-s", path_tag(&dir));
+        let next_submission = Submission::next_number(&dir)
+            .map_err(io_err(format!("reading {}", slurm_dir(&dir).display())))?;
+        Ok(Self {
+            config,
+            files: JobFiles::new(&dir),
+            dir,
+            program: context.program.clone(),
+            prefix,
+            next_submission,
+            tasks: BTreeMap::new(),
+            cancelled: false,
+        })
+    }
+
+    /// Submits `jobs` (each with its attempt number) as one job array.
+    fn submit_array(&mut self, jobs: Vec<(Job, u32)>) -> Result<(), ExecutorError> {
+        if jobs.is_empty() {
+            return Ok(());
+        }
+        for (job, _) in &jobs {
+            self.files
+                .write_pending(job)
+                .map_err(io_err(format!("writing the job of #{}", job.candidate.index)))?;
+        }
+        let submission = Submission {
+            number: self.next_submission,
+            indices: jobs.iter().map(|(j, _)| j.candidate.index).collect(),
+        };
+        self.next_submission += 1;
+        submission
+            .write(&self.program, &self.dir)
+            .map_err(io_err(format!("writing submission {}", submission.number)))?;
+        let c = &self.config;
+        let mut args = vec![
+            "--parsable".to_string(),
+            format!("--job-name={}{}", self.prefix, submission.number),
+            format!("--array=0-{}%{}", jobs.len() - 1, c.max_parallel),
+            format!("--cpus-per-task={}", c.cpus_per_task),
+            format!("--output={}/%A_%a.out", slurm_dir(&self.dir).display()),
+        ];
+        if let Some(p) = &c.partition {
+            args.push(format!("--partition={p}"));
+        }
+        if let Some(t) = &c.time {
+            args.push(format!("--time={t}"));
+        }
+        args.extend(c.sbatch_args.iter().cloned());
+        args.push(submission.script_path(&self.dir).display().to_string());
+        let out = Command::new("sbatch", args).output()?;
+        let array = out.trim().split(';').next().unwrap_or_default().to_string();
+        if array.is_empty() || !array.chars().all(|ch| ch.is_ascii_digit()) {
+            return Err(ExecutorError::Command {
+                command: "sbatch --parsable".into(),
+                message: format!("expected a job id, got {out:?}"),
+            });
+        }
+        for (k, (job, attempt)) in jobs.into_iter().enumerate() {
+            self.tasks.insert(
+                job.candidate.index,
+                Task {
+                    job,
+                    id: Some(format!("{array}_{k}")),
+                    attempt,
+                    gone_since: None,
+                },
+            );
+        }
+        Ok(())
+    }
+
+    /// The candidate index a queued task of this tune evaluates.
+    fn index_of(&self, task: &QueuedTask) -> Option<u64> {
+        let number = task.name.strip_prefix(&self.prefix)?.parse().ok()?;
+        let submission = Submission::read(&self.dir, number).ok()?;
+        submission.indices.get(task.task as usize).copied()
+    }
+
+    /// The last non-empty line a task printed, for a failure's reason.
+    fn last_output(&self, id: &str) -> Option<String> {
+        let text = std::fs::read_to_string(slurm_dir(&self.dir).join(format!("{id}.out"))).ok()?;
+        let line = text.lines().rev().find(|l| !l.trim().is_empty())?;
+        Some(line.trim().chars().take(300).collect())
+    }
+
+    /// One look at the records and the queue: what finished, and retries submitted.
+    fn poll(&mut self) -> Result<Vec<Finished>, ExecutorError> {
+        // The queue first: a task writes its record before it leaves the queue.
+        let alive: BTreeSet<String> = queued_tasks(&self.prefix)?
+            .into_iter()
+            .map(|t| format!("{}_{}", t.array_job, t.task))
+            .collect();
+        let mut done = Vec::new();
+        let mut retry = Vec::new();
+        let grace = Duration::from_secs_f64(self.config.grace_s);
+        let indices: Vec<u64> = self.tasks.keys().copied().collect();
+        for index in indices {
+            let record = self
+                .files
+                .read_record(index)
+                .map_err(io_err(format!("reading the record of #{index}")))?;
+            if let Some(record) = record {
+                self.tasks.remove(&index);
+                done.push(Finished {
+                    index,
+                    result: JobResult::Done(record),
+                });
+                continue;
+            }
+            let Some(task) = self.tasks.get_mut(&index) else {
+                continue;
+            };
+            let id = task.id.clone().unwrap_or_default();
+            if alive.contains(&id) {
+                task.gone_since = None;
+                continue;
+            }
+            if task.gone_since.get_or_insert_with(Instant::now).elapsed() < grace {
+                continue;
+            }
+            let Some(task) = self.tasks.remove(&index) else {
+                continue;
+            };
+            let mut reason = format!("slurm job {id}: {}", end_reason(&id));
+            if let Some(line) = self.last_output(&id) {
+                reason.push_str(&format!("; its last output: {line}"));
+            }
+            if task.attempt < self.config.retries {
+                retry.push((task.job, task.attempt + 1));
+            } else {
+                let tries = task.attempt + 1;
+                done.push(Finished {
+                    index,
+                    result: JobResult::Failed(format!(
+                        "{reason} (after {tries} attempt{})",
+                        if tries == 1 { "" } else { "s" }
+                    )),
+                });
+            }
+        }
+        self.submit_array(retry)?;
+        Ok(done)
+    }
+}
+
+impl Executor for SlurmExecutor {
+    fn slots(&self) -> usize {
+        self.config.max_parallel as usize
+    }
+
+    fn submit(&mut self, jobs: &[Job]) -> Result<(), ExecutorError> {
+        self.submit_array(jobs.iter().map(|j| (j.clone(), 0)).collect())
+    }
+
+    fn wait(&mut self, cancel: &CancelFlag) -> Result<Vec<Finished>, ExecutorError> {
+        if self.cancelled {
+            // After scancel: records that made it are kept, the rest did not run.
+            let tasks = std::mem::take(&mut self.tasks);
+            let mut done = Vec::new();
+            for (index, _) in tasks {
+                let result = match self.files.read_record(index) {
+                    Ok(Some(record)) => JobResult::Done(record),
+                    _ => JobResult::NotRun,
+                };
+                done.push(Finished { index, result });
+            }
+            return Ok(done);
+        }
+        loop {
+            let done = self.poll()?;
+            if !done.is_empty() || self.tasks.is_empty() {
+                return Ok(done);
+            }
+            let until = Instant::now() + Duration::from_secs_f64(self.config.poll_s);
+            while Instant::now() < until {
+                if cancel.is_cancelled() {
+                    return Ok(Vec::new());
+                }
+                std::thread::sleep(Duration::from_millis(50).min(until - Instant::now()));
+            }
+        }
+    }
+
+    fn outstanding(&self) -> usize {
+        self.tasks.len()
+    }
+
+    fn cancel(&mut self) -> Result<(), ExecutorError> {
+        self.cancelled = true;
+        let ids: Vec<String> = self.tasks.values().filter_map(|t| t.id.clone()).collect();
+        if ids.is_empty() {
+            return Ok(());
+        }
+        Command::new("scancel", ids).output().map(|_| ())
+    }
+
+    fn handles(&self) -> Vec<JobHandle> {
+        self.tasks
+            .iter()
+            .filter_map(|(index, t)| {
+                t.id.as_ref().map(|id| JobHandle {
+                    index: *index,
+                    job: id.clone(),
+                    attempt: t.attempt,
+                })
+            })
+            .collect()
+    }
+
+    fn reattach(&mut self, jobs: &[Job], handles: &[JobHandle]) -> Result<Vec<u64>, ExecutorError> {
+        let queued = queued_tasks(&self.prefix)?;
+        let mut taken = Vec::new();
+        for job in jobs {
+            let index = job.candidate.index;
+            let attempt = handles
+                .iter()
+                .find(|h| h.index == index)
+                .map_or(0, |h| h.attempt);
+            let recorded = self
+                .files
+                .read_record(index)
+                .map_err(io_err(format!("reading the record of #{index}")))?
+                .is_some();
+            // A task still queued or running for this candidate, described as asked now.
+            let same_job = self.files.read_pending(index).ok().as_ref() == Some(job);
+            let running = queued
+                .iter()
+                .find(|t| same_job && self.index_of(t) == Some(index))
+                .map(|t| format!("{}_{}", t.array_job, t.task));
+            if recorded || running.is_some() {
+                self.tasks.insert(
+                    index,
+                    Task {
+                        job: job.clone(),
+                        id: running,
+                        attempt,
+                        gone_since: None,
+                    },
+                );
+                taken.push(index);
+            }
+        }
+        Ok(taken)
+    }
+}
