@@ -3,7 +3,9 @@
 //! typetag registrations live in the crate that defines each type; listing them here also
 //! makes the binary reference every plugin crate, so the linker keeps their registrations.
 
-use gadrl_core::{AgentConfig, EnvConfig, Fitness, ObjectiveConfig, OptimizerConfig};
+use gadrl_core::{
+    AgentConfig, EnvConfig, ExecutorConfig, Fitness, ObjectiveConfig, OptimizerConfig,
+};
 use serde::Serialize;
 use serde_json::Value;
 
@@ -21,16 +23,19 @@ pub enum PluginKind {
     Fitness,
     /// An objective ([`ObjectiveConfig`]): `[objective] type = ...`.
     Objective,
+    /// An executor ([`ExecutorConfig`]): `executor = { type = ... }`.
+    Executor,
 }
 
 impl PluginKind {
     /// All kinds, in listing order.
-    pub const ALL: [PluginKind; 5] = [
+    pub const ALL: [PluginKind; 6] = [
         PluginKind::Task,
         PluginKind::Agent,
         PluginKind::Optimizer,
         PluginKind::Fitness,
         PluginKind::Objective,
+        PluginKind::Executor,
     ];
 
     /// The kind's name as printed.
@@ -41,6 +46,7 @@ impl PluginKind {
             PluginKind::Optimizer => "optimizer",
             PluginKind::Fitness => "fitness",
             PluginKind::Objective => "objective",
+            PluginKind::Executor => "executor",
         }
     }
 }
@@ -92,6 +98,9 @@ fn fitness(summary: &'static str, c: Box<dyn Fitness>) -> PluginInfo {
 }
 fn objective(summary: &'static str, c: Box<dyn ObjectiveConfig>) -> PluginInfo {
     info(PluginKind::Objective, summary, &c)
+}
+fn executor(summary: &'static str, c: Box<dyn ExecutorConfig>) -> PluginInfo {
+    info(PluginKind::Executor, summary, &c)
 }
 
 /// The MuJoCo backend's tasks, when the build has the `mujoco` feature.
@@ -248,6 +257,14 @@ fn builtin_plugins() -> Vec<PluginInfo> {
             "a deterministic model of epochs-to-target as a function of the hyperparameters",
             Box::new(gadrl_ga::SyntheticEpochsConfig::default()),
         ),
+        executor(
+            "evaluations in this process, on a thread per core (the default)",
+            Box::new(gadrl_core::LocalExecutorConfig {}),
+        ),
+        executor(
+            "each batch a Slurm job array of `gadrl evaluate` tasks (the tune directory on a shared filesystem)",
+            Box::new(gadrl_slurm::SlurmConfig::default()),
+        ),
     ]
 }
 
@@ -255,6 +272,8 @@ fn builtin_plugins() -> Vec<PluginInfo> {
 fn null_meaning(field: &str) -> Option<&'static str> {
     Some(match field {
         "max_u" => "the task's action bound",
+        "partition" => "the cluster's default partition",
+        "time" => "the partition's time limit",
         "n_cycles" => "epoch episodes / (workers × rollout_batch_size)",
         "clip_return" => "1 / (1 − gamma)",
         "python" => "$GADRL_PYTHON, else python3",
@@ -275,7 +294,7 @@ fn render_field(out: &mut String, key: &str, value: &Value, required: bool) {
 }
 
 /// What each field of the `[tune]` table is, in the table's order.
-const TUNE_FIELDS: [(&str, &str); 10] = [
+const TUNE_FIELDS: [(&str, &str); 11] = [
     (
         "name",
         "results go to results/<name>/tune/ (one plain directory name)",
@@ -289,6 +308,10 @@ const TUNE_FIELDS: [(&str, &str); 10] = [
     ("encoding", "an [encoding]; default binary"),
     ("seeds_per_evaluation", "seeds averaged per evaluation"),
     ("threads", "evaluations run at once; default one per core"),
+    (
+        "executor",
+        "an [executor] plugin; default local (not part of the tune's identity: resume may change it)",
+    ),
 ];
 
 /// The `[tune]` table's fields with their defaults, read from the table itself.
@@ -389,7 +412,7 @@ pub fn render() -> String {
 
 /// The fields of a `gadrl run FILE` experiment, in each table's order: `(key, what)`; the
 /// defaults are read from the tables themselves.
-const EXPERIMENT_FIELDS: [(&str, &str); 6] = [
+const EXPERIMENT_FIELDS: [(&str, &str); 7] = [
     (
         "name",
         "results go to results/<name>/ (one plain directory name)",
@@ -410,6 +433,10 @@ const EXPERIMENT_FIELDS: [(&str, &str); 6] = [
     (
         "tune_seed",
         "drives every tune; a task's tunes share their evaluation seeds",
+    ),
+    (
+        "executor",
+        "an [executor] plugin for the tunes' evaluations; default local (final runs are local)",
     ),
 ];
 

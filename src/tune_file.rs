@@ -1,10 +1,11 @@
 //! The `gadrl tune FILE` config: one objective, one optimizer (`gadrl list` shows every field).
 
+use std::path::Path;
 use std::sync::Arc;
 
 use gadrl_core::{
-    ConfigError, Fitness, InverseEpochs, ObjectiveConfig, ObjectiveContext, OptimizerConfig,
-    OptimizerContext, StopRule, TuneSettings, Tuner,
+    ConfigError, ExecutorConfig, ExecutorContext, Fitness, InverseEpochs, ObjectiveConfig,
+    ObjectiveContext, OptimizerConfig, OptimizerContext, StopRule, TuneSettings, Tuner,
 };
 use gadrl_ga::{BinaryEncoding, Decoding, GaConfig, SpaceSpec};
 use serde::{Deserialize, Serialize};
@@ -71,6 +72,11 @@ pub struct TuneSection {
     /// Evaluations run at once (default: one per core).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub threads: Option<usize>,
+    /// Where evaluations run: `{ type = "local" }` (the default, in this process) or
+    /// `{ type = "slurm", ... }` (Slurm job arrays). Not part of the tune's identity: a tune
+    /// started locally may be resumed on a cluster and back.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub executor: Option<Box<dyn ExecutorConfig>>,
 }
 
 /// A checked tune file, ready to run.
@@ -81,6 +87,33 @@ pub struct BuiltTune {
     pub threads: usize,
     /// The tune's name.
     pub name: String,
+    /// The configured executor, built by [`BuiltTune::attach_executor`] once the directory
+    /// exists.
+    executor: Option<Box<dyn ExecutorConfig>>,
+}
+
+impl BuiltTune {
+    /// Builds the configured executor over the tune directory `dir` and hands it to the
+    /// tuner (no executor configured: the tuner runs evaluations in this process).
+    pub fn attach_executor(&mut self, dir: &Path, parallel: bool) -> Result<(), InputError> {
+        let Some(config) = &self.executor else {
+            return Ok(());
+        };
+        let program = std::env::current_exe()
+            .map_err(|e| InputError(format!("cannot find the gadrl program: {e}")))?;
+        let context = ExecutorContext {
+            evaluator: self.tuner.evaluator(),
+            parallel,
+            dir: dir.to_path_buf(),
+            program,
+            name: self.name.clone(),
+        };
+        let executor = config
+            .build(&context)
+            .map_err(|e| InputError(format!("`tune.executor`: {e}")))?;
+        self.tuner.set_executor(executor);
+        Ok(())
+    }
 }
 
 impl TuneFile {
@@ -101,6 +134,9 @@ impl TuneFile {
         t.optimizer
             .validate()
             .map_err(|e| e.under("tune.optimizer"))?;
+        if let Some(executor) = &t.executor {
+            executor.validate().map_err(|e| e.under("tune.executor"))?;
+        }
         let (space, default_decoding) = t.space.resolve().map_err(|e| e.under("tune.space"))?;
         let encoding = BinaryEncoding::new(space.clone(), t.encoding.unwrap_or(default_decoding))
             .map_err(|e| e.under("tune"))?;
@@ -126,8 +162,12 @@ impl TuneFile {
             })
             .map_err(|e| e.under("objective"))?;
         let fitness: Box<dyn Fitness> = clone_plugin(&t.fitness)?;
-        let config = serde_json::to_value(self)
+        let mut config = serde_json::to_value(self)
             .map_err(|e| InputError(format!("config cannot be recorded: {e}")))?;
+        // Where evaluations run is not what they are: a resume may change it.
+        if let Some(tune) = config.get_mut("tune").and_then(|t| t.as_object_mut()) {
+            tune.shift_remove("executor");
+        }
         let threads = t.threads.unwrap_or_else(|| {
             std::thread::available_parallelism()
                 .map(|n| n.get())
@@ -145,6 +185,7 @@ impl TuneFile {
             tuner: Tuner::new(settings, optimizer, objective, fitness, max_candidates),
             threads,
             name: t.name.clone(),
+            executor: t.executor.as_ref().map(clone_plugin).transpose()?,
         })
     }
 }

@@ -1,6 +1,7 @@
 //! The `gadrl` command line.
 
 mod cancel;
+mod evaluate;
 mod golden;
 mod progress;
 mod render;
@@ -31,7 +32,8 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Print every registered plugin (tasks, agents, optimizers, fitnesses, objectives) with
+    /// Print every registered plugin (tasks, agents, optimizers, fitnesses, objectives,
+    /// executors) with
     /// its fields and defaults (required ones marked), then the `[tune]` fields, the stop
     /// rules, the space presets with their ranges, and the encodings.
     List,
@@ -72,6 +74,17 @@ pub enum Command {
         /// Print only the result.
         #[arg(long)]
         quiet: bool,
+    },
+    /// Run one pending evaluation of a tune directory (what a Slurm array task of the `slurm`
+    /// executor runs): reads the tune's config from DIR/state.json and the candidate from
+    /// DIR/pending/INDEX.json, writes DIR/records/INDEX.json; does nothing if that record
+    /// exists. Uses $SLURM_CPUS_PER_TASK threads.
+    Evaluate {
+        /// The tune directory (`<out>/tune`, or a study's tune unit directory).
+        dir: PathBuf,
+        /// The candidate's index.
+        #[arg(long)]
+        index: u64,
     },
 }
 
@@ -198,5 +211,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Run(args) => run::run(args),
         Command::Report { dir } => run::report(&dir),
         Command::Render(args) => render::render(args),
+        Command::Evaluate { dir, index } => evaluate::evaluate(&dir, index),
     }
 }

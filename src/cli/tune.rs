@@ -19,7 +19,7 @@ pub(super) fn tune(
     quiet: bool,
 ) -> Result<(), CliError> {
     let config: TuneFile = read_toml(file)?;
-    let built = config.build()?;
+    let mut built = config.build()?;
     let out = out.unwrap_or_else(|| PathBuf::from("results").join(&built.name));
     let dir = out.join("tune");
 
@@ -46,6 +46,7 @@ pub(super) fn tune(
         (recorder, None)
     };
 
+    built.attach_executor(&dir, built.threads > 1)?;
     let mut tuner = built.tuner;
     // Evaluations run as tasks of rayon's global pool, shared with the networks' matmuls.
     if built.threads > 1 {

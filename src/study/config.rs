@@ -1,7 +1,9 @@
 //! The `gadrl run FILE` config: `[experiment]`, `[[task]]`, `[[method]]` and `[[sweep]]`
 //! (`gadrl list` shows the plugins; `configs/paper.toml` is the paper's study).
 
-use gadrl_core::{AgentConfig, EnvConfig, Fitness, Hyperparams, OptimizerConfig, StopRule};
+use gadrl_core::{
+    AgentConfig, EnvConfig, ExecutorConfig, Fitness, Hyperparams, OptimizerConfig, StopRule,
+};
 use gadrl_ga::{Decoding, SpaceSpec};
 use serde::{Deserialize, Serialize};
 
@@ -54,6 +56,10 @@ pub struct ExperimentSection {
     /// evaluation seeds, so a GA and a random search see the same seeds.
     #[serde(default)]
     pub tune_seed: u64,
+    /// Where the tunes' evaluations run (`{ type = "slurm", ... }` for a cluster; default: in
+    /// this process). Final runs and re-evaluations run in this process.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub executor: Option<Box<dyn ExecutorConfig>>,
 }
 
 /// `[[task]]`.

@@ -3,8 +3,8 @@
 
 use gadrl_core::seeds::derive_seed;
 use gadrl_core::{
-    check_agent_for_task, AgentConfig, ConfigError, EnvConfig, Fitness, Hyperparams, InverseEpochs,
-    MeanSuccess, StopRule, TrainObjectiveConfig, TrainerConfig,
+    check_agent_for_task, AgentConfig, ConfigError, EnvConfig, ExecutorConfig, Fitness,
+    Hyperparams, InverseEpochs, MeanSuccess, StopRule, TrainObjectiveConfig, TrainerConfig,
 };
 use gadrl_ga::GridConfig;
 use serde::Serialize;
@@ -130,6 +130,17 @@ pub fn task_with(
     Ok(applied)
 }
 
+/// The experiment as `experiment.json` records it: everything but where the tunes' evaluations
+/// ran (not what they are; a resume may change it).
+fn recorded_config(file: &ExperimentFile) -> Result<serde_json::Value, InputError> {
+    let mut config = serde_json::to_value(file)
+        .map_err(|e| InputError(format!("the config cannot be recorded: {e}")))?;
+    if let Some(x) = config.get_mut("experiment").and_then(|x| x.as_object_mut()) {
+        x.shift_remove("executor");
+    }
+    Ok(config)
+}
+
 /// The value at a dotted key path of a serialised config.
 fn value_at(config: &serde_json::Value, key: &str) -> Option<serde_json::Value> {
     key.split('.').try_fold(config, |v, k| v.get(k)).cloned()
@@ -222,8 +233,7 @@ impl StudyPlan {
             schema: STUDY_SCHEMA,
             gadrl_version: gadrl_core::VERSION.into(),
             name: x.name.clone(),
-            config: serde_json::to_value(file)
-                .map_err(|e| InputError(format!("the config cannot be recorded: {e}")))?,
+            config: recorded_config(file)?,
             max_epochs: x.max_epochs,
             final_seeds,
             tasks: tasks
@@ -381,15 +391,8 @@ fn plan_tune(
     let mut units = Vec::new();
     let mut seeds = Vec::new();
     for ti in targets {
-        let file = tune_unit(
-            x.tune_seed,
-            tune,
-            m,
-            task_set,
-            &tasks[ti],
-            x.n_test_episodes,
-        )
-        .map_err(|e| InputError(format!("{e} (in `{at}` on task {})", tasks[ti].name)))?;
+        let file = tune_unit(x, tune, m, task_set, &tasks[ti])
+            .map_err(|e| InputError(format!("{e} (in `{at}` on task {})", tasks[ti].name)))?;
         let built = file.build()?;
         for s in built.tuner.evaluation_seeds() {
             seeds.push((s, format!("a tuning seed of {}", m.name)));
@@ -460,6 +463,7 @@ fn plan_sweep(
             encoding: None,
             seeds_per_evaluation: 1,
             threads: None,
+            executor: executor_of(x)?,
         },
         objective: Box::new(TrainObjectiveConfig {
             task: clone_plugin(&tasks[ti].env)?,
@@ -484,14 +488,18 @@ fn plan_sweep(
     Ok((unit, entry))
 }
 
+/// The experiment's executor, for each of its tunes.
+fn executor_of(x: &ExperimentSection) -> Result<Option<Box<dyn ExecutorConfig>>, InputError> {
+    x.executor.as_ref().map(clone_plugin).transpose()
+}
+
 /// The tune file of `method` on `task`.
 fn tune_unit(
-    tune_seed: u64,
+    x: &ExperimentSection,
     tune: &MethodTune,
     method: &MethodSection,
     task_set: &Hyperparams,
     task: &PlannedTask,
-    n_test_episodes: usize,
 ) -> Result<TuneFile, InputError> {
     let fitness: Box<dyn Fitness> = match &tune.fitness {
         Some(f) => clone_plugin(f)?,
@@ -500,7 +508,7 @@ fn tune_unit(
     Ok(TuneFile {
         tune: TuneSection {
             name: "tune".into(),
-            seed: tune_seed,
+            seed: x.tune_seed,
             optimizer: clone_plugin(&tune.optimizer)?,
             fitness,
             stop: task.stop,
@@ -509,11 +517,12 @@ fn tune_unit(
             encoding: tune.encoding,
             seeds_per_evaluation: tune.seeds_per_evaluation,
             threads: None,
+            executor: executor_of(x)?,
         },
         objective: Box::new(TrainObjectiveConfig {
             task: task_with(task.env.as_ref(), task_set).map_err(InputError::from)?,
             agent: clone_plugin(&method.agent)?,
-            n_test_episodes,
+            n_test_episodes: x.n_test_episodes,
         }),
     })
 }

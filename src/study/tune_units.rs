@@ -62,12 +62,10 @@ impl Runner<'_> {
         if dir.join(Chosen::FILE).exists() || dir.join(UnitFailure::FILE).exists() {
             return Ok(());
         }
-        let built = unit
+        let mut built = unit
             .file
             .build()
             .map_err(|e| StudyError::Input(e.to_string()))?;
-        let mut tuner = built.tuner;
-        tuner.set_parallel(options.jobs > 1);
         let tune_err = |source| StudyError::Tune {
             unit: label.clone(),
             source,
@@ -83,6 +81,11 @@ impl Runner<'_> {
                 .map_err(io_err(format!("creating {}", dir.display())))?;
             (recorder, None)
         };
+        built
+            .attach_executor(&dir, options.jobs > 1)
+            .map_err(|e| StudyError::Input(e.to_string()))?;
+        let mut tuner = built.tuner;
+        tuner.set_parallel(options.jobs > 1);
         let finished_before = read_json::<gadrl_core::BestRecord>(&dir.join(TuneRecorder::BEST))
             .ok()
             .flatten()

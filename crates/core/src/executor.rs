@@ -102,7 +102,11 @@ pub trait Executor: Send {
     /// On resume: takes over the jobs among `jobs` that a previous driver submitted and that
     /// still run or have finished (known from `handles` or the executor's own files), and
     /// returns their indices; the driver submits the others.
-    fn reattach(&mut self, _jobs: &[Job], _handles: &[JobHandle]) -> Result<Vec<u64>, ExecutorError> {
+    fn reattach(
+        &mut self,
+        _jobs: &[Job],
+        _handles: &[JobHandle],
+    ) -> Result<Vec<u64>, ExecutorError> {
         Ok(Vec::new())
     }
 }

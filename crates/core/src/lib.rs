@@ -29,13 +29,13 @@ mod env_clock;
 mod evaluation;
 mod evaluator;
 mod executor;
-mod local_executor;
-mod local_pool;
 mod fitness;
 mod genome;
 pub mod golden;
 mod hyperparams;
 mod job_files;
+mod local_executor;
+mod local_pool;
 mod objective;
 mod optimizer;
 mod progress_csv;
@@ -43,9 +43,9 @@ mod recorder;
 pub mod rollout;
 mod run_record;
 mod scene;
-mod simulated_executor;
 mod search_space;
 pub mod seeds;
+mod simulated_executor;
 mod stop;
 mod train_objective;
 mod trainer;
@@ -68,12 +68,12 @@ pub use executor::{
     Executor, ExecutorConfig, ExecutorContext, ExecutorError, Finished, Job, JobHandle, JobResult,
     LocalExecutorConfig,
 };
-pub use local_executor::LocalExecutor;
-pub use local_pool::LocalPool;
 pub use fitness::{Fitness, InverseEpochs, MeanSuccess};
 pub use genome::{Genome, GenomeParseError};
 pub use hyperparams::{HyperparamError, Hyperparams};
 pub use job_files::JobFiles;
+pub use local_executor::LocalExecutor;
+pub use local_pool::LocalPool;
 pub use objective::{Objective, ObjectiveConfig, ObjectiveContext, ObjectiveError, Outcome};
 pub use optimizer::{
     Candidate, Optimizer, OptimizerConfig, OptimizerContext, OptimizerError, Scored,

@@ -11,8 +11,8 @@ use crate::seeds::evaluation_seeds;
 use crate::{
     first_difference, BestRecord, CancelFlag, Candidate, EvalStatus, Evaluation, Evaluator,
     Executor, ExecutorError, Finished, Fitness, Genome, Hyperparams, Job, JobHandle, JobResult,
-    LocalExecutor, Objective, Optimizer, OptimizerError, Recorder, Scored, TuneSettings,
-    TuneState, TuneSummary, STATE_SCHEMA,
+    LocalExecutor, Objective, Optimizer, OptimizerError, Recorder, Scored, TuneSettings, TuneState,
+    TuneSummary, STATE_SCHEMA,
 };
 
 /// Receives progress as a tune runs.
@@ -197,7 +197,11 @@ pub(crate) struct Sink<'r> {
 
 impl Sink<'_> {
     /// Appends a new record, counts it and tells the observer.
-    pub fn append(&mut self, progress: &mut Progress, record: &Evaluation) -> Result<(), TuneError> {
+    pub fn append(
+        &mut self,
+        progress: &mut Progress,
+        record: &Evaluation,
+    ) -> Result<(), TuneError> {
         self.recorder
             .append(record)
             .map_err(io_err("appending to evaluations.jsonl"))?;

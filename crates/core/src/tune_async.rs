@@ -67,8 +67,7 @@ impl Tuner {
                 }
                 if !asked_any {
                     return Err(OptimizerError::State(
-                        "the asynchronous optimizer asked nothing while nothing was running"
-                            .into(),
+                        "the asynchronous optimizer asked nothing while nothing was running".into(),
                     )
                     .into());
                 }
@@ -78,9 +77,10 @@ impl Tuner {
                 let Some(candidate) = flight.running.remove(&finished.index) else {
                     continue;
                 };
-                flight
-                    .by_key
-                    .remove(&cache_key(candidate.genome.as_ref(), &candidate.hyperparams));
+                flight.by_key.remove(&cache_key(
+                    candidate.genome.as_ref(),
+                    &candidate.hyperparams,
+                ));
                 let followers = flight.followers.remove(&candidate.index);
                 let Some(record) = record_of(finished, &candidate, seeds, None)? else {
                     // Not run (stopped): a resume runs it and its duplicates again.

@@ -452,8 +452,7 @@ impl Optimizer for Ga {
         let mut asked = Vec::new();
         while asked.len() < n && self.state.next_index < self.total_evaluations() {
             // A random genome while there is nothing to breed from, so no slot waits.
-            let candidate = if self.state.next_index < initial || self.state.population.len() < 2
-            {
+            let candidate = if self.state.next_index < initial || self.state.population.len() < 2 {
                 let genome = random_genome(&mut self.state.rng, self.encoding.genome_len());
                 self.candidate(genome, None)?
             } else {

@@ -88,7 +88,8 @@ impl SlurmConfig {
         ConfigError::within("grace_s", self.grace_s, 0.0, 3_600.0)?;
         if let Some(t) = &self.time {
             let ok = !t.is_empty()
-                && t.chars().all(|c| c.is_ascii_digit() || c == ':' || c == '-');
+                && t.chars()
+                    .all(|c| c.is_ascii_digit() || c == ':' || c == '-');
             if !ok {
                 return Err(ConfigError::new(
                     "time",

@@ -63,7 +63,13 @@ impl SlurmExecutor {
         let name: String = context
             .name
             .chars()
-            .map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' })
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || c == '-' {
+                    c
+                } else {
+                    '_'
+                }
+            })
             .take(40)
             .collect();
         let prefix = format!("gadrl-{name}-{:08x}-s", path_tag(&dir));
@@ -87,9 +93,10 @@ impl SlurmExecutor {
             return Ok(());
         }
         for (job, _) in &jobs {
-            self.files
-                .write_pending(job)
-                .map_err(io_err(format!("writing the job of #{}", job.candidate.index)))?;
+            self.files.write_pending(job).map_err(io_err(format!(
+                "writing the job of #{}",
+                job.candidate.index
+            )))?;
         }
         let submission = Submission {
             number: self.next_submission,

@@ -1,0 +1,71 @@
+//! `gadrl evaluate DIR --index I`: one evaluation of a tune directory's pending job — what a
+//! cluster executor's array task runs. It reads the tune's config from `DIR/state.json` and the
+//! job from `DIR/pending/I.json`, and writes `DIR/records/I.json` atomically; the driver
+//! appends the record to the log.
+
+use std::path::Path;
+
+use anyhow::Context;
+use gadrl_core::{JobFiles, TuneRecorder, TuneState};
+
+use super::CliError;
+use crate::input::InputError;
+use crate::tune_file::TuneFile;
+
+pub(super) fn evaluate(dir: &Path, index: u64) -> Result<(), CliError> {
+    let files = JobFiles::new(dir);
+    if files
+        .read_record(index)
+        .map_err(|e| InputError(format!("cannot read the record of #{index}: {e}")))?
+        .is_some()
+    {
+        // A retried or duplicated task: the evaluation exists, it is not run twice.
+        println!("evaluation #{index} is already recorded");
+        return Ok(());
+    }
+    let state_path = dir.join(TuneRecorder::STATE);
+    let bytes = std::fs::read(&state_path)
+        .map_err(|e| InputError(format!("cannot read {}: {e}", state_path.display())))?;
+    let state: TuneState = serde_json::from_slice(&bytes)
+        .map_err(|e| InputError(format!("{}: {e}", state_path.display())))?;
+    let file: TuneFile = serde_path_to_error::deserialize(state.config).map_err(|e| {
+        InputError(format!(
+            "{}: the recorded config does not load in this gadrl (at `{}`): {}",
+            state_path.display(),
+            e.path(),
+            e.inner()
+        ))
+    })?;
+    let built = file.build()?;
+    let job = files.read_pending(index).map_err(|e| {
+        InputError(format!(
+            "no pending evaluation #{index} in {}: {e}",
+            dir.display()
+        ))
+    })?;
+    let seeds = built.tuner.evaluation_seeds();
+    if job.seeds != seeds {
+        return Err(InputError(format!(
+            "pending evaluation #{index} trains on seeds {:?}, the tune's config on {seeds:?}",
+            job.seeds
+        ))
+        .into());
+    }
+    // A cluster task's evaluation uses the CPUs it was given (one thread otherwise).
+    let threads = std::env::var("SLURM_CPUS_PER_TASK")
+        .ok()
+        .and_then(|v| v.parse::<usize>().ok())
+        .unwrap_or(1);
+    let _ = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .build_global();
+    let record = built.tuner.evaluator().evaluate(&job.candidate, &job.seeds);
+    files
+        .write_record(&record)
+        .with_context(|| format!("writing the record of #{index}"))?;
+    println!(
+        "evaluation #{index}: fitness {:.6}, {} epochs trained, {:.1} s",
+        record.fitness, record.epochs_trained, record.wall_s
+    );
+    Ok(())
+}
