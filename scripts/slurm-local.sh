@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# A one-node Slurm cluster on this machine, for trying the cluster path locally (and, later,
-# for its tests): Debian's slurm-wlm and munge, one node with every CPU, one partition
+# A one-node Slurm cluster on this machine, for trying the cluster executor locally and for
+# its tests (scripts/test.sh starts and stops it): Debian's slurm-wlm and munge, one node with every CPU, one partition
 # `debug`, no cgroups and no accounting database.
 #
 #   sudo ./scripts/slurm-local.sh start    # installs the packages if missing, starts
@@ -18,6 +18,10 @@ case "$action" in
     if ! command -v slurmd >/dev/null || ! command -v munged >/dev/null; then
       apt-get update -q
       DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends slurm-wlm munge
+    fi
+    if [ -e "$conf" ] && ! grep -q '^ClusterName=gadrl-local$' "$conf"; then
+      echo "$conf exists and is not this script's: refusing to replace a real cluster's config" >&2
+      exit 1
     fi
     host="$(hostname)"
     # A throwaway cluster: its controller state starts empty every time.

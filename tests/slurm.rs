@@ -1,0 +1,314 @@
+//! The `slurm` executor against a real one-node Slurm (`scripts/slurm-local.sh start`, which
+//! `scripts/test.sh` runs and which sets `GADRL_SLURM_TESTS=1`): the same evaluations as the
+//! local executor, a driver killed and resumed, a cancelled array task, bad executor configs.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+use serde_json::Value;
+
+/// One test at a time on the two-CPU cluster (each would slow the others' tasks).
+static CLUSTER: Mutex<()> = Mutex::new(());
+
+/// The issue's small tune: point_reach, an 8 × 2 GA (8 + 2 × 4 evaluations).
+fn config(executor: &str) -> String {
+    format!(
+        r#"
+[tune]
+name = "small"
+seed = 1
+optimizer = {{ type = "ga", population = 8, generations = 2, children_per_generation = 4 }}
+stop = {{ rule = "first_reach", threshold = 0.5 }}
+max_epochs = 6
+space = "recommended"
+threads = 2
+{executor}
+
+[objective]
+type = "train"
+n_test_episodes = 5
+task = {{ type = "point_reach" }}
+agent = {{ type = "ddpg_her", hidden = [64, 64], n_cycles = 10 }}
+"#
+    )
+}
+
+fn slurm_executor(extra: &str) -> String {
+    format!(
+        "executor = {{ type = \"slurm\", max_parallel = 2, poll_s = 0.3, grace_s = 1.0{extra} }}"
+    )
+}
+
+/// Whether to run: `GADRL_SLURM_TESTS=1` (set by scripts/test.sh once its cluster is up)
+/// requires a working Slurm; without it the test says so and passes (a plain `cargo test`
+/// on a machine without Slurm).
+fn slurm_wanted() -> bool {
+    if std::env::var("GADRL_SLURM_TESTS").as_deref() != Ok("1") {
+        eprintln!("not run: GADRL_SLURM_TESTS is not 1 (./scripts/test.sh starts a local Slurm)");
+        return false;
+    }
+    let sinfo = Command::new("sinfo").arg("--noheader").output();
+    assert!(
+        sinfo.as_ref().is_ok_and(|o| o.status.success()),
+        "GADRL_SLURM_TESTS=1 but sinfo fails: {sinfo:?}"
+    );
+    true
+}
+
+fn gadrl(dir: &Path, args: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_gadrl"));
+    c.current_dir(dir).args(args).arg("--quiet");
+    c
+}
+
+fn run_tune(dir: &Path, file: &str, text: &str, out: &str, resume: bool) -> Output {
+    std::fs::write(dir.join(file), text).unwrap();
+    let mut args = vec!["tune", file, "--out", out];
+    if resume {
+        args.push("--resume");
+    }
+    gadrl(dir, &args).output().unwrap()
+}
+
+fn assert_ok(out: &Output) {
+    assert!(
+        out.status.success(),
+        "status {:?}: {}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// The records by index, wall times removed.
+fn records(tune: &Path) -> Vec<Value> {
+    let text = std::fs::read_to_string(tune.join("evaluations.jsonl")).unwrap();
+    let mut records: Vec<Value> = text
+        .lines()
+        .map(|l| {
+            let mut v: Value = serde_json::from_str(l).unwrap();
+            v.as_object_mut().unwrap().remove("wall_s");
+            v
+        })
+        .collect();
+    records.sort_by_key(|r| r["index"].as_u64().unwrap());
+    records
+}
+
+/// How many times each index was evaluated, from the array tasks' output.
+fn evaluations_run(tune: &Path) -> std::collections::BTreeMap<u64, usize> {
+    let mut runs = std::collections::BTreeMap::new();
+    for entry in std::fs::read_dir(tune.join("slurm")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "out") {
+            for line in std::fs::read_to_string(&path).unwrap().lines() {
+                if let Some(rest) = line.strip_prefix("evaluation #") {
+                    let index: u64 = rest.split(':').next().unwrap().parse().unwrap();
+                    *runs.entry(index).or_insert(0) += 1;
+                }
+            }
+        }
+    }
+    runs
+}
+
+/// This tune's array tasks that are running, as `<array>_<task>`.
+fn running_tasks() -> Vec<String> {
+    let out = Command::new("squeue")
+        .args(["--me", "--noheader", "--array", "--format=%F_%K|%j|%T"])
+        .output()
+        .unwrap();
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .filter(|l| l.contains("|gadrl-small-") && l.ends_with("|RUNNING"))
+        .map(|l| l.split('|').next().unwrap().to_string())
+        .collect()
+}
+
+fn wait_for(what: &str, limit: Duration, mut done: impl FnMut() -> bool) {
+    let start = Instant::now();
+    while !done() {
+        assert!(start.elapsed() < limit, "timed out waiting for {what}");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+fn lines(path: &PathBuf) -> usize {
+    std::fs::read_to_string(path).map_or(0, |t| t.lines().count())
+}
+
+#[test]
+fn the_slurm_executor_writes_the_local_executors_evaluations() {
+    if !slurm_wanted() {
+        return;
+    }
+    let _cluster = CLUSTER.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    assert_ok(&run_tune(dir.path(), "local.toml", &config(""), "local", false));
+    let slurm = config(&slurm_executor(""));
+    assert_ok(&run_tune(dir.path(), "slurm.toml", &slurm, "slurm", false));
+    let (local, on_slurm) = (
+        records(&dir.path().join("local/tune")),
+        records(&dir.path().join("slurm/tune")),
+    );
+    assert_eq!(on_slurm.len(), 16);
+    assert_eq!(local, on_slurm);
+    // Some candidates reached the target, some did not: the GA had something to select.
+    let fitness: std::collections::BTreeSet<String> =
+        local.iter().map(|r| r["fitness"].to_string()).collect();
+    assert!(fitness.len() > 1, "{fitness:?}");
+    // Every evaluation ran once, as an array task.
+    let runs = evaluations_run(&dir.path().join("slurm/tune"));
+    assert_eq!(runs.len(), 16);
+    assert!(runs.values().all(|n| *n == 1), "{runs:?}");
+    // One array per batch: the population, then each generation's children.
+    let tune = dir.path().join("slurm/tune/slurm");
+    for n in 0..3 {
+        assert!(tune.join(format!("submit-{n}.sh")).exists());
+    }
+    assert!(!tune.join("submit-3.sh").exists());
+}
+
+#[test]
+fn a_killed_driver_resumes_its_running_array_tasks() {
+    if !slurm_wanted() {
+        return;
+    }
+    let _cluster = CLUSTER.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let text = config(&slurm_executor(""));
+    std::fs::write(dir.path().join("t.toml"), &text).unwrap();
+    assert_ok(&run_tune(dir.path(), "t.toml", &text, "full", false));
+
+    let mut child = gadrl(dir.path(), &["tune", "t.toml", "--out", "killed"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let log = dir.path().join("killed/tune/evaluations.jsonl");
+    // Mid-generation: the first children's array submitted, some of the batch recorded,
+    // tasks running.
+    wait_for("the first generation", Duration::from_secs(120), || {
+        dir.path().join("killed/tune/slurm/submit-1.json").exists()
+            && lines(&log) >= 9
+            && !running_tasks().is_empty()
+    });
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let killed_at = lines(&log);
+    assert!(killed_at < 16, "the tune finished before the kill");
+    let state: Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("killed/tune/state.json")).unwrap(),
+    )
+    .unwrap();
+    assert!(
+        state["running"].as_array().is_some_and(|r| !r.is_empty()),
+        "state.json keeps the running tasks' job ids: {state}"
+    );
+
+    assert_ok(&run_tune(dir.path(), "t.toml", &text, "killed", true));
+    let tune = dir.path().join("killed/tune");
+    assert_eq!(records(&tune), records(&dir.path().join("full/tune")));
+    let runs = evaluations_run(&tune);
+    assert_eq!(runs.len(), 16);
+    assert!(
+        runs.values().all(|n| *n == 1),
+        "an index was evaluated twice: {runs:?}"
+    );
+}
+
+/// Runs the small tune with `retries`, cancels one running array task with `scancel`, and
+/// returns the record of that task's candidate and the directory.
+fn cancel_one_task(retries: u32) -> (Value, tempfile::TempDir) {
+    let dir = tempfile::tempdir().unwrap();
+    let text = config(&slurm_executor(&format!(", retries = {retries}")));
+    std::fs::write(dir.path().join("t.toml"), &text).unwrap();
+    let child = gadrl(dir.path(), &["tune", "t.toml", "--out", "o"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let tune = dir.path().join("o/tune");
+    // A running task and its candidate, from the job ids the driver keeps in state.json.
+    let mut victim = None;
+    wait_for("a running array task", Duration::from_secs(120), || {
+        let Ok(text) = std::fs::read_to_string(tune.join("state.json")) else {
+            return false;
+        };
+        let state: Value = serde_json::from_str(&text).unwrap();
+        let running = running_tasks();
+        victim = state["running"].as_array().and_then(|handles| {
+            handles.iter().find_map(|h| {
+                let job = h["job"].as_str()?.to_string();
+                running
+                    .contains(&job)
+                    .then(|| (job, h["index"].as_u64().unwrap()))
+            })
+        });
+        victim.is_some()
+    });
+    let (job, index) = victim.unwrap();
+    assert!(Command::new("scancel").arg(&job).status().unwrap().success());
+    let out = child.wait_with_output().unwrap();
+    assert_ok(&out);
+    let records = records(&tune);
+    assert_eq!(records.len(), 16, "the tune ended with every record");
+    let record = records
+        .into_iter()
+        .find(|r| r["index"].as_u64() == Some(index))
+        .unwrap();
+    (record, dir)
+}
+
+#[test]
+fn a_cancelled_array_task_is_retried_then_recorded_as_failed() {
+    if !slurm_wanted() {
+        return;
+    }
+    let _cluster = CLUSTER.lock().unwrap_or_else(|e| e.into_inner());
+    // With a retry, the cancelled evaluation runs again and succeeds.
+    let (record, dir) = cancel_one_task(1);
+    assert_eq!(record["status"]["kind"], "ok", "{record}");
+    let index = record["index"].as_u64().unwrap();
+    let runs = evaluations_run(&dir.path().join("o/tune"));
+    assert_eq!(runs.get(&index), Some(&1), "{runs:?}");
+    // Without one, it is a failed evaluation with Slurm's reason, and the search went on.
+    let (record, _dir) = cancel_one_task(0);
+    assert_eq!(record["status"]["kind"], "failed", "{record}");
+    let reason = record["status"]["reason"].as_str().unwrap();
+    assert!(reason.contains("CANCELLED"), "{reason}");
+    assert!(record["fitness"].is_null());
+}
+
+#[test]
+fn an_unknown_partition_exits_2_before_anything_is_written() {
+    if !slurm_wanted() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let text = config(&slurm_executor(", partition = \"no-such-partition\""));
+    let out = run_tune(dir.path(), "t.toml", &text, "o", false);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("tune.executor.partition") && err.contains("no-such-partition"),
+        "{err}"
+    );
+    assert!(!dir.path().join("o").exists());
+}
+
+#[test]
+fn a_missing_sbatch_exits_2_before_anything_is_written() {
+    // No Slurm needed: PATH holds no Slurm command.
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("t.toml"), config(&slurm_executor(""))).unwrap();
+    let out = gadrl(dir.path(), &["tune", "t.toml", "--out", "o"])
+        .env("PATH", dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("`sbatch`") && err.contains("PATH"), "{err}");
+    assert!(!dir.path().join("o").exists());
+}
