@@ -312,3 +312,83 @@ fn a_missing_sbatch_exits_2_before_anything_is_written() {
     assert!(err.contains("`sbatch`") && err.contains("PATH"), "{err}");
     assert!(!dir.path().join("o").exists());
 }
+
+/// Starts the tune `text` in `dir/<out>` and waits until one of its array tasks runs.
+fn start_until_running(dir: &Path, text: &str, out: &str) -> std::process::Child {
+    std::fs::write(dir.join("t.toml"), text).unwrap();
+    let child = gadrl(dir, &["tune", "t.toml", "--out", out])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    wait_for("a running array task", Duration::from_secs(120), || {
+        !running_tasks().is_empty() && dir.join(out).join("tune/state.json").exists()
+    });
+    child
+}
+
+#[test]
+fn ctrl_c_cancels_the_arrays_and_leaves_a_resumable_directory() {
+    if !slurm_wanted() {
+        return;
+    }
+    let _cluster = CLUSTER.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let text = config(&slurm_executor(""));
+    let child = start_until_running(dir.path(), &text, "o");
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    assert!(err.contains("--resume"), "{err}");
+    // scancel'd: none of the tune's tasks is left queued or running.
+    wait_for("the cancelled tasks to leave the queue", Duration::from_secs(30), || {
+        running_tasks().is_empty()
+    });
+    let tune = dir.path().join("o/tune");
+    let before = lines(&tune.join("evaluations.jsonl"));
+    assert!(before < 16);
+    assert_ok(&run_tune(dir.path(), "t.toml", &text, "o", true));
+    let after = records(&tune);
+    assert_eq!(after.len(), 16);
+    assert!(after.iter().all(|r| r["status"]["kind"] != "failed"), "{after:?}");
+    assert_ok(&run_tune(dir.path(), "t.toml", &text, "full", false));
+    assert_eq!(after, records(&dir.path().join("full/tune")));
+}
+
+#[test]
+fn the_asynchronous_scheme_on_slurm_survives_a_kill() {
+    if !slurm_wanted() {
+        return;
+    }
+    let _cluster = CLUSTER.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let text = config(&slurm_executor("")).replace(
+        "type = \"ga\",",
+        "type = \"ga\", scheme = \"steady_state_async\",",
+    );
+    assert!(text.contains("steady_state_async"));
+    let mut child = start_until_running(dir.path(), &text, "o");
+    let tune = dir.path().join("o/tune");
+    wait_for("some records", Duration::from_secs(120), || {
+        lines(&tune.join("evaluations.jsonl")) >= 6 && !running_tasks().is_empty()
+    });
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(lines(&tune.join("evaluations.jsonl")) < 16);
+    assert_ok(&run_tune(dir.path(), "t.toml", &text, "o", true));
+    let records = records(&tune);
+    let indices: Vec<u64> = records.iter().map(|r| r["index"].as_u64().unwrap()).collect();
+    assert_eq!(indices, (0..16).collect::<Vec<_>>());
+    let runs = evaluations_run(&tune);
+    assert!(
+        runs.values().all(|n| *n == 1),
+        "an index was evaluated twice: {runs:?}"
+    );
+    // Every candidate ran on the cluster, one submission per freed slot or more at once.
+    assert_eq!(runs.len(), 16);
+}
