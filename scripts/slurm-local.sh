@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # A one-node Slurm cluster on this machine, for trying the cluster executor locally and for
-# its tests (scripts/test.sh starts and stops it): Debian's slurm-wlm and munge, one node with every CPU, one partition
-# `debug`, no cgroups and no accounting database.
+# its tests (scripts/test.sh starts and stops it): Debian's slurm-wlm and munge, one node
+# with every CPU, one partition `debug`, no cgroups and no accounting database.
+# GADRL_SLURM_CPUS=32 declares 32 CPUs whatever the machine has (slurmd's config_overrides),
+# to measure how fast a whole batch starts; the tasks then share the real cores.
 #
 #   sudo ./scripts/slurm-local.sh start    # installs the packages if missing, starts
 #                                          # munged, slurmctld and slurmd; prints sinfo
@@ -24,6 +26,11 @@ case "$action" in
       exit 1
     fi
     host="$(hostname)"
+    cpus="${GADRL_SLURM_CPUS:-$(nproc)}"
+    overrides=""
+    if [ "$cpus" != "$(nproc)" ]; then
+      overrides="SlurmdParameters=config_overrides"
+    fi
     # A throwaway cluster: its controller state starts empty every time.
     rm -rf /var/spool/gadrl-slurmctld
     mkdir -p /etc/slurm /var/spool/gadrl-slurmctld /var/spool/gadrl-slurmd /var/log/slurm /run/munge /etc/munge
@@ -49,7 +56,8 @@ SlurmdLogFile=/var/log/slurm/slurmd.log
 ReturnToService=2
 MinJobAge=600
 JobAcctGatherType=jobacct_gather/none
-NodeName=$host CPUs=$(nproc) State=UNKNOWN
+$overrides
+NodeName=$host CPUs=$cpus State=UNKNOWN
 PartitionName=debug Nodes=$host Default=YES MaxTime=INFINITE State=UP
 CONF
     pgrep -x munged >/dev/null || munged --force

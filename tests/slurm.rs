@@ -103,9 +103,12 @@ fn evaluations_run(tune: &Path) -> std::collections::BTreeMap<u64, usize> {
         let path = entry.unwrap().path();
         if path.extension().is_some_and(|e| e == "out") {
             for line in std::fs::read_to_string(&path).unwrap().lines() {
-                if let Some(rest) = line.strip_prefix("evaluation #") {
-                    let index: u64 = rest.split(':').next().unwrap().parse().unwrap();
-                    *runs.entry(index).or_insert(0) += 1;
+                // `gadrl evaluate`'s last line: "evaluation #I: fitness …".
+                let finished = line
+                    .strip_prefix("evaluation #")
+                    .and_then(|rest| rest.split_once(": fitness"));
+                if let Some((index, _)) = finished {
+                    *runs.entry(index.parse::<u64>().unwrap()).or_insert(0) += 1;
                 }
             }
         }
@@ -145,7 +148,13 @@ fn the_slurm_executor_writes_the_local_executors_evaluations() {
     }
     let _cluster = CLUSTER.lock().unwrap_or_else(|e| e.into_inner());
     let dir = tempfile::tempdir().unwrap();
-    assert_ok(&run_tune(dir.path(), "local.toml", &config(""), "local", false));
+    assert_ok(&run_tune(
+        dir.path(),
+        "local.toml",
+        &config(""),
+        "local",
+        false,
+    ));
     let slurm = config(&slurm_executor(""));
     assert_ok(&run_tune(dir.path(), "slurm.toml", &slurm, "slurm", false));
     let (local, on_slurm) = (
@@ -249,7 +258,11 @@ fn cancel_one_task(retries: u32) -> (Value, tempfile::TempDir) {
         victim.is_some()
     });
     let (job, index) = victim.unwrap();
-    assert!(Command::new("scancel").arg(&job).status().unwrap().success());
+    assert!(Command::new("scancel")
+        .arg(&job)
+        .status()
+        .unwrap()
+        .success());
     let out = child.wait_with_output().unwrap();
     assert_ok(&out);
     let records = records(&tune);
@@ -346,16 +359,21 @@ fn ctrl_c_cancels_the_arrays_and_leaves_a_resumable_directory() {
     assert_eq!(out.status.code(), Some(130), "{err}");
     assert!(err.contains("--resume"), "{err}");
     // scancel'd: none of the tune's tasks is left queued or running.
-    wait_for("the cancelled tasks to leave the queue", Duration::from_secs(30), || {
-        running_tasks().is_empty()
-    });
+    wait_for(
+        "the cancelled tasks to leave the queue",
+        Duration::from_secs(30),
+        || running_tasks().is_empty(),
+    );
     let tune = dir.path().join("o/tune");
     let before = lines(&tune.join("evaluations.jsonl"));
     assert!(before < 16);
     assert_ok(&run_tune(dir.path(), "t.toml", &text, "o", true));
     let after = records(&tune);
     assert_eq!(after.len(), 16);
-    assert!(after.iter().all(|r| r["status"]["kind"] != "failed"), "{after:?}");
+    assert!(
+        after.iter().all(|r| r["status"]["kind"] != "failed"),
+        "{after:?}"
+    );
     assert_ok(&run_tune(dir.path(), "t.toml", &text, "full", false));
     assert_eq!(after, records(&dir.path().join("full/tune")));
 }
@@ -382,7 +400,10 @@ fn the_asynchronous_scheme_on_slurm_survives_a_kill() {
     assert!(lines(&tune.join("evaluations.jsonl")) < 16);
     assert_ok(&run_tune(dir.path(), "t.toml", &text, "o", true));
     let records = records(&tune);
-    let indices: Vec<u64> = records.iter().map(|r| r["index"].as_u64().unwrap()).collect();
+    let indices: Vec<u64> = records
+        .iter()
+        .map(|r| r["index"].as_u64().unwrap())
+        .collect();
     assert_eq!(indices, (0..16).collect::<Vec<_>>());
     let runs = evaluations_run(&tune);
     assert!(

@@ -59,6 +59,10 @@ pub(super) fn evaluate(dir: &Path, index: u64) -> Result<(), CliError> {
     let _ = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.max(1))
         .build_global();
+    let started = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0.0, |d| d.as_secs_f64());
+    println!("evaluation #{index} starts at unix time {started:.3}");
     let record = built.tuner.evaluator().evaluate(&job.candidate, &job.seeds);
     files
         .write_record(&record)

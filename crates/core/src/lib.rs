@@ -86,7 +86,7 @@ pub use rollout::{ObsBatch, Reset, Rollout, StepBatch};
 pub use run_record::{Host, RunConfig, RunOutcome, RunRecord, TrainerRecord, RUN_SCHEMA};
 pub use scene::{Role, Scene, SceneBody};
 pub use search_space::{ParamSpec, Scale, SearchSpace};
-pub use simulated_executor::{DurationFn, SimulatedExecutor, SimulatedRun};
+pub use simulated_executor::{DurationFn, SimulatedExecutor, SimulatedRun, Timeline};
 pub use stop::{run_epochs, EpochLimits, EpochRecord, StopRule, TrainOutcome};
 pub use train_objective::TrainObjectiveConfig;
 pub use trainer::{check_agent_for_task, TrainError, Trainer, TrainerConfig};

@@ -3,6 +3,7 @@
 //! 32-slot "cluster" in milliseconds (slot utilisation, makespan).
 
 use std::collections::VecDeque;
+use std::sync::{Arc, Mutex, PoisonError};
 
 use crate::{CancelFlag, Evaluation, Evaluator, Executor, ExecutorError, Finished, Job, JobResult};
 
@@ -20,47 +21,31 @@ pub struct SimulatedRun {
 /// How long a simulated evaluation takes, from its record (e.g. epochs trained × seconds).
 pub type DurationFn = Box<dyn Fn(&Evaluation) -> f64 + Send>;
 
-/// Evaluations on a simulated clock with `slots` slots (see the module docs).
-pub struct SimulatedExecutor {
-    evaluator: Evaluator,
+/// What a [`SimulatedExecutor`] ran, readable after the tuner that owns the executor is
+/// done (clones share it).
+#[derive(Debug, Clone, Default)]
+pub struct Timeline {
     slots: usize,
-    duration: DurationFn,
-    now: f64,
-    queue: VecDeque<Job>,
-    /// Running: (its run, its result).
-    running: Vec<(SimulatedRun, JobResult)>,
-    runs: Vec<SimulatedRun>,
-    cancelled: bool,
+    runs: Arc<Mutex<Vec<SimulatedRun>>>,
 }
 
-impl SimulatedExecutor {
-    /// `slots` simulated slots; `duration` gives each evaluation's simulated seconds.
-    pub fn new(evaluator: Evaluator, slots: usize, duration: DurationFn) -> Self {
-        Self {
-            evaluator,
-            slots: slots.max(1),
-            duration,
-            now: 0.0,
-            queue: VecDeque::new(),
-            running: Vec::new(),
-            runs: Vec::new(),
-            cancelled: false,
-        }
-    }
-
+impl Timeline {
     /// Every evaluation that ran, in start order.
-    pub fn runs(&self) -> &[SimulatedRun] {
-        &self.runs
+    pub fn runs(&self) -> Vec<SimulatedRun> {
+        self.runs
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .clone()
     }
 
     /// Simulated seconds from the first start to the last end.
     pub fn makespan(&self) -> f64 {
-        self.runs.iter().map(|r| r.end).fold(0.0, f64::max)
+        self.runs().iter().map(|r| r.end).fold(0.0, f64::max)
     }
 
     /// Busy slot-seconds over all slot-seconds of the makespan.
     pub fn utilisation(&self) -> f64 {
-        let busy: f64 = self.runs.iter().map(|r| r.end - r.start).sum();
+        let busy: f64 = self.runs().iter().map(|r| r.end - r.start).sum();
         let span = self.makespan();
         if span > 0.0 {
             busy / (self.slots as f64 * span)
@@ -72,13 +57,51 @@ impl SimulatedExecutor {
     /// Idle slot-seconds before the last evaluation started: time a slot waited while work
     /// remained (0 for a scheme that keeps every slot busy).
     pub fn idle_while_work_remained(&self) -> f64 {
-        let last_start = self.runs.iter().map(|r| r.start).fold(0.0, f64::max);
-        let busy: f64 = self
-            .runs
+        let runs = self.runs();
+        let last_start = runs.iter().map(|r| r.start).fold(0.0, f64::max);
+        let busy: f64 = runs
             .iter()
             .map(|r| (r.end.min(last_start) - r.start).max(0.0))
             .sum();
         self.slots as f64 * last_start - busy
+    }
+}
+
+/// Evaluations on a simulated clock with `slots` slots (see the module docs).
+pub struct SimulatedExecutor {
+    evaluator: Evaluator,
+    slots: usize,
+    duration: DurationFn,
+    now: f64,
+    queue: VecDeque<Job>,
+    /// Running: (its run, its result).
+    running: Vec<(SimulatedRun, JobResult)>,
+    timeline: Timeline,
+    cancelled: bool,
+}
+
+impl SimulatedExecutor {
+    /// `slots` simulated slots; `duration` gives each evaluation's simulated seconds.
+    pub fn new(evaluator: Evaluator, slots: usize, duration: DurationFn) -> Self {
+        let slots = slots.max(1);
+        Self {
+            evaluator,
+            slots,
+            duration,
+            now: 0.0,
+            queue: VecDeque::new(),
+            running: Vec::new(),
+            timeline: Timeline {
+                slots,
+                runs: Arc::default(),
+            },
+            cancelled: false,
+        }
+    }
+
+    /// A handle on what this executor runs, to read after the tune.
+    pub fn timeline(&self) -> Timeline {
+        self.timeline.clone()
     }
 
     fn start_queued(&mut self) {
@@ -92,7 +115,11 @@ impl SimulatedExecutor {
                 start: self.now,
                 end: self.now + (self.duration)(&record).max(0.0),
             };
-            self.runs.push(run);
+            self.timeline
+                .runs
+                .lock()
+                .unwrap_or_else(PoisonError::into_inner)
+                .push(run);
             self.running.push((run, JobResult::Done(record)));
         }
     }

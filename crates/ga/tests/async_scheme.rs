@@ -62,51 +62,19 @@ fn simulate(ga: &GaConfig, slots: usize, seed: u64, duration: fn(&Evaluation) ->
         Box::new(InverseEpochs {}),
         None,
     );
-    // The simulator is handed to the tuner, so its statistics come back through a channel.
-    let (tx, rx) = std::sync::mpsc::channel();
-    struct Reporting(SimulatedExecutor, std::sync::mpsc::Sender<(f64, f64)>);
-    impl Drop for Reporting {
-        fn drop(&mut self) {
-            let _ = self
-                .1
-                .send((self.0.idle_while_work_remained(), self.0.utilisation()));
-        }
-    }
-    impl gadrl_core::Executor for Reporting {
-        fn slots(&self) -> usize {
-            self.0.slots()
-        }
-        fn submit(&mut self, jobs: &[gadrl_core::Job]) -> Result<(), gadrl_core::ExecutorError> {
-            self.0.submit(jobs)
-        }
-        fn wait(
-            &mut self,
-            cancel: &CancelFlag,
-        ) -> Result<Vec<gadrl_core::Finished>, gadrl_core::ExecutorError> {
-            self.0.wait(cancel)
-        }
-        fn outstanding(&self) -> usize {
-            self.0.outstanding()
-        }
-        fn cancel(&mut self) -> Result<(), gadrl_core::ExecutorError> {
-            self.0.cancel()
-        }
-    }
     let simulator = SimulatedExecutor::new(tuner.evaluator(), slots, Box::new(duration));
-    tuner.set_executor(Box::new(Reporting(simulator, tx)));
+    let timeline = simulator.timeline();
+    tuner.set_executor(Box::new(simulator));
     let mut recorder = MemoryRecorder::default();
     let summary = tuner
         .run(&mut recorder, None, &mut (), &CancelFlag::new())
         .unwrap();
-    let population = tuner.optimizer().population();
-    drop(tuner);
-    let (idle, utilisation) = rx.recv().unwrap();
     Simulated {
         summary,
         records: recorder.evaluations,
-        population,
-        idle,
-        utilisation,
+        population: tuner.optimizer().population(),
+        idle: timeline.idle_while_work_remained(),
+        utilisation: timeline.utilisation(),
     }
 }
 

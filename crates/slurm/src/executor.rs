@@ -10,6 +10,8 @@ use gadrl_core::{
     JobResult,
 };
 
+use serde::Serialize;
+
 use crate::commands::{end_reason, queued_tasks, Command, QueuedTask};
 use crate::submission::{slurm_dir, Submission};
 use crate::SlurmConfig;
@@ -40,6 +42,43 @@ pub struct SlurmExecutor {
 
 fn io_err(context: String) -> impl FnOnce(std::io::Error) -> ExecutorError {
     move |source| ExecutorError::Io { context, source }
+}
+
+/// Seconds since the Unix epoch.
+fn unix_now() -> f64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0.0, |d| d.as_secs_f64())
+}
+
+/// A line of `slurm/submissions.jsonl`: what was submitted when (for following a tune and
+/// measuring the scheduler's overhead).
+#[derive(Debug, Serialize)]
+struct SubmissionLog {
+    number: u64,
+    array_job: String,
+    indices: Vec<u64>,
+    attempts: Vec<u32>,
+    /// Unix seconds when the executor got the jobs (just after the optimizer's ask).
+    handed_at: f64,
+    /// How long `sbatch` took.
+    sbatch_s: f64,
+}
+
+impl SubmissionLog {
+    const FILE: &'static str = "submissions.jsonl";
+}
+
+fn append_line(path: &Path, value: &impl Serialize) -> std::io::Result<()> {
+    use std::io::Write;
+    let mut line = serde_json::to_vec(value).map_err(std::io::Error::other)?;
+    line.push(b'\n');
+    let mut f = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(path)?;
+    f.write_all(&line)?;
+    f.flush()
 }
 
 /// FNV-1a: a stable short tag of the tune directory's path for job names.
@@ -92,6 +131,7 @@ impl SlurmExecutor {
         if jobs.is_empty() {
             return Ok(());
         }
+        let handed_at = unix_now();
         for (job, _) in &jobs {
             self.files.write_pending(job).map_err(io_err(format!(
                 "writing the job of #{}",
@@ -122,7 +162,9 @@ impl SlurmExecutor {
         }
         args.extend(c.sbatch_args.iter().cloned());
         args.push(submission.script_path(&self.dir).display().to_string());
+        let sbatch_at = unix_now();
         let out = Command::new("sbatch", args).output()?;
+        let sbatch_s = unix_now() - sbatch_at;
         let array = out.trim().split(';').next().unwrap_or_default().to_string();
         if array.is_empty() || !array.chars().all(|ch| ch.is_ascii_digit()) {
             return Err(ExecutorError::Command {
@@ -130,6 +172,16 @@ impl SlurmExecutor {
                 message: format!("expected a job id, got {out:?}"),
             });
         }
+        let logged = SubmissionLog {
+            number: submission.number,
+            array_job: array.clone(),
+            indices: submission.indices.clone(),
+            attempts: jobs.iter().map(|(_, a)| *a).collect(),
+            handed_at,
+            sbatch_s,
+        };
+        append_line(&slurm_dir(&self.dir).join(SubmissionLog::FILE), &logged)
+            .map_err(io_err(format!("writing {}", SubmissionLog::FILE)))?;
         for (k, (job, attempt)) in jobs.into_iter().enumerate() {
             self.tasks.insert(
                 job.candidate.index,
