@@ -413,3 +413,44 @@ fn the_asynchronous_scheme_on_slurm_survives_a_kill() {
     // Every candidate ran on the cluster, one submission per freed slot or more at once.
     assert_eq!(runs.len(), 16);
 }
+
+#[test]
+fn a_study_runs_its_tunes_on_slurm_with_the_local_results() {
+    if !slurm_wanted() {
+        return;
+    }
+    let _cluster = CLUSTER.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let fixture = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/tiny-study.toml"),
+    )
+    .unwrap();
+    let on_slurm = fixture.replace(
+        "[experiment]\n",
+        "[experiment]\nexecutor = { type = \"slurm\", max_parallel = 2, poll_s = 0.3 }\n",
+    );
+    assert_ne!(on_slurm, fixture);
+    for (file, text) in [("local.toml", &fixture), ("slurm.toml", &on_slurm)] {
+        std::fs::write(dir.path().join(file), text).unwrap();
+        let out = gadrl(
+            dir.path(),
+            &["run", file, "--out", file.trim_end_matches(".toml"), "--jobs", "2"],
+        )
+        .output()
+        .unwrap();
+        assert_ok(&out);
+    }
+    for method in ["GA+DDPG+HER", "RS+DDPG+HER"] {
+        let tune = |root: &str| dir.path().join(root).join(method).join("point_reach/tune");
+        assert_eq!(records(&tune("slurm")), records(&tune("local")), "{method}");
+        assert!(tune("slurm").join("slurm/submissions.jsonl").exists());
+        assert!(!tune("local").join("slurm").exists());
+    }
+    // The executor is not part of what the study is: the same experiment.json config.
+    let config = |root: &str| -> Value {
+        let text = std::fs::read_to_string(dir.path().join(root).join("experiment.json")).unwrap();
+        serde_json::from_str::<Value>(&text).unwrap()["config"].clone()
+    };
+    assert_eq!(config("slurm"), config("local"));
+    assert!(dir.path().join("slurm/report/report.md").exists());
+}
