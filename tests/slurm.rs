@@ -434,7 +434,14 @@ fn a_study_runs_its_tunes_on_slurm_with_the_local_results() {
         std::fs::write(dir.path().join(file), text).unwrap();
         let out = gadrl(
             dir.path(),
-            &["run", file, "--out", file.trim_end_matches(".toml"), "--jobs", "2"],
+            &[
+                "run",
+                file,
+                "--out",
+                file.trim_end_matches(".toml"),
+                "--jobs",
+                "2",
+            ],
         )
         .output()
         .unwrap();
