@@ -9,14 +9,8 @@
 //! the table gives the simulated makespan, the share of slot-time busy, and the slot-hours
 //! that idled while evaluations remained.
 
-use std::sync::Arc;
-
-use gadrl::core::{
-    CancelFlag, Encoding, Evaluation, InverseEpochs, MemoryRecorder, Objective, ObjectiveConfig,
-    ObjectiveContext, OptimizerConfig, OptimizerContext, SimulatedExecutor, StopRule, TuneSettings,
-    Tuner,
-};
-use gadrl::ga::{paper6, BinaryEncoding, Decoding, GaConfig, Scheme, SyntheticEpochsConfig};
+use gadrl::core::{CancelFlag, Evaluation, MemoryRecorder, SimulatedExecutor};
+use gadrl::ga::{synthetic_tuner, GaConfig, Scheme};
 
 /// An evaluation's simulated seconds: 60 per epoch trained, ×0.5–1.5 by a hash of its index.
 fn duration(e: &Evaluation) -> f64 {
@@ -26,34 +20,7 @@ fn duration(e: &Evaluation) -> f64 {
 
 /// (makespan h, utilisation, idle slot-hours while work remained, evaluations).
 fn simulate(ga: &GaConfig, slots: usize, seed: u64) -> anyhow::Result<(f64, f64, f64, u64)> {
-    let space = paper6();
-    let encoding: Arc<dyn Encoding> =
-        Arc::new(BinaryEncoding::new(space.clone(), Decoding::Binary)?);
-    let optimizer = ga.build(&OptimizerContext {
-        space,
-        encoding,
-        seed,
-    })?;
-    let objective: Box<dyn Objective> =
-        SyntheticEpochsConfig::default().build(&ObjectiveContext {
-            max_epochs: 50,
-            stop: StopRule::default(),
-            run_to_cap: false,
-        })?;
-    let settings = TuneSettings {
-        seed,
-        seeds_per_evaluation: 1,
-        max_epochs: 50,
-        parallel: false,
-        config: serde_json::Value::Null,
-    };
-    let mut tuner = Tuner::new(
-        settings,
-        optimizer,
-        objective,
-        Box::new(InverseEpochs {}),
-        None,
-    );
+    let mut tuner = synthetic_tuner(ga, seed)?;
     let simulator = SimulatedExecutor::new(tuner.evaluator(), slots, Box::new(duration));
     let timeline = simulator.timeline();
     tuner.set_executor(Box::new(simulator));

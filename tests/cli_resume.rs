@@ -7,6 +7,13 @@ use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
+mod common;
+
+/// The records of the tune in `<out>/tune`.
+fn records(out: &Path) -> Vec<Value> {
+    common::records(&out.join("tune"))
+}
+
 const CONFIG: &str = r#"
 [tune]
 name = "resume"
@@ -27,25 +34,36 @@ fn gadrl(dir: &Path, args: &[&str]) -> Command {
     c
 }
 
-/// The records by index, wall times removed.
-fn records(out: &Path) -> Vec<Value> {
-    let text = std::fs::read_to_string(out.join("tune/evaluations.jsonl")).unwrap();
-    let mut records: Vec<Value> = text
-        .lines()
-        .map(|l| {
-            let mut v: Value = serde_json::from_str(l).unwrap();
-            v.as_object_mut().unwrap().remove("wall_s");
-            v
-        })
-        .collect();
-    records.sort_by_key(|r| r["index"].as_u64().unwrap());
-    records
-}
+/// The asynchronous steady state on one slot (deterministic: one candidate in flight).
+const ASYNC_CONFIG: &str = r#"
+[tune]
+name = "resume-async"
+seed = 7
+optimizer = { type = "ga", scheme = "steady_state_async", population = 10, generations = 8 }
+max_epochs = 30
+space = "paper6"
+threads = 1
+
+[objective]
+type = "synthetic_epochs"
+epoch_ms = 3
+"#;
 
 #[test]
 fn killed_and_resumed_tune_matches_an_uninterrupted_one() {
+    kill_and_resume(CONFIG);
+}
+
+#[test]
+fn killed_and_resumed_asynchronous_tune_matches_an_uninterrupted_one() {
+    kill_and_resume(ASYNC_CONFIG);
+}
+
+/// SIGKILLs the tune `config` after 35 of its 90 records, resumes it, and compares with an
+/// uninterrupted run.
+fn kill_and_resume(config: &str) {
     let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("t.toml"), CONFIG).unwrap();
+    std::fs::write(dir.path().join("t.toml"), config).unwrap();
 
     let status = gadrl(dir.path(), &["tune", "t.toml", "--out", "full"])
         .stdout(Stdio::null())

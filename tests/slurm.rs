@@ -9,6 +9,9 @@ use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
+mod common;
+use common::records;
+
 /// One test at a time on the two-CPU cluster (each would slow the others' tasks).
 static CLUSTER: Mutex<()> = Mutex::new(());
 
@@ -79,21 +82,6 @@ fn assert_ok(out: &Output) {
         out.status,
         String::from_utf8_lossy(&out.stderr)
     );
-}
-
-/// The records by index, wall times removed.
-fn records(tune: &Path) -> Vec<Value> {
-    let text = std::fs::read_to_string(tune.join("evaluations.jsonl")).unwrap();
-    let mut records: Vec<Value> = text
-        .lines()
-        .map(|l| {
-            let mut v: Value = serde_json::from_str(l).unwrap();
-            v.as_object_mut().unwrap().remove("wall_s");
-            v
-        })
-        .collect();
-    records.sort_by_key(|r| r["index"].as_u64().unwrap());
-    records
 }
 
 /// How many times each index was evaluated, from the array tasks' output.

@@ -8,6 +8,9 @@ use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
+mod common;
+use common::records;
+
 fn config() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/tiny-study.toml")
 }
@@ -274,21 +277,6 @@ fn ctrl_c_exits_resumable() {
     let whole = dir.path().join("whole");
     assert_ok(&run(&whole, &["--jobs", "2"]));
     assert_eq!(records(&whole.join("GA+DDPG+HER/point_reach/tune")), after);
-}
-
-/// A tune's records by index, wall times removed.
-fn records(tune: &Path) -> Vec<Value> {
-    let text = std::fs::read_to_string(tune.join("evaluations.jsonl")).unwrap();
-    let mut records: Vec<Value> = text
-        .lines()
-        .map(|l| {
-            let mut v: Value = serde_json::from_str(l).unwrap();
-            v.as_object_mut().unwrap().remove("wall_s");
-            v
-        })
-        .collect();
-    records.sort_by_key(|r| r["index"].as_u64());
-    records
 }
 
 #[test]

@@ -54,11 +54,19 @@ impl Tuner {
                 let running: Vec<Candidate> = flight.running.values().cloned().collect();
                 return Err(self.stop(executor, &running, seeds, None, progress, sink));
             }
-            let free = executor.slots().saturating_sub(flight.running.len());
+            // Fill every free slot; cache hits answered at once free theirs again.
             let mut asked_any = false;
-            if free > 0 {
-                let fresh = self.optimizer.ask_more(free)?;
-                asked_any = !fresh.is_empty();
+            loop {
+                let free = executor.slots().saturating_sub(flight.running.len());
+                let fresh = if free > 0 {
+                    self.optimizer.ask_more(free)?
+                } else {
+                    Vec::new()
+                };
+                if fresh.is_empty() {
+                    break;
+                }
+                asked_any = true;
                 self.launch(executor, fresh, seeds, &mut flight, progress, sink)?;
             }
             if executor.outstanding() == 0 {

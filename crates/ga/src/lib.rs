@@ -27,7 +27,9 @@ pub use grid::{Grid, GridConfig};
 pub use random_search::{RandomSearch, RandomSearchConfig};
 pub use space::{paper4, paper6, recommended, SpaceSpec, PRESETS};
 pub use sphere::{Sphere, SphereConfig};
-pub use synthetic_epochs::{SyntheticEpochs, SyntheticEpochsConfig, SyntheticParam};
+pub use synthetic_epochs::{
+    synthetic_tuner, SyntheticEpochs, SyntheticEpochsConfig, SyntheticParam,
+};
 
 /// Most evaluations one tune may ask for.
 pub const MAX_EVALUATIONS: u64 = 10_000_000;

@@ -2,12 +2,14 @@
 //! function of the hyperparameters, so tuning (and pruning, and resume) can be exercised in
 //! milliseconds before any RL exists.
 
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use gadrl_core::seeds::derive_seed;
 use gadrl_core::{
-    run_epochs, ConfigError, EpochLimits, EpochRecord, Hyperparams, Objective, ObjectiveConfig,
-    ObjectiveContext, ObjectiveError, Outcome, SearchSpace,
+    run_epochs, ConfigError, Encoding, EpochLimits, EpochRecord, Hyperparams, InverseEpochs,
+    Objective, ObjectiveConfig, ObjectiveContext, ObjectiveError, OptimizerConfig,
+    OptimizerContext, OptimizerError, Outcome, SearchSpace, StopRule, TuneSettings, Tuner,
 };
 use serde::{Deserialize, Serialize};
 
@@ -194,4 +196,44 @@ impl ObjectiveConfig for SyntheticEpochsConfig {
         }
         Ok(())
     }
+}
+
+/// A whole tune of `optimizer` on the default synthetic model over the paper's six
+/// hyperparameters (binary decoding, epoch cap 50, one seed per evaluation, no pruning bound
+/// beyond the optimizer's own): 330 evaluations in milliseconds, for tests and for simulating
+/// schemes and executors (`gadrl_core::SimulatedExecutor`).
+pub fn synthetic_tuner(
+    optimizer: &dyn OptimizerConfig,
+    seed: u64,
+) -> Result<Tuner, OptimizerError> {
+    let space = crate::paper6();
+    let encoding: Arc<dyn Encoding> = Arc::new(crate::BinaryEncoding::new(
+        space.clone(),
+        crate::Decoding::Binary,
+    )?);
+    let optimizer = optimizer.build(&OptimizerContext {
+        space,
+        encoding,
+        seed,
+    })?;
+    let max_epochs = 50;
+    let objective = SyntheticEpochsConfig::default().build(&ObjectiveContext {
+        max_epochs,
+        stop: StopRule::default(),
+        run_to_cap: false,
+    })?;
+    let settings = TuneSettings {
+        seed,
+        seeds_per_evaluation: 1,
+        max_epochs,
+        parallel: false,
+        config: serde_json::Value::Null,
+    };
+    Ok(Tuner::new(
+        settings,
+        optimizer,
+        objective,
+        Box::new(InverseEpochs {}),
+        None,
+    ))
 }

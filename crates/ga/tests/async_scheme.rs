@@ -1,14 +1,8 @@
 //! `steady_state_async` on a simulated cluster: slots never idle while work remains, a child
 //! enters only by beating the current worst, and exact pruning changes nothing.
 
-use std::sync::Arc;
-
-use gadrl_core::{
-    CancelFlag, Encoding, Evaluation, InverseEpochs, MemoryRecorder, Objective, ObjectiveConfig,
-    ObjectiveContext, OptimizerConfig, OptimizerContext, Scored, SimulatedExecutor, StopRule,
-    TuneSettings, TuneSummary, Tuner,
-};
-use gadrl_ga::{paper6, BinaryEncoding, Decoding, GaConfig, Scheme, SyntheticEpochsConfig};
+use gadrl_core::{CancelFlag, Evaluation, MemoryRecorder, Scored, SimulatedExecutor, TuneSummary};
+use gadrl_ga::{synthetic_tuner, GaConfig, Scheme};
 
 /// A run's duration: its epochs at 60 s each, ×0.5–1.5 by a hash of its index (evaluations
 /// of equal length would hide what waiting for the slowest costs).
@@ -31,37 +25,7 @@ struct Simulated {
 }
 
 fn simulate(ga: &GaConfig, slots: usize, seed: u64, duration: fn(&Evaluation) -> f64) -> Simulated {
-    let space = paper6();
-    let encoding: Arc<dyn Encoding> =
-        Arc::new(BinaryEncoding::new(space.clone(), Decoding::Binary).unwrap());
-    let optimizer = ga
-        .build(&OptimizerContext {
-            space,
-            encoding,
-            seed,
-        })
-        .unwrap();
-    let objective: Box<dyn Objective> = SyntheticEpochsConfig::default()
-        .build(&ObjectiveContext {
-            max_epochs: 50,
-            stop: StopRule::default(),
-            run_to_cap: false,
-        })
-        .unwrap();
-    let settings = TuneSettings {
-        seed,
-        seeds_per_evaluation: 1,
-        max_epochs: 50,
-        parallel: false,
-        config: serde_json::Value::Null,
-    };
-    let mut tuner = Tuner::new(
-        settings,
-        optimizer,
-        objective,
-        Box::new(InverseEpochs {}),
-        None,
-    );
+    let mut tuner = synthetic_tuner(ga, seed).unwrap();
     let simulator = SimulatedExecutor::new(tuner.evaluator(), slots, Box::new(duration));
     let timeline = simulator.timeline();
     tuner.set_executor(Box::new(simulator));
