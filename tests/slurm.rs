@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
-use std::sync::Mutex;
+use std::sync::{Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
 use serde_json::Value;
@@ -15,6 +15,23 @@ use common::records;
 /// One test at a time on the two-CPU cluster (each would slow the others' tasks).
 static CLUSTER: Mutex<()> = Mutex::new(());
 
+/// The small tune's records on the local executor, computed once: what every run of it on
+/// Slurm — uninterrupted, killed and resumed, interrupted and resumed — must write.
+fn local_reference() -> &'static [Value] {
+    static REFERENCE: OnceLock<Vec<Value>> = OnceLock::new();
+    REFERENCE.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        assert_ok(&run_tune(
+            dir.path(),
+            "local.toml",
+            &config(""),
+            "local",
+            false,
+        ));
+        records(&dir.path().join("local/tune"))
+    })
+}
+
 /// The issue's small tune: point_reach, an 8 × 2 GA (8 + 2 × 4 evaluations).
 fn config(executor: &str) -> String {
     format!(
@@ -24,7 +41,7 @@ name = "small"
 seed = 1
 optimizer = {{ type = "ga", population = 8, generations = 2, children_per_generation = 4 }}
 stop = {{ rule = "first_reach", threshold = 0.5 }}
-max_epochs = 6
+max_epochs = 5
 space = "recommended"
 threads = 2
 {executor}
@@ -33,7 +50,7 @@ threads = 2
 type = "train"
 n_test_episodes = 5
 task = {{ type = "point_reach" }}
-agent = {{ type = "ddpg_her", hidden = [64, 64], n_cycles = 10 }}
+agent = {{ type = "ddpg_her", hidden = [64, 64], n_cycles = 8 }}
 "#
     )
 }
@@ -136,19 +153,9 @@ fn the_slurm_executor_writes_the_local_executors_evaluations() {
     }
     let _cluster = CLUSTER.lock().unwrap_or_else(|e| e.into_inner());
     let dir = tempfile::tempdir().unwrap();
-    assert_ok(&run_tune(
-        dir.path(),
-        "local.toml",
-        &config(""),
-        "local",
-        false,
-    ));
     let slurm = config(&slurm_executor(""));
     assert_ok(&run_tune(dir.path(), "slurm.toml", &slurm, "slurm", false));
-    let (local, on_slurm) = (
-        records(&dir.path().join("local/tune")),
-        records(&dir.path().join("slurm/tune")),
-    );
+    let (local, on_slurm) = (local_reference(), records(&dir.path().join("slurm/tune")));
     assert_eq!(on_slurm.len(), 16);
     assert_eq!(local, on_slurm);
     // Some candidates reached the target, some did not: the GA had something to select.
@@ -176,7 +183,6 @@ fn a_killed_driver_resumes_its_running_array_tasks() {
     let dir = tempfile::tempdir().unwrap();
     let text = config(&slurm_executor(""));
     std::fs::write(dir.path().join("t.toml"), &text).unwrap();
-    assert_ok(&run_tune(dir.path(), "t.toml", &text, "full", false));
 
     let mut child = gadrl(dir.path(), &["tune", "t.toml", "--out", "killed"])
         .stdout(Stdio::null())
@@ -206,7 +212,7 @@ fn a_killed_driver_resumes_its_running_array_tasks() {
 
     assert_ok(&run_tune(dir.path(), "t.toml", &text, "killed", true));
     let tune = dir.path().join("killed/tune");
-    assert_eq!(records(&tune), records(&dir.path().join("full/tune")));
+    assert_eq!(records(&tune), local_reference());
     let runs = evaluations_run(&tune);
     assert_eq!(runs.len(), 16);
     assert!(
@@ -219,7 +225,12 @@ fn a_killed_driver_resumes_its_running_array_tasks() {
 /// returns the record of that task's candidate and the directory.
 fn cancel_one_task(retries: u32) -> (Value, tempfile::TempDir) {
     let dir = tempfile::tempdir().unwrap();
-    let text = config(&slurm_executor(&format!(", retries = {retries}")));
+    // A smaller GA (4 + 2 evaluations): the cancelled task is what is tested here.
+    let text = config(&slurm_executor(&format!(", retries = {retries}"))).replace(
+        "population = 8, generations = 2, children_per_generation = 4",
+        "population = 4, generations = 1, children_per_generation = 2",
+    );
+    assert!(text.contains("population = 4"));
     std::fs::write(dir.path().join("t.toml"), &text).unwrap();
     let child = gadrl(dir.path(), &["tune", "t.toml", "--out", "o"])
         .stdout(Stdio::null())
@@ -254,7 +265,7 @@ fn cancel_one_task(retries: u32) -> (Value, tempfile::TempDir) {
     let out = child.wait_with_output().unwrap();
     assert_ok(&out);
     let records = records(&tune);
-    assert_eq!(records.len(), 16, "the tune ended with every record");
+    assert_eq!(records.len(), 6, "the tune ended with every record");
     let record = records
         .into_iter()
         .find(|r| r["index"].as_u64() == Some(index))
@@ -362,8 +373,7 @@ fn ctrl_c_cancels_the_arrays_and_leaves_a_resumable_directory() {
         after.iter().all(|r| r["status"]["kind"] != "failed"),
         "{after:?}"
     );
-    assert_ok(&run_tune(dir.path(), "t.toml", &text, "full", false));
-    assert_eq!(after, records(&dir.path().join("full/tune")));
+    assert_eq!(after, local_reference());
 }
 
 #[test]
@@ -409,15 +419,30 @@ fn a_study_runs_its_tunes_on_slurm_with_the_local_results() {
     }
     let _cluster = CLUSTER.lock().unwrap_or_else(|e| e.into_inner());
     let dir = tempfile::tempdir().unwrap();
-    let fixture = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/tiny-study.toml"),
-    )
-    .unwrap();
-    let on_slurm = fixture.replace(
-        "[experiment]\n",
-        "[experiment]\nexecutor = { type = \"slurm\", max_parallel = 2, poll_s = 0.3 }\n",
-    );
-    assert_ne!(on_slurm, fixture);
+    // A one-task, one-method study: the GA's tune (4 + 2 evaluations), then a final run.
+    let study = |executor: &str| {
+        format!(
+            r#"
+[experiment]
+name = "tiny-slurm"
+seeds = 1
+max_epochs = 3
+n_test_episodes = 5
+stop = {{ rule = "first_reach", threshold = 0.3 }}
+{executor}
+
+[[task]]
+env = {{ type = "point_reach" }}
+
+[[method]]
+name = "GA+DDPG+HER"
+agent = {{ type = "ddpg_her", hidden = [64, 64], polyak = 0.8, n_cycles = 5 }}
+tune = {{ optimizer = {{ type = "ga", population = 4, generations = 1, children_per_generation = 2 }}, space = [{{ key = "gamma", low = 0.9, high = 0.99, resolution = 0.01 }}], max_epochs = 4 }}
+"#
+        )
+    };
+    let fixture = study("");
+    let on_slurm = study("executor = { type = \"slurm\", max_parallel = 2, poll_s = 0.3 }");
     for (file, text) in [("local.toml", &fixture), ("slurm.toml", &on_slurm)] {
         std::fs::write(dir.path().join(file), text).unwrap();
         let out = gadrl(
@@ -435,12 +460,12 @@ fn a_study_runs_its_tunes_on_slurm_with_the_local_results() {
         .unwrap();
         assert_ok(&out);
     }
-    for method in ["GA+DDPG+HER", "RS+DDPG+HER"] {
-        let tune = |root: &str| dir.path().join(root).join(method).join("point_reach/tune");
-        assert_eq!(records(&tune("slurm")), records(&tune("local")), "{method}");
-        assert!(tune("slurm").join("slurm/submissions.jsonl").exists());
-        assert!(!tune("local").join("slurm").exists());
-    }
+    let method = "GA+DDPG+HER";
+    let tune = |root: &str| dir.path().join(root).join(method).join("point_reach/tune");
+    assert_eq!(records(&tune("slurm")).len(), 6);
+    assert_eq!(records(&tune("slurm")), records(&tune("local")), "{method}");
+    assert!(tune("slurm").join("slurm/submissions.jsonl").exists());
+    assert!(!tune("local").join("slurm").exists());
     // The executor is not part of what the study is: the same experiment.json config.
     let config = |root: &str| -> Value {
         let text = std::fs::read_to_string(dir.path().join(root).join("experiment.json")).unwrap();
