@@ -10,12 +10,12 @@ cd "$(dirname "$0")/.."
 "${GADRL_PYTHON:-python3}" -m pip install --quiet --disable-pip-version-check -r python/requirements-mujoco.txt
 
 if [ "${GADRL_SKIP_SLURM:-0}" != 1 ]; then
-  as_root=()
+  as_root=""
   if [ "$(id -u)" != 0 ]; then
-    as_root=(sudo -n)
+    as_root="sudo -n"
   fi
-  "${as_root[@]}" ./scripts/slurm-local.sh start
-  trap '"${as_root[@]}" ./scripts/slurm-local.sh stop || true' EXIT
+  $as_root ./scripts/slurm-local.sh start
+  trap '$as_root ./scripts/slurm-local.sh stop || true' EXIT
   export GADRL_SLURM_TESTS=1
 fi
 cargo test --workspace --all-features --locked

@@ -324,11 +324,19 @@ pub fn tune_defaults() -> serde_json::Map<String, Value> {
     }
 }
 
+/// What a field left out of a table means, for fields without a written default.
+fn absent_default(key: &str) -> String {
+    match key {
+        "executor" => "{ type = \"local\" }".into(),
+        _ => "(derived)".into(),
+    }
+}
+
 fn render_tune_file(out: &mut String) {
     out.push_str("[tune]  the table of a `gadrl tune FILE`; [objective] (an objective plugin) is required beside it\n");
     let defaults = tune_defaults();
     for (key, what) in TUNE_FIELDS {
-        let value = defaults.get(key).map_or("(derived)".into(), render_value);
+        let value = defaults.get(key).map_or_else(|| absent_default(key), render_value);
         out.push_str(&format!("      {key} = {value}    # {what}\n"));
     }
     out.push('\n');
@@ -475,7 +483,7 @@ fn render_experiment_file(out: &mut String) {
     for (key, what) in EXPERIMENT_FIELDS {
         let value = match key {
             "name" => "(required)".to_string(),
-            _ => defaults.get(key).map_or("(derived)".into(), render_value),
+            _ => defaults.get(key).map_or_else(|| absent_default(key), render_value),
         };
         out.push_str(&format!("      {key} = {value}    # {what}\n"));
     }

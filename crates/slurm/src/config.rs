@@ -28,12 +28,12 @@ fn default_grace_s() -> f64 {
 #[serde(deny_unknown_fields)]
 pub struct SlurmConfig {
     /// `--partition` (default: the cluster's default partition).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub partition: Option<String>,
     /// `--time`, the limit of one evaluation, in any of Slurm's formats (`"30"`,
     /// `"01:30:00"`, `"1-00:00:00"`; default: the partition's limit). A task that runs past
     /// it is a failed evaluation ("TIMEOUT"), retried like any other failure.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub time: Option<String>,
     /// `--cpus-per-task`; `gadrl evaluate` sizes its thread pool to it.
     #[serde(default = "default_cpus")]
