@@ -21,6 +21,11 @@ case "$action" in
       apt-get update -q
       DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends slurm-wlm munge
     fi
+    if pgrep -x slurmctld >/dev/null && pgrep -x slurmd >/dev/null; then
+      echo "slurm is already running; stop it first to start afresh" >&2
+      sinfo
+      exit 0
+    fi
     if [ -e "$conf" ] && ! grep -q '^ClusterName=gadrl-local$' "$conf"; then
       echo "$conf exists and is not this script's: refusing to replace a real cluster's config" >&2
       exit 1

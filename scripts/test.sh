@@ -14,8 +14,11 @@ if [ "${GADRL_SKIP_SLURM:-0}" != 1 ]; then
   if [ "$(id -u)" != 0 ]; then
     as_root="sudo -n"
   fi
-  $as_root ./scripts/slurm-local.sh start
-  trap '$as_root ./scripts/slurm-local.sh stop || true' EXIT
+  # A cluster that was already running is left running.
+  if ! pgrep -x slurmctld >/dev/null; then
+    $as_root ./scripts/slurm-local.sh start
+    trap '$as_root ./scripts/slurm-local.sh stop || true' EXIT
+  fi
   export GADRL_SLURM_TESTS=1
 fi
 cargo test --workspace --all-features --locked
