@@ -474,3 +474,60 @@ tune = {{ optimizer = {{ type = "ga", population = 4, generations = 1, children_
     assert_eq!(config("slurm"), config("local"));
     assert!(dir.path().join("slurm/report/report.md").exists());
 }
+
+#[test]
+fn a_controller_that_stops_answering_for_a_while_costs_nothing() {
+    if !slurm_wanted() {
+        return;
+    }
+    let _cluster = CLUSTER.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    // An `squeue` that fails while `down` exists, and is the real one otherwise.
+    let bin = dir.path().join("bin");
+    std::fs::create_dir(&bin).unwrap();
+    let down = dir.path().join("down");
+    let real = String::from_utf8(
+        Command::new("sh")
+            .args(["-c", "command -v squeue"])
+            .output()
+            .unwrap()
+            .stdout,
+    )
+    .unwrap();
+    let fake = bin.join("squeue");
+    std::fs::write(
+        &fake,
+        format!(
+            "#!/bin/sh\nif [ -e '{}' ]; then echo 'squeue: error: Socket timed out' >&2; exit 1; fi\nexec {} \"$@\"\n",
+            down.display(),
+            real.trim()
+        ),
+    )
+    .unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&fake, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let text = config(&slurm_executor("")).replace(
+        "population = 8, generations = 2, children_per_generation = 4",
+        "population = 4, generations = 1, children_per_generation = 2",
+    );
+    std::fs::write(dir.path().join("t.toml"), &text).unwrap();
+    let path = format!("{}:{}", bin.display(), std::env::var("PATH").unwrap());
+    std::fs::write(&down, "").unwrap();
+    let child = gadrl(dir.path(), &["tune", "t.toml", "--out", "o"])
+        .env("PATH", &path)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Down for the first seconds of the tune: tasks are submitted and run meanwhile.
+    std::thread::sleep(Duration::from_secs(4));
+    std::fs::remove_file(&down).unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert_ok(&out);
+    let records = records(&dir.path().join("o/tune"));
+    assert_eq!(records.len(), 6);
+    assert!(
+        records.iter().all(|r| r["status"]["kind"] != "failed"),
+        "{records:?}"
+    );
+}

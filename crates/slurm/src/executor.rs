@@ -38,6 +38,41 @@ pub struct SlurmExecutor {
     next_submission: u64,
     tasks: BTreeMap<u64, Task>,
     cancelled: bool,
+    /// Since when `squeue` has been failing, if it is.
+    unanswered_since: Option<Instant>,
+    /// Whether the directory held submissions of an earlier driver.
+    inherited: bool,
+}
+
+/// How long the controller may fail to answer `squeue` or `sbatch` before the tune stops.
+const SCHEDULER_PATIENCE: Duration = Duration::from_secs(600);
+
+/// `sbatch args`, tried again (after 5, 10, 20, … s, within [`SCHEDULER_PATIENCE`]) while the
+/// controller does not answer; a refusal for any other reason is returned at once.
+fn sbatch(args: Vec<String>) -> Result<String, ExecutorError> {
+    let start = Instant::now();
+    let mut wait = Duration::from_secs(5);
+    loop {
+        match Command::new("sbatch", args.iter().cloned()).output() {
+            Ok(out) => return Ok(out),
+            Err(ExecutorError::Command { command, message }) => {
+                let transient = [
+                    "timed out",
+                    "Socket timed out",
+                    "Unable to contact",
+                    "try again",
+                ]
+                .iter()
+                .any(|m| message.contains(m));
+                if !transient || start.elapsed() + wait > SCHEDULER_PATIENCE {
+                    return Err(ExecutorError::Command { command, message });
+                }
+                std::thread::sleep(wait);
+                wait *= 2;
+            }
+            Err(e) => return Err(e),
+        }
+    }
 }
 
 fn io_err(context: String) -> impl FnOnce(std::io::Error) -> ExecutorError {
@@ -123,6 +158,8 @@ impl SlurmExecutor {
             next_submission,
             tasks: BTreeMap::new(),
             cancelled: false,
+            unanswered_since: None,
+            inherited: next_submission > 0,
         })
     }
 
@@ -163,7 +200,7 @@ impl SlurmExecutor {
         args.extend(c.sbatch_args.iter().cloned());
         args.push(submission.script_path(&self.dir).display().to_string());
         let sbatch_at = unix_now();
-        let out = Command::new("sbatch", args).output()?;
+        let out = sbatch(args)?;
         let sbatch_s = unix_now() - sbatch_at;
         let array = out.trim().split(';').next().unwrap_or_default().to_string();
         if array.is_empty() || !array.chars().all(|ch| ch.is_ascii_digit()) {
@@ -196,6 +233,19 @@ impl SlurmExecutor {
         Ok(())
     }
 
+    /// This tune's queued tasks, asking again every `poll_s` while the controller does not
+    /// answer (within [`SCHEDULER_PATIENCE`]).
+    fn queued_patiently(&self) -> Result<Vec<QueuedTask>, ExecutorError> {
+        let start = Instant::now();
+        loop {
+            match queued_tasks(&self.prefix) {
+                Ok(tasks) => return Ok(tasks),
+                Err(e) if start.elapsed() > SCHEDULER_PATIENCE => return Err(e),
+                Err(_) => std::thread::sleep(Duration::from_secs_f64(self.config.poll_s)),
+            }
+        }
+    }
+
     /// The candidate index a queued task of this tune evaluates.
     fn index_of(&self, task: &QueuedTask) -> Option<u64> {
         let number = task.name.strip_prefix(&self.prefix)?.parse().ok()?;
@@ -212,11 +262,27 @@ impl SlurmExecutor {
 
     /// One look at the records and the queue: what finished, and retries submitted.
     fn poll(&mut self) -> Result<Vec<Finished>, ExecutorError> {
-        // The queue first: a task writes its record before it leaves the queue.
-        let alive: BTreeSet<String> = queued_tasks(&self.prefix)?
-            .into_iter()
-            .map(|t| format!("{}_{}", t.array_job, t.task))
-            .collect();
+        // The queue first: a task writes its record before it leaves the queue. A controller
+        // that does not answer (busy, restarting) is asked again at the next poll; only a
+        // silence longer than SCHEDULER_PATIENCE stops the tune.
+        let alive: Option<BTreeSet<String>> = match queued_tasks(&self.prefix) {
+            Ok(tasks) => {
+                self.unanswered_since = None;
+                Some(
+                    tasks
+                        .into_iter()
+                        .map(|t| format!("{}_{}", t.array_job, t.task))
+                        .collect(),
+                )
+            }
+            Err(e) => {
+                let since = *self.unanswered_since.get_or_insert_with(Instant::now);
+                if since.elapsed() > SCHEDULER_PATIENCE {
+                    return Err(e);
+                }
+                None
+            }
+        };
         let mut done = Vec::new();
         let mut retry = Vec::new();
         let grace = Duration::from_secs_f64(self.config.grace_s);
@@ -238,6 +304,9 @@ impl SlurmExecutor {
                 continue;
             };
             let id = task.id.clone().unwrap_or_default();
+            let Some(alive) = &alive else {
+                continue;
+            };
             if alive.contains(&id) {
                 task.gone_since = None;
                 continue;
@@ -335,7 +404,12 @@ impl Executor for SlurmExecutor {
     }
 
     fn reattach(&mut self, jobs: &[Job], handles: &[JobHandle]) -> Result<Vec<u64>, ExecutorError> {
-        let queued = queued_tasks(&self.prefix)?;
+        // Only a directory with earlier submissions can have tasks to take over.
+        let queued = if self.inherited {
+            self.queued_patiently()?
+        } else {
+            Vec::new()
+        };
         let mut taken = Vec::new();
         for job in jobs {
             let index = job.candidate.index;
