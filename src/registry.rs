@@ -336,7 +336,9 @@ fn render_tune_file(out: &mut String) {
     out.push_str("[tune]  the table of a `gadrl tune FILE`; [objective] (an objective plugin) is required beside it\n");
     let defaults = tune_defaults();
     for (key, what) in TUNE_FIELDS {
-        let value = defaults.get(key).map_or_else(|| absent_default(key), render_value);
+        let value = defaults
+            .get(key)
+            .map_or_else(|| absent_default(key), render_value);
         out.push_str(&format!("      {key} = {value}    # {what}\n"));
     }
     out.push('\n');
@@ -483,7 +485,9 @@ fn render_experiment_file(out: &mut String) {
     for (key, what) in EXPERIMENT_FIELDS {
         let value = match key {
             "name" => "(required)".to_string(),
-            _ => defaults.get(key).map_or_else(|| absent_default(key), render_value),
+            _ => defaults
+                .get(key)
+                .map_or_else(|| absent_default(key), render_value),
         };
         out.push_str(&format!("      {key} = {value}    # {what}\n"));
     }

@@ -46,14 +46,15 @@ pub(super) fn tune(
         (recorder, None)
     };
 
-    built.attach_executor(&dir, built.threads > 1)?;
-    let mut tuner = built.tuner;
-    // Evaluations run as tasks of rayon's global pool, shared with the networks' matmuls.
+    // Evaluations run as tasks of rayon's global pool, shared with the networks' matmuls
+    // (sized before a local executor is built over it).
     if built.threads > 1 {
         let _ = rayon::ThreadPoolBuilder::new()
             .num_threads(built.threads)
             .build_global();
     }
+    built.attach_executor(&dir, built.threads > 1)?;
+    let mut tuner = built.tuner;
     let mut progress = TuneProgress::new(quiet);
     let summary = tuner
         .run(&mut recorder, resumed, &mut progress, &cancel_flag())
