@@ -63,11 +63,8 @@ fn run(s: &Settings) -> Result<(), Box<dyn std::error::Error>> {
     })?;
     let fitness: Box<dyn Fitness> = Box::new(InverseEpochs {});
     let settings = TuneSettings {
-        seed: 3,
-        seeds_per_evaluation: 1,
-        max_epochs: s.max_epochs,
         parallel: true,
-        config: serde_json::Value::Null,
+        ..TuneSettings::in_code(3, s.max_epochs)
     };
     let max = ga.max_candidates(&space);
     let mut tuner = Tuner::new(settings, optimizer, objective, fitness, max);

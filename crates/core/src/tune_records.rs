@@ -122,3 +122,17 @@ pub struct TuneSettings {
     /// The resolved config, stored in the checkpoint.
     pub config: serde_json::Value,
 }
+
+impl TuneSettings {
+    /// A tune driven from code rather than a file: one seed per evaluation, evaluations one at
+    /// a time ([`crate::Tuner::set_parallel`] changes that), no recorded config.
+    pub fn in_code(seed: u64, max_epochs: u32) -> Self {
+        Self {
+            seed,
+            seeds_per_evaluation: 1,
+            max_epochs,
+            parallel: false,
+            config: serde_json::Value::Null,
+        }
+    }
+}

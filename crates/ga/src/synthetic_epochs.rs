@@ -222,13 +222,7 @@ pub fn synthetic_tuner(
         stop: StopRule::default(),
         run_to_cap: false,
     })?;
-    let settings = TuneSettings {
-        seed,
-        seeds_per_evaluation: 1,
-        max_epochs,
-        parallel: false,
-        config: serde_json::Value::Null,
-    };
+    let settings = TuneSettings::in_code(seed, max_epochs);
     Ok(Tuner::new(
         settings,
         optimizer,

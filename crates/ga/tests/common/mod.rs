@@ -79,13 +79,7 @@ pub fn tune(
         .unwrap();
     let dir = tempfile::tempdir().unwrap();
     let mut recorder = TuneRecorder::create(dir.path()).unwrap();
-    let settings = TuneSettings {
-        seed,
-        seeds_per_evaluation: 1,
-        max_epochs,
-        parallel: false,
-        config: serde_json::Value::Null,
-    };
+    let settings = TuneSettings::in_code(seed, max_epochs);
     let mut tuner = Tuner::new(settings, opt, obj, fitness, None);
     let summary = tuner
         .run(&mut recorder, None, &mut (), &gadrl_core::CancelFlag::new())
