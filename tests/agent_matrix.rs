@@ -115,7 +115,7 @@ fn every_agent_trains_one_epoch_on_every_task() {
 fn gadrl_train_writes_the_same_leading_columns_for_every_agent() {
     let dir = tempfile::tempdir().unwrap();
     let common = "epoch,env_steps,episodes,gradient_steps,wall_s,env_s,test_success_rate,\
-                  test_mean_return";
+                  test_mean_return,train_success_100";
     for (label, settings) in small_agents() {
         let config: Box<dyn AgentConfig> = serde_json::from_value(settings.clone()).unwrap();
         let Value::Object(map) = settings else {

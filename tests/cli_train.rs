@@ -58,7 +58,7 @@ fn train_writes_progress_run_and_agent() {
     assert_eq!(
         lines[0],
         "epoch,env_steps,episodes,gradient_steps,wall_s,env_s,test_success_rate,\
-         test_mean_return,critic_loss,actor_loss,q_mean"
+         test_mean_return,train_success_100,critic_loss,actor_loss,q_mean"
     );
     assert_eq!(lines.len(), 3, "{csv}");
     assert!(lines[2].starts_with("2,2000,40,40,"), "{csv}");
@@ -66,9 +66,11 @@ fn train_writes_progress_run_and_agent() {
     // the squared TD error non-negative.
     for line in &lines[1..] {
         let cells: Vec<f64> = line.split(',').map(|c| c.parse().unwrap()).collect();
-        assert_eq!(cells.len(), 11, "{line}");
+        assert_eq!(cells.len(), 12, "{line}");
+        // The last 100 training episodes' success rate: every epoch's 20 episodes ended.
+        assert!((0.0..=1.0).contains(&cells[8]), "{line}");
         assert!(
-            cells[8] >= 0.0 && cells[8..].iter().all(|v| v.is_finite()),
+            cells[9] >= 0.0 && cells[9..].iter().all(|v| v.is_finite()),
             "{line}"
         );
         // The envs' seconds are part of the run's.

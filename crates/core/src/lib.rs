@@ -3,7 +3,9 @@
 //! The concepts:
 //! - [`Env`] / [`EnvSpec`] / [`Obs`] / [`Step`]: goal-conditioned episodic environments, built
 //!   from an [`EnvConfig`] plugin; [`VecEnv`] steps several together and a [`Rollout`]
-//!   steps them into packed, reused buffers (the acting loop every agent shares).
+//!   steps them into packed, reused buffers (the acting loop every agent shares); an
+//!   [`EpisodeLog`] notes the training episodes' ends for the trailing success rate
+//!   ([`TrailingSuccess`], Stable-Baselines3's `rollout/success_rate`).
 //! - [`Agent`] / [`AgentConfig`] / [`EpochPlan`]: learners that run one epoch of their own kind
 //!   of learning at a time.
 //! - [`Hyperparams`]: dotted key paths with values, applied to any serialisable config.
@@ -26,6 +28,7 @@ mod config_error;
 mod encoding;
 mod env;
 mod env_clock;
+mod episode_log;
 mod evaluation;
 mod evaluator;
 mod executor;
@@ -62,6 +65,7 @@ pub use config_error::ConfigError;
 pub use encoding::{Encoding, EncodingError};
 pub use env::{check_action, Env, EnvConfig, EnvError, EnvSpec, Obs, RewardKind, Step};
 pub use env_clock::EnvClock;
+pub use episode_log::{EpisodeEnd, EpisodeLog, TrailingSuccess};
 pub use evaluation::{fitness_serde, EvalStatus, Evaluation, SeedRun, EVALUATION_SCHEMA};
 pub use evaluator::Evaluator;
 pub use executor::{
@@ -78,7 +82,9 @@ pub use objective::{Objective, ObjectiveConfig, ObjectiveContext, ObjectiveError
 pub use optimizer::{
     Candidate, Optimizer, OptimizerConfig, OptimizerContext, OptimizerError, Scored,
 };
-pub use progress_csv::{read_progress, ProgressCsv, ProgressRow, PROGRESS_COLUMNS};
+pub use progress_csv::{
+    read_progress, ProgressCsv, ProgressRow, LEGACY_PROGRESS_COLUMNS, PROGRESS_COLUMNS,
+};
 pub use recorder::{
     read_jsonl, write_atomic, write_atomic_with, DirLock, MemoryRecorder, Recorder, TuneRecorder,
 };

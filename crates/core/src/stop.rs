@@ -131,6 +131,12 @@ pub struct EpochRecord {
     pub test_success_rate: f64,
     /// Mean test episode return after this epoch.
     pub test_mean_return: f64,
+    /// Stable-Baselines3's `rollout/success_rate`: the share of successes (`is_success` at
+    /// the last step) among the last 100 *training* episodes that ended up to the end of this
+    /// epoch's training, across epochs (see [`EpisodeLog`](crate::EpisodeLog)); `None` until
+    /// the first training episode ended (and in records that predate it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub train_success_rate: Option<f64>,
     /// The agent's losses and diagnostics of this epoch's training, by name.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub diagnostics: Vec<(String, f64)>,

@@ -8,7 +8,8 @@ use crate::seeds::derive_seed;
 use crate::Agent;
 use crate::{
     run_epochs, ActMode, AgentConfig, AgentError, CancelFlag, ConfigError, EnvClock, EnvConfig,
-    EnvError, EpochLimits, EpochPlan, EpochRecord, StopRule, TrainOutcome, VecEnv,
+    EnvError, EpisodeLog, EpochLimits, EpochPlan, EpochRecord, StopRule, TrailingSuccess,
+    TrainOutcome, VecEnv,
 };
 
 /// The trainer's settings.
@@ -74,7 +75,11 @@ pub enum TrainError {
 }
 
 /// Runs an agent on a task: per epoch, `train_epoch`, then greedy test episodes
-/// (success = `is_success` at the last step), recorded.
+/// (success = `is_success` at the last step), recorded. Each record also carries the
+/// success rate of the last 100 training episodes (Stable-Baselines3's
+/// `rollout/success_rate`), which the trainer reads off the training envs themselves (an
+/// [`EpisodeLog`] over them, drained after each epoch), so that it means the same for every
+/// agent.
 #[derive(Debug, Clone, Default)]
 pub struct Trainer {
     /// The settings.
@@ -126,8 +131,12 @@ impl Trainer {
         // Setup (envs, agent) is timed apart: running times are training and test only.
         let setup = Instant::now();
         let clock = EnvClock::default();
-        let mut envs =
-            VecEnv::from_config(task, agent.n_envs(), derive_seed(seed, "train", 0))?.timed(&clock);
+        // The log outside the clock: noting an episode's end is not simulation.
+        let episode_log = EpisodeLog::default();
+        let mut envs = VecEnv::from_config(task, agent.n_envs(), derive_seed(seed, "train", 0))?
+            .timed(&clock)
+            .logged(&episode_log);
+        let mut train_success = TrailingSuccess::default();
         let mut test_env = clock.wrap(task.build(derive_seed(seed, "test", 0))?);
         let spec = envs.spec().clone();
         // `build` checks the config against the task once (AgentConfig's contract).
@@ -156,6 +165,8 @@ impl Trainer {
             totals.env_steps += stats.env_steps;
             totals.episodes += stats.episodes;
             totals.gradient_steps += stats.gradient_steps;
+            // The training episodes that ended in this epoch, in the order they ended.
+            train_success.extend(episode_log.drain().iter().map(|end| end.success));
 
             let (mut successes, mut total_return) = (0usize, 0.0f64);
             for _ in 0..n_test {
@@ -182,6 +193,7 @@ impl Trainer {
                 env_s: clock.seconds(),
                 test_success_rate: successes as f64 / n,
                 test_mean_return: total_return / n,
+                train_success_rate: train_success.rate(),
                 diagnostics: stats.diagnostics,
                 ..totals.clone()
             };

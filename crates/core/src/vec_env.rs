@@ -53,6 +53,20 @@ impl VecEnv {
         }
     }
 
+    /// These environments, each noting its episodes' ends in `log` under its index (see
+    /// [`EpisodeLog`](crate::EpisodeLog)): how the trainer sees every training episode end,
+    /// whichever agent drives the envs.
+    pub fn logged(self, log: &crate::EpisodeLog) -> Self {
+        Self {
+            envs: self
+                .envs
+                .into_iter()
+                .enumerate()
+                .map(|(i, e)| log.wrap(i, e))
+                .collect(),
+        }
+    }
+
     /// The environments, for agents that drive them one by one.
     pub fn envs_mut(&mut self) -> &mut [Box<dyn Env>] {
         &mut self.envs
