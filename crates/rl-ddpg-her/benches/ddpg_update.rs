@@ -7,6 +7,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use gadrl_core::{Env, EnvError, EnvSpec, Obs, Step};
 use gadrl_ddpg_her::update::{Networks, Scratch, UpdateSettings};
+use gadrl_ddpg_her::UpdateOrder;
 use gadrl_ddpg_her::{Episode, EpisodeReplay, EpisodeShape, HerConfig, HerStrategy};
 use gadrl_nn::{Activation, Device, Mlp, Normalizer};
 use rand::{Rng, SeedableRng};
@@ -73,6 +74,7 @@ fn bench(c: &mut Criterion) {
         clip_return: 50.0,
         max_u: 1.0,
         action_l2: 1.0,
+        order: UpdateOrder::Simultaneous,
     };
     let (o, o2, g, u) = (
         random(&mut rng, BATCH * OBS),

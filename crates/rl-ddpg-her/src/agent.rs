@@ -1,8 +1,8 @@
 //! The DDPG(+HER) agent: rollouts with Gaussian noise and random actions, and one of two
 //! epoch schedules — `cycles` (baselines: episode storage, the normaliser update, `n_batches`
 //! updates and one target update per cycle) or `steps` (SB3: one env step at a time, each
-//! transition stored as it happens, updates every `train_freq` steps after a random warm-up,
-//! a target update after each); save/load.
+//! transition stored as it happens, updates after every rollout of `train_freq` steps or
+//! episodes once a random warm-up is over, a target update after each); save/load.
 
 use std::path::Path;
 
@@ -18,7 +18,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::config::{CheckedDdpg, DdpgConfig, NoHer, Schedule, Variant, WithHer};
+use crate::config::{CheckedDdpg, DdpgConfig, NoHer, Schedule, TrainFreqUnit, Variant, WithHer};
 use crate::replay::{Episode, EpisodeReplay, EpisodeShape, Transitions};
 use crate::transition_replay::TransitionReplay;
 use crate::update::{Networks, Scratch, UpdateSettings, UpdateStats};
@@ -40,9 +40,12 @@ pub struct DdpgAgent<V: Variant> {
     recent: EpisodeReplay,
     /// The `steps` schedule's buffer.
     transitions: TransitionReplay,
-    /// Env steps the `steps` schedule has taken, over all epochs (for the warm-up and
-    /// `train_freq`).
+    /// Env steps the `steps` schedule has taken, over all epochs (for the warm-up).
     steps_taken: u64,
+    /// The `steps` schedule's current rollout: env steps and finished episodes since the
+    /// last training (it may span epochs).
+    rollout_steps: u64,
+    rollout_episodes: u64,
     rng: ChaCha8Rng,
     scratch: Scratch,
     act: ActScratch,
@@ -162,11 +165,14 @@ impl<V: Variant> DdpgAgent<V> {
                 clip_return: config.effective_clip_return() as f32,
                 max_u: max_u as f32,
                 action_l2: config.action_l2 as f32,
+                order: config.update_order,
             },
             replay: EpisodeReplay::new(shape, config.buffer_size / spec.max_episode_steps),
             recent: EpisodeReplay::new(shape, config.episodes_per_cycle()),
             transitions: TransitionReplay::new(od, gd, ad, config.buffer_size),
             steps_taken: 0,
+            rollout_steps: 0,
+            rollout_episodes: 0,
             config: config.clone(),
             spec: spec.clone(),
             nets,
@@ -207,6 +213,19 @@ impl<V: Variant> DdpgAgent<V> {
     /// Env steps the `steps` schedule has taken so far.
     pub fn steps_taken(&self) -> u64 {
         self.steps_taken
+    }
+
+    /// The batch the last gradient step was made on, as it stands after an epoch (for
+    /// inspection and tests: its `len` is the batch size in use).
+    pub fn last_batch(&self) -> &Transitions {
+        &self.batch
+    }
+
+    /// One gradient step, in the config's [`crate::UpdateOrder`], on `batch` (its
+    /// observations, next observations, goals, actions and rewards); no target update. The
+    /// schedules' own updates go through the same path (for tests on fixed weights).
+    pub fn update_on(&mut self, batch: &Transitions) -> Result<UpdateStats, AgentError> {
+        update_networks(&mut self.nets, &self.settings, batch, &mut self.scratch)
     }
 
     /// Greedy actions `max_u·tanh(π(o_n, g_n))` for packed rows of observations and goals.
@@ -363,19 +382,52 @@ impl<V: Variant> DdpgAgent<V> {
 
     /// One gradient step on the sampled batch in `self.batch`; its losses.
     fn update_on_batch(&mut self) -> Result<UpdateStats, AgentError> {
-        let b = &self.batch;
-        self.nets
-            .update(
-                &self.settings,
-                &b.obs,
-                &b.next_obs,
-                &b.goals,
-                &b.actions,
-                &b.rewards,
-                &mut self.scratch,
-            )
-            .map_err(AgentError::from)
+        update_networks(
+            &mut self.nets,
+            &self.settings,
+            &self.batch,
+            &mut self.scratch,
+        )
     }
+
+    /// The `steps` schedule's end of a rollout: once more than `learning_starts` env steps
+    /// have been taken in all, `gradient_steps` gradient steps in a row (as many as the
+    /// rollout's env steps for `-1`), each on a fresh batch and followed by a target update;
+    /// then a new rollout begins.
+    fn train_after_rollout(&mut self, means: &mut UpdateMeans) -> Result<(), AgentError> {
+        let collected = self.rollout_steps;
+        self.rollout_steps = 0;
+        self.rollout_episodes = 0;
+        if self.steps_taken <= self.config.learning_starts as u64 {
+            return Ok(());
+        }
+        for _ in 0..self.config.gradient_steps.after(collected) {
+            self.transitions
+                .sample(self.config.batch_size, &mut self.rng, &mut self.batch);
+            means.add(&self.update_on_batch()?);
+            self.nets.update_targets(self.config.polyak as f32);
+        }
+        Ok(())
+    }
+}
+
+/// One gradient step of `nets` on `batch`.
+fn update_networks(
+    nets: &mut Networks,
+    settings: &UpdateSettings,
+    batch: &Transitions,
+    scratch: &mut Scratch,
+) -> Result<UpdateStats, AgentError> {
+    nets.update(
+        settings,
+        &batch.obs,
+        &batch.next_obs,
+        &batch.goals,
+        &batch.actions,
+        &batch.rewards,
+        scratch,
+    )
+    .map_err(AgentError::from)
 }
 
 /// The two epoch schedules.
@@ -401,7 +453,9 @@ impl<V: Variant> DdpgAgent<V> {
         Ok(())
     }
 
-    /// SB3: `episodes` episodes of exactly T steps on the first env, one step at a time.
+    /// SB3: `episodes` episodes of exactly T steps on the first env, one step at a time;
+    /// training after every rollout of `train_freq` steps (checked after each step) or
+    /// episodes (checked after each episode).
     fn train_steps(
         &mut self,
         envs: &mut VecEnv,
@@ -427,9 +481,10 @@ impl<V: Variant> DdpgAgent<V> {
         means: &mut UpdateMeans,
     ) -> Result<(), AgentError> {
         let t_max = self.spec.max_episode_steps;
-        let (learning_starts, train_freq) = (
-            self.config.learning_starts as u64,
+        let learning_starts = self.config.learning_starts as u64;
+        let (train_freq, unit) = (
             self.config.train_freq.max(1) as u64,
+            self.config.train_freq_unit,
         );
         for _ in 0..episodes {
             rollout.start(envs, 1)?;
@@ -465,20 +520,17 @@ impl<V: Variant> DdpgAgent<V> {
                     self.nets.g_norm.update(&act.goal_t);
                 }
                 self.steps_taken += 1;
+                self.rollout_steps += 1;
                 stats.env_steps += 1;
-                if self.steps_taken > learning_starts && self.steps_taken % train_freq == 0 {
-                    for _ in 0..self.config.gradient_steps {
-                        self.transitions.sample(
-                            self.config.batch_size,
-                            &mut self.rng,
-                            &mut self.batch,
-                        );
-                        means.add(&self.update_on_batch()?);
-                        self.nets.update_targets(self.config.polyak as f32);
-                    }
+                if unit == TrainFreqUnit::Step && self.rollout_steps == train_freq {
+                    self.train_after_rollout(means)?;
                 }
             }
             stats.episodes += 1;
+            self.rollout_episodes += 1;
+            if unit == TrainFreqUnit::Episode && self.rollout_episodes == train_freq {
+                self.train_after_rollout(means)?;
+            }
         }
         Ok(())
     }

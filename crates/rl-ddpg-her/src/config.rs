@@ -1,7 +1,8 @@
 //! The agent's configuration: every field is a hyperparameter, addressable by key path
 //! (`gamma`, `her.k`, `hidden`). Its defaults come from a preset: `baselines` (OpenAI
-//! baselines' HER, the default) or `sb3` (Stable-Baselines3's DDPG); fields set beside the
-//! preset override it (see [`crate::preset`]).
+//! baselines' HER, the default), `sb3` (Stable-Baselines3 ≥ 2.3's DDPG) or `sb3_1x`
+//! (Stable-Baselines3 1.4's DDPG); fields set beside the preset override it (see
+//! [`crate::preset`]).
 
 use std::marker::PhantomData;
 
@@ -18,11 +19,100 @@ pub enum Schedule {
     /// Baselines: cycles of `rollout_batch_size` whole episodes, then `n_batches` gradient
     /// steps, then one target update.
     Cycles,
-    /// Stable-Baselines3: one env stepped at a time; after each step, once more than
-    /// `learning_starts` steps have been taken, every `train_freq` steps `gradient_steps`
-    /// gradient steps, each followed by a target update. Transitions are stored as they
-    /// happen, in a flat FIFO buffer; no HER.
+    /// Stable-Baselines3: one env stepped at a time, in rollouts of `train_freq` steps or
+    /// whole episodes ([`TrainFreqUnit`]); after each rollout, once more than
+    /// `learning_starts` steps have been taken in all, `gradient_steps` gradient steps
+    /// ([`GradientSteps`]) in one burst, each followed by a target update. Transitions are
+    /// stored as they happen, in a flat FIFO buffer; no HER.
     Steps,
+}
+
+/// What `train_freq` counts on the `steps` schedule (Stable-Baselines3's
+/// `TrainFrequencyUnit`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrainFreqUnit {
+    /// A rollout is `train_freq` env steps (SB3 ≥ 2.0's DDPG: `train_freq = 1`); it may span
+    /// episodes.
+    Step,
+    /// A rollout is `train_freq` whole episodes, so training happens only between episodes
+    /// (SB3 1.x's DDPG: `train_freq = (1, "episode")`).
+    Episode,
+}
+
+/// Gradient steps after each rollout of the `steps` schedule. Written as an integer, as
+/// Stable-Baselines3 writes it: `n ≥ 1` is [`GradientSteps::Fixed`], `-1` is
+/// [`GradientSteps::Collected`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GradientSteps {
+    /// This many gradient steps (at least 1).
+    Fixed(usize),
+    /// As many gradient steps as env steps the rollout collected (`-1`; SB3 1.x's DDPG,
+    /// where with `train_freq = 1 episode` that is the episode's length).
+    Collected,
+}
+
+impl GradientSteps {
+    /// The gradient steps after a rollout of `collected` env steps.
+    pub fn after(self, collected: u64) -> u64 {
+        match self {
+            GradientSteps::Fixed(n) => n as u64,
+            GradientSteps::Collected => collected,
+        }
+    }
+}
+
+impl Serialize for GradientSteps {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        match *self {
+            GradientSteps::Fixed(n) => serializer.serialize_u64(n as u64),
+            GradientSteps::Collected => serializer.serialize_i64(-1),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for GradientSteps {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl serde::de::Visitor<'_> for Visitor {
+            type Value = GradientSteps;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str(
+                    "a number of gradient steps (≥ 1), or -1 for as many as the rollout's env \
+                     steps",
+                )
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<GradientSteps, E> {
+                usize::try_from(v)
+                    .map(GradientSteps::Fixed)
+                    .map_err(|_| E::custom(format!("{v} gradient steps is too many")))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<GradientSteps, E> {
+                match v {
+                    -1 => Ok(GradientSteps::Collected),
+                    v if v >= 0 => self.visit_u64(v as u64),
+                    v => Err(E::custom(format!(
+                        "{v} gradient steps: a count ≥ 1, or -1 for as many as the rollout's \
+                         env steps"
+                    ))),
+                }
+            }
+        }
+        deserializer.deserialize_i64(Visitor)
+    }
+}
+
+/// In which order one gradient step changes critic and actor.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum UpdateOrder {
+    /// Baselines: both gradients are taken from the networks before the step, then both
+    /// Adam steps are applied (the actor's gradient goes through the old critic).
+    Simultaneous,
+    /// Stable-Baselines3 (TD3's `train`, DDPG being TD3 with `policy_delay = 1`): the
+    /// critic's Adam step first, then the actor's loss −Q(o, g, π(o, g)) and its gradient
+    /// through the *updated* critic, then the actor's Adam step.
+    CriticFirst,
 }
 
 /// How hindsight goals are chosen.
@@ -95,8 +185,9 @@ impl Variant for NoHer {
 }
 
 /// DDPG(+HER): by default as OpenAI baselines' `her` ran it (the `baselines` preset), or as
-/// Stable-Baselines3 runs DDPG (`preset = "sb3"`). `V` picks the registered type, `ddpg_her`
-/// or `ddpg`, which differ only in the `her` default.
+/// Stable-Baselines3 runs DDPG (`preset = "sb3"` for SB3 ≥ 2.3, `preset = "sb3_1x"` for SB3
+/// 1.4). `V` picks the registered type, `ddpg_her` or `ddpg`, which differ only in the `her`
+/// default.
 ///
 /// Deserialising starts from the named preset's defaults and overlays the given keys (an
 /// unknown key is an error); serialising writes every field, `preset` included, so a round
@@ -104,11 +195,11 @@ impl Variant for NoHer {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(bound = "")]
 pub struct DdpgConfig<V: Variant> {
-    /// Which library's defaults the other fields start from: `baselines` (default) or `sb3`.
-    /// It is chosen where the agent is defined (`preset = "sb3"` in its table or
+    /// Which library's defaults the other fields start from: `baselines` (default), `sb3`
+    /// or `sb3_1x`. It is chosen where the agent is defined (`preset = "sb3"` in its table or
     /// `--set preset=sb3`); fields set beside it override it. Once a config is built, the
-    /// preset only names where its values came from (and `sb3` is rejected for `ddpg_her`
-    /// with HER on).
+    /// preset only names where its values came from (and `sb3` and `sb3_1x` are rejected for
+    /// `ddpg_her` with HER on).
     pub preset: Preset,
     /// Hidden layer widths of actor and critic.
     pub hidden: Vec<usize>,
@@ -168,10 +259,18 @@ pub struct DdpgConfig<V: Variant> {
     /// `steps` schedule: env steps (in total, over all epochs) of uniform random actions in
     /// the task's action bounds before the first gradient step (SB3's warm-up).
     pub learning_starts: usize,
-    /// `steps` schedule: gradient steps happen every `train_freq` env steps.
+    /// `steps` schedule: a rollout is `train_freq` env steps or episodes (`train_freq_unit`);
+    /// training happens after each rollout.
     pub train_freq: usize,
-    /// `steps` schedule: gradient steps (each followed by a target update) each time.
-    pub gradient_steps: usize,
+    /// `steps` schedule: what `train_freq` counts, `step` or `episode`.
+    pub train_freq_unit: TrainFreqUnit,
+    /// `steps` schedule: gradient steps (each followed by a target update) after each
+    /// rollout: a count ≥ 1, or -1 for as many as the rollout's env steps.
+    pub gradient_steps: GradientSteps,
+    /// Within one gradient step: `simultaneous` (both gradients from the networks before the
+    /// step, baselines) or `critic_first` (the critic stepped first, the actor's gradient
+    /// through the updated critic, Stable-Baselines3).
+    pub update_order: UpdateOrder,
     /// Whether observations and goals go through baselines' running normaliser (clipped to
     /// ±clip_obs, normalised, clipped to ±norm_clip); `false` = raw into the networks.
     pub normalize: bool,
@@ -216,7 +315,9 @@ impl<V: Variant> Default for DdpgConfig<V> {
             schedule: Schedule::Cycles,
             learning_starts: 0,
             train_freq: 1,
-            gradient_steps: 1,
+            train_freq_unit: TrainFreqUnit::Step,
+            gradient_steps: GradientSteps::Fixed(1),
+            update_order: UpdateOrder::Simultaneous,
             normalize: true,
             clip_target: true,
             init: Init::Xavier {},
@@ -226,13 +327,14 @@ impl<V: Variant> Default for DdpgConfig<V> {
 }
 
 impl<V: Variant> DdpgConfig<V> {
-    /// The `sb3` preset: Stable-Baselines3's DDPG defaults — 400×300 ReLU, both learning
-    /// rates 1e-3, gamma 0.99, tau 0.005 (polyak 0.995), batch 256, a buffer of 10⁶
-    /// transitions, 100 warm-up steps, one gradient step after every env step, Gaussian
-    /// action noise of σ = 0.1 of the action scale, no random actions, no action penalty, no
-    /// normaliser, no target clip, PyTorch's initialisation. The fields of the `cycles`
-    /// schedule keep the baselines values (unused). HER stays the type's default, so for
-    /// `ddpg_her` this config fails [`DdpgConfig::validate`] (SB3's DDPG has no HER here).
+    /// The `sb3` preset: Stable-Baselines3 (≥ 2.3)'s DDPG defaults — 400×300 ReLU, both
+    /// learning rates 1e-3, gamma 0.99, tau 0.005 (polyak 0.995), batch 256, a buffer of 10⁶
+    /// transitions, 100 warm-up steps, one gradient step after every env step (the critic's
+    /// step before the actor's gradient), Gaussian action noise of σ = 0.1 of the action
+    /// scale, no random actions, no action penalty, no normaliser, no target clip, PyTorch's
+    /// initialisation. The fields of the `cycles` schedule keep the baselines values
+    /// (unused). HER stays the type's default, so for `ddpg_her` this config fails
+    /// [`DdpgConfig::validate`] (SB3's DDPG has no HER here).
     pub fn sb3() -> Self {
         Self {
             preset: Preset::Sb3,
@@ -251,11 +353,30 @@ impl<V: Variant> DdpgConfig<V> {
             schedule: Schedule::Steps,
             learning_starts: 100,
             train_freq: 1,
-            gradient_steps: 1,
+            train_freq_unit: TrainFreqUnit::Step,
+            gradient_steps: GradientSteps::Fixed(1),
+            update_order: UpdateOrder::CriticFirst,
             normalize: false,
             clip_target: false,
             init: Init::Torch {},
             ..Self::default()
+        }
+    }
+
+    /// The `sb3_1x` preset: Stable-Baselines3 1.4's DDPG, as Sehgal et al. ran it for their
+    /// plain-DDPG baseline — [`DdpgConfig::sb3`] except batch 100 and the 1.x schedule:
+    /// `train_freq = 1` *episode* and `gradient_steps = -1`, so no update happens inside an
+    /// episode, and after each finished episode, once more than `learning_starts = 100`
+    /// steps have been taken in all, as many gradient steps as the episode had env steps
+    /// (each followed by a target update).
+    pub fn sb3_1x() -> Self {
+        Self {
+            preset: Preset::Sb3V1,
+            batch_size: 100,
+            train_freq: 1,
+            train_freq_unit: TrainFreqUnit::Episode,
+            gradient_steps: GradientSteps::Collected,
+            ..Self::sb3()
         }
     }
 
@@ -264,6 +385,7 @@ impl<V: Variant> DdpgConfig<V> {
         match preset {
             Preset::Baselines => Self::default(),
             Preset::Sb3 => Self::sb3(),
+            Preset::Sb3V1 => Self::sb3_1x(),
         }
     }
 
@@ -441,7 +563,15 @@ impl<V: Variant> DdpgConfig<V> {
             positive("clip_return", c)?;
         }
         count("train_freq", self.train_freq, 1 << 20)?;
-        count("gradient_steps", self.gradient_steps, 1 << 20)?;
+        if let GradientSteps::Fixed(n) = self.gradient_steps {
+            if n == 0 {
+                return Err(ConfigError::new(
+                    "gradient_steps",
+                    "must be at least 1, or -1 for as many as the rollout's env steps",
+                ));
+            }
+            count("gradient_steps", n, 1 << 20)?;
+        }
         if self.schedule == Schedule::Steps {
             self.validate_steps()?;
         }
@@ -452,12 +582,17 @@ impl<V: Variant> DdpgConfig<V> {
     /// workers (it steps one env).
     fn validate_steps(&self) -> Result<(), ConfigError> {
         if self.her.strategy != HerStrategy::None {
-            return Err(if self.preset == Preset::Sb3 {
+            let sb3 = match self.preset {
+                Preset::Sb3 => Some("sb3 (Stable-Baselines3's DDPG)"),
+                Preset::Sb3V1 => Some("sb3_1x (Stable-Baselines3 1.4's DDPG)"),
+                Preset::Baselines => None,
+            };
+            return Err(if let Some(sb3) = sb3 {
                 ConfigError::new(
                     "preset",
                     format!(
-                        "sb3 (Stable-Baselines3's DDPG) has no HER, and {} relabels with `{}`: \
-                         use type = \"ddpg\" (or set her.strategy = \"none\")",
+                        "{sb3} has no HER, and {} relabels with `{}`: use type = \"ddpg\" (or \
+                         set her.strategy = \"none\")",
                         V::NAME,
                         strategy_name(self.her.strategy)
                     ),

@@ -2,8 +2,10 @@
 //! (the version Sehgal et al. tuned): agent types `ddpg_her` (HER `future`, k = 4) and
 //! `ddpg` (no relabelling), one implementation. `gadrl list` shows every default.
 //!
-//! Two presets set the defaults: `baselines` (the default) and `sb3` (Stable-Baselines3's
-//! DDPG, the paper's plain-DDPG baseline: `type = "ddpg"`, `preset = "sb3"`).
+//! Three presets set the defaults: `baselines` (the default), `sb3` (Stable-Baselines3 ≥
+//! 2.3's DDPG: `type = "ddpg"`, `preset = "sb3"`) and `sb3_1x` (Stable-Baselines3 1.4's
+//! DDPG, as the paper ran its plain-DDPG baseline: batch 100, and after each episode as many
+//! updates as the episode's steps).
 //!
 //! Reading order: [`config`] (every hyperparameter), [`preset`] (defaults by preset),
 //! [`replay`] (episodes and HER sampling), [`transition_replay`] (the flat buffer of the
@@ -20,8 +22,8 @@ pub mod update;
 
 pub use agent::{DdpgAgent, DIAGNOSTICS, SAVE_FORMAT};
 pub use config::{
-    CheckedDdpg, DdpgConfig, DdpgHerConfig, HerConfig, HerStrategy, NoHer, PlainDdpgConfig, Preset,
-    Schedule, Variant, WithHer,
+    CheckedDdpg, DdpgConfig, DdpgHerConfig, GradientSteps, HerConfig, HerStrategy, NoHer,
+    PlainDdpgConfig, Preset, Schedule, TrainFreqUnit, UpdateOrder, Variant, WithHer,
 };
 pub use replay::{Episode, EpisodeReplay, EpisodeShape, Transitions};
 pub use transition_replay::{Transition, TransitionReplay};

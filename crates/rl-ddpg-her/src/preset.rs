@@ -13,7 +13,9 @@ use serde::de::Error as _;
 use serde::{Deserialize, Deserializer, Serialize};
 use serde_json::{Map, Value};
 
-use crate::config::{DdpgConfig, HerConfig, Schedule, Variant};
+use crate::config::{
+    DdpgConfig, GradientSteps, HerConfig, Schedule, TrainFreqUnit, UpdateOrder, Variant,
+};
 
 /// Which library's DDPG the defaults of a [`DdpgConfig`] reproduce.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -23,9 +25,15 @@ pub enum Preset {
     /// normaliser, clipped targets, action penalty, Xavier initialisation.
     #[default]
     Baselines,
-    /// Stable-Baselines3's DDPG ([`DdpgConfig::sb3`]): an update after every env step,
-    /// raw inputs, unclipped targets, PyTorch initialisation, no HER.
+    /// Stable-Baselines3 ≥ 2.3's DDPG ([`DdpgConfig::sb3`]): an update after every env
+    /// step, the critic's step before the actor's gradient, raw inputs, unclipped targets,
+    /// PyTorch initialisation, no HER.
     Sb3,
+    /// Stable-Baselines3 1.4's DDPG ([`DdpgConfig::sb3_1x`], written `sb3_1x`): `sb3` with
+    /// batch 100 and, after each finished episode, as many updates as the episode's steps
+    /// (`train_freq = 1` episode, `gradient_steps = -1`) — the paper's plain-DDPG baseline.
+    #[serde(rename = "sb3_1x")]
+    Sb3V1,
 }
 
 impl<'de, V: Variant> Deserialize<'de> for DdpgConfig<V> {
@@ -93,7 +101,9 @@ struct Strict<V: Variant> {
     schedule: Schedule,
     learning_starts: usize,
     train_freq: usize,
-    gradient_steps: usize,
+    train_freq_unit: TrainFreqUnit,
+    gradient_steps: GradientSteps,
+    update_order: UpdateOrder,
     normalize: bool,
     clip_target: bool,
     init: gadrl_nn::Init,

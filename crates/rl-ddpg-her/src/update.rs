@@ -1,12 +1,16 @@
 //! One DDPG gradient step on a sampled batch, read top to bottom: critic target, critic
-//! loss, actor loss, both Adam steps (gradients of both computed before either is applied,
-//! as baselines does).
+//! loss, actor loss, both Adam steps — in one of two orders ([`UpdateOrder`]): both
+//! gradients computed before either is applied, as baselines does, or the critic stepped
+//! first and the actor's gradient taken through the updated critic, as Stable-Baselines3
+//! does.
 
 use gadrl_core::AgentError;
 use gadrl_nn::{
     heads, join_halves, pack_rows_into, Adam, AdamSettings, HalvesWorkspace, HeadWorkspace, Mlp,
     Normalizer,
 };
+
+use crate::config::UpdateOrder;
 
 /// Why an update failed: a quantity became non-finite (the run diverged), or the networks
 /// were given inputs of the wrong shape.
@@ -17,7 +21,8 @@ pub enum UpdateError {
     Losses {
         /// The critic's loss.
         critic: f32,
-        /// The actor's loss.
+        /// The actor's loss (NaN when the critic's failed first under
+        /// [`UpdateOrder::CriticFirst`], which then does not compute it).
         actor: f32,
     },
     /// A critic target is NaN or infinite.
@@ -73,6 +78,8 @@ pub struct UpdateSettings {
     pub max_u: f32,
     /// Weight of the action penalty.
     pub action_l2: f32,
+    /// Whether the actor's gradient goes through the critic before or after its step.
+    pub order: UpdateOrder,
 }
 
 /// What an update reports.
@@ -80,7 +87,9 @@ pub struct UpdateSettings {
 pub struct UpdateStats {
     /// Mean squared TD error before the step.
     pub critic_loss: f32,
-    /// −mean Q(o, g, π) + action penalty before the step.
+    /// −mean Q(o, g, π) + action penalty before the actor's step (through the critic
+    /// before its step under [`UpdateOrder::Simultaneous`], after it under
+    /// [`UpdateOrder::CriticFirst`]).
     pub actor_loss: f32,
     /// Mean Q(o, g, u) of the batch's transitions before the step.
     pub q_mean: f32,
@@ -97,7 +106,8 @@ impl UpdateStats {
 }
 
 /// Scratch buffers reused across updates: the normalised batch, and one part for each of
-/// the two gradient computations, which may run side by side.
+/// the two gradient computations, which may run side by side (simultaneous order) or one
+/// after the other (critic first).
 #[derive(Debug, Default)]
 pub struct Scratch {
     o_n: Vec<f32>,
@@ -105,8 +115,10 @@ pub struct Scratch {
     g_n: Vec<f32>,
     critic: CriticScratch,
     actor: ActorScratch,
-    /// The network workspaces of the two gradient computations.
+    /// The network workspaces of the two gradient computations side by side.
     halves: HalvesWorkspace,
+    /// The network workspace of the two computations one after the other.
+    sequential: HeadWorkspace,
 }
 
 /// The critic gradient's buffers (targets included).
@@ -223,13 +235,16 @@ impl Networks {
     }
 
     /// One gradient step of critic and actor on a batch (observations, next observations,
-    /// goals, actions, rewards, packed). Fails with the quantity that became non-finite.
+    /// goals, actions, rewards, packed), in the order of `s.order`. Fails with the quantity
+    /// that became non-finite.
     ///
-    /// The two gradients are independent (both read the networks before either changes), so
-    /// they are computed side by side ([`gadrl_nn::join_halves`]): on an idle second core a lone
-    /// training run updates faster; inside a busy pool (parallel evaluations) the actor's
-    /// half is not stolen and runs after the critic's on the calling thread, in the same
-    /// workspace. The numbers do not depend on which.
+    /// [`UpdateOrder::Simultaneous`]: the two gradients are independent (both read the
+    /// networks before either changes), so they are computed side by side
+    /// ([`gadrl_nn::join_halves`]): on an idle second core a lone training run updates
+    /// faster; inside a busy pool (parallel evaluations) the actor's half is not stolen and
+    /// runs after the critic's on the calling thread, in the same workspace. The numbers do
+    /// not depend on which. [`UpdateOrder::CriticFirst`]: the critic's gradient and Adam
+    /// step, then the actor's gradient through the stepped critic and its Adam step.
     #[allow(clippy::too_many_arguments)]
     pub fn update(
         &mut self,
@@ -256,6 +271,7 @@ impl Networks {
             critic,
             actor,
             halves,
+            sequential,
         } = scratch;
         let batch = Batch {
             o_n,
@@ -264,6 +280,9 @@ impl Networks {
             actions,
             rewards,
         };
+        if s.order == UpdateOrder::CriticFirst {
+            return self.update_critic_first(s, &batch, critic, actor, sequential);
+        }
         let nets = &*self;
         // The critic's and the actor's gradients, side by side when a second thread is free.
         let (critic_loss, actor_loss) = join_halves(
@@ -290,6 +309,49 @@ impl Networks {
         net.update_params(|p| adam.step(p, g));
         if !self.critic.is_finite() || !self.actor.is_finite() {
             // A non-finite gradient with finite losses shows up here, one step later.
+            return Err(UpdateError::Weights);
+        }
+        Ok(UpdateStats {
+            critic_loss,
+            actor_loss,
+            q_mean: critic.q_mean,
+        })
+    }
+
+    /// [`UpdateOrder::CriticFirst`]: the critic's gradient and Adam step, then the actor's
+    /// gradient through the stepped critic and the actor's Adam step.
+    fn update_critic_first(
+        &mut self,
+        s: &UpdateSettings,
+        batch: &Batch<'_>,
+        critic: &mut CriticScratch,
+        actor: &mut ActorScratch,
+        hw: &mut HeadWorkspace,
+    ) -> Result<UpdateStats, UpdateError> {
+        let critic_loss = self.critic_gradients(s, batch, critic, hw)?;
+        critic.q_mean = hw.first_output_mean();
+        if !critic_loss.is_finite() {
+            return Err(UpdateError::Losses {
+                critic: critic_loss,
+                actor: f32::NAN,
+            });
+        }
+        let (net, adam, g) = (&mut self.critic, &mut self.critic_adam, &critic.grads);
+        net.update_params(|p| adam.step(p, g));
+        if !self.critic.is_finite() {
+            return Err(UpdateError::Weights);
+        }
+        // Through the critic as it is now, after its step.
+        let actor_loss = self.actor_gradients(s, batch, actor, hw)?;
+        if !actor_loss.is_finite() {
+            return Err(UpdateError::Losses {
+                critic: critic_loss,
+                actor: actor_loss,
+            });
+        }
+        let (net, adam, g) = (&mut self.actor, &mut self.actor_adam, &actor.grads);
+        net.update_params(|p| adam.step(p, g));
+        if !self.actor.is_finite() {
             return Err(UpdateError::Weights);
         }
         Ok(UpdateStats {

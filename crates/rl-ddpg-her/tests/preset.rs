@@ -2,7 +2,10 @@
 //! exact round trip, key-path setting, and what the `steps` schedule rejects.
 
 use gadrl_core::{AgentConfig, Hyperparams};
-use gadrl_ddpg_her::{DdpgHerConfig, HerStrategy, PlainDdpgConfig, Preset, Schedule};
+use gadrl_ddpg_her::{
+    DdpgHerConfig, GradientSteps, HerStrategy, PlainDdpgConfig, Preset, Schedule, TrainFreqUnit,
+    UpdateOrder,
+};
 use gadrl_nn::Init;
 use serde::Deserialize;
 
@@ -37,8 +40,10 @@ fn preset_sb3_gives_the_stable_baselines3_defaults() {
     assert_eq!(c.schedule, Schedule::Steps);
     assert_eq!(
         (c.learning_starts, c.train_freq, c.gradient_steps),
-        (100, 1, 1)
+        (100, 1, GradientSteps::Fixed(1))
     );
+    assert_eq!(c.train_freq_unit, TrainFreqUnit::Step);
+    assert_eq!(c.update_order, UpdateOrder::CriticFirst);
     assert_eq!((c.noise_eps, c.random_eps, c.action_l2), (0.1, 0.0, 0.0));
     assert!(!c.normalize && !c.clip_target);
     assert_eq!(c.init, Init::Torch {});
@@ -109,7 +114,7 @@ fn serialising_then_deserialising_gives_the_same_config() {
         batch_size: 64,
         learning_starts: 7,
         train_freq: 3,
-        gradient_steps: 2,
+        gradient_steps: GradientSteps::Fixed(2),
         normalize: true,
         init: Init::Orthogonal {
             hidden_gain: 1.5,
@@ -159,7 +164,7 @@ fn every_new_field_is_settable_by_key_path() {
     let want = PlainDdpgConfig {
         learning_starts: 5,
         train_freq: 2,
-        gradient_steps: 3,
+        gradient_steps: GradientSteps::Fixed(3),
         normalize: true,
         clip_target: true,
         schedule: Schedule::Cycles,
@@ -210,7 +215,7 @@ fn the_steps_schedule_checks_its_counts_and_workers() {
         (
             "gradient_steps",
             PlainDdpgConfig {
-                gradient_steps: 0,
+                gradient_steps: GradientSteps::Fixed(0),
                 ..PlainDdpgConfig::sb3()
             },
         ),

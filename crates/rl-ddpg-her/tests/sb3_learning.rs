@@ -3,10 +3,13 @@
 //! `−distance`: test success ≥ 0.85 within 60 epochs on seed 0.
 //!
 //! The preset with 256×256 hidden layers instead of its 400×300, to keep the suite short
-//! (1000 gradient steps per epoch; seed 0: 0.85 first at epoch 31, about 3.5 minutes on 2
-//! cores; the full 400×300 reaches it at epoch 29 in about 5 minutes). Smaller networks are
-//! no shortcut: 128×128 and 64×64 stay below 0.85 for 60 epochs (about 0.45 and 0.2) — the
-//! last few centimetres of a dense distance reward need the capacity.
+//! (1000 gradient steps per epoch, each stepping the critic before the actor's gradient, as
+//! SB3 does; seed 0: 0.85 first at epoch 19, about 2.3 minutes on 2 cores; the full 400×300
+//! reaches it at epoch 23, and the `sb3_1x` preset's 400×300 at epoch 26). With both
+//! gradients taken before either step (`update_order = "simultaneous"`, what this preset did
+//! before) it was epoch 31 (400×300: 29), and smaller networks were no shortcut: 128×128 and
+//! 64×64 stayed below 0.85 for 60 epochs (about 0.45 and 0.2) — the last few centimetres of
+//! a dense distance reward need the capacity.
 
 use gadrl_core::{RewardKind, StopRule, Trainer, TrainerConfig};
 use gadrl_ddpg_her::PlainDdpgConfig;

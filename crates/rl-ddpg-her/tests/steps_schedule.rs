@@ -2,7 +2,7 @@
 //! counted as Stable-Baselines3 counts them, and the random warm-up.
 
 use gadrl_core::{Agent, EnvConfig, EpochPlan, EpochStats, VecEnv};
-use gadrl_ddpg_her::{DdpgAgent, NoHer, PlainDdpgConfig};
+use gadrl_ddpg_her::{DdpgAgent, GradientSteps, NoHer, PlainDdpgConfig};
 use gadrl_tasks::PointReachConfig;
 
 fn small(learning_starts: usize, train_freq: usize, gradient_steps: usize) -> PlainDdpgConfig {
@@ -11,7 +11,7 @@ fn small(learning_starts: usize, train_freq: usize, gradient_steps: usize) -> Pl
         batch_size: 32,
         learning_starts,
         train_freq,
-        gradient_steps,
+        gradient_steps: GradientSteps::Fixed(gradient_steps),
         ..PlainDdpgConfig::sb3()
     }
 }

@@ -1,11 +1,12 @@
 //! A DDPG update allocates nothing once its scratch buffers (and the matrix kernels' own
-//! per-thread packing buffers) have grown: the Fetch shapes, on a one-thread pool, counted by
-//! a counting allocator.
+//! per-thread packing buffers) have grown, in either update order: the Fetch shapes, on a
+//! one-thread pool, counted by a counting allocator.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use gadrl_ddpg_her::update::{Networks, Scratch, UpdateSettings};
+use gadrl_ddpg_her::UpdateOrder;
 use gadrl_nn::{Activation, Device, Mlp, Normalizer};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -33,6 +34,17 @@ const BATCH: usize = 256;
 
 #[test]
 fn updates_allocate_nothing_after_warm_up() {
+    // One test, so no other test's allocations run beside the count.
+    for order in [UpdateOrder::Simultaneous, UpdateOrder::CriticFirst] {
+        let allocated = allocations_after_warm_up(order);
+        assert_eq!(
+            allocated, 0,
+            "{order:?}: allocations in 5 updates after warm-up"
+        );
+    }
+}
+
+fn allocations_after_warm_up(order: UpdateOrder) -> usize {
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     let dev = Device::default();
     let net = |sizes: &[usize], rng: &mut ChaCha8Rng| Mlp::new(&dev, sizes, Activation::Relu, rng);
@@ -51,6 +63,7 @@ fn updates_allocate_nothing_after_warm_up() {
         clip_return: 50.0,
         max_u: 1.0,
         action_l2: 1.0,
+        order,
     };
     let mut random = |n: usize| -> Vec<f32> { (0..n).map(|_| rng.gen_range(-1.0..1.0)).collect() };
     let (o, o2, g, u) = (
@@ -65,7 +78,7 @@ fn updates_allocate_nothing_after_warm_up() {
         .build()
         .expect("pool");
     let mut scratch = Scratch::default();
-    let allocated = pool.install(|| {
+    pool.install(|| {
         for _ in 0..2 {
             nets.update(&settings, &o, &o2, &g, &u, &r, &mut scratch)
                 .expect("finite");
@@ -78,6 +91,5 @@ fn updates_allocate_nothing_after_warm_up() {
             nets.update_targets(0.95);
         }
         ALLOCS.load(Ordering::Relaxed) - before
-    });
-    assert_eq!(allocated, 0, "allocations in 5 updates after warm-up");
+    })
 }
