@@ -49,6 +49,7 @@ fn run(s: &Settings) -> Result<(), Box<dyn std::error::Error>> {
         space: space.clone(),
         encoding,
         seed: 3,
+        keep: 1,
     })?;
     let objective_config = TrainObjectiveConfig {
         task: Box::new(PointReachConfig::default()),

@@ -37,6 +37,12 @@ fn default_max_epochs() -> u32 {
 fn default_seeds() -> usize {
     1
 }
+fn default_keep_top() -> usize {
+    1
+}
+fn is_one(n: &usize) -> bool {
+    *n == 1
+}
 
 /// `[tune]`.
 #[derive(Debug, Serialize, Deserialize)]
@@ -69,6 +75,12 @@ pub struct TuneSection {
     /// Seeds averaged per evaluation.
     #[serde(default = "default_seeds")]
     pub seeds_per_evaluation: usize,
+    /// How many of the best candidates the tune must find exactly (≥ 1; default 1, the best
+    /// only): an optimizer that prunes (random search) stops a candidate only once it can no
+    /// longer enter these. A study sets it to its `reevaluate_top`. Left out of the recorded
+    /// config at 1, so tunes recorded before it existed still resume.
+    #[serde(default = "default_keep_top", skip_serializing_if = "is_one")]
+    pub keep_top: usize,
     /// Evaluations run at once (default: one per core).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub threads: Option<usize>,
@@ -127,6 +139,11 @@ impl TuneFile {
             t.seeds_per_evaluation as u64,
             1_000,
         )?;
+        ConfigError::count(
+            "tune.keep_top",
+            t.keep_top as u64,
+            gadrl_ga::MAX_EVALUATIONS,
+        )?;
         if let Some(n) = t.threads {
             ConfigError::count("tune.threads", n as u64, 4_096)?;
         }
@@ -148,6 +165,7 @@ impl TuneFile {
             space: space.clone(),
             encoding: Arc::new(encoding),
             seed: t.seed,
+            keep: t.keep_top,
         };
         let optimizer = t
             .optimizer
@@ -215,4 +233,68 @@ where
     serde_json::to_value(value)
         .and_then(serde_json::from_value)
         .map_err(|e| InputError(format!("config cannot be copied: {e}")))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::input::parse_toml;
+
+    const TUNE: &str = r#"
+[tune]
+optimizer = { type = "random_search", evaluations = 4, batch = 2 }
+
+[objective]
+type = "synthetic_epochs"
+"#;
+
+    fn with(line: &str) -> TuneFile {
+        let text = TUNE.replace("[objective]", &format!("{line}\n\n[objective]"));
+        parse_toml(&text, "tune.toml").unwrap()
+    }
+
+    #[test]
+    fn keep_top_defaults_to_1_is_checked_and_recorded_only_when_set() {
+        let file: TuneFile = parse_toml(TUNE, "tune.toml").unwrap();
+        assert_eq!(file.tune.keep_top, 1);
+        file.build().unwrap();
+        // At 1 it is left out of the recorded config: older tunes still resume.
+        let config = serde_json::to_value(&file).unwrap();
+        assert!(config["tune"].get("keep_top").is_none());
+        let file = with("keep_top = 3");
+        assert_eq!(file.tune.keep_top, 3);
+        file.build().unwrap();
+        assert_eq!(serde_json::to_value(&file).unwrap()["tune"]["keep_top"], 3);
+        let err = with("keep_top = 0").build().err().unwrap().to_string();
+        assert!(err.contains("tune.keep_top"), "{err}");
+    }
+
+    #[test]
+    fn a_study_keeps_its_reevaluated_top_k() {
+        let study = |reevaluate: &str| {
+            let text = format!(
+                r#"
+[experiment]
+name = "keep"
+seeds = 1
+max_epochs = 4
+
+[[task]]
+env = {{ type = "point_reach" }}
+
+[[method]]
+name = "tuned"
+agent = {{ type = "ddpg_her" }}
+tune = {{ optimizer = {{ type = "random_search", evaluations = 4 }}, space = [{{ key = "gamma", low = 0.9, high = 0.99 }}], max_epochs = 4{reevaluate} }}
+"#
+            );
+            let plan =
+                crate::study::plan::StudyPlan::build(&parse_toml(&text, "keep.toml").unwrap())
+                    .unwrap();
+            plan.tunes[0].file.tune.keep_top
+        };
+        assert_eq!(study(""), 1);
+        assert_eq!(study(", reevaluate_top = 0"), 1);
+        assert_eq!(study(", reevaluate_top = 3"), 3);
+    }
 }

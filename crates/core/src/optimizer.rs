@@ -134,6 +134,14 @@ pub struct OptimizerContext {
     pub encoding: Arc<dyn Encoding>,
     /// The tune's seed; the optimizer's RNG derives from it.
     pub seed: u64,
+    /// How many of the best candidates the tune's result must return exactly: 1 (the best
+    /// only) for a plain tune, k for a study's `reevaluate_top = k`, which re-runs the tune's
+    /// top k on fresh seeds. The ranking is the study's: records with a measured fitness (not
+    /// failed, not pruned, not cache copies) by fitness, ties to the earlier index. An
+    /// optimizer that prunes through [`Candidate::must_beat`] may do so for every candidate
+    /// that can no longer enter these `keep`, and must not for any other; one that does not
+    /// prune ignores it. At least 1 (0 reads as 1).
+    pub keep: usize,
 }
 
 /// An optimizer configuration (typetag plugin).

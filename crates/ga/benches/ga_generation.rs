@@ -30,6 +30,7 @@ fn ga_after_initial_population(scheme: Scheme) -> Box<dyn Optimizer> {
             space: paper6(),
             encoding,
             seed: 0,
+            keep: 1,
         })
         .expect("default GA builds");
     let initial = ga.ask().expect("ask");

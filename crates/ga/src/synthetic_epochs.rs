@@ -215,6 +215,7 @@ pub fn synthetic_tuner(
         space,
         encoding,
         seed,
+        keep: 1,
     })?;
     let max_epochs = 50;
     let objective = SyntheticEpochsConfig::default().build(&ObjectiveContext {

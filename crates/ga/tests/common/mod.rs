@@ -18,6 +18,7 @@ pub fn context(space: SearchSpace, decoding: Decoding, seed: u64) -> OptimizerCo
         space,
         encoding,
         seed,
+        keep: 1,
     }
 }
 
