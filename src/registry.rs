@@ -294,7 +294,7 @@ fn render_field(out: &mut String, key: &str, value: &Value, required: bool) {
 }
 
 /// What each field of the `[tune]` table is, in the table's order.
-const TUNE_FIELDS: [(&str, &str); 11] = [
+const TUNE_FIELDS: [(&str, &str); 12] = [
     (
         "name",
         "results go to results/<name>/tune/ (one plain directory name)",
@@ -307,6 +307,10 @@ const TUNE_FIELDS: [(&str, &str); 11] = [
     ("space", "a [space] preset or a list of parameters"),
     ("encoding", "an [encoding]; default binary"),
     ("seeds_per_evaluation", "seeds averaged per evaluation"),
+    (
+        "keep_top",
+        "the k best found exactly: pruning stops only candidates that cannot enter them (a study: its reevaluate_top)",
+    ),
     ("threads", "evaluations run at once; default one per core"),
     (
         "executor",
@@ -328,6 +332,7 @@ pub fn tune_defaults() -> serde_json::Map<String, Value> {
 fn absent_default(key: &str) -> String {
     match key {
         "executor" => "{ type = \"local\" }".into(),
+        "keep_top" => "1".into(),
         _ => "(derived)".into(),
     }
 }
@@ -438,7 +443,7 @@ const EXPERIMENT_FIELDS: [(&str, &str); 7] = [
     ("stop", "a [stop] rule; a [[task]] may override it"),
     (
         "n_test_episodes",
-        "greedy test episodes per worker after each epoch",
+        "greedy test episodes per worker after each epoch (OpenAI baselines: 10 rollouts × 2)",
     ),
     (
         "tune_seed",
@@ -450,7 +455,7 @@ const EXPERIMENT_FIELDS: [(&str, &str); 7] = [
     ),
 ];
 
-const METHOD_TUNE_FIELDS: [(&str, &str); 9] = [
+const METHOD_TUNE_FIELDS: [(&str, &str); 10] = [
     ("optimizer", "an [optimizer] plugin"),
     ("space", "a [space] preset or a list of parameters"),
     ("encoding", "an [encoding]; default binary"),
@@ -460,6 +465,10 @@ const METHOD_TUNE_FIELDS: [(&str, &str); 9] = [
     (
         "tune_on",
         "a task name: tune once there, use the result on every task; default each task",
+    ),
+    (
+        "tune_separately",
+        "with tune_on: [\"<task>\", ...] each tuned on itself for its final runs; default none",
     ),
     (
         "reevaluate_top",
@@ -492,7 +501,7 @@ fn render_experiment_file(out: &mut String) {
         out.push_str(&format!("      {key} = {value}    # {what}\n"));
     }
     out.push_str("[[task]]\n      env = (required)    # a [task] plugin\n      name = null (the task type)    # its directory and table name\n      stop = null (the experiment's)    # a [stop] rule for this task\n");
-    out.push_str("[[method]]\n      name = (required)    # its table name and directory\n      agent = (required)    # an [agent] plugin with its fixed settings\n      reward = null (the task's)    # \"sparse\" or \"dense\" for this method\n      task_set = {}    # other task fields by key path\n      tune = null (not tuned)    # the table below\n");
+    out.push_str("[[method]]\n      name = (required)    # its table name and directory\n      agent = (required)    # an [agent] plugin with its fixed settings\n      reward = null (the task's)    # \"sparse\" or \"dense\" for this method\n      task_set = {}    # other task fields by key path\n      tune = null (not tuned)    # the table below\n      max_env_steps = null (the experiment's max_epochs)    # final runs train ceil(max_env_steps / steps per epoch) epochs; a tune keeps its max_epochs\n      max_env_steps_per_task = {}    # { \"<task>\" = steps }: the budget on single tasks\n      agent_on = {}    # { \"<task>\" = { key = value, ... } }: agent fields by key path on single tasks (final runs, base of a tune)\n      paper_row = null (the row named as the method, if any)    # the paper's row to set it beside: DDPG+HER, GA+DDPG+HER, PPO, A2C or DDPG\n");
     out.push_str("  tune = { ... }\n");
     let defaults = defaults_of::<MethodTune>(serde_json::json!({ "optimizer": { "type": "ga" } }));
     for (key, what) in METHOD_TUNE_FIELDS {

@@ -314,3 +314,381 @@ fn bad_input_exits_2_before_any_unit_starts() {
         assert!(!out.exists(), "{needle}: nothing may be written");
     }
 }
+
+/// A tiny study of a fast baseline (A2C) with an env-step budget beside the same agent
+/// without one. An epoch is 20 episodes × 50 steps on point_reach, 20 × 200 on
+/// aubo_reach_random (A2C: one worker, one env, so exactly that many env steps).
+const BUDGET_STUDY: &str = r#"
+[experiment]
+name = "budget"
+seeds = 1
+max_epochs = 2
+n_test_episodes = 1
+stop = { rule = "first_reach", threshold = 0.3 }
+
+[[task]]
+env = { type = "point_reach" }
+
+[[task]]
+env = { type = "aubo_reach_random" }
+
+[[method]]
+name = "A2C"
+agent = { type = "a2c", hidden = [16] }
+max_env_steps = 4_500
+max_env_steps_per_task = { aubo_reach_random = 8_001 }
+
+[[method]]
+name = "capped"
+agent = { type = "a2c", hidden = [16] }
+"#;
+
+/// Writes `text` as an experiment file in `dir` and runs it into `dir/out`.
+fn run_text(dir: &Path, text: &str) -> (Output, PathBuf) {
+    let file = dir.join("study.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = dir.join("out");
+    let o = gadrl(&[
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ])
+    .output()
+    .unwrap();
+    (o, out)
+}
+
+#[test]
+fn a_method_with_an_env_step_budget_runs_its_final_runs_to_the_budgets_epochs() {
+    let dir = tempfile::tempdir().unwrap();
+    let (o, out) = run_text(dir.path(), BUDGET_STUDY);
+    assert_ok(&o);
+    let manifest: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("experiment.json")).unwrap())
+            .unwrap();
+    // (method, task, epochs, budget, steps per epoch): ceil(4,500 / 1,000) = 5,
+    // ceil(8,001 / 4,000) = 3; without a budget the experiment's 2.
+    let expected = [
+        (0, "point_reach", 5, Some(4_500), Some(1_000)),
+        (0, "aubo_reach_random", 3, Some(8_001), Some(4_000)),
+        (1, "point_reach", 2, None, None),
+        (1, "aubo_reach_random", 2, None, None),
+    ];
+    for (m, task, epochs, budget, steps) in expected {
+        let t = if task == "point_reach" { 0 } else { 1 };
+        let method = &manifest["methods"][m];
+        let cap = &method["final_caps"][t];
+        assert_eq!(cap["max_epochs"], epochs, "{cap}");
+        assert_eq!(cap["max_env_steps"].as_u64(), budget, "{cap}");
+        assert_eq!(cap["steps_per_epoch"].as_u64(), steps, "{cap}");
+
+        let run_dir = out
+            .join(method["name"].as_str().unwrap())
+            .join(task)
+            .join("seed-0");
+        let rows = csv(&run_dir.join("progress.csv"));
+        assert_eq!(rows.len(), epochs as usize, "{run_dir:?}");
+        let last = rows.last().unwrap();
+        assert_eq!(cell(last, "epoch"), epochs.to_string());
+        let env_steps: u64 = cell(last, "env_steps").parse().unwrap();
+        let per_epoch = if t == 0 { 1_000 } else { 4_000 };
+        assert_eq!(env_steps, epochs * per_epoch, "{run_dir:?}");
+        if let Some(budget) = budget {
+            assert!(
+                env_steps >= budget && env_steps < budget + per_epoch,
+                "{env_steps} steps for a budget of {budget}"
+            );
+        }
+        let record: Value =
+            serde_json::from_str(&std::fs::read_to_string(run_dir.join("run.json")).unwrap())
+                .unwrap();
+        assert_eq!(record["config"]["trainer"]["max_epochs"], epochs);
+        assert_eq!(record["outcome"]["epochs_run"], epochs);
+    }
+}
+
+#[test]
+fn a_bad_env_step_budget_exits_2_naming_the_key() {
+    let budget = "max_env_steps = 4_500\nmax_env_steps_per_task = { aubo_reach_random = 8_001 }";
+    assert!(BUDGET_STUDY.contains(budget));
+    let cases = [
+        ("max_env_steps = 0", "`method[0].max_env_steps`"),
+        ("max_env_steps = -5", "method[0].max_env_steps"),
+        // Beyond any budget, and a budget of more epochs than any cap.
+        (
+            "max_env_steps = 100_000_000_000_000",
+            "`method[0].max_env_steps`",
+        ),
+        ("max_env_steps = 1_000_000_000", "`method[0].max_env_steps`"),
+        (
+            "max_env_steps_per_task = { point_reach = 0 }",
+            "method[0].max_env_steps_per_task",
+        ),
+        ("max_env_steps_per_task = { nowhere = 1_000 }", "nowhere"),
+        ("max_env_step = 1_000", "max_env_step"),
+    ];
+    for (lines, needle) in cases {
+        let dir = tempfile::tempdir().unwrap();
+        let (o, out) = run_text(dir.path(), &BUDGET_STUDY.replace(budget, lines));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{lines}: {err}");
+        assert!(err.contains(needle), "{lines}: no `{needle}` in {err}");
+        assert!(!out.exists(), "{lines}: nothing may be written");
+    }
+}
+
+/// Two tasks share the tune on `point_reach`, `aubo_reach` is tuned on itself
+/// (`tune_separately`); a second method is untuned with its own agent settings on
+/// `aubo_reach` (`agent_on`), and the tuned method has some too.
+const SEPARATE_STUDY: &str = r#"
+[experiment]
+name = "separate"
+seeds = 1
+max_epochs = 2
+n_test_episodes = 2
+stop = { rule = "first_reach", threshold = 0.3 }
+
+[[task]]
+env = { type = "point_reach" }
+
+[[task]]
+env = { type = "point_reach" }
+name = "other_reach"
+
+[[task]]
+env = { type = "aubo_reach" }
+
+[[method]]
+name = "tuned"
+agent = { type = "ddpg_her", hidden = [16], n_cycles = 2 }
+agent_on = { "aubo_reach" = { polyak = 0.9, gamma = 0.5 } }
+tune = { optimizer = { type = "random_search", evaluations = 3 }, space = [{ key = "gamma", low = 0.9, high = 0.99, resolution = 0.001 }], max_epochs = 2, tune_on = "point_reach", tune_separately = ["aubo_reach"] }
+
+[[method]]
+name = "paper"
+agent = { type = "ddpg_her", hidden = [16], n_cycles = 2 }
+agent_on = { "aubo_reach" = { gamma = 0.949, polyak = 0.924 } }
+paper_row = "GA+DDPG+HER"
+"#;
+
+fn json_file(path: &Path) -> Value {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path:?}: {e}"));
+    serde_json::from_str(&text).unwrap()
+}
+
+#[test]
+fn a_task_tuned_separately_gets_its_own_tune_and_agent_on_reaches_only_its_task() {
+    let dir = tempfile::tempdir().unwrap();
+    let (o, out) = run_text(dir.path(), SEPARATE_STUDY);
+    assert_ok(&o);
+
+    // Two tunes of `tuned`: the tune_on task's and aubo_reach's own; none on other_reach.
+    let tune = |task: &str| out.join("tuned").join(task).join("tune");
+    assert!(tune("point_reach").join("chosen.json").exists());
+    assert!(tune("aubo_reach").join("chosen.json").exists());
+    assert!(
+        !tune("other_reach").exists(),
+        "other_reach uses point_reach's tune"
+    );
+    assert!(
+        !out.join("paper/aubo_reach/tune").exists(),
+        "paper is not tuned"
+    );
+    assert_eq!(records(&tune("point_reach")).len(), 3);
+    assert_eq!(records(&tune("aubo_reach")).len(), 3, "the same budget");
+    // The same evaluation seeds on both (one tune seed drives every tune).
+    assert_eq!(
+        records(&tune("point_reach"))[0]["seeds"],
+        records(&tune("aubo_reach"))[0]["seeds"]
+    );
+    // The separate tune's base agent is the method's agent on its task.
+    let base = |task: &str| {
+        json_file(&tune(task).join("state.json"))["config"]["objective"]["agent"].clone()
+    };
+    assert_eq!(base("aubo_reach")["polyak"].as_f64(), Some(0.9));
+    assert_eq!(base("point_reach")["polyak"].as_f64(), Some(0.95));
+
+    let chosen = |task: &str| json_file(&tune(task).join("chosen.json"))["hyperparams"].clone();
+    let run =
+        |method: &str, task: &str| json_file(&out.join(method).join(task).join("seed-0/run.json"));
+    for (task, tuned_on) in [
+        ("point_reach", "point_reach"),
+        ("other_reach", "point_reach"),
+        ("aubo_reach", "aubo_reach"),
+    ] {
+        let r = run("tuned", task);
+        assert_eq!(r["hyperparams"], chosen(tuned_on), "tuned on {task}");
+        assert_eq!(
+            r["config"]["agent"]["gamma"],
+            chosen(tuned_on)["gamma"],
+            "{task}"
+        );
+    }
+    // agent_on on the tuned method: its polyak there, its gamma overridden by the tune.
+    assert_eq!(
+        run("tuned", "aubo_reach")["config"]["agent"]["polyak"].as_f64(),
+        Some(0.9)
+    );
+    assert_eq!(
+        run("tuned", "other_reach")["config"]["agent"]["polyak"].as_f64(),
+        Some(0.95)
+    );
+    // agent_on on the untuned method: on aubo_reach only.
+    let paper = run("paper", "aubo_reach");
+    assert_eq!(paper["config"]["agent"]["gamma"].as_f64(), Some(0.949));
+    assert_eq!(paper["config"]["agent"]["polyak"].as_f64(), Some(0.924));
+    assert_eq!(paper["hyperparams"], serde_json::json!({}));
+    for task in ["point_reach", "other_reach"] {
+        let agent = &run("paper", task)["config"]["agent"];
+        assert_eq!(agent["gamma"].as_f64(), Some(0.98), "{task}");
+        assert_eq!(agent["polyak"].as_f64(), Some(0.95), "{task}");
+    }
+
+    // The manifest records both.
+    let manifest = json_file(&out.join("experiment.json"));
+    assert_eq!(
+        manifest["methods"][0]["tune"]["separately"],
+        serde_json::json!(["aubo_reach"])
+    );
+    assert_eq!(
+        manifest["methods"][1]["agent_on"]["aubo_reach"],
+        serde_json::json!({ "gamma": 0.949, "polyak": 0.924 })
+    );
+    assert_eq!(manifest["methods"][1]["paper_row"], "GA+DDPG+HER");
+
+    // The report loads both tunes, in task order.
+    let study = gadrl::report::study::Study::load(&out).unwrap();
+    let tunes: Vec<(&str, &str)> = study
+        .tunes
+        .iter()
+        .map(|t| (t.method.as_str(), t.task.as_str()))
+        .collect();
+    assert_eq!(tunes, [("tuned", "point_reach"), ("tuned", "aubo_reach")]);
+    assert!(study.tunes.iter().all(|t| t.chosen.is_some()));
+    let tuned_on: Vec<String> = csv(&out.join("report/hyperparams.csv"))
+        .iter()
+        .map(|r| cell(r, "tuned_on").to_string())
+        .collect();
+    assert!(tuned_on.contains(&"aubo_reach".to_string()), "{tuned_on:?}");
+    assert!(
+        tuned_on.contains(&"point_reach".to_string()),
+        "{tuned_on:?}"
+    );
+
+    // A final run cut short uses whatever its own tune chose: give aubo_reach's tune another
+    // choice and run the two final runs again on --resume.
+    let mut other = json_file(&tune("aubo_reach").join("chosen.json"));
+    other["hyperparams"]["gamma"] = serde_json::json!(0.912345);
+    std::fs::write(
+        tune("aubo_reach").join("chosen.json"),
+        serde_json::to_string(&other).unwrap(),
+    )
+    .unwrap();
+    for task in ["aubo_reach", "other_reach"] {
+        std::fs::remove_file(out.join("tuned").join(task).join("seed-0/run.json")).unwrap();
+    }
+    let file = dir.path().join("study.toml");
+    let o = gadrl(&[
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--resume",
+    ])
+    .output()
+    .unwrap();
+    assert_ok(&o);
+    let aubo = run("tuned", "aubo_reach");
+    assert_eq!(aubo["hyperparams"]["gamma"].as_f64(), Some(0.912345));
+    assert_eq!(aubo["config"]["agent"]["gamma"].as_f64(), Some(0.912345));
+    assert_eq!(
+        run("tuned", "other_reach")["hyperparams"],
+        chosen("point_reach")
+    );
+}
+
+#[test]
+fn bad_tune_separately_agent_on_and_paper_row_exit_2_naming_the_key() {
+    let separately = "tune_separately = [\"aubo_reach\"]";
+    let agent_on = "agent_on = { \"aubo_reach\" = { gamma = 0.949, polyak = 0.924 } }";
+    let row = "paper_row = \"GA+DDPG+HER\"";
+    for needle in [separately, agent_on, row] {
+        assert!(SEPARATE_STUDY.contains(needle), "{needle}");
+    }
+    let cases = [
+        (
+            SEPARATE_STUDY.replace(", tune_on = \"point_reach\"", ""),
+            "`method[0].tune.tune_separately`",
+        ),
+        (
+            SEPARATE_STUDY.replace(separately, "tune_separately = [\"nowhere\"]"),
+            "`method[0].tune.tune_separately[0]`: `nowhere`",
+        ),
+        (
+            SEPARATE_STUDY.replace(
+                separately,
+                "tune_separately = [\"aubo_reach\", \"aubo_reach\"]",
+            ),
+            "`method[0].tune.tune_separately[1]`",
+        ),
+        (
+            SEPARATE_STUDY.replace(separately, "tune_separately = [\"point_reach\"]"),
+            "`method[0].tune.tune_separately[0]`",
+        ),
+        (
+            SEPARATE_STUDY.replace(agent_on, "agent_on = { \"nowhere\" = { gamma = 0.9 } }"),
+            "`method[1].agent_on.\"nowhere\"`",
+        ),
+        (
+            SEPARATE_STUDY.replace(agent_on, "agent_on = { \"aubo_reach\" = { gama = 0.9 } }"),
+            "`method[1].agent_on.\"aubo_reach\".gama`",
+        ),
+        (
+            SEPARATE_STUDY.replace(
+                agent_on,
+                "agent_on = { \"aubo_reach\" = { gamma = \"high\" } }",
+            ),
+            "`method[1].agent_on.\"aubo_reach\".gamma`",
+        ),
+        (
+            SEPARATE_STUDY.replace(agent_on, "agent_on = { \"aubo_reach\" = { gamma = 1.5 } }"),
+            "`method[1].agent_on.\"aubo_reach\".gamma`",
+        ),
+        (
+            SEPARATE_STUDY.replace(agent_on, "agent_on = { \"aubo_reach\" = { hidden = [0] } }"),
+            "`method[1].agent_on.\"aubo_reach\".hidden`",
+        ),
+        (
+            SEPARATE_STUDY.replace(agent_on, "agent_on = { \"aubo_reach\" = { workers = 2 } }"),
+            "`method[1].agent_on.\"aubo_reach\".workers`",
+        ),
+        (
+            SEPARATE_STUDY.replace(row, "paper_row = \"GA\""),
+            "`method[1].paper_row`",
+        ),
+    ];
+    for (text, needle) in cases {
+        assert_ne!(
+            text, SEPARATE_STUDY,
+            "the case must change the config ({needle})"
+        );
+        let dir = tempfile::tempdir().unwrap();
+        let (o, out) = run_text(dir.path(), &text);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{needle}: {err}");
+        assert!(err.contains(needle), "no {needle} in {err}");
+        assert!(!out.exists(), "{needle}: nothing may be written");
+    }
+    // The paper_row message lists the paper's rows.
+    let dir = tempfile::tempdir().unwrap();
+    let (o, _) = run_text(
+        dir.path(),
+        &SEPARATE_STUDY.replace(row, "paper_row = \"GA\""),
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("DDPG+HER, GA+DDPG+HER, PPO, A2C, DDPG"),
+        "{err}"
+    );
+}

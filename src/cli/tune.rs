@@ -24,27 +24,20 @@ pub(super) fn tune(
     let dir = out.join("tune");
 
     // Every check on input happens before the first file is written.
-    let (mut recorder, resumed) = if resume {
-        if !dir.join(TuneRecorder::STATE).exists() && !dir.join(TuneRecorder::EVALUATIONS).exists()
-        {
-            return Err(InputError(format!(
-                "--resume: {} holds no tune to continue",
-                dir.display()
-            ))
-            .into());
-        }
-        let (recorder, state, records) = TuneRecorder::resume(&dir)
-            .map_err(|e| InputError(format!("--resume: cannot read {}: {e}", dir.display())))?;
-        (recorder, Some((state, records)))
-    } else {
-        let recorder = TuneRecorder::create(&dir).map_err(|e| {
-            InputError(format!(
-                "--out: cannot write results to {}: {e}",
-                dir.display()
-            ))
-        })?;
-        (recorder, None)
-    };
+    if resume && !TuneRecorder::holds_tune(&dir) {
+        return Err(InputError(format!(
+            "--resume: {} holds no tune to continue",
+            dir.display()
+        ))
+        .into());
+    }
+    let (mut recorder, resumed) = TuneRecorder::open(&dir, resume).map_err(|e| {
+        InputError(if resume {
+            format!("--resume: cannot read {}: {e}", dir.display())
+        } else {
+            format!("--out: cannot write results to {}: {e}", dir.display())
+        })
+    })?;
 
     // Evaluations run as tasks of rayon's global pool, shared with the networks' matmuls
     // (sized before a local executor is built over it).

@@ -1,6 +1,8 @@
 //! The `gadrl run FILE` config: `[experiment]`, `[[task]]`, `[[method]]` and `[[sweep]]`
 //! (`gadrl list` shows the plugins; `configs/paper.toml` is the paper's study).
 
+use std::collections::BTreeMap;
+
 use gadrl_core::{
     AgentConfig, EnvConfig, ExecutorConfig, Fitness, Hyperparams, OptimizerConfig, StopRule,
 };
@@ -30,8 +32,10 @@ fn default_seeds() -> usize {
 fn default_max_epochs() -> u32 {
     60
 }
+/// Greedy test episodes per worker: OpenAI baselines' HER ran `n_test_rollouts = 10` of
+/// `rollout_batch_size = 2` episodes each, 20 per worker.
 fn default_test_episodes() -> usize {
-    10
+    20
 }
 
 /// `[experiment]`.
@@ -49,7 +53,8 @@ pub struct ExperimentSection {
     /// When a run reached the target (a task may override it).
     #[serde(default)]
     pub stop: StopRule,
-    /// Greedy test episodes per worker after each epoch (the paper's baselines: 10).
+    /// Greedy test episodes per worker after each epoch (default 20: OpenAI baselines' HER,
+    /// `n_test_rollouts = 10` × `rollout_batch_size = 2`).
     #[serde(default = "default_test_episodes")]
     pub n_test_episodes: usize,
     /// Drives every tune (optimizer and evaluation seeds); tunes of one task share their
@@ -91,9 +96,34 @@ pub struct MethodSection {
     /// Other task fields this method changes, by key path.
     #[serde(default, skip_serializing_if = "Hyperparams::is_empty")]
     pub task_set: Hyperparams,
+    /// The agent's settings on single tasks (by task name), by key path, as the paper's own
+    /// hyperparameters differ on the AuboReach tasks: `{ "aubo_reach" = { gamma = 0.949 } }`.
+    /// They change this method's agent on that task only: its final runs and, if the method
+    /// is tuned, the base agent of its tune on that task (the tuned keys still override).
+    /// `workers` is the method's on every task and cannot be set here.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub agent_on: BTreeMap<String, Hyperparams>,
     /// Tune the agent before its final runs.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tune: Option<MethodTune>,
+    /// Train the final runs to this many env steps instead of the experiment's `max_epochs`,
+    /// as the paper ran its baselines: `ceil(max_env_steps / steps per epoch)` epochs on each
+    /// task, an epoch being the task's epoch episodes × its episode length × the agent's
+    /// workers in env steps. On a tuned method it caps the final runs only; the tune's
+    /// evaluations keep `tune.max_epochs`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_env_steps: Option<u64>,
+    /// Budgets on single tasks (by task name) that replace `max_env_steps` there, e.g.
+    /// `{ "rapier.fetch_reach" = 300_000 }`; a task listed here has a budget even when
+    /// `max_env_steps` is unset.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub max_env_steps_per_task: BTreeMap<String, u64>,
+    /// The row of the paper's Tables 5–8 (`DDPG+HER`, `GA+DDPG+HER`, `PPO`, `A2C`, `DDPG`)
+    /// the report's "Against the paper" sets this method beside; default: the row named as
+    /// the method is, if any (`paper_row = "GA+DDPG+HER"` for a method that trains the
+    /// paper's own hyperparameters).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub paper_row: Option<String>,
 }
 
 fn default_tune_max_epochs() -> u32 {
@@ -131,6 +161,12 @@ pub struct MethodTune {
     /// applied one GA result to all its simulated tasks; default: tune on each task.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tune_on: Option<String>,
+    /// With `tune_on`: tasks (by name) tuned on themselves instead, each with a tune of its
+    /// own (same optimizer, space, budget and seeds) whose choice its final runs use, as the
+    /// paper tuned the AuboReach tasks apart from its FetchPush set:
+    /// `tune_separately = ["aubo_reach", "aubo_reach_random"]`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub tune_separately: Vec<String>,
     /// Re-run the tune's k best candidates on fresh seeds and choose among them by that
     /// (0: take the tune's best as it is).
     #[serde(default)]

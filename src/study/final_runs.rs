@@ -1,31 +1,17 @@
 //! A study's final runs: every (method, task, seed) not yet finished, in parallel, each into
 //! its own directory; a failed one gets `failed.json`, a cancelled one starts again on resume.
 
-use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 use gadrl_core::{DirLock, Hyperparams, RunRecord, TrainError, Trainer, TrainerConfig};
 
 use super::layout::{
-    final_dir, read_json, tune_dir, write_json, Chosen, UnitFailure, STUDY_SCHEMA,
+    final_finished, final_state, read_json, write_json, Chosen, FinalUnit, TuneOf, UnitFailure,
+    UnitState, STUDY_SCHEMA,
 };
-use super::plan::FinalUnit;
-use super::plan::StudyPlan;
-use super::run::{executor, io_err, Runner, StudyError, StudyOutcome};
+use super::plan::task_with;
+use super::{io_err, Runner, StudyError, StudyOutcome};
 use crate::run_dir::{train_run, RunError, RunSpec};
-
-pub(super) fn final_path(plan: &StudyPlan, out: &Path, f: &FinalUnit) -> PathBuf {
-    final_dir(
-        out,
-        &plan.methods[f.method].name,
-        &plan.tasks[f.task].name,
-        f.seed,
-    )
-}
-
-pub(super) fn final_finished(dir: &Path) -> bool {
-    dir.join(RunRecord::FILE).exists() || dir.join(UnitFailure::FILE).exists()
-}
 
 /// How a final run ended.
 enum FinalEnd {
@@ -42,11 +28,15 @@ impl Runner<'_> {
     fn final_hyperparams(&self, f: &FinalUnit) -> Result<Hyperparams, String> {
         let Runner { plan, out, .. } = *self;
         let method = &plan.methods[f.method];
-        let Some(tune) = &method.tune else {
+        if method.tune.is_none() {
             return Ok(Hyperparams::new());
-        };
-        let task = tune.tune_on.unwrap_or(f.task);
-        let dir = tune_dir(out, &method.name, &plan.tasks[task].name);
+        }
+        // The tune_on task's tune, or the task's own (tuned on each task, or separately).
+        let task = plan
+            .manifest
+            .tune_task(f.method, f.task)
+            .ok_or_else(|| "the manifest names no task its tune ran on".to_string())?;
+        let dir = plan.manifest.unit_dir(out, TuneOf::Method(f.method), task);
         if let Some(failure) =
             read_json::<UnitFailure>(&dir.join(UnitFailure::FILE)).map_err(|e| e.to_string())?
         {
@@ -78,18 +68,20 @@ impl Runner<'_> {
         let setup = RunError::Setup;
         let method = &plan.methods[f.method];
         let task = &plan.tasks[f.task];
-        let dir = final_path(plan, out, f);
+        let dir = plan.manifest.final_path(out, f);
         std::fs::create_dir_all(&dir)
             .map_err(|e| setup(format!("creating {}: {e}", dir.display())))?;
         let _lock = DirLock::acquire(&dir).map_err(|e| setup(e.to_string()))?;
         // A run a kill cut short starts again: train_run truncates its progress.csv.
-        let env = super::plan::task_with(task.env.as_ref(), &method.task_set)
-            .map_err(|e| setup(e.to_string()))?;
+        let env =
+            task_with(task.env.as_ref(), &method.task_set).map_err(|e| setup(e.to_string()))?;
         let agent = hp
-            .apply(&method.agent)
+            .apply(&method.agents[f.task])
             .map_err(|e| setup(format!("the chosen hyperparameters: {e}")))?;
+        let max = plan.manifest.final_max_epochs(f.method, f.task);
         let trainer = Trainer::new(TrainerConfig {
             stop: task.stop,
+            max_epochs: max,
             ..plan.trainer.clone()
         })
         .cancelled_by(cancel.clone());
@@ -103,7 +95,6 @@ impl Runner<'_> {
             save_agent: false,
         };
         let label = format!("{} on {} seed {}", method.name, task.name, f.seed);
-        let max = plan.trainer.max_epochs;
         let (record, _) = train_run(&dir, &spec, &mut |r| {
             observer.on_status(&format!(
                 "{label}: epoch {}/{max}, success {:.2}",
@@ -118,7 +109,6 @@ impl Runner<'_> {
         let Runner {
             plan,
             out,
-            options,
             cancel,
             observer,
             ..
@@ -127,10 +117,10 @@ impl Runner<'_> {
             .finals
             .iter()
             .copied()
-            .filter(|f| !final_finished(&final_path(plan, out, f)))
+            .filter(|f| !final_finished(&plan.manifest.final_path(out, f)))
             .collect();
         let io_failure = Mutex::new(None);
-        executor(options).run(
+        self.executor().run(
             &pending,
             |f| {
                 if cancel.is_cancelled() {
@@ -143,7 +133,7 @@ impl Runner<'_> {
             },
             |k, result| {
                 let f = &pending[k];
-                let dir = final_path(plan, out, f);
+                let dir = plan.manifest.final_path(out, f);
                 let label = format!(
                     "{} on {} seed {}",
                     plan.methods[f.method].name, plan.tasks[f.task].name, f.seed
@@ -183,11 +173,10 @@ impl Runner<'_> {
         }
         let mut outcome = StudyOutcome::default();
         for f in &plan.finals {
-            let dir = final_path(plan, out, f);
-            if dir.join(RunRecord::FILE).exists() {
-                outcome.finals_ok += 1;
-            } else if dir.join(UnitFailure::FILE).exists() {
-                outcome.finals_failed += 1;
+            match final_state(&plan.manifest.final_path(out, f)) {
+                UnitState::Done => outcome.finals_ok += 1,
+                UnitState::Failed => outcome.finals_failed += 1,
+                UnitState::Pending => {}
             }
         }
         Ok(outcome)

@@ -4,13 +4,17 @@
 use gadrl_core::seeds::derive_seed;
 use gadrl_core::{
     check_agent_for_task, AgentConfig, ConfigError, EnvConfig, ExecutorConfig, Fitness,
-    Hyperparams, InverseEpochs, MeanSuccess, StopRule, TrainObjectiveConfig, TrainerConfig,
+    HyperparamError, Hyperparams, InverseEpochs, MeanSuccess, StopRule, TrainObjectiveConfig,
+    TrainerConfig,
 };
 use gadrl_ga::GridConfig;
 use serde::Serialize;
 
 use super::config::{ExperimentFile, ExperimentSection, MethodSection, MethodTune, SweepSection};
-use super::layout::{MethodEntry, StudyManifest, SweepEntry, TaskEntry, TuneEntry, STUDY_SCHEMA};
+use super::layout::{
+    FinalCap, MethodEntry, StudyManifest, SweepEntry, TaskEntry, TuneEntry, STUDY_SCHEMA,
+};
+pub use super::layout::{FinalUnit, TuneOf};
 use crate::input::InputError;
 use crate::tune_file::{check_name, clone_plugin, TuneFile, TuneSection};
 
@@ -30,16 +34,18 @@ pub struct PlannedMethod {
     pub name: String,
     /// Its agent with the fixed settings.
     pub agent: Box<dyn AgentConfig>,
+    /// Its agent on each task, in task order: `agent` with the task's `agent_on` settings
+    /// applied (the agent of its final runs there, and the base of its tune there).
+    pub agents: Vec<Box<dyn AgentConfig>>,
     /// Task fields it changes.
     pub task_set: Hyperparams,
     /// How it is tuned, if it is.
     pub tune: Option<PlannedTuneSettings>,
 }
 
-/// A method's tune settings that the runner needs after planning.
+/// A method's tune settings that the runner needs after planning (which tune each task's
+/// final runs use: [`StudyManifest::tune_task`]).
 pub struct PlannedTuneSettings {
-    /// The task index it tunes on, if one task serves all.
-    pub tune_on: Option<usize>,
     /// Candidates re-evaluated before choosing.
     pub reevaluate_top: usize,
     /// Fresh seeds per re-evaluated candidate.
@@ -56,26 +62,6 @@ pub struct TuneUnit {
     pub file: TuneFile,
     /// At most this many candidates it asks (for progress), if its optimizer knows.
     pub max_candidates: Option<u64>,
-}
-
-/// Whose tune a [`TuneUnit`] is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum TuneOf {
-    /// A tuned method's (its index).
-    Method(usize),
-    /// A sweep's (its index).
-    Sweep(usize),
-}
-
-/// One final run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct FinalUnit {
-    /// The method's index.
-    pub method: usize,
-    /// The task's index.
-    pub task: usize,
-    /// The seed.
-    pub seed: u64,
 }
 
 /// A checked experiment.
@@ -317,20 +303,34 @@ fn plan_method(
     m.agent
         .validate()
         .map_err(|e| e.under(&format!("{at}.agent")))?;
+    if let Some(row) = &m.paper_row {
+        check_paper_row(&format!("{at}.paper_row"), row)?;
+    }
     let mut task_set = m.task_set.clone();
     if let Some(reward) = &m.reward {
         task_set.insert("reward", reward.clone());
     }
+    let agents = plan_agents(mi, m, tasks)?;
     for (ti, t) in tasks.iter().enumerate() {
-        let task = task_with(t.env.as_ref(), &task_set)
-            .map_err(|e| e.under(&format!("{at} on task[{ti}] ({})", t.name)))?;
-        check_agent_for_task(task.as_ref(), m.agent.as_ref())
-            .map_err(|e| e.under(&format!("{at} on task[{ti}] ({})", t.name)))?;
+        let on = format!("{at} on task[{ti}] ({})", t.name);
+        let task = task_with(t.env.as_ref(), &task_set).map_err(|e| e.under(&on))?;
+        if m.agent_on.contains_key(&t.name) {
+            // Its own agent there, named by its settings' key.
+            let key = format!("{at}.agent_on.\"{}\"", t.name);
+            let env = task
+                .build(0)
+                .map_err(|e| ConfigError::new(&on, e.to_string()))?;
+            agents[ti]
+                .validate_for(env.spec())
+                .map_err(|e| e.under(&key))?;
+        } else {
+            check_agent_for_task(task.as_ref(), agents[ti].as_ref()).map_err(|e| e.under(&on))?;
+        }
     }
     let agent_json = serde_json::to_value(&m.agent)
         .map_err(|e| InputError(format!("`{at}.agent` cannot be recorded: {e}")))?;
     let tune = match &m.tune {
-        Some(tune) => Some(plan_tune(x, mi, m, tune, &task_set, tasks)?),
+        Some(tune) => Some(plan_tune(x, mi, m, tune, &task_set, tasks, &agents)?),
         None => None,
     };
     // The agent's own values of the searched keys: the "defaults" column of the report.
@@ -340,6 +340,7 @@ fn plan_method(
             defaults.insert(key.clone(), v);
         }
     }
+    let final_caps = plan_caps(x, mi, m, &task_set, tasks)?;
     let (settings, entry, units, seeds) = match tune {
         Some(t) => (Some(t.settings), Some(t.entry), t.units, t.seeds),
         None => (None, None, Vec::new(), Vec::new()),
@@ -351,16 +352,95 @@ fn plan_method(
             workers: m.agent.workers(),
             defaults,
             tune: entry,
+            final_caps,
+            paper_row: m.paper_row.clone(),
+            agent_on: m.agent_on.clone(),
         },
         planned: PlannedMethod {
             name: m.name.clone(),
             agent: clone_plugin(&m.agent)?,
+            agents,
             task_set,
             tune: settings,
         },
         tunes: units,
         seeds,
     })
+}
+
+/// The labels of the paper's methods (the rows of its Tables 5–8): what `paper_row` may name.
+fn paper_rows() -> Result<Vec<String>, InputError> {
+    let paper = crate::report::paper_data::sehgal2022()
+        .map_err(|e| InputError(format!("the paper's data cannot be read: {e}")))?;
+    Ok(crate::report::paper_data::PaperMethod::ALL
+        .into_iter()
+        .map(|m| paper.method(m).label.clone())
+        .collect())
+}
+
+/// `paper_row` must name one of the paper's rows.
+fn check_paper_row(key: &str, row: &str) -> Result<(), InputError> {
+    let rows = paper_rows()?;
+    if rows.iter().any(|r| r == row) {
+        return Ok(());
+    }
+    Err(ConfigError::new(
+        key,
+        format!(
+            "`{row}` is not a row of the paper's tables (its rows: {})",
+            rows.join(", ")
+        ),
+    )
+    .into())
+}
+
+/// A method's agent on each task: its `agent` with the task's `agent_on` settings applied,
+/// each checked (task name, keys, values).
+fn plan_agents(
+    mi: usize,
+    m: &MethodSection,
+    tasks: &[PlannedTask],
+) -> Result<Vec<Box<dyn AgentConfig>>, InputError> {
+    let mut agents = tasks
+        .iter()
+        .map(|_| clone_plugin(&m.agent))
+        .collect::<Result<Vec<_>, _>>()?;
+    for (name, settings) in &m.agent_on {
+        let at = format!("method[{mi}].agent_on.\"{name}\"");
+        let ti = task_index(tasks, name, &at)?;
+        // The manifest records one `workers` per method: its budgets' epochs and the
+        // report's per-worker units are counted by it.
+        if settings.get("workers").is_some() {
+            return Err(ConfigError::new(
+                format!("{at}.workers"),
+                "is the method's on every task; set it in its `agent`",
+            )
+            .into());
+        }
+        let agent = settings
+            .apply(&m.agent)
+            .map_err(|e| setting_error(&at, settings, e))?;
+        agent.validate().map_err(|e| e.under(&at))?;
+        agents[ti] = agent;
+    }
+    Ok(agents)
+}
+
+/// A key path that cannot be set, named under `at`.
+fn setting_error(at: &str, settings: &Hyperparams, e: HyperparamError) -> InputError {
+    match e {
+        HyperparamError::UnknownKey { key, known } => ConfigError::new(
+            format!("{at}.{key}"),
+            format!("unknown key (known here: {known})"),
+        ),
+        HyperparamError::Invalid { key, message } if settings.get(&key).is_some() => {
+            ConfigError::new(format!("{at}.{key}"), message)
+        }
+        HyperparamError::Invalid { key, message } => {
+            ConfigError::new(at, format!("`{key}`: {message}"))
+        }
+    }
+    .into()
 }
 
 /// A method's `tune`: one tune file per task it tunes on (each built, so checked), and the
@@ -372,26 +452,35 @@ fn plan_tune(
     tune: &MethodTune,
     task_set: &Hyperparams,
     tasks: &[PlannedTask],
+    agents: &[Box<dyn AgentConfig>],
 ) -> Result<TunePlan, InputError> {
     let at = format!("method[{mi}].tune");
     let tune_on = match &tune.tune_on {
         Some(name) => Some(task_index(tasks, name, &format!("{at}.tune_on"))?),
         None => None,
     };
+    let separately = plan_separately(&at, tune, tune_on, tasks)?;
     ConfigError::count(
         &format!("{at}.reevaluate_seeds"),
         tune.reevaluate_seeds as u64,
         1_000,
     )?;
-    let targets: Vec<usize> = match tune_on {
-        Some(t) => vec![t],
-        None => (0..tasks.len()).collect(),
+    let mut entry = TuneEntry {
+        optimizer: type_of(&tune.optimizer),
+        tune_on: tune_on.map(|t| tasks[t].name.clone()),
+        separately,
+        max_epochs: tune.max_epochs,
+        reevaluate_top: tune.reevaluate_top,
+        keys: Vec::new(),
     };
+    // The tasks it tunes on, as the manifest says (`StudyManifest::tuned_tasks`); every tune
+    // has the experiment's `tune_seed`, so the methods tuned on a task share its seeds.
+    let targets = (0..tasks.len()).filter(|&t| entry.tunes_on(&tasks[t].name));
     let mut keys = Vec::new();
     let mut units = Vec::new();
     let mut seeds = Vec::new();
     for ti in targets {
-        let file = tune_unit(x, tune, m, task_set, &tasks[ti])
+        let file = tune_unit(x, tune, agents[ti].as_ref(), task_set, &tasks[ti])
             .map_err(|e| InputError(format!("{e} (in `{at}` on task {})", tasks[ti].name)))?;
         let built = file.build()?;
         for s in built.tuner.evaluation_seeds() {
@@ -414,22 +503,57 @@ fn plan_tune(
             seeds.push((s, format!("a re-evaluation seed of {}", m.name)));
         }
     }
+    entry.keys = keys;
     Ok(TunePlan {
-        entry: TuneEntry {
-            optimizer: type_of(&tune.optimizer),
-            tune_on: tune_on.map(|t| tasks[t].name.clone()),
-            max_epochs: tune.max_epochs,
-            reevaluate_top: tune.reevaluate_top,
-            keys,
-        },
+        entry,
         settings: PlannedTuneSettings {
-            tune_on,
             reevaluate_top: tune.reevaluate_top,
             reevaluate_seeds,
         },
         units,
         seeds,
     })
+}
+
+/// `tune_separately`: tasks other than the `tune_on` one, each once, only with `tune_on`;
+/// their names in the order given.
+fn plan_separately(
+    at: &str,
+    tune: &MethodTune,
+    tune_on: Option<usize>,
+    tasks: &[PlannedTask],
+) -> Result<Vec<String>, InputError> {
+    let key = format!("{at}.tune_separately");
+    if tune.tune_separately.is_empty() {
+        return Ok(Vec::new());
+    }
+    let Some(on) = tune_on else {
+        return Err(ConfigError::new(
+            &key,
+            "needs `tune_on`: without it every task is tuned on itself already",
+        )
+        .into());
+    };
+    let mut seen = Vec::new();
+    for (k, name) in tune.tune_separately.iter().enumerate() {
+        let ti = task_index(tasks, name, &format!("{key}[{k}]"))?;
+        if ti == on {
+            return Err(ConfigError::new(
+                format!("{key}[{k}]"),
+                format!("`{name}` is the `tune_on` task, tuned on itself already"),
+            )
+            .into());
+        }
+        if seen.contains(&ti) {
+            return Err(ConfigError::new(
+                format!("{key}[{k}]"),
+                format!("`{name}` is listed twice"),
+            )
+            .into());
+        }
+        seen.push(ti);
+    }
+    Ok(tune.tune_separately.clone())
 }
 
 /// One `[[sweep]]`: a grid over one parameter, every value to the cap (mean success).
@@ -462,6 +586,7 @@ fn plan_sweep(
             space: clone_plugin(&s.space)?,
             encoding: None,
             seeds_per_evaluation: 1,
+            keep_top: 1,
             threads: None,
             executor: executor_of(x)?,
         },
@@ -493,11 +618,11 @@ fn executor_of(x: &ExperimentSection) -> Result<Option<Box<dyn ExecutorConfig>>,
     x.executor.as_ref().map(clone_plugin).transpose()
 }
 
-/// The tune file of `method` on `task`.
+/// The tune file of a method (its `tune`, its `agent` on `task`) on `task`.
 fn tune_unit(
     x: &ExperimentSection,
     tune: &MethodTune,
-    method: &MethodSection,
+    agent: &dyn AgentConfig,
     task_set: &Hyperparams,
     task: &PlannedTask,
 ) -> Result<TuneFile, InputError> {
@@ -516,13 +641,181 @@ fn tune_unit(
             space: clone_plugin(&tune.space)?,
             encoding: tune.encoding,
             seeds_per_evaluation: tune.seeds_per_evaluation,
+            // The choice takes the tune's best, or re-runs its top `reevaluate_top`: those
+            // must be exact, so pruning keeps them.
+            keep_top: tune.reevaluate_top.max(1),
             threads: None,
             executor: executor_of(x)?,
         },
         objective: Box::new(TrainObjectiveConfig {
             task: task_with(task.env.as_ref(), task_set).map_err(InputError::from)?,
-            agent: clone_plugin(&method.agent)?,
+            agent: serde_json::to_value(agent)
+                .and_then(serde_json::from_value)
+                .map_err(|e| InputError(format!("config cannot be copied: {e}")))?,
             n_test_episodes: x.n_test_episodes,
         }),
     })
+}
+
+/// The largest env-step budget a method may set (the paper's largest is 1,000,000).
+const MAX_ENV_STEPS: u64 = 10_000_000_000;
+/// The largest epoch cap a budget may come to (as `experiment.max_epochs`).
+const MAX_BUDGET_EPOCHS: u64 = 100_000;
+
+/// The cap of a method's final runs on each task: the experiment's `max_epochs`, or with an
+/// env-step budget (`max_env_steps`, or the task's entry in `max_env_steps_per_task`)
+/// `ceil(budget / steps_per_epoch)` epochs, where an epoch is the task's epoch episodes × its
+/// episode length × the agent's workers in env steps. That is exactly the trainer's epoch
+/// for PPO and A2C (whenever `n_envs` divides it; otherwise each epoch rounds up to whole
+/// steps of every env) and for DDPG's `steps` schedule; the `cycles` schedule runs whole
+/// cycles, so with `n_cycles` set, or episodes per cycle not dividing the epoch's, it differs.
+fn plan_caps(
+    x: &ExperimentSection,
+    mi: usize,
+    m: &MethodSection,
+    task_set: &Hyperparams,
+    tasks: &[PlannedTask],
+) -> Result<Vec<FinalCap>, InputError> {
+    let at = format!("method[{mi}]");
+    let mut budgets: Vec<Option<(u64, String)>> = vec![None; tasks.len()];
+    if let Some(budget) = m.max_env_steps {
+        let key = format!("{at}.max_env_steps");
+        ConfigError::count(&key, budget, MAX_ENV_STEPS)?;
+        budgets.fill(Some((budget, key)));
+    }
+    for (name, &budget) in &m.max_env_steps_per_task {
+        let key = format!("{at}.max_env_steps_per_task.\"{name}\"");
+        let ti = task_index(tasks, name, &key)?;
+        ConfigError::count(&key, budget, MAX_ENV_STEPS)?;
+        budgets[ti] = Some((budget, key));
+    }
+    let mut caps = Vec::new();
+    for (t, budget) in tasks.iter().zip(budgets) {
+        let Some((budget, key)) = budget else {
+            caps.push(FinalCap {
+                max_epochs: x.max_epochs,
+                max_env_steps: None,
+                steps_per_epoch: None,
+            });
+            continue;
+        };
+        let env = task_with(t.env.as_ref(), task_set)
+            .and_then(|task| {
+                task.build(0)
+                    .map_err(|e| ConfigError::new("task", e.to_string()))
+            })
+            .map_err(|e| e.under(&format!("{at} on task {}", t.name)))?;
+        let spec = env.spec();
+        let steps =
+            (spec.epoch_episodes * spec.max_episode_steps * m.agent.workers().max(1)) as u64;
+        if steps == 0 {
+            return Err(ConfigError::new(
+                &key,
+                format!("task {} has epochs of no env steps", t.name),
+            )
+            .into());
+        }
+        let epochs = budget.div_ceil(steps);
+        if epochs > MAX_BUDGET_EPOCHS {
+            return Err(ConfigError::new(
+                &key,
+                format!(
+                    "{budget} env steps are {epochs} epochs of {steps} steps on {}; at most \
+                     {MAX_BUDGET_EPOCHS} epochs",
+                    t.name
+                ),
+            )
+            .into());
+        }
+        caps.push(FinalCap {
+            max_epochs: epochs as u32,
+            max_env_steps: Some(budget),
+            steps_per_epoch: Some(steps),
+        });
+    }
+    Ok(caps)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::input::parse_toml;
+
+    const STUDY: &str = r#"
+[experiment]
+name = "caps"
+seeds = 1
+max_epochs = 7
+
+[[task]]
+env = { type = "point_reach" }
+
+[[task]]
+env = { type = "aubo_reach_random" }
+
+[[method]]
+name = "tuned"
+agent = { type = "ddpg_her", workers = 2 }
+tune = { optimizer = { type = "random_search", evaluations = 2 }, space = [{ key = "gamma", low = 0.9, high = 0.99 }], max_epochs = 4, tune_on = "point_reach" }
+max_env_steps = 2_500
+
+[[method]]
+name = "one task"
+agent = { type = "a2c" }
+max_env_steps_per_task = { aubo_reach_random = 4_000 }
+"#;
+
+    #[test]
+    fn a_budget_caps_the_final_runs_in_whole_epochs_and_leaves_the_tune_alone() {
+        let plan = StudyPlan::build(&parse_toml(STUDY, "caps.toml").unwrap()).unwrap();
+        let m = &plan.manifest;
+        let cap = |method: usize, task: usize| {
+            let c = &m.methods[method].final_caps[task];
+            (c.max_epochs, c.max_env_steps, c.steps_per_epoch)
+        };
+        // Two workers: 20 × 50 × 2 = 2,000 steps an epoch on point_reach, 20 × 200 × 2 on
+        // aubo_reach_random; 2,500 steps round up to whole epochs.
+        assert_eq!(cap(0, 0), (2, Some(2_500), Some(2_000)));
+        assert_eq!(cap(0, 1), (1, Some(2_500), Some(8_000)));
+        assert_eq!(cap(1, 0), (7, None, None), "no budget here: max_epochs");
+        assert_eq!(cap(1, 1), (1, Some(4_000), Some(4_000)));
+        assert_eq!(m.final_max_epochs(0, 0), 2);
+        assert_eq!(m.final_max_epochs(1, 0), 7);
+        assert_eq!(
+            plan.tunes[0].file.tune.max_epochs, 4,
+            "the tune keeps its cap"
+        );
+        assert_eq!(m.methods[0].tune.as_ref().unwrap().max_epochs, 4);
+        assert_eq!(
+            plan.trainer.n_test_episodes, 20,
+            "OpenAI baselines' 10 rollouts of 2 episodes per worker"
+        );
+    }
+
+    #[test]
+    fn a_task_tuned_separately_is_tuned_on_its_own_agent_there() {
+        let text = STUDY.replace(
+            "tune_on = \"point_reach\" }",
+            "tune_on = \"point_reach\", tune_separately = [\"aubo_reach_random\"] }\n\
+                 agent_on = { aubo_reach_random = { polyak = 0.9 } }",
+        );
+        assert_ne!(text, STUDY);
+        let plan = StudyPlan::build(&parse_toml(&text, "caps.toml").unwrap()).unwrap();
+        let units: Vec<(TuneOf, usize)> = plan.tunes.iter().map(|u| (u.of, u.task)).collect();
+        assert_eq!(units, [(TuneOf::Method(0), 0), (TuneOf::Method(0), 1)]);
+        let agent = |unit: usize| {
+            let objective = serde_json::to_value(&plan.tunes[unit].file.objective).unwrap();
+            objective["agent"]["polyak"].as_f64()
+        };
+        assert_eq!(agent(0), Some(0.95));
+        assert_eq!(agent(1), Some(0.9));
+        let polyak = |task: usize| {
+            serde_json::to_value(&plan.methods[0].agents[task]).unwrap()["polyak"].as_f64()
+        };
+        assert_eq!((polyak(0), polyak(1)), (Some(0.95), Some(0.9)));
+        assert_eq!(plan.manifest.tune_task(0, 1), Some(1));
+        assert_eq!(plan.manifest.tune_task(0, 0), Some(0));
+        let seeds = |unit: usize| plan.tunes[unit].file.tune.seed;
+        assert_eq!(seeds(0), seeds(1), "one tune seed: shared evaluation seeds");
+    }
 }

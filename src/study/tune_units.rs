@@ -6,24 +6,24 @@ use std::io::{self, Write};
 use std::path::Path;
 
 use gadrl_core::{
-    read_jsonl, Evaluation, Hyperparams, ObjectiveContext, Outcome, TrainOutcome, TuneError,
+    Evaluation, Fitness, Hyperparams, ObjectiveContext, Outcome, Scored, TrainOutcome, TuneError,
     TuneObserver, TuneRecorder, TuneSummary,
 };
-use serde::{Deserialize, Serialize};
 
-use super::layout::{read_json, write_json, Chosen, Reevaluation, UnitFailure, STUDY_SCHEMA};
-use super::plan::{TuneOf, TuneUnit};
-use super::run::{executor, io_err, unit_dir, unit_label, Runner, StudyError, StudyObserver};
+use super::layout::{
+    read_reevaluations, tune_search_finished, tune_state, write_json, Chosen, Reevaluation,
+    ReevaluationRun, TuneOf, UnitFailure, UnitState, STUDY_SCHEMA,
+};
+use super::plan::{StudyPlan, TuneUnit};
+use super::{io_err, Runner, StudyError, StudyObserver};
 
-/// One re-evaluation run, a line of `reevaluations.jsonl` (kept so a resume does not redo it).
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub(super) struct ReevaluationRun {
-    index: u64,
-    seed: u64,
-    outcome: Result<TrainOutcome, String>,
+/// How a tune unit is named in progress lines.
+fn unit_label(plan: &StudyPlan, unit: &TuneUnit) -> String {
+    match unit.of {
+        TuneOf::Method(m) => format!("{} on {}", plan.methods[m].name, plan.tasks[unit.task].name),
+        TuneOf::Sweep(s) => format!("sweep {}", plan.manifest.sweeps[s].name),
+    }
 }
-
-const REEVALUATIONS: &str = "reevaluations.jsonl";
 
 /// Passes a tune's progress on to the study's observer.
 struct TuneForward<'a> {
@@ -41,10 +41,6 @@ impl TuneObserver for TuneForward<'_> {
     }
 }
 
-pub(super) fn read_reevaluations(dir: &Path) -> io::Result<Vec<ReevaluationRun>> {
-    read_jsonl(&dir.join(REEVALUATIONS))
-}
-
 impl Runner<'_> {
     /// A tune unit: the tune (new or resumed), then, for a method, the choice of what its final
     /// runs use (`chosen.json`, or `failed.json` when nothing can be chosen).
@@ -57,9 +53,9 @@ impl Runner<'_> {
             observer,
             ..
         } = *self;
-        let dir = unit_dir(plan, unit, out);
+        let dir = plan.manifest.unit_dir(out, unit.of, unit.task);
         let label = unit_label(plan, unit);
-        if dir.join(Chosen::FILE).exists() || dir.join(UnitFailure::FILE).exists() {
+        if tune_state(&dir) != UnitState::Pending {
             return Ok(());
         }
         let mut built = unit
@@ -70,26 +66,15 @@ impl Runner<'_> {
             unit: label.clone(),
             source,
         };
-        let started =
-            dir.join(TuneRecorder::STATE).exists() || dir.join(TuneRecorder::EVALUATIONS).exists();
-        let (mut recorder, resumed) = if started {
-            let (recorder, state, records) = TuneRecorder::resume(&dir)
-                .map_err(io_err(format!("reopening {}", dir.display())))?;
-            (recorder, Some((state, records)))
-        } else {
-            let recorder = TuneRecorder::create(&dir)
-                .map_err(io_err(format!("creating {}", dir.display())))?;
-            (recorder, None)
-        };
+        // A unit's tune continues from whatever its directory holds.
+        let (mut recorder, resumed) =
+            TuneRecorder::open(&dir, true).map_err(io_err(format!("opening {}", dir.display())))?;
         built
             .attach_executor(&dir, options.jobs > 1)
             .map_err(|e| StudyError::Input(e.to_string()))?;
         let mut tuner = built.tuner;
         tuner.set_parallel(options.jobs > 1);
-        let finished_before = read_json::<gadrl_core::BestRecord>(&dir.join(TuneRecorder::BEST))
-            .ok()
-            .flatten()
-            .is_some_and(|b| b.finished);
+        let finished_before = tune_search_finished(&dir);
         let mut forward = TuneForward {
             label: &label,
             observer,
@@ -145,61 +130,16 @@ impl Runner<'_> {
             .tune
             .as_ref()
             .expect("a tune unit's method is tuned");
-        let mut chosen = Chosen {
-            schema: STUDY_SCHEMA,
-            index: best.index,
-            hyperparams: best.hyperparams.clone(),
-            tune_fitness: best.fitness,
-            reevaluated: Vec::new(),
-        };
+        let mut reevaluated = Vec::new();
         if settings.reevaluate_top > 0 {
             let records =
                 TuneRecorder::read_evaluations(dir).map_err(io_err("reading evaluations.jsonl"))?;
-            let mut top: Vec<&Evaluation> = records
-                .iter()
-                .filter(|e| e.cached_of.is_none() && e.has_measured_fitness())
-                .collect();
-            top.sort_by(|a, b| b.fitness.total_cmp(&a.fitness).then(a.index.cmp(&b.index)));
-            top.truncate(settings.reevaluate_top);
+            let top = top_candidates(&records, settings.reevaluate_top);
             let seeds = &settings.reevaluate_seeds;
             let runs = self.reevaluate(unit, dir, &top, seeds)?;
-            let fitness = unit.file.tune.fitness.as_ref();
-            for e in &top {
-                let outcomes: Vec<&Result<TrainOutcome, String>> = seeds
-                    .iter()
-                    .filter_map(|s| runs.iter().find(|r| r.index == e.index && r.seed == *s))
-                    .map(|r| &r.outcome)
-                    .collect();
-                let ok: Vec<TrainOutcome> = outcomes
-                    .iter()
-                    .filter_map(|o| o.as_ref().ok().cloned())
-                    .collect();
-                let score = if ok.len() == seeds.len() {
-                    fitness.score(&ok)
-                } else {
-                    f64::NEG_INFINITY
-                };
-                chosen.reevaluated.push(Reevaluation {
-                    index: e.index,
-                    hyperparams: e.hyperparams.clone(),
-                    tune_fitness: e.fitness,
-                    seeds: seeds.clone(),
-                    epochs_to_target: ok.iter().map(|o| o.epochs_to_target).collect(),
-                    fitness: score,
-                });
-            }
-            // The best re-evaluated fitness; ties go to the better tune fitness (listed first).
-            if let Some(pick) = chosen
-                .reevaluated
-                .iter()
-                .filter(|r| r.fitness.is_finite())
-                .min_by(|a, b| b.fitness.total_cmp(&a.fitness))
-            {
-                chosen.index = pick.index;
-                chosen.hyperparams = pick.hyperparams.clone();
-                chosen.tune_fitness = pick.tune_fitness;
-            }
+            reevaluated = score(&top, seeds, &runs, unit.file.tune.fitness.as_ref());
         }
+        let chosen = pick(best, reevaluated);
         write_json(&dir.join(Chosen::FILE), &chosen).map_err(io_err("writing chosen.json"))?;
         observer.on_advance(
             0,
@@ -221,10 +161,7 @@ impl Runner<'_> {
         seeds: &[u64],
     ) -> Result<Vec<ReevaluationRun>, StudyError> {
         let Runner {
-            options,
-            cancel,
-            observer,
-            ..
+            cancel, observer, ..
         } = *self;
         let mut runs = read_reevaluations(dir).map_err(io_err("reading reevaluations.jsonl"))?;
         let jobs: Vec<(u64, Hyperparams, u64)> = top
@@ -252,9 +189,9 @@ impl Runner<'_> {
         let mut log = OpenOptions::new()
             .create(true)
             .append(true)
-            .open(dir.join(REEVALUATIONS))
+            .open(dir.join(ReevaluationRun::FILE))
             .map_err(io_err("opening reevaluations.jsonl"))?;
-        let executor = executor(options);
+        let executor = self.executor();
         let mut failure = None;
         executor.run(
             &jobs,
@@ -293,5 +230,69 @@ impl Runner<'_> {
             return Err(StudyError::Cancelled);
         }
         Ok(runs)
+    }
+}
+
+/// The tune's `k` best candidates by measured fitness, best first (ties: the earlier asked);
+/// cache hits, pruned and failed evaluations are left out.
+fn top_candidates(records: &[Evaluation], k: usize) -> Vec<&Evaluation> {
+    let mut top: Vec<&Evaluation> = records
+        .iter()
+        .filter(|e| e.cached_of.is_none() && e.has_measured_fitness())
+        .collect();
+    top.sort_by(|a, b| b.fitness.total_cmp(&a.fitness).then(a.index.cmp(&b.index)));
+    top.truncate(k);
+    top
+}
+
+/// Scores each of `top` by `fitness` over its re-evaluation `runs` on `seeds`, in `top`'s
+/// order; a candidate with a run missing or failed scores −∞.
+fn score(
+    top: &[&Evaluation],
+    seeds: &[u64],
+    runs: &[ReevaluationRun],
+    fitness: &dyn Fitness,
+) -> Vec<Reevaluation> {
+    top.iter()
+        .map(|e| {
+            let ok: Vec<TrainOutcome> = seeds
+                .iter()
+                .filter_map(|s| runs.iter().find(|r| r.index == e.index && r.seed == *s))
+                .filter_map(|r| r.outcome.as_ref().ok().cloned())
+                .collect();
+            let fitness = if ok.len() == seeds.len() {
+                fitness.score(&ok)
+            } else {
+                f64::NEG_INFINITY
+            };
+            Reevaluation {
+                index: e.index,
+                hyperparams: e.hyperparams.clone(),
+                tune_fitness: e.fitness,
+                seeds: seeds.to_vec(),
+                epochs_to_target: ok.iter().map(|o| o.epochs_to_target).collect(),
+                fitness,
+            }
+        })
+        .collect()
+}
+
+/// What the final runs use: the best re-evaluated fitness (ties go to the better tune fitness,
+/// listed first), or the tune's best when no re-evaluation has a finite fitness.
+fn pick(best: &Scored, reevaluated: Vec<Reevaluation>) -> Chosen {
+    let pick = reevaluated
+        .iter()
+        .filter(|r| r.fitness.is_finite())
+        .min_by(|a, b| b.fitness.total_cmp(&a.fitness));
+    let (index, hyperparams, tune_fitness) = match pick {
+        Some(r) => (r.index, r.hyperparams.clone(), r.tune_fitness),
+        None => (best.index, best.hyperparams.clone(), best.fitness),
+    };
+    Chosen {
+        schema: STUDY_SCHEMA,
+        index,
+        hyperparams,
+        tune_fitness,
+        reevaluated,
     }
 }

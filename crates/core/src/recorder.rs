@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use crate::{BestRecord, Evaluation, TuneState};
+use crate::{BestRecord, Evaluation, Resumed, TuneState};
 
 /// Where a tune's results go. The [`crate::Tuner`] appends every evaluation as it finishes and
 /// replaces the checkpoint and the best-so-far after every batch; [`TuneRecorder`] keeps
@@ -154,12 +154,30 @@ impl TuneRecorder {
     /// Name of the best-so-far summary.
     pub const BEST: &'static str = "best.json";
 
+    /// Whether `dir` holds a tune that was started (a checkpoint or an evaluation log).
+    pub fn holds_tune(dir: &Path) -> bool {
+        dir.join(Self::STATE).exists() || dir.join(Self::EVALUATIONS).exists()
+    }
+
+    /// Opens the tune in `dir` for writing: with `resume`, continues the one there (its state
+    /// and records, for [`crate::Tuner::run`]) or starts a fresh one if `dir` holds none;
+    /// without, starts a fresh one and fails if `dir` already holds a tune. Fails if another
+    /// process holds the directory's lock.
+    pub fn open(dir: &Path, resume: bool) -> io::Result<(Self, Option<Resumed>)> {
+        if resume && Self::holds_tune(dir) {
+            let (recorder, state, records) = Self::resume(dir)?;
+            Ok((recorder, Some((state, records))))
+        } else {
+            Ok((Self::create(dir)?, None))
+        }
+    }
+
     /// Starts a fresh tune in `dir` (created if needed). Fails if `dir` already holds one or
     /// another process holds its lock.
     pub fn create(dir: &Path) -> io::Result<Self> {
         fs::create_dir_all(dir)?;
         let lock = DirLock::acquire(dir)?;
-        if dir.join(Self::EVALUATIONS).exists() || dir.join(Self::STATE).exists() {
+        if Self::holds_tune(dir) {
             return Err(io::Error::new(
                 io::ErrorKind::AlreadyExists,
                 format!(
@@ -302,4 +320,41 @@ fn read_complete_records(path: &Path) -> io::Result<Vec<Evaluation>> {
         file.set_len(complete_len)?;
     }
     Ok(records)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Candidate, EvalStatus, Hyperparams};
+
+    fn record(index: u64) -> Evaluation {
+        let candidate = Candidate {
+            index,
+            genome: None,
+            hyperparams: Hyperparams::new(),
+            must_beat: None,
+        };
+        Evaluation::untrained(&candidate, &[index], EvalStatus::Ok)
+    }
+
+    #[test]
+    fn open_creates_resumes_and_refuses_to_start_over_a_tune() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("tune");
+        let (mut fresh, resumed) = TuneRecorder::open(&dir, true).unwrap();
+        assert!(resumed.is_none(), "nothing to resume: a fresh tune");
+        assert!(TuneRecorder::holds_tune(&dir));
+        fresh.append(&record(0)).unwrap();
+        assert!(
+            TuneRecorder::open(&dir, true).is_err(),
+            "the directory is locked while a recorder lives"
+        );
+        drop(fresh);
+        let err = TuneRecorder::open(&dir, false).unwrap_err();
+        assert_eq!(err.kind(), io::ErrorKind::AlreadyExists, "{err}");
+        let (_again, resumed) = TuneRecorder::open(&dir, true).unwrap();
+        let (state, records) = resumed.expect("a tune to resume");
+        assert!(state.is_none());
+        assert_eq!(records, vec![record(0)]);
+    }
 }
