@@ -40,6 +40,14 @@ fn tasks() -> Vec<(&'static str, StopRule)> {
     ]
 }
 
+/// The task type of a task name: tasks the paper's tables have columns for.
+fn task_type(name: &str) -> &'static str {
+    match name {
+        "reach" => "rapier.fetch_reach",
+        _ => "rapier.door_reach",
+    }
+}
+
 /// The methods: name, agent type, workers.
 fn methods() -> Vec<(&'static str, &'static str, usize)> {
     vec![(GA, "ddpg_her", 4), (RS, "ddpg_her", 4), (PPO, "ppo", 1)]
@@ -59,6 +67,8 @@ fn unit(m: usize, t: usize, seed: u64) -> Unit {
         (RS, "door", 103) => return Unit::Missing,
         (PPO, "reach", 103) => return Unit::Curve(vec![0.4; MAX_EPOCHS as usize]),
         (PPO, "door", 101) => return Unit::Curve(vec![0.6; MAX_EPOCHS as usize]),
+        // A fast GA run: GA+DDPG+HER's reach epochs spread over the paper's 3.
+        (GA, "reach", 102) => return Unit::Curve(vec![0.5, 0.9, 1.0, 1.0, 1.0, 1.0]),
         _ => {}
     }
     let speed = 1.0 + 0.25 * ((seed + m as u64) % 3) as f64 + 0.1 * m as f64 + 0.05 * t as f64;
@@ -89,10 +99,16 @@ fn records(curve: &[f64], workers: usize, seed: u64) -> Vec<EpochRecord> {
                 env_s: 0.25,
                 test_success_rate: *s,
                 test_mean_return: -1.0,
+                train_success_rate: Some(train_success(*s)),
                 diagnostics: vec![],
             }
         })
         .collect()
+}
+
+/// The last-100 training success beside a test success: a little lower (exploration).
+fn train_success(test: f64) -> f64 {
+    (test - 0.15).max(0.0)
 }
 
 /// The first epoch (1-based) where the rule holds, computed here without the library.
@@ -190,6 +206,7 @@ fn write_study() -> Fixture {
     let tune = |optimizer: &str| TuneEntry {
         optimizer: optimizer.into(),
         tune_on: Some("reach".into()),
+        separately: Vec::new(),
         max_epochs: MAX_EPOCHS,
         reevaluate_top: 2,
         keys: vec!["polyak".into(), "gamma".into()],
@@ -205,7 +222,8 @@ fn write_study() -> Fixture {
             .into_iter()
             .map(|(name, stop)| TaskEntry {
                 name: name.into(),
-                task_type: format!("point_{name}"),
+                // The paper's FetchReach and DoorOpening columns (the report only reads names).
+                task_type: task_type(name).into(),
                 stop,
             })
             .collect(),
@@ -225,6 +243,10 @@ fn write_study() -> Fixture {
                     RS => Some(tune("random_search")),
                     _ => None,
                 },
+                final_caps: Vec::new(),
+                // Set beside the paper's default DDPG+HER: the reference of time ratios.
+                paper_row: (name == RS).then(|| "DDPG+HER".into()),
+                agent_on: Default::default(),
             })
             .collect(),
         sweeps: vec![SweepEntry {
@@ -436,20 +458,19 @@ fn assert_close(got: Option<f64>, want: Option<f64>, what: &str) {
     }
 }
 
-/// The IQM as the mean of the quantile function over [0.25, 0.75], by interval overlap in
-/// floating point (the library counts in integer units instead).
+/// The IQM as `scipy.stats.trim_mean(x, 0.25)`: ⌊n/4⌋ values dropped at each end of the
+/// sorted sample, the mean of the rest (written out apart from the library's).
 fn reference_iqm(values: &[f64]) -> f64 {
     let mut s = values.to_vec();
     s.sort_by(f64::total_cmp);
-    let n = s.len() as f64;
-    let mut sum = 0.0;
-    for (i, v) in s.iter().enumerate() {
-        let w = ((i as f64 + 1.0) / n).min(0.75) - (i as f64 / n).max(0.25);
-        if w > 1e-12 {
-            sum += w * v;
-        }
-    }
-    sum / 0.5
+    let cut = s.len() / 4;
+    let kept: Vec<f64> = s
+        .iter()
+        .skip(cut)
+        .take(s.len() - 2 * cut)
+        .copied()
+        .collect();
+    kept.iter().sum::<f64>() / kept.len() as f64
 }
 
 /// What the test expects of one unit's measure: Some(value) reached, Some(None) never.
@@ -828,4 +849,185 @@ fn bad_directories_are_typed_errors() {
         write_report(&fx.dir),
         Err(ReportError::Parse { .. })
     ));
+}
+
+/// A finished run as the paper counted it, computed here without the library: whether the
+/// paper's success signal (the test for DDPG+HER, the last 100 training episodes for the
+/// SB3 baselines) met the rule, and episodes, seconds, steps, epochs in the paper's units at
+/// the target or, never reached, at the cap.
+fn paper_expected(m: usize, t: usize, seed: u64) -> Option<(bool, [f64; 4])> {
+    let Unit::Curve(curve) = unit(m, t, seed) else {
+        return None;
+    };
+    let (method, agent, workers) = methods()[m];
+    let recs = records(&curve, workers, seed);
+    let signal: Vec<f64> = if agent == "ppo" {
+        curve.iter().map(|s| train_success(*s)).collect()
+    } else {
+        curve.clone()
+    };
+    let target = first_target(&signal, tasks()[t].1);
+    let r = &recs[target.unwrap_or(recs.len()) - 1];
+    let steps = r.env_steps as f64;
+    let values = if agent == "ppo" {
+        // SB3 1.4: after rollout k (2,048 steps) it logs the k − 1 trainings before it.
+        let logged = (steps / 2048.0).ceil() - 1.0;
+        [10.0 * logged, r.wall_s, steps, logged]
+    } else {
+        let n = workers as f64;
+        // The paper printed DoorOpening's DDPG+HER epochs as 0-based indices.
+        let base = if tasks()[t].0 == "door" { 1.0 } else { 0.0 };
+        let _ = method;
+        [
+            r.episodes as f64 / n,
+            r.wall_s,
+            steps / n,
+            f64::from(r.epoch) - base,
+        ]
+    };
+    Some((target.is_some(), values))
+}
+
+#[test]
+fn per_worker_capped_and_paper_unit_columns_equal_a_hand_computation() {
+    let fx = write_study();
+    write_report(&fx.dir).unwrap();
+    let out = report_dir(&fx.dir);
+    for (k, measure) in ["episodes", "wall_s", "env_steps", "epochs"]
+        .into_iter()
+        .enumerate()
+    {
+        // Our table: the paper's statistic in our units (never = the run's value at its
+        // cap, its last epoch), and per worker for the counts.
+        for row in read_csv(&out.join(format!("measure-{measure}.csv"))) {
+            let t = tasks().iter().position(|x| x.0 == row["task"]).unwrap();
+            let m = methods().iter().position(|x| x.0 == row["method"]).unwrap();
+            let workers = methods()[m].2 as f64;
+            let what = format!("{measure} {} {}", row["task"], row["method"]);
+            let capped: Vec<f64> = SEEDS
+                .iter()
+                .filter_map(|&seed| match unit(m, t, seed) {
+                    Unit::Curve(curve) => {
+                        let recs = records(&curve, methods()[m].2, seed);
+                        let e = first_target(&curve, tasks()[t].1).unwrap_or(recs.len());
+                        let r = &recs[e - 1];
+                        Some([r.episodes as f64, r.wall_s, r.env_steps as f64, e as f64][k])
+                    }
+                    _ => None,
+                })
+                .collect();
+            let (mean, _) = mean_std(&capped);
+            assert_close(num(&row, "capped_mean"), mean, &format!("{what} capped"));
+            let (lo, hi) = (
+                num(&row, "capped_lo").unwrap(),
+                num(&row, "capped_hi").unwrap(),
+            );
+            assert!(lo <= mean.unwrap() && mean.unwrap() <= hi, "{what}");
+            assert_eq!(num(&row, "workers"), Some(workers));
+            if measure == "episodes" || measure == "env_steps" {
+                assert_close(
+                    num(&row, "per_worker_capped_mean"),
+                    mean.map(|v| v / workers),
+                    &format!("{what} per worker"),
+                );
+                assert_close(
+                    num(&row, "per_worker_mean"),
+                    num(&row, "mean").map(|v| v / workers),
+                    &format!("{what} per worker mean"),
+                );
+            } else {
+                assert_eq!(num(&row, "per_worker_mean"), None, "{what}");
+            }
+        }
+        if measure == "wall_s" {
+            continue;
+        }
+        // The paper's units and statistic, and the paper's number beside them.
+        let rows = read_csv(&out.join(format!("paper-{measure}.csv")));
+        assert_eq!(rows.len(), tasks().len() * methods().len());
+        for row in &rows {
+            let t = tasks().iter().position(|x| x.0 == row["task"]).unwrap();
+            let m = methods().iter().position(|x| x.0 == row["method"]).unwrap();
+            let what = format!("paper {measure} {} {}", row["task"], row["method"]);
+            let runs: Vec<(bool, [f64; 4])> = SEEDS
+                .iter()
+                .filter_map(|&s| paper_expected(m, t, s))
+                .collect();
+            let values: Vec<f64> = runs.iter().map(|r| r.1[k]).collect();
+            assert_eq!(num(row, "runs"), Some(runs.len() as f64), "{what}");
+            let reached = runs.iter().filter(|r| r.0).count();
+
+            assert_eq!(num(row, "reached"), Some(reached as f64), "{what}");
+            let (mean, _) = mean_std(&values);
+            assert_close(num(row, "mean"), mean, &what);
+            let paper = num(row, "paper");
+            match (row["method"].as_str(), row["task"].as_str()) {
+                (GA, "reach") => {
+                    let want = [60.0, 0.0, 3_000.0, 3.0][k];
+                    assert_eq!(paper, Some(want), "{what}");
+                }
+                (RS, "door") => {
+                    // Set beside the paper's DDPG+HER by its `paper_row`.
+                    let want = [960.0, 0.0, 48_000.0, 47.0][k];
+                    assert_eq!(paper, Some(want), "{what}");
+                }
+                (PPO, "reach") => {
+                    let want = [1_711.0, 0.0, 324_961.0, 171.1][k];
+                    assert_eq!(paper, Some(want), "{what}");
+                }
+                _ => {}
+            }
+            let p = paper.unwrap();
+            assert_close(
+                num(row, "ratio"),
+                mean.map(|v| v / p),
+                &format!("{what} ratio"),
+            );
+            let (lo, hi) = (num(row, "lo").unwrap(), num(row, "hi").unwrap());
+            assert_eq!(row["inside"], (lo <= p && p <= hi).to_string(), "{what}");
+            if (row["method"].as_str(), row["task"].as_str(), measure) == (GA, "reach", "epochs") {
+                // Ours 4, 3, 2, 4 epochs: the paper's 3 lies inside the interval …
+                assert_eq!(row["inside"], "true", "{what}");
+            }
+            if (row["method"].as_str(), row["task"].as_str(), measure) == (RS, "door", "epochs") {
+                // … and its DDPG+HER door's 47 far outside ours (0-based 5, 5, 5).
+                assert_eq!(row["inside"], "false", "{what}");
+                assert_eq!(num(row, "mean"), Some(5.0), "{what}");
+            }
+            let success_on = if m == 2 {
+                "training (last 100)"
+            } else {
+                "test"
+            };
+            assert_eq!(row["success_on"], success_on, "{what}");
+        }
+    }
+    // Running time only as ratios: each method ÷ the one set beside DDPG+HER (RS here).
+    let rows = read_csv(&out.join("paper-time-ratio.csv"));
+    let ours_time = |m: usize, t: usize| {
+        let v: Vec<f64> = SEEDS
+            .iter()
+            .filter_map(|&s| paper_expected(m, t, s))
+            .map(|r| r.1[1])
+            .collect();
+        mean_std(&v).0.unwrap()
+    };
+    let ga_reach = rows
+        .iter()
+        .find(|r| r["method"] == GA && r["task"] == "reach")
+        .unwrap();
+    assert_eq!(ga_reach["reference"], RS);
+    assert_close(
+        num(ga_reach, "ours"),
+        Some(ours_time(0, 0) / ours_time(1, 0)),
+        "time ratio ours",
+    );
+    assert_close(
+        num(ga_reach, "paper"),
+        Some(28.028 / 47.223),
+        "time ratio paper",
+    );
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("## Against the paper"), "{md}");
+    assert!(md.contains("last 100 training episodes"));
 }

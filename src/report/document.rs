@@ -25,6 +25,8 @@ pub struct RenderedTables {
     pub cost: TableText,
     /// Every final run.
     pub runs: TableText,
+    /// "Against the paper": episodes, env steps, epochs, then the running-time ratios.
+    pub against_paper: Vec<TableText>,
 }
 
 fn unit(measure: Measure) -> &'static str {
@@ -68,6 +70,32 @@ fn how_to_read(study: &Study, out: &mut String) {
             .collect::<Vec<_>>()
             .join("; "),
     );
+    let budgets: Vec<String> = m
+        .methods
+        .iter()
+        .filter_map(|method| {
+            let caps: Vec<String> = method
+                .final_caps
+                .iter()
+                .zip(&m.tasks)
+                .filter_map(|(c, t)| {
+                    c.max_env_steps.map(|steps| {
+                        format!("{steps} env steps = {} epochs on {}", c.max_epochs, t.name)
+                    })
+                })
+                .collect();
+            (!caps.is_empty()).then(|| format!("{}: {}", method.name, caps.join(", ")))
+        })
+        .collect();
+    if !budgets.is_empty() {
+        let _ = writeln!(
+            out,
+            "Methods with a budget in env steps ran to it instead of the {} epochs (a run that \
+             never reached the target counts at that cap): {}.\n",
+            m.max_epochs,
+            budgets.join("; ")
+        );
+    }
     let _ = writeln!(
         out,
         "- **reached / runs**: runs that reached the target out of the runs that finished. \
@@ -75,14 +103,18 @@ fn how_to_read(study: &Study, out: &mut String) {
          IQM. (The paper reported the cap for such runs, which hides them.)\n\
          - **mean ± std**: over the runs that reached the target only (sample standard \
          deviation, divisor n − 1); read it together with `reached / runs`.\n\
-         - **IQM**: the interquartile mean over *all* finished runs, never reached = +∞: the \
-         mean of the empirical quantile function over [0.25, 0.75] — sorted values, the \
-         bottom and top quarter dropped, the values straddling a quartile weighted by the \
-         part of their 1/n that lies inside (rliable's definition; `scipy.stats.trim_mean(x, \
-         0.25)`, which rliable's code calls, drops ⌊n/4⌋ whole values instead; the two agree \
-         when n is a multiple of 4). It is finite only while at most a quarter of the runs \
-         never reached the target; otherwise it reads `not reached (∞)` — censoring shown, \
-         not guessed.\n\
+         - **mean, never = cap**: the paper's statistic — the mean over *all* finished runs, \
+         a run that never reached the target entered at its cap (its value at its last \
+         epoch), with a 95 % bootstrap interval; it is bounded by the cap, so it understates \
+         how far from the target a method is when many runs never reach it.\n\
+         - **per worker**: for a method that runs several emulated workers per epoch, its \
+         episodes and env steps ÷ the workers — the paper counted one MPI worker's; the \
+         totals (all workers) stand beside them.\n\
+         - **IQM**: the interquartile mean over *all* finished runs, never reached = +∞, as \
+         rliable computes it (`scipy.stats.trim_mean(x, 0.25)`): the ⌊n/4⌋ smallest and \
+         largest values dropped, the mean of the rest. It is finite only while at most ⌊n/4⌋ \
+         runs never reached the target; otherwise it reads `not reached (∞)` — censoring \
+         shown, not guessed.\n\
          - **95 % CI**: percentile bootstrap of the IQM, {BOOTSTRAP_RESAMPLES} resamples of \
          the runs with replacement (ChaCha8 seeded with {BOOTSTRAP_SEED:#x}, so the report is \
          reproducible), nearest-rank 2.5 % and 97.5 % percentiles; an upper end of ∞ means \
@@ -90,7 +122,7 @@ fn how_to_read(study: &Study, out: &mut String) {
          - **not finished**: units that failed (`failed: <reason>`, from `failed.json`) or \
          have no result yet (`missing`). They are left out of every statistic.\n\
          - **All tasks**: per method, the IQM over every (task, seed) run of epochs to target \
-         ÷ the cap ({}), never = ∞, with a *stratified* bootstrap (seeds resampled within \
+         ÷ its cap ({} epochs, or the method's env-step budget's), never = ∞, with a *stratified* bootstrap (seeds resampled within \
          each task, then pooled).\n",
         m.max_epochs
     );
@@ -115,6 +147,40 @@ fn how_to_read(study: &Study, out: &mut String) {
         let _ = writeln!(out, "- {}: {text}.", method.name);
     }
     out.push('\n');
+}
+
+fn against_paper(out: &mut String, tables: &[TableText]) {
+    if tables.is_empty() {
+        return;
+    }
+    let _ = writeln!(out, "## Against the paper\n");
+    let _ = writeln!(
+        out,
+        "Each (task, method) in the paper's units and with the paper's statistic, beside the \
+         number Sehgal et al. print in their Tables 5–8 (the data file ships with gadrl: \
+         `data/sehgal2022.toml`). Our statistic here is theirs: the mean over all finished runs \
+         with a run that never reached the target entered at its cap, with a 95 % percentile \
+         bootstrap interval; `paper inside our CI` says whether their number is one our runs \
+         make plausible. Units: DDPG+HER's episodes and steps are one worker's (the paper \
+         counted one MPI worker's); PPO, A2C and DDPG are counted as Stable-Baselines3 1.4 \
+         logged them for the paper (PPO: an epoch is one 2,048-step rollout and its \
+         \"episodes\" are its 10 gradient epochs per rollout; A2C: an epoch is 100 updates \
+         of 5 steps, \"episodes\" are updates, steps ÷ 5; DDPG: an epoch is 10 episodes), \
+         and — as the paper's baselines had no test — they are judged on the success rate of \
+         their last 100 training episodes (SB3's `rollout/success_rate`), not on our greedy \
+         test. The caps differ from the paper's where our budget does. Running time is \
+         compared only as ratios within one study (each method ÷ DDPG+HER on the same task), \
+         since our machine and physics backend are not the paper's.\n"
+    );
+    let titles = [
+        "### Against the paper: episodes to the target",
+        "### Against the paper: env steps to the target",
+        "### Against the paper: epochs to the target",
+        "### Against the paper: running time, as a ratio to DDPG+HER",
+    ];
+    for (table, title) in tables.iter().zip(titles) {
+        section(out, title, table, "");
+    }
 }
 
 fn section(out: &mut String, heading: &str, table: &TableText, intro: &str) {
@@ -187,6 +253,7 @@ pub fn markdown(
         &tables.aggregate,
         "Epochs to target as a fraction of the cap, pooled over tasks (lower is better).",
     );
+    against_paper(&mut out, &tables.against_paper);
     let _ = writeln!(out, "## Figures\n");
     if figs.is_empty() {
         let _ = writeln!(
@@ -204,6 +271,11 @@ pub fn markdown(
         &pick("return-"),
     );
     figures(&mut out, "Tuning progress", &pick("tune-progress-"));
+    figures(
+        &mut out,
+        "GA progress per evaluation (the paper's panels)",
+        &pick("ga-progress-"),
+    );
     figures(&mut out, "Sweeps", &pick("sweep-"));
     let _ = writeln!(out, "## Hyperparameters\n");
     section(

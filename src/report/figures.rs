@@ -250,6 +250,16 @@ pub fn tune_progress(tune: &TuneData) -> Vec<(u64, Option<f64>, Option<f64>)> {
         .collect()
 }
 
+/// A method's position in the manifest: its colour in every figure.
+pub fn method_index(study: &Study, method: &str) -> usize {
+    study
+        .manifest
+        .methods
+        .iter()
+        .position(|m| m.name == method)
+        .unwrap_or(0)
+}
+
 /// The tuning progress figure of every task that was tuned on.
 pub fn tune_figures(study: &Study) -> Vec<FigureSpec> {
     let mut out = Vec::new();
@@ -265,12 +275,7 @@ pub fn tune_figures(study: &Study) -> Vec<FigureSpec> {
         let mut lines = Vec::new();
         let mut max_x = 1u64;
         for (i, tune) in tunes.iter().enumerate() {
-            let k = study
-                .manifest
-                .methods
-                .iter()
-                .position(|m| m.name == tune.method)
-                .unwrap_or(0);
+            let k = method_index(study, &tune.method);
             let optimizer = study
                 .manifest
                 .methods

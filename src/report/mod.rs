@@ -8,7 +8,8 @@
 //! - one CSV per table: `measure-episodes.csv`, `measure-wall_s.csv`,
 //!   `measure-env_steps.csv`, `measure-epochs.csv`, `aggregate.csv`, `hyperparams.csv`,
 //!   `choice.csv`, `reevaluations.csv`, `cost.csv` and `runs.csv` (every final run's
-//!   measures);
+//!   measures), and `paper-<measure>.csv` (the measures in the paper's units and statistic,
+//!   beside the paper's own numbers);
 //! - each figure as PNG and SVG: `success-<task>`, `tune-progress-<task>`, `sweep-<name>`
 //!   (see [`plot`] for what a reader of the SVG can count on).
 //!
@@ -21,19 +22,22 @@ use std::path::{Path, PathBuf};
 
 use gadrl_core::write_atomic;
 
+pub mod against_paper;
 pub mod document;
 pub mod figures;
 pub mod format;
+pub mod ga_progress;
 pub mod measures;
+pub mod paper_data;
 pub mod plot;
 pub mod stats;
 pub mod study;
 pub mod table_text;
 pub mod tables;
 
-pub use measures::{at_target, AtTarget, Measure};
+pub use measures::{at_target, AtTarget, Measure, PaperUnits, SuccessSignal};
 pub use study::{FinalRun, RunState, Study, SweepData, TuneData};
-pub use tables::{Cell, RunResult, Tables};
+pub use tables::{Cell, PaperCell, PaperRun, PaperUnitsTable, RunResult, Tables};
 
 use crate::study::layout::report_dir;
 use document::RenderedTables;
@@ -94,6 +98,10 @@ fn write_file(path: &Path, text: &str) -> Result<(), ReportError> {
 pub fn write_report(study_dir: &Path) -> Result<ReportSummary, ReportError> {
     let study = Study::load(study_dir)?;
     let tables = study.tables();
+    let paper = paper_data::sehgal2022().map_err(|e| ReportError::Parse {
+        path: PathBuf::from(paper_data::PAPER_DATA_PATH),
+        message: e.to_string(),
+    })?;
     let out = report_dir(study_dir);
     std::fs::create_dir_all(&out).map_err(|source| ReportError::Io {
         path: out.clone(),
@@ -112,6 +120,9 @@ pub fn write_report(study_dir: &Path) -> Result<ReportSummary, ReportError> {
             .then(|| table_text::reevaluation_table(&tables)),
         cost: table_text::cost_table(&tables),
         runs: table_text::runs_table(&tables),
+        against_paper: against_paper::against_paper_text(&against_paper::against_paper(
+            &study, &tables, &paper,
+        )),
     };
     let mut csvs: Vec<&table_text::TableText> = rendered.measures.iter().map(|(_, t)| t).collect();
     csvs.extend([
@@ -122,6 +133,7 @@ pub fn write_report(study_dir: &Path) -> Result<ReportSummary, ReportError> {
         &rendered.runs,
     ]);
     csvs.extend(rendered.reevaluations.as_ref());
+    csvs.extend(&rendered.against_paper);
     let mut table_paths = Vec::new();
     for t in csvs {
         let path = out.join(format!("{}.csv", t.stem));
@@ -131,6 +143,7 @@ pub fn write_report(study_dir: &Path) -> Result<ReportSummary, ReportError> {
     let mut specs = figures::success_figures(&study);
     specs.extend(figures::return_figures(&study));
     specs.extend(figures::tune_figures(&study));
+    specs.extend(ga_progress::ga_progress_figures(&study));
     specs.extend(figures::sweep_figures(&study));
     let mut figure_paths = Vec::new();
     for spec in &specs {

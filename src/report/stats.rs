@@ -1,16 +1,15 @@
 //! The statistics of a report: mean and sample standard deviation, the interquartile mean
 //! (IQM), quantiles, and percentile-bootstrap intervals of the IQM — plain and stratified.
 //!
-//! **IQM.** The mean of the empirical quantile function over [0.25, 0.75]: sort the `n`
-//! values; value `i` (0-based) owns the probability interval `[i/n, (i+1)/n]` and gets the
-//! weight of that interval's overlap with [0.25, 0.75], divided by 0.5. When `n` is a
-//! multiple of 4 this drops exactly the bottom and top quarter (IQM of 1..=8 is the mean of
-//! 3, 4, 5, 6); otherwise the values straddling the quartiles count in part. This is the
-//! definition of Agarwal et al. (2021, "rliable"); their code calls
-//! `scipy.stats.trim_mean(x, 0.25)`, which instead drops `⌊n/4⌋` values at each end and
-//! agrees with this one only when `n` is a multiple of 4. Values may be `+∞` (a run that
-//! never reached its target): the IQM is finite exactly when every `+∞` falls in the top
-//! quarter with zero weight, i.e. when at most a quarter of the values are infinite.
+//! **IQM.** rliable's own (Agarwal et al., 2021): `scipy.stats.trim_mean(x, 0.25)` — sort
+//! the `n` values, drop `⌊n/4⌋` whole values at each end, take the mean of the rest (IQM of
+//! 1..=8 is the mean of 3, 4, 5, 6; of five values, the mean of the middle three). Values may
+//! be `+∞` (a run that never reached its target): the IQM is finite exactly when at most
+//! `⌊n/4⌋` values are infinite (all of them dropped with the top end).
+//!
+//! **The paper's statistic.** [`capped_mean_interval`]: the plain mean over all finished
+//! runs with a never-reached run entered at the cap (what the paper's tables did), with a
+//! percentile-bootstrap interval drawn the same way as the IQM's.
 //!
 //! **Bootstrap.** [`BOOTSTRAP_RESAMPLES`] resamples drawn with replacement by a
 //! [`ChaCha8Rng`] seeded with [`BOOTSTRAP_SEED`] (every interval starts from the same seed,
@@ -76,21 +75,12 @@ pub fn iqm(x: &[f64]) -> Option<f64> {
     Some(iqm_of_sorted(&sorted(x)))
 }
 
-/// The IQM of values already sorted ascending, none NaN, at least one.
-///
-/// In units of `1/(4n)`, value `i` owns `[4i, 4i + 4]` and the window is `[n, 3n]`: the
-/// weights are exact integers summing to `2n`, and a value outside the window (an `+∞` in
-/// the top quarter) is skipped rather than multiplied by zero.
+/// The IQM of values already sorted ascending, none NaN, at least one: `⌊n/4⌋` dropped at
+/// each end, the mean of the rest (an `+∞` among the dropped never enters the sum).
 fn iqm_of_sorted(s: &[f64]) -> f64 {
-    let n = s.len();
-    let mut sum = 0.0;
-    for (i, v) in s.iter().enumerate() {
-        let overlap = (4 * i + 4).min(3 * n).saturating_sub((4 * i).max(n));
-        if overlap > 0 {
-            sum += overlap as f64 * v;
-        }
-    }
-    sum / (2 * n) as f64
+    let cut = s.len() / 4;
+    let kept = &s[cut..s.len() - cut];
+    kept.iter().sum::<f64>() / kept.len() as f64
 }
 
 /// The quantile `p` ∈ [0, 1] of values sorted ascending, by linear interpolation between
@@ -121,6 +111,16 @@ pub fn nearest_rank(sorted: &[f64], per_mille: usize) -> Option<f64> {
 /// its own size, then pooled), drawn from `rng`. Empty strata are ignored; with no values
 /// at all the distribution is empty.
 pub fn bootstrap_iqm(strata: &[&[f64]], resamples: usize, rng: &mut ChaCha8Rng) -> Vec<f64> {
+    bootstrap(strata, resamples, rng, iqm_of_sorted)
+}
+
+/// The bootstrap distribution of `statistic` (given each pooled resample sorted ascending).
+fn bootstrap(
+    strata: &[&[f64]],
+    resamples: usize,
+    rng: &mut ChaCha8Rng,
+    statistic: fn(&[f64]) -> f64,
+) -> Vec<f64> {
     let total: usize = strata.iter().map(|s| s.len()).sum();
     if total == 0 {
         return Vec::new();
@@ -133,9 +133,21 @@ pub fn bootstrap_iqm(strata: &[&[f64]], resamples: usize, rng: &mut ChaCha8Rng) 
                 pooled.extend((0..s.len()).map(|_| s[rng.gen_range(0..s.len())]));
             }
             pooled.sort_by(f64::total_cmp);
-            iqm_of_sorted(&pooled)
+            statistic(&pooled)
         })
         .collect()
+}
+
+/// `estimate` with the nearest-rank 95 % interval of `statistic`'s bootstrap distribution
+/// ([`BOOTSTRAP_RESAMPLES`] resamples from [`BOOTSTRAP_SEED`]).
+fn interval(strata: &[&[f64]], estimate: f64, statistic: fn(&[f64]) -> f64) -> Option<Interval> {
+    let mut rng = ChaCha8Rng::seed_from_u64(BOOTSTRAP_SEED);
+    let dist = sorted(&bootstrap(strata, BOOTSTRAP_RESAMPLES, &mut rng, statistic));
+    Some(Interval {
+        estimate,
+        lo: nearest_rank(&dist, INTERVAL_LOWER_PER_MILLE)?,
+        hi: nearest_rank(&dist, INTERVAL_UPPER_PER_MILLE)?,
+    })
 }
 
 /// The IQM of the pooled strata with its stratified 95 % percentile-bootstrap interval
@@ -144,18 +156,22 @@ pub fn bootstrap_iqm(strata: &[&[f64]], resamples: usize, rng: &mut ChaCha8Rng) 
 pub fn stratified_iqm_interval(strata: &[&[f64]]) -> Option<Interval> {
     let pooled: Vec<f64> = strata.iter().flat_map(|s| s.iter().copied()).collect();
     let estimate = iqm(&pooled)?;
-    let mut rng = ChaCha8Rng::seed_from_u64(BOOTSTRAP_SEED);
-    let dist = sorted(&bootstrap_iqm(strata, BOOTSTRAP_RESAMPLES, &mut rng));
-    Some(Interval {
-        estimate,
-        lo: nearest_rank(&dist, INTERVAL_LOWER_PER_MILLE)?,
-        hi: nearest_rank(&dist, INTERVAL_UPPER_PER_MILLE)?,
-    })
+    interval(strata, estimate, iqm_of_sorted)
 }
 
 /// The IQM of `x` with its 95 % percentile-bootstrap interval (one stratum).
 pub fn iqm_interval(x: &[f64]) -> Option<Interval> {
     stratified_iqm_interval(&[x])
+}
+
+/// The paper's statistic: the mean of `x`, in which the caller has entered every run that
+/// never reached the target at the cap, with its 95 % percentile-bootstrap interval (the
+/// same resampling as the IQM's); `None` without values or with a non-finite one.
+pub fn capped_mean_interval(x: &[f64]) -> Option<Interval> {
+    if x.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    interval(&[x], mean(x)?, |s| s.iter().sum::<f64>() / s.len() as f64)
 }
 
 #[cfg(test)]
@@ -187,24 +203,40 @@ mod tests {
     }
 
     #[test]
-    fn iqm_weights_straddling_values_in_part() {
-        // n = 5: value i owns [i/5, (i+1)/5]. Overlaps with [0.25, 0.75]: x₀ 0, x₁
-        // [0.25, 0.4] = 0.15, x₂ 0.2, x₃ [0.6, 0.75] = 0.15, x₄ 0. Divided by 0.5: weights
-        // 0.3, 0.4, 0.3. For [0, 0, 1, 10, 10]: 0.3·0 + 0.4·1 + 0.3·10 = 3.4, where
-        // scipy's trim_mean(x, 0.25) drops one value per end: mean(0, 1, 10) = 3.667.
-        assert!(close(iqm(&[10.0, 0.0, 1.0, 10.0, 0.0]).unwrap(), 3.4));
-        // n = 3: overlaps 1/12, 1/3, 1/12 → weights 1/6, 2/3, 1/6: (1 + 4·2 + 3)/6 = 2.
-        assert!(close(iqm(&[1.0, 2.0, 3.0]).unwrap(), 2.0));
+    fn iqm_drops_whole_values_as_scipy_trim_mean() {
+        // n = 5: ⌊5/4⌋ = 1 dropped per end: mean(0, 1, 10) = 11/3, as
+        // `scipy.stats.trim_mean([10, 0, 1, 10, 0], 0.25)`.
         assert!(close(
-            iqm(&[1.0, 1.0, 4.0]).unwrap(),
-            (1.0 + 4.0 + 4.0) / 6.0
+            iqm(&[10.0, 0.0, 1.0, 10.0, 0.0]).unwrap(),
+            11.0 / 3.0
         ));
-        // n = 6: value i owns [i/6, (i+1)/6]; overlaps 0, 1/12, 1/6, 1/6, 1/12, 0 →
-        // weights 1/6, 1/3, 1/3, 1/6 on x₁..x₄: (2 + 2·3 + 2·4 + 5)/6 = 3.5.
+        // n = 3: nothing dropped, the plain mean.
+        assert!(close(iqm(&[1.0, 2.0, 3.0]).unwrap(), 2.0));
+        assert!(close(iqm(&[1.0, 1.0, 4.0]).unwrap(), 2.0));
+        // n = 6: one per end: mean(2, 3, 4, 5).
         assert!(close(iqm(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]).unwrap(), 3.5));
+        // n = 10 (the paper's seeds): two per end.
+        let ten: Vec<f64> = (1..=10).map(f64::from).collect();
+        assert!(close(iqm(&ten).unwrap(), 5.5));
+        assert!(close(
+            iqm(&[100.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]).unwrap(),
+            (3.0 + 4.0 + 5.0 + 6.0 + 7.0 + 8.0) / 6.0
+        ));
         assert_eq!(iqm(&[7.0]), Some(7.0));
         assert_eq!(iqm(&[]), None);
         assert_eq!(iqm(&[1.0, f64::NAN]), None);
+    }
+
+    #[test]
+    fn the_capped_mean_is_the_plain_mean_with_its_bootstrap_interval() {
+        let ci = capped_mean_interval(&[4.0, 10.0]).unwrap();
+        assert_eq!((ci.estimate, ci.lo, ci.hi), (7.0, 4.0, 10.0));
+        let ci = capped_mean_interval(&[2.0, 60.0, 60.0, 6.0]).unwrap();
+        assert_eq!(ci.estimate, 32.0);
+        assert!(2.0 <= ci.lo && ci.lo < 32.0 && 32.0 < ci.hi && ci.hi <= 60.0);
+        // The caller enters never-reached runs at the cap: an ∞ is refused.
+        assert_eq!(capped_mean_interval(&[1.0, INF]), None);
+        assert_eq!(capped_mean_interval(&[]), None);
     }
 
     #[test]
@@ -239,30 +271,27 @@ mod tests {
 
     #[test]
     fn bootstrap_of_three_values_matches_its_enumeration() {
-        // Resampling [1, 2, 3] gives 27 equally likely ordered triples. Their IQMs
-        // (sorted triple a ≤ b ≤ c: (a + 4b + c)/6) by multiset and multiplicity:
-        //   {1,1,1} 1 ×1   {1,1,2} 7/6 ×3   {1,1,3} 8/6 ×3   {1,2,2} 11/6 ×3
-        //   {1,2,3} 2 ×6   {1,3,3} 16/6 ×3  {2,2,2} 2 ×1     {2,2,3} 13/6 ×3
-        //   {2,3,3} 17/6 ×3  {3,3,3} 3 ×1
+        // Resampling [1, 2, 3] gives 27 equally likely ordered triples; with n = 3 nothing is
+        // trimmed, so a triple's IQM is its mean. By value and multiplicity:
+        //   1 ×1 {1,1,1}   4/3 ×3 {1,1,2}   5/3 ×6 {1,1,3} {1,2,2}   2 ×7 {1,2,3} {2,2,2}
+        //   7/3 ×6 {1,3,3} {2,2,3}   8/3 ×3 {2,3,3}   3 ×1 {3,3,3}
         // The smallest value, 1, has probability 1/27 = 3.7 % ≥ 2.5 %, so the 2.5 %
         // percentile is 1 whenever the 2000 draws hold ≥ 50 of them (expected 74, sd 8.4);
         // likewise the 97.5 % percentile is 3.
-        let enumerated: [(f64, u32); 9] = [
+        let enumerated: [(f64, u32); 7] = [
             (1.0, 1),
-            (7.0 / 6.0, 3),
-            (8.0 / 6.0, 3),
-            (11.0 / 6.0, 3),
+            (4.0 / 3.0, 3),
+            (5.0 / 3.0, 6),
             (2.0, 7),
-            (13.0 / 6.0, 3),
-            (16.0 / 6.0, 3),
-            (17.0 / 6.0, 3),
+            (7.0 / 3.0, 6),
+            (8.0 / 3.0, 3),
             (3.0, 1),
         ];
         let x = [1.0, 2.0, 3.0];
         let mut rng = ChaCha8Rng::seed_from_u64(BOOTSTRAP_SEED);
         let dist = bootstrap_iqm(&[&x], BOOTSTRAP_RESAMPLES, &mut rng);
         assert_eq!(dist.len(), BOOTSTRAP_RESAMPLES);
-        let mut counts = [0u32; 9];
+        let mut counts = [0u32; 7];
         for v in &dist {
             let k = enumerated.iter().position(|(e, _)| close(*v, *e));
             counts[k.unwrap_or_else(|| panic!("{v} is no enumerated IQM"))] += 1;
@@ -302,16 +331,16 @@ mod tests {
     #[test]
     fn the_stratified_bootstrap_keeps_each_stratum_size() {
         // Strata [0, 0] and [10, 10, 10, 10]: every resample holds exactly two 0s and four
-        // 10s, so every resampled IQM is the IQM of [0, 0, 10, 10, 10, 10] (n = 6, weights
-        // 1/6, 1/3, 1/3, 1/6 on x₁..x₄: (0 + 10/3 + 10/3 + 10/6) = 25/3); an unstratified
-        // bootstrap of the pooled six would vary.
+        // 10s, so every resampled IQM is the IQM of [0, 0, 10, 10, 10, 10] (n = 6, one value
+        // dropped per end: mean(0, 10, 10, 10) = 7.5); an unstratified bootstrap of the
+        // pooled six would vary.
         let a = [0.0, 0.0];
         let b = [10.0; 4];
         let mut rng = ChaCha8Rng::seed_from_u64(BOOTSTRAP_SEED);
         let dist = bootstrap_iqm(&[&a, &b, &[]], 300, &mut rng);
-        assert!(dist.iter().all(|v| close(*v, 25.0 / 3.0)));
+        assert!(dist.iter().all(|v| close(*v, 7.5)));
         let ci = stratified_iqm_interval(&[&a, &b]).unwrap();
-        assert!(close(ci.estimate, 25.0 / 3.0) && close(ci.lo, ci.estimate));
+        assert!(close(ci.estimate, 7.5) && close(ci.lo, ci.estimate));
         let pooled = [0.0, 0.0, 10.0, 10.0, 10.0, 10.0];
         let plain = iqm_interval(&pooled).unwrap();
         assert!(plain.lo < ci.lo);

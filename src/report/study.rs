@@ -21,7 +21,8 @@ pub struct Study {
     pub manifest: StudyManifest,
     /// Every (method, task, final seed), methods, then tasks, then seeds in manifest order.
     pub finals: Vec<FinalRun>,
-    /// Every tune of a tuned method, in manifest order (one per task, or the `tune_on` one).
+    /// Every tune of a tuned method, in manifest order (one per task, or the `tune_on` one and
+    /// each task tuned separately, in task order).
     pub tunes: Vec<TuneData>,
     /// Every sweep, in manifest order.
     pub sweeps: Vec<SweepData>,
@@ -178,20 +179,15 @@ impl Study {
             json(&manifest_path)?.ok_or(ReportError::NoManifest(manifest_path))?;
         let mut finals = Vec::new();
         let mut tunes = Vec::new();
-        for m in &manifest.methods {
+        for (mi, m) in manifest.methods.iter().enumerate() {
             for t in &manifest.tasks {
                 for &seed in &manifest.final_seeds {
                     finals.push(FinalRun::load(dir, &m.name, &t.name, seed)?);
                 }
             }
-            if let Some(tune) = &m.tune {
-                let tuned: Vec<&str> = match &tune.tune_on {
-                    Some(task) => vec![task.as_str()],
-                    None => manifest.tasks.iter().map(|t| t.name.as_str()).collect(),
-                };
-                for task in tuned {
-                    tunes.push(TuneData::load(dir, &m.name, task)?);
-                }
+            // Each task, or the `tune_on` one and those tuned separately.
+            for task in manifest.tuned_tasks(mi) {
+                tunes.push(TuneData::load(dir, &m.name, &manifest.tasks[task].name)?);
             }
         }
         let sweeps = manifest

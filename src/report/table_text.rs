@@ -50,13 +50,35 @@ pub fn not_finished_text(cell_failed: &[(u64, String)], missing: &[u64]) -> Stri
     parts.join("; ")
 }
 
-fn mean_text(measure: Measure, c: &Cell) -> String {
+fn mean_text(measure: Measure, c: &Cell, per: f64) -> String {
     match (c.mean, c.std) {
-        (Some(m), Some(s)) => format!("{} ± {}", value(measure, m), value(measure, s)),
-        (Some(m), None) => value(measure, m),
+        (Some(m), Some(s)) => format!("{} ± {}", value(measure, m / per), value(measure, s / per)),
+        (Some(m), None) => value(measure, m / per),
         _ if c.finished == 0 && c.failed.is_empty() && !c.missing.is_empty() => "missing".into(),
         _ if c.finished == 0 && !c.failed.is_empty() => "failed".into(),
         _ => "—".into(),
+    }
+}
+
+/// `mean [lo, hi]` of the paper's statistic, divided by `per`.
+fn capped_text(measure: Measure, capped: Option<&Interval>, per: f64) -> String {
+    match capped {
+        None => "—".into(),
+        Some(i) => format!(
+            "{} [{}, {}]",
+            value_fine(measure, i.estimate / per),
+            value_fine(measure, i.lo / per),
+            value_fine(measure, i.hi / per)
+        ),
+    }
+}
+
+/// A count that may be a mean: whole when it is one, else three significant digits.
+fn value_fine(measure: Measure, x: f64) -> String {
+    if measure.is_count() && x.fract() == 0.0 {
+        whole(x)
+    } else {
+        sig3(x)
     }
 }
 
@@ -77,37 +99,58 @@ fn iqm_text(measure: Measure, iqm: Option<&Interval>) -> (String, String) {
     }
 }
 
+/// Whether a measure's table shows per-worker columns: episodes and env steps, when a
+/// method of the table runs several workers per epoch.
+fn shows_per_worker(t: &MeasureTable) -> bool {
+    t.measure.is_count() && t.cells.iter().any(|c| c.workers > 1)
+}
+
 /// A measure's table.
 pub fn measure_table(t: &MeasureTable) -> TableText {
     let m = t.measure;
+    let per_worker = shows_per_worker(t);
     let rows: Vec<Vec<String>> = t
         .cells
         .iter()
         .map(|c| {
             let (point, ci) = iqm_text(m, c.iqm.as_ref());
-            vec![
+            let n = c.workers as f64;
+            let mut row = vec![
                 c.task.clone(),
                 c.method.clone(),
                 format!("{} / {}", c.reached, c.finished),
-                mean_text(m, c),
-                point,
-                ci,
-                not_finished_text(&c.failed, &c.missing),
-            ]
+                mean_text(m, c, 1.0),
+            ];
+            if per_worker {
+                row.push(c.workers.to_string());
+                row.push(mean_text(m, c, n));
+            }
+            row.push(capped_text(m, c.capped.as_ref(), 1.0));
+            if per_worker {
+                row.push(capped_text(m, c.capped.as_ref(), n));
+            }
+            row.extend([point, ci, not_finished_text(&c.failed, &c.missing)]);
+            row
         })
         .collect();
-    let markdown = markdown_table(
-        &[
-            "task",
-            "method",
-            "reached / runs",
-            "mean ± std (reached runs)",
-            "IQM (all runs, never = ∞)",
-            "95 % CI of the IQM",
-            "not finished",
-        ],
-        &rows,
-    );
+    let mut header = vec!["task", "method", "reached / runs"];
+    if per_worker {
+        header.extend([
+            "mean ± std (reached runs), all workers",
+            "workers",
+            "mean ± std (reached runs), per worker",
+            "mean, never = cap [95 % CI], all workers",
+            "mean, never = cap [95 % CI], per worker",
+        ]);
+    } else {
+        header.extend(["mean ± std (reached runs)", "mean, never = cap [95 % CI]"]);
+    }
+    header.extend([
+        "IQM (all runs, never = ∞)",
+        "95 % CI of the IQM",
+        "not finished",
+    ]);
+    let markdown = markdown_table(&header, &rows);
     let csv_rows: Vec<Vec<String>> = t
         .cells
         .iter()
@@ -117,6 +160,8 @@ pub fn measure_table(t: &MeasureTable) -> TableText {
                 .iter()
                 .map(|(s, r)| format!("seed {s}: {r}"))
                 .collect();
+            let n = c.workers as f64;
+            let per = |x: Option<f64>| csv_opt(x.map(|v| v / n));
             vec![
                 c.task.clone(),
                 c.method.clone(),
@@ -130,14 +175,39 @@ pub fn measure_table(t: &MeasureTable) -> TableText {
                 csv_opt(c.iqm.map(|i| i.estimate)),
                 csv_opt(c.iqm.map(|i| i.lo)),
                 csv_opt(c.iqm.map(|i| i.hi)),
+                csv_opt(c.capped.map(|i| i.estimate)),
+                csv_opt(c.capped.map(|i| i.lo)),
+                csv_opt(c.capped.map(|i| i.hi)),
+                c.workers.to_string(),
+                per(c.mean.filter(|_| m.is_count())),
+                per(c.std.filter(|_| m.is_count())),
+                per(c.capped.map(|i| i.estimate).filter(|_| m.is_count())),
                 failures.join("; "),
             ]
         })
         .collect();
     let csv = csv_text(
         &[
-            "task", "method", "runs", "reached", "never", "failed", "missing", "mean", "std",
-            "iqm", "iqm_lo", "iqm_hi", "failures",
+            "task",
+            "method",
+            "runs",
+            "reached",
+            "never",
+            "failed",
+            "missing",
+            "mean",
+            "std",
+            "iqm",
+            "iqm_lo",
+            "iqm_hi",
+            "capped_mean",
+            "capped_lo",
+            "capped_hi",
+            "workers",
+            "per_worker_mean",
+            "per_worker_std",
+            "per_worker_capped_mean",
+            "failures",
         ],
         &csv_rows,
     );

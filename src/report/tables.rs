@@ -5,7 +5,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use gadrl_core::{CostCounters, EvalStatus, Evaluation};
 use serde_json::Value;
 
-use super::measures::{at_target, AtTarget, Measure};
+use super::measures::{at_cap, at_target, at_target_on, AtTarget, Measure, PaperUnits};
 use super::stats::{self, Interval};
 use super::study::{RunState, Study, TuneData};
 
@@ -16,6 +16,8 @@ pub struct Tables {
     pub runs: Vec<RunRow>,
     /// The four measures, each per (task, method).
     pub measures: Vec<MeasureTable>,
+    /// The four measures again in the paper's units and statistic, per (task, method).
+    pub paper: Vec<PaperUnitsTable>,
     /// Per method over all tasks: the IQM of epochs to target ÷ the cap.
     pub aggregate: Vec<AggregateRow>,
     /// Searched keys: default against chosen, per tune.
@@ -57,6 +59,20 @@ pub struct RunRow {
     pub seed: u64,
     /// Its result.
     pub result: RunResult,
+    /// Its measures at its last epoch (the cap, for a finished run), if it has rows.
+    pub cap: Option<AtTarget>,
+    /// The run as the paper counted it, if it finished.
+    pub paper: Option<PaperRun>,
+}
+
+/// A finished run in the paper's units, judged on the paper's success signal.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PaperRun {
+    /// Whether the task's stop rule held on that signal.
+    pub reached: bool,
+    /// Episodes, seconds, env steps and epochs in the paper's units, at the target — or at
+    /// the cap for a run that never reached it (the paper's tables entered those at the cap).
+    pub values: [f64; 4],
 }
 
 /// One (task, method) cell of a measure table, over that pair's final seeds.
@@ -80,6 +96,38 @@ pub struct Cell {
     pub std: Option<f64>,
     /// IQM over all finished runs (never reached = +∞) with its bootstrap interval.
     pub iqm: Option<Interval>,
+    /// The paper's statistic in our units: the mean over all finished runs with a
+    /// never-reached run entered at its cap, with its bootstrap interval.
+    pub capped: Option<Interval>,
+    /// The method's emulated workers: episodes and env steps per worker are the cell's
+    /// values ÷ this.
+    pub workers: usize,
+}
+
+/// One measure in the paper's units and statistic.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PaperUnitsTable {
+    /// The measure.
+    pub measure: Measure,
+    /// Its cells, tasks then methods in manifest order.
+    pub cells: Vec<PaperCell>,
+}
+
+/// One (task, method) cell in the paper's units and statistic.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PaperCell {
+    /// Task name.
+    pub task: String,
+    /// Method name.
+    pub method: String,
+    /// How the method's runs are counted.
+    pub units: PaperUnits,
+    /// Finished runs.
+    pub finished: usize,
+    /// Of those, runs whose paper success signal met the stop rule.
+    pub reached: usize,
+    /// Mean over the finished runs, never reached = the cap, with its bootstrap interval.
+    pub capped: Option<Interval>,
 }
 
 /// One measure's table.
@@ -197,6 +245,13 @@ impl Study {
                 cells: self.cells(&runs, m),
             })
             .collect();
+        let paper = Measure::ALL
+            .iter()
+            .map(|&m| PaperUnitsTable {
+                measure: m,
+                cells: self.paper_cells(&runs, m),
+            })
+            .collect();
         let aggregate = self.aggregate(&runs);
         self.check_seeds(&mut warnings);
         let mut hyperparams = Vec::new();
@@ -258,6 +313,7 @@ impl Study {
         Tables {
             runs,
             measures,
+            paper,
             aggregate,
             hyperparams,
             choices,
@@ -278,6 +334,19 @@ impl Study {
                     .find(|t| t.name == r.task)
                     .map(|t| t.stop)
                     .unwrap_or_default();
+                let units = self.units_of(&r.method);
+                let (cap, paper) = match &r.state {
+                    RunState::Finished { rows, .. } => {
+                        let cap = at_cap(rows);
+                        let at_paper = at_target_on(rows, &stop, units.success());
+                        let paper = at_paper.or(cap).map(|at| PaperRun {
+                            reached: at_paper.is_some(),
+                            values: units.convert(&at),
+                        });
+                        (cap, paper)
+                    }
+                    _ => (None, None),
+                };
                 let result = match &r.state {
                     RunState::Finished { record, rows } => {
                         let found = at_target(rows, &stop);
@@ -328,6 +397,8 @@ impl Study {
                     task: r.task.clone(),
                     seed: r.seed,
                     result,
+                    cap,
+                    paper,
                 }
             })
             .collect()
@@ -343,6 +414,7 @@ impl Study {
                     .collect();
                 let mut reached = Vec::new();
                 let mut all = Vec::new();
+                let mut capped = Vec::new();
                 let mut failed = Vec::new();
                 let mut missing = Vec::new();
                 for r in mine {
@@ -350,8 +422,12 @@ impl Study {
                         RunResult::Reached(at) => {
                             reached.push(measure.of(at));
                             all.push(measure.of(at));
+                            capped.push(measure.of(at));
                         }
-                        RunResult::Never { .. } => all.push(f64::INFINITY),
+                        RunResult::Never { .. } => {
+                            all.push(f64::INFINITY);
+                            capped.extend(r.cap.map(|at| measure.of(&at)));
+                        }
                         RunResult::Failed(reason) => failed.push((r.seed, reason.clone())),
                         RunResult::Missing => missing.push(r.seed),
                     }
@@ -366,14 +442,60 @@ impl Study {
                     mean: stats::mean(&reached),
                     std: stats::std_dev(&reached),
                     iqm: stats::iqm_interval(&all),
+                    capped: stats::capped_mean_interval(&capped),
+                    workers: m.workers.max(1),
                 });
             }
         }
         cells
     }
 
+    /// How the paper counted the method `name`'s runs.
+    pub fn units_of(&self, name: &str) -> PaperUnits {
+        self.manifest
+            .methods
+            .iter()
+            .find(|m| m.name == name)
+            .map_or(PaperUnits::PerWorker { workers: 1 }, |m| {
+                PaperUnits::of(&m.agent_type, m.workers)
+            })
+    }
+
+    fn paper_cells(&self, runs: &[RunRow], measure: Measure) -> Vec<PaperCell> {
+        let k = Measure::ALL.iter().position(|&m| m == measure).unwrap_or(0);
+        let mut cells = Vec::new();
+        for t in &self.manifest.tasks {
+            for m in &self.manifest.methods {
+                let paper: Vec<PaperRun> = runs
+                    .iter()
+                    .filter(|r| r.method == m.name && r.task == t.name)
+                    .filter_map(|r| r.paper)
+                    .collect();
+                let values: Vec<f64> = paper.iter().map(|p| p.values[k]).collect();
+                cells.push(PaperCell {
+                    task: t.name.clone(),
+                    method: m.name.clone(),
+                    units: PaperUnits::of(&m.agent_type, m.workers),
+                    finished: paper.len(),
+                    reached: paper.iter().filter(|p| p.reached).count(),
+                    capped: stats::capped_mean_interval(&values),
+                });
+            }
+        }
+        cells
+    }
+
+    /// The epoch cap of `method`'s final runs on `task`: its env-step budget's, else the
+    /// study's `max_epochs`.
+    pub fn cap_of(&self, method: &str, task: &str) -> u32 {
+        let m = self.manifest.methods.iter().find(|m| m.name == method);
+        let t = self.manifest.tasks.iter().position(|t| t.name == task);
+        m.zip(t)
+            .and_then(|(m, t)| m.final_caps.get(t))
+            .map_or(self.manifest.max_epochs, |c| c.max_epochs)
+    }
+
     fn aggregate(&self, runs: &[RunRow]) -> Vec<AggregateRow> {
-        let cap = f64::from(self.manifest.max_epochs.max(1));
         self.manifest
             .methods
             .iter()
@@ -393,7 +515,8 @@ impl Study {
                             match &r.result {
                                 RunResult::Reached(at) => {
                                     reached += 1;
-                                    v.push(f64::from(at.epochs) / cap);
+                                    let cap = self.cap_of(&m.name, &t.name).max(1);
+                                    v.push(f64::from(at.epochs) / f64::from(cap));
                                 }
                                 RunResult::Never { .. } => v.push(f64::INFINITY),
                                 RunResult::Failed(_) | RunResult::Missing => not_finished += 1,

@@ -1,0 +1,340 @@
+//! "Against the paper": each (task, method) in the paper's units and statistic beside the
+//! number the paper's Tables 5–8 print for it, their ratio, and whether the paper's value
+//! lies inside our 95 % interval; running time only as ratios within one study.
+
+use super::format::{csv_opt, csv_text, markdown_table, sig3, whole};
+use super::measures::{Measure, PaperUnits, SuccessSignal};
+use super::paper_data::{PaperData, PaperMethod, PaperTable, PaperTask};
+use super::stats::Interval;
+use super::study::Study;
+use super::table_text::TableText;
+use super::tables::{PaperCell, Tables};
+
+/// One (task, method) set beside the paper.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AgainstRow {
+    /// The measure.
+    pub measure: Measure,
+    /// Our task name.
+    pub task: String,
+    /// Our method name.
+    pub method: String,
+    /// The paper's column, if the task has one.
+    pub paper_task: Option<PaperTask>,
+    /// The paper's row, if the method has one.
+    pub paper_method: Option<PaperMethod>,
+    /// That row's label in the paper (`GA+DDPG+HER`).
+    pub paper_label: Option<String>,
+    /// How our runs are counted to match the paper's.
+    pub units: PaperUnits,
+    /// Finished runs.
+    pub finished: usize,
+    /// Runs that reached the target on the paper's success signal.
+    pub reached: usize,
+    /// Ours: the mean over all finished runs, never = cap, in the paper's units, with its
+    /// 95 % bootstrap interval (running time: seconds on our machine).
+    pub ours: Option<Interval>,
+    /// The paper's number (running time: not compared, see [`TimeRatioRow`]).
+    pub paper: Option<f64>,
+    /// Ours ÷ the paper's.
+    pub ratio: Option<f64>,
+    /// Whether the paper's number lies inside our interval.
+    pub inside: Option<bool>,
+}
+
+/// Running time of a method ÷ default DDPG+HER's on the same task, ours and the paper's.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimeRatioRow {
+    /// Our task name.
+    pub task: String,
+    /// Our method name.
+    pub method: String,
+    /// Our method whose time divides (the one set beside the paper's DDPG+HER).
+    pub reference: Option<String>,
+    /// Ours: mean seconds (never = cap) ÷ the reference's.
+    pub ours: Option<f64>,
+    /// The paper's: its seconds ÷ its DDPG+HER's.
+    pub paper: Option<f64>,
+}
+
+/// The section's content.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AgainstPaper {
+    /// Episodes, env steps and epochs (in that order), tasks then methods.
+    pub rows: Vec<AgainstRow>,
+    /// Running time ratios, tasks then methods.
+    pub time: Vec<TimeRatioRow>,
+}
+
+/// The measures compared in the paper's units (running time is compared as ratios).
+pub const COMPARED: [Measure; 3] = [Measure::Episodes, Measure::EnvSteps, Measure::Epochs];
+
+fn estimate(c: &PaperCell) -> Option<f64> {
+    c.capped.map(|i| i.estimate)
+}
+
+fn table_of(measure: Measure) -> PaperTable {
+    match measure {
+        Measure::Episodes => PaperTable::Episodes,
+        Measure::WallS => PaperTable::RunningTime,
+        Measure::EnvSteps => PaperTable::Steps,
+        Measure::Epochs => PaperTable::Epochs,
+    }
+}
+
+/// The paper's row a method of ours is set beside: the one its `paper_row` names, else
+/// the row whose label is its name (`DDPG+HER`, `GA+DDPG+HER`, `PPO`, `A2C`, `DDPG`).
+pub fn paper_method_of(study: &Study, paper: &PaperData, method: &str) -> Option<PaperMethod> {
+    let entry = study.manifest.methods.iter().find(|m| m.name == method)?;
+    let wanted = entry.paper_row.as_deref().unwrap_or(method);
+    PaperMethod::ALL
+        .into_iter()
+        .find(|&m| paper.method(m).label == wanted || m.key() == wanted)
+}
+
+/// Sets `tables`' paper-unit cells of `study` beside `paper`'s numbers.
+pub fn against_paper(study: &Study, tables: &Tables, paper: &PaperData) -> AgainstPaper {
+    let paper_task = |name: &str| {
+        study
+            .manifest
+            .tasks
+            .iter()
+            .find(|t| t.name == name)
+            .and_then(|t| paper.paper_task_of(&t.task_type))
+    };
+    let mut rows = Vec::new();
+    for measure in COMPARED {
+        let Some(table) = tables.paper.iter().find(|t| t.measure == measure) else {
+            continue;
+        };
+        for c in &table.cells {
+            let task = paper_task(&c.task);
+            let method = paper_method_of(study, paper, &c.method);
+            let value = task
+                .zip(method)
+                .map(|(t, m)| paper.value(table_of(measure), m, t));
+            // DDPG+HER's epochs are ours (from 1); where the paper printed the 0-based
+            // index, ours are counted so too. The SB3 conversions already log as SB3 did.
+            let offset = match (task, method) {
+                (Some(t), Some(m))
+                    if measure == Measure::Epochs
+                        && matches!(c.units, PaperUnits::PerWorker { .. }) =>
+                {
+                    paper.value(PaperTable::Epochs, m, t) - paper.epoch_count(m, t)
+                }
+                _ => 0.0,
+            };
+            let ours = c.capped.map(|i| Interval {
+                estimate: i.estimate + offset,
+                lo: i.lo + offset,
+                hi: i.hi + offset,
+            });
+            rows.push(AgainstRow {
+                measure,
+                task: c.task.clone(),
+                method: c.method.clone(),
+                paper_task: task,
+                paper_method: method,
+                paper_label: method.map(|m| paper.method(m).label.clone()),
+                units: c.units,
+                finished: c.finished,
+                reached: c.reached,
+                ours,
+                paper: value,
+                ratio: ours
+                    .zip(value)
+                    .filter(|(_, p)| *p != 0.0)
+                    .map(|(o, p)| o.estimate / p),
+                inside: ours.zip(value).map(|(o, p)| o.lo <= p && p <= o.hi),
+            });
+        }
+    }
+    let mut time = Vec::new();
+    if let Some(table) = tables.paper.iter().find(|t| t.measure == Measure::WallS) {
+        for c in &table.cells {
+            let task = paper_task(&c.task);
+            let method = paper_method_of(study, paper, &c.method);
+            let reference = table
+                .cells
+                .iter()
+                .find(|r| {
+                    r.task == c.task
+                        && paper_method_of(study, paper, &r.method) == Some(PaperMethod::DdpgHer)
+                })
+                .filter(|r| r.method != c.method);
+            let ours = reference
+                .and_then(estimate)
+                .zip(estimate(c))
+                .filter(|(r, _)| *r > 0.0)
+                .map(|(r, o)| o / r);
+            let paper_ratio = match (task, method) {
+                (Some(t), Some(m)) if m != PaperMethod::DdpgHer => {
+                    let v = paper.value(PaperTable::RunningTime, m, t);
+                    let r = paper.value(PaperTable::RunningTime, PaperMethod::DdpgHer, t);
+                    (r > 0.0).then(|| v / r)
+                }
+                _ => None,
+            };
+            time.push(TimeRatioRow {
+                task: c.task.clone(),
+                method: c.method.clone(),
+                reference: reference.map(|r| r.method.clone()),
+                ours,
+                paper: paper_ratio,
+            });
+        }
+    }
+    AgainstPaper { rows, time }
+}
+
+/// The success signal a row was judged on, in words.
+pub fn judged_on(units: PaperUnits) -> &'static str {
+    match units.success() {
+        SuccessSignal::Test => "test",
+        SuccessSignal::TrainLast100 => "training (last 100)",
+    }
+}
+
+fn count_or_value(measure: Measure, x: f64) -> String {
+    if measure.is_count() && x.fract() == 0.0 {
+        whole(x)
+    } else {
+        sig3(x)
+    }
+}
+
+/// One table per compared measure, then the running-time ratios.
+pub fn against_paper_text(a: &AgainstPaper) -> Vec<TableText> {
+    let mut out = Vec::new();
+    for measure in COMPARED {
+        let rows: Vec<&AgainstRow> = a.rows.iter().filter(|r| r.measure == measure).collect();
+        let md: Vec<Vec<String>> = rows
+            .iter()
+            .map(|r| {
+                vec![
+                    r.task.clone(),
+                    r.method.clone(),
+                    r.paper_label.clone().unwrap_or_else(|| "—".into()),
+                    r.units.describe(),
+                    judged_on(r.units).into(),
+                    format!("{} / {}", r.reached, r.finished),
+                    r.ours.map_or("—".into(), |i| {
+                        format!(
+                            "{} [{}, {}]",
+                            count_or_value(measure, i.estimate),
+                            count_or_value(measure, i.lo),
+                            count_or_value(measure, i.hi)
+                        )
+                    }),
+                    r.paper.map_or("—".into(), |p| count_or_value(measure, p)),
+                    r.ratio.map_or("—".into(), sig3),
+                    r.inside
+                        .map_or("—".into(), |i| if i { "yes" } else { "no" }.into()),
+                ]
+            })
+            .collect();
+        let csv: Vec<Vec<String>> = rows
+            .iter()
+            .map(|r| {
+                vec![
+                    r.task.clone(),
+                    r.method.clone(),
+                    r.paper_task
+                        .map(|t| t.key().to_string())
+                        .unwrap_or_default(),
+                    r.paper_method
+                        .map(|m| m.key().to_string())
+                        .unwrap_or_default(),
+                    r.units.describe(),
+                    judged_on(r.units).into(),
+                    r.finished.to_string(),
+                    r.reached.to_string(),
+                    csv_opt(r.ours.map(|i| i.estimate)),
+                    csv_opt(r.ours.map(|i| i.lo)),
+                    csv_opt(r.ours.map(|i| i.hi)),
+                    csv_opt(r.paper),
+                    csv_opt(r.ratio),
+                    r.inside.map_or(String::new(), |i| i.to_string()),
+                ]
+            })
+            .collect();
+        out.push(TableText {
+            stem: format!("paper-{}", measure.key()),
+            markdown: markdown_table(
+                &[
+                    "task",
+                    "method",
+                    "paper's row",
+                    "our runs counted as",
+                    "success on",
+                    "reached / runs",
+                    "ours: mean, never = cap [95 % CI]",
+                    "paper",
+                    "ours ÷ paper",
+                    "paper inside our CI",
+                ],
+                &md,
+            ),
+            csv: csv_text(
+                &[
+                    "task",
+                    "method",
+                    "paper_task",
+                    "paper_method",
+                    "units",
+                    "success_on",
+                    "runs",
+                    "reached",
+                    "mean",
+                    "lo",
+                    "hi",
+                    "paper",
+                    "ratio",
+                    "inside",
+                ],
+                &csv,
+            ),
+        });
+    }
+    let md: Vec<Vec<String>> = a
+        .time
+        .iter()
+        .map(|r| {
+            vec![
+                r.task.clone(),
+                r.method.clone(),
+                r.reference.clone().unwrap_or_else(|| "—".into()),
+                r.ours.map_or("—".into(), sig3),
+                r.paper.map_or("—".into(), sig3),
+            ]
+        })
+        .collect();
+    let csv: Vec<Vec<String>> = a
+        .time
+        .iter()
+        .map(|r| {
+            vec![
+                r.task.clone(),
+                r.method.clone(),
+                r.reference.clone().unwrap_or_default(),
+                csv_opt(r.ours),
+                csv_opt(r.paper),
+            ]
+        })
+        .collect();
+    out.push(TableText {
+        stem: "paper-time-ratio".into(),
+        markdown: markdown_table(
+            &[
+                "task",
+                "method",
+                "divided by",
+                "ours: time ÷ DDPG+HER's",
+                "paper: time ÷ DDPG+HER's",
+            ],
+            &md,
+        ),
+        csv: csv_text(&["task", "method", "reference", "ours", "paper"], &csv),
+    });
+    out
+}
