@@ -3,7 +3,7 @@
 //!
 //! [`config`] reads the experiment file, [`plan`] checks it into units, [`layout`] says where
 //! every unit's files go and when a unit is finished, and [`run`] runs the units (the tunes in
-//! `tune_units`, the final runs in `final_runs`) with the [`Runner`] defined here.
+//! `tune_units`, the final runs in `final_runs`) with the `Runner` defined here.
 
 use std::io;
 use std::path::{Path, PathBuf};
