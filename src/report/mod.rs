@@ -4,18 +4,25 @@
 //! [`Study`], computes the [`Tables`] (pure: [`Study::tables`]) and writes into
 //! `<DIR>/report/`:
 //!
-//! - `report.md`: how to read it, the tables, the figures, the hyperparameters and the cost;
+//! - `report.md`: how to read it, the tables, "Against the paper" (the paper's Tables 5–8,
+//!   [`paper_data`], beside ours in its units and statistic: [`against_paper`]), the figures,
+//!   the hyperparameters and the cost;
 //! - one CSV per table: `measure-episodes.csv`, `measure-wall_s.csv`,
 //!   `measure-env_steps.csv`, `measure-epochs.csv`, `aggregate.csv`, `hyperparams.csv`,
 //!   `choice.csv`, `reevaluations.csv`, `cost.csv` and `runs.csv` (every final run's
-//!   measures), and `paper-<measure>.csv` (the measures in the paper's units and statistic,
-//!   beside the paper's own numbers);
-//! - each figure as PNG and SVG: `success-<task>`, `tune-progress-<task>`, `sweep-<name>`
-//!   (see [`plot`] for what a reader of the SVG can count on).
+//!   measures), `paper-episodes.csv`, `paper-env_steps.csv`, `paper-epochs.csv` (the
+//!   measures in the paper's units and statistic, beside the paper's own numbers) and
+//!   `paper-time-ratio.csv`;
+//! - each figure as PNG and SVG: `success-<task>` (test success per epoch), `return-<task>`
+//!   (test return against training episodes), `tune-progress-<task>` (every optimizer of the
+//!   task per batch), `ga-progress-<task>-{reward,epochs,success}` (the paper's GA-progress
+//!   panels, [`ga_progress`]) and `sweep-<name>` (see [`plot`] for what a reader of the SVG
+//!   can count on).
 //!
-//! The statistics are in [`stats`]: mean ± std over the runs that reached the target, and
-//! the interquartile mean over all runs (never reached = +∞) with a seeded percentile
-//! bootstrap interval.
+//! The statistics are in [`stats`]: mean ± std over the runs that reached the target, the
+//! paper's mean with never-reached runs entered at the cap, and the interquartile mean over
+//! all runs (never reached = +∞, `scipy.stats.trim_mean(x, 0.25)`), each with a seeded
+//! percentile bootstrap interval.
 
 use std::io;
 use std::path::{Path, PathBuf};
