@@ -6,6 +6,8 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
+use gadrl::report::findings::{findings, Fastest, Verdict};
+use gadrl::report::format::sig3;
 use gadrl::report::{write_report, ReportError, Study};
 use gadrl::study::layout::{
     final_dir, report_dir, sweep_dir, tune_dir, write_json, Chosen, MethodEntry, Reevaluation,
@@ -767,6 +769,7 @@ fn figures_are_linked_and_well_formed() {
         assert!(out.join(link).is_file(), "{link} is linked but missing");
     }
     let stems = [
+        "summary-epochs",
         "success-reach",
         "success-door",
         "return-reach",
@@ -801,6 +804,8 @@ fn figures_are_linked_and_well_formed() {
             "success-reach" | "success-door" | "return-reach" | "return-door" => methods().len(),
             // GA and random search, best so far each.
             "tune-progress-reach" => 2,
+            // Marks only (counted by `summary_figure_has_one_mark_per_finished_run`).
+            "summary-epochs" => 0,
             _ => 3,
         };
         assert_eq!(found.len(), want, "{stem}: {found:?}");
@@ -818,7 +823,7 @@ fn figures_are_linked_and_well_formed() {
                     "{stem} lacks {name}"
                 );
             }
-        } else {
+        } else if stem.starts_with("tune-progress-") {
             // Two generations of the GA; one fallback generation of random search.
             let mut counts: Vec<usize> = found.iter().map(|(_, n)| *n).collect();
             counts.sort();
@@ -828,6 +833,376 @@ fn figures_are_linked_and_well_formed() {
     assert!(std::fs::read_to_string(out.join("sweep-polyak.svg"))
         .unwrap()
         .contains("polyak = 0.95"));
+}
+
+/// Every `<name …/>` element of an SVG: its attributes.
+fn elements(svg: &str, name: &str) -> Vec<BTreeMap<String, String>> {
+    svg.split(&format!("<{name} "))
+        .skip(1)
+        .map(|rest| {
+            let tag = &rest[..rest.find('>').unwrap()];
+            let mut attrs = BTreeMap::new();
+            for part in tag.split('"').collect::<Vec<_>>().chunks(2) {
+                if let [key, value] = part {
+                    let key = key.trim().trim_end_matches('=');
+                    attrs.insert(key.to_string(), value.to_string());
+                }
+            }
+            attrs
+        })
+        .collect()
+}
+
+/// The vertices of a `points` attribute.
+fn vertices(points: &str) -> Vec<(i64, i64)> {
+    points
+        .split_whitespace()
+        .map(|p| {
+            let (x, y) = p.split_once(',').unwrap();
+            (x.parse().unwrap(), y.parse().unwrap())
+        })
+        .collect()
+}
+
+#[test]
+fn summary_figure_has_one_mark_per_finished_run() {
+    use gadrl::report::plot::{DOT_RADIUS, PALETTE, RING_RADIUS, WHISKER_WIDTH};
+    let fx = write_study();
+    write_report(&fx.dir).unwrap();
+    let out = report_dir(&fx.dir);
+    let svg = std::fs::read_to_string(out.join("summary-epochs.svg")).unwrap();
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    // The first figure of the Figures section.
+    let figures = &md[md.find("## Figures").unwrap()..];
+    assert!(
+        figures.find("(summary-epochs.png)").unwrap() < figures.find(".png)").unwrap() + 1,
+        "summary-epochs is not the first figure"
+    );
+    assert!(md.contains("(summary-epochs.svg)"));
+    let colour = |m: usize| {
+        let c = PALETTE[m];
+        format!("#{:02X}{:02X}{:02X}", c.0, c.1, c.2)
+    };
+    let plot_width = 720.0;
+    let int = |e: &BTreeMap<String, String>, k: &str| -> f64 { e[k].parse().unwrap() };
+    // Every run mark: (x, y, colour, reached?). Dots are filled, rings hollow.
+    let mut runs: Vec<(f64, f64, String, bool)> = Vec::new();
+    let mut legend_samples = 0;
+    for c in elements(&svg, "circle") {
+        let (x, y) = (int(&c, "cx"), int(&c, "cy"));
+        let reached = match (c["r"].parse::<u32>().unwrap(), c["fill"].as_str()) {
+            (r, fill) if r == DOT_RADIUS && fill != "none" => true,
+            (r, "none") if r == RING_RADIUS => false,
+            other => panic!("a circle that is no run mark: {other:?}"),
+        };
+        let paint = if reached { &c["fill"] } else { &c["stroke"] };
+        if x >= plot_width {
+            assert_eq!(paint, "#5A5A5A", "legend samples are grey");
+            legend_samples += 1;
+            continue;
+        }
+        runs.push((x, y, paint.clone(), reached));
+    }
+    assert_eq!(
+        legend_samples, 2,
+        "one legend sample of the dot and of the ring"
+    );
+    // What the hand-made study holds: per (method, task), runs reached and never reached.
+    let expected = |m: usize, t: usize| -> (usize, usize) {
+        let mut counts = (0, 0);
+        for seed in SEEDS {
+            if let Unit::Curve(curve) = unit(m, t, seed) {
+                match first_target(&curve, tasks()[t].1) {
+                    Some(_) => counts.0 += 1,
+                    None => counts.1 += 1,
+                }
+            }
+        }
+        counts
+    };
+    let finished: usize = (0..methods().len())
+        .flat_map(|m| (0..tasks().len()).map(move |t| (m, t)))
+        .map(|(m, t)| expected(m, t).0 + expected(m, t).1)
+        .sum();
+    let never_total: usize = (0..methods().len())
+        .flat_map(|m| (0..tasks().len()).map(move |t| (m, t)))
+        .map(|(m, t)| expected(m, t).1)
+        .sum();
+    // 24 units less the failed PPO door 102 and the missing RS door 103.
+    assert_eq!(finished, 22);
+    assert!(never_total >= 2, "the study has never-reached runs");
+    assert_eq!(runs.len(), finished, "one mark per finished run: {runs:?}");
+    assert_eq!(runs.iter().filter(|r| !r.3).count(), never_total);
+    // Tasks are groups from left to right: the leftmost marks are the reach runs.
+    runs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut start = 0;
+    for t in 0..tasks().len() {
+        let n: usize = (0..methods().len())
+            .map(|m| expected(m, t).0 + expected(m, t).1)
+            .sum();
+        let group = &runs[start..start + n];
+        if let Some(next) = runs.get(start + n) {
+            assert!(group.last().unwrap().0 < next.0, "groups overlap");
+        }
+        for m in 0..methods().len() {
+            let mine: Vec<_> = group.iter().filter(|r| r.2 == colour(m)).collect();
+            let got = (
+                mine.iter().filter(|r| r.3).count(),
+                mine.iter().filter(|r| !r.3).count(),
+            );
+            assert_eq!(
+                got,
+                expected(m, t),
+                "{} on {}",
+                methods()[m].0,
+                tasks()[t].0
+            );
+            // Methods side by side: one method's marks lie between the others'.
+            let xs: Vec<f64> = mine.iter().map(|r| r.0).collect();
+            let others_inside = group
+                .iter()
+                .filter(|r| r.2 != colour(m))
+                .any(|r| xs.first().is_some_and(|lo| *lo < r.0) && xs.last() > Some(&r.0));
+            assert!(!others_inside, "{} on {}", methods()[m].0, tasks()[t].0);
+        }
+        start += n;
+    }
+    // The cap: the grey reference line, one row; every never-reached run on it, every
+    // reached one on or under it (pixel rows grow downwards).
+    let cap_rows: Vec<i64> = elements(&svg, "polyline")
+        .iter()
+        .filter(|p| p["stroke"] == "#5A5A5A" && p["stroke-width"] == "1")
+        .map(|p| {
+            let v = vertices(&p["points"]);
+            assert_eq!(v.len(), 2);
+            assert_eq!(v[0].1, v[1].1, "the cap line is horizontal");
+            v[0].1
+        })
+        .collect();
+    assert_eq!(cap_rows.len(), 1, "one cap line");
+    let cap_y = cap_rows[0] as f64;
+    for (x, y, c, reached) in &runs {
+        if *reached {
+            assert!(*y >= cap_y, "a reached run above the cap: {x} {y} {c}");
+        } else {
+            assert_eq!(*y, cap_y, "a never-reached run off the cap: {x} {c}");
+        }
+    }
+    assert!(runs.iter().any(|r| r.3 && r.1 > cap_y));
+    // One IQM diamond and one interval per (method, task) with a finished run; PPO door's
+    // IQM is ∞ (one of three never reached) and drawn at the cap.
+    let diamonds: Vec<(f64, f64, String)> = elements(&svg, "polygon")
+        .iter()
+        .map(|p| {
+            let v = vertices(&p["points"]);
+            assert_eq!(v.len(), 4, "{p:?}");
+            let x = v.iter().map(|p| p.0).sum::<i64>() as f64 / 4.0;
+            let y = v.iter().map(|p| p.1).sum::<i64>() as f64 / 4.0;
+            (x, y, p["fill"].clone())
+        })
+        .filter(|d| d.0 < plot_width)
+        .collect();
+    assert_eq!(diamonds.len(), methods().len() * tasks().len());
+    let whiskers = elements(&svg, "polyline")
+        .into_iter()
+        .filter(|p| p["stroke-width"] == WHISKER_WIDTH.to_string())
+        .filter(|p| vertices(&p["points"])[0].0 < plot_width as i64)
+        .count();
+    assert_eq!(whiskers, diamonds.len());
+    let mut ppo: Vec<_> = diamonds.iter().filter(|d| d.2 == colour(2)).collect();
+    ppo.sort_by(|a, b| a.0.total_cmp(&b.0));
+    assert_eq!(ppo.len(), 2);
+    assert!(ppo[0].1 > cap_y, "PPO reach's IQM is finite, under the cap");
+    assert_eq!(ppo[1].1, cap_y, "PPO door's IQM is ∞, at the cap");
+    assert!(md.contains("IQM ∞ here: PPO on door"), "{md}");
+    for (name, _, _) in methods() {
+        assert!(svg.contains(name), "the legend lacks {name}");
+    }
+}
+
+/// How interval `[a_lo, a_hi]` lies against `[b_lo, b_hi]`, from the CSV's ends.
+fn csv_verdict(a: &BTreeMap<String, String>, b: &BTreeMap<String, String>) -> Verdict {
+    let (a_lo, a_hi) = (num(a, "iqm_lo").unwrap(), num(a, "iqm_hi").unwrap());
+    let (b_lo, b_hi) = (num(b, "iqm_lo").unwrap(), num(b, "iqm_hi").unwrap());
+    if a_hi < b_lo {
+        Verdict::Below
+    } else if b_hi < a_lo {
+        Verdict::Above
+    } else {
+        Verdict::Overlap
+    }
+}
+
+#[test]
+fn what_this_run_found_follows_from_the_curves() {
+    let fx = write_study();
+    write_report(&fx.dir).unwrap();
+    let out = report_dir(&fx.dir);
+    let study = Study::load(&fx.dir).unwrap();
+    let found = findings(&study, &study.tables());
+    let rows = read_csv(&out.join("measure-epochs.csv"));
+    let row = |task: &str, method: &str| {
+        rows.iter()
+            .find(|r| r["task"] == task && r["method"] == method)
+            .unwrap()
+            .clone()
+    };
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert_eq!(found.tasks.len(), tasks().len());
+    for (t, (task, _)) in tasks().into_iter().enumerate() {
+        let f = &found.tasks[t];
+        assert_eq!(f.task, task);
+        // The test's own IQM of epochs (never = ∞) and counts, per method.
+        let reference: Vec<(f64, usize, usize, usize, usize)> = (0..methods().len())
+            .map(|m| {
+                let results: Vec<_> = SEEDS.iter().map(|s| expected(m, t, *s)).collect();
+                let finished: Vec<f64> = results
+                    .iter()
+                    .filter_map(|r| r.as_ref().ok())
+                    .map(|r| r.map_or(f64::INFINITY, |v| v[3]))
+                    .collect();
+                let count = |what: &str| results.iter().filter(|r| r.err() == Some(what)).count();
+                (
+                    reference_iqm(&finished),
+                    finished.iter().filter(|v| v.is_finite()).count(),
+                    finished.len(),
+                    count("failed"),
+                    count("missing"),
+                )
+            })
+            .collect();
+        for (got, ((name, _, _), want)) in
+            f.methods.iter().zip(methods().into_iter().zip(&reference))
+        {
+            assert_eq!(got.method, name);
+            assert_eq!(
+                (got.reached, got.finished, got.failed, got.missing),
+                (want.1, want.2, want.3, want.4),
+                "{task} {name}"
+            );
+        }
+        // The fastest: the argmin of the reference IQMs (every method at the minimum a tie).
+        let min = reference.iter().map(|r| r.0).fold(f64::INFINITY, f64::min);
+        assert!(min.is_finite(), "{task}");
+        let argmin: Vec<String> = methods()
+            .iter()
+            .zip(&reference)
+            .filter(|(_, r)| r.0 == min)
+            .map(|((name, _, _), _)| name.to_string())
+            .collect();
+        assert_eq!(f.fastest, Fastest::Methods(argmin.clone()), "{task}");
+        // Each fastest against each other method: the verdict of the CSV's interval ends.
+        let others = methods().len() - argmin.len();
+        assert_eq!(f.against.len(), argmin.len() * others, "{task}");
+        for c in &f.against {
+            assert!(argmin.contains(&c.method) && !argmin.contains(&c.other));
+            assert_eq!(
+                c.verdict,
+                csv_verdict(&row(task, &c.method), &row(task, &c.other)),
+                "{task}: {} against {}",
+                c.method,
+                c.other
+            );
+        }
+        // The tuned method against its control, the same way.
+        let control = f.control.as_ref().expect("GA and RS both ran");
+        assert_eq!((control.method.as_str(), control.other.as_str()), (GA, RS));
+        assert_eq!(control.verdict, csv_verdict(&row(task, GA), &row(task, RS)));
+        assert_close(
+            control.ratio(),
+            Some(reference[0].0 / reference[1].0),
+            "ratio",
+        );
+        assert_close(
+            control.difference(),
+            Some(reference[1].0 - reference[0].0),
+            "difference",
+        );
+        // At most a few sentences, every one in report.md.
+        assert!(f.sentences.len() <= 4, "{:?}", f.sentences);
+        for s in &f.sentences {
+            assert!(md.contains(s.as_str()), "report.md lacks {s:?}");
+        }
+    }
+    // What the sentences say, with the test's numbers: reach a three-way tie at 3.5 epochs
+    // (4 3 2 4, 3 4 4 3, 3 4 ∞ 3 → IQMs 3.5), door GA+DDPG+HER's 5.5 (5 5 6 6) the lowest.
+    let reach = &found.tasks[0].sentences;
+    assert_eq!(
+        reach[0],
+        format!(
+            "On reach, {GA}, {RS} and {PPO} tie for the fewest epochs to the target: IQM {} \
+             epochs each.",
+            sig3(3.5)
+        )
+    );
+    assert_eq!(
+        reach[1],
+        format!("{GA} and {RS} reached it in 4 of 4 runs; {PPO} reached it in 3 of 4 runs.")
+    );
+    let door = &found.tasks[1].sentences;
+    let ga_door = row("door", GA);
+    assert_eq!(
+        door[0],
+        format!(
+            "On door, {GA} reached the target in the fewest epochs: IQM 5.50 epochs [95 % CI \
+             {}, {}].",
+            sig3(num(&ga_door, "iqm_lo").unwrap()),
+            sig3(num(&ga_door, "iqm_hi").unwrap())
+        )
+    );
+    assert!(door[1].starts_with(&format!("Against {PPO} ")), "{door:?}");
+    assert_eq!(
+        door[2],
+        format!(
+            "{GA} reached it in 4 of 4 runs; {RS} (1 missing) reached it in 3 of 3 runs; \
+             {PPO} (1 failed) reached it in 2 of 3 runs."
+        )
+    );
+    assert!(door[3].starts_with(&format!(
+        "{GA} against its equal-budget control {RS}: IQM 5.50 epochs"
+    )));
+    assert!(door[3].contains(&format!(
+        "a ratio of {} (0.500 epochs fewer)",
+        sig3(5.5 / 6.0)
+    )));
+    // Over all tasks: the lowest of the test's pooled IQMs of epochs ÷ cap, against the
+    // runner-up by aggregate.csv's interval ends.
+    let agg = read_csv(&out.join("aggregate.csv"));
+    let pooled: Vec<(String, f64)> = methods()
+        .iter()
+        .enumerate()
+        .map(|(m, (name, _, _))| {
+            let v: Vec<f64> = (0..tasks().len())
+                .flat_map(|t| SEEDS.iter().map(move |s| expected(m, t, *s)))
+                .filter_map(Result::ok)
+                .map(|r| r.map_or(f64::INFINITY, |v| v[3] / f64::from(MAX_EPOCHS)))
+                .collect();
+            (name.to_string(), reference_iqm(&v))
+        })
+        .collect();
+    let mut by_iqm = pooled.clone();
+    by_iqm.sort_by(|a, b| a.1.total_cmp(&b.1));
+    assert!(by_iqm[0].1 < by_iqm[1].1, "{by_iqm:?}");
+    let overall = found.overall.as_ref().unwrap();
+    assert_eq!(overall.lowest, vec![by_iqm[0].0.clone()]);
+    let runner = overall.runner_up.as_ref().unwrap();
+    assert_eq!(runner.other, by_iqm[1].0);
+    let agg_row = |name: &str| agg.iter().find(|r| r["method"] == name).unwrap().clone();
+    assert_eq!(
+        runner.verdict,
+        csv_verdict(&agg_row(&runner.method), &agg_row(&runner.other))
+    );
+    assert!(md.contains(&overall.sentence));
+    // The section comes right after the title, before "How to read this".
+    let mut lines = md.lines().filter(|l| !l.trim().is_empty());
+    assert_eq!(lines.next(), Some("# tiny study — report"));
+    assert_eq!(lines.next(), Some("## What this run found"));
+    let section = md.find("## What this run found").unwrap();
+    let how = md.find("## How to read this").unwrap();
+    for s in found.sentences() {
+        let at = md.find(s.as_str()).unwrap();
+        assert!(section < at && at < how, "{s:?} is outside the section");
+    }
 }
 
 #[test]

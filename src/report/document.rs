@@ -27,6 +27,8 @@ pub struct RenderedTables {
     pub runs: TableText,
     /// "Against the paper": episodes, env steps, epochs, then the running-time ratios.
     pub against_paper: Vec<TableText>,
+    /// "What this run found", its Markdown (see [`super::findings`]), after the first line.
+    pub findings: String,
 }
 
 fn unit(measure: Measure) -> &'static str {
@@ -117,8 +119,8 @@ fn how_to_read(study: &Study, out: &mut String) {
          shown, not guessed.\n\
          - **95 % CI**: percentile bootstrap of the IQM, {BOOTSTRAP_RESAMPLES} resamples of \
          the runs with replacement (ChaCha8 seeded with {BOOTSTRAP_SEED:#x}, so the report is \
-         reproducible), nearest-rank 2.5 % and 97.5 % percentiles; an upper end of ∞ means \
-         more than a quarter never reaching the target is plausible.\n\
+         reproducible), nearest-rank 2.5 % and 97.5 % percentiles; an upper end of ∞ means that \
+         resamples in which more than ⌊n/4⌋ runs never reach the target are common.\n\
          - **not finished**: units that failed (`failed: <reason>`, from `failed.json`) or \
          have no result yet (`missing`). They are left out of every statistic.\n\
          - **All tasks**: per method, the IQM over every (task, seed) run of epochs to target \
@@ -216,6 +218,7 @@ pub fn markdown(
     let m = &study.manifest;
     let mut out = String::new();
     let _ = writeln!(out, "# {} — report\n", m.name);
+    out.push_str(&tables.findings);
     let (mut finished, mut failed, mut missing) = (0, 0, 0);
     for r in &study.finals {
         match r.state {
@@ -264,6 +267,11 @@ pub fn markdown(
     let pick = |prefix: &str| -> Vec<&FigureSpec> {
         figs.iter().filter(|f| f.stem.starts_with(prefix)).collect()
     };
+    figures(
+        &mut out,
+        "At a glance: epochs to the target, every run",
+        &pick("summary-"),
+    );
     figures(&mut out, "Test success per epoch", &pick("success-"));
     figures(
         &mut out,

@@ -10,7 +10,7 @@ use gadrl_core::{Evaluation, StopRule};
 use plotters::style::RGBColor;
 
 use super::format::{file_stem, value_text};
-use super::plot::{padded_range, Line, LineChart, PALETTE, SERIES_WIDTH};
+use super::plot::{padded_range, Line, LineChart, Marks, PALETTE, SERIES_WIDTH};
 use super::stats::{quantile, sorted};
 use super::study::{RunState, Study, TuneData};
 
@@ -111,6 +111,7 @@ pub fn success_figures(study: &Study) -> Vec<FigureSpec> {
                 integer_x: true,
                 lines,
                 reference: Some(target(&task.stop)),
+                marks: Marks::default(),
             },
             stem,
         });
@@ -211,6 +212,7 @@ pub fn return_figures(study: &Study) -> Vec<FigureSpec> {
                 integer_x: false,
                 lines,
                 reference: None,
+                marks: Marks::default(),
             },
         });
     }
@@ -323,6 +325,7 @@ pub fn tune_figures(study: &Study) -> Vec<FigureSpec> {
                 integer_x: true,
                 lines,
                 reference: None,
+                marks: Marks::default(),
             },
         });
     }
@@ -420,6 +423,7 @@ pub fn sweep_figures(study: &Study) -> Vec<FigureSpec> {
                 integer_x: true,
                 lines,
                 reference: stop,
+                marks: Marks::default(),
             },
         });
     }

@@ -7,7 +7,7 @@ use gadrl_core::Evaluation;
 
 use super::figures::{method_index, FigureSpec};
 use super::format::file_stem;
-use super::plot::{padded_range, Line, LineChart, PALETTE, SERIES_WIDTH};
+use super::plot::{padded_range, Line, LineChart, Marks, PALETTE, SERIES_WIDTH};
 use super::stats::{mean, quantile, sorted};
 use super::study::{Study, TuneData};
 
@@ -113,6 +113,7 @@ pub fn ga_progress_figures(study: &Study) -> Vec<FigureSpec> {
                     integer_x: true,
                     lines,
                     reference: None,
+                    marks: Marks::default(),
                 },
             });
         }

@@ -4,7 +4,8 @@
 //! [`Study`], computes the [`Tables`] (pure: [`Study::tables`]) and writes into
 //! `<DIR>/report/`:
 //!
-//! - `report.md`: how to read it, the tables, "Against the paper" (the paper's Tables 5–8,
+//! - `report.md`: what this run found (in words, computed from the tables: [`findings`]),
+//!   how to read it, the tables, "Against the paper" (the paper's Tables 5–8,
 //!   [`paper_data`], beside ours in its units and statistic: [`against_paper`]), the figures,
 //!   the hyperparameters and the cost;
 //! - one CSV per table: `measure-episodes.csv`, `measure-wall_s.csv`,
@@ -13,7 +14,9 @@
 //!   measures), `paper-episodes.csv`, `paper-env_steps.csv`, `paper-epochs.csv` (the
 //!   measures in the paper's units and statistic, beside the paper's own numbers) and
 //!   `paper-time-ratio.csv`;
-//! - each figure as PNG and SVG: `success-<task>` (test success per epoch), `return-<task>`
+//! - each figure as PNG and SVG: `summary-epochs` (every finished run's epochs to the target
+//!   ÷ its cap, per task and method, with the IQM and its interval: [`summary`]),
+//!   `success-<task>` (test success per epoch), `return-<task>`
 //!   (test return against training episodes), `tune-progress-<task>` (every optimizer of the
 //!   task per batch), `ga-progress-<task>-{reward,epochs,success}` (the paper's GA-progress
 //!   panels, [`ga_progress`]) and `sweep-<name>` (see [`plot`] for what a reader of the SVG
@@ -32,6 +35,7 @@ use gadrl_core::write_atomic;
 pub mod against_paper;
 pub mod document;
 pub mod figures;
+pub mod findings;
 pub mod format;
 pub mod ga_progress;
 pub mod measures;
@@ -39,6 +43,7 @@ pub mod paper_data;
 pub mod plot;
 pub mod stats;
 pub mod study;
+pub mod summary;
 pub mod table_text;
 pub mod tables;
 
@@ -130,6 +135,7 @@ pub fn write_report(study_dir: &Path) -> Result<ReportSummary, ReportError> {
         against_paper: against_paper::against_paper_text(&against_paper::against_paper(
             &study, &tables, &paper,
         )),
+        findings: findings::findings_markdown(&findings::findings(&study, &tables)),
     };
     let mut csvs: Vec<&table_text::TableText> = rendered.measures.iter().map(|(_, t)| t).collect();
     csvs.extend([
@@ -147,7 +153,10 @@ pub fn write_report(study_dir: &Path) -> Result<ReportSummary, ReportError> {
         write_file(&path, &t.csv)?;
         table_paths.push(path);
     }
-    let mut specs = figures::success_figures(&study);
+    let mut specs: Vec<figures::FigureSpec> = summary::summary_figure(&study, &tables)
+        .into_iter()
+        .collect();
+    specs.extend(figures::success_figures(&study));
     specs.extend(figures::return_figures(&study));
     specs.extend(figures::tune_figures(&study));
     specs.extend(ga_progress::ga_progress_figures(&study));

@@ -1,10 +1,27 @@
-//! Drawing a line chart to PNG (plotters' bitmap backend, encoded with `png`) and SVG.
+//! Drawing a chart to PNG (plotters' bitmap backend, encoded with `png`) and SVG: lines over
+//! a numeric x axis, and optionally single marks and vertical intervals over a categorical one
+//! (the summary figure).
 //!
 //! What the SVG holds, for readers that parse it: every **series** (a [`Line`] of width 2,
 //! e.g. a method's median curve) is exactly one `<polyline stroke-width="2" points="x,y …">`
 //! with one vertex per data point; nothing else is drawn 2 px wide (axes and ticks are
 //! 1 px `<polyline>`s, grid lines `<line>`s, a band is one `<polygon>`, legend swatches are
-//! `<rect>`s, markers `<circle>`s, labels `<text>`).
+//! `<rect>`s, line markers filled `<circle>`s, labels `<text>`). The horizontal reference
+//! line is one 1 px `<polyline>` of stroke `#5A5A5A` ([`GREY`]) with two vertices at the same
+//! y: the pixel row of the reference value.
+//!
+//! **Marks** ([`Marks`]; give a chart with marks no line markers, filled circles too): every
+//! [`Mark`] is one element centred on its point — a [`MarkKind::Dot`] one filled
+//! `<circle r="4">` ([`DOT_RADIUS`]), a [`MarkKind::Ring`] one hollow `<circle r="6"
+//! fill="none" stroke-width="2">` ([`RING_RADIUS`]), a [`MarkKind::Diamond`] one filled
+//! 4-vertex `<polygon>` ([`DIAMOND_HALF`]); every [`Whisker`] is one
+//! `<polyline stroke-width="3">` ([`WHISKER_WIDTH`]) of two vertices at the same x. So a
+//! reader counts points by tag and radius, and reads a mark's y from `cy` (a diamond's from
+//! the mean of its vertices). The legend, right of the plot (x ≥ 720), draws its mark
+//! samples in [`GREY`]: the only grey marks and whiskers. On a categorical x axis
+//! ([`Marks::categories`]) there are no numeric x ticks; each category's label is one
+//! `<text>` centred under its x, and groups are parted by 1 px vertical `<polyline>`s of
+//! stroke `#C8C8C8`.
 
 use std::path::{Path, PathBuf};
 use std::sync::Once;
@@ -12,11 +29,88 @@ use std::sync::Once;
 use gadrl_core::write_atomic;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::ReportError;
 
 /// The stroke width of a series: what a reader of the SVG counts.
 pub const SERIES_WIDTH: u32 = 2;
+
+/// The radius (px) of a [`MarkKind::Dot`].
+pub const DOT_RADIUS: u32 = 4;
+
+/// The radius (px) of a [`MarkKind::Ring`].
+pub const RING_RADIUS: u32 = 6;
+
+/// Half the width and height (px) of a [`MarkKind::Diamond`].
+pub const DIAMOND_HALF: i32 = 7;
+
+/// The stroke width of a [`Whisker`].
+pub const WHISKER_WIDTH: u32 = 3;
+
+/// The grey of the reference line and of the legend's mark samples.
+pub const GREY: RGBColor = RGBColor(90, 90, 90);
+
+/// How a single mark is drawn (see the module docs for its SVG element).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MarkKind {
+    /// A small filled circle.
+    Dot,
+    /// A hollow circle, a little larger.
+    Ring,
+    /// A filled diamond.
+    Diamond,
+}
+
+/// One mark at one point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mark {
+    /// Where (chart coordinates).
+    pub at: (f64, f64),
+    /// Its colour.
+    pub colour: RGBColor,
+    /// Its shape.
+    pub kind: MarkKind,
+}
+
+/// A vertical segment from `lo` to `hi` at `x` (e.g. an interval).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Whisker {
+    /// Its x.
+    pub x: f64,
+    /// Its lower end.
+    pub lo: f64,
+    /// Its upper end.
+    pub hi: f64,
+    /// Its colour.
+    pub colour: RGBColor,
+}
+
+/// A legend row's sample.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Sample {
+    /// A colour swatch (e.g. a method).
+    Colour(RGBColor),
+    /// A grey mark of this kind.
+    Mark(MarkKind),
+    /// A grey mark of this kind on a grey whisker.
+    MarkOnWhisker(MarkKind),
+}
+
+/// Single marks, intervals and a categorical x axis, drawn over (after) the lines.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Marks {
+    /// The marks, drawn after the whiskers (diamonds last, on top).
+    pub marks: Vec<Mark>,
+    /// The vertical segments.
+    pub whiskers: Vec<Whisker>,
+    /// Category labels at their x; when there are any, x has no numeric ticks.
+    pub categories: Vec<(f64, String)>,
+    /// The x of each vertical line parting groups of categories.
+    pub separators: Vec<f64>,
+    /// Legend rows, before the lines' and the reference's.
+    pub legend: Vec<(String, Sample)>,
+}
 
 /// One drawn line.
 #[derive(Debug, Clone)]
@@ -54,6 +148,16 @@ pub struct LineChart {
     pub lines: Vec<Line>,
     /// A horizontal reference line and its legend text (e.g. the target success rate).
     pub reference: Option<(f64, String)>,
+    /// Single marks, intervals and categories (none on a plain line chart).
+    pub marks: Marks,
+}
+
+/// A legend row's sample, as drawn.
+enum Swatch {
+    /// A bar of this colour and height (px).
+    Bar(RGBColor, u32),
+    /// A mark sample.
+    Sample(Sample),
 }
 
 /// The categorical palette (Tableau 10), by method index.
@@ -96,7 +200,7 @@ impl LineChart {
         let longest = self
             .legend()
             .iter()
-            .map(|(l, _, _)| l.chars().count())
+            .map(|(l, _)| l.chars().count())
             .max()
             .unwrap_or(0) as u32;
         // Hack is monospaced; plotters draws it at about 0.47 em per character.
@@ -106,15 +210,21 @@ impl LineChart {
         (PLOT.0 + legend_w, h)
     }
 
-    /// Legend entries: text, colour, swatch height (px).
-    fn legend(&self) -> Vec<(String, RGBColor, u32)> {
+    /// Legend entries: text and swatch.
+    fn legend(&self) -> Vec<(String, Swatch)> {
         let mut out: Vec<_> = self
-            .lines
+            .marks
+            .legend
             .iter()
-            .map(|l| (l.label.clone(), l.colour, 2 * l.width + 2))
+            .map(|(l, s)| (l.clone(), Swatch::Sample(s.clone())))
             .collect();
+        out.extend(
+            self.lines
+                .iter()
+                .map(|l| (l.label.clone(), Swatch::Bar(l.colour, 2 * l.width + 2))),
+        );
         if let Some((_, label)) = &self.reference {
-            out.push((label.clone(), RGBColor(90, 90, 90), 2));
+            out.push((label.clone(), Swatch::Bar(GREY, 2)));
         }
         out
     }
@@ -137,11 +247,12 @@ impl LineChart {
         let y_decimals = (-((y1 - y0) / 6.0).log10()).ceil().clamp(0.0, 6.0) as usize;
         let span = (x1 - x0).floor().max(1.0) as usize;
         let x_labels = if integer_x { span.clamp(1, 12) } else { 10 };
+        let categorical = !self.marks.categories.is_empty();
         chart
             .configure_mesh()
             .x_desc(&self.x_desc)
             .y_desc(&self.y_desc)
-            .x_labels(x_labels)
+            .x_labels(if categorical { 0 } else { x_labels })
             .y_labels(6)
             .light_line_style(RGBColor(238, 238, 238))
             .bold_line_style(RGBColor(215, 215, 215))
@@ -157,6 +268,23 @@ impl LineChart {
             .axis_desc_style((FONT, 14))
             .draw()
             .map_err(e)?;
+        for x in &self.marks.separators {
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(*x, y0), (*x, y1)],
+                    RGBColor(200, 200, 200).stroke_width(1),
+                )))
+                .map_err(e)?;
+        }
+        if categorical {
+            let style =
+                TextStyle::from((FONT, 14).into_font()).pos(Pos::new(HPos::Center, VPos::Top));
+            for (x, label) in &self.marks.categories {
+                let (px, py) = chart.backend_coord(&(*x, y0));
+                plot.draw(&Text::new(label.clone(), (px, py + 6), style.clone()))
+                    .map_err(e)?;
+            }
+        }
         for line in self.lines.iter().filter(|l| l.band.len() > 1) {
             let mut outline: Vec<(f64, f64)> =
                 line.band.iter().map(|(x, _, hi)| (*x, *hi)).collect();
@@ -172,7 +300,7 @@ impl LineChart {
             chart
                 .draw_series(std::iter::once(PathElement::new(
                     vec![(x0, *y), (x1, *y)],
-                    RGBColor(90, 90, 90).stroke_width(1),
+                    GREY.stroke_width(1),
                 )))
                 .map_err(e)?;
         }
@@ -191,6 +319,24 @@ impl LineChart {
                     .map_err(e)?;
             }
         }
+        for w in &self.marks.whiskers {
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(w.x, w.lo), (w.x, w.hi)],
+                    w.colour.stroke_width(WHISKER_WIDTH),
+                )))
+                .map_err(e)?;
+        }
+        let area = chart.plotting_area();
+        // Diamonds last: an estimate stays visible over the points around it.
+        let (diamonds, others): (Vec<&Mark>, Vec<&Mark>) = self
+            .marks
+            .marks
+            .iter()
+            .partition(|m| m.kind == MarkKind::Diamond);
+        for m in others.into_iter().chain(diamonds) {
+            draw_mark(area, m.at, m.kind, m.colour).map_err(e)?;
+        }
         self.draw_legend(&legend).map_err(e)?;
         Ok(())
     }
@@ -200,13 +346,28 @@ impl LineChart {
         area: &DrawingArea<DB, Shift>,
     ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
         let top = 44;
-        for (i, (label, colour, h)) in self.legend().iter().enumerate() {
+        for (i, (label, swatch)) in self.legend().iter().enumerate() {
             let y = top + i as i32 * LEGEND_ROW;
-            let half = (*h as i32).max(2) / 2;
-            area.draw(&Rectangle::new(
-                [(4, y - half), (28, y + half)],
-                colour.filled(),
-            ))?;
+            match swatch {
+                Swatch::Bar(colour, h) => {
+                    let half = (*h as i32).max(2) / 2;
+                    area.draw(&Rectangle::new(
+                        [(4, y - half), (28, y + half)],
+                        colour.filled(),
+                    ))?;
+                }
+                Swatch::Sample(Sample::Colour(colour)) => {
+                    area.draw(&Rectangle::new([(4, y - 6), (28, y + 6)], colour.filled()))?;
+                }
+                Swatch::Sample(Sample::Mark(kind)) => draw_mark(area, (16, y), *kind, GREY)?,
+                Swatch::Sample(Sample::MarkOnWhisker(kind)) => {
+                    area.draw(&PathElement::new(
+                        vec![(16, y - 9), (16, y + 9)],
+                        GREY.stroke_width(WHISKER_WIDTH),
+                    ))?;
+                    draw_mark(area, (16, y), *kind, GREY)?;
+                }
+            }
             area.draw(&Text::new(
                 label.clone(),
                 (36, y - LEGEND_FONT as i32 / 2 - 1),
@@ -251,6 +412,29 @@ impl LineChart {
             source,
         })?;
         Ok([png_path, svg_path])
+    }
+}
+
+/// Draws one mark centred on `at` (see the module docs for its SVG element).
+fn draw_mark<DB: DrawingBackend, CT: CoordTranslate>(
+    area: &DrawingArea<DB, CT>,
+    at: CT::From,
+    kind: MarkKind,
+    colour: RGBColor,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>
+where
+    CT::From: Clone + 'static,
+{
+    match kind {
+        MarkKind::Dot => area.draw(&Circle::new(at, DOT_RADIUS, colour.mix(0.85).filled())),
+        MarkKind::Ring => area.draw(&Circle::new(at, RING_RADIUS, colour.stroke_width(2))),
+        MarkKind::Diamond => {
+            let h = DIAMOND_HALF;
+            area.draw(
+                &(EmptyElement::at(at)
+                    + Polygon::new(vec![(0, -h), (h, 0), (0, h), (-h, 0)], colour.filled())),
+            )
+        }
     }
 }
 
