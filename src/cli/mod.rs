@@ -52,7 +52,8 @@ pub enum Command {
     /// Run a whole study as a TOML file describes — per task and method, tune where the
     /// method says so, then final runs on fresh seeds to the epoch cap — and write its report
     /// (`[experiment]`, `[[task]]`, `[[method]]`, `[[sweep]]`; configs/quickstart.toml is a
-    /// small one, configs/paper.toml the paper's).
+    /// small one, configs/paper.toml the paper's). With `--estimate`, say what it would cost
+    /// instead, without running it.
     Run(RunArgs),
     /// Write the report of a study directory made by `gadrl run` (tables, figures and
     /// report.md in `DIR/report/`).

@@ -1,4 +1,5 @@
-//! `gadrl run FILE [--out DIR] [--resume] [--jobs N] [--quiet]` and `gadrl report DIR`.
+//! `gadrl run FILE [--out DIR] [--resume] [--jobs N] [--quiet]`, `gadrl run FILE --estimate
+//! [--jobs N] [--slots S] [--estimate-json PATH]` and `gadrl report DIR`.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -30,6 +31,20 @@ pub struct RunArgs {
     /// Print only the result.
     #[arg(long)]
     pub quiet: bool,
+    /// Say what the study will cost instead of running it: plan it as a run would (nothing is
+    /// written to `--out`), time one epoch (the first) of every distinct task and agent its
+    /// units train on this machine, and print per method and task the core-hours of its
+    /// final runs, tunes (a range: pruning and early targets are unknown), re-evaluations and
+    /// sweeps, the total, and the wall time at `--jobs` and at `--slots`.
+    #[arg(long, conflicts_with = "resume")]
+    pub estimate: bool,
+    /// With `--estimate`: Slurm slots (array tasks running at once) to give the wall time
+    /// for.
+    #[arg(long, requires = "estimate", default_value_t = 32)]
+    pub slots: usize,
+    /// With `--estimate`: also write the estimate as JSON to this file (core-seconds).
+    #[arg(long, requires = "estimate")]
+    pub estimate_json: Option<PathBuf>,
 }
 
 /// One overall bar (work items done / total, ETA) and a line for what runs now, on a
@@ -118,6 +133,9 @@ pub(super) fn run(args: RunArgs) -> Result<(), CliError> {
             .map(|n| n.get())
             .unwrap_or(1)
     });
+    if args.estimate {
+        return estimate(&plan, jobs, &args);
+    }
     let out = args
         .out
         .unwrap_or_else(|| PathBuf::from("results").join(&plan.manifest.name));
@@ -150,6 +168,26 @@ pub(super) fn run(args: RunArgs) -> Result<(), CliError> {
         outcome.finals_ok, outcome.finals_failed
     );
     report(&out)
+}
+
+/// `--estimate`: the plan's cost, printed (and written as JSON); nothing runs, `--out` is not
+/// touched.
+fn estimate(plan: &StudyPlan, jobs: usize, args: &RunArgs) -> Result<(), CliError> {
+    gadrl_core::ConfigError::count("--slots", args.slots as u64, 1_000_000)
+        .map_err(InputError::from)?;
+    let quiet = args.quiet;
+    let estimate = crate::study::estimate::estimate(plan, jobs, args.slots, &mut |line| {
+        if !quiet {
+            eprintln!("{line}");
+        }
+    })?;
+    if let Some(path) = &args.estimate_json {
+        let mut bytes = serde_json::to_vec_pretty(&estimate).context("writing the estimate")?;
+        bytes.push(b'\n');
+        std::fs::write(path, bytes).with_context(|| format!("writing {}", path.display()))?;
+    }
+    print!("{}", estimate.render());
+    Ok(())
 }
 
 pub(super) fn report(dir: &Path) -> Result<(), CliError> {

@@ -3,7 +3,8 @@
 //!
 //! [`config`] reads the experiment file, [`plan`] checks it into units, [`layout`] says where
 //! every unit's files go and when a unit is finished, and [`run`] runs the units (the tunes in
-//! `tune_units`, the final runs in `final_runs`) with the `Runner` defined here.
+//! `tune_units`, the final runs in `final_runs`) with the `Runner` defined here; [`estimate`]
+//! prices a plan's units without running them (`gadrl run --estimate`).
 
 use std::io;
 use std::path::{Path, PathBuf};
@@ -11,6 +12,7 @@ use std::path::{Path, PathBuf};
 use gadrl_core::{CancelFlag, LocalPool, TuneError};
 
 pub mod config;
+pub mod estimate;
 mod final_runs;
 pub mod layout;
 pub mod plan;

@@ -1,0 +1,624 @@
+//! `gadrl run FILE --estimate`: what a study will cost, without running it. The study is
+//! planned as `gadrl run` plans it (nothing is written), one epoch of every distinct
+//! (task, agent) pair its units train is measured on this machine, and the units' epochs are
+//! priced at that.
+
+use std::time::Instant;
+
+use gadrl_core::{AgentConfig, EnvConfig, StopRule, Trainer, TrainerConfig};
+use serde::Serialize;
+
+use super::plan::{task_with, StudyPlan, TuneOf, TuneUnit};
+
+/// Layout version of `--estimate-json`.
+pub const ESTIMATE_SCHEMA: u32 = 1;
+
+/// The share of a tune's `max_epochs` an evaluation is taken to train at the least (pruning
+/// and targets reached early cut evaluations short by amounts unknown before the tune).
+pub const TUNE_LOW_SHARE: f64 = 0.4;
+
+/// A low and a high estimate, and their midpoint.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Range {
+    /// At the least.
+    pub low: f64,
+    /// At the most.
+    pub high: f64,
+    /// `(low + high) / 2`.
+    pub mid: f64,
+}
+
+impl Range {
+    fn new(low: f64, high: f64) -> Self {
+        Self {
+            low,
+            high,
+            mid: (low + high) / 2.0,
+        }
+    }
+
+    fn exact(x: f64) -> Self {
+        Self::new(x, x)
+    }
+
+    fn zero() -> Self {
+        Self::exact(0.0)
+    }
+
+    fn add(self, other: Range) -> Self {
+        Self::new(self.low + other.low, self.high + other.high)
+    }
+
+    fn scale(self, k: f64) -> Self {
+        Self::new(self.low * k, self.high * k)
+    }
+}
+
+/// One measured (task, agent) pair: one run's setup and its first epoch.
+#[derive(Debug, Clone, Serialize)]
+pub struct PairCost {
+    /// The task's type.
+    pub task_type: String,
+    /// The agent's type.
+    pub agent_type: String,
+    /// The units that train it (`method on task`, `tune of …`, `sweep …`).
+    pub used_by: Vec<String>,
+    /// Seconds to build the envs and the agent.
+    pub setup_s: f64,
+    /// Seconds of the first epoch (training and its test episodes).
+    pub epoch_s: f64,
+}
+
+impl PairCost {
+    /// Core-seconds of one run of `epochs` epochs.
+    fn run_s(&self, epochs: f64) -> f64 {
+        self.setup_s + epochs * self.epoch_s
+    }
+}
+
+/// What one method costs on one task (or one sweep), in core-seconds.
+#[derive(Debug, Clone, Serialize)]
+pub struct EstimateRow {
+    /// The method's name, or `sweep <name>`.
+    pub method: String,
+    /// The task's name.
+    pub task: String,
+    /// Seconds of one epoch of its final runs (of the sweep, for a sweep).
+    pub epoch_s: f64,
+    /// Final runs (seeds).
+    pub final_runs: u64,
+    /// Their epoch cap.
+    pub final_epochs: u32,
+    /// Core-seconds of the final runs.
+    pub final_core_s: f64,
+    /// Training runs of the tune on this task (candidates × seeds per evaluation), or of the
+    /// sweep; null if the optimizer does not say how many it asks.
+    pub tune_runs: Option<u64>,
+    /// The tune's (or sweep's) epoch cap.
+    pub tune_max_epochs: Option<u32>,
+    /// Core-seconds of the tune's evaluations (or of the sweep's points).
+    pub tune_core_s: Range,
+    /// Re-evaluation runs (top × seeds).
+    pub reevaluation_runs: u64,
+    /// Their core-seconds.
+    pub reevaluation_core_s: f64,
+    /// All of the row.
+    pub total_core_s: Range,
+}
+
+/// `--estimate`'s result (`--estimate-json` writes it).
+#[derive(Debug, Clone, Serialize)]
+pub struct Estimate {
+    /// Layout version.
+    pub schema: u32,
+    /// The study's name.
+    pub name: String,
+    /// Every measured pair.
+    pub pairs: Vec<PairCost>,
+    /// Per method and task, then per sweep.
+    pub rows: Vec<EstimateRow>,
+    /// The whole study, core-seconds.
+    pub total_core_s: Range,
+    /// `--jobs`.
+    pub jobs: usize,
+    /// Wall seconds at `--jobs`: `total / jobs`.
+    pub wall_s_at_jobs: Range,
+    /// `--slots`.
+    pub slots: usize,
+    /// Wall seconds at `--slots` Slurm slots: `total / slots`.
+    pub wall_s_at_slots: Range,
+    /// What the numbers assume.
+    pub assumptions: Vec<String>,
+}
+
+/// The distinct (task, agent, test episodes) pairs the units train.
+struct Pairs {
+    keys: Vec<String>,
+    items: Vec<Pair>,
+}
+
+struct Pair {
+    task: Box<dyn EnvConfig>,
+    agent: Box<dyn AgentConfig>,
+    n_test_episodes: usize,
+    stop: StopRule,
+    used_by: Vec<String>,
+}
+
+/// A plugin's `type`.
+fn type_of<T: Serialize + ?Sized>(plugin: &T) -> String {
+    serde_json::to_value(plugin)
+        .ok()
+        .and_then(|v| v.get("type").and_then(|t| t.as_str()).map(String::from))
+        .unwrap_or_default()
+}
+
+fn copy<T: Serialize + ?Sized, U: serde::de::DeserializeOwned>(value: &T) -> anyhow::Result<U> {
+    Ok(serde_json::from_value(serde_json::to_value(value)?)?)
+}
+
+impl Pairs {
+    fn index(
+        &mut self,
+        task: &dyn EnvConfig,
+        agent: &dyn AgentConfig,
+        n_test_episodes: usize,
+        stop: StopRule,
+        user: String,
+    ) -> anyhow::Result<usize> {
+        let key = serde_json::to_string(&(
+            serde_json::to_value(task)?,
+            serde_json::to_value(agent)?,
+            n_test_episodes,
+        ))?;
+        if let Some(i) = self.keys.iter().position(|k| *k == key) {
+            if !self.items[i].used_by.contains(&user) {
+                self.items[i].used_by.push(user);
+            }
+            return Ok(i);
+        }
+        self.keys.push(key);
+        self.items.push(Pair {
+            task: copy(task)?,
+            agent: copy(agent)?,
+            n_test_episodes,
+            stop,
+            used_by: vec![user],
+        });
+        Ok(self.items.len() - 1)
+    }
+
+    /// The pair a tune (or sweep) trains: its objective's task and base agent; `None` for an
+    /// objective that is no training run.
+    fn of_tune(&mut self, unit: &TuneUnit, user: String) -> anyhow::Result<Option<usize>> {
+        let objective = serde_json::to_value(&unit.file.objective)?;
+        let (Some(task), Some(agent)) = (objective.get("task"), objective.get("agent")) else {
+            return Ok(None);
+        };
+        let task: Box<dyn EnvConfig> = serde_json::from_value(task.clone())?;
+        let agent: Box<dyn AgentConfig> = serde_json::from_value(agent.clone())?;
+        let n_test = objective
+            .get("n_test_episodes")
+            .and_then(|n| n.as_u64())
+            .unwrap_or(20) as usize;
+        self.index(
+            task.as_ref(),
+            agent.as_ref(),
+            n_test,
+            unit.file.tune.stop,
+            user,
+        )
+        .map(Some)
+    }
+}
+
+/// Plans nothing new: prices `plan`'s units at one measured epoch per distinct pair.
+/// `progress` hears a line per pair as it is measured.
+pub fn estimate(
+    plan: &StudyPlan,
+    jobs: usize,
+    slots: usize,
+    progress: &mut dyn FnMut(&str),
+) -> anyhow::Result<Estimate> {
+    let mut pairs = Pairs {
+        keys: Vec::new(),
+        items: Vec::new(),
+    };
+    // The pair of each (method, task)'s final runs, of each tune, of each sweep.
+    let mut final_pair = Vec::new();
+    for m in &plan.methods {
+        let mut row = Vec::new();
+        for (ti, t) in plan.tasks.iter().enumerate() {
+            let env = task_with(t.env.as_ref(), &m.task_set)?;
+            row.push(pairs.index(
+                env.as_ref(),
+                m.agents[ti].as_ref(),
+                plan.trainer.n_test_episodes,
+                t.stop,
+                format!("{} on {}", m.name, t.name),
+            )?);
+        }
+        final_pair.push(row);
+    }
+    let mut tune_pair = Vec::new();
+    for u in &plan.tunes {
+        let user = match u.of {
+            TuneOf::Method(m) => format!(
+                "tune of {} on {}",
+                plan.methods[m].name, plan.tasks[u.task].name
+            ),
+            TuneOf::Sweep(s) => format!("sweep {}", plan.manifest.sweeps[s].name),
+        };
+        tune_pair.push(pairs.of_tune(u, user)?);
+    }
+    let mut sweep_pair = Vec::new();
+    for u in &plan.sweeps {
+        let user = match u.of {
+            TuneOf::Sweep(s) => format!("sweep {}", plan.manifest.sweeps[s].name),
+            TuneOf::Method(_) => "sweep".to_string(),
+        };
+        sweep_pair.push(pairs.of_tune(u, user)?);
+    }
+
+    // One run of one epoch per pair, as a final run trains (its test episodes included).
+    let n = pairs.items.len();
+    let mut costs = Vec::new();
+    for (k, p) in pairs.items.iter().enumerate() {
+        let label = format!(
+            "{} on {} ({})",
+            type_of(&p.agent),
+            type_of(&p.task),
+            p.used_by.join(", ")
+        );
+        progress(&format!("measuring {}/{n}: one epoch of {label}", k + 1));
+        let trainer = Trainer::new(TrainerConfig {
+            n_test_episodes: p.n_test_episodes,
+            max_epochs: 1,
+            stop: p.stop,
+            run_to_cap: true,
+        });
+        let start = Instant::now();
+        let outcome = trainer
+            .run(p.task.as_ref(), p.agent.as_ref(), 0, None, &mut |_| {})
+            .map_err(|e| anyhow::anyhow!("measuring {label}: {e}"))?;
+        let total = start.elapsed().as_secs_f64();
+        let epoch_s = outcome.records.first().map_or(0.0, |r| r.wall_s);
+        let cost = PairCost {
+            task_type: type_of(&p.task),
+            agent_type: type_of(&p.agent),
+            used_by: p.used_by.clone(),
+            setup_s: outcome.setup_s,
+            epoch_s,
+        };
+        progress(&format!(
+            "measured {}/{n}: {:.3} s setup, {:.3} s an epoch ({:.3} s in all)",
+            k + 1,
+            cost.setup_s,
+            cost.epoch_s,
+            total
+        ));
+        costs.push(cost);
+    }
+
+    let mut rows = Vec::new();
+    let mut unknown = Vec::new();
+    let seeds = plan.manifest.final_seeds.len() as u64;
+    for (mi, m) in plan.methods.iter().enumerate() {
+        for (ti, t) in plan.tasks.iter().enumerate() {
+            let fc = &costs[final_pair[mi][ti]];
+            let cap = plan.manifest.final_max_epochs(mi, ti);
+            let final_core_s = seeds as f64 * fc.run_s(f64::from(cap));
+            let mut tune_runs = None;
+            let mut tune_max_epochs = None;
+            let mut tune_core_s = Range::zero();
+            let mut reevaluation_runs = 0;
+            let mut reevaluation_core_s = 0.0;
+            for (u, pair) in plan.tunes.iter().zip(&tune_pair) {
+                if u.of != TuneOf::Method(mi) || u.task != ti {
+                    continue;
+                }
+                let max = u.file.tune.max_epochs;
+                tune_max_epochs = Some(max);
+                let Some(pc) = pair.map(|p| &costs[p]) else {
+                    unknown.push(format!("the tune of {} on {}", m.name, t.name));
+                    continue;
+                };
+                let Some(candidates) = u.max_candidates else {
+                    unknown.push(format!("the tune of {} on {}", m.name, t.name));
+                    continue;
+                };
+                let runs = candidates * u.file.tune.seeds_per_evaluation.max(1) as u64;
+                tune_runs = Some(runs);
+                let max = f64::from(max);
+                tune_core_s =
+                    Range::new(pc.run_s(max * TUNE_LOW_SHARE), pc.run_s(max)).scale(runs as f64);
+                if let Some(settings) = &m.tune {
+                    let top = (settings.reevaluate_top as u64).min(candidates);
+                    reevaluation_runs = top * settings.reevaluate_seeds.len() as u64;
+                    reevaluation_core_s = reevaluation_runs as f64 * pc.run_s(max);
+                }
+            }
+            let total_core_s = tune_core_s.add(Range::exact(final_core_s + reevaluation_core_s));
+            rows.push(EstimateRow {
+                method: m.name.clone(),
+                task: t.name.clone(),
+                epoch_s: fc.epoch_s,
+                final_runs: seeds,
+                final_epochs: cap,
+                final_core_s,
+                tune_runs,
+                tune_max_epochs,
+                tune_core_s,
+                reevaluation_runs,
+                reevaluation_core_s,
+                total_core_s,
+            });
+        }
+    }
+    for (u, pair) in plan.sweeps.iter().zip(&sweep_pair) {
+        let name = match u.of {
+            TuneOf::Sweep(s) => plan.manifest.sweeps[s].name.clone(),
+            TuneOf::Method(_) => String::new(),
+        };
+        let max = u.file.tune.max_epochs;
+        let (epoch_s, tune_runs, core) = match (pair.map(|p| &costs[p]), u.max_candidates) {
+            (Some(pc), Some(points)) => {
+                let runs = points * u.file.tune.seeds_per_evaluation.max(1) as u64;
+                let core = runs as f64 * pc.run_s(f64::from(max));
+                (pc.epoch_s, Some(runs), core)
+            }
+            _ => {
+                unknown.push(format!("the sweep {name}"));
+                (0.0, None, 0.0)
+            }
+        };
+        rows.push(EstimateRow {
+            method: format!("sweep {name}"),
+            task: plan.tasks[u.task].name.clone(),
+            epoch_s,
+            final_runs: 0,
+            final_epochs: 0,
+            final_core_s: 0.0,
+            tune_runs,
+            tune_max_epochs: Some(max),
+            tune_core_s: Range::exact(core),
+            reevaluation_runs: 0,
+            reevaluation_core_s: 0.0,
+            total_core_s: Range::exact(core),
+        });
+    }
+    let total_core_s = rows
+        .iter()
+        .fold(Range::zero(), |acc, r| acc.add(r.total_core_s));
+    let jobs = jobs.max(1);
+    let slots = slots.max(1);
+    let mut assumptions = vec![
+        "one epoch is measured per distinct (task, agent) pair, the first, on this machine, \
+         with one core; every later epoch is taken to cost as much (the cost of an epoch may \
+         change as training goes on)"
+            .to_string(),
+        "a run costs its setup (envs, agent) plus its epochs; final runs train to their cap"
+            .to_string(),
+        format!(
+            "a tune's evaluations are priced at the optimizer's most candidates × seeds per \
+             evaluation, each training {:.0}%–100% of the tune's max_epochs: pruning, targets \
+             reached early and cached genomes are unknown before it runs",
+            TUNE_LOW_SHARE * 100.0
+        ),
+        "a tune's candidates are priced with the method's own agent: hyperparameters that \
+         change an epoch's cost (network size, batch size, …) move the real cost"
+            .to_string(),
+        "re-evaluations train the tune's max_epochs; sweeps train every point to their cap"
+            .to_string(),
+        format!(
+            "wall time = total ÷ {jobs} jobs (or ÷ {slots} Slurm slots): perfect packing, no \
+             queueing; a tune's generations wait for their slowest evaluation, so real wall \
+             time is longer"
+        ),
+    ];
+    if !unknown.is_empty() {
+        assumptions.push(format!(
+            "not priced (the optimizer does not say how many candidates it asks, or the \
+             objective trains nothing): {}",
+            unknown.join(", ")
+        ));
+    }
+    Ok(Estimate {
+        schema: ESTIMATE_SCHEMA,
+        name: plan.manifest.name.clone(),
+        pairs: costs,
+        rows,
+        total_core_s,
+        jobs,
+        wall_s_at_jobs: total_core_s.scale(1.0 / jobs as f64),
+        slots,
+        wall_s_at_slots: total_core_s.scale(1.0 / slots as f64),
+        assumptions,
+    })
+}
+
+/// Core-hours, to three significant digits or so.
+fn hours(s: f64) -> String {
+    let h = s / 3600.0;
+    if h == 0.0 {
+        "0".into()
+    } else if h >= 100.0 {
+        format!("{h:.0}")
+    } else if h >= 10.0 {
+        format!("{h:.1}")
+    } else if h >= 1.0 {
+        format!("{h:.2}")
+    } else if h >= 0.001 {
+        format!("{h:.3}")
+    } else {
+        format!("{h:.1e}")
+    }
+}
+
+fn hours_range(r: Range) -> String {
+    if r.low == r.high {
+        hours(r.low)
+    } else {
+        format!("{}–{}", hours(r.low), hours(r.high))
+    }
+}
+
+/// A wall time in the unit that reads best.
+fn duration(s: f64) -> String {
+    if s < 120.0 {
+        format!("{s:.1} s")
+    } else if s < 7_200.0 {
+        format!("{:.1} min", s / 60.0)
+    } else if s < 172_800.0 {
+        format!("{:.1} h", s / 3_600.0)
+    } else {
+        format!("{:.1} days", s / 86_400.0)
+    }
+}
+
+fn duration_range(r: Range) -> String {
+    if r.low == r.high {
+        duration(r.low)
+    } else {
+        format!("{} – {}", duration(r.low), duration(r.high))
+    }
+}
+
+impl Estimate {
+    /// The table `--estimate` prints.
+    pub fn render(&self) -> String {
+        let header = [
+            "method",
+            "task",
+            "s/epoch",
+            "final runs",
+            "final core-h",
+            "tune runs",
+            "tune core-h",
+            "re-eval core-h",
+            "total core-h",
+        ];
+        let mut cells: Vec<Vec<String>> = vec![header.iter().map(|h| h.to_string()).collect()];
+        for r in &self.rows {
+            let finals = if r.final_runs == 0 {
+                "-".to_string()
+            } else {
+                format!("{} × {} ep", r.final_runs, r.final_epochs)
+            };
+            let tune = match (r.tune_runs, r.tune_max_epochs) {
+                (Some(n), Some(e)) => format!("{n} × ≤{e} ep"),
+                (None, Some(_)) => "?".to_string(),
+                _ => "-".to_string(),
+            };
+            cells.push(vec![
+                r.method.clone(),
+                r.task.clone(),
+                format!("{:.3}", r.epoch_s),
+                finals,
+                hours(r.final_core_s),
+                tune,
+                hours_range(r.tune_core_s),
+                hours(r.reevaluation_core_s),
+                hours_range(r.total_core_s),
+            ]);
+        }
+        let widths: Vec<usize> = (0..header.len())
+            .map(|c| {
+                cells
+                    .iter()
+                    .map(|r| r[c].chars().count())
+                    .max()
+                    .unwrap_or(0)
+            })
+            .collect();
+        let mut out = format!("Estimated cost of study {}\n\n", self.name);
+        for row in &cells {
+            let line: Vec<String> = row
+                .iter()
+                .zip(&widths)
+                .map(|(cell, w)| format!("{cell}{}", " ".repeat(w - cell.chars().count())))
+                .collect();
+            out.push_str(line.join("  ").trim_end());
+            out.push('\n');
+        }
+        out.push_str(&format!(
+            "\ntotal: {} core-hours (midpoint {})\n",
+            hours_range(self.total_core_s),
+            hours(self.total_core_s.mid)
+        ));
+        out.push_str(&format!(
+            "wall time at --jobs {}: {}\n",
+            self.jobs,
+            duration_range(self.wall_s_at_jobs)
+        ));
+        out.push_str(&format!(
+            "wall time at {} Slurm slots: {}\n",
+            self.slots,
+            duration_range(self.wall_s_at_slots)
+        ));
+        out.push_str("\nassumptions:\n");
+        for a in &self.assumptions {
+            out.push_str(&format!("- {a}\n"));
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::input::parse_toml;
+
+    const STUDY: &str = r#"
+[experiment]
+name = "priced"
+seeds = 3
+max_epochs = 4
+n_test_episodes = 2
+
+[[task]]
+env = { type = "point_reach" }
+
+[[method]]
+name = "fixed"
+agent = { type = "ddpg_her", hidden = [16], n_cycles = 1, n_batches = 2 }
+
+[[method]]
+name = "tuned"
+agent = { type = "ddpg_her", hidden = [16], n_cycles = 1, n_batches = 2 }
+tune = { optimizer = { type = "random_search", evaluations = 5 }, space = [{ key = "gamma", low = 0.9, high = 0.99 }], max_epochs = 10, reevaluate_top = 2, reevaluate_seeds = 3 }
+"#;
+
+    #[test]
+    fn units_are_priced_at_the_measured_epoch_of_their_pair() {
+        let plan = StudyPlan::build(&parse_toml(STUDY, "priced.toml").unwrap()).unwrap();
+        let mut lines = Vec::new();
+        let e = estimate(&plan, 2, 4, &mut |l| lines.push(l.to_string())).unwrap();
+        assert_eq!(
+            e.pairs.len(),
+            1,
+            "both methods train the same task and agent"
+        );
+        assert_eq!(lines.len(), 2, "{lines:?}");
+        let p = &e.pairs[0];
+        let run = |epochs: f64| p.setup_s + epochs * p.epoch_s;
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1.0);
+        let [fixed, tuned] = &e.rows[..] else {
+            panic!("{:?}", e.rows)
+        };
+        assert!(close(fixed.final_core_s, 3.0 * run(4.0)));
+        assert_eq!(fixed.tune_core_s, Range::zero());
+        assert_eq!(tuned.tune_runs, Some(5));
+        assert!(close(tuned.tune_core_s.low, 5.0 * run(4.0)));
+        assert!(close(tuned.tune_core_s.high, 5.0 * run(10.0)));
+        assert_eq!(tuned.reevaluation_runs, 6);
+        assert!(close(tuned.reevaluation_core_s, 6.0 * run(10.0)));
+        let sum = fixed.total_core_s.mid + tuned.total_core_s.mid;
+        assert!(close(e.total_core_s.mid, sum));
+        assert!(close(e.wall_s_at_jobs.high, e.total_core_s.high / 2.0));
+        assert!(close(e.wall_s_at_slots.low, e.total_core_s.low / 4.0));
+        let table = e.render();
+        assert!(table.contains("5 × ≤10 ep"), "{table}");
+        assert!(table.contains("wall time at --jobs 2"), "{table}");
+    }
+}
