@@ -225,10 +225,12 @@ pub fn check_name(name: &str) -> Result<(), ConfigError> {
     }
 }
 
-/// A copy of a plugin trait object through its serialised form.
-pub(crate) fn clone_plugin<T>(value: &T) -> Result<T, InputError>
+/// A copy of a plugin trait object through its serialised form (`&dyn EnvConfig` into a
+/// `Box<dyn EnvConfig>` too).
+pub(crate) fn clone_plugin<T, U>(value: &T) -> Result<U, InputError>
 where
-    T: Serialize + serde::de::DeserializeOwned,
+    T: Serialize + ?Sized,
+    U: serde::de::DeserializeOwned,
 {
     serde_json::to_value(value)
         .and_then(serde_json::from_value)

@@ -9,11 +9,7 @@ use std::time::{Duration, Instant};
 use serde_json::Value;
 
 mod common;
-use common::records;
-
-fn config() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/tiny-study.toml")
-}
+use common::{assert_ok, records, tiny_study as config};
 
 fn gadrl(args: &[&str]) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_gadrl"));
@@ -31,15 +27,6 @@ fn run(out: &Path, extra: &[&str]) -> Output {
     ];
     args.extend_from_slice(extra);
     gadrl(&args).output().unwrap()
-}
-
-fn assert_ok(o: &Output) {
-    assert!(
-        o.status.success(),
-        "{}\n{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
 }
 
 /// A CSV file as rows of (header → cell).

@@ -6,24 +6,14 @@ use std::process::{Command, Output};
 
 use serde_json::Value;
 
-fn config() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/tiny-study.toml")
-}
+mod common;
+use common::{assert_ok, tiny_study as config};
 
 fn gadrl(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_gadrl"))
         .args(args)
         .output()
         .unwrap()
-}
-
-fn assert_ok(o: &Output) {
-    assert!(
-        o.status.success(),
-        "{}\n{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
 }
 
 fn json(path: &Path) -> Value {

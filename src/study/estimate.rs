@@ -8,7 +8,8 @@ use std::time::Instant;
 use gadrl_core::{AgentConfig, EnvConfig, StopRule, Trainer, TrainerConfig};
 use serde::Serialize;
 
-use super::plan::{task_with, StudyPlan, TuneOf, TuneUnit};
+use super::plan::{task_with, type_of, StudyPlan, TuneOf, TuneUnit};
+use crate::tune_file::clone_plugin;
 
 /// Layout version of `--estimate-json`.
 pub const ESTIMATE_SCHEMA: u32 = 1;
@@ -145,18 +146,6 @@ struct Pair {
     used_by: Vec<String>,
 }
 
-/// A plugin's `type`.
-fn type_of<T: Serialize + ?Sized>(plugin: &T) -> String {
-    serde_json::to_value(plugin)
-        .ok()
-        .and_then(|v| v.get("type").and_then(|t| t.as_str()).map(String::from))
-        .unwrap_or_default()
-}
-
-fn copy<T: Serialize + ?Sized, U: serde::de::DeserializeOwned>(value: &T) -> anyhow::Result<U> {
-    Ok(serde_json::from_value(serde_json::to_value(value)?)?)
-}
-
 impl Pairs {
     fn index(
         &mut self,
@@ -179,8 +168,8 @@ impl Pairs {
         }
         self.keys.push(key);
         self.items.push(Pair {
-            task: copy(task)?,
-            agent: copy(agent)?,
+            task: clone_plugin(task)?,
+            agent: clone_plugin(agent)?,
             n_test_episodes,
             stop,
             used_by: vec![user],

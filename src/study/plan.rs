@@ -161,7 +161,8 @@ fn task_index(tasks: &[PlannedTask], name: &str, at: &str) -> Result<usize, Inpu
 }
 
 /// A plugin's `type` name.
-fn type_of<T: Serialize + ?Sized>(plugin: &T) -> String {
+/// A plugin's `type` (the registered name), from its serialised form.
+pub(crate) fn type_of<T: Serialize + ?Sized>(plugin: &T) -> String {
     serde_json::to_value(plugin)
         .ok()
         .and_then(|v| value_at(&v, "type"))

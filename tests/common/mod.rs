@@ -1,7 +1,8 @@
 //! Helpers the CLI tests share.
 #![allow(dead_code)]
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::process::Output;
 
 use serde_json::Value;
 
@@ -19,4 +20,19 @@ pub fn records(tune: &Path) -> Vec<Value> {
         .collect();
     records.sort_by_key(|r| r["index"].as_u64());
     records
+}
+
+/// `tests/fixtures/tiny-study.toml`: the study the CLI tests run (seconds).
+pub fn tiny_study() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/tiny-study.toml")
+}
+
+/// Asserts a command succeeded, printing its output when it did not.
+pub fn assert_ok(o: &Output) {
+    assert!(
+        o.status.success(),
+        "{}\n{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
 }
