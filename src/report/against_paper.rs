@@ -3,7 +3,7 @@
 //! lies inside our 95 % interval; running time only as ratios within one study.
 
 use super::format::{csv_opt, csv_text, markdown_table, sig3, whole};
-use super::measures::{Measure, PaperUnits, SuccessSignal};
+use super::measures::{Measure, PaperUnits};
 use super::paper_data::{PaperData, PaperMethod, PaperTable, PaperTask};
 use super::stats::Interval;
 use super::study::Study;
@@ -187,14 +187,6 @@ pub fn against_paper(study: &Study, tables: &Tables, paper: &PaperData) -> Again
     AgainstPaper { rows, time }
 }
 
-/// The success signal a row was judged on, in words.
-pub fn judged_on(units: PaperUnits) -> &'static str {
-    match units.success() {
-        SuccessSignal::Test => "test",
-        SuccessSignal::TrainLast100 => "training (last 100)",
-    }
-}
-
 fn count_or_value(measure: Measure, x: f64) -> String {
     if measure.is_count() && x.fract() == 0.0 {
         whole(x)
@@ -216,7 +208,7 @@ pub fn against_paper_text(a: &AgainstPaper) -> Vec<TableText> {
                     r.method.clone(),
                     r.paper_label.clone().unwrap_or_else(|| "—".into()),
                     r.units.describe(),
-                    judged_on(r.units).into(),
+                    r.units.success().describe().into(),
                     format!("{} / {}", r.reached, r.finished),
                     r.ours.map_or("—".into(), |i| {
                         format!(
@@ -246,7 +238,7 @@ pub fn against_paper_text(a: &AgainstPaper) -> Vec<TableText> {
                         .map(|m| m.key().to_string())
                         .unwrap_or_default(),
                     r.units.describe(),
-                    judged_on(r.units).into(),
+                    r.units.success().describe().into(),
                     r.finished.to_string(),
                     r.reached.to_string(),
                     csv_opt(r.ours.map(|i| i.estimate)),

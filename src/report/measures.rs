@@ -94,11 +94,11 @@ impl SuccessSignal {
         }
     }
 
-    /// Its short description.
+    /// Its short description, as the report's "success on" column prints it.
     pub fn describe(self) -> &'static str {
         match self {
-            SuccessSignal::Test => "test episodes",
-            SuccessSignal::TrainLast100 => "last 100 training episodes",
+            SuccessSignal::Test => "test",
+            SuccessSignal::TrainLast100 => "training (last 100)",
         }
     }
 }
