@@ -6,6 +6,7 @@ use super::figures::FigureSpec;
 use super::measures::Measure;
 use super::stats::{BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED};
 use super::study::{RunState, Study};
+use crate::study::provenance::SessionEvent;
 use super::table_text::TableText;
 
 /// The tables `report.md` shows, already rendered.
@@ -208,6 +209,61 @@ fn figures(out: &mut String, heading: &str, figs: &[&FigureSpec]) {
     }
 }
 
+/// Which command, code and machine produced the study, from `sessions.jsonl`.
+fn provenance(study: &Study, out: &mut String) {
+    if study.sessions.is_empty() {
+        out.push_str(
+            "Produced by: not recorded (no `sessions.jsonl`: the study predates gadrl's record \
+             of the command, commit and machine of each `gadrl run`).\n\n",
+        );
+        return;
+    }
+    let n = study.sessions.len();
+    let wall: f64 = study.sessions.iter().filter_map(|s| s.end.as_ref()).map(|e| e.0).sum();
+    let _ = writeln!(
+        out,
+        "Produced by {n} `gadrl run` session{} ({} of wall time in those that ended):\n",
+        if n == 1 { "" } else { "s" },
+        format_duration(wall)
+    );
+    for s in &study.sessions {
+        let SessionEvent::Start {
+            at_unix,
+            command,
+            jobs,
+            build,
+            machine,
+            ..
+        } = &s.start
+        else {
+            continue;
+        };
+        let end = match &s.end {
+            Some((wall_s, outcome)) => format!("{outcome} after {}", format_duration(*wall_s)),
+            None => "no end recorded (killed, or still running)".into(),
+        };
+        let _ = writeln!(
+            out,
+            "- `{}` — {}, on {}, --jobs {jobs}; started at Unix time {at_unix:.0}; {end}.",
+            command.join(" "),
+            build.describe(),
+            machine.describe(),
+        );
+    }
+    out.push('\n');
+}
+
+/// `95 s` under two minutes, `12.5 min` under two hours, else `3.2 h`.
+fn format_duration(s: f64) -> String {
+    if s < 120.0 {
+        format!("{s:.0} s")
+    } else if s < 7200.0 {
+        format!("{:.1} min", s / 60.0)
+    } else {
+        format!("{:.2} h", s / 3600.0)
+    }
+}
+
 /// The text of `report.md`.
 pub fn markdown(
     study: &Study,
@@ -237,6 +293,7 @@ pub fn markdown(
         m.gadrl_version,
         env!("CARGO_PKG_VERSION"),
     );
+    provenance(study, &mut out);
     how_to_read(study, &mut out);
     if !warnings.is_empty() {
         let _ = writeln!(out, "## Warnings\n");

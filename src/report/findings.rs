@@ -685,6 +685,7 @@ mod tests {
             finals: Vec::new(),
             tunes: Vec::new(),
             sweeps: Vec::new(),
+            sessions: Vec::new(),
         }
     }
 

@@ -8,6 +8,7 @@ use gadrl_core::{
 };
 
 use super::ReportError;
+use crate::study::provenance::{read_sessions, Session, SESSIONS_FILE};
 use crate::study::layout::{
     final_dir, read_json, sweep_dir, tune_dir, Chosen, StudyManifest, SweepEntry, UnitFailure,
 };
@@ -26,6 +27,8 @@ pub struct Study {
     pub tunes: Vec<TuneData>,
     /// Every sweep, in manifest order.
     pub sweeps: Vec<SweepData>,
+    /// `sessions.jsonl`: the `gadrl run` sessions that wrote it (empty for older studies).
+    pub sessions: Vec<Session>,
 }
 
 /// One final run of a (method, task, seed).
@@ -202,12 +205,17 @@ impl Study {
                 })
             })
             .collect::<Result<_, ReportError>>()?;
+        let sessions = read_sessions(dir).map_err(|source| ReportError::Io {
+            path: dir.join(SESSIONS_FILE),
+            source,
+        })?;
         Ok(Self {
             dir: dir.to_path_buf(),
             manifest,
             finals,
             tunes,
             sweeps,
+            sessions,
         })
     }
 

@@ -2,6 +2,8 @@
 //!
 //! ```text
 //! <out>/experiment.json                        the manifest (this module's StudyManifest)
+//! <out>/sessions.jsonl                         each `gadrl run` on it: command, commit,
+//!                                              machine, start and end (study::provenance)
 //! <out>/<method>/<task>/tune/                  a tune: evaluations.jsonl, state.json, best.json,
 //!                                              reevaluations.jsonl, chosen.json (what the
 //!                                              final runs use; or failed.json)

@@ -16,6 +16,7 @@ pub mod estimate;
 mod final_runs;
 pub mod layout;
 pub mod plan;
+pub mod provenance;
 pub mod run;
 mod tune_units;
 

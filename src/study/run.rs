@@ -11,6 +11,7 @@ use super::layout::{
     final_finished, read_json, read_reevaluations, write_json, StudyManifest, TuneOf,
 };
 use super::plan::{StudyPlan, TuneUnit};
+use super::provenance::{self, Build, Machine, SessionEvent};
 use super::{io_err, Runner, StudyError, StudyObserver, StudyOptions, StudyOutcome};
 
 /// Runs the whole study.
@@ -21,6 +22,47 @@ pub fn run_study(
     observer: &dyn StudyObserver,
 ) -> Result<StudyOutcome, StudyError> {
     let _lock = open_study(plan, options)?;
+    let started = provenance::now_unix();
+    provenance::append(
+        &options.out,
+        &SessionEvent::Start {
+            schema: provenance::SESSIONS_SCHEMA,
+            at_unix: started,
+            command: std::env::args().collect(),
+            resume: options.resume,
+            jobs: options.jobs,
+            build: Build::this(),
+            machine: Machine::this(),
+        },
+    )
+    .map_err(io_err(format!("writing {}", provenance::SESSIONS_FILE)))?;
+    let result = run_units(plan, options, cancel, observer);
+    let outcome = match &result {
+        Ok(_) => "finished".to_string(),
+        Err(StudyError::Cancelled) => "cancelled".to_string(),
+        Err(e) => format!("failed: {e}"),
+    };
+    let now = provenance::now_unix();
+    let end = SessionEvent::End {
+        schema: provenance::SESSIONS_SCHEMA,
+        at_unix: now,
+        wall_s: now - started,
+        outcome,
+    };
+    // The study's own error wins over one writing its end line.
+    let ended = provenance::append(&options.out, &end)
+        .map_err(io_err(format!("writing {}", provenance::SESSIONS_FILE)));
+    let outcome = result?;
+    ended?;
+    Ok(outcome)
+}
+
+fn run_units(
+    plan: &StudyPlan,
+    options: &StudyOptions,
+    cancel: &CancelFlag,
+    observer: &dyn StudyObserver,
+) -> Result<StudyOutcome, StudyError> {
     let runner = Runner {
         plan,
         out: &options.out,
