@@ -20,7 +20,14 @@ fn main() {
     println!("cargo:rustc-env=GADRL_GIT_COMMIT={commit}");
     println!("cargo:rustc-env=GADRL_GIT_DIRTY={dirty}");
     // Rerun when the commit moves or a source changes (cargo scans directories' mtimes).
-    for path in [".git/HEAD", ".git/index", "src", "crates", "Cargo.toml", "configs"] {
+    for path in [
+        ".git/HEAD",
+        ".git/index",
+        "src",
+        "crates",
+        "Cargo.toml",
+        "configs",
+    ] {
         if Path::new(path).exists() {
             println!("cargo:rerun-if-changed={path}");
         }

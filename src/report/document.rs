@@ -6,8 +6,8 @@ use super::figures::FigureSpec;
 use super::measures::Measure;
 use super::stats::{BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED};
 use super::study::{RunState, Study};
-use crate::study::provenance::SessionEvent;
 use super::table_text::TableText;
+use crate::study::provenance::SessionEvent;
 
 /// The tables `report.md` shows, already rendered.
 #[derive(Debug, Clone)]
@@ -219,7 +219,12 @@ fn provenance(study: &Study, out: &mut String) {
         return;
     }
     let n = study.sessions.len();
-    let wall: f64 = study.sessions.iter().filter_map(|s| s.end.as_ref()).map(|e| e.0).sum();
+    let wall: f64 = study
+        .sessions
+        .iter()
+        .filter_map(|s| s.end.as_ref())
+        .map(|e| e.0)
+        .sum();
     let _ = writeln!(
         out,
         "Produced by {n} `gadrl run` session{} ({} of wall time in those that ended):\n",

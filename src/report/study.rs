@@ -8,10 +8,10 @@ use gadrl_core::{
 };
 
 use super::ReportError;
-use crate::study::provenance::{read_sessions, Session, SESSIONS_FILE};
 use crate::study::layout::{
     final_dir, read_json, sweep_dir, tune_dir, Chosen, StudyManifest, SweepEntry, UnitFailure,
 };
+use crate::study::provenance::{read_sessions, Session, SESSIONS_FILE};
 
 /// Everything a report is made from.
 #[derive(Debug, Clone)]

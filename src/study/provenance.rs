@@ -256,7 +256,10 @@ mod tests {
         assert_eq!(sessions.len(), 2);
         assert_eq!(sessions[0].end, None);
         assert_eq!(sessions[1].end, Some((4.0, "finished".into())));
-        assert!(matches!(sessions[1].start, SessionEvent::Start { resume: true, .. }));
+        assert!(matches!(
+            sessions[1].start,
+            SessionEvent::Start { resume: true, .. }
+        ));
         assert!(read_sessions(&dir.path().join("none")).unwrap().is_empty());
     }
 
@@ -266,7 +269,9 @@ mod tests {
         assert!(m.logical_cores >= 1);
         assert!(m.describe().contains("logical cores"));
         let b = Build::this();
-        assert!(b.describe().starts_with(&format!("gadrl {}", env!("CARGO_PKG_VERSION"))));
+        assert!(b
+            .describe()
+            .starts_with(&format!("gadrl {}", env!("CARGO_PKG_VERSION"))));
         // Built in this repository's checkout: the commit is a 40-digit hex hash.
         if let Some(c) = &b.git_commit {
             assert_eq!(c.len(), 40);
