@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The whole test suite, as CI runs it: the MuJoCo backend's pinned Python packages, a
+# The whole test suite, as CI runs it: the MuJoCo backend's pinned Python packages (in a
+# virtual environment under target/, or into $GADRL_PYTHON), a
 # one-node Slurm cluster for the cluster executor's tests (scripts/slurm-local.sh: Debian's
 # slurm-wlm and munge, installed if missing; needs root or sudo), then every crate with
 # every feature against the committed lock file. The cluster is stopped at the end.
@@ -7,7 +8,26 @@
 # GADRL_SKIP_SLURM=1 runs without the cluster (the Slurm tests then say they did not run).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-"${GADRL_PYTHON:-python3}" -m pip install --quiet --disable-pip-version-check -r python/requirements-mujoco.txt
+
+# The MuJoCo packages go into a virtual environment of our own (a stock Debian or Ubuntu
+# Python refuses `pip install` outside one: PEP 668), unless $GADRL_PYTHON names the
+# interpreter to install them into. The backend then adopts that interpreter's sys.path.
+if [ -z "${GADRL_PYTHON:-}" ]; then
+  venv="target/gadrl-test-venv"
+  if [ ! -x "$venv/bin/python" ]; then
+    if ! python3 -m venv "$venv" 2>/dev/null; then
+      # Debian ships venv's ensurepip separately (python3-venv).
+      rm -rf "$venv"
+      root=""
+      [ "$(id -u)" != 0 ] && root="sudo -n"
+      echo "python3 -m venv failed; installing python3-venv with apt-get" >&2
+      $root apt-get update -qq && $root apt-get install -y -qq python3-venv >/dev/null
+      python3 -m venv "$venv"
+    fi
+  fi
+  export GADRL_PYTHON="$PWD/$venv/bin/python"
+fi
+"$GADRL_PYTHON" -m pip install --quiet --disable-pip-version-check -r python/requirements-mujoco.txt
 
 if [ "${GADRL_SKIP_SLURM:-0}" != 1 ]; then
   as_root=""

@@ -1,5 +1,6 @@
 //! Reading config files into typed configs with errors that name the key path.
 
+use std::io::Read;
 use std::path::Path;
 
 use serde::de::DeserializeOwned;
@@ -51,16 +52,59 @@ pub fn parse_toml<T: DeserializeOwned>(text: &str, origin: &str) -> Result<T, In
     })
 }
 
-/// Reads and parses a TOML file.
+/// The largest config file read (a config is kilobytes; this only stops `/dev/zero`-like
+/// input from filling memory).
+pub const MAX_CONFIG_BYTES: u64 = 16 * 1024 * 1024;
+
+/// Reads and parses a TOML file: a regular file of at most [`MAX_CONFIG_BYTES`].
 pub fn read_toml<T: DeserializeOwned>(path: &Path) -> Result<T, InputError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| InputError(format!("cannot read {}: {e}", path.display())))?;
+    let cannot = |why: String| InputError(format!("cannot read {}: {why}", path.display()));
+    let meta = std::fs::metadata(path).map_err(|e| cannot(e.to_string()))?;
+    if !meta.is_file() {
+        return Err(cannot("not a regular file".into()));
+    }
+    if meta.len() > MAX_CONFIG_BYTES {
+        return Err(cannot(format!(
+            "{} bytes, more than a config may hold ({MAX_CONFIG_BYTES})",
+            meta.len()
+        )));
+    }
+    let mut text = String::new();
+    // Bounded even if the file grows after the check.
+    std::fs::File::open(path)
+        .map_err(|e| cannot(e.to_string()))?
+        .take(MAX_CONFIG_BYTES + 1)
+        .read_to_string(&mut text)
+        .map_err(|e| cannot(e.to_string()))?;
+    if text.len() as u64 > MAX_CONFIG_BYTES {
+        return Err(cannot(format!(
+            "more than a config may hold ({MAX_CONFIG_BYTES} bytes)"
+        )));
+    }
     parse_toml(&text, &path.display().to_string())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_device_or_a_directory_is_refused_as_a_config_without_reading_it() {
+        for path in ["/dev/zero", "/tmp"] {
+            let p = Path::new(path);
+            if !p.exists() {
+                continue;
+            }
+            let e = read_toml::<toml::Value>(p).unwrap_err().to_string();
+            assert!(e.contains("not a regular file"), "{path}: {e}");
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let big = dir.path().join("big.toml");
+        let f = std::fs::File::create(&big).unwrap();
+        f.set_len(MAX_CONFIG_BYTES + 1).unwrap();
+        let e = read_toml::<toml::Value>(&big).unwrap_err().to_string();
+        assert!(e.contains("more than a config may hold"), "{e}");
+    }
 
     #[test]
     fn an_unknown_mujoco_task_names_the_feature_only_where_it_is_missing() {

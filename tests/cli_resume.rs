@@ -273,6 +273,20 @@ fn resume_checks_the_records_without_a_state_and_the_log_against_the_state() {
     // With the right config it resumes from the records alone.
     assert!(tune_out(dir.path(), "a.toml", true).status.success());
 
+    // A log that lost its last records (a crash before they reached the disk) beside a
+    // newer state: replayed from the first batch, ending with the same records.
+    let whole = records(&dir.path().join("o"));
+    let text = std::fs::read_to_string(tune.join("evaluations.jsonl")).unwrap();
+    let kept: Vec<&str> = text.lines().take(whole.len() - 3).collect();
+    std::fs::write(tune.join("evaluations.jsonl"), kept.join("\n") + "\n").unwrap();
+    let out = tune_out(dir.path(), "a.toml", true);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(records(&dir.path().join("o")), whole);
+
     // A state that counts records beside a missing log is refused.
     std::fs::write(tune.join("state.json"), &state).unwrap();
     std::fs::remove_file(tune.join("evaluations.jsonl")).unwrap();

@@ -655,7 +655,7 @@ fn failed_missing_and_inconsistent_units_are_shown() {
     // Units and conventions are explained.
     for needle in [
         "4 emulated workers",
-        "agent's own rollout epochs",
+        "collected and trained in the agent's own rollouts",
         "disjoint",
         "setup",
         "stratified",
@@ -1217,6 +1217,19 @@ fn bad_directories_are_typed_errors() {
     std::fs::write(&run, "{ not json").unwrap();
     match write_report(&fx.dir) {
         Err(ReportError::Parse { path, .. }) => assert_eq!(path, run),
+        other => panic!("{other:?}"),
+    }
+    // A manifest of a schema this gadrl does not know is refused, naming it.
+    let manifest = fx.dir.join(StudyManifest::FILE);
+    let mut m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&manifest).unwrap()).unwrap();
+    m["schema"] = serde_json::json!(99);
+    std::fs::write(&manifest, serde_json::to_string(&m).unwrap()).unwrap();
+    match write_report(&fx.dir) {
+        Err(ReportError::Parse { path, message }) => {
+            assert_eq!(path, manifest);
+            assert!(message.contains("schema 99"), "{message}");
+        }
         other => panic!("{other:?}"),
     }
     std::fs::write(fx.dir.join(StudyManifest::FILE), "[]").unwrap();

@@ -55,6 +55,16 @@ agent = {{ type = "ddpg_her", hidden = [64, 64], n_cycles = 8 }}
     )
 }
 
+/// The small tune made smaller: a 4 + 2 GA (4 + 1 × 2 evaluations), for tests of one fault.
+fn smaller(config: String) -> String {
+    let text = config.replace(
+        "population = 8, generations = 2, children_per_generation = 4",
+        "population = 4, generations = 1, children_per_generation = 2",
+    );
+    assert_ne!(text, config);
+    text
+}
+
 fn slurm_executor(extra: &str) -> String {
     format!(
         "executor = {{ type = \"slurm\", max_parallel = 2, poll_s = 0.3, grace_s = 1.0{extra} }}"
@@ -226,10 +236,7 @@ fn a_killed_driver_resumes_its_running_array_tasks() {
 fn cancel_one_task(retries: u32) -> (Value, tempfile::TempDir) {
     let dir = tempfile::tempdir().unwrap();
     // A smaller GA (4 + 2 evaluations): the cancelled task is what is tested here.
-    let text = config(&slurm_executor(&format!(", retries = {retries}"))).replace(
-        "population = 8, generations = 2, children_per_generation = 4",
-        "population = 4, generations = 1, children_per_generation = 2",
-    );
+    let text = smaller(config(&slurm_executor(&format!(", retries = {retries}"))));
     assert!(text.contains("population = 4"));
     std::fs::write(dir.path().join("t.toml"), &text).unwrap();
     let child = gadrl(dir.path(), &["tune", "t.toml", "--out", "o"])
@@ -484,32 +491,17 @@ fn a_controller_that_stops_answering_for_a_while_costs_nothing() {
     let dir = tempfile::tempdir().unwrap();
     // An `squeue` that fails while `down` exists, and is the real one otherwise.
     let bin = dir.path().join("bin");
-    std::fs::create_dir(&bin).unwrap();
     let down = dir.path().join("down");
-    let real = String::from_utf8(
-        Command::new("sh")
-            .args(["-c", "command -v squeue"])
-            .output()
-            .unwrap()
-            .stdout,
-    )
-    .unwrap();
-    let fake = bin.join("squeue");
-    std::fs::write(
-        &fake,
-        format!(
-            "#!/bin/sh\nif [ -e '{}' ]; then echo 'squeue: error: Socket timed out' >&2; exit 1; fi\nexec {} \"$@\"\n",
+    wrapper(
+        &bin,
+        "squeue",
+        &format!(
+            "if [ -e '{}' ]; then echo 'squeue: error: Socket timed out' >&2; exit 1; fi\nexec {} \"$@\"",
             down.display(),
-            real.trim()
+            real("squeue")
         ),
-    )
-    .unwrap();
-    use std::os::unix::fs::PermissionsExt;
-    std::fs::set_permissions(&fake, std::fs::Permissions::from_mode(0o755)).unwrap();
-    let text = config(&slurm_executor("")).replace(
-        "population = 8, generations = 2, children_per_generation = 4",
-        "population = 4, generations = 1, children_per_generation = 2",
     );
+    let text = smaller(config(&slurm_executor("")));
     std::fs::write(dir.path().join("t.toml"), &text).unwrap();
     let path = format!("{}:{}", bin.display(), std::env::var("PATH").unwrap());
     std::fs::write(&down, "").unwrap();
@@ -526,6 +518,107 @@ fn a_controller_that_stops_answering_for_a_while_costs_nothing() {
     assert_ok(&out);
     let records = records(&dir.path().join("o/tune"));
     assert_eq!(records.len(), 6);
+    assert!(
+        records.iter().all(|r| r["status"]["kind"] != "failed"),
+        "{records:?}"
+    );
+}
+
+/// `bin/<name>`: an executable shell script (the fault wrappers put before the real commands).
+fn wrapper(bin: &Path, name: &str, body: &str) {
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::create_dir_all(bin).unwrap();
+    let path = bin.join(name);
+    std::fs::write(&path, format!("#!/bin/sh\n{body}\n")).unwrap();
+    std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o755)).unwrap();
+}
+
+/// Where the real `program` is.
+fn real(program: &str) -> String {
+    let out = Command::new("sh")
+        .args(["-c", &format!("command -v {program}")])
+        .output()
+        .unwrap();
+    String::from_utf8(out.stdout).unwrap().trim().to_string()
+}
+
+/// An `squeue` that lists nothing (as the user's `SQUEUE_*` filters, another cluster or a
+/// lagging controller make it): before, every task pending or running longer than `grace_s`
+/// was recorded as failed and submitted again; now Slurm's own state (`scontrol`) decides,
+/// and the tune writes what the local executor writes, every evaluation run once.
+#[test]
+fn a_task_squeue_does_not_list_is_not_taken_as_ended() {
+    if !slurm_wanted() {
+        return;
+    }
+    let _cluster = CLUSTER.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let bin = dir.path().join("bin");
+    wrapper(&bin, "squeue", "exit 0");
+    std::fs::write(dir.path().join("t.toml"), config(&slurm_executor(""))).unwrap();
+    let path = format!("{}:{}", bin.display(), std::env::var("PATH").unwrap());
+    let out = gadrl(dir.path(), &["tune", "t.toml", "--out", "hidden"])
+        .env("PATH", &path)
+        .env("SQUEUE_USERS", "nobody-else")
+        .output()
+        .unwrap();
+    assert_ok(&out);
+    let tune = dir.path().join("hidden/tune");
+    assert_eq!(records(&tune), local_reference());
+    let runs = evaluations_run(&tune);
+    assert_eq!(runs.len(), 16);
+    assert!(runs.values().all(|n| *n == 1), "{runs:?}");
+    assert!(!tune.join("slurm/submit-3.json").exists(), "resubmitted");
+}
+
+/// An `sbatch` that accepts the job and then reports "Socket timed out" (as a slow
+/// controller can): before, the driver tried again and the batch ran twice; now it looks the
+/// job up by name first, and every evaluation runs once.
+#[test]
+fn an_sbatch_that_times_out_after_accepting_submits_once() {
+    if !slurm_wanted() {
+        return;
+    }
+    let _cluster = CLUSTER.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let bin = dir.path().join("bin");
+    let calls = dir.path().join("sbatch-calls");
+    let once = dir.path().join("timed-out-once");
+    wrapper(
+        &bin,
+        "sbatch",
+        &format!(
+            "out=$({} \"$@\") || exit $?\necho \"$out\" >> '{}'\n\
+             if [ ! -e '{}' ]; then touch '{}'; echo 'sbatch: error: Batch job submission failed: Socket timed out on send/recv operation' >&2; exit 1; fi\n\
+             echo \"$out\"",
+            real("sbatch"),
+            calls.display(),
+            once.display(),
+            once.display()
+        ),
+    );
+    let text = smaller(config(&slurm_executor("")));
+    std::fs::write(dir.path().join("t.toml"), &text).unwrap();
+    let path = format!("{}:{}", bin.display(), std::env::var("PATH").unwrap());
+    let out = gadrl(dir.path(), &["tune", "t.toml", "--out", "o"])
+        .env("PATH", &path)
+        .output()
+        .unwrap();
+    assert_ok(&out);
+    let tune = dir.path().join("o/tune");
+    assert!(once.exists(), "the wrapper never timed out");
+    // One real submission per batch (the population, one generation), each task run once.
+    assert_eq!(
+        lines(&calls),
+        2,
+        "{}",
+        std::fs::read_to_string(&calls).unwrap()
+    );
+    assert_eq!(lines(&tune.join("slurm/submissions.jsonl")), 2);
+    let runs = evaluations_run(&tune);
+    assert_eq!(runs.len(), 6);
+    assert!(runs.values().all(|n| *n == 1), "{runs:?}");
+    let records = records(&tune);
     assert!(
         records.iter().all(|r| r["status"]["kind"] != "failed"),
         "{records:?}"

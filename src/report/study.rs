@@ -10,6 +10,7 @@ use gadrl_core::{
 use super::ReportError;
 use crate::study::layout::{
     final_dir, read_json, sweep_dir, tune_dir, Chosen, StudyManifest, SweepEntry, UnitFailure,
+    STUDY_SCHEMA,
 };
 use crate::study::provenance::{read_sessions, Session, SESSIONS_FILE};
 
@@ -179,7 +180,17 @@ impl Study {
     pub fn load(dir: &Path) -> Result<Self, ReportError> {
         let manifest_path = dir.join(StudyManifest::FILE);
         let manifest: StudyManifest =
-            json(&manifest_path)?.ok_or(ReportError::NoManifest(manifest_path))?;
+            json(&manifest_path)?.ok_or(ReportError::NoManifest(manifest_path.clone()))?;
+        if manifest.schema != STUDY_SCHEMA {
+            return Err(ReportError::Parse {
+                path: manifest_path,
+                message: format!(
+                    "schema {} is not one this gadrl reads (it reads schema {STUDY_SCHEMA}; \
+                     the study was written by gadrl {})",
+                    manifest.schema, manifest.gadrl_version
+                ),
+            });
+        }
         let mut finals = Vec::new();
         let mut tunes = Vec::new();
         for (mi, m) in manifest.methods.iter().enumerate() {

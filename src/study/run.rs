@@ -94,6 +94,24 @@ fn open_study(plan: &StudyPlan, options: &StudyOptions) -> Result<DirLock, Study
             out.display()
         )));
     }
+    // A new study never writes into someone else's files: its directory is new or empty.
+    if !exists {
+        if let Ok(mut entries) = std::fs::read_dir(out) {
+            if let Some(Ok(entry)) = entries.next() {
+                return Err(StudyError::Input(format!(
+                    "--out: {} is not empty (it holds {:?}) and holds no study: pick a new or \
+                     empty directory",
+                    out.display(),
+                    entry.file_name()
+                )));
+            }
+        } else if out.exists() && !out.is_dir() {
+            return Err(StudyError::Input(format!(
+                "--out: {} is not a directory",
+                out.display()
+            )));
+        }
+    }
     std::fs::create_dir_all(out).map_err(|e| {
         StudyError::Input(format!(
             "--out: cannot write results to {}: {e}",

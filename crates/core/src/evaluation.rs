@@ -129,3 +129,45 @@ pub mod fitness_serde {
         Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NEG_INFINITY))
     }
 }
+
+/// Serde for an optional bound on a fitness (`Candidate::must_beat`), where −∞ (beat a failed
+/// member: anything does) is a value distinct from absent: a finite value is a number, an
+/// infinite one the string `"-inf"` or `"inf"`, so a job file read back equals the job
+/// written (null would read as absent).
+pub mod optional_fitness_serde {
+    use serde::de::Error;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    #[derive(serde::Deserialize)]
+    #[serde(untagged)]
+    enum Repr {
+        Number(f64),
+        Text(String),
+    }
+
+    /// Writes a finite bound as a number, ±∞ as `"inf"`/`"-inf"`; NaN is refused.
+    pub fn serialize<S: Serializer>(value: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
+        match value {
+            None => s.serialize_none(),
+            Some(v) if v.is_finite() => s.serialize_f64(*v),
+            Some(v) if *v == f64::NEG_INFINITY => s.serialize_str("-inf"),
+            Some(v) if *v == f64::INFINITY => s.serialize_str("inf"),
+            Some(_) => Err(serde::ser::Error::custom("a fitness bound is NaN")),
+        }
+    }
+
+    /// Reads a number, `"inf"`/`"-inf"`, or null (absent).
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
+        match Option::<Repr>::deserialize(d)? {
+            None => Ok(None),
+            Some(Repr::Number(v)) => Ok(Some(v)),
+            Some(Repr::Text(t)) => match t.as_str() {
+                "-inf" => Ok(Some(f64::NEG_INFINITY)),
+                "inf" => Ok(Some(f64::INFINITY)),
+                other => Err(D::Error::custom(format!(
+                    "a fitness bound must be a number, \"inf\" or \"-inf\", not {other:?}"
+                ))),
+            },
+        }
+    }
+}

@@ -106,4 +106,33 @@ mod tests {
         files.write_record(&record).unwrap();
         assert_eq!(files.read_record(7).unwrap(), Some(record));
     }
+
+    /// A child bred once a population member failed must beat −∞: its job file must read
+    /// back equal (it was written as null and read as "no bound", so a restarted driver did
+    /// not know its own running task and submitted it again).
+    #[test]
+    fn a_bound_of_minus_infinity_reads_back_as_itself() {
+        let dir = tempfile::tempdir().unwrap();
+        let files = JobFiles::new(dir.path());
+        for (index, must_beat) in [(1, Some(f64::NEG_INFINITY)), (2, None), (3, Some(0.25))] {
+            let job = Job {
+                candidate: Candidate {
+                    index,
+                    genome: None,
+                    hyperparams: Hyperparams::default(),
+                    must_beat,
+                },
+                seeds: vec![9],
+            };
+            files.write_pending(&job).unwrap();
+            assert_eq!(files.read_pending(index).unwrap(), job, "{must_beat:?}");
+        }
+        let text = std::fs::read_to_string(dir.path().join("pending/1.json")).unwrap();
+        assert!(text.contains("\"-inf\""), "{text}");
+        // Files written before: a number still reads, a bad string is refused.
+        let bad: Result<Candidate, _> = serde_json::from_str(
+            r#"{"index":1,"genome":null,"hyperparams":{},"must_beat":"lots"}"#,
+        );
+        assert!(bad.is_err());
+    }
 }

@@ -66,7 +66,9 @@ pub use encoding::{Encoding, EncodingError};
 pub use env::{check_action, Env, EnvConfig, EnvError, EnvSpec, Obs, RewardKind, Step};
 pub use env_clock::EnvClock;
 pub use episode_log::{EpisodeEnd, EpisodeLog, TrailingSuccess};
-pub use evaluation::{fitness_serde, EvalStatus, Evaluation, SeedRun, EVALUATION_SCHEMA};
+pub use evaluation::{
+    fitness_serde, optional_fitness_serde, EvalStatus, Evaluation, SeedRun, EVALUATION_SCHEMA,
+};
 pub use evaluator::Evaluator;
 pub use executor::{
     Executor, ExecutorConfig, ExecutorContext, ExecutorError, Finished, Job, JobHandle, JobResult,

@@ -4,7 +4,9 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
-use crate::{fitness_serde, ConfigError, Encoding, Genome, Hyperparams, SearchSpace};
+use crate::{
+    fitness_serde, optional_fitness_serde, ConfigError, Encoding, Genome, Hyperparams, SearchSpace,
+};
 
 /// One point the optimizer wants evaluated.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -17,7 +19,11 @@ pub struct Candidate {
     pub hyperparams: Hyperparams,
     /// The candidate matters only if its fitness strictly beats this (exact pruning): the
     /// driver turns it into an epoch bound through the [`crate::Fitness`].
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        with = "optional_fitness_serde"
+    )]
     pub must_beat: Option<f64>,
 }
 

@@ -54,7 +54,7 @@ impl ProgressCsv {
         Ok(Self { out, diagnostics })
     }
 
-    /// Appends one epoch and flushes it, so a kill loses no finished epoch.
+    /// Appends one epoch and syncs it, so neither a kill nor a power loss loses a finished epoch.
     pub fn append(&mut self, r: &EpochRecord) -> io::Result<()> {
         let mut line = format!(
             "{},{},{},{},{:.3},{:.3},{},{},",
@@ -81,7 +81,9 @@ impl ProgressCsv {
             }
         }
         writeln!(self.out, "{line}")?;
-        self.out.flush()
+        self.out.flush()?;
+        // On disk before run.json, which a resume trusts, can follow it.
+        self.out.get_ref().sync_data()
     }
 }
 

@@ -61,16 +61,49 @@ pub fn write_atomic_with(
     path: &Path,
     write: impl FnOnce(&mut io::BufWriter<File>) -> io::Result<()>,
 ) -> io::Result<()> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    {
-        let mut w = io::BufWriter::new(File::create(&tmp)?);
+    let tmp = temporary_beside(path);
+    // `create_new`: never follows a link planted at the temporary name, never shares it.
+    let file = OpenOptions::new().write(true).create_new(true).open(&tmp)?;
+    let written = (|| {
+        let mut w = io::BufWriter::new(file);
         write(&mut w)?;
         let f = w.into_inner().map_err(io::IntoInnerError::into_error)?;
         f.sync_all()?;
+        fs::rename(&tmp, path)
+    })();
+    if written.is_err() {
+        let _ = fs::remove_file(&tmp);
     }
-    fs::rename(&tmp, path)
+    written?;
+    sync_parent(path)
+}
+
+/// A temporary name beside `path`, unique to this process and call: `.<name>.<pid>.<n>.tmp`.
+fn temporary_beside(path: &Path) -> PathBuf {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static NEXT: AtomicU64 = AtomicU64::new(0);
+    let n = NEXT.fetch_add(1, Ordering::Relaxed);
+    let name = path
+        .file_name()
+        .map_or_else(|| "file".into(), |n| n.to_string_lossy().into_owned());
+    path.with_file_name(format!(".{name}.{}.{n}.tmp", std::process::id()))
+}
+
+/// Syncs the directory holding `path`, so a rename into it survives a power loss (where the
+/// platform can open a directory; elsewhere the rename is what the OS makes of it).
+pub fn sync_parent(path: &Path) -> io::Result<()> {
+    let parent = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    match File::open(parent) {
+        Ok(dir) => match dir.sync_all() {
+            // Some filesystems refuse fsync on a directory; the data itself is synced.
+            Err(e) if e.kind() == io::ErrorKind::InvalidInput => Ok(()),
+            other => other,
+        },
+        Err(_) => Ok(()),
+    }
 }
 
 /// An advisory lock on a results directory (a tune or a training run), held while one
@@ -142,7 +175,11 @@ fn host_name() -> String {
 #[derive(Debug)]
 pub struct TuneRecorder {
     dir: PathBuf,
-    evaluations: File,
+    /// The log, opened for appending at the first append of a resumed tune (so a resume that
+    /// is refused changes no file).
+    evaluations: Option<File>,
+    /// A resumed log's length without the line a kill cut short, cut to at the first append.
+    truncate_to: Option<u64>,
     _lock: DirLock,
 }
 
@@ -192,14 +229,16 @@ impl TuneRecorder {
             .open(dir.join(Self::EVALUATIONS))?;
         Ok(Self {
             dir: dir.to_path_buf(),
-            evaluations,
+            evaluations: Some(evaluations),
+            truncate_to: None,
             _lock: lock,
         })
     }
 
     /// Reopens the tune in `dir`: its state (if one was written) and every complete
-    /// evaluation record. A record cut off by a kill is dropped from the file. Fails if
-    /// another process holds the directory's lock.
+    /// evaluation record. A record cut off by a kill is dropped from the file when the first
+    /// new record is appended (until then no file changes, so a resume the tuner refuses
+    /// leaves the directory as it was). Fails if another process holds the directory's lock.
     pub fn resume(dir: &Path) -> io::Result<(Self, Option<TuneState>, Vec<Evaluation>)> {
         let lock = DirLock::acquire(dir)?;
         let state_path = dir.join(Self::STATE);
@@ -214,12 +253,12 @@ impl TuneRecorder {
             Err(e) => return Err(e),
         };
         let log = dir.join(Self::EVALUATIONS);
-        let records = read_complete_records(&log)?;
-        let evaluations = OpenOptions::new().create(true).append(true).open(&log)?;
+        let (records, truncate_to) = read_complete_records(&log)?;
         Ok((
             Self {
                 dir: dir.to_path_buf(),
-                evaluations,
+                evaluations: None,
+                truncate_to,
                 _lock: lock,
             },
             state,
@@ -243,15 +282,36 @@ impl TuneRecorder {
         bytes.push(b'\n');
         write_atomic(&self.dir.join(name), &bytes)
     }
+
+    /// The log, opened (and a torn last line cut) on first use.
+    fn log(&mut self) -> io::Result<&mut File> {
+        let file = match self.evaluations.take() {
+            Some(f) => f,
+            None => {
+                let path = self.dir.join(Self::EVALUATIONS);
+                if let Some(len) = self.truncate_to.take() {
+                    let f = OpenOptions::new().write(true).open(&path)?;
+                    f.set_len(len)?;
+                    f.sync_data()?;
+                }
+                OpenOptions::new().create(true).append(true).open(&path)?
+            }
+        };
+        Ok(self.evaluations.insert(file))
+    }
 }
 
 impl Recorder for TuneRecorder {
-    /// Appends one record and flushes it to the OS, so a kill loses nothing finished.
+    /// Appends one record and syncs it to disk, so neither a kill nor a power loss loses
+    /// anything finished or leaves `state.json` counting a record the log lacks.
     fn append(&mut self, evaluation: &Evaluation) -> io::Result<()> {
         let mut line = serde_json::to_vec(evaluation).map_err(io::Error::other)?;
         line.push(b'\n');
-        self.evaluations.write_all(&line)?;
-        self.evaluations.flush()
+        let log = self.log()?;
+        log.write_all(&line)?;
+        log.flush()?;
+        // On disk before any checkpoint that counts it is written.
+        log.sync_data()
     }
 
     /// Replaces `state.json`.
@@ -288,25 +348,28 @@ pub fn read_jsonl<T: serde::de::DeserializeOwned>(path: &Path) -> io::Result<Vec
         .collect()
 }
 
-/// Reads every newline-terminated record; truncates the file after the last one, dropping a
-/// line a kill cut short.
-fn read_complete_records(path: &Path) -> io::Result<Vec<Evaluation>> {
+/// Reads every newline-terminated record, and the length to cut the file to when its last
+/// line is one a kill cut short (`None`: nothing to cut). A torn line is skipped whatever
+/// bytes it holds (even half of a UTF-8 sequence); a complete line that does not parse is an
+/// error naming the file and record.
+fn read_complete_records(path: &Path) -> io::Result<(Vec<Evaluation>, Option<u64>)> {
     let file = match File::open(path) {
         Ok(f) => f,
-        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok((Vec::new(), None)),
         Err(e) => return Err(e),
     };
+    let total = file.metadata()?.len();
     let mut reader = BufReader::new(file);
     let mut records = Vec::new();
     let mut complete_len = 0u64;
-    let mut line = String::new();
+    let mut line = Vec::new();
     loop {
         line.clear();
-        let n = reader.read_line(&mut line)?;
-        if n == 0 || !line.ends_with('\n') {
+        let n = reader.read_until(b'\n', &mut line)?;
+        if n == 0 || line.last() != Some(&b'\n') {
             break;
         }
-        let record = serde_json::from_str(line.trim_end()).map_err(|e| {
+        let record = serde_json::from_slice(&line).map_err(|e| {
             io::Error::new(
                 io::ErrorKind::InvalidData,
                 format!("{} record {}: {e}", path.display(), records.len() + 1),
@@ -315,11 +378,7 @@ fn read_complete_records(path: &Path) -> io::Result<Vec<Evaluation>> {
         records.push(record);
         complete_len += n as u64;
     }
-    let file = OpenOptions::new().write(true).open(path)?;
-    if file.metadata()?.len() != complete_len {
-        file.set_len(complete_len)?;
-    }
-    Ok(records)
+    Ok((records, (complete_len != total).then_some(complete_len)))
 }
 
 #[cfg(test)]
@@ -356,5 +415,35 @@ mod tests {
         let (state, records) = resumed.expect("a tune to resume");
         assert!(state.is_none());
         assert_eq!(records, vec![record(0)]);
+    }
+
+    /// A torn last line — here cut inside a UTF-8 sequence — is skipped on resume, and the
+    /// file is left as it was until a new record is appended (a resume the tuner then refuses
+    /// changes nothing); the first append cuts it.
+    #[test]
+    fn a_torn_line_is_cut_only_when_the_resumed_tune_appends() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("tune");
+        let (mut fresh, _) = TuneRecorder::open(&dir, false).unwrap();
+        fresh.append(&record(0)).unwrap();
+        drop(fresh);
+        let log = dir.join(TuneRecorder::EVALUATIONS);
+        let mut bytes = fs::read(&log).unwrap();
+        bytes.extend_from_slice(b"{\"index\":1,\"note\":\"\xc3");
+        fs::write(&log, &bytes).unwrap();
+        let (mut resumed, records) = TuneRecorder::resume(&dir).map(|(r, _, v)| (r, v)).unwrap();
+        assert_eq!(records, vec![record(0)]);
+        assert_eq!(fs::read(&log).unwrap(), bytes, "unchanged before an append");
+        resumed.append(&record(1)).unwrap();
+        drop(resumed);
+        let (_, _, records) = TuneRecorder::resume(&dir).unwrap();
+        assert_eq!(records, vec![record(0), record(1)]);
+
+        // A deleted log: a resume (which the tuner may then refuse) creates no empty one.
+        fs::remove_file(&log).unwrap();
+        let (resumed, _, records) = TuneRecorder::resume(&dir).unwrap();
+        assert!(records.is_empty());
+        drop(resumed);
+        assert!(!log.exists());
     }
 }

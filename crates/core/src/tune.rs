@@ -356,18 +356,22 @@ impl Tuner {
                      `{key}`)"
                 )));
             }
-            if (records.len() as u64) < state.evaluations {
+            if records.is_empty() && state.evaluations > 0 {
                 return Err(TuneError::Resume(format!(
-                    "state.json counts {} evaluation records but evaluations.jsonl holds {}: \
+                    "state.json counts {} evaluation records but evaluations.jsonl holds none: \
                      the log was lost or replaced",
                     state.evaluations,
-                    records.len()
                 )));
             }
-            progress.checkpoint = state.optimizer.clone();
-            self.optimizer.load_state(state.optimizer)?;
-            progress.batches_done = state.batches_done;
             progress.handles = state.running;
+            // A log shorter than the checkpoint counts (its tail lost in a crash before
+            // the log was synced) is replayed from the first batch, as without a checkpoint:
+            // the optimizer asks the same candidates again, the records answer them.
+            if records.len() as u64 >= state.evaluations {
+                progress.checkpoint = state.optimizer.clone();
+                self.optimizer.load_state(state.optimizer)?;
+                progress.batches_done = state.batches_done;
+            }
         }
         for record in records {
             if progress.done.contains_key(&record.index) {

@@ -21,7 +21,8 @@ pub struct TuneState {
     /// Batches asked, evaluated and told so far.
     pub batches_done: u64,
     /// Records in `evaluations.jsonl` when this state was written: a resume finding fewer
-    /// refuses to go on (the log was lost or replaced).
+    /// replays the log from the first batch instead of loading the optimizer's state, and
+    /// one finding none refuses (the log was lost or replaced).
     #[serde(default)]
     pub evaluations: u64,
     /// The optimizer's own state.

@@ -42,7 +42,12 @@ fn spec_reset_and_replay() {
 
 #[test]
 fn motion_takes_time_and_the_expert_reaches_the_goal() {
-    let mut env = AuboDynamicEnv::new(RewardKind::Dense, "python3", 0).unwrap();
+    let mut env = AuboDynamicEnv::new(
+        RewardKind::Dense,
+        &gadrl_env_mujoco::python::interpreter(None),
+        0,
+    )
+    .unwrap();
     // From rest, one full-speed step moves each joint less than the kinematic 0.05 rad.
     let q0 = env.reset(Some(5)).unwrap().achieved_goal;
     let push: Vec<f32> = q0.iter().map(|q| -q.signum()).collect();

@@ -70,7 +70,13 @@ fn door_open_goal_is_the_hinge_and_the_expert_pushes_it_open() {
 
 #[test]
 fn door_hinge_angle_is_the_open_task_achieved_goal() {
-    let mut env = DoorEnv::new(DoorTask::Open, Default::default(), "python3", 0).unwrap();
+    let mut env = DoorEnv::new(
+        DoorTask::Open,
+        Default::default(),
+        &gadrl_env_mujoco::python::interpreter(None),
+        0,
+    )
+    .unwrap();
     let mut obs = env.reset(Some(3)).unwrap();
     for _ in 0..20 {
         obs = env.step(&door::open_expert(&obs)).unwrap().obs;

@@ -1,7 +1,9 @@
 //! The Slurm commands the executor runs, and what it reads from their output.
 
 use std::ffi::OsString;
-use std::process::Command as Process;
+use std::io::Read;
+use std::process::{Command as Process, Stdio};
+use std::time::{Duration, Instant};
 
 use gadrl_core::ExecutorError;
 
@@ -43,28 +45,82 @@ impl Command {
         line
     }
 
-    /// Runs it; its stdout, or an error with its stderr when it fails.
+    /// Runs it with [`COMMAND_TIMEOUT`]; its stdout, or an error with its stderr when it
+    /// fails. The user's `SQUEUE_*`, `SBATCH_*` and `SLURM_CLUSTERS` settings are cleared:
+    /// they would filter what `squeue` lists, or send a job to another cluster than the one
+    /// the driver follows.
     pub fn output(&self) -> Result<String, ExecutorError> {
-        let out = Process::new(&self.program)
+        self.output_within(COMMAND_TIMEOUT)
+    }
+
+    /// [`Command::output`] with another time limit.
+    pub fn output_within(&self, limit: Duration) -> Result<String, ExecutorError> {
+        let fail = |message: String| ExecutorError::Command {
+            command: self.line(),
+            message,
+        };
+        let mut process = Process::new(&self.program);
+        process
             .args(&self.args)
-            .output()
-            .map_err(|e| ExecutorError::Command {
-                command: self.line(),
-                message: format!("could not run it: {e}"),
-            })?;
-        if !out.status.success() {
-            return Err(ExecutorError::Command {
-                command: self.line(),
-                message: format!(
-                    "{}: {}",
-                    out.status,
-                    String::from_utf8_lossy(&out.stderr).trim()
-                ),
-            });
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped());
+        for (key, _) in std::env::vars_os() {
+            let k = key.to_string_lossy();
+            if k.starts_with("SQUEUE_") || k.starts_with("SBATCH_") || k == "SLURM_CLUSTERS" {
+                process.env_remove(&key);
+            }
         }
-        Ok(String::from_utf8_lossy(&out.stdout).into_owned())
+        let mut child = process
+            .spawn()
+            .map_err(|e| fail(format!("could not run it: {e}")))?;
+        // Read both pipes while waiting, so a long output cannot block the child.
+        let mut stdout = child.stdout.take();
+        let mut stderr = child.stderr.take();
+        let out_reader = std::thread::spawn(move || {
+            let mut b = Vec::new();
+            if let Some(p) = stdout.as_mut() {
+                let _ = p.read_to_end(&mut b);
+            }
+            b
+        });
+        let err_reader = std::thread::spawn(move || {
+            let mut b = Vec::new();
+            if let Some(p) = stderr.as_mut() {
+                let _ = p.read_to_end(&mut b);
+            }
+            b
+        });
+        let start = Instant::now();
+        let status = loop {
+            match child.try_wait() {
+                Ok(Some(status)) => break status,
+                Ok(None) if start.elapsed() >= limit => {
+                    let _ = child.kill();
+                    let _ = child.wait();
+                    return Err(fail(format!(
+                        "timed out after {} s (killed)",
+                        limit.as_secs()
+                    )));
+                }
+                Ok(None) => std::thread::sleep(Duration::from_millis(10)),
+                Err(e) => return Err(fail(format!("waiting for it: {e}"))),
+            }
+        };
+        let out = out_reader.join().unwrap_or_default();
+        let err = err_reader.join().unwrap_or_default();
+        if !status.success() {
+            return Err(fail(format!(
+                "{status}: {}",
+                String::from_utf8_lossy(&err).trim()
+            )));
+        }
+        Ok(String::from_utf8_lossy(&out).into_owned())
     }
 }
+
+/// How long one Slurm command may take before it is killed and counts as unanswered.
+pub const COMMAND_TIMEOUT: Duration = Duration::from_secs(60);
 
 /// One array task as `squeue` lists it.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -120,12 +176,59 @@ pub fn queued_tasks(prefix: &str) -> Result<Vec<QueuedTask>, ExecutorError> {
         .collect())
 }
 
-/// Why a job ended, from `scontrol show job` (kept for the controller's MinJobAge after the
-/// end), else `sacct` (where accounting is on); a plain sentence when neither knows.
-pub fn end_reason(job: &str) -> String {
+/// What Slurm says of a job that `squeue` does not list.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum JobState {
+    /// Pending, running, completing, suspended, requeued…: `squeue` hid it (the user's
+    /// filters, a slow controller), it has not ended.
+    Alive(String),
+    /// A terminal state, with `state (reason R, exit code E)`.
+    Ended {
+        /// `COMPLETED`, `FAILED`, `TIMEOUT`, …
+        state: String,
+        /// Whether it completed with exit code 0 (its record must then exist).
+        succeeded: bool,
+        /// The state, reason and exit code in words.
+        description: String,
+    },
+    /// Neither `scontrol` nor `sacct` knows the job.
+    Unknown,
+}
+
+/// Slurm's terminal job states (`man squeue`, JOB STATE CODES): only these end a task.
+const TERMINAL: [&str; 10] = [
+    "BOOT_FAIL",
+    "CANCELLED",
+    "COMPLETED",
+    "DEADLINE",
+    "FAILED",
+    "NODE_FAIL",
+    "OUT_OF_MEMORY",
+    "PREEMPTED",
+    "TIMEOUT",
+    "REVOKED",
+];
+
+fn classify(state: &str, reason: &str, exit: &str) -> JobState {
+    // sacct writes `CANCELLED by 1000`.
+    let base = state.split_whitespace().next().unwrap_or_default();
+    if TERMINAL.contains(&base) {
+        JobState::Ended {
+            state: base.to_string(),
+            succeeded: base == "COMPLETED" && (exit == "0:0" || exit == "0"),
+            description: format!("{state} (reason {reason}, exit code {exit})"),
+        }
+    } else {
+        JobState::Alive(format!("{state} (reason {reason})"))
+    }
+}
+
+/// The state of `job` (`<array>_<task>`) from `scontrol show job` (kept for the
+/// controller's MinJobAge after the end), else `sacct` (where accounting is on).
+pub fn job_state(job: &str) -> JobState {
     if let Ok(text) = Command::new("scontrol", ["show", "job", job]).output() {
-        if let Some(reason) = parse_scontrol(&text) {
-            return reason;
+        if let Some((state, reason, exit)) = parse_scontrol(&text) {
+            return classify(&state, &reason, &exit);
         }
     }
     if let Ok(text) = Command::new(
@@ -143,15 +246,15 @@ pub fn end_reason(job: &str) -> String {
         if let Some(line) = text.lines().find(|l| !l.trim().is_empty()) {
             let f: Vec<&str> = line.split('|').collect();
             if let [state, exit, reason, ..] = f[..] {
-                return format!("{state} (reason {reason}, exit code {exit})");
+                return classify(state, reason, exit);
             }
         }
     }
-    "ended without writing a record (Slurm no longer knows the job)".into()
+    JobState::Unknown
 }
 
 /// `JobState`, `Reason` and `ExitCode` of `scontrol show job`'s output.
-pub fn parse_scontrol(text: &str) -> Option<String> {
+pub fn parse_scontrol(text: &str) -> Option<(String, String, String)> {
     let field = |key: &str| {
         text.split_whitespace()
             .find_map(|t| t.strip_prefix(key).map(str::to_string))
@@ -159,7 +262,27 @@ pub fn parse_scontrol(text: &str) -> Option<String> {
     let state = field("JobState=")?;
     let reason = field("Reason=").unwrap_or_else(|| "None".into());
     let exit = field("ExitCode=").unwrap_or_else(|| "?".into());
-    Some(format!("{state} (reason {reason}, exit code {exit})"))
+    Some((state, reason, exit))
+}
+
+/// The job id of this user's job named `name`, if the controller lists one (an `sbatch`
+/// that timed out may still have been accepted).
+pub fn job_named(name: &str) -> Result<Option<String>, ExecutorError> {
+    let text = Command::new(
+        "squeue",
+        [
+            "--me",
+            "--noheader",
+            &format!("--name={name}"),
+            "--format=%F",
+        ],
+    )
+    .output()?;
+    Ok(text
+        .lines()
+        .map(str::trim)
+        .find(|l| !l.is_empty() && l.chars().all(|c| c.is_ascii_digit()))
+        .map(str::to_string))
 }
 
 #[cfg(test)]
@@ -180,10 +303,69 @@ mod tests {
     fn scontrol_gives_state_reason_and_exit_code() {
         let text = "JobId=6 ArrayJobId=5 ArrayTaskId=0 JobName=x\n   JobState=TIMEOUT \
                     Reason=TimeLimit Dependency=(null)\n   ExitCode=0:15\n";
+        let (state, reason, exit) = parse_scontrol(text).unwrap();
         assert_eq!(
-            parse_scontrol(text).unwrap(),
-            "TIMEOUT (reason TimeLimit, exit code 0:15)"
+            classify(&state, &reason, &exit),
+            JobState::Ended {
+                state: "TIMEOUT".into(),
+                succeeded: false,
+                description: "TIMEOUT (reason TimeLimit, exit code 0:15)".into()
+            }
         );
         assert!(parse_scontrol("nothing").is_none());
+    }
+
+    #[test]
+    fn only_terminal_states_end_a_job() {
+        for alive in [
+            "PENDING",
+            "RUNNING",
+            "COMPLETING",
+            "SUSPENDED",
+            "REQUEUED",
+            "CONFIGURING",
+        ] {
+            assert!(
+                matches!(classify(alive, "None", "0:0"), JobState::Alive(_)),
+                "{alive}"
+            );
+        }
+        assert!(matches!(
+            classify("COMPLETED", "None", "0:0"),
+            JobState::Ended {
+                succeeded: true,
+                ..
+            }
+        ));
+        assert!(matches!(
+            classify("COMPLETED", "None", "1:0"),
+            JobState::Ended {
+                succeeded: false,
+                ..
+            }
+        ));
+        assert!(matches!(
+            classify("CANCELLED by 1000", "None", "0:15"),
+            JobState::Ended {
+                succeeded: false,
+                ..
+            }
+        ));
+    }
+
+    #[test]
+    fn a_command_past_its_time_limit_is_killed_and_the_users_filters_are_cleared() {
+        let slow = Command::new("sleep", ["5"]);
+        let start = Instant::now();
+        let err = slow.output_within(Duration::from_millis(200)).unwrap_err();
+        assert!(start.elapsed() < Duration::from_secs(3));
+        assert!(err.to_string().contains("timed out"), "{err}");
+        // SAFETY of the test: no other test of this crate reads these variables.
+        std::env::set_var("SQUEUE_USERS", "someone-else");
+        std::env::set_var("SLURM_CLUSTERS", "elsewhere");
+        let env = Command::new("env", Vec::<String>::new()).output().unwrap();
+        assert!(!env.contains("SQUEUE_USERS"), "{env}");
+        assert!(!env.contains("SLURM_CLUSTERS"), "{env}");
+        assert!(env.contains("PATH="));
     }
 }

@@ -19,7 +19,8 @@ fn default_poll_s() -> f64 {
     5.0
 }
 fn default_grace_s() -> f64 {
-    10.0
+    // Above NFS's default attribute-cache limit (acdirmax 60 s).
+    90.0
 }
 
 /// The Slurm executor's settings. Every evaluation is one array task running `gadrl
@@ -42,7 +43,10 @@ pub struct SlurmConfig {
     /// many evaluations in flight.
     #[serde(default = "default_max_parallel")]
     pub max_parallel: u32,
-    /// More `sbatch` arguments, passed as they are (`["--account=rl", "--mem=8G"]`).
+    /// More `sbatch` arguments, passed as they are (`["--account=rl", "--mem=8G"]`). Those
+    /// that would change what the driver follows are refused: `-J`/`--job-name`,
+    /// `-a`/`--array`, `-M`/`--clusters`, `--wrap`, `-H`/`--hold`, `--parsable`, `-o`/`--output`,
+    /// and arguments not starting with `-` (a script or its arguments).
     #[serde(default)]
     pub sbatch_args: Vec<String>,
     /// Times a task that ended without a record (failed, timed out, cancelled, node lost) is
@@ -52,8 +56,9 @@ pub struct SlurmConfig {
     /// Seconds between two looks at `squeue` and the records.
     #[serde(default = "default_poll_s")]
     pub poll_s: f64,
-    /// Seconds a task may be gone from `squeue` before its record shows (a shared
-    /// filesystem's caching) and it counts as ended without one.
+    /// Seconds a task Slurm reports ended (`scontrol`/`sacct`: COMPLETED, FAILED, TIMEOUT, …)
+    /// may take for its record to show on the shared filesystem (attribute caching) before it
+    /// counts as ended without one. Absence from `squeue` alone never ends a task.
     #[serde(default = "default_grace_s")]
     pub grace_s: f64,
 }
@@ -84,7 +89,23 @@ impl SlurmConfig {
                 format!("must be at most 100, got {}", self.retries),
             ));
         }
-        ConfigError::within("poll_s", self.poll_s, 0.01, 3_600.0)?;
+        ConfigError::within("poll_s", self.poll_s, 0.1, 3_600.0)?;
+        for (i, arg) in self.sbatch_args.iter().enumerate() {
+            // A value may follow its option as the next argument (`"--mem", "8G"`).
+            let is_value = i > 0 && {
+                let prev = &self.sbatch_args[i - 1];
+                prev.starts_with('-') && !prev.contains('=') && !arg.starts_with('-')
+            };
+            if is_value {
+                continue;
+            }
+            if let Some(why) = refused_sbatch_arg(arg) {
+                return Err(ConfigError::new(
+                    "sbatch_args",
+                    format!("argument {i} ({arg:?}) is not allowed: {why}"),
+                ));
+            }
+        }
         ConfigError::within("grace_s", self.grace_s, 0.0, 3_600.0)?;
         if let Some(t) = &self.time {
             let ok = !t.is_empty()
@@ -110,6 +131,42 @@ impl SlurmConfig {
         }
         Ok(())
     }
+}
+
+/// Why `arg` may not be among `sbatch_args`, if it may not.
+fn refused_sbatch_arg(arg: &str) -> Option<&'static str> {
+    let name = arg.split('=').next().unwrap_or(arg);
+    const LONG: [(&str, &str); 7] = [
+        ("--job-name", "the driver names its jobs to find them again"),
+        ("--array", "the driver sizes its own arrays"),
+        (
+            "--clusters",
+            "the driver follows jobs on the cluster it runs on",
+        ),
+        ("--wrap", "the driver submits its own batch script"),
+        ("--hold", "a held job would wait for ever"),
+        ("--parsable", "the driver sets it"),
+        (
+            "--output",
+            "the driver reads each task's output from its own place",
+        ),
+    ];
+    if let Some((_, why)) = LONG.iter().find(|(l, _)| *l == name) {
+        return Some(why);
+    }
+    // Short options, alone or with their value attached (`-Jname`, `-a0-3`).
+    for (short, long) in [("-J", 0), ("-a", 1), ("-M", 2), ("-H", 4), ("-o", 6)] {
+        if arg.starts_with(short) && !arg.starts_with("--") {
+            return Some(LONG[long].1);
+        }
+    }
+    if !arg.starts_with('-') {
+        return Some(
+            "a script or its arguments (write options as `--name=value`): the driver submits \
+             its own script",
+        );
+    }
+    None
 }
 
 #[typetag::serde(name = "slurm")]
@@ -147,5 +204,47 @@ impl ExecutorConfig for SlurmConfig {
 
     fn build(&self, context: &ExecutorContext) -> Result<Box<dyn Executor>, ExecutorError> {
         Ok(Box::new(SlurmExecutor::new(self.clone(), context)?))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn with_args(args: &[&str]) -> Result<(), ConfigError> {
+        SlurmConfig {
+            sbatch_args: args.iter().map(|a| a.to_string()).collect(),
+            ..SlurmConfig::default()
+        }
+        .validate_fields()
+    }
+
+    #[test]
+    fn sbatch_args_that_change_what_the_driver_follows_are_refused() {
+        for bad in [
+            vec!["--job-name=mine"],
+            vec!["-Jmine"],
+            vec!["-J", "mine"],
+            vec!["--array=0-3"],
+            vec!["-a", "1"],
+            vec!["--clusters=other"],
+            vec!["-M", "other"],
+            vec!["--wrap=hostname"],
+            vec!["--hold"],
+            vec!["-H"],
+            vec!["--output=x"],
+            vec!["--exclusive=user", "script.sh"],
+            vec!["extra.sh"],
+        ] {
+            let e = with_args(&bad).unwrap_err().to_string();
+            assert!(e.contains("sbatch_args"), "{bad:?}: {e}");
+        }
+        for good in [
+            vec!["--account=rl", "--mem=8G"],
+            vec!["--mem", "8G", "--qos=normal"],
+            vec!["-A", "rl", "-p", "short"],
+        ] {
+            assert!(with_args(&good).is_ok(), "{good:?}");
+        }
     }
 }

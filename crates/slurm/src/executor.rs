@@ -12,7 +12,7 @@ use gadrl_core::{
 
 use serde::Serialize;
 
-use crate::commands::{end_reason, queued_tasks, Command, QueuedTask};
+use crate::commands::{job_named, job_state, queued_tasks, Command, JobState, QueuedTask};
 use crate::submission::{slurm_dir, Submission};
 use crate::SlurmConfig;
 
@@ -23,8 +23,9 @@ struct Task {
     /// `<array job id>_<task id>`; `None` for a job found finished on resume.
     id: Option<String>,
     attempt: u32,
-    /// When it was first seen gone from `squeue` without a record.
-    gone_since: Option<Instant>,
+    /// When Slurm was first seen to have ended it (or to know nothing of it) while it had no
+    /// record.
+    ended_since: Option<Instant>,
 }
 
 /// Runs a tune's evaluations as Slurm array tasks (see [`SlurmConfig`]).
@@ -48,8 +49,10 @@ pub struct SlurmExecutor {
 const SCHEDULER_PATIENCE: Duration = Duration::from_secs(600);
 
 /// `sbatch args`, tried again (after 5, 10, 20, … s, within [`SCHEDULER_PATIENCE`]) while the
-/// controller does not answer; a refusal for any other reason is returned at once.
-fn sbatch(args: Vec<String>) -> Result<String, ExecutorError> {
+/// controller does not answer; a refusal for any other reason is returned at once. A timeout
+/// can follow an accepted job, so after one the job is looked up by its `name` (asking until
+/// the controller answers): found, its id is the answer, never a second submission.
+fn sbatch(args: Vec<String>, name: &str) -> Result<String, ExecutorError> {
     let start = Instant::now();
     let mut wait = Duration::from_secs(5);
     loop {
@@ -64,7 +67,22 @@ fn sbatch(args: Vec<String>) -> Result<String, ExecutorError> {
                 ]
                 .iter()
                 .any(|m| message.contains(m));
-                if !transient || start.elapsed() + wait > SCHEDULER_PATIENCE {
+                if !transient {
+                    return Err(ExecutorError::Command { command, message });
+                }
+                // An accepted job is listed at once; ask until the controller answers.
+                loop {
+                    match job_named(name) {
+                        Ok(Some(id)) => return Ok(id),
+                        Ok(None) => break,
+                        Err(e) if start.elapsed() + wait > SCHEDULER_PATIENCE => return Err(e),
+                        Err(_) => {
+                            std::thread::sleep(wait);
+                            wait *= 2;
+                        }
+                    }
+                }
+                if start.elapsed() + wait > SCHEDULER_PATIENCE {
                     return Err(ExecutorError::Command { command, message });
                 }
                 std::thread::sleep(wait);
@@ -189,7 +207,14 @@ impl SlurmExecutor {
             format!("--job-name={}{}", self.prefix, submission.number),
             format!("--array=0-{}%{}", jobs.len() - 1, c.max_parallel),
             format!("--cpus-per-task={}", c.cpus_per_task),
-            format!("--output={}/%A_%a.out", slurm_dir(&self.dir).display()),
+            // `%%` is sbatch's literal `%`: a `%` in the path must not be expanded.
+            format!(
+                "--output={}/%A_%a.out",
+                slurm_dir(&self.dir)
+                    .display()
+                    .to_string()
+                    .replace('%', "%%")
+            ),
         ];
         if let Some(p) = &c.partition {
             args.push(format!("--partition={p}"));
@@ -200,7 +225,7 @@ impl SlurmExecutor {
         args.extend(c.sbatch_args.iter().cloned());
         args.push(submission.script_path(&self.dir).display().to_string());
         let sbatch_at = unix_now();
-        let out = sbatch(args)?;
+        let out = sbatch(args, &format!("{}{}", self.prefix, submission.number))?;
         let sbatch_s = unix_now() - sbatch_at;
         let array = out.trim().split(';').next().unwrap_or_default().to_string();
         if array.is_empty() || !array.chars().all(|ch| ch.is_ascii_digit()) {
@@ -226,7 +251,7 @@ impl SlurmExecutor {
                     job,
                     id: Some(format!("{array}_{k}")),
                     attempt,
-                    gone_since: None,
+                    ended_since: None,
                 },
             );
         }
@@ -260,7 +285,37 @@ impl SlurmExecutor {
         Some(line.trim().chars().take(300).collect())
     }
 
+    /// The candidate indices with a file in `records/`, by listing the directory (on NFS a
+    /// listing revalidates what a lookup by name may serve stale from its cache).
+    fn listed_records(&self) -> Result<BTreeSet<u64>, ExecutorError> {
+        let dir = self.dir.join(JobFiles::RECORDS);
+        let entries = match std::fs::read_dir(&dir) {
+            Ok(e) => e,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(BTreeSet::new()),
+            Err(e) => return Err(io_err(format!("listing {}", dir.display()))(e)),
+        };
+        let mut listed = BTreeSet::new();
+        for entry in entries {
+            let entry = entry.map_err(io_err(format!("listing {}", dir.display())))?;
+            let name = entry.file_name();
+            if let Some(i) = name
+                .to_str()
+                .and_then(|n| n.strip_suffix(".json"))
+                .and_then(|n| n.parse().ok())
+            {
+                listed.insert(i);
+            }
+        }
+        Ok(listed)
+    }
+
     /// One look at the records and the queue: what finished, and retries submitted.
+    ///
+    /// A task ends only by its record, or by a terminal state Slurm reports for it
+    /// (`scontrol`, else `sacct`): absence from `squeue` alone proves nothing (the user's
+    /// filters, another cluster, a slow controller). A task that completed waits `grace_s`
+    /// for its record to show on the shared filesystem; one Slurm knows nothing of waits
+    /// [`SCHEDULER_PATIENCE`]. Before a retry the old attempt is cancelled, so two never run.
     fn poll(&mut self) -> Result<Vec<Finished>, ExecutorError> {
         // The queue first: a task writes its record before it leaves the queue. A controller
         // that does not answer (busy, restarting) is asked again at the next poll; only a
@@ -283,15 +338,19 @@ impl SlurmExecutor {
                 None
             }
         };
+        let listed = self.listed_records()?;
         let mut done = Vec::new();
         let mut retry = Vec::new();
         let grace = Duration::from_secs_f64(self.config.grace_s);
         let indices: Vec<u64> = self.tasks.keys().copied().collect();
         for index in indices {
-            let record = self
-                .files
-                .read_record(index)
-                .map_err(io_err(format!("reading the record of #{index}")))?;
+            let record = if listed.contains(&index) {
+                self.files
+                    .read_record(index)
+                    .map_err(io_err(format!("reading the record of #{index}")))?
+            } else {
+                None
+            };
             if let Some(record) = record {
                 self.tasks.remove(&index);
                 done.push(Finished {
@@ -300,28 +359,49 @@ impl SlurmExecutor {
                 });
                 continue;
             }
+            let Some(alive) = &alive else {
+                continue;
+            };
             let Some(task) = self.tasks.get_mut(&index) else {
                 continue;
             };
             let id = task.id.clone().unwrap_or_default();
-            let Some(alive) = &alive else {
-                continue;
-            };
             if alive.contains(&id) {
-                task.gone_since = None;
+                task.ended_since = None;
                 continue;
             }
-            if task.gone_since.get_or_insert_with(Instant::now).elapsed() < grace {
+            let (description, patience) = match job_state(&id) {
+                JobState::Alive(_) => {
+                    task.ended_since = None;
+                    continue;
+                }
+                JobState::Ended {
+                    succeeded: true,
+                    description,
+                    ..
+                } => (
+                    format!("{description}, but its record did not appear within grace_s"),
+                    grace,
+                ),
+                JobState::Ended { description, .. } => (description, grace),
+                JobState::Unknown => (
+                    "ended without writing a record (Slurm no longer knows the job)".to_string(),
+                    SCHEDULER_PATIENCE.max(grace),
+                ),
+            };
+            if task.ended_since.get_or_insert_with(Instant::now).elapsed() < patience {
                 continue;
             }
             let Some(task) = self.tasks.remove(&index) else {
                 continue;
             };
-            let mut reason = format!("slurm job {id}: {}", end_reason(&id));
+            let mut reason = format!("slurm job {id}: {description}");
             if let Some(line) = self.last_output(&id) {
                 reason.push_str(&format!("; its last output: {line}"));
             }
             if task.attempt < self.config.retries {
+                // Whatever Slurm said, the old attempt must not run beside the new one.
+                let _ = Command::new("scancel", [id.as_str()]).output();
                 retry.push((task.job, task.attempt + 1));
             } else {
                 let tries = task.attempt + 1;
@@ -435,7 +515,7 @@ impl Executor for SlurmExecutor {
                         job: job.clone(),
                         id: running,
                         attempt,
-                        gone_since: None,
+                        ended_since: None,
                     },
                 );
                 taken.push(index);

@@ -43,7 +43,11 @@ impl Submission {
             "#!/bin/sh\n# gadrl: submission {} of the tune in {}; array task k evaluates \
              candidate indices[k].\nset -eu\ncase \"$SLURM_ARRAY_TASK_ID\" in\n",
             self.number,
-            tune_dir.display()
+            // A newline in the path would end the comment and run the rest as a command.
+            tune_dir
+                .display()
+                .to_string()
+                .replace(|c: char| c.is_control(), "?")
         );
         for (k, index) in self.indices.iter().enumerate() {
             s.push_str(&format!("  {k}) index={index} ;;\n"));
@@ -122,6 +126,13 @@ mod tests {
         let text = s.script(Path::new("/opt/it's/gadrl"), Path::new("/shared/t"));
         assert!(text.contains("  0) index=10 ;;\n  1) index=12 ;;\n"));
         assert!(text.contains("exec '/opt/it'\\''s/gadrl' evaluate '/shared/t' --index \"$index\""));
+        // A newline in the directory stays inside the comment and the quoted argument.
+        let odd = s.script(Path::new("/bin/gadrl"), Path::new("/shared/x\nrm -rf ~"));
+        let commands: Vec<&str> = odd
+            .lines()
+            .filter(|l| !l.starts_with('#') && l.contains("rm -rf"))
+            .collect();
+        assert_eq!(commands, ["rm -rf ~' --index \"$index\""], "{odd}");
     }
 
     #[test]
