@@ -187,6 +187,34 @@ fn the_tables_are_the_runs_and_a_killed_study_resumes_to_the_same_result() {
     child.wait().unwrap();
     assert!(!killed.join("report").exists());
     assert_ok(&run(&killed, &["--resume", "--jobs", "2"]));
+    // Both sessions are on record: the killed one without an end, the resume finished; the
+    // report lists them with the commit and machine.
+    let sessions: Vec<Value> = std::fs::read_to_string(killed.join("sessions.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let events: Vec<&str> = sessions
+        .iter()
+        .map(|s| s["event"].as_str().unwrap())
+        .collect();
+    assert_eq!(events, ["start", "start", "end"], "{sessions:?}");
+    assert_eq!(sessions[0]["resume"], false);
+    assert_eq!(sessions[1]["resume"], true);
+    assert_eq!(sessions[2]["outcome"], "finished");
+    assert!(sessions[1]["command"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|a| a == "--resume"));
+    assert!(sessions[1]["machine"]["logical_cores"].as_u64().unwrap() >= 1);
+    let text = std::fs::read_to_string(killed.join("report/report.md")).unwrap();
+    assert!(
+        text.contains("Produced by 2 `gadrl run` sessions"),
+        "{text}"
+    );
+    assert!(text.contains("no end recorded (killed"), "{text}");
+    assert!(text.contains("finished after"), "{text}");
     for m in ["GA+DDPG+HER", "RS+DDPG+HER"] {
         let tune = format!("{m}/point_reach/tune");
         assert_eq!(
@@ -254,6 +282,10 @@ fn ctrl_c_exits_resumable() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(130), "{err}");
     assert!(err.contains("--resume"), "{err}");
+    let sessions = std::fs::read_to_string(out.join("sessions.jsonl")).unwrap();
+    let last: Value = serde_json::from_str(sessions.lines().last().unwrap()).unwrap();
+    assert_eq!(last["event"], "end", "{sessions}");
+    assert_eq!(last["outcome"], "cancelled", "{sessions}");
     let text = std::fs::read_to_string(&log).unwrap();
     assert!(text.ends_with('\n'), "a record was cut");
     let before = text.lines().count();
@@ -300,6 +332,26 @@ fn bad_input_exits_2_before_any_unit_starts() {
         assert!(err.contains(needle), "{needle}: {err}");
         assert!(!out.exists(), "{needle}: nothing may be written");
     }
+}
+
+/// `--out` naming a directory of someone else's files (one of them `report/report.md`, which
+/// a study writes) is refused before anything is written: before, the study ran and
+/// replaced that file.
+#[test]
+fn a_new_study_refuses_a_non_empty_directory_that_is_not_a_study() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("mine");
+    std::fs::create_dir_all(out.join("report")).unwrap();
+    std::fs::write(out.join("report/report.md"), "my notes\n").unwrap();
+    let o = run(&out, &[]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("not empty"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(out.join("report/report.md")).unwrap(),
+        "my notes\n"
+    );
+    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 1, "nothing added");
 }
 
 /// A tiny study of a fast baseline (A2C) with an env-step budget beside the same agent

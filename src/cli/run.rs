@@ -32,8 +32,8 @@ pub struct RunArgs {
     #[arg(long)]
     pub quiet: bool,
     /// Say what the study will cost instead of running it: plan it as a run would (nothing is
-    /// written to `--out`), time one epoch (the first) of every distinct task and agent its
-    /// units train on this machine, and print per method and task the core-hours of its
+    /// written to `--out`), time the first epoch (the first few, within 2 s, when it made
+    /// no update) of every distinct task and agent its units train on this machine, and print per method and task the core-hours of its
     /// final runs, tunes (a range: pruning and early targets are unknown), re-evaluations and
     /// sweeps, the total, and the wall time at `--jobs` and at `--slots`.
     #[arg(long, conflicts_with = "resume")]

@@ -134,8 +134,10 @@ fn how_to_read(study: &Study, out: &mut String) {
         let on_policy = matches!(method.agent_type.as_str(), "ppo" | "a2c");
         let text = if on_policy {
             format!(
-                "one epoch is one of the agent's own rollout epochs (`{}`): not the paper's \
-                 DDPG+HER epoch — compare it with the others in episodes, env steps or time",
+                "one epoch is the task's epoch of env steps (its epoch episodes × their \
+                 length, as for one DDPG+HER worker), collected and trained in the agent's own \
+                 rollouts (`{}`): the same env steps as a DDPG+HER epoch, not the epoch \
+                 Stable-Baselines3 logged (see Against the paper)",
                 method.agent_type
             )
         } else if method.workers > 1 {

@@ -223,10 +223,52 @@ pub fn findings(study: &Study, tables: &Tables) -> Findings {
             task_finding(&t.name, methods, all_first, &caps)
         })
         .collect();
-    Findings {
-        tasks,
-        overall: (!tables.aggregate.is_empty()).then(|| overall(&tables.aggregate)),
-    }
+    // Epochs ÷ cap compares methods only on one scale: those with the study's cap on every
+    // task. A method run to an env-step budget has another cap (PPO's 1,000 epochs against
+    // DDPG+HER's 50), on which a small fraction says nothing about speed.
+    let (same_cap, other_cap): (Vec<&AggregateRow>, Vec<&AggregateRow>) =
+        tables.aggregate.iter().partition(|a| {
+            study
+                .manifest
+                .tasks
+                .iter()
+                .all(|t| study.cap_of(&a.method, &t.name) == study.manifest.max_epochs)
+        });
+    let overall =
+        (!tables.aggregate.is_empty()).then(|| {
+            let rows: Vec<AggregateRow> = same_cap.into_iter().cloned().collect();
+            let mut o = if rows.is_empty() {
+                OverallFinding {
+                    lowest: Vec::new(),
+                    iqm: None,
+                    runner_up: None,
+                    sentence: String::new(),
+                }
+            } else {
+                overall(&rows)
+            };
+            if !other_cap.is_empty() {
+                let names: Vec<String> = other_cap.iter().map(|a| a.method.clone()).collect();
+                let left_out =
+                    format!(
+                "{} {} left out of this comparison: {} run to env-step budgets, whose caps in \
+                 epochs differ from the study's {}, so {} epochs ÷ cap {} on another scale.",
+                list(&names),
+                if names.len() == 1 { "is" } else { "are" },
+                if names.len() == 1 { "it is" } else { "they are" },
+                study.manifest.max_epochs,
+                if names.len() == 1 { "its" } else { "their" },
+                if names.len() == 1 { "is" } else { "are" },
+            );
+                o.sentence = if o.sentence.is_empty() {
+                    format!("Over all tasks: {left_out}")
+                } else {
+                    format!("{} {left_out}", o.sentence)
+                };
+            }
+            o
+        });
+    Findings { tasks, overall }
 }
 
 /// An IQM of epochs as the tables print it: three significant digits, `not reached (∞)`.

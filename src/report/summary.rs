@@ -155,13 +155,9 @@ pub fn summary_figure(study: &Study, tables: &Tables) -> Option<FigureSpec> {
             if caps.iter().all(|c| *c == caps[0]) {
                 let _ = write!(label, " (cap {} epochs)", caps[0]);
             } else {
-                let per_task: Vec<String> = m
-                    .tasks
-                    .iter()
-                    .zip(&caps)
-                    .map(|(t, c)| format!("{} {c}", t.name))
-                    .collect();
-                let _ = write!(label, " (caps: {} epochs)", per_task.join(", "));
+                // In the x axis's task order; task names would not fit the legend.
+                let per_task: Vec<String> = caps.iter().map(u32::to_string).collect();
+                let _ = write!(label, " (caps {} epochs, by task)", per_task.join(" / "));
             }
         }
         marks

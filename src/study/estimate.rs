@@ -18,6 +18,11 @@ pub const ESTIMATE_SCHEMA: u32 = 1;
 /// and targets reached early cut evaluations short by amounts unknown before the tune).
 pub const TUNE_LOW_SHARE: f64 = 0.4;
 
+/// Seconds a pair whose first epoch made no update is timed for, at most.
+const MEASURE_S: f64 = 2.0;
+/// The most epochs a pair is timed over.
+const MEASURE_EPOCHS: f64 = 10.0;
+
 /// A low and a high estimate, and their midpoint.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Range {
@@ -259,19 +264,37 @@ pub fn estimate(
             type_of(&p.task),
             p.used_by.join(", ")
         );
-        progress(&format!("measuring {}/{n}: one epoch of {label}", k + 1));
-        let trainer = Trainer::new(TrainerConfig {
-            n_test_episodes: p.n_test_episodes,
-            max_epochs: 1,
-            stop: p.stop,
-            run_to_cap: true,
-        });
-        let start = Instant::now();
-        let outcome = trainer
+        progress(&format!(
+            "measuring {}/{n}: the first epochs of {label}",
+            k + 1
+        ));
+        let run = |epochs: u32| {
+            Trainer::new(TrainerConfig {
+                n_test_episodes: p.n_test_episodes,
+                max_epochs: epochs,
+                stop: p.stop,
+                run_to_cap: true,
+            })
             .run(p.task.as_ref(), p.agent.as_ref(), 0, None, &mut |_| {})
-            .map_err(|e| anyhow::anyhow!("measuring {label}: {e}"))?;
+            .map_err(|e| anyhow::anyhow!("measuring {label}: {e}"))
+        };
+        let start = Instant::now();
+        let mut outcome = run(1)?;
+        let first = outcome.records.first();
+        let first_s = first.map_or(0.0, |r| r.wall_s);
+        // A first epoch without an update is no epoch's price: an on-policy agent's first
+        // 2,048-step rollout spans two 1,000-step epochs. Such a pair is timed over as many
+        // epochs as fit MEASURE_S (at most MEASURE_EPOCHS), and priced at their mean.
+        if first.is_some_and(|r| r.gradient_steps == 0) {
+            let epochs = (MEASURE_S / first_s.max(1e-3))
+                .floor()
+                .clamp(2.0, MEASURE_EPOCHS) as u32;
+            outcome = run(epochs)?;
+        }
         let total = start.elapsed().as_secs_f64();
-        let epoch_s = outcome.records.first().map_or(0.0, |r| r.wall_s);
+        // `wall_s` is the run's time so far: the last epoch's over the count is the mean.
+        let epoch_s =
+            outcome.records.last().map_or(0.0, |r| r.wall_s) / outcome.records.len().max(1) as f64;
         let cost = PairCost {
             task_type: type_of(&p.task),
             agent_type: type_of(&p.agent),
@@ -382,9 +405,12 @@ pub fn estimate(
     let jobs = jobs.max(1);
     let slots = slots.max(1);
     let mut assumptions = vec![
-        "one epoch is measured per distinct (task, agent) pair, the first, on this machine, \
-         with one core; every later epoch is taken to cost as much (the cost of an epoch may \
-         change as training goes on)"
+        "per distinct (task, agent) pair the first epoch is timed on this machine, one job \
+         alone (the first epochs, up to 10 within 2 s, when the first made no update: an \
+         on-policy agent's rollout can span two epochs); every later epoch is taken to cost \
+         as much. Both err low: later epochs can cost more (DDPG+HER's did, up to 1.6× over \
+         50 epochs) and jobs sharing cores slow each other (2 at once on a 2-vCPU VM: 1.2× \
+         each); a study measured there cost 1.3–1.8× its estimates"
             .to_string(),
         "a run costs its setup (envs, agent) plus its epochs; final runs train to their cap"
             .to_string(),
