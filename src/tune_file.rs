@@ -208,8 +208,22 @@ impl TuneFile {
     }
 }
 
-/// A results directory's name: one plain path component (no separator, not `.` or `..`).
+/// The longest name a tune, task or method may have: it names a directory (at most 255
+/// bytes on common filesystems), checked before anything runs.
+pub const MAX_NAME_CHARS: usize = 100;
+
+/// A results directory's name: one plain path component (no separator, not `.` or `..`) of
+/// at most [`MAX_NAME_CHARS`] characters.
 pub fn check_name(name: &str) -> Result<(), ConfigError> {
+    if name.chars().count() > MAX_NAME_CHARS {
+        return Err(ConfigError::new(
+            "name",
+            format!(
+                "must be at most {MAX_NAME_CHARS} characters (it names a directory), got {}",
+                name.chars().count()
+            ),
+        ));
+    }
     let plain = !name.trim().is_empty()
         && !name.contains(['/', '\\'])
         && name != "."

@@ -312,6 +312,19 @@ fn bad_input_exits_2_before_any_unit_starts() {
             "fetch_nowhere",
         ),
         (base.replace("key = \"gamma\"", "key = \"gama\""), "gama"),
+        // Names are directories: too long for one, or one directory on a case-insensitive
+        // filesystem (checked before any unit runs, not when its files are written).
+        (
+            base.replace(
+                "name = \"RS+DDPG+HER\"",
+                &format!("name = \"{}\"", "m".repeat(300)),
+            ),
+            "at most 100 characters",
+        ),
+        (
+            base.replace("name = \"RS+DDPG+HER\"", "name = \"ga+ddpg+her\""),
+            "compared without case",
+        ),
     ];
     for (text, needle) in cases {
         assert_ne!(text, base, "the case must change the config ({needle})");

@@ -87,14 +87,18 @@ fn check_names<'a>(section: &str, names: impl Iterator<Item = &'a str>) -> Resul
     let mut seen = std::collections::BTreeSet::new();
     for (i, name) in names.enumerate() {
         check_name(name).map_err(|e| e.under(&format!("{section}[{i}]")))?;
-        if ["report", "sweeps", "experiment.json"].contains(&name) {
+        // Compared without case: on a case-insensitive filesystem (macOS, Windows) `DDPG`
+        // and `ddpg` are one directory.
+        let folded = name.to_lowercase();
+        if ["report", "sweeps", "experiment.json", "sessions.jsonl"].contains(&folded.as_str()) {
             return Err(InputError(format!(
                 "invalid config: `{section}[{i}].name`: `{name}` is reserved for the study's own files"
             )));
         }
-        if !seen.insert(name) {
+        if !seen.insert(folded) {
             return Err(InputError(format!(
-                "invalid config: `{section}[{i}].name`: `{name}` is used twice"
+                "invalid config: `{section}[{i}].name`: `{name}` is used twice (names are \
+                 compared without case: they name directories)"
             )));
         }
     }
