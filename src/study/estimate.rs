@@ -408,8 +408,8 @@ pub fn estimate(
         "per distinct (task, agent) pair the first epoch is timed on this machine, one job \
          alone (the first epochs, up to 10 within 2 s, when the first made no update: an \
          on-policy agent's rollout can span two epochs); every later epoch is taken to cost \
-         as much. Both err low: later epochs can cost more (DDPG+HER's did, up to 1.6× over \
-         50 epochs) and jobs sharing cores slow each other (2 at once on a 2-vCPU VM: 1.2× \
+         as much. Both err low: later epochs can cost more (DDPG+HER's 50-epoch mean was \
+         1.2–2.2× its first epoch's) and jobs sharing cores slow each other (2 at once on a 2-vCPU VM: 1.2× \
          each); a study measured there cost 1.3–1.8× its estimates"
             .to_string(),
         "a run costs its setup (envs, agent) plus its epochs; final runs train to their cap"
