@@ -20,7 +20,7 @@ const OBJECTIVE: &str = "[objective]\ntype = \"synthetic_epochs\"\n";
 
 #[test]
 fn bad_input_exits_2_naming_the_key_and_writes_nothing() {
-    let cases: [(&str, &str); 13] = [
+    let cases: [(&str, &str); 15] = [
         ("[tune]\nnmae = \"x\"\n", "tune.nmae"),
         (
             "[tune]\noptimizer = { type = \"ga\", popsize = 3 }\n",
@@ -54,6 +54,15 @@ fn bad_input_exits_2_naming_the_key_and_writes_nothing() {
         (
             "[tune]\nspace = \"paper4\"\nencoding = \"paper\"\n",
             "tune.encoding",
+        ),
+        // 4,096² = 16.7 M candidates: refused before one is built.
+        (
+            "[tune]\noptimizer = { type = \"grid\", points = 4096 }\nspace = [{ key = \"polyak\", low = 0.0, high = 1.0 }, { key = \"gamma\", low = 0.5, high = 0.99 }]\n",
+            "more than a grid may have",
+        ),
+        (
+            &"[tune]\nname = \"NAME\"\n".replace("NAME", "n".repeat(101).as_str()),
+            "at most 100 characters",
         ),
     ];
     for (tune, key) in cases {

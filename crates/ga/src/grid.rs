@@ -54,11 +54,28 @@ fn values(p: &ParamSpec, points: usize) -> Vec<f64> {
         .collect()
 }
 
+/// The most candidates a grid may have (points, or points² over two keys).
+pub const MAX_GRID_CANDIDATES: u64 = 100_000;
+
 #[typetag::serde(name = "grid")]
 impl OptimizerConfig for GridConfig {
     fn build(&self, context: &OptimizerContext) -> Result<Box<dyn Optimizer>, OptimizerError> {
         self.validate()?;
         check_space(&context.space)?;
+        // Checked before any point is built: 4,096 points over two keys would be 16.7 M.
+        let total = self.max_candidates(&context.space).unwrap_or(0);
+        if total > MAX_GRID_CANDIDATES {
+            return Err(ConfigError::new(
+                "points",
+                format!(
+                    "{} points over {} keys make {total} candidates, more than a grid may have \
+                     ({MAX_GRID_CANDIDATES})",
+                    self.points,
+                    context.space.params.len()
+                ),
+            )
+            .into());
+        }
         let params = &context.space.params;
         let first = values(&params[0], self.points);
         let mut points: Vec<Hyperparams> = Vec::new();
