@@ -3,6 +3,7 @@
 //! --index I` — writes `records/<index>.json` (the [`Evaluation`]), each atomically, in the
 //! tune directory on a filesystem both see. The driver alone appends to `evaluations.jsonl`.
 
+use std::collections::BTreeSet;
 use std::fs;
 use std::io;
 use std::path::{Path, PathBuf};
@@ -68,6 +69,28 @@ impl JobFiles {
         write_atomic(&path, &bytes)
     }
 
+    /// The indices with a record, by listing `records/` (on NFS a listing revalidates what a
+    /// lookup by name may serve stale from its cache); temporary files are not records.
+    pub fn recorded(&self) -> io::Result<BTreeSet<u64>> {
+        let entries = match fs::read_dir(self.dir.join(Self::RECORDS)) {
+            Ok(e) => e,
+            Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(BTreeSet::new()),
+            Err(e) => return Err(e),
+        };
+        let mut indices = BTreeSet::new();
+        for entry in entries {
+            if let Some(i) = entry?
+                .file_name()
+                .to_str()
+                .and_then(|n| n.strip_suffix(".json"))
+                .and_then(|n| n.parse().ok())
+            {
+                indices.insert(i);
+            }
+        }
+        Ok(indices)
+    }
+
     /// Job `index`'s record, if it wrote one.
     pub fn read_record(&self, index: u64) -> io::Result<Option<Evaluation>> {
         let path = self.record_path(index);
@@ -100,11 +123,14 @@ mod tests {
             seeds: vec![3, 4],
         };
         assert!(files.read_record(7).unwrap().is_none());
+        assert!(files.recorded().unwrap().is_empty());
         files.write_pending(&job).unwrap();
         assert_eq!(files.read_pending(7).unwrap(), job);
         let record = Evaluation::untrained(&job.candidate, &job.seeds, EvalStatus::Ok);
         files.write_record(&record).unwrap();
         assert_eq!(files.read_record(7).unwrap(), Some(record));
+        fs::write(dir.path().join("records/.8.json.1.0.tmp"), b"{").unwrap();
+        assert_eq!(files.recorded().unwrap(), BTreeSet::from([7]));
     }
 
     /// A child bred once a population member failed must beat −∞: its job file must read

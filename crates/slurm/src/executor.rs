@@ -285,30 +285,6 @@ impl SlurmExecutor {
         Some(line.trim().chars().take(300).collect())
     }
 
-    /// The candidate indices with a file in `records/`, by listing the directory (on NFS a
-    /// listing revalidates what a lookup by name may serve stale from its cache).
-    fn listed_records(&self) -> Result<BTreeSet<u64>, ExecutorError> {
-        let dir = self.dir.join(JobFiles::RECORDS);
-        let entries = match std::fs::read_dir(&dir) {
-            Ok(e) => e,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(BTreeSet::new()),
-            Err(e) => return Err(io_err(format!("listing {}", dir.display()))(e)),
-        };
-        let mut listed = BTreeSet::new();
-        for entry in entries {
-            let entry = entry.map_err(io_err(format!("listing {}", dir.display())))?;
-            let name = entry.file_name();
-            if let Some(i) = name
-                .to_str()
-                .and_then(|n| n.strip_suffix(".json"))
-                .and_then(|n| n.parse().ok())
-            {
-                listed.insert(i);
-            }
-        }
-        Ok(listed)
-    }
-
     /// One look at the records and the queue: what finished, and retries submitted.
     ///
     /// A task ends only by its record, or by a terminal state Slurm reports for it
@@ -338,7 +314,10 @@ impl SlurmExecutor {
                 None
             }
         };
-        let listed = self.listed_records()?;
+        let listed = self.files.recorded().map_err(io_err(format!(
+            "listing {}",
+            self.dir.join(JobFiles::RECORDS).display()
+        )))?;
         let mut done = Vec::new();
         let mut retry = Vec::new();
         let grace = Duration::from_secs_f64(self.config.grace_s);
