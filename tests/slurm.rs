@@ -233,7 +233,7 @@ fn a_killed_driver_resumes_its_running_array_tasks() {
 
 /// Runs the small tune with `retries`, cancels one running array task with `scancel`, and
 /// returns the record of that task's candidate and the directory.
-fn cancel_one_task(retries: u32) -> (Value, tempfile::TempDir) {
+fn cancel_one_task(retries: u32) -> (Output, u64, tempfile::TempDir) {
     let dir = tempfile::tempdir().unwrap();
     // A smaller GA (4 + 2 evaluations): the cancelled task is what is tested here.
     let text = smaller(config(&slurm_executor(&format!(", retries = {retries}"))));
@@ -269,35 +269,59 @@ fn cancel_one_task(retries: u32) -> (Value, tempfile::TempDir) {
         .status()
         .unwrap()
         .success());
-    let out = child.wait_with_output().unwrap();
-    assert_ok(&out);
-    let records = records(&tune);
-    assert_eq!(records.len(), 6, "the tune ended with every record");
-    let record = records
-        .into_iter()
-        .find(|r| r["index"].as_u64() == Some(index))
-        .unwrap();
-    (record, dir)
+    (child.wait_with_output().unwrap(), index, dir)
 }
 
 #[test]
-fn a_cancelled_array_task_is_retried_then_recorded_as_failed() {
+fn a_cancelled_array_task_is_retried_then_lost_and_run_again_on_resume() {
     if !slurm_wanted() {
         return;
     }
     let _cluster = CLUSTER.lock().unwrap_or_else(|e| e.into_inner());
     // With a retry, the cancelled evaluation runs again and succeeds.
-    let (record, dir) = cancel_one_task(1);
+    let (out, index, dir) = cancel_one_task(1);
+    assert_ok(&out);
+    let tune = dir.path().join("o/tune");
+    let all = records(&tune);
+    assert_eq!(all.len(), 6, "the tune ended with every record");
+    let record = all
+        .iter()
+        .find(|r| r["index"].as_u64() == Some(index))
+        .unwrap();
     assert_eq!(record["status"]["kind"], "ok", "{record}");
-    let index = record["index"].as_u64().unwrap();
-    let runs = evaluations_run(&dir.path().join("o/tune"));
+    let runs = evaluations_run(&tune);
     assert_eq!(runs.get(&index), Some(&1), "{runs:?}");
-    // Without one, it is a failed evaluation with Slurm's reason, and the search went on.
-    let (record, _dir) = cancel_one_task(0);
-    assert_eq!(record["status"]["kind"], "failed", "{record}");
-    let reason = record["status"]["reason"].as_str().unwrap();
-    assert!(reason.contains("CANCELLED"), "{reason}");
-    assert!(record["fitness"].is_null());
+    // Without one, it is lost — the cluster's failure, not the candidate's: the tune stops
+    // (exit 1, Slurm's reason), nothing of it is recorded, and a resume runs it.
+    let (out, index, dir) = cancel_one_task(0);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains(&format!("evaluation #{index} ended without a result"))
+            && err.contains("CANCELLED"),
+        "{err}"
+    );
+    let tune = dir.path().join("o/tune");
+    assert!(
+        records(&tune)
+            .iter()
+            .all(|r| r["index"].as_u64() != Some(index)),
+        "the lost evaluation was recorded"
+    );
+    let text = std::fs::read_to_string(dir.path().join("t.toml")).unwrap();
+    let out = run_tune(dir.path(), "t.toml", &text, "o", true);
+    assert_ok(&out);
+    let all = records(&tune);
+    assert_eq!(all.len(), 6, "{all:?}");
+    let record = all
+        .iter()
+        .find(|r| r["index"].as_u64() == Some(index))
+        .unwrap();
+    assert_eq!(record["status"]["kind"], "ok", "{record}");
+    assert!(
+        all.iter().all(|r| r["status"]["kind"] != "failed"),
+        "{all:?}"
+    );
 }
 
 #[test]

@@ -744,3 +744,121 @@ fn bad_tune_separately_agent_on_and_paper_row_exit_2_naming_the_key() {
         "{err}"
     );
 }
+
+const SMALL_STUDY: &str = r#"
+[experiment]
+name = "small"
+seeds = 2
+max_epochs = 2
+n_test_episodes = 1
+stop = { rule = "first_reach", threshold = 0.3 }
+
+[[task]]
+env = { type = "point_reach" }
+
+[[method]]
+name = "A2C"
+agent = { type = "a2c", hidden = [16] }
+"#;
+
+fn resume_small(dir: &Path, extra: &[&str]) -> Output {
+    let file = dir.join("study.toml");
+    let out = dir.join("out");
+    let mut args = vec![
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--resume",
+    ];
+    args.extend_from_slice(extra);
+    gadrl(&args).output().unwrap()
+}
+
+/// The final runs' directories of a study, sorted.
+fn final_dirs(out: &Path) -> Vec<PathBuf> {
+    let mut dirs: Vec<PathBuf> = walk(out)
+        .into_iter()
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with("seed-"))
+        })
+        .collect();
+    dirs.sort();
+    dirs
+}
+
+fn walk(dir: &Path) -> Vec<PathBuf> {
+    let mut found = Vec::new();
+    for entry in std::fs::read_dir(dir).unwrap().flatten() {
+        let path = entry.path();
+        if path.is_dir() {
+            found.extend(walk(&path));
+            found.push(path);
+        }
+    }
+    found
+}
+
+/// An I/O error is not a result: a final run whose directory cannot be made writes no
+/// `failed.json`, the study exits 1 saying so, and a resume runs it. `--retry-failed` runs a
+/// failed unit again; a plain resume keeps it.
+#[test]
+fn an_io_error_is_not_a_failed_run_and_retry_failed_runs_failures_again() {
+    let dir = tempfile::tempdir().unwrap();
+    let (o, out) = run_text(dir.path(), SMALL_STUDY);
+    assert_ok(&o);
+    let finals = final_dirs(&out);
+    assert_eq!(finals.len(), 2, "{finals:?}");
+    let victim = &finals[0];
+    std::fs::remove_dir_all(victim).unwrap();
+    // A file where the run's directory must go: creating it fails (an I/O error).
+    std::fs::write(victim, b"in the way").unwrap();
+    let o = resume_small(dir.path(), &[]);
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("did not finish") && err.contains("resume"),
+        "{err}"
+    );
+    assert!(victim.is_file(), "nothing replaced the file");
+    assert!(walk(&out).iter().all(|d| !d.join("failed.json").exists()));
+    std::fs::remove_file(victim).unwrap();
+    assert_ok(&resume_small(dir.path(), &[]));
+    assert!(victim.join("run.json").exists());
+
+    // A failed run stays failed on a plain resume and runs again with --retry-failed.
+    std::fs::remove_file(victim.join("run.json")).unwrap();
+    std::fs::write(
+        victim.join("failed.json"),
+        br#"{"schema": 1, "reason": "diverged"}"#,
+    )
+    .unwrap();
+    let o = resume_small(dir.path(), &[]);
+    assert_ok(&o);
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("1 final runs finished, 1 failed"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    let o = resume_small(dir.path(), &["--retry-failed"]);
+    assert_ok(&o);
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("2 final runs finished, 0 failed"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    assert!(victim.join("run.json").exists() && !victim.join("failed.json").exists());
+    // It needs --resume.
+    let file = dir.path().join("study.toml");
+    let o = gadrl(&["run", file.to_str().unwrap(), "--retry-failed"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+}

@@ -24,6 +24,11 @@ pub struct RunArgs {
     /// and evaluations are kept.
     #[arg(long)]
     pub resume: bool,
+    /// With `--resume`: run again the units that failed (those with a `failed.json`: a tune
+    /// with no measured candidate, a final run that diverged or whose tune failed), e.g.
+    /// after fixing what made them fail; otherwise a resume keeps them as results.
+    #[arg(long, requires = "resume")]
+    pub retry_failed: bool,
     /// Units run at once (parallel evaluations in a tune, parallel final runs); default: one
     /// per core.
     #[arg(long)]
@@ -148,6 +153,7 @@ pub(super) fn run(args: RunArgs) -> Result<(), CliError> {
     let options = StudyOptions {
         out: out.clone(),
         resume: args.resume,
+        retry_failed: args.retry_failed,
         jobs,
     };
     let progress = StudyProgress::new(args.quiet);

@@ -1,5 +1,7 @@
 //! A study's final runs: every (method, task, seed) not yet finished, in parallel, each into
-//! its own directory; a failed one gets `failed.json`, a cancelled one starts again on resume.
+//! its own directory; a failed one gets `failed.json`, a cancelled one — or one an I/O error
+//! stopped (a full disk, a lock the filesystem refused), which says nothing of the method —
+//! starts again on resume.
 
 use std::sync::Mutex;
 
@@ -21,6 +23,9 @@ enum FinalEnd {
     Failed(String),
     /// Stopped by the cancellation flag between epochs; redone on resume.
     Cancelled,
+    /// Stopped by an I/O error (its files, not its training): no `failed.json`, redone on
+    /// resume.
+    Lost(String),
 }
 
 impl Runner<'_> {
@@ -53,6 +58,7 @@ impl Runner<'_> {
         match self.try_final_run(f, hp) {
             Ok(record) => FinalEnd::Done(Box::new(record)),
             Err(RunError::Train(TrainError::Cancelled)) => FinalEnd::Cancelled,
+            Err(e @ RunError::Io { .. }) => FinalEnd::Lost(e.to_string()),
             Err(e) => FinalEnd::Failed(e.to_string()),
         }
     }
@@ -69,9 +75,14 @@ impl Runner<'_> {
         let method = &plan.methods[f.method];
         let task = &plan.tasks[f.task];
         let dir = plan.manifest.final_path(out, f);
-        std::fs::create_dir_all(&dir)
-            .map_err(|e| setup(format!("creating {}: {e}", dir.display())))?;
-        let _lock = DirLock::acquire(&dir).map_err(|e| setup(e.to_string()))?;
+        std::fs::create_dir_all(&dir).map_err(|source| RunError::Io {
+            context: format!("creating {}", dir.display()),
+            source,
+        })?;
+        let _lock = DirLock::acquire(&dir).map_err(|source| RunError::Io {
+            context: format!("locking {}", dir.display()),
+            source,
+        })?;
         // A run a kill cut short starts again: train_run truncates its progress.csv.
         let env =
             task_with(task.env.as_ref(), &method.task_set).map_err(|e| setup(e.to_string()))?;
@@ -120,6 +131,7 @@ impl Runner<'_> {
             .filter(|f| !final_finished(&plan.manifest.final_path(out, f)))
             .collect();
         let io_failure = Mutex::new(None);
+        let lost = Mutex::new(None);
         self.executor().run(
             &pending,
             |f| {
@@ -140,6 +152,14 @@ impl Runner<'_> {
                 );
                 let line = match result {
                     Ok(None) | Ok(Some(FinalEnd::Cancelled)) => return,
+                    Ok(Some(FinalEnd::Lost(reason))) => {
+                        let line = format!("{label}: not finished ({reason}); resume to run it");
+                        if let Ok(mut slot) = lost.lock() {
+                            slot.get_or_insert(format!("{label}: {reason}"));
+                        }
+                        observer.on_status(&line);
+                        return;
+                    }
                     Ok(Some(FinalEnd::Done(run))) => match run.outcome.epochs_to_target {
                         Some(e) => format!("{label}: target at epoch {e}"),
                         None => format!(
@@ -170,6 +190,9 @@ impl Runner<'_> {
         }
         if cancel.is_cancelled() {
             return Err(StudyError::Cancelled);
+        }
+        if let Some(reason) = lost.into_inner().ok().flatten() {
+            return Err(StudyError::Unfinished(reason));
         }
         let mut outcome = StudyOutcome::default();
         for f in &plan.finals {

@@ -31,6 +31,8 @@ pub struct StudyOptions {
     pub out: PathBuf,
     /// Continue the study in `out`.
     pub resume: bool,
+    /// On resume, run the failed units (`failed.json`) again.
+    pub retry_failed: bool,
     /// Units (final runs, evaluations) run at once.
     pub jobs: usize,
 }
@@ -71,6 +73,10 @@ pub enum StudyError {
         /// Why.
         source: TuneError,
     },
+    /// A final run stopped on an I/O error (not a result: no `failed.json`); the others
+    /// finished, and a resume runs it again.
+    #[error("a final run did not finish: {0}; the other units are kept (resume to run it again)")]
+    Unfinished(String),
     /// The cancellation flag was set; finished work is kept.
     #[error("cancelled; the finished units and evaluations are kept (resume to go on)")]
     Cancelled,

@@ -8,7 +8,7 @@ use std::path::Path;
 use gadrl_core::{first_difference, CancelFlag, DirLock, TuneRecorder};
 
 use super::layout::{
-    final_finished, read_json, read_reevaluations, write_json, StudyManifest, TuneOf,
+    final_finished, read_json, read_reevaluations, write_json, StudyManifest, TuneOf, UnitFailure,
 };
 use super::plan::{StudyPlan, TuneUnit};
 use super::provenance::{self, Build, Machine, SessionEvent};
@@ -70,11 +70,41 @@ fn run_units(
         cancel,
         observer,
     };
+    if options.retry_failed {
+        let retried = forget_failures(plan, &options.out)?;
+        observer.on_advance(
+            0,
+            Some(&format!(
+                "--retry-failed: {retried} failed unit{} will run again",
+                if retried == 1 { "" } else { "s" }
+            )),
+        );
+    }
     observer.on_start(work_total(plan), work_done(plan, &options.out));
     for unit in plan.tunes.iter().chain(&plan.sweeps) {
         runner.run_tune(unit)?;
     }
     runner.run_finals()
+}
+
+/// `--retry-failed`: removes the `failed.json` of every tune unit and final run of the plan, so
+/// that they run again (a tune continues from its records). Returns how many there were.
+fn forget_failures(plan: &StudyPlan, out: &Path) -> Result<usize, StudyError> {
+    let tunes = plan
+        .tunes
+        .iter()
+        .map(|u| plan.manifest.unit_dir(out, u.of, u.task));
+    let finals = plan.finals.iter().map(|f| plan.manifest.final_path(out, f));
+    let mut removed = 0;
+    for dir in tunes.chain(finals) {
+        let path = dir.join(UnitFailure::FILE);
+        match std::fs::remove_file(&path) {
+            Ok(()) => removed += 1,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(io_err(format!("removing {}", path.display()))(e)),
+        }
+    }
+    Ok(removed)
 }
 
 /// Creates (or, resuming, checks) the study directory and its manifest; holds its lock.

@@ -22,9 +22,14 @@ pub struct Job {
 pub enum JobResult {
     /// It wrote its record (a failed evaluation — divergence, an env error — included).
     Done(Evaluation),
-    /// It ended without a record (a panic, a scheduler's timeout or cancellation, a crashed
-    /// node), after the executor's retries: a failed evaluation with this reason.
+    /// The evaluation itself failed without writing its record (a panic in this process): a
+    /// failed evaluation with this reason, cached like any result.
     Failed(String),
+    /// It ended without a record for a reason outside the evaluation — a scheduler's time
+    /// limit or cancellation, a crashed node, an I/O error — after the executor's retries.
+    /// It is no result: nothing is recorded or cached, the tune stops once the other running
+    /// jobs end, and a resume runs it again.
+    Lost(String),
     /// It never ran, or was stopped by [`Executor::cancel`]: nothing is recorded and a resume
     /// runs it again.
     NotRun,

@@ -45,6 +45,18 @@ pub enum TuneError {
     /// The directory holds a different tune, or a state that cannot be continued.
     #[error("cannot resume: {0}")]
     Resume(String),
+    /// An evaluation was lost to the executor (see [`JobResult::Lost`]): the other results
+    /// are recorded, nothing of this one is, and a resume runs it again.
+    #[error(
+        "evaluation #{index} ended without a result: {reason}; nothing of it is recorded, the \
+         other results are (resume to run it again)"
+    )]
+    Lost {
+        /// The candidate's index.
+        index: u64,
+        /// What the executor saw.
+        reason: String,
+    },
     /// The cancellation flag was set: the evaluations that were running are recorded and
     /// the tune can be resumed.
     #[error("cancelled; the finished evaluations are recorded (resume to go on)")]
@@ -159,15 +171,24 @@ impl Progress {
     }
 }
 
-/// The record a finished job leaves, `None` if it did not run.
+/// The record a finished job leaves, `None` if it did not run or was lost (a lost job's
+/// reason is kept in `lost`, the first one only).
 pub(crate) fn record_of(
     finished: Finished,
     candidate: &Candidate,
     seeds: &[u64],
     batch: Option<u64>,
+    lost: &mut Option<TuneError>,
 ) -> Result<Option<Evaluation>, TuneError> {
     let record = match finished.result {
         JobResult::NotRun => return Ok(None),
+        JobResult::Lost(reason) => {
+            lost.get_or_insert(TuneError::Lost {
+                index: finished.index,
+                reason,
+            });
+            return Ok(None);
+        }
         JobResult::Done(record) => {
             check_record(&record, candidate, seeds)?;
             record
@@ -458,6 +479,9 @@ impl Tuner {
             .collect();
         self.start(executor, &jobs, progress, sink.recorder)?;
         let batch = Some(progress.batches_done);
+        // A lost job ends the batch without a result: the others run to their end (and are
+        // recorded), then the tune stops.
+        let mut lost = None;
         while executor.outstanding() > 0 {
             if cancel.is_cancelled() {
                 return Err(self.stop(executor, candidates, seeds, batch, progress, sink));
@@ -466,11 +490,15 @@ impl Tuner {
                 let Some(&i) = position.get(&finished.index) else {
                     continue;
                 };
-                if let Some(record) = record_of(finished, &candidates[i], seeds, batch)? {
+                let record = record_of(finished, &candidates[i], seeds, batch, &mut lost)?;
+                if let Some(record) = record {
                     sink.append(progress, &record)?;
                     results[i] = Some(record);
                 }
             }
+        }
+        if let Some(lost) = lost {
+            return Err(lost);
         }
         if results
             .iter()
@@ -545,7 +573,7 @@ impl Tuner {
                 let Some(c) = candidates.iter().find(|c| c.index == f.index) else {
                     continue;
                 };
-                match record_of(f, c, seeds, batch) {
+                match record_of(f, c, seeds, batch, &mut None) {
                     Ok(Some(record)) => {
                         if let Err(e) = sink.append(progress, &record) {
                             return e;

@@ -49,6 +49,8 @@ impl Tuner {
             .filter(|c| !recorded.contains(&c.index))
             .collect();
         self.launch(executor, waiting, seeds, &mut flight, progress, sink)?;
+        // Once a job is lost nothing new is asked: the running ones end, then the tune stops.
+        let mut lost = None;
         loop {
             if cancel.is_cancelled() {
                 let running: Vec<Candidate> = flight.running.values().cloned().collect();
@@ -56,7 +58,7 @@ impl Tuner {
             }
             // Fill every free slot; cache hits answered at once free theirs again.
             let mut asked_any = false;
-            loop {
+            while lost.is_none() {
                 let free = executor.slots().saturating_sub(flight.running.len());
                 let fresh = if free > 0 {
                     self.optimizer.ask_more(free)?
@@ -70,6 +72,10 @@ impl Tuner {
                 self.launch(executor, fresh, seeds, &mut flight, progress, sink)?;
             }
             if executor.outstanding() == 0 {
+                if let Some(lost) = lost {
+                    self.save(executor, progress, sink)?;
+                    return Err(lost);
+                }
                 if self.optimizer.is_finished() {
                     return Ok(());
                 }
@@ -90,8 +96,8 @@ impl Tuner {
                     &candidate.hyperparams,
                 ));
                 let followers = flight.followers.remove(&candidate.index);
-                let Some(record) = record_of(finished, &candidate, seeds, None)? else {
-                    // Not run (stopped): a resume runs it and its duplicates again.
+                let Some(record) = record_of(finished, &candidate, seeds, None, &mut lost)? else {
+                    // Not run (stopped) or lost: a resume runs it and its duplicates again.
                     continue;
                 };
                 sink.append(progress, &record)?;

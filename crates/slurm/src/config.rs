@@ -33,7 +33,7 @@ pub struct SlurmConfig {
     pub partition: Option<String>,
     /// `--time`, the limit of one evaluation, in any of Slurm's formats (`"30"`,
     /// `"01:30:00"`, `"1-00:00:00"`; default: the partition's limit). A task that runs past
-    /// it is a failed evaluation ("TIMEOUT"), retried like any other failure.
+    /// it is lost ("TIMEOUT"), retried like any other lost task.
     #[serde(default)]
     pub time: Option<String>,
     /// `--cpus-per-task`; `gadrl evaluate` sizes its thread pool to it.
@@ -50,7 +50,7 @@ pub struct SlurmConfig {
     #[serde(default)]
     pub sbatch_args: Vec<String>,
     /// Times a task that ended without a record (failed, timed out, cancelled, node lost) is
-    /// submitted again before it counts as a failed evaluation.
+    /// submitted again before the tune stops on it (resumable; nothing of it is recorded).
     #[serde(default = "default_retries")]
     pub retries: u32,
     /// Seconds between two looks at `squeue` and the records.

@@ -386,7 +386,7 @@ impl SlurmExecutor {
                 let tries = task.attempt + 1;
                 done.push(Finished {
                     index,
-                    result: JobResult::Failed(format!(
+                    result: JobResult::Lost(format!(
                         "{reason} (after {tries} attempt{})",
                         if tries == 1 { "" } else { "s" }
                     )),

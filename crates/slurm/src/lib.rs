@@ -7,8 +7,9 @@
 //! `DIR/records/I.json` atomically. The driver follows the tasks with `squeue` and the record
 //! files, appends each record to `evaluations.jsonl` and tells the optimizer. A task that ends
 //! without a record (failed, timed out, cancelled) is submitted again up to `retries` times,
-//! then recorded as a failed evaluation with Slurm's reason (`scontrol show job`, else
-//! `sacct`). The running tasks' ids are kept in `state.json`, and every job name carries a tag
+//! then reported lost ([`gadrl_core::JobResult::Lost`]) with Slurm's reason (`scontrol show
+//! job`, else `sacct`): not a result, so nothing is recorded, the tune stops once the other
+//! tasks end, and a resume runs it again. The running tasks' ids are kept in `state.json`, and every job name carries a tag
 //! of the tune directory, so a restarted driver takes over its tasks instead of submitting
 //! them twice. Nothing but the Slurm commands and files in the tune directory: no daemon, no
 //! network protocol of our own.
