@@ -107,7 +107,12 @@ pub struct BuiltTune {
 impl BuiltTune {
     /// Builds the configured executor over the tune directory `dir` and hands it to the
     /// tuner (no executor configured: the tuner runs evaluations in this process).
-    pub fn attach_executor(&mut self, dir: &Path, parallel: bool) -> Result<(), InputError> {
+    pub fn attach_executor(
+        &mut self,
+        dir: &Path,
+        parallel: bool,
+        cancel: &gadrl_core::CancelFlag,
+    ) -> Result<(), InputError> {
         let Some(config) = &self.executor else {
             return Ok(());
         };
@@ -119,6 +124,8 @@ impl BuiltTune {
             dir: dir.to_path_buf(),
             program,
             name: self.name.clone(),
+            identity: self.tuner.identity(),
+            cancel: cancel.clone(),
         };
         let executor = config
             .build(&context)

@@ -137,3 +137,43 @@ fn rapier_replays_mujocos_reach_from_its_recorded_starts_within_a_centimetre() {
     assert!(out.contains("from the recorded state"), "{out}");
     assert!(out.contains("successes 50/50"), "{out}");
 }
+
+/// A fixture with nothing to compare is refused, not reported equal: no runs, or fewer
+/// recorded steps than actions (exit 2).
+#[test]
+fn a_fixture_with_nothing_to_compare_exits_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = record(dir.path());
+    let mut doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    let mut short = doc.clone();
+    short["runs"][0]["steps"]
+        .as_array_mut()
+        .unwrap()
+        .truncate(3);
+    doc["runs"] = serde_json::json!([]);
+    for (name, value, needle) in [
+        ("empty.json", doc, "no runs"),
+        ("short.json", short, "records 3 steps for"),
+    ] {
+        let path = dir.path().join(name);
+        std::fs::write(&path, value.to_string()).unwrap();
+        let o = compare("point_reach", &path);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{name}: {err}");
+        assert!(err.contains(needle), "{name}: {err}");
+    }
+    // `golden record --steps` beyond a fixture's size is refused before anything runs.
+    let o = gadrl(&[
+        "golden",
+        "record",
+        "--task",
+        "point_reach",
+        "--steps",
+        "100000000",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--steps"));
+}

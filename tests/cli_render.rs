@@ -143,3 +143,26 @@ fn a_task_without_a_world_is_bad_input() {
     ]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// An `--out` that cannot be written (its directory missing) is refused before a frame is
+/// rendered: exit 2 naming `--out`, at once.
+#[test]
+fn an_unwritable_out_is_refused_before_rendering() {
+    let dir = tempfile::tempdir().unwrap();
+    let gif = dir.path().join("no/such/dir/x.gif");
+    let start = std::time::Instant::now();
+    let o = gadrl(&[
+        "render",
+        "--task",
+        "rapier.fetch_push",
+        "--out",
+        gif.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("--out") && err.contains("cannot write"),
+        "{err}"
+    );
+    assert!(start.elapsed() < std::time::Duration::from_secs(20));
+}

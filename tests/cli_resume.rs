@@ -374,3 +374,89 @@ fn the_synthetic_ga_prints_the_best_hyperparameters() {
         .join("results/synthetic-ga/tune/best.json")
         .exists());
 }
+
+/// Records before the checkpoint are checked like those after it: an edited hyperparameter
+/// or seed list, or an index the config never asks, is refused (exit 2, naming the record)
+/// and the log is left as it was — never resumed over as if it were this tune's.
+#[test]
+fn records_inside_the_checkpoint_are_checked_against_their_candidates() {
+    for (config, name) in [(CONFIG, "sync"), (ASYNC_CONFIG, "async")] {
+        let dir = tempfile::tempdir().unwrap();
+        let fast = config.replace("epoch_ms = 3", "epoch_ms = 0");
+        std::fs::write(dir.path().join("a.toml"), &fast).unwrap();
+        assert!(tune_out(dir.path(), "a.toml", false).status.success());
+        let tune = dir.path().join("o/tune");
+        let log_path = tune.join("evaluations.jsonl");
+        let original = std::fs::read_to_string(&log_path).unwrap();
+        let state: Value =
+            serde_json::from_str(&std::fs::read_to_string(tune.join("state.json")).unwrap())
+                .unwrap();
+        assert!(state["evaluations"].as_u64().unwrap() >= 4, "{name}");
+        type Edit = fn(&mut Value);
+        let edits: Vec<(&str, Edit, &str)> = vec![
+            (
+                "polyak",
+                |r| r["hyperparams"]["polyak"] = Value::from(0.123),
+                "hyperparams",
+            ),
+            ("seeds", |r| r["seeds"] = serde_json::json!([1, 2]), "seeds"),
+            ("index", |r| r["index"] = Value::from(999), "#999"),
+        ];
+        for (what, edit, expect) in edits {
+            if name == "async" && what == "polyak" {
+                // The asynchronous scheme's asks follow the arrival order only its checkpoint
+                // knows: its records before the checkpoint are checked for seeds and index.
+                continue;
+            }
+            let mut lines: Vec<Value> = original
+                .lines()
+                .map(|l| serde_json::from_str(l).unwrap())
+                .collect();
+            let target = lines
+                .iter_mut()
+                .find(|r| r["index"] == 2 && r["cached_of"].is_null())
+                .unwrap_or_else(|| panic!("{name}: record #2"));
+            edit(target);
+            let edited: String = lines.iter().map(|l| format!("{l}\n")).collect();
+            std::fs::write(&log_path, &edited).unwrap();
+            let out = tune_out(dir.path(), "a.toml", true);
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{name} {what}: {err}");
+            assert!(err.contains(expect), "{name} {what}: {err}");
+            assert_eq!(
+                std::fs::read_to_string(&log_path).unwrap(),
+                edited,
+                "{name} {what}: a refused resume changed the log"
+            );
+        }
+        std::fs::write(&log_path, &original).unwrap();
+        assert!(
+            tune_out(dir.path(), "a.toml", true).status.success(),
+            "{name}"
+        );
+    }
+}
+
+/// A tune started by another gadrl version is not resumed (its records would mix two
+/// versions' results): exit 2 naming both, nothing changed.
+#[test]
+fn a_tune_of_another_gadrl_version_is_not_resumed() {
+    let dir = tempfile::tempdir().unwrap();
+    let fast = CONFIG.replace("epoch_ms = 3", "epoch_ms = 0");
+    std::fs::write(dir.path().join("a.toml"), &fast).unwrap();
+    assert!(tune_out(dir.path(), "a.toml", false).status.success());
+    let state_path = dir.path().join("o/tune/state.json");
+    let mut state: Value =
+        serde_json::from_str(&std::fs::read_to_string(&state_path).unwrap()).unwrap();
+    state["gadrl_version"] = Value::from("0.0.9");
+    let text = serde_json::to_string_pretty(&state).unwrap();
+    std::fs::write(&state_path, &text).unwrap();
+    let out = tune_out(dir.path(), "a.toml", true);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("gadrl 0.0.9") && err.contains(env!("CARGO_PKG_VERSION")),
+        "{err}"
+    );
+    assert_eq!(std::fs::read_to_string(&state_path).unwrap(), text);
+}

@@ -648,3 +648,92 @@ fn an_sbatch_that_times_out_after_accepting_submits_once() {
         "{records:?}"
     );
 }
+
+/// Every job held (an `sbatch` that adds `--hold`, as a QOS limit or a `time` above the
+/// partition's would keep it): before, the driver polled for ever in silence; now the progress
+/// line says why the tasks wait, and after a few looks the tune cancels its tasks and stops
+/// (exit 1, the reason named). Without the wrapper, a resume finishes the tune.
+#[test]
+fn a_task_pending_for_a_reason_that_never_clears_stops_the_tune() {
+    if !slurm_wanted() {
+        return;
+    }
+    let _cluster = CLUSTER.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let bin = dir.path().join("bin");
+    wrapper(
+        &bin,
+        "sbatch",
+        &format!("exec {} --hold \"$@\"", real("sbatch")),
+    );
+    let text = smaller(config(&slurm_executor("")));
+    std::fs::write(dir.path().join("t.toml"), &text).unwrap();
+    let path = format!("{}:{}", bin.display(), std::env::var("PATH").unwrap());
+    let start = Instant::now();
+    let out = Command::new(env!("CARGO_BIN_EXE_gadrl"))
+        .current_dir(dir.path())
+        .args(["tune", "t.toml", "--out", "o"])
+        .env("PATH", &path)
+        .output()
+        .unwrap();
+    assert!(
+        start.elapsed() < Duration::from_secs(60),
+        "{:?}",
+        start.elapsed()
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("pending (JobHeldUser") && err.contains("does not clear by itself"),
+        "{err}"
+    );
+    // Its tasks were cancelled: none of them is left queued.
+    let queued = Command::new("squeue")
+        .args(["--me", "--noheader", "--format=%j"])
+        .output()
+        .unwrap();
+    let queued = String::from_utf8_lossy(&queued.stdout);
+    assert!(!queued.contains("gadrl-"), "{queued}");
+    let out = run_tune(dir.path(), "t.toml", &text, "o", true);
+    assert_ok(&out);
+    assert_eq!(records(&dir.path().join("o/tune")).len(), 6);
+}
+
+/// A `time` above the partition's limit would pend for ever (PartitionTimeLimit): refused
+/// before anything is written (exit 2, the key named), read from `sinfo` (here a wrapper
+/// reporting a one-hour limit).
+#[test]
+fn a_time_above_the_partitions_limit_exits_2() {
+    if !slurm_wanted() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let bin = dir.path().join("bin");
+    wrapper(
+        &bin,
+        "sinfo",
+        &format!(
+            "case \"$*\" in *%l*) echo 'debug*|1:00:00' ;; *) exec {} \"$@\" ;; esac",
+            real("sinfo")
+        ),
+    );
+    let path = format!("{}:{}", bin.display(), std::env::var("PATH").unwrap());
+    for (time, code) in [("\"02:00:00\"", Some(2)), ("\"0-00:30:00\"", Some(0))] {
+        let text = smaller(config(&slurm_executor(&format!(", time = {time}"))));
+        std::fs::write(dir.path().join("t.toml"), &text).unwrap();
+        let out_dir = format!("o{}", code.unwrap());
+        let out = gadrl(dir.path(), &["tune", "t.toml", "--out", &out_dir])
+            .env("PATH", &path)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), code, "{time}: {err}");
+        if code == Some(2) {
+            assert!(
+                err.contains("tune.executor.time") && err.contains("3600 s"),
+                "{err}"
+            );
+            assert!(!dir.path().join(&out_dir).exists());
+        }
+    }
+}

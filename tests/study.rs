@@ -325,6 +325,11 @@ fn bad_input_exits_2_before_any_unit_starts() {
             base.replace("name = \"RS+DDPG+HER\"", "name = \"ga+ddpg+her\""),
             "compared without case",
         ),
+        // More candidates to re-evaluate than the tune asks (GA: 4 + 1 generation of 2).
+        (
+            base.replace("reevaluate_top = 2", "reevaluate_top = 40"),
+            "method[1].tune.reevaluate_top",
+        ),
     ];
     for (text, needle) in cases {
         assert_ne!(text, base, "the case must change the config ({needle})");

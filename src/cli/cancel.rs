@@ -1,5 +1,6 @@
 //! Ctrl-C: the first press sets the process's cancellation flag (long work finishes what is
-//! running, records it and exits resumable); a second press exits at once.
+//! running, records it and exits resumable); a second press exits at once, after cancelling
+//! the Slurm jobs this process submitted (they would otherwise run on unwatched).
 
 use std::sync::OnceLock;
 
@@ -17,6 +18,7 @@ pub(super) fn cancel_flag() -> CancelFlag {
                 eprintln!(
                     "\ninterrupted again: exiting now (unfinished work is redone on --resume)"
                 );
+                gadrl_slurm::cancel_all_submitted();
                 std::process::exit(130);
             }
             handler_flag.cancel();

@@ -13,7 +13,14 @@ use crate::input::InputError;
 use crate::tune_file::TuneFile;
 
 pub(super) fn evaluate(dir: &Path, index: u64) -> Result<(), CliError> {
-    let files = JobFiles::new(dir);
+    // The record is stamped with the identity of the tune that wrote the job.
+    let tune = JobFiles::pending_tune(dir, index).map_err(|e| {
+        InputError(format!(
+            "no pending evaluation #{index} in {}: {e}",
+            dir.display()
+        ))
+    })?;
+    let files = JobFiles::new(dir, &tune);
     if files
         .read_record(index)
         .map_err(|e| InputError(format!("cannot read the record of #{index}: {e}")))?

@@ -56,6 +56,13 @@ pub(super) fn record(
     if seeds.is_empty() {
         return Err(InputError("--seeds: give at least one seed".into()).into());
     }
+    if seeds.len() > 1_000 {
+        return Err(InputError(format!("--seeds: at most 1,000, got {}", seeds.len())).into());
+    }
+    // A fixture is a few episodes: 10^8 steps would be gigabytes of JSON.
+    if let Some(n) = steps.filter(|&n| n == 0 || n > 100_000) {
+        return Err(InputError(format!("--steps {n}: must be 1 to 100,000")).into());
+    }
     let expert = match actions {
         Actions::Random => None,
         Actions::Expert => Some(gadrl_tasks::expert::for_task(task).ok_or_else(|| {
@@ -144,6 +151,27 @@ pub(super) fn compare(
     }
     if tolerance.is_nan() || tolerance < 0.0 {
         return Err(InputError(format!("--tolerance {tolerance}: must be ≥ 0")).into());
+    }
+    // A file with nothing to compare would report "equal".
+    if doc.runs.is_empty() {
+        return Err(InputError(format!(
+            "--fixture {}: the file records no runs: nothing to compare",
+            fixture.display()
+        ))
+        .into());
+    }
+    for (k, run) in doc.runs.iter().enumerate() {
+        if run.actions.is_empty() || run.steps.len() != run.actions.len() {
+            return Err(InputError(format!(
+                "--fixture {}: run {k} (seed {}) records {} steps for {} actions: every action \
+                 needs the step it led to",
+                fixture.display(),
+                run.seed,
+                run.steps.len(),
+                run.actions.len()
+            ))
+            .into());
+        }
     }
     let mut env = build_task(task)?;
     let start = match start {

@@ -27,6 +27,12 @@ pub struct Cli {
     /// What to do.
     #[command(subcommand)]
     pub command: Command,
+    /// Break the lock of a results directory held by another gadrl process instead of
+    /// refusing (naming the holder): for a holder on another host that is known to be gone,
+    /// e.g. a driver whose node crashed. A holder on this host that is gone is taken over
+    /// without it.
+    #[arg(long, global = true)]
+    pub break_lock: bool,
 }
 
 /// The subcommands.
@@ -178,6 +184,7 @@ pub fn main() -> ExitCode {
 
 /// Runs one parsed command.
 pub fn run(cli: Cli) -> Result<(), CliError> {
+    gadrl_core::DirLock::set_breaking(cli.break_lock);
     match cli.command {
         Command::List => {
             print!("{}", crate::registry::render());

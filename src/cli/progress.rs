@@ -10,6 +10,8 @@ pub(super) struct TuneProgress {
     quiet: bool,
     bar: Option<ProgressBar>,
     total: Option<u64>,
+    /// The executor's last status line (printed again only when it changes).
+    status: String,
 }
 
 impl TuneProgress {
@@ -18,6 +20,7 @@ impl TuneProgress {
             quiet,
             bar: None,
             total: None,
+            status: String::new(),
         }
     }
 
@@ -49,6 +52,17 @@ fn describe(e: &Evaluation) -> String {
 }
 
 impl TuneObserver for TuneProgress {
+    fn on_status(&mut self, status: &str) {
+        if self.quiet || status == self.status {
+            return;
+        }
+        self.status = status.to_string();
+        match &self.bar {
+            Some(bar) => bar.set_message(status.to_string()),
+            None => eprintln!("{status}"),
+        }
+    }
+
     fn on_start(&mut self, done: &TuneSummary, max_candidates: Option<u64>) {
         self.total = max_candidates;
         if self.quiet || !std::io::stderr().is_terminal() {

@@ -58,6 +58,7 @@ pub(super) fn render(args: RenderArgs) -> Result<(), CliError> {
         ))
         .into());
     }
+    check_writable(&args.out)?;
     let mut obs = env.reset(Some(args.seed)).context("resetting the task")?;
     let scene = |env: &dyn Env| env.scene().unwrap_or_default();
     let mut frames = vec![Frame {
@@ -109,5 +110,31 @@ pub(super) fn render(args: RenderArgs) -> Result<(), CliError> {
         frames.last().is_some_and(|f| f.success),
         args.out.display()
     );
+    Ok(())
+}
+
+/// Checks before anything is rendered that `--out` can be written: a GIF's directory (a
+/// probe file made and removed there), or the PNG directory (created if missing).
+fn check_writable(out: &std::path::Path) -> Result<(), CliError> {
+    let is_gif = out
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("gif"));
+    let dir = if is_gif {
+        match out.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => std::path::PathBuf::from("."),
+        }
+    } else {
+        std::fs::create_dir_all(out)
+            .map_err(|e| InputError(format!("--out: cannot create {}: {e}", out.display())))?;
+        out.to_path_buf()
+    };
+    let probe = dir.join(format!(".gadrl-render-probe.{}", std::process::id()));
+    std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&probe)
+        .and_then(|_| std::fs::remove_file(&probe))
+        .map_err(|e| InputError(format!("--out: cannot write into {}: {e}", dir.display())))?;
     Ok(())
 }

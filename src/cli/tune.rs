@@ -46,11 +46,12 @@ pub(super) fn tune(
             .num_threads(built.threads)
             .build_global();
     }
-    built.attach_executor(&dir, built.threads > 1)?;
+    let cancel = cancel_flag();
+    built.attach_executor(&dir, built.threads > 1, &cancel)?;
     let mut tuner = built.tuner;
     let mut progress = TuneProgress::new(quiet);
     let summary = tuner
-        .run(&mut recorder, resumed, &mut progress, &cancel_flag())
+        .run(&mut recorder, resumed, &mut progress, &cancel)
         .map_err(|e| match e {
             gadrl_core::TuneError::Resume(m) => {
                 CliError::Input(InputError(format!("--resume: {m}")))

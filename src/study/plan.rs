@@ -493,6 +493,18 @@ fn plan_tune(
         }
         let (space, _) = file.tune.space.resolve().map_err(|e| e.under(&at))?;
         keys = space.params.iter().map(|p| p.key.clone()).collect();
+        if let Some(max) = built.tuner.max_candidates() {
+            if tune.reevaluate_top as u64 > max {
+                return Err(ConfigError::new(
+                    format!("{at}.reevaluate_top"),
+                    format!(
+                        "must be at most the {max} candidates the tune asks, got {} (method {:?})",
+                        tune.reevaluate_top, m.name
+                    ),
+                )
+                .into());
+            }
+        }
         units.push(TuneUnit {
             of: TuneOf::Method(mi),
             task: ti,

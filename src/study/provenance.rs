@@ -3,7 +3,7 @@
 //! runs and an `end` line when it stops, so a study resumed on another machine, or killed,
 //! says so.
 
-use std::io::{self, BufRead, Write};
+use std::io::{self, BufRead};
 use std::path::Path;
 use std::time::{SystemTime, UNIX_EPOCH};
 
@@ -169,13 +169,8 @@ pub fn now_unix() -> f64 {
 
 /// Appends one line and flushes it to disk.
 pub fn append(out: &Path, event: &SessionEvent) -> io::Result<()> {
-    let line = serde_json::to_string(event).map_err(io::Error::other)?;
-    let mut file = std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(out.join(SESSIONS_FILE))?;
-    writeln!(file, "{line}")?;
-    file.sync_data()
+    let mut file = gadrl_core::open_jsonl_append(&out.join(SESSIONS_FILE))?;
+    gadrl_core::append_jsonl(&mut file, event)
 }
 
 /// A session as the report tells it: its start and, unless it was killed, its end.

@@ -153,6 +153,16 @@ fn open_study(plan: &StudyPlan, options: &StudyOptions) -> Result<DirLock, Study
         let old: StudyManifest = read_json(&manifest_path)
             .map_err(|e| StudyError::Input(format!("--resume: {e}")))?
             .ok_or_else(|| StudyError::Input("--resume: experiment.json vanished".into()))?;
+        if old.gadrl_version != gadrl_core::VERSION {
+            return Err(StudyError::Input(format!(
+                "--resume: {} holds a study started by gadrl {}, this is gadrl {}: its results \
+                 would mix two versions' (finish it with gadrl {}, or start a new study)",
+                out.display(),
+                old.gadrl_version,
+                gadrl_core::VERSION,
+                old.gadrl_version
+            )));
+        }
         if let Some(key) = first_difference(&old.config, &plan.manifest.config) {
             return Err(StudyError::Input(format!(
                 "--resume: {} holds a study of a different config (first difference at `{key}`)",

@@ -1,8 +1,6 @@
 //! A study's tune units: the tune (new or resumed), then for a method the choice of what its
 //! final runs use — the tune's best, or the best of its top k re-run on fresh seeds.
 
-use std::fs::OpenOptions;
-use std::io::{self, Write};
 use std::path::Path;
 
 use gadrl_core::{
@@ -32,6 +30,11 @@ struct TuneForward<'a> {
 }
 
 impl TuneObserver for TuneForward<'_> {
+    fn on_status(&mut self, status: &str) {
+        self.observer
+            .on_status(&format!("{}: {status}", self.label));
+    }
+
     fn on_evaluation(&mut self, e: &Evaluation, summary: &TuneSummary) {
         self.observer.on_advance(1, None);
         self.observer.on_status(&format!(
@@ -70,7 +73,7 @@ impl Runner<'_> {
         let (mut recorder, resumed) =
             TuneRecorder::open(&dir, true).map_err(io_err(format!("opening {}", dir.display())))?;
         built
-            .attach_executor(&dir, options.jobs > 1)
+            .attach_executor(&dir, options.jobs > 1, cancel)
             .map_err(|e| StudyError::Input(e.to_string()))?;
         let mut tuner = built.tuner;
         tuner.set_parallel(options.jobs > 1);
@@ -186,10 +189,7 @@ impl Runner<'_> {
                 run_to_cap: t.fitness.needs_full_curve(),
             })
             .map_err(|e| StudyError::Input(format!("invalid config: {e}")))?;
-        let mut log = OpenOptions::new()
-            .create(true)
-            .append(true)
-            .open(dir.join(ReevaluationRun::FILE))
+        let mut log = gadrl_core::open_jsonl_append(&dir.join(ReevaluationRun::FILE))
             .map_err(io_err("opening reevaluations.jsonl"))?;
         let executor = self.executor();
         let mut failure = None;
@@ -213,10 +213,7 @@ impl Runner<'_> {
                     seed: jobs[k].2,
                     outcome,
                 };
-                let line = serde_json::to_string(&run)
-                    .map_err(io::Error::other)
-                    .and_then(|l| writeln!(log, "{l}").and_then(|()| log.flush()));
-                if let Err(e) = line {
+                if let Err(e) = gadrl_core::append_jsonl(&mut log, &run) {
                     failure.get_or_insert(e);
                 }
                 observer.on_advance(1, None);

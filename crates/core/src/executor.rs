@@ -88,7 +88,8 @@ pub trait Executor: Send {
     fn submit(&mut self, jobs: &[Job]) -> Result<(), ExecutorError>;
 
     /// Blocks until at least one submitted job finished and returns every finished one; returns
-    /// early (possibly with none) once `cancel` is set. Empty when nothing is outstanding.
+    /// early (possibly with none) once `cancel` is set, or when its [`Executor::status`]
+    /// changed. Empty when nothing is outstanding.
     fn wait(&mut self, cancel: &CancelFlag) -> Result<Vec<Finished>, ExecutorError>;
 
     /// Submitted jobs not yet reported.
@@ -98,6 +99,12 @@ pub trait Executor: Send {
     /// from [`Executor::wait`] as [`JobResult::NotRun`]; evaluations running in this process
     /// finish and are reported, queued ones do not start.
     fn cancel(&mut self) -> Result<(), ExecutorError>;
+
+    /// What the executor knows of its jobs now, for the progress line (a cluster's queue:
+    /// how many run, how many wait and why); `None` when it has nothing to say.
+    fn status(&self) -> Option<String> {
+        None
+    }
 
     /// The running jobs a restarted driver could find again (kept in `state.json`).
     fn handles(&self) -> Vec<JobHandle> {
@@ -129,6 +136,12 @@ pub struct ExecutorContext {
     pub program: PathBuf,
     /// The tune's name (in job names).
     pub name: String,
+    /// The tune's identity ([`crate::tune_identity`] of its config): in every job file and
+    /// job name, so that another tune's are never taken for this one's.
+    pub identity: String,
+    /// The process's cancellation flag (Ctrl-C): an executor waiting on something else than
+    /// its jobs (a controller that does not answer) stops waiting once it is set.
+    pub cancel: CancelFlag,
 }
 
 /// An executor configuration (`executor = { type = "...", ... }`, a typetag plugin).

@@ -25,6 +25,7 @@ mod agent;
 mod cancel;
 mod config_diff;
 mod config_error;
+mod dir_lock;
 mod encoding;
 mod env;
 mod env_clock;
@@ -62,6 +63,7 @@ pub use agent::{ActMode, Agent, AgentConfig, AgentError, EpochPlan, EpochStats};
 pub use cancel::CancelFlag;
 pub use config_diff::first_difference;
 pub use config_error::ConfigError;
+pub use dir_lock::DirLock;
 pub use encoding::{Encoding, EncodingError};
 pub use env::{check_action, Env, EnvConfig, EnvError, EnvSpec, Obs, RewardKind, Step};
 pub use env_clock::EnvClock;
@@ -77,7 +79,7 @@ pub use executor::{
 pub use fitness::{Fitness, InverseEpochs, MeanSuccess};
 pub use genome::{Genome, GenomeParseError};
 pub use hyperparams::{HyperparamError, Hyperparams};
-pub use job_files::JobFiles;
+pub use job_files::{tune_identity, JobFiles};
 pub use local_executor::LocalExecutor;
 pub use local_pool::LocalPool;
 pub use objective::{Objective, ObjectiveConfig, ObjectiveContext, ObjectiveError, Outcome};
@@ -88,7 +90,8 @@ pub use progress_csv::{
     read_progress, ProgressCsv, ProgressRow, LEGACY_PROGRESS_COLUMNS, PROGRESS_COLUMNS,
 };
 pub use recorder::{
-    read_jsonl, write_atomic, write_atomic_with, DirLock, MemoryRecorder, Recorder, TuneRecorder,
+    append_jsonl, open_jsonl_append, read_jsonl, write_atomic, write_atomic_with, MemoryRecorder,
+    Recorder, TuneRecorder,
 };
 pub use rollout::{ObsBatch, Reset, Rollout, StepBatch};
 pub use run_record::{Host, RunConfig, RunOutcome, RunRecord, TrainerRecord, RUN_SCHEMA};

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use crate::{BestRecord, Evaluation, Resumed, TuneState};
+use crate::{BestRecord, DirLock, Evaluation, Resumed, TuneState};
 
 /// Where a tune's results go. The [`crate::Tuner`] appends every evaluation as it finishes and
 /// replaces the checkpoint and the best-so-far after every batch; [`TuneRecorder`] keeps
@@ -106,71 +106,6 @@ pub fn sync_parent(path: &Path) -> io::Result<()> {
     }
 }
 
-/// An advisory lock on a results directory (a tune or a training run), held while one
-/// process writes it and released when dropped (or when the process dies, even by SIGKILL).
-/// A second process is refused and told who holds it.
-#[derive(Debug)]
-pub struct DirLock {
-    _file: File,
-}
-
-impl DirLock {
-    /// Name of the lock file inside the directory.
-    pub const FILE: &'static str = ".gadrl.lock";
-
-    /// Takes the lock on `dir` (which must exist), or fails with
-    /// [`io::ErrorKind::WouldBlock`] naming the holder.
-    pub fn acquire(dir: &Path) -> io::Result<Self> {
-        use fs4::fs_std::FileExt;
-        let path = dir.join(Self::FILE);
-        let mut file = OpenOptions::new()
-            .read(true)
-            .write(true)
-            .create(true)
-            .truncate(false)
-            .open(&path)?;
-        if !FileExt::try_lock_exclusive(&file)? {
-            let holder = fs::read_to_string(&path).unwrap_or_default();
-            let holder = holder.trim();
-            return Err(io::Error::new(
-                io::ErrorKind::WouldBlock,
-                format!(
-                    "{} is in use by another gadrl process ({}); wait for it to end",
-                    dir.display(),
-                    if holder.is_empty() {
-                        "holder unknown"
-                    } else {
-                        holder
-                    }
-                ),
-            ));
-        }
-        file.set_len(0)?;
-        writeln!(
-            file,
-            "pid {} on {}, gadrl {}",
-            std::process::id(),
-            host_name(),
-            crate::VERSION
-        )?;
-        file.flush()?;
-        Ok(Self { _file: file })
-    }
-}
-
-fn host_name() -> String {
-    std::env::var("HOSTNAME")
-        .ok()
-        .filter(|h| !h.is_empty())
-        .or_else(|| {
-            fs::read_to_string("/etc/hostname")
-                .ok()
-                .map(|h| h.trim().to_string())
-        })
-        .filter(|h| !h.is_empty())
-        .unwrap_or_else(|| "this host".into())
-}
-
 /// The file recorder: the files of one tune directory, locked while it lives.
 #[derive(Debug)]
 pub struct TuneRecorder {
@@ -220,6 +155,18 @@ impl TuneRecorder {
                 format!(
                     "{} already holds a tune (resume it with --resume, or pick another --out)",
                     dir.display()
+                ),
+            ));
+        }
+        // Job files of an earlier tune (its log removed) would be read as this one's.
+        if let Some(leftover) = crate::JobFiles::any_in(dir)? {
+            return Err(io::Error::new(
+                io::ErrorKind::AlreadyExists,
+                format!(
+                    "{} holds job files of an earlier tune ({}): remove them, or pick another \
+                     --out",
+                    dir.display(),
+                    leftover.display()
                 ),
             ));
         }
@@ -325,6 +272,31 @@ impl Recorder for TuneRecorder {
     }
 }
 
+/// Opens a JSON-lines file for appending (created if missing), first cutting a last line a
+/// kill left without its newline, so that the next line is not glued to it.
+pub fn open_jsonl_append(path: &Path) -> io::Result<File> {
+    match fs::read(path) {
+        Ok(bytes) if bytes.last().is_some_and(|b| *b != b'\n') => {
+            let keep = bytes.iter().rposition(|b| *b == b'\n').map_or(0, |i| i + 1);
+            let f = OpenOptions::new().write(true).open(path)?;
+            f.set_len(keep as u64)?;
+            f.sync_data()?;
+        }
+        Ok(_) => {}
+        Err(e) if e.kind() == io::ErrorKind::NotFound => {}
+        Err(e) => return Err(e),
+    }
+    OpenOptions::new().create(true).append(true).open(path)
+}
+
+/// Appends `value` as one JSON line in a single write, and syncs it to disk.
+pub fn append_jsonl<T: Serialize>(file: &mut File, value: &T) -> io::Result<()> {
+    let mut line = serde_json::to_vec(value).map_err(io::Error::other)?;
+    line.push(b'\n');
+    file.write_all(&line)?;
+    file.sync_data()
+}
+
 /// Reads every complete (newline-terminated) line of a JSON-lines file as a `T`, skipping
 /// blank lines: a last line a kill cut short is ignored, a line that does not parse is an
 /// error naming the file and line. A missing file holds no records.
@@ -415,6 +387,48 @@ mod tests {
         let (state, records) = resumed.expect("a tune to resume");
         assert!(state.is_none());
         assert_eq!(records, vec![record(0)]);
+    }
+
+    /// A torn last line (no newline: a kill inside the write) is cut before the next append,
+    /// which would otherwise glue the two into one line that does not parse.
+    #[test]
+    fn appending_to_a_jsonl_file_cuts_a_torn_last_line() {
+        let tmp = tempfile::tempdir().unwrap();
+        let path = tmp.path().join("x.jsonl");
+        fs::write(&path, b"{\"a\":1}\n{\"a\":").unwrap();
+        let mut f = open_jsonl_append(&path).unwrap();
+        append_jsonl(&mut f, &serde_json::json!({"a": 2})).unwrap();
+        drop(f);
+        assert_eq!(fs::read_to_string(&path).unwrap(), "{\"a\":1}\n{\"a\":2}\n");
+        let values: Vec<serde_json::Value> = read_jsonl(&path).unwrap();
+        assert_eq!(values.len(), 2);
+        // Only a torn line at the start: cut to nothing.
+        fs::write(&path, b"{\"a\"").unwrap();
+        drop(open_jsonl_append(&path).unwrap());
+        assert!(fs::read(&path).unwrap().is_empty());
+    }
+
+    /// A fresh tune refuses a directory holding another tune's job files (its log and state
+    /// removed, its records left): they would be read as this tune's.
+    #[test]
+    fn a_fresh_tune_refuses_leftover_job_files() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("tune");
+        for sub in ["records", "pending", "slurm"] {
+            fs::create_dir_all(dir.join(sub)).unwrap();
+            fs::write(dir.join(sub).join("3.json"), b"{}").unwrap();
+            let err = TuneRecorder::open(&dir, true).unwrap_err();
+            assert_eq!(err.kind(), io::ErrorKind::AlreadyExists, "{err}");
+            assert!(err.to_string().contains(sub), "{err}");
+            assert!(
+                !dir.join(TuneRecorder::EVALUATIONS).exists(),
+                "nothing written"
+            );
+            fs::remove_dir_all(dir.join(sub)).unwrap();
+        }
+        // Empty job directories are nothing left over.
+        fs::create_dir_all(dir.join("records")).unwrap();
+        assert!(TuneRecorder::open(&dir, false).is_ok());
     }
 
     /// A torn last line — here cut inside a UTF-8 sequence — is skipped on resume, and the

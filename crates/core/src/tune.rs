@@ -21,6 +21,9 @@ pub trait TuneObserver {
     fn on_start(&mut self, _done: &TuneSummary, _max_candidates: Option<u64>) {}
     /// After each new evaluation record.
     fn on_evaluation(&mut self, _evaluation: &Evaluation, _summary: &TuneSummary) {}
+    /// What the executor says of its jobs while the tune waits (a cluster's queue: how many
+    /// run, how many wait and why).
+    fn on_status(&mut self, _status: &str) {}
 }
 
 impl TuneObserver for () {}
@@ -156,6 +159,8 @@ pub(crate) struct Progress {
     pub checkpoint: serde_json::Value,
     /// Jobs the previous driver left running (from `state.json`), for the executor to find.
     pub handles: Vec<JobHandle>,
+    /// Indices the batch scheme's optimizer asked in this run (replay included).
+    pub asked: std::collections::BTreeSet<u64>,
 }
 
 impl Progress {
@@ -268,6 +273,11 @@ impl Tuner {
         }
     }
 
+    /// The tune's identity: [`crate::tune_identity`] of its config.
+    pub fn identity(&self) -> String {
+        crate::tune_identity(&self.settings.config)
+    }
+
     /// The optimizer, e.g. to read its final population.
     pub fn optimizer(&self) -> &dyn Optimizer {
         self.optimizer.as_ref()
@@ -348,6 +358,14 @@ impl Tuner {
             progress.batches_done += 1;
             self.checkpoint(&mut progress, sink.recorder, Vec::new())?;
         }
+        // Every record answered a candidate the replay asked; one that answered none is not
+        // this tune's.
+        if let Some(index) = progress.done.keys().find(|i| !progress.asked.contains(i)) {
+            return Err(TuneError::Resume(format!(
+                "evaluations.jsonl holds evaluation #{index}, which this config never asks (the \
+                 log was edited, or holds another tune's records)"
+            )));
+        }
         self.write_best(sink.recorder, &mut progress)?;
         Ok(progress.summary)
     }
@@ -371,6 +389,17 @@ impl Tuner {
             return Ok(progress);
         };
         if let Some(state) = state {
+            // Two versions may evaluate the same candidate differently: one tune's records
+            // come from one version.
+            if state.gadrl_version != crate::VERSION {
+                return Err(TuneError::Resume(format!(
+                    "the tune was started by gadrl {}, this is gadrl {}: its records would mix \
+                     two versions' results (finish it with gadrl {}, or start a new tune)",
+                    state.gadrl_version,
+                    crate::VERSION,
+                    state.gadrl_version
+                )));
+            }
             if let Some(key) = first_difference(&state.config, &self.settings.config) {
                 return Err(TuneError::Resume(format!(
                     "the directory holds a tune of a different config (first difference at \
@@ -385,16 +414,35 @@ impl Tuner {
                 )));
             }
             progress.handles = state.running;
-            // A log shorter than the checkpoint counts (its tail lost in a crash before
-            // the log was synced) is replayed from the first batch, as without a checkpoint:
-            // the optimizer asks the same candidates again, the records answer them.
-            if records.len() as u64 >= state.evaluations {
+            // A batch scheme is replayed from its first batch whatever the checkpoint holds:
+            // the optimizer asks the same candidates again and every record is checked
+            // against the one it answers, so an edited or foreign record before the
+            // checkpoint is refused, never trusted (a replay costs only asks and tells). The
+            // asynchronous scheme's asks depend on the order results arrived in, which only
+            // its checkpoint knows: it continues from there unless the log is shorter than
+            // the checkpoint counts (its tail lost before it was synced).
+            if self.optimizer.is_asynchronous() && records.len() as u64 >= state.evaluations {
                 progress.checkpoint = state.optimizer.clone();
                 self.optimizer.load_state(state.optimizer)?;
                 progress.batches_done = state.batches_done;
             }
         }
+        let seeds = self.evaluation_seeds();
         for record in records {
+            if let Some(max) = self.max_candidates.filter(|&m| record.index >= m) {
+                return Err(TuneError::Resume(format!(
+                    "evaluations.jsonl holds evaluation #{}, beyond the {max} candidates this \
+                     config asks (the log was edited, or holds another tune's records)",
+                    record.index
+                )));
+            }
+            if record.seeds != seeds {
+                return Err(TuneError::Resume(format!(
+                    "evaluation #{} in evaluations.jsonl has other seeds than this config asks \
+                     for (the directory holds a tune of a different config or seed)",
+                    record.index
+                )));
+            }
             if progress.done.contains_key(&record.index) {
                 return Err(TuneError::Resume(format!(
                     "evaluations.jsonl holds evaluation #{} twice",
@@ -420,6 +468,7 @@ impl Tuner {
         let mut first_in_batch: BTreeMap<String, usize> = BTreeMap::new();
         let mut plan = Vec::with_capacity(candidates.len());
         for (i, c) in candidates.iter().enumerate() {
+            progress.asked.insert(c.index);
             if let Some(r) = progress.done.get(&c.index) {
                 check_record(r, c, seeds)?;
                 plan.push(Source::Recorded(r.clone()));
@@ -486,7 +535,11 @@ impl Tuner {
             if cancel.is_cancelled() {
                 return Err(self.stop(executor, candidates, seeds, batch, progress, sink));
             }
-            for finished in executor.wait(cancel)? {
+            let finished = executor.wait(cancel)?;
+            if let Some(status) = executor.status() {
+                sink.observer.on_status(&status);
+            }
+            for finished in finished {
                 let Some(&i) = position.get(&finished.index) else {
                     continue;
                 };

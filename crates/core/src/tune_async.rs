@@ -87,7 +87,11 @@ impl Tuner {
                 }
                 continue;
             }
-            for finished in executor.wait(cancel)? {
+            let finished = executor.wait(cancel)?;
+            if let Some(status) = executor.status() {
+                sink.observer.on_status(&status);
+            }
+            for finished in finished {
                 let Some(candidate) = flight.running.remove(&finished.index) else {
                     continue;
                 };

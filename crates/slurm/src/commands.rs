@@ -133,26 +133,125 @@ pub struct QueuedTask {
     pub name: String,
     /// PENDING, RUNNING, COMPLETING, …
     pub state: String,
+    /// Why it waits (`Resources`, `Priority`, `PartitionTimeLimit`, …; `None` when running).
+    pub reason: String,
 }
 
-/// The format [`parse_squeue`] reads: array job id, array task id, name, state.
-pub const SQUEUE_FORMAT: &str = "%F|%K|%j|%T";
+/// The format [`parse_squeue`] reads: array job id, array task id, name, state, reason.
+pub const SQUEUE_FORMAT: &str = "%F|%K|%j|%T|%r";
+
+/// Pending reasons that do not clear by themselves: the job asks for more than its
+/// partition, QOS or account allows, or is held. Each with what to do about it.
+pub const NEVER_CLEARS: [(&str, &str); 14] = [
+    (
+        "PartitionTimeLimit",
+        "`time` is above the partition's limit",
+    ),
+    (
+        "PartitionNodeLimit",
+        "it asks for more nodes than the partition allows",
+    ),
+    (
+        "PartitionConfig",
+        "the partition cannot run it (its configuration)",
+    ),
+    (
+        "QOSMaxWallDurationPerJobLimit",
+        "`time` is above the QOS's limit",
+    ),
+    (
+        "AssocMaxWallDurationPerJobLimit",
+        "`time` is above the account's limit",
+    ),
+    (
+        "QOSMaxCpuPerJobLimit",
+        "`cpus_per_task` is above the QOS's limit",
+    ),
+    (
+        "AssocMaxCpuPerJobLimit",
+        "`cpus_per_task` is above the account's limit",
+    ),
+    (
+        "QOSMaxMemoryPerJob",
+        "the memory asked is above the QOS's limit",
+    ),
+    ("InvalidQOS", "the QOS asked for is not valid"),
+    ("InvalidAccount", "the account asked for is not valid"),
+    ("AccountNotAllowed", "the account may not use the partition"),
+    ("BadConstraints", "its constraints cannot be met"),
+    ("JobHeldUser", "it is held (scontrol release it, or cancel)"),
+    ("JobHeldAdmin", "an administrator holds it"),
+];
+
+/// What to do about a pending `reason` that never clears by itself, if it is one.
+pub fn never_clears(reason: &str) -> Option<&'static str> {
+    NEVER_CLEARS
+        .iter()
+        .find(|(r, _)| reason.trim() == *r)
+        .map(|(_, hint)| *hint)
+}
+
+/// Seconds in a Slurm time limit: `M`, `M:S`, `H:M:S`, `D-H`, `D-H:M`, `D-H:M:S`; `None` for
+/// `infinite`/`UNLIMITED` or anything else.
+pub fn time_limit_s(text: &str) -> Option<u64> {
+    let text = text.trim();
+    let (days, rest) = match text.split_once('-') {
+        Some((d, r)) => (d.parse::<u64>().ok()?, r),
+        None => (0, text),
+    };
+    let parts: Vec<u64> = rest
+        .split(':')
+        .map(|p| p.parse().ok())
+        .collect::<Option<_>>()?;
+    let (h, m, sec) = match (text.contains('-'), parts.as_slice()) {
+        (false, &[m]) => (0, m, 0),
+        (false, &[m, s]) => (0, m, s),
+        (_, &[h, m, s]) => (h, m, s),
+        (true, &[h]) => (h, 0, 0),
+        (true, &[h, m]) => (h, m, 0),
+        _ => return None,
+    };
+    Some(((days * 24 + h) * 60 + m) * 60 + sec)
+}
+
+/// The time limit of `partition` (or the default partition's), in seconds; `None` when
+/// unlimited or unknown.
+pub fn partition_time_limit_s(partition: Option<&str>) -> Result<Option<u64>, ExecutorError> {
+    let text = Command::new("sinfo", ["--noheader", "--format=%P|%l"]).output()?;
+    for line in text.lines() {
+        let Some((name, limit)) = line.trim().split_once('|') else {
+            continue;
+        };
+        let is_default = name.ends_with('*');
+        let name = name.trim_end_matches('*');
+        let wanted = match partition {
+            Some(p) => p == name,
+            None => is_default,
+        };
+        if wanted {
+            return Ok(time_limit_s(limit));
+        }
+    }
+    Ok(None)
+}
 
 /// Reads `squeue --noheader --array --format=SQUEUE_FORMAT`; lines of jobs that are not
 /// array tasks are skipped.
 pub fn parse_squeue(text: &str) -> Vec<QueuedTask> {
     text.lines()
         .filter_map(|line| {
-            let mut f = line.trim().splitn(4, '|');
+            let mut f = line.trim().splitn(5, '|');
             let array_job = f.next()?.to_string();
             let task = f.next()?.parse().ok()?;
             let name = f.next()?.to_string();
             let state = f.next()?.to_string();
+            let reason = f.next().unwrap_or("None").to_string();
             Some(QueuedTask {
                 array_job,
                 task,
                 name,
                 state,
+                reason,
             })
         })
         .collect()
@@ -291,12 +390,34 @@ mod tests {
 
     #[test]
     fn squeue_lines_become_tasks() {
-        let text = "5|2|gadrl-x-s0|PENDING\n5|0|gadrl-x-s0|RUNNING\n9|N/A|other|RUNNING\n";
+        let text = "5|2|gadrl-x-s0|PENDING|PartitionTimeLimit\n5|0|gadrl-x-s0|RUNNING|None\n\
+                    9|N/A|other|RUNNING|None\n";
         let tasks = parse_squeue(text);
         assert_eq!(tasks.len(), 2);
         assert_eq!(tasks[0].array_job, "5");
         assert_eq!(tasks[0].task, 2);
+        assert_eq!(tasks[0].reason, "PartitionTimeLimit");
         assert_eq!(tasks[1].state, "RUNNING");
+        assert!(never_clears(&tasks[0].reason).is_some());
+        assert!(never_clears("Resources").is_none() && never_clears("Priority").is_none());
+    }
+
+    #[test]
+    fn slurm_time_limits_read_in_every_format() {
+        for (text, s) in [
+            ("30", Some(1_800)),
+            ("30:15", Some(1_815)),
+            ("01:30:00", Some(5_400)),
+            ("1-00:00:00", Some(86_400)),
+            ("2-12", Some(216_000)),
+            ("1-01:30", Some(91_800)),
+            ("infinite", None),
+            ("UNLIMITED", None),
+            ("1:2:3:4", None),
+            ("", None),
+        ] {
+            assert_eq!(time_limit_s(text), s, "{text:?}");
+        }
     }
 
     #[test]

@@ -111,7 +111,7 @@ impl SlurmConfig {
             let ok = !t.is_empty()
                 && t.chars()
                     .all(|c| c.is_ascii_digit() || c == ':' || c == '-');
-            if !ok {
+            if !ok || commands::time_limit_s(t).is_none() {
                 return Err(ConfigError::new(
                     "time",
                     format!(
@@ -195,6 +195,23 @@ impl ExecutorConfig for SlurmConfig {
                     format!(
                         "no partition {p:?} on this cluster (sinfo lists: {})",
                         names.join(", ")
+                    ),
+                ));
+            }
+        }
+        // A task asking for more time than its partition allows pends for ever
+        // (PartitionTimeLimit): refused here instead.
+        if let Some(asked) = self.time.as_deref().and_then(commands::time_limit_s) {
+            let limit = commands::partition_time_limit_s(self.partition.as_deref())
+                .map_err(|e| ConfigError::new("time", e.to_string()))?;
+            if let Some(limit) = limit.filter(|&l| asked > l) {
+                return Err(ConfigError::new(
+                    "time",
+                    format!(
+                        "{:?} ({asked} s) is above the time limit of partition {} ({limit} s): \
+                         its tasks would wait for ever",
+                        self.time.as_deref().unwrap_or_default(),
+                        self.partition.as_deref().unwrap_or("(the default)")
                     ),
                 ));
             }

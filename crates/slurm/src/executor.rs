@@ -3,6 +3,7 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use gadrl_core::{
@@ -12,7 +13,9 @@ use gadrl_core::{
 
 use serde::Serialize;
 
-use crate::commands::{job_named, job_state, queued_tasks, Command, JobState, QueuedTask};
+use crate::commands::{
+    job_named, job_state, never_clears, queued_tasks, Command, JobState, QueuedTask,
+};
 use crate::submission::{slurm_dir, Submission};
 use crate::SlurmConfig;
 
@@ -43,7 +46,49 @@ pub struct SlurmExecutor {
     unanswered_since: Option<Instant>,
     /// Whether the directory held submissions of an earlier driver.
     inherited: bool,
+    /// Ctrl-C: back-off waits end when it is set.
+    interrupt: CancelFlag,
+    /// The queue as last seen, for the progress line.
+    status: Option<String>,
+    /// The status `wait` last returned with (it returns early when the status changes).
+    reported: Option<String>,
+    /// Consecutive looks at the queue that found a task pending for a reason that never
+    /// clears by itself.
+    stuck_polls: u32,
 }
+
+/// Every array job this process submitted: a second Ctrl-C, which exits at once, still
+/// cancels them ([`cancel_all_submitted`]).
+static SUBMITTED: Mutex<BTreeSet<String>> = Mutex::new(BTreeSet::new());
+
+/// Cancels every array job this process submitted (`scancel`, within 10 s): for an exit that
+/// cannot wait for the driver's own cancellation (a second Ctrl-C). Jobs already ended are
+/// not affected.
+pub fn cancel_all_submitted() {
+    let ids: Vec<String> = SUBMITTED
+        .lock()
+        .map(|s| s.iter().cloned().collect())
+        .unwrap_or_default();
+    if !ids.is_empty() {
+        let _ = Command::new("scancel", ids).output_within(Duration::from_secs(10));
+    }
+}
+
+/// Sleeps `wait`, or less once `interrupt` is set; returns whether it was.
+fn sleep_unless(interrupt: &CancelFlag, wait: Duration) -> bool {
+    let until = Instant::now() + wait;
+    while Instant::now() < until {
+        if interrupt.is_cancelled() {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(50).min(until - Instant::now()));
+    }
+    interrupt.is_cancelled()
+}
+
+/// How many consecutive looks at the queue a never-clearing pending reason must show before
+/// the tune stops on it (a reason can be stale for one look while Slurm re-evaluates).
+const STUCK_POLLS: u32 = 3;
 
 /// How long the controller may fail to answer `squeue` or `sbatch` before the tune stops.
 const SCHEDULER_PATIENCE: Duration = Duration::from_secs(600);
@@ -52,9 +97,20 @@ const SCHEDULER_PATIENCE: Duration = Duration::from_secs(600);
 /// controller does not answer; a refusal for any other reason is returned at once. A timeout
 /// can follow an accepted job, so after one the job is looked up by its `name` (asking until
 /// the controller answers): found, its id is the answer, never a second submission.
-fn sbatch(args: Vec<String>, name: &str) -> Result<String, ExecutorError> {
+fn sbatch(args: Vec<String>, name: &str, interrupt: &CancelFlag) -> Result<String, ExecutorError> {
     let start = Instant::now();
     let mut wait = Duration::from_secs(5);
+    // Ctrl-C while the controller does not answer: a job it may have accepted is cancelled by
+    // its name, and the submission fails (the tune stops, resumable).
+    let interrupted = |command: String| {
+        let _ = Command::new("scancel", [format!("--name={name}")]).output();
+        ExecutorError::Command {
+            command,
+            message: "interrupted while the controller did not answer (any job it accepted \
+                      under this name was cancelled)"
+                .into(),
+        }
+    };
     loop {
         match Command::new("sbatch", args.iter().cloned()).output() {
             Ok(out) => return Ok(out),
@@ -77,7 +133,9 @@ fn sbatch(args: Vec<String>, name: &str) -> Result<String, ExecutorError> {
                         Ok(None) => break,
                         Err(e) if start.elapsed() + wait > SCHEDULER_PATIENCE => return Err(e),
                         Err(_) => {
-                            std::thread::sleep(wait);
+                            if sleep_unless(interrupt, wait) {
+                                return Err(interrupted(command));
+                            }
                             wait *= 2;
                         }
                     }
@@ -85,7 +143,9 @@ fn sbatch(args: Vec<String>, name: &str) -> Result<String, ExecutorError> {
                 if start.elapsed() + wait > SCHEDULER_PATIENCE {
                     return Err(ExecutorError::Command { command, message });
                 }
-                std::thread::sleep(wait);
+                if sleep_unless(interrupt, wait) {
+                    return Err(interrupted(command));
+                }
                 wait *= 2;
             }
             Err(e) => return Err(e),
@@ -123,21 +183,16 @@ impl SubmissionLog {
 }
 
 fn append_line(path: &Path, value: &impl Serialize) -> std::io::Result<()> {
-    use std::io::Write;
-    let mut line = serde_json::to_vec(value).map_err(std::io::Error::other)?;
-    line.push(b'\n');
-    let mut f = std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(path)?;
-    f.write_all(&line)?;
-    f.flush()
+    let mut f = gadrl_core::open_jsonl_append(path)?;
+    gadrl_core::append_jsonl(&mut f, value)
 }
 
-/// FNV-1a: a stable short tag of the tune directory's path for job names.
-fn path_tag(path: &Path) -> u32 {
+/// FNV-1a: a stable short tag of the tune directory's path and the tune's identity for job
+/// names.
+fn path_tag(path: &Path, identity: &str) -> u32 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in path.as_os_str().as_encoded_bytes() {
+    let bytes = path.as_os_str().as_encoded_bytes().iter();
+    for b in bytes.chain(b"\0").chain(identity.as_bytes()) {
         h ^= u64::from(*b);
         h = h.wrapping_mul(0x0100_0000_01b3);
     }
@@ -164,12 +219,14 @@ impl SlurmExecutor {
             })
             .take(40)
             .collect();
-        let prefix = format!("gadrl-{name}-{:08x}-s", path_tag(&dir));
+        // The tag covers the directory and the tune's identity: an earlier tune's tasks in
+        // the same directory are not this one's.
+        let prefix = format!("gadrl-{name}-{:08x}-s", path_tag(&dir, &context.identity));
         let next_submission = Submission::next_number(&dir)
             .map_err(io_err(format!("reading {}", slurm_dir(&dir).display())))?;
         Ok(Self {
             config,
-            files: JobFiles::new(&dir),
+            files: JobFiles::new(&dir, &context.identity),
             dir,
             program: context.program.clone(),
             prefix,
@@ -178,6 +235,10 @@ impl SlurmExecutor {
             cancelled: false,
             unanswered_since: None,
             inherited: next_submission > 0,
+            interrupt: context.cancel.clone(),
+            status: None,
+            reported: None,
+            stuck_polls: 0,
         })
     }
 
@@ -225,7 +286,8 @@ impl SlurmExecutor {
         args.extend(c.sbatch_args.iter().cloned());
         args.push(submission.script_path(&self.dir).display().to_string());
         let sbatch_at = unix_now();
-        let out = sbatch(args, &format!("{}{}", self.prefix, submission.number))?;
+        let name = format!("{}{}", self.prefix, submission.number);
+        let out = sbatch(args, &name, &self.interrupt)?;
         let sbatch_s = unix_now() - sbatch_at;
         let array = out.trim().split(';').next().unwrap_or_default().to_string();
         if array.is_empty() || !array.chars().all(|ch| ch.is_ascii_digit()) {
@@ -233,6 +295,9 @@ impl SlurmExecutor {
                 command: "sbatch --parsable".into(),
                 message: format!("expected a job id, got {out:?}"),
             });
+        }
+        if let Ok(mut submitted) = SUBMITTED.lock() {
+            submitted.insert(array.clone());
         }
         let logged = SubmissionLog {
             number: submission.number,
@@ -266,7 +331,11 @@ impl SlurmExecutor {
             match queued_tasks(&self.prefix) {
                 Ok(tasks) => return Ok(tasks),
                 Err(e) if start.elapsed() > SCHEDULER_PATIENCE => return Err(e),
-                Err(_) => std::thread::sleep(Duration::from_secs_f64(self.config.poll_s)),
+                Err(e) => {
+                    if sleep_unless(&self.interrupt, Duration::from_secs_f64(self.config.poll_s)) {
+                        return Err(e);
+                    }
+                }
             }
         }
     }
@@ -276,6 +345,54 @@ impl SlurmExecutor {
         let number = task.name.strip_prefix(&self.prefix)?.parse().ok()?;
         let submission = Submission::read(&self.dir, number).ok()?;
         submission.indices.get(task.task as usize).copied()
+    }
+
+    /// Reads the queue for the progress line — how many run, how many wait and why — and stops
+    /// the tune (cancelling its tasks) when one has waited [`STUCK_POLLS`] looks in a row for
+    /// a reason that never clears by itself (`time` above the partition's limit, a hold, a
+    /// QOS limit): waiting would be for ever.
+    fn look_at_queue(&mut self, tasks: &[QueuedTask]) -> Result<(), ExecutorError> {
+        let mut running = 0;
+        let mut pending: BTreeMap<&str, usize> = BTreeMap::new();
+        let mut stuck = None;
+        for t in tasks {
+            if t.state == "PENDING" {
+                *pending.entry(t.reason.as_str()).or_default() += 1;
+                if let Some(hint) = never_clears(&t.reason) {
+                    stuck.get_or_insert((format!("{}_{}", t.array_job, t.task), t, hint));
+                }
+            } else {
+                running += 1;
+            }
+        }
+        let waiting: usize = pending.values().sum();
+        let reasons: Vec<String> = pending.iter().map(|(r, n)| format!("{r} {n}")).collect();
+        self.status = Some(if waiting == 0 {
+            format!("slurm: {running} running")
+        } else {
+            format!(
+                "slurm: {running} running, {waiting} pending ({})",
+                reasons.join(", ")
+            )
+        });
+        let Some((id, task, hint)) = stuck else {
+            self.stuck_polls = 0;
+            return Ok(());
+        };
+        self.stuck_polls += 1;
+        if self.stuck_polls < STUCK_POLLS {
+            return Ok(());
+        }
+        let reason = task.reason.clone();
+        let _ = self.cancel();
+        Err(ExecutorError::Command {
+            command: "squeue".into(),
+            message: format!(
+                "slurm job {id} is pending for a reason that does not clear by itself: \
+                 {reason} ({hint}); this tune's tasks were cancelled — fix the executor's \
+                 config and resume"
+            ),
+        })
     }
 
     /// The last non-empty line a task printed, for a failure's reason.
@@ -299,6 +416,7 @@ impl SlurmExecutor {
         let alive: Option<BTreeSet<String>> = match queued_tasks(&self.prefix) {
             Ok(tasks) => {
                 self.unanswered_since = None;
+                self.look_at_queue(&tasks)?;
                 Some(
                     tasks
                         .into_iter()
@@ -423,7 +541,11 @@ impl Executor for SlurmExecutor {
         }
         loop {
             let done = self.poll()?;
-            if !done.is_empty() || self.tasks.is_empty() {
+            // A changed queue (a task started, a new pending reason) returns too, so that the
+            // driver shows it.
+            let changed = self.status != self.reported;
+            if !done.is_empty() || self.tasks.is_empty() || changed {
+                self.reported = self.status.clone();
                 return Ok(done);
             }
             let until = Instant::now() + Duration::from_secs_f64(self.config.poll_s);
@@ -447,6 +569,10 @@ impl Executor for SlurmExecutor {
             return Ok(());
         }
         Command::new("scancel", ids).output().map(|_| ())
+    }
+
+    fn status(&self) -> Option<String> {
+        self.status.clone()
     }
 
     fn handles(&self) -> Vec<JobHandle> {

@@ -22,7 +22,7 @@ mod submission;
 
 pub use commands::{parse_scontrol, parse_squeue, QueuedTask};
 pub use config::SlurmConfig;
-pub use executor::SlurmExecutor;
+pub use executor::{cancel_all_submitted, SlurmExecutor};
 pub use submission::Submission;
 
 /// The typetag names this crate registers (for the facade's registry check).
