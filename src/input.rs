@@ -40,10 +40,34 @@ pub fn parse_toml<T: DeserializeOwned>(text: &str, origin: &str) -> Result<T, In
         let location = inner
             .span()
             .map(|s| {
-                let line = text[..s.start.min(text.len())].matches('\n').count() + 1;
-                format!(" (line {line})")
+                let start = s.start.min(text.len());
+                let before = &text[..start];
+                let line = before.matches('\n').count() + 1;
+                let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+                // The text at fault (its span, or at least the token it starts), when it is
+                // short enough to read in a message.
+                let span = text.get(start..s.end.min(text.len())).unwrap_or_default();
+                let token: &str = text[start..]
+                    .split(|c: char| c.is_whitespace() || ",]}".contains(c))
+                    .next()
+                    .unwrap_or_default();
+                let at = if token.len() > span.len() {
+                    token
+                } else {
+                    span
+                };
+                if at.is_empty() || at.len() > 60 || at.contains('\n') {
+                    format!(" (line {line}, column {column})")
+                } else {
+                    format!(" (line {line}, column {column}, at `{at}`)")
+                }
             })
             .unwrap_or_default();
+        let message = if message.contains("invalid floating-point number") {
+            format!("{message}: a number must be a 64-bit float (magnitude at most 1.8e308)")
+        } else {
+            message
+        };
         if path == "." || path.is_empty() {
             InputError(format!("{origin}{location}: {message}"))
         } else {

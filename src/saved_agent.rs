@@ -21,7 +21,8 @@ pub fn load(path: &Path, spec: &EnvSpec) -> Result<Box<dyn Agent>, String> {
         return Err("not a saved agent (no `config` table)".into());
     };
     map.insert("type".into(), Value::String(kind.into()));
-    let config: Box<dyn AgentConfig> = serde_json::from_value(config).map_err(|e| e.to_string())?;
+    let config: Box<dyn AgentConfig> = serde_json::from_value(config)
+        .map_err(|e| format!("its config is not that of a `{kind}` agent, as it says: {e}"))?;
     let mut agent = config
         .build(spec, 0)
         .map_err(|e| format!("does not fit {}: {e}", spec.name))?;

@@ -460,3 +460,55 @@ fn a_tune_of_another_gadrl_version_is_not_resumed() {
     );
     assert_eq!(std::fs::read_to_string(&state_path).unwrap(), text);
 }
+
+/// A tune directory locked by a driver on another host (a login node that crashed, say: its
+/// lease is left on the shared filesystem) is refused, naming the holder and the way out;
+/// `--break-lock` takes it. Leftover job files of an earlier tune stop a fresh tune.
+#[test]
+fn a_lock_from_another_host_needs_break_lock_and_leftover_job_files_stop_a_fresh_tune() {
+    let dir = tempfile::tempdir().unwrap();
+    let fast = CONFIG.replace("epoch_ms = 3", "epoch_ms = 0");
+    std::fs::write(dir.path().join("a.toml"), &fast).unwrap();
+    assert!(tune_out(dir.path(), "a.toml", false).status.success());
+    let tune = dir.path().join("o/tune");
+    let lease = serde_json::json!({
+        "host": "login-7", "pid": 4242, "process_start": null, "gadrl": "0.1.0",
+        "token": "x", "heartbeat_unix": 1.0e9
+    });
+    std::fs::write(tune.join(".gadrl.lock"), lease.to_string()).unwrap();
+    let out = tune_out(dir.path(), "a.toml", true);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("pid 4242 on login-7") && err.contains("--break-lock"),
+        "{err}"
+    );
+    let out = gadrl(
+        dir.path(),
+        &["tune", "a.toml", "--out", "o", "--resume", "--break-lock"],
+    )
+    .output()
+    .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(
+        err.contains("breaking the lock") && err.contains("login-7"),
+        "{err}"
+    );
+    assert!(
+        !tune.join(".gadrl.lock").exists(),
+        "the lock is released at the end"
+    );
+
+    // An earlier tune's job files, its log and state gone: a fresh tune refuses them.
+    std::fs::create_dir_all(tune.join("records")).unwrap();
+    std::fs::write(tune.join("records/0.json"), b"{}").unwrap();
+    for f in ["evaluations.jsonl", "state.json", "best.json"] {
+        std::fs::remove_file(tune.join(f)).unwrap();
+    }
+    let out = tune_out(dir.path(), "a.toml", false);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("job files of an earlier tune"), "{err}");
+    assert!(!tune.join("evaluations.jsonl").exists());
+}

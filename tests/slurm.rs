@@ -737,3 +737,99 @@ fn a_time_above_the_partitions_limit_exits_2() {
         }
     }
 }
+
+/// Modelled epochs above which the synthetic objective fails: 3 of the 8 initial members of
+/// the tune below (seed 3) need more.
+const FAIL_ABOVE: f64 = 50.0;
+
+/// A GA whose initial population has failed members (a diverging run): its children must beat
+/// −∞, the bound their pending jobs carry. Before, that bound was written as null, so a driver
+/// killed while the children ran did not know its own tasks on resume and submitted them
+/// again. Now no index is submitted twice (`submissions.jsonl`) or run twice (the tasks'
+/// output), and the records are those of an uninterrupted local run.
+#[test]
+fn a_driver_killed_after_a_failed_member_submits_nothing_twice() {
+    if !slurm_wanted() {
+        return;
+    }
+    let _cluster = CLUSTER.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let tune = |executor: &str| {
+        format!(
+            r#"
+[tune]
+name = "small"
+seed = 3
+optimizer = {{ type = "ga", population = 8, generations = 2, children_per_generation = 4 }}
+max_epochs = 30
+space = "paper6"
+threads = 2
+{executor}
+
+[objective]
+type = "synthetic_epochs"
+epoch_ms = 60
+fail_above = {FAIL_ABOVE}
+"#
+        )
+    };
+    let local = run_tune(dir.path(), "local.toml", &tune(""), "local", false);
+    assert_ok(&local);
+    let reference = records(&dir.path().join("local/tune"));
+    let failed = reference
+        .iter()
+        .filter(|r| r["status"]["kind"] == "failed" && r["batch"] == 0)
+        .count();
+    assert!(
+        (1..8).contains(&failed),
+        "the initial population must hold failed and measured members: {failed} failed"
+    );
+
+    let text = tune(&slurm_executor(""));
+    std::fs::write(dir.path().join("t.toml"), &text).unwrap();
+    let mut child = gadrl(dir.path(), &["tune", "t.toml", "--out", "killed"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let out = dir.path().join("killed/tune");
+    // The first children's array submitted and running.
+    wait_for("the children running", Duration::from_secs(120), || {
+        out.join("slurm/submit-1.json").exists() && !running_tasks().is_empty()
+    });
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let pending = std::fs::read_dir(out.join("pending"))
+        .unwrap()
+        .map(|e| std::fs::read_to_string(e.unwrap().path()).unwrap())
+        .collect::<Vec<_>>();
+    assert!(
+        pending.iter().any(|p| p.contains("\"-inf\"")),
+        "no child carries the bound −∞: {pending:?}"
+    );
+    assert_ok(&run_tune(dir.path(), "t.toml", &text, "killed", true));
+    assert_eq!(records(&out), reference);
+    let submitted: Vec<u64> = std::fs::read_to_string(out.join("slurm/submissions.jsonl"))
+        .unwrap()
+        .lines()
+        .flat_map(|l| {
+            let v: Value = serde_json::from_str(l).unwrap();
+            v["indices"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|i| i.as_u64().unwrap())
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    let mut unique = submitted.clone();
+    unique.sort_unstable();
+    unique.dedup();
+    assert_eq!(
+        unique.len(),
+        submitted.len(),
+        "submitted twice: {submitted:?}"
+    );
+    let runs = evaluations_run(&out);
+    assert!(runs.values().all(|n| *n == 1), "run twice: {runs:?}");
+}

@@ -29,27 +29,35 @@ enum FinalEnd {
 }
 
 impl Runner<'_> {
-    /// The hyperparameters a final run of `f` uses, or why it cannot run.
-    fn final_hyperparams(&self, f: &FinalUnit) -> Result<Hyperparams, String> {
+    /// The hyperparameters a final run of `f` uses, or how it ends without running: failed
+    /// (its tune failed) or lost (its tune's files could not be read: redone on resume).
+    fn final_hyperparams(&self, f: &FinalUnit) -> Result<Hyperparams, FinalEnd> {
         let Runner { plan, out, .. } = *self;
         let method = &plan.methods[f.method];
         if method.tune.is_none() {
             return Ok(Hyperparams::new());
         }
         // The tune_on task's tune, or the task's own (tuned on each task, or separately).
-        let task = plan
-            .manifest
-            .tune_task(f.method, f.task)
-            .ok_or_else(|| "the manifest names no task its tune ran on".to_string())?;
+        let task = plan.manifest.tune_task(f.method, f.task).ok_or_else(|| {
+            FinalEnd::Failed("the manifest names no task its tune ran on".to_string())
+        })?;
         let dir = plan.manifest.unit_dir(out, TuneOf::Method(f.method), task);
+        let lost = |e: std::io::Error| FinalEnd::Lost(e.to_string());
         if let Some(failure) =
-            read_json::<UnitFailure>(&dir.join(UnitFailure::FILE)).map_err(|e| e.to_string())?
+            read_json::<UnitFailure>(&dir.join(UnitFailure::FILE)).map_err(lost)?
         {
-            return Err(format!("its tune failed: {}", failure.reason));
+            return Err(FinalEnd::Failed(format!(
+                "its tune failed: {}",
+                failure.reason
+            )));
         }
-        match read_json::<Chosen>(&dir.join(Chosen::FILE)).map_err(|e| e.to_string())? {
+        match read_json::<Chosen>(&dir.join(Chosen::FILE)).map_err(lost)? {
             Some(chosen) => Ok(chosen.hyperparams),
-            None => Err(format!("{} holds no chosen hyperparameters", dir.display())),
+            // The tune unit ran before the final runs: its choice missing is its files' fault.
+            None => Err(FinalEnd::Lost(format!(
+                "{} holds no chosen hyperparameters",
+                dir.display()
+            ))),
         }
     }
 
@@ -140,7 +148,7 @@ impl Runner<'_> {
                 }
                 Some(match self.final_hyperparams(f) {
                     Ok(hp) => self.final_run(f, &hp),
-                    Err(reason) => FinalEnd::Failed(reason),
+                    Err(end) => end,
                 })
             },
             |k, result| {

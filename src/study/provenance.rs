@@ -215,6 +215,7 @@ pub fn read_sessions(out: &Path) -> io::Result<Vec<Session>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::io::Write;
 
     fn start(resume: bool) -> SessionEvent {
         SessionEvent::Start {

@@ -92,6 +92,11 @@ fn holder_alive(lease: &Lease) -> Option<bool> {
     })
 }
 
+/// Whether a lease's heartbeat has missed several beats.
+fn heartbeat_stopped(lease: &Lease) -> bool {
+    unix_now() - lease.heartbeat_unix > 6.0 * HEARTBEAT_S as f64
+}
+
 /// This machine's name.
 pub(crate) fn host_name() -> String {
     fs::read_to_string("/proc/sys/kernel/hostname")
@@ -147,7 +152,7 @@ impl DirLock {
             match create_lease(&path, &lease) {
                 Ok(()) => {
                     // The exclusive create must have excluded: the file holds our lease.
-                    if read_lease(&path)?.as_ref() != Some(&lease) {
+                    if read_lease(&path)?.map(|l| l.token) != Some(lease.token.clone()) {
                         return Err(io::Error::other(format!(
                             "{}: the lock file does not hold what this process wrote: the \
                              filesystem does not make files exclusively, so gadrl cannot lock \
@@ -174,7 +179,11 @@ impl DirLock {
             match holder {
                 // Not a lease (an older gadrl's flock file, or a write cut short).
                 None => {}
-                Some(h) if h.host == host_name() && holder_alive(&h) == Some(false) => {}
+                // A holder on this host that is gone; where this host cannot tell (no
+                // `/proc`), one whose heartbeat stopped.
+                Some(h)
+                    if h.host == host_name()
+                        && !holder_alive(&h).unwrap_or_else(|| !heartbeat_stopped(&h)) => {}
                 Some(h) if breaking => {
                     eprintln!(
                         "--break-lock: breaking the lock on {} held by {}",
@@ -189,7 +198,7 @@ impl DirLock {
                         format!(
                             "wait for it to end; if that process is gone (its node crashed), \
                              run again with --break-lock{}",
-                            if unix_now() - h.heartbeat_unix > 6.0 * HEARTBEAT_S as f64 {
+                            if heartbeat_stopped(&h) {
                                 " (its heartbeat has stopped)"
                             } else {
                                 ""

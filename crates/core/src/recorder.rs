@@ -61,9 +61,17 @@ pub fn write_atomic_with(
     path: &Path,
     write: impl FnOnce(&mut io::BufWriter<File>) -> io::Result<()>,
 ) -> io::Result<()> {
-    let tmp = temporary_beside(path);
-    // `create_new`: never follows a link planted at the temporary name, never shares it.
-    let file = OpenOptions::new().write(true).create_new(true).open(&tmp)?;
+    // `create_new`: never follows a link planted at the temporary name, never shares it; a
+    // name taken (by a link, say) is passed over for the next.
+    let mut attempt = 0;
+    let (tmp, file) = loop {
+        let tmp = temporary_beside(path);
+        match OpenOptions::new().write(true).create_new(true).open(&tmp) {
+            Ok(file) => break (tmp, file),
+            Err(e) if e.kind() == io::ErrorKind::AlreadyExists && attempt < 100 => attempt += 1,
+            Err(e) => return Err(e),
+        }
+    };
     let written = (|| {
         let mut w = io::BufWriter::new(file);
         write(&mut w)?;
@@ -78,11 +86,12 @@ pub fn write_atomic_with(
     sync_parent(path)
 }
 
+/// The counter that makes temporary names unique within this process.
+static NEXT_TEMPORARY: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
 /// A temporary name beside `path`, unique to this process and call: `.<name>.<pid>.<n>.tmp`.
 fn temporary_beside(path: &Path) -> PathBuf {
-    use std::sync::atomic::{AtomicU64, Ordering};
-    static NEXT: AtomicU64 = AtomicU64::new(0);
-    let n = NEXT.fetch_add(1, Ordering::Relaxed);
+    let n = NEXT_TEMPORARY.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let name = path
         .file_name()
         .map_or_else(|| "file".into(), |n| n.to_string_lossy().into_owned());
@@ -387,6 +396,33 @@ mod tests {
         let (state, records) = resumed.expect("a tune to resume");
         assert!(state.is_none());
         assert_eq!(records, vec![record(0)]);
+    }
+
+    /// Links planted at the temporary names an atomic write will use are never written
+    /// through: the names are passed over, the link targets keep their bytes.
+    #[cfg(unix)]
+    #[test]
+    fn an_atomic_write_never_follows_a_planted_link() {
+        let tmp = tempfile::tempdir().unwrap();
+        let victim = tmp.path().join("victim");
+        fs::write(&victim, b"precious").unwrap();
+        let path = tmp.path().join("state.json");
+        let next = NEXT_TEMPORARY.load(std::sync::atomic::Ordering::Relaxed);
+        let mut links = Vec::new();
+        for n in next..next + 8 {
+            let link = tmp
+                .path()
+                .join(format!(".state.json.{}.{n}.tmp", std::process::id()));
+            std::os::unix::fs::symlink(&victim, &link).unwrap();
+            links.push(link);
+        }
+        write_atomic(&path, b"new").unwrap();
+        assert_eq!(fs::read(&path).unwrap(), b"new");
+        assert_eq!(fs::read(&victim).unwrap(), b"precious");
+        assert!(
+            links.iter().all(|l| l.is_symlink()),
+            "a planted link was replaced"
+        );
     }
 
     /// A torn last line (no newline: a kill inside the write) is cut before the next append,

@@ -71,8 +71,10 @@ impl ParamSpec {
             return Err(ConfigError::new("key", "must not be empty"));
         }
         if !self.low.is_finite() || !self.high.is_finite() || self.low >= self.high {
+            // The bound at fault: a NaN or infinite `low` is `low`'s error.
+            let at = if self.low.is_finite() { "high" } else { "low" };
             return Err(ConfigError::new(
-                "high",
+                at,
                 format!(
                     "`{}` needs finite low < high, got [{}, {}]",
                     self.key, self.low, self.high
@@ -193,6 +195,12 @@ mod tests {
         assert_eq!(p.validate().unwrap_err().path, "high");
         p = ParamSpec::log("lr", 0.0, 1.0, 11);
         assert_eq!(p.validate().unwrap_err().path, "low");
+        for low in [f64::NAN, f64::NEG_INFINITY] {
+            let q = ParamSpec::linear("gamma", low, 0.99, 4, None);
+            assert_eq!(q.validate().unwrap_err().path, "low", "{low}");
+        }
+        let q = ParamSpec::linear("gamma", 0.9, f64::NAN, 4, None);
+        assert_eq!(q.validate().unwrap_err().path, "high");
         p = ParamSpec::linear("x", 0.0, 1.0, 0, None);
         assert_eq!(p.validate().unwrap_err().path, "bits");
         let s = SearchSpace::new(vec![

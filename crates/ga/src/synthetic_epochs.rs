@@ -46,6 +46,9 @@ pub struct SyntheticEpochsConfig {
     pub noise: f64,
     /// Wall milliseconds each modelled epoch sleeps (to test kills and progress bars).
     pub epoch_ms: u64,
+    /// A point modelled to need more epochs than this fails, as a diverging run does (to
+    /// test what failed evaluations do); none by default.
+    pub fail_above: Option<f64>,
 }
 
 impl Default for SyntheticEpochsConfig {
@@ -69,6 +72,7 @@ impl Default for SyntheticEpochsConfig {
             epochs_per_unit: 4.0,
             noise: 1.0,
             epoch_ms: 0,
+            fail_above: None,
         }
     }
 }
@@ -126,6 +130,11 @@ impl Objective for SyntheticEpochs {
         epoch_bound: Option<u32>,
     ) -> Result<Outcome, ObjectiveError> {
         let needed = self.epochs_needed(hyperparams, seed)?;
+        if let Some(limit) = self.config.fail_above.filter(|&l| f64::from(needed) > l) {
+            return Err(ObjectiveError(format!(
+                "diverged (modelled: {needed} epochs needed, above fail_above = {limit})"
+            )));
+        }
         let start = Instant::now();
         let limits = EpochLimits {
             max_epochs: self.context.max_epochs,
@@ -185,6 +194,12 @@ impl ObjectiveConfig for SyntheticEpochsConfig {
             if !(v >= 0.0 && v.is_finite()) {
                 return Err(ConfigError::new(name, format!("must be ≥ 0, got {v}")));
             }
+        }
+        if let Some(v) = self.fail_above.filter(|v| !(*v >= 0.0 && v.is_finite())) {
+            return Err(ConfigError::new(
+                "fail_above",
+                format!("must be ≥ 0, got {v}"),
+            ));
         }
         for key in space.keys() {
             if !self.params.iter().any(|p| p.key == key) {
