@@ -20,7 +20,7 @@ const OBJECTIVE: &str = "[objective]\ntype = \"synthetic_epochs\"\n";
 
 #[test]
 fn bad_input_exits_2_naming_the_key_and_writes_nothing() {
-    let cases: [(&str, &str); 15] = [
+    let cases: [(&str, &str); 17] = [
         ("[tune]\nnmae = \"x\"\n", "tune.nmae"),
         (
             "[tune]\noptimizer = { type = \"ga\", popsize = 3 }\n",
@@ -63,6 +63,16 @@ fn bad_input_exits_2_naming_the_key_and_writes_nothing() {
         (
             &"[tune]\nname = \"NAME\"\n".replace("NAME", "n".repeat(101).as_str()),
             "at most 100 characters",
+        ),
+        // NaN as `low` is `low`'s error (it was reported at `high`).
+        (
+            "[tune]\nspace = [{ key = \"polyak\", low = nan, high = 0.9 }]\n",
+            "tune.space[0].low",
+        ),
+        // A number beyond f64 is named by where it is and what it is, not only its line.
+        (
+            "[tune]\nspace = [{ key = \"polyak\", low = 1e309, high = 0.9 }]\n",
+            "at `1e309`",
         ),
     ];
     for (tune, key) in cases {

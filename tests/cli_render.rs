@@ -118,6 +118,26 @@ fn a_saved_agent_acts_and_one_that_does_not_fit_is_refused() {
         String::from_utf8_lossy(&o.stderr)
     );
     assert!(!refused.exists());
+
+    // A saved agent whose type was changed (a DDPG+HER file claiming to be A2C): the error
+    // names the type it claims, not only a field it does not know.
+    let text = std::fs::read_to_string(&agent).unwrap();
+    let mut saved: serde_json::Value = serde_json::from_str(&text).unwrap();
+    saved["agent_type"] = serde_json::Value::from("a2c");
+    let other = dir.path().join("other.json");
+    std::fs::write(&other, saved.to_string()).unwrap();
+    let o = gadrl(&[
+        "render",
+        "--task",
+        "rapier.fetch_reach",
+        "--agent-file",
+        other.to_str().unwrap(),
+        "--out",
+        refused.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("not that of a `a2c` agent"), "{err}");
 }
 
 #[test]

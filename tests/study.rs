@@ -325,6 +325,22 @@ fn bad_input_exits_2_before_any_unit_starts() {
             base.replace("name = \"RS+DDPG+HER\"", "name = \"ga+ddpg+her\""),
             "compared without case",
         ),
+        // Errors inside a method's tune name the method and the key where it was written.
+        (
+            base.replace(
+                "population = 4, generations = 1",
+                "population = 0, generations = 1",
+            ),
+            "method[1].tune.optimizer.population",
+        ),
+        (
+            base.replacen(
+                "key = \"gamma\", low = 0.9",
+                "key = \"gamma\", low = nan",
+                1,
+            ),
+            "method[1].tune.space[0].low",
+        ),
         // More candidates to re-evaluate than the tune asks (GA: 4 + 1 generation of 2).
         (
             base.replace("reevaluate_top = 2", "reevaluate_top = 40"),

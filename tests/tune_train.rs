@@ -93,7 +93,7 @@ fn a_space_the_agent_cannot_take_exits_2_naming_it() {
     for (space, names) in [
         (
             r#"[{ key = "polyakk", low = 0.5, high = 1.0 }]"#,
-            ["space[0]", "polyakk"],
+            ["space[0].key", "polyakk"],
         ),
         (
             r#"[{ key = "gamma", low = 0.9, high = 1.5 }]"#,

@@ -484,10 +484,24 @@ fn plan_tune(
     let mut keys = Vec::new();
     let mut units = Vec::new();
     let mut seeds = Vec::new();
+    // The method's own parts first, so that an error names them where the user wrote them
+    // (`method[1].tune.optimizer.population`), not inside the tune file built from them.
+    tune.optimizer
+        .validate()
+        .map_err(|e| e.under(&format!("{at}.optimizer")))?;
+    let (method_space, _) = tune
+        .space
+        .resolve()
+        .map_err(|e| e.under(&format!("{at}.space")))?;
     for ti in targets {
         let file = tune_unit(x, tune, agents[ti].as_ref(), task_set, &tasks[ti])
             .map_err(|e| InputError(format!("{e} (in `{at}` on task {})", tasks[ti].name)))?;
-        let built = file.build()?;
+        file.objective
+            .validate(&method_space)
+            .map_err(|e| e.under(&at))?;
+        let built = file
+            .build()
+            .map_err(|e| InputError(format!("{e} (in `{at}` on task {})", tasks[ti].name)))?;
         for s in built.tuner.evaluation_seeds() {
             seeds.push((s, format!("a tuning seed of {}", m.name)));
         }
@@ -582,6 +596,9 @@ fn plan_sweep(
 ) -> Result<(TuneUnit, SweepEntry), InputError> {
     let at = format!("sweep[{si}]");
     let ti = task_index(tasks, &s.task, &format!("{at}.task"))?;
+    s.agent
+        .validate()
+        .map_err(|e| e.under(&format!("{at}.agent")))?;
     let (space, _) = s
         .space
         .resolve()

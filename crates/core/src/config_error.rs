@@ -95,6 +95,9 @@ impl ConfigError {
     pub fn under(mut self, prefix: &str) -> Self {
         self.path = if self.path.is_empty() {
             prefix.to_string()
+        } else if self.path.starts_with('[') {
+            // An index joins its list without a dot: `space[0].low`.
+            format!("{prefix}{}", self.path)
         } else {
             format!("{prefix}.{}", self.path)
         };

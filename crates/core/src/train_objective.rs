@@ -72,6 +72,15 @@ impl ObjectiveConfig for TrainObjectiveConfig {
         // must be values the agent accepts (every range is an interval, so every value in
         // between is then accepted too).
         for (i, p) in space.params.iter().enumerate() {
+            // A key the agent does not have is the key's error, not a bound's.
+            let mut hp = space.fixed.clone();
+            hp.insert(p.key.clone(), p.low);
+            if let Err(e @ crate::HyperparamError::UnknownKey { .. }) = hp.apply(&self.agent) {
+                return Err(ConfigError::new(
+                    format!("space[{i}].key"),
+                    format!("`{}` is not a key of the agent: {e}", p.key),
+                ));
+            }
             for (end, value) in [("low", p.low), ("high", p.high)] {
                 let mut hp = space.fixed.clone();
                 hp.insert(p.key.clone(), value);
