@@ -1,9 +1,11 @@
 //! One env step of each MuJoCo task through gadrl (pyo3 bridge): the four Fetch tasks, the
 //! door and the dynamic Aubo arm. Compare with the same loop in pure Python:
-//! `python3 benches/reference/fetch_steps.py`.
+//! `python3 benches/reference/fetch_steps.py`. Beside them, the physics of one Fetch env step
+//! (20 `mj_step`s after a mocap move) through the native library, without the interpreter.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use gadrl_core::{Env, EnvConfig, RewardKind};
+use gadrl_env_mujoco::native::{Data, Library, Model};
 use gadrl_env_mujoco::python::interpreter;
 use gadrl_env_mujoco::{FetchEnv, MujocoAuboReachDynamicConfig, MujocoDoorReachConfig};
 use gadrl_tasks::FetchKind;
@@ -28,7 +30,41 @@ fn bench_env(c: &mut Criterion, name: &str, mut env: Box<dyn Env>) {
     });
 }
 
+/// The physics of one Fetch env step on the native library: a mocap move, 20 `mj_step`s.
+fn bench_native(c: &mut Criterion) {
+    let python = interpreter(None);
+    let library = Library::get(&python).expect("the pinned mujoco wheel is installed");
+    let out = std::process::Command::new(&python)
+        .args([
+            "-c",
+            "import gymnasium_robotics, os; print(os.path.join(os.path.dirname(\
+             gymnasium_robotics.__file__), 'envs', 'assets', 'fetch'))",
+        ])
+        .output()
+        .expect("python runs");
+    let assets = std::path::PathBuf::from(String::from_utf8_lossy(&out.stdout).trim());
+    for task in ["reach", "push"] {
+        let model = Model::from_xml(library, &assets.join(format!("{task}.xml"))).expect("model");
+        let mut data = Data::new(&model);
+        data.forward();
+        let mut t = 0usize;
+        c.bench_function(&format!("native_fetch_{task}_physics_step"), |b| {
+            b.iter(|| {
+                let x = (t as f64 * 0.37).sin();
+                let pos = data.mocap_pos_mut();
+                pos[0] += 0.001 * x;
+                pos[1] -= 0.001 * x;
+                for _ in 0..20 {
+                    data.step();
+                }
+                t += 1;
+            })
+        });
+    }
+}
+
 fn bench(c: &mut Criterion) {
+    bench_native(c);
     for kind in FetchKind::ALL {
         let env = FetchEnv::new(kind, RewardKind::Sparse, &interpreter(None), kind.name())
             .expect("the pinned packages are installed");

@@ -15,6 +15,7 @@ mod convert;
 pub mod door;
 pub mod fetch;
 mod mjcf;
+pub mod native;
 pub mod python;
 
 pub use aubo::{AuboDynamicEnv, MujocoAuboReachDynamicConfig};

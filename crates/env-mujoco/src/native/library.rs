@@ -1,0 +1,176 @@
+//! MuJoCo's C library, loaded at run time from the installed `mujoco` wheel (the pinned
+//! version, the one whose headers [`super::layout`] was generated from), or from
+//! `$GADRL_MUJOCO_LIB`.
+
+use std::ffi::{c_char, c_int, c_void};
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use super::layout;
+
+/// Names a MuJoCo library file for the native backend instead of the wheel's.
+pub const LIBRARY_ENV: &str = "GADRL_MUJOCO_LIB";
+
+/// Why the native backend cannot run.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum NativeError {
+    /// The library could not be found or loaded.
+    #[error("MuJoCo's C library: {0}")]
+    Library(String),
+    /// The library is another MuJoCo version than the one gadrl's layout was generated for.
+    #[error(
+        "MuJoCo's C library at {path} is version {found}, gadrl's native backend is built for \
+         {expected}: install the pinned wheel (`python3 -m pip install -r \
+         python/requirements-mujoco.txt`), or point ${LIBRARY_ENV} at a libmujoco of {expected}"
+    )]
+    Version {
+        /// The library file.
+        path: String,
+        /// Its `mj_version()`.
+        found: String,
+        /// The headers' version.
+        expected: String,
+    },
+    /// A model could not be loaded.
+    #[error("MuJoCo could not load {path}: {message}")]
+    Model {
+        /// The model file.
+        path: String,
+        /// MuJoCo's message.
+        message: String,
+    },
+}
+
+type LoadXml =
+    unsafe extern "C" fn(*const c_char, *const c_void, *mut c_char, c_int) -> *mut c_void;
+type ModelData = unsafe extern "C" fn(*const c_void, *mut c_void);
+type MakeData = unsafe extern "C" fn(*const c_void) -> *mut c_void;
+type Delete = unsafe extern "C" fn(*mut c_void);
+type Name2Id = unsafe extern "C" fn(*const c_void, c_int, *const c_char) -> c_int;
+type Version = unsafe extern "C" fn() -> c_int;
+
+/// The functions of the library gadrl calls.
+pub struct Library {
+    /// Where it was loaded from.
+    pub path: PathBuf,
+    pub(crate) load_xml: LoadXml,
+    pub(crate) delete_model: Delete,
+    pub(crate) make_data: MakeData,
+    pub(crate) delete_data: Delete,
+    pub(crate) step: ModelData,
+    pub(crate) forward: ModelData,
+    pub(crate) reset_data: ModelData,
+    pub(crate) name2id: Name2Id,
+    // Kept loaded for as long as the function pointers are used (the process).
+    _library: libloading::Library,
+}
+
+/// `3011000` as `3.11.0`.
+fn version_text(v: i32) -> String {
+    format!("{}.{}.{}", v / 1_000_000, v / 1_000 % 1_000, v % 1_000)
+}
+
+/// The library file of the `mujoco` package the interpreter `python` imports.
+fn wheel_library(python: &str) -> Result<PathBuf, NativeError> {
+    let out = std::process::Command::new(python)
+        .args([
+            "-c",
+            "import mujoco, os; print(os.path.dirname(mujoco.__file__))",
+        ])
+        .output()
+        .map_err(|e| {
+            NativeError::Library(format!(
+                "cannot run {python} to find the mujoco package ({e}); install it \
+                 (`python3 -m pip install -r python/requirements-mujoco.txt`) or set \
+                 ${LIBRARY_ENV}"
+            ))
+        })?;
+    if !out.status.success() {
+        return Err(NativeError::Library(format!(
+            "{python} cannot import mujoco ({}): install the pinned packages with `{python} -m \
+             pip install -r python/requirements-mujoco.txt`, or set ${LIBRARY_ENV}",
+            String::from_utf8_lossy(&out.stderr)
+                .trim()
+                .lines()
+                .last()
+                .unwrap_or("")
+        )));
+    }
+    let dir = PathBuf::from(String::from_utf8_lossy(&out.stdout).trim());
+    let entries = std::fs::read_dir(&dir)
+        .map_err(|e| NativeError::Library(format!("reading {}: {e}", dir.display())))?;
+    let mut found: Vec<PathBuf> = entries
+        .filter_map(Result::ok)
+        .map(|e| e.path())
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with("libmujoco.so") || n.starts_with("libmujoco."))
+        })
+        .collect();
+    found.sort();
+    found.pop().ok_or_else(|| {
+        NativeError::Library(format!(
+            "the mujoco package at {} holds no libmujoco",
+            dir.display()
+        ))
+    })
+}
+
+impl Library {
+    /// Loads the library file at `path` and checks its version.
+    pub fn open(path: &Path) -> Result<Self, NativeError> {
+        let shown = path.display().to_string();
+        // SAFETY: loading MuJoCo runs no initialisation with preconditions of ours.
+        let library = unsafe { libloading::Library::new(path) }
+            .map_err(|e| NativeError::Library(format!("cannot load {shown}: {e}")))?;
+        macro_rules! symbol {
+            ($name:literal, $ty:ty) => {{
+                // SAFETY: the symbol's type is the one mujoco.h declares for it.
+                let f: libloading::Symbol<$ty> = unsafe { library.get($name) }.map_err(|e| {
+                    NativeError::Library(format!("{shown} is not MuJoCo's library: {e}"))
+                })?;
+                *f
+            }};
+        }
+        let version: Version = symbol!(b"mj_version\0", Version);
+        // SAFETY: mj_version takes nothing and returns an int.
+        let found = unsafe { version() };
+        // Struct layouts change between minor versions: the headers' version exactly.
+        if found != layout::VERSION_HEADER {
+            return Err(NativeError::Version {
+                path: shown,
+                found: version_text(found),
+                expected: version_text(layout::VERSION_HEADER),
+            });
+        }
+        Ok(Self {
+            load_xml: symbol!(b"mj_loadXML\0", LoadXml),
+            delete_model: symbol!(b"mj_deleteModel\0", Delete),
+            make_data: symbol!(b"mj_makeData\0", MakeData),
+            delete_data: symbol!(b"mj_deleteData\0", Delete),
+            step: symbol!(b"mj_step\0", ModelData),
+            forward: symbol!(b"mj_forward\0", ModelData),
+            reset_data: symbol!(b"mj_resetData\0", ModelData),
+            name2id: symbol!(b"mj_name2id\0", Name2Id),
+            path: path.to_path_buf(),
+            _library: library,
+        })
+    }
+
+    /// The process's library: `$GADRL_MUJOCO_LIB`, else the `mujoco` wheel of the interpreter
+    /// `python` (the backend's, `$GADRL_PYTHON` or `python3`), loaded once.
+    pub fn get(python: &str) -> Result<&'static Library, NativeError> {
+        static LIBRARY: OnceLock<Result<Library, NativeError>> = OnceLock::new();
+        LIBRARY
+            .get_or_init(|| {
+                let path = match std::env::var_os(LIBRARY_ENV) {
+                    Some(p) if !p.is_empty() => PathBuf::from(p),
+                    _ => wheel_library(python)?,
+                };
+                Library::open(&path)
+            })
+            .as_ref()
+            .map_err(Clone::clone)
+    }
+}

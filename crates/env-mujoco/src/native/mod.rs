@@ -1,0 +1,12 @@
+//! MuJoCo's C library stepped from Rust, without the interpreter: the library of the pinned
+//! `mujoco` wheel (or `$GADRL_MUJOCO_LIB`) loaded at run time and checked against the version
+//! whose headers the struct layout was generated from (`scripts/mujoco-layout.sh`), and safe
+//! wrappers over a model and its state. The first part of the native backend: the Fetch and
+//! MJCF tasks on it come next.
+
+pub mod layout;
+mod library;
+mod model;
+
+pub use library::{Library, NativeError, LIBRARY_ENV};
+pub use model::{Data, Model};

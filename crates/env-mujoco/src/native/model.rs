@@ -1,0 +1,257 @@
+//! A MuJoCo model and its simulation state, owned and stepped from Rust.
+
+use std::ffi::{c_char, CString};
+use std::path::Path;
+
+use super::layout;
+use super::library::{Library, NativeError};
+
+const _: () = assert!(
+    layout::MJTNUM_SIZE == 8,
+    "MuJoCo must be built with doubles"
+);
+
+/// A loaded model (`mjModel`).
+pub struct Model {
+    library: &'static Library,
+    raw: *mut std::ffi::c_void,
+}
+
+// SAFETY: an mjModel is read-only once loaded; MuJoCo's functions take it as `const`.
+unsafe impl Send for Model {}
+// SAFETY: as above: nothing writes a model after loading.
+unsafe impl Sync for Model {}
+
+impl Model {
+    /// Loads the MJCF file at `path`.
+    pub fn from_xml(library: &'static Library, path: &Path) -> Result<Self, NativeError> {
+        let shown = path.display().to_string();
+        let c_path =
+            CString::new(path.as_os_str().as_encoded_bytes()).map_err(|_| NativeError::Model {
+                path: shown.clone(),
+                message: "the path holds a NUL byte".into(),
+            })?;
+        let mut error = vec![0 as c_char; 1000];
+        // SAFETY: a NUL-terminated path, no VFS, an error buffer of the length given.
+        let raw = unsafe {
+            (library.load_xml)(
+                c_path.as_ptr(),
+                std::ptr::null(),
+                error.as_mut_ptr(),
+                error.len() as i32,
+            )
+        };
+        if raw.is_null() {
+            // SAFETY: MuJoCo wrote a NUL-terminated message into the buffer.
+            let message = unsafe { std::ffi::CStr::from_ptr(error.as_ptr()) }
+                .to_string_lossy()
+                .into_owned();
+            return Err(NativeError::Model {
+                path: shown,
+                message,
+            });
+        }
+        Ok(Self { library, raw })
+    }
+
+    fn int(&self, offset: usize) -> usize {
+        // SAFETY: `offset` is the offset of an int field of mjModel (layout.rs).
+        let v = unsafe { *(self.raw.cast::<u8>().add(offset).cast::<i32>()) };
+        v.max(0) as usize
+    }
+
+    /// Position coordinates (`nq`).
+    pub fn nq(&self) -> usize {
+        self.int(layout::MODEL_NQ)
+    }
+
+    /// Degrees of freedom (`nv`).
+    pub fn nv(&self) -> usize {
+        self.int(layout::MODEL_NV)
+    }
+
+    /// Actuators (`nu`).
+    pub fn nu(&self) -> usize {
+        self.int(layout::MODEL_NU)
+    }
+
+    /// Bodies (`nbody`).
+    pub fn nbody(&self) -> usize {
+        self.int(layout::MODEL_NBODY)
+    }
+
+    /// Mocap bodies (`nmocap`).
+    pub fn nmocap(&self) -> usize {
+        self.int(layout::MODEL_NMOCAP)
+    }
+
+    /// Sites (`nsite`).
+    pub fn nsite(&self) -> usize {
+        self.int(layout::MODEL_NSITE)
+    }
+
+    /// The physics timestep (`opt.timestep`), in seconds.
+    pub fn timestep(&self) -> f64 {
+        // SAFETY: the offset of the mjtNum `opt.timestep` (layout.rs).
+        unsafe {
+            *(self
+                .raw
+                .cast::<u8>()
+                .add(layout::MODEL_OPT_TIMESTEP)
+                .cast::<f64>())
+        }
+    }
+
+    fn id(&self, kind: i32, name: &str) -> Option<usize> {
+        let name = CString::new(name).ok()?;
+        // SAFETY: a loaded model and a NUL-terminated name.
+        let id = unsafe { (self.library.name2id)(self.raw, kind, name.as_ptr()) };
+        (id >= 0).then_some(id as usize)
+    }
+
+    /// The index of the body named `name`.
+    pub fn body(&self, name: &str) -> Option<usize> {
+        self.id(layout::OBJ_BODY, name)
+    }
+
+    /// The index of the site named `name`.
+    pub fn site(&self, name: &str) -> Option<usize> {
+        self.id(layout::OBJ_SITE, name)
+    }
+}
+
+impl Drop for Model {
+    fn drop(&mut self) {
+        // SAFETY: made by mj_loadXML, deleted once; every Data of it borrows it.
+        unsafe { (self.library.delete_model)(self.raw) }
+    }
+}
+
+/// A simulation state of a [`Model`] (`mjData`).
+pub struct Data<'m> {
+    model: &'m Model,
+    raw: *mut std::ffi::c_void,
+}
+
+// SAFETY: an mjData is only touched through `&mut self` (or read through `&self`), and
+// MuJoCo keeps no thread-local state of it.
+unsafe impl Send for Data<'_> {}
+
+impl<'m> Data<'m> {
+    /// A fresh state of `model` (its reference configuration).
+    pub fn new(model: &'m Model) -> Self {
+        // SAFETY: a loaded model.
+        let raw = unsafe { (model.library.make_data)(model.raw) };
+        assert!(!raw.is_null(), "mj_makeData failed: out of memory");
+        Self { model, raw }
+    }
+
+    /// The model it simulates.
+    pub fn model(&self) -> &'m Model {
+        self.model
+    }
+
+    /// One physics step (`mj_step`).
+    pub fn step(&mut self) {
+        // SAFETY: this data belongs to this model.
+        unsafe { (self.model.library.step)(self.model.raw, self.raw) }
+    }
+
+    /// Recomputes the derived quantities (positions of bodies and sites) without stepping
+    /// (`mj_forward`).
+    pub fn forward(&mut self) {
+        // SAFETY: as in `step`.
+        unsafe { (self.model.library.forward)(self.model.raw, self.raw) }
+    }
+
+    /// Back to the reference configuration (`mj_resetData`).
+    pub fn reset(&mut self) {
+        // SAFETY: as in `step`.
+        unsafe { (self.model.library.reset_data)(self.model.raw, self.raw) }
+    }
+
+    /// Simulated time, in seconds.
+    pub fn time(&self) -> f64 {
+        // SAFETY: the offset of the mjtNum `time` (layout.rs).
+        unsafe { *(self.raw.cast::<u8>().add(layout::DATA_TIME).cast::<f64>()) }
+    }
+
+    fn array(&self, offset: usize, len: usize) -> &[f64] {
+        // SAFETY: `offset` is that of an mjtNum* field of mjData whose array holds `len`
+        // values for this model (layout.rs, mjdata.h's sizes).
+        unsafe {
+            let ptr = *(self.raw.cast::<u8>().add(offset).cast::<*const f64>());
+            std::slice::from_raw_parts(ptr, len)
+        }
+    }
+
+    fn array_mut(&mut self, offset: usize, len: usize) -> &mut [f64] {
+        // SAFETY: as in `array`; `&mut self` makes it the only view.
+        unsafe {
+            let ptr = *(self.raw.cast::<u8>().add(offset).cast::<*mut f64>());
+            std::slice::from_raw_parts_mut(ptr, len)
+        }
+    }
+
+    /// Joint positions (`qpos`, nq).
+    pub fn qpos(&self) -> &[f64] {
+        self.array(layout::DATA_QPOS, self.model.nq())
+    }
+
+    /// Joint positions, to set.
+    pub fn qpos_mut(&mut self) -> &mut [f64] {
+        let n = self.model.nq();
+        self.array_mut(layout::DATA_QPOS, n)
+    }
+
+    /// Joint velocities (`qvel`, nv).
+    pub fn qvel(&self) -> &[f64] {
+        self.array(layout::DATA_QVEL, self.model.nv())
+    }
+
+    /// Joint velocities, to set.
+    pub fn qvel_mut(&mut self) -> &mut [f64] {
+        let n = self.model.nv();
+        self.array_mut(layout::DATA_QVEL, n)
+    }
+
+    /// Actuator controls (`ctrl`, nu).
+    pub fn ctrl_mut(&mut self) -> &mut [f64] {
+        let n = self.model.nu();
+        self.array_mut(layout::DATA_CTRL, n)
+    }
+
+    /// Mocap body positions (`mocap_pos`, nmocap × 3).
+    pub fn mocap_pos(&self) -> &[f64] {
+        self.array(layout::DATA_MOCAP_POS, 3 * self.model.nmocap())
+    }
+
+    /// Mocap body positions, to set.
+    pub fn mocap_pos_mut(&mut self) -> &mut [f64] {
+        let n = 3 * self.model.nmocap();
+        self.array_mut(layout::DATA_MOCAP_POS, n)
+    }
+
+    /// Mocap body orientations, to set (`mocap_quat`, nmocap × 4).
+    pub fn mocap_quat_mut(&mut self) -> &mut [f64] {
+        let n = 4 * self.model.nmocap();
+        self.array_mut(layout::DATA_MOCAP_QUAT, n)
+    }
+
+    /// Body frame positions (`xpos`, nbody × 3).
+    pub fn xpos(&self) -> &[f64] {
+        self.array(layout::DATA_XPOS, 3 * self.model.nbody())
+    }
+
+    /// Site positions (`site_xpos`, nsite × 3).
+    pub fn site_xpos(&self) -> &[f64] {
+        self.array(layout::DATA_SITE_XPOS, 3 * self.model.nsite())
+    }
+}
+
+impl Drop for Data<'_> {
+    fn drop(&mut self) {
+        // SAFETY: made by mj_makeData, deleted once.
+        unsafe { (self.model.library.delete_data)(self.raw) }
+    }
+}

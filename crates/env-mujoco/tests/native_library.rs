@@ -1,0 +1,174 @@
+//! MuJoCo's C library from Rust (`gadrl_env_mujoco::native`): loaded from the pinned wheel,
+//! stepping a Fetch model bit for bit as the Python bindings step it, and refusing a library
+//! that is missing, not MuJoCo, or another version, with the fix named.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use gadrl_env_mujoco::native::{Data, Library, Model, NativeError};
+use gadrl_env_mujoco::python::interpreter;
+
+fn library() -> &'static Library {
+    Library::get(&interpreter(None)).expect("the pinned mujoco wheel is installed")
+}
+
+/// Runs `code` in the backend's interpreter and returns its standard output.
+fn python(code: &str) -> String {
+    let out = Command::new(interpreter(None))
+        .args(["-c", code])
+        .output()
+        .expect("python runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// gymnasium-robotics' FetchReach model, from the installed package.
+fn reach_xml() -> PathBuf {
+    let path = python(
+        "import gymnasium_robotics, os; print(os.path.join(os.path.dirname(\
+         gymnasium_robotics.__file__), 'envs', 'assets', 'fetch', 'reach.xml'))",
+    );
+    let path = PathBuf::from(path.trim());
+    assert!(path.exists(), "{}", path.display());
+    path
+}
+
+/// The mocap target moved by a fixed sweep, 20 physics steps per move (the Fetch envs'
+/// substeps): the qpos after each move, as the bit patterns of the doubles.
+fn native_run(path: &Path, moves: usize) -> Vec<Vec<u64>> {
+    let model = Model::from_xml(library(), path).unwrap();
+    let mut data = Data::new(&model);
+    data.forward();
+    let mut out = Vec::new();
+    for k in 0..moves {
+        let x = (k as f64 * 0.37).sin();
+        let pos = data.mocap_pos_mut();
+        pos[0] += 0.01 * x;
+        pos[1] -= 0.01 * x;
+        pos[2] += 0.005 * x;
+        for _ in 0..20 {
+            data.step();
+        }
+        out.push(data.qpos().iter().map(|v| v.to_bits()).collect());
+    }
+    out
+}
+
+#[test]
+fn the_native_library_steps_a_fetch_model_exactly_as_the_python_bindings_do() {
+    let path = reach_xml();
+    let moves = 40;
+    let native = native_run(&path, moves);
+    let script = format!(
+        r#"
+import math, mujoco, struct
+m = mujoco.MjModel.from_xml_path({path:?})
+d = mujoco.MjData(m)
+mujoco.mj_forward(m, d)
+for k in range({moves}):
+    x = math.sin(k * 0.37)
+    d.mocap_pos[0][0] += 0.01 * x
+    d.mocap_pos[0][1] -= 0.01 * x
+    d.mocap_pos[0][2] += 0.005 * x
+    for _ in range(20):
+        mujoco.mj_step(m, d)
+    print(" ".join(str(struct.unpack("<Q", struct.pack("<d", v))[0]) for v in d.qpos))
+"#,
+        path = path.display().to_string()
+    );
+    let python: Vec<Vec<u64>> = python(&script)
+        .lines()
+        .map(|l| l.split(' ').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(python.len(), moves);
+    // The arm moved: the comparison is of a trajectory, not of a resting state.
+    let first: Vec<f64> = native[0].iter().map(|b| f64::from_bits(*b)).collect();
+    let last: Vec<f64> = native[moves - 1]
+        .iter()
+        .map(|b| f64::from_bits(*b))
+        .collect();
+    let moved = first
+        .iter()
+        .zip(&last)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(moved > 1e-3, "the arm did not move: {moved}");
+    for (k, (n, p)) in native.iter().zip(&python).enumerate() {
+        assert_eq!(n, p, "qpos differs after move {k}");
+    }
+}
+
+#[test]
+fn the_model_reports_its_sizes_and_names() {
+    let model = Model::from_xml(library(), &reach_xml()).unwrap();
+    let python = python(&format!(
+        "import mujoco; m = mujoco.MjModel.from_xml_path({:?}); \
+         print(m.nq, m.nv, m.nu, m.nbody, m.nmocap, m.nsite, repr(m.opt.timestep), \
+         mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, 'robot0:grip'))",
+        reach_xml().display().to_string()
+    ));
+    let native = format!(
+        "{} {} {} {} {} {} {:?} {}",
+        model.nq(),
+        model.nv(),
+        model.nu(),
+        model.nbody(),
+        model.nmocap(),
+        model.nsite(),
+        model.timestep(),
+        model.site("robot0:grip").map_or(-1, |i| i as i64)
+    );
+    assert_eq!(native, python.trim());
+    assert!(model.body("no such body").is_none());
+    let data = Data::new(&model);
+    assert_eq!(data.site_xpos().len(), 3 * model.nsite());
+    assert_eq!(data.time(), 0.0);
+}
+
+#[test]
+fn a_missing_foreign_or_other_version_library_is_a_clear_error() {
+    let err = Library::open(Path::new("/no/such/libmujoco.so"))
+        .err()
+        .unwrap();
+    assert!(matches!(err, NativeError::Library(_)), "{err}");
+    // A shared library that is not MuJoCo's, and one that says it is another version.
+    let dir = tempfile::tempdir().unwrap();
+    for (name, source) in [
+        ("libother.so", "int something_else(void) { return 1; }\n"),
+        ("libfake.so", "int mj_version(void) { return 3012000; }\n"),
+    ] {
+        let c = dir.path().join(format!("{name}.c"));
+        std::fs::write(&c, source).unwrap();
+        let so = dir.path().join(name);
+        let built = Command::new("cc")
+            .args(["-shared", "-fPIC", "-o"])
+            .arg(&so)
+            .arg(&c)
+            .status()
+            .expect("a C compiler (the Rust toolchain's linker) is installed");
+        assert!(built.success());
+        let err = Library::open(&so).err().unwrap();
+        let text = err.to_string();
+        match name {
+            "libother.so" => assert!(text.contains("is not MuJoCo's library"), "{text}"),
+            _ => {
+                assert!(matches!(err, NativeError::Version { .. }), "{text}");
+                assert!(
+                    text.contains("version 3.12.0")
+                        && text.contains("3.11.0")
+                        && text.contains("requirements-mujoco.txt"),
+                    "{text}"
+                );
+            }
+        }
+    }
+    // A model MuJoCo cannot read is its error, with MuJoCo's message.
+    let bad = dir.path().join("bad.xml");
+    std::fs::write(&bad, "<mujoco><worldbody><body></mujoco>").unwrap();
+    let err = Model::from_xml(library(), &bad).err().unwrap();
+    assert!(matches!(err, NativeError::Model { .. }), "{err}");
+}
