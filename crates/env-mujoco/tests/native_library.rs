@@ -172,3 +172,33 @@ fn a_missing_foreign_or_other_version_library_is_a_clear_error() {
     let err = Model::from_xml(library(), &bad).err().unwrap();
     assert!(matches!(err, NativeError::Model { .. }), "{err}");
 }
+
+/// NumPy's default generator reproduced: for 50 seeds (and seeds past 32 bits), the raw
+/// 64-bit outputs and the `uniform` draws Gymnasium's Fetch resets make equal NumPy's, bit for
+/// bit.
+#[test]
+fn numpy_random_matches_numpy_bit_for_bit() {
+    use gadrl_env_mujoco::native::NumpyRandom;
+    let seeds: Vec<u64> = (0..50).chain([2u64.pow(32) + 7, u64::MAX]).collect();
+    let script = format!(
+        r#"
+import numpy as np, struct
+for seed in {seeds:?}:
+    g = np.random.default_rng(seed)
+    raw = [int(v) for v in g.bit_generator.random_raw(3)]
+    u = [struct.unpack("<Q", struct.pack("<d", v))[0] for v in g.uniform(-0.15, 0.15, size=3)]
+    r = [struct.unpack("<Q", struct.pack("<d", g.random()))[0]]
+    print(" ".join(str(v) for v in raw + u + r))
+"#
+    );
+    let lines: Vec<String> = python(&script).lines().map(str::to_string).collect();
+    assert_eq!(lines.len(), seeds.len());
+    for (seed, line) in seeds.iter().zip(&lines) {
+        let mut g = NumpyRandom::new(*seed);
+        let mut got: Vec<u64> = (0..3).map(|_| g.next_u64()).collect();
+        got.extend((0..3).map(|_| g.uniform(-0.15, 0.15).to_bits()));
+        got.push(g.random().to_bits());
+        let want: Vec<u64> = line.split(' ').map(|v| v.parse().unwrap()).collect();
+        assert_eq!(got, want, "seed {seed}");
+    }
+}

@@ -7,6 +7,8 @@
 pub mod layout;
 mod library;
 mod model;
+mod numpy_random;
 
 pub use library::{Library, NativeError, LIBRARY_ENV};
 pub use model::{Data, Model};
+pub use numpy_random::NumpyRandom;
