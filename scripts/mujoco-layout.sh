@@ -27,7 +27,20 @@ int main(void) {
   FIELD(mjModel, nbody, "MODEL_NBODY")
   FIELD(mjModel, nmocap, "MODEL_NMOCAP")
   FIELD(mjModel, nsite, "MODEL_NSITE")
+  FIELD(mjModel, njnt, "MODEL_NJNT")
+  FIELD(mjModel, neq, "MODEL_NEQ")
+  FIELD(mjModel, na, "MODEL_NA")
   FIELD(mjModel, opt.timestep, "MODEL_OPT_TIMESTEP")
+  FIELD(mjModel, body_mocapid, "MODEL_BODY_MOCAPID")
+  FIELD(mjModel, jnt_type, "MODEL_JNT_TYPE")
+  FIELD(mjModel, jnt_qposadr, "MODEL_JNT_QPOSADR")
+  FIELD(mjModel, jnt_dofadr, "MODEL_JNT_DOFADR")
+  FIELD(mjModel, eq_type, "MODEL_EQ_TYPE")
+  FIELD(mjModel, eq_obj1id, "MODEL_EQ_OBJ1ID")
+  FIELD(mjModel, eq_obj2id, "MODEL_EQ_OBJ2ID")
+  FIELD(mjModel, eq_data, "MODEL_EQ_DATA")
+  FIELD(mjModel, actuator_biastype, "MODEL_ACTUATOR_BIASTYPE")
+  FIELD(mjModel, actuator_trnid, "MODEL_ACTUATOR_TRNID")
   FIELD(mjData, time, "DATA_TIME")
   FIELD(mjData, qpos, "DATA_QPOS")
   FIELD(mjData, qvel, "DATA_QVEL")
@@ -36,6 +49,14 @@ int main(void) {
   FIELD(mjData, mocap_quat, "DATA_MOCAP_QUAT")
   FIELD(mjData, xpos, "DATA_XPOS")
   FIELD(mjData, site_xpos, "DATA_SITE_XPOS")
+  FIELD(mjData, xquat, "DATA_XQUAT")
+  FIELD(mjData, site_xmat, "DATA_SITE_XMAT")
+  FIELD(mjData, act, "DATA_ACT")
+  printf("/// `mjNEQDATA`: values per equality constraint in `eq_data`.\npub const NEQDATA: usize = %d;\n", mjNEQDATA);
+  printf("/// `mjOBJ_JOINT`.\npub const OBJ_JOINT: i32 = %d;\n", (int)mjOBJ_JOINT);
+  printf("/// `mjEQ_WELD`.\npub const EQ_WELD: i32 = %d;\n", (int)mjEQ_WELD);
+  printf("/// `mjJNT_FREE`.\npub const JNT_FREE: i32 = %d;\n", (int)mjJNT_FREE);
+  printf("/// `mjJNT_BALL`.\npub const JNT_BALL: i32 = %d;\n", (int)mjJNT_BALL);
   printf("/// `mjOBJ_BODY`.\npub const OBJ_BODY: i32 = %d;\n", (int)mjOBJ_BODY);
   printf("/// `mjOBJ_SITE`.\npub const OBJ_SITE: i32 = %d;\n", (int)mjOBJ_SITE);
   return 0;

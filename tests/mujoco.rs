@@ -1,4 +1,5 @@
-//! The MuJoCo backend end to end (feature `mujoco`): DDPG+HER learns the real FetchReach,
+//! The MuJoCo backend end to end (feature `mujoco`): DDPG+HER learns the real FetchReach (on
+//! the native library, the default bridge),
 //! and a Python without the packages gives the clear error.
 #![cfg(feature = "mujoco")]
 

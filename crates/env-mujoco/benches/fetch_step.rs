@@ -5,7 +5,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use gadrl_core::{Env, EnvConfig, RewardKind};
-use gadrl_env_mujoco::native::{Data, Library, Model};
+use gadrl_env_mujoco::native::{fetch_assets, Data, Library, Model, NativeFetchEnv};
 use gadrl_env_mujoco::python::interpreter;
 use gadrl_env_mujoco::{FetchEnv, MujocoAuboReachDynamicConfig, MujocoDoorReachConfig};
 use gadrl_tasks::FetchKind;
@@ -45,7 +45,7 @@ fn bench_native(c: &mut Criterion) {
     let assets = std::path::PathBuf::from(String::from_utf8_lossy(&out.stdout).trim());
     for task in ["reach", "push"] {
         let model = Model::from_xml(library, &assets.join(format!("{task}.xml"))).expect("model");
-        let mut data = Data::new(&model);
+        let mut data = Data::new(std::sync::Arc::new(model));
         data.forward();
         let mut t = 0usize;
         c.bench_function(&format!("native_fetch_{task}_physics_step"), |b| {
@@ -65,6 +65,14 @@ fn bench_native(c: &mut Criterion) {
 
 fn bench(c: &mut Criterion) {
     bench_native(c);
+    let python = interpreter(None);
+    let library = Library::get(&python).expect("the pinned mujoco wheel is installed");
+    let assets = fetch_assets(&python).expect("gymnasium_robotics is installed");
+    for kind in FetchKind::ALL {
+        let env = NativeFetchEnv::new(library, &assets, kind, RewardKind::Sparse, kind.name())
+            .expect("native env");
+        bench_env(c, &format!("native_{}", kind.name()), Box::new(env));
+    }
     for kind in FetchKind::ALL {
         let env = FetchEnv::new(kind, RewardKind::Sparse, &interpreter(None), kind.name())
             .expect("the pinned packages are installed");

@@ -91,6 +91,7 @@ mujoco_task!(
     MujocoAuboReachDynamicConfig,
     "mujoco.aubo_reach_dynamic",
     spec::DEFAULT_REWARD,
-    |reward, python: &str, _| AuboDynamicEnv::new(reward, python, 0),
+    |reward, python: &str, _| AuboDynamicEnv::new(reward, python, 0)
+        .map(|e| Box::new(e) as Box<dyn gadrl_core::Env>),
     "`mujoco.aubo_reach_dynamic`: reach a random joint goal with the servo-driven Aubo i5 arm (reward dense by default)."
 );

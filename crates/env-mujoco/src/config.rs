@@ -4,7 +4,7 @@
 
 /// Declares a task's config struct `$config` registered as `$name`: fields `reward`
 /// (default `$reward`), `python`, and any task-specific `doc field: Type = default`;
-/// `$new(reward, python, &config)` builds the env.
+/// `$new(reward, python, &config)` builds the env (boxed).
 macro_rules! mujoco_task {
     ($config:ident, $name:literal, $reward:expr, $new:expr, $doc:literal
         $(, $fdoc:literal $field:ident : $fty:ty = $fdefault:expr)* $(,)?) => {
@@ -37,9 +37,9 @@ macro_rules! mujoco_task {
         impl gadrl_core::EnvConfig for $config {
             fn build(&self, seed: u64) -> Result<Box<dyn gadrl_core::Env>, gadrl_core::EnvError> {
                 let python = $crate::python::interpreter(self.python.as_deref());
-                let mut env = ($new)(self.reward, python.as_str(), self)?;
-                gadrl_core::Env::reset(&mut env, Some(seed))?;
-                Ok(Box::new(env))
+                let mut env: Box<dyn gadrl_core::Env> = ($new)(self.reward, python.as_str(), self)?;
+                env.reset(Some(seed))?;
+                Ok(env)
             }
 
             fn validate(&self) -> Result<(), gadrl_core::ConfigError> {

@@ -100,7 +100,8 @@ mujoco_task!(
     MujocoDoorReachConfig,
     "mujoco.door_reach",
     RewardKind::Sparse,
-    |reward, python: &str, _| DoorEnv::new(DoorTask::Reach, reward, python, 0),
+    |reward, python: &str, _| DoorEnv::new(DoorTask::Reach, reward, python, 0)
+        .map(|e| Box::new(e) as Box<dyn gadrl_core::Env>),
     "`mujoco.door_reach`: reach the target point near the door handle (reward sparse by default)."
 );
 mujoco_task!(
@@ -108,7 +109,8 @@ mujoco_task!(
     "mujoco.door_open",
     RewardKind::Sparse,
     |reward, python: &str, c: &MujocoDoorOpenConfig| {
-        DoorEnv::new(DoorTask::Open, reward, python, 0).map(|env| env.with_start(c.start))
+        DoorEnv::new(DoorTask::Open, reward, python, 0)
+            .map(|env| Box::new(env.with_start(c.start)) as Box<dyn gadrl_core::Env>)
     },
     "`mujoco.door_open`: push the door open to at least 0.35 rad (reward sparse by default).",
     "Where the gripper starts: `far` (default, about 0.3 m from the door: a random policy \

@@ -161,36 +161,101 @@ impl FetchEnv {
     }
 }
 
+/// Where a MuJoCo task's step runs.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Bridge {
+    /// MuJoCo's C library stepped from Rust (the default): no interpreter in the step.
+    #[default]
+    Native,
+    /// The Gymnasium-Robotics env in the embedded Python: the reference.
+    Python,
+}
+
+/// The Fetch task `kind` on `bridge`.
+fn fetch_on(
+    bridge: Bridge,
+    kind: FetchKind,
+    reward: RewardKind,
+    python: &str,
+    name: &str,
+) -> Result<Box<dyn Env>, EnvError> {
+    match bridge {
+        Bridge::Python => Ok(Box::new(FetchEnv::new(kind, reward, python, name)?)),
+        Bridge::Native => {
+            ensure_ready(python).map_err(EnvError::Backend)?;
+            let library = crate::native::Library::get(python)
+                .map_err(|e| EnvError::Backend(e.to_string()))?;
+            let assets = crate::native::fetch_assets(python)
+                .map_err(|e| EnvError::Backend(e.to_string()))?;
+            Ok(Box::new(crate::native::NativeFetchEnv::new(
+                library, &assets, kind, reward, name,
+            )?))
+        }
+    }
+}
+
 mujoco_task!(
     MujocoFetchReachConfig,
     "mujoco.fetch_reach",
     RewardKind::Sparse,
-    |reward, python: &str, _| FetchEnv::new(FetchKind::Reach, reward, python, "mujoco.fetch_reach"),
-    "`mujoco.fetch_reach`: FetchReach-v4 in MuJoCo (reward sparse by default)."
+    |reward, python: &str, c: &MujocoFetchReachConfig| fetch_on(
+        c.bridge,
+        FetchKind::Reach,
+        reward,
+        python,
+        "mujoco.fetch_reach"
+    ),
+    "`mujoco.fetch_reach`: FetchReach-v4 in MuJoCo (reward sparse by default).",
+    "Where the step runs: `native` (MuJoCo's C library from Rust, the default) or `python` \
+     (the Gymnasium env through the interpreter, the reference)."
+    bridge: Bridge = Bridge::Native,
 );
 mujoco_task!(
     MujocoFetchPushConfig,
     "mujoco.fetch_push",
     RewardKind::Sparse,
-    |reward, python: &str, _| FetchEnv::new(FetchKind::Push, reward, python, "mujoco.fetch_push"),
-    "`mujoco.fetch_push`: FetchPush-v4 in MuJoCo (reward sparse by default)."
+    |reward, python: &str, c: &MujocoFetchPushConfig| fetch_on(
+        c.bridge,
+        FetchKind::Push,
+        reward,
+        python,
+        "mujoco.fetch_push"
+    ),
+    "`mujoco.fetch_push`: FetchPush-v4 in MuJoCo (reward sparse by default).",
+    "Where the step runs: `native` (MuJoCo's C library from Rust, the default) or `python` \
+     (the Gymnasium env through the interpreter, the reference)."
+    bridge: Bridge = Bridge::Native,
 );
 mujoco_task!(
     MujocoFetchSlideConfig,
     "mujoco.fetch_slide",
     RewardKind::Sparse,
-    |reward, python: &str, _| FetchEnv::new(FetchKind::Slide, reward, python, "mujoco.fetch_slide"),
-    "`mujoco.fetch_slide`: FetchSlide-v4 in MuJoCo (reward sparse by default)."
+    |reward, python: &str, c: &MujocoFetchSlideConfig| fetch_on(
+        c.bridge,
+        FetchKind::Slide,
+        reward,
+        python,
+        "mujoco.fetch_slide"
+    ),
+    "`mujoco.fetch_slide`: FetchSlide-v4 in MuJoCo (reward sparse by default).",
+    "Where the step runs: `native` (MuJoCo's C library from Rust, the default) or `python` \
+     (the Gymnasium env through the interpreter, the reference)."
+    bridge: Bridge = Bridge::Native,
 );
 mujoco_task!(
     MujocoFetchPickAndPlaceConfig,
     "mujoco.fetch_pick_and_place",
     RewardKind::Sparse,
-    |reward, python: &str, _| FetchEnv::new(
+    |reward, python: &str, c: &MujocoFetchPickAndPlaceConfig| fetch_on(
+        c.bridge,
         FetchKind::PickAndPlace,
         reward,
         python,
         "mujoco.fetch_pick_and_place"
     ),
-    "`mujoco.fetch_pick_and_place`: FetchPickAndPlace-v4 in MuJoCo (reward sparse by default)."
+    "`mujoco.fetch_pick_and_place`: FetchPickAndPlace-v4 in MuJoCo (reward sparse by default).",
+    "Where the step runs: `native` (MuJoCo's C library from Rust, the default) or `python` \
+     (the Gymnasium env through the interpreter, the reference)."
+    bridge: Bridge = Bridge::Native,
 );

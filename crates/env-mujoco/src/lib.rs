@@ -21,7 +21,7 @@ pub mod python;
 pub use aubo::{AuboDynamicEnv, MujocoAuboReachDynamicConfig};
 pub use door::{DoorEnv, MujocoDoorOpenConfig, MujocoDoorReachConfig};
 pub use fetch::{
-    FetchEnv, MujocoFetchPickAndPlaceConfig, MujocoFetchPushConfig, MujocoFetchReachConfig,
+    Bridge, FetchEnv, MujocoFetchPickAndPlaceConfig, MujocoFetchPushConfig, MujocoFetchReachConfig,
     MujocoFetchSlideConfig,
 };
 

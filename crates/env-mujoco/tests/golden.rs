@@ -1,5 +1,5 @@
-//! The bridge replays trajectories recorded by pure Python (python/record_golden.py) to 1e-6,
-//! and every task replays the trajectories gadrl recorded of it (`tests/fixtures/gadrl/`,
+//! Both bridges (the native library and the embedded Python) replay trajectories recorded by
+//! pure Python (python/record_golden.py) to 1e-6, and every task replays the trajectories gadrl recorded of it (`tests/fixtures/gadrl/`,
 //! `gadrl golden record`, expert actions where they touch the objects): a change of model,
 //! bridge or spec shows up here.
 
@@ -44,18 +44,24 @@ fn every_fetch_task_replays_its_python_fixture() {
     for kind in FetchKind::ALL {
         let fixture = read(&dir.join(format!("{}.json", kind.name())));
         assert_eq!(fixture.task, kind.name());
-        let mut env =
-            FetchEnv::new(kind, RewardKind::Sparse, &interpreter(None), kind.name()).unwrap();
-        for r in replays_within_1e6(&mut env, &fixture) {
-            assert_eq!(
-                (r.steps, r.judged),
-                (50, 50),
-                "{} seed {}",
-                kind.name(),
-                r.seed
-            );
-            // Rewards are exactly Python's.
-            assert_eq!(r.max_reward, 0.0, "{} seed {} reward", kind.name(), r.seed);
+        let python = FetchEnv::new(kind, RewardKind::Sparse, &interpreter(None), kind.name());
+        let native: Box<dyn EnvConfig> = serde_json::from_value(
+            serde_json::json!({ "type": format!("mujoco.{}", kind.name()), "bridge": "native" }),
+        )
+        .unwrap();
+        let envs: [Box<dyn Env>; 2] = [Box::new(python.unwrap()), native.build(0).unwrap()];
+        for mut env in envs {
+            for r in replays_within_1e6(env.as_mut(), &fixture) {
+                assert_eq!(
+                    (r.steps, r.judged),
+                    (50, 50),
+                    "{} seed {}",
+                    kind.name(),
+                    r.seed
+                );
+                // Rewards are exactly Python's.
+                assert_eq!(r.max_reward, 0.0, "{} seed {} reward", kind.name(), r.seed);
+            }
         }
     }
 }
@@ -66,10 +72,21 @@ fn every_task_replays_the_trajectories_gadrl_recorded() {
     let mut tasks = Vec::new();
     for entry in std::fs::read_dir(&dir).unwrap() {
         let fixture = read(&entry.unwrap().path());
-        let config: Box<dyn EnvConfig> =
-            serde_json::from_value(serde_json::json!({ "type": fixture.task })).unwrap();
-        let mut env = config.build(0).unwrap();
-        replays_within_1e6(env.as_mut(), &fixture);
+        // Each bridge a Fetch task has (the others have only the Python one).
+        let bridges: &[Option<&str>] = if fixture.task.starts_with("mujoco.fetch") {
+            &[Some("native"), Some("python")]
+        } else {
+            &[None]
+        };
+        for bridge in bridges {
+            let mut json = serde_json::json!({ "type": fixture.task });
+            if let Some(b) = bridge {
+                json["bridge"] = serde_json::Value::from(*b);
+            }
+            let config: Box<dyn EnvConfig> = serde_json::from_value(json).unwrap();
+            let mut env = config.build(0).unwrap();
+            replays_within_1e6(env.as_mut(), &fixture);
+        }
         tasks.push(fixture.task);
     }
     tasks.sort();

@@ -40,8 +40,8 @@ fn reach_xml() -> PathBuf {
 /// The mocap target moved by a fixed sweep, 20 physics steps per move (the Fetch envs'
 /// substeps): the qpos after each move, as the bit patterns of the doubles.
 fn native_run(path: &Path, moves: usize) -> Vec<Vec<u64>> {
-    let model = Model::from_xml(library(), path).unwrap();
-    let mut data = Data::new(&model);
+    let model = std::sync::Arc::new(Model::from_xml(library(), path).unwrap());
+    let mut data = Data::new(model);
     data.forward();
     let mut out = Vec::new();
     for k in 0..moves {
@@ -124,7 +124,8 @@ fn the_model_reports_its_sizes_and_names() {
     );
     assert_eq!(native, python.trim());
     assert!(model.body("no such body").is_none());
-    let data = Data::new(&model);
+    let model = std::sync::Arc::new(model);
+    let data = Data::new(model.clone());
     assert_eq!(data.site_xpos().len(), 3 * model.nsite());
     assert_eq!(data.time(), 0.0);
 }

@@ -18,8 +18,34 @@ pub const MODEL_NBODY: usize = 48;
 pub const MODEL_NMOCAP: usize = 568;
 /// `offsetof(mjModel, nsite)`.
 pub const MODEL_NSITE: usize = 144;
+/// `offsetof(mjModel, njnt)`.
+pub const MODEL_NJNT: usize = 88;
+/// `offsetof(mjModel, neq)`.
+pub const MODEL_NEQ: usize = 472;
+/// `offsetof(mjModel, na)`.
+pub const MODEL_NA: usize = 40;
 /// `offsetof(mjModel, opt.timestep)`.
 pub const MODEL_OPT_TIMESTEP: usize = 792;
+/// `offsetof(mjModel, body_mocapid)`.
+pub const MODEL_BODY_MOCAPID: usize = 1832;
+/// `offsetof(mjModel, jnt_type)`.
+pub const MODEL_JNT_TYPE: usize = 2104;
+/// `offsetof(mjModel, jnt_qposadr)`.
+pub const MODEL_JNT_QPOSADR: usize = 2112;
+/// `offsetof(mjModel, jnt_dofadr)`.
+pub const MODEL_JNT_DOFADR: usize = 2120;
+/// `offsetof(mjModel, eq_type)`.
+pub const MODEL_EQ_TYPE: usize = 4400;
+/// `offsetof(mjModel, eq_obj1id)`.
+pub const MODEL_EQ_OBJ1ID: usize = 4408;
+/// `offsetof(mjModel, eq_obj2id)`.
+pub const MODEL_EQ_OBJ2ID: usize = 4416;
+/// `offsetof(mjModel, eq_data)`.
+pub const MODEL_EQ_DATA: usize = 4456;
+/// `offsetof(mjModel, actuator_biastype)`.
+pub const MODEL_ACTUATOR_BIASTYPE: usize = 4760;
+/// `offsetof(mjModel, actuator_trnid)`.
+pub const MODEL_ACTUATOR_TRNID: usize = 4824;
 /// `offsetof(mjData, time)`.
 pub const DATA_TIME: usize = 160640;
 /// `offsetof(mjData, qpos)`.
@@ -36,6 +62,22 @@ pub const DATA_MOCAP_QUAT: usize = 160768;
 pub const DATA_XPOS: usize = 160832;
 /// `offsetof(mjData, site_xpos)`.
 pub const DATA_SITE_XPOS: usize = 160904;
+/// `offsetof(mjData, xquat)`.
+pub const DATA_XQUAT: usize = 160840;
+/// `offsetof(mjData, site_xmat)`.
+pub const DATA_SITE_XMAT: usize = 160912;
+/// `offsetof(mjData, act)`.
+pub const DATA_ACT: usize = 160696;
+/// `mjNEQDATA`: values per equality constraint in `eq_data`.
+pub const NEQDATA: usize = 11;
+/// `mjOBJ_JOINT`.
+pub const OBJ_JOINT: i32 = 3;
+/// `mjEQ_WELD`.
+pub const EQ_WELD: i32 = 1;
+/// `mjJNT_FREE`.
+pub const JNT_FREE: i32 = 0;
+/// `mjJNT_BALL`.
+pub const JNT_BALL: i32 = 1;
 /// `mjOBJ_BODY`.
 pub const OBJ_BODY: i32 = 1;
 /// `mjOBJ_SITE`.

@@ -48,6 +48,7 @@ type MakeData = unsafe extern "C" fn(*const c_void) -> *mut c_void;
 type Delete = unsafe extern "C" fn(*mut c_void);
 type Name2Id = unsafe extern "C" fn(*const c_void, c_int, *const c_char) -> c_int;
 type Version = unsafe extern "C" fn() -> c_int;
+type JacSite = unsafe extern "C" fn(*const c_void, *const c_void, *mut f64, *mut f64, c_int);
 
 /// The functions of the library gadrl calls.
 pub struct Library {
@@ -61,6 +62,7 @@ pub struct Library {
     pub(crate) forward: ModelData,
     pub(crate) reset_data: ModelData,
     pub(crate) name2id: Name2Id,
+    pub(crate) jac_site: JacSite,
     // Kept loaded for as long as the function pointers are used (the process).
     _library: libloading::Library,
 }
@@ -153,6 +155,7 @@ impl Library {
             forward: symbol!(b"mj_forward\0", ModelData),
             reset_data: symbol!(b"mj_resetData\0", ModelData),
             name2id: symbol!(b"mj_name2id\0", Name2Id),
+            jac_site: symbol!(b"mj_jacSite\0", JacSite),
             path: path.to_path_buf(),
             _library: library,
         })

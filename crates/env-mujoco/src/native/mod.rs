@@ -4,11 +4,13 @@
 //! wrappers over a model and its state. The first part of the native backend: the Fetch and
 //! MJCF tasks on it come next.
 
+mod fetch;
 pub mod layout;
 mod library;
 mod model;
 mod numpy_random;
 
+pub use fetch::{fetch_assets, NativeFetchEnv};
 pub use library::{Library, NativeError, LIBRARY_ENV};
 pub use model::{Data, Model};
 pub use numpy_random::NumpyRandom;

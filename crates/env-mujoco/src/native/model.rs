@@ -2,6 +2,7 @@
 
 use std::ffi::{c_char, CString};
 use std::path::Path;
+use std::sync::Arc;
 
 use super::layout;
 use super::library::{Library, NativeError};
@@ -54,6 +55,15 @@ impl Model {
         Ok(Self { library, raw })
     }
 
+    fn ints(&self, offset: usize, len: usize) -> &[i32] {
+        // SAFETY: `offset` is that of an int* field of mjModel whose array holds `len` values
+        // for this model (layout.rs, mjmodel.h's sizes).
+        unsafe {
+            let ptr = *(self.raw.cast::<u8>().add(offset).cast::<*const i32>());
+            std::slice::from_raw_parts(ptr, len)
+        }
+    }
+
     fn int(&self, offset: usize) -> usize {
         // SAFETY: `offset` is the offset of an int field of mjModel (layout.rs).
         let v = unsafe { *(self.raw.cast::<u8>().add(offset).cast::<i32>()) };
@@ -88,6 +98,87 @@ impl Model {
     /// Sites (`nsite`).
     pub fn nsite(&self) -> usize {
         self.int(layout::MODEL_NSITE)
+    }
+
+    /// Joints (`njnt`).
+    pub fn njnt(&self) -> usize {
+        self.int(layout::MODEL_NJNT)
+    }
+
+    /// Equality constraints (`neq`).
+    pub fn neq(&self) -> usize {
+        self.int(layout::MODEL_NEQ)
+    }
+
+    /// Actuator activations (`na`).
+    pub fn na(&self) -> usize {
+        self.int(layout::MODEL_NA)
+    }
+
+    /// Each body's mocap index, −1 for none (`body_mocapid`, nbody).
+    pub fn body_mocapid(&self) -> &[i32] {
+        self.ints(layout::MODEL_BODY_MOCAPID, self.nbody())
+    }
+
+    /// Each joint's type (`jnt_type`, njnt).
+    pub fn jnt_type(&self) -> &[i32] {
+        self.ints(layout::MODEL_JNT_TYPE, self.njnt())
+    }
+
+    /// Each joint's first index in `qpos` (`jnt_qposadr`, njnt).
+    pub fn jnt_qposadr(&self) -> &[i32] {
+        self.ints(layout::MODEL_JNT_QPOSADR, self.njnt())
+    }
+
+    /// Each joint's first index in `qvel` (`jnt_dofadr`, njnt).
+    pub fn jnt_dofadr(&self) -> &[i32] {
+        self.ints(layout::MODEL_JNT_DOFADR, self.njnt())
+    }
+
+    /// Each equality constraint's type (`eq_type`, neq).
+    pub fn eq_type(&self) -> &[i32] {
+        self.ints(layout::MODEL_EQ_TYPE, self.neq())
+    }
+
+    /// Each equality constraint's first object (`eq_obj1id`, neq).
+    pub fn eq_obj1id(&self) -> &[i32] {
+        self.ints(layout::MODEL_EQ_OBJ1ID, self.neq())
+    }
+
+    /// Each equality constraint's second object (`eq_obj2id`, neq).
+    pub fn eq_obj2id(&self) -> &[i32] {
+        self.ints(layout::MODEL_EQ_OBJ2ID, self.neq())
+    }
+
+    /// The equality constraints' numeric data, to set before the model is shared
+    /// (`eq_data`, neq × `NEQDATA`).
+    pub fn eq_data_mut(&mut self) -> &mut [f64] {
+        let len = self.neq() * layout::NEQDATA;
+        // SAFETY: the mjtNum* `eq_data` of neq × mjNEQDATA values; `&mut self` is the only
+        // view of the model.
+        unsafe {
+            let ptr = *(self
+                .raw
+                .cast::<u8>()
+                .add(layout::MODEL_EQ_DATA)
+                .cast::<*mut f64>());
+            std::slice::from_raw_parts_mut(ptr, len)
+        }
+    }
+
+    /// Each actuator's bias type (`actuator_biastype`, nu).
+    pub fn actuator_biastype(&self) -> &[i32] {
+        self.ints(layout::MODEL_ACTUATOR_BIASTYPE, self.nu())
+    }
+
+    /// Each actuator's transmission targets (`actuator_trnid`, nu × 2).
+    pub fn actuator_trnid(&self) -> &[i32] {
+        self.ints(layout::MODEL_ACTUATOR_TRNID, 2 * self.nu())
+    }
+
+    /// The index of the joint named `name`.
+    pub fn joint(&self, name: &str) -> Option<usize> {
+        self.id(layout::OBJ_JOINT, name)
     }
 
     /// The physics timestep (`opt.timestep`), in seconds.
@@ -128,18 +219,18 @@ impl Drop for Model {
 }
 
 /// A simulation state of a [`Model`] (`mjData`).
-pub struct Data<'m> {
-    model: &'m Model,
+pub struct Data {
+    model: Arc<Model>,
     raw: *mut std::ffi::c_void,
 }
 
 // SAFETY: an mjData is only touched through `&mut self` (or read through `&self`), and
 // MuJoCo keeps no thread-local state of it.
-unsafe impl Send for Data<'_> {}
+unsafe impl Send for Data {}
 
-impl<'m> Data<'m> {
+impl Data {
     /// A fresh state of `model` (its reference configuration).
-    pub fn new(model: &'m Model) -> Self {
+    pub fn new(model: Arc<Model>) -> Self {
         // SAFETY: a loaded model.
         let raw = unsafe { (model.library.make_data)(model.raw) };
         assert!(!raw.is_null(), "mj_makeData failed: out of memory");
@@ -147,8 +238,33 @@ impl<'m> Data<'m> {
     }
 
     /// The model it simulates.
-    pub fn model(&self) -> &'m Model {
-        self.model
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The translational and rotational Jacobians of site `site` (`mj_jacSite`), each 3 × nv
+    /// row-major.
+    pub fn jac_site(&self, site: usize) -> (Vec<f64>, Vec<f64>) {
+        let nv = self.model.nv();
+        let mut jacp = vec![0.0; 3 * nv];
+        let mut jacr = vec![0.0; 3 * nv];
+        // SAFETY: buffers of 3 × nv, a site index of this model.
+        unsafe {
+            (self.model.library.jac_site)(
+                self.model.raw,
+                self.raw,
+                jacp.as_mut_ptr(),
+                jacr.as_mut_ptr(),
+                site as i32,
+            )
+        };
+        (jacp, jacr)
+    }
+
+    /// Simulated time, to set.
+    pub fn set_time(&mut self, time: f64) {
+        // SAFETY: the offset of the mjtNum `time` (layout.rs); `&mut self` is the only view.
+        unsafe { *(self.raw.cast::<u8>().add(layout::DATA_TIME).cast::<f64>()) = time }
     }
 
     /// One physics step (`mj_step`).
@@ -216,6 +332,11 @@ impl<'m> Data<'m> {
     }
 
     /// Actuator controls (`ctrl`, nu).
+    pub fn ctrl(&self) -> &[f64] {
+        self.array(layout::DATA_CTRL, self.model.nu())
+    }
+
+    /// Actuator controls, to set.
     pub fn ctrl_mut(&mut self) -> &mut [f64] {
         let n = self.model.nu();
         self.array_mut(layout::DATA_CTRL, n)
@@ -232,7 +353,12 @@ impl<'m> Data<'m> {
         self.array_mut(layout::DATA_MOCAP_POS, n)
     }
 
-    /// Mocap body orientations, to set (`mocap_quat`, nmocap × 4).
+    /// Mocap body orientations (`mocap_quat`, nmocap × 4).
+    pub fn mocap_quat(&self) -> &[f64] {
+        self.array(layout::DATA_MOCAP_QUAT, 4 * self.model.nmocap())
+    }
+
+    /// Mocap body orientations, to set.
     pub fn mocap_quat_mut(&mut self) -> &mut [f64] {
         let n = 4 * self.model.nmocap();
         self.array_mut(layout::DATA_MOCAP_QUAT, n)
@@ -247,9 +373,19 @@ impl<'m> Data<'m> {
     pub fn site_xpos(&self) -> &[f64] {
         self.array(layout::DATA_SITE_XPOS, 3 * self.model.nsite())
     }
+
+    /// Body frame orientations (`xquat`, nbody × 4).
+    pub fn xquat(&self) -> &[f64] {
+        self.array(layout::DATA_XQUAT, 4 * self.model.nbody())
+    }
+
+    /// Site orientations, row-major 3 × 3 each (`site_xmat`, nsite × 9).
+    pub fn site_xmat(&self) -> &[f64] {
+        self.array(layout::DATA_SITE_XMAT, 9 * self.model.nsite())
+    }
 }
 
-impl Drop for Data<'_> {
+impl Drop for Data {
     fn drop(&mut self) {
         // SAFETY: made by mj_makeData, deleted once.
         unsafe { (self.model.library.delete_data)(self.raw) }
