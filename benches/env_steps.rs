@@ -1,5 +1,6 @@
 //! Env steps per second, single thread, of every physics task on rapier and — built with
-//! `--features mujoco` — the same task in MuJoCo through Python in the same run:
+//! `--features mujoco` — the same task in MuJoCo in the same run (the Fetch tasks on both
+//! bridges: `mujoco.X` native, `mujoco.X@python` through the embedded Python):
 //! `cargo bench --features mujoco --bench env_steps`. Random actions; the reset at each
 //! episode's end is part of the cost, as in training.
 
@@ -21,6 +22,7 @@ fn backends() -> Vec<&'static str> {
     let mut b = vec!["rapier"];
     if cfg!(feature = "mujoco") {
         b.push("mujoco");
+        b.push("mujoco@python");
     }
     b
 }
@@ -31,8 +33,14 @@ fn env_steps(c: &mut Criterion) {
     for task in TASKS {
         for backend in backends() {
             let name = format!("{backend}.{task}");
+            let json = match backend.split_once('@') {
+                // Only the Fetch tasks have two bridges.
+                Some(_) if !task.starts_with("fetch") => continue,
+                Some((b, bridge)) => json!({ "type": format!("{b}.{task}"), "bridge": bridge }),
+                None => json!({ "type": name }),
+            };
             let config: Box<dyn EnvConfig> =
-                serde_json::from_value(json!({ "type": name })).expect("a registered task");
+                serde_json::from_value(json).expect("a registered task");
             let mut env: Box<dyn Env> = config.build(0).expect("the task builds");
             let dim = env.spec().action_dim;
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
