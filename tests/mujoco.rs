@@ -140,3 +140,45 @@ fn golden_compare_finds_the_bridge_equal_to_the_python_fixture() {
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(!stderr.contains("AdroitHand"), "{stderr}");
 }
+
+/// A missing MuJoCo library, or one of another version, stops the native bridge before
+/// anything is written (exit 2), naming the fix; the Python bridge does not need it.
+#[test]
+fn a_missing_or_mismatched_mujoco_library_exits_2_naming_the_fix() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = dir.path().join("fake.c");
+    std::fs::write(&c, "int mj_version(void) { return 3012000; }\n").unwrap();
+    let fake = dir.path().join("libmujoco.so.3.12.0");
+    let built = Command::new("cc")
+        .args(["-shared", "-fPIC", "-o"])
+        .arg(&fake)
+        .arg(&c)
+        .status()
+        .expect("a C compiler is installed");
+    assert!(built.success());
+    for (lib, needle) in [
+        (dir.path().join("no-such-lib.so"), "cannot load"),
+        (fake, "version 3.12.0"),
+    ] {
+        let out = dir.path().join("results");
+        let o = Command::new(env!("CARGO_BIN_EXE_gadrl"))
+            .args([
+                "train",
+                "--task",
+                "mujoco.fetch_reach",
+                "--agent",
+                "ddpg_her",
+                "--max-epochs",
+                "1",
+                "--out",
+            ])
+            .arg(&out)
+            .env("GADRL_MUJOCO_LIB", &lib)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains("bridge") && err.contains(needle), "{err}");
+        assert!(!out.exists(), "{needle}: results were written");
+    }
+}

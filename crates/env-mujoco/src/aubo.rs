@@ -95,3 +95,6 @@ mujoco_task!(
         .map(|e| Box::new(e) as Box<dyn gadrl_core::Env>),
     "`mujoco.aubo_reach_dynamic`: reach a random joint goal with the servo-driven Aubo i5 arm (reward dense by default)."
 );
+
+/// Through the interpreter only: nothing more to check.
+impl crate::config::BridgeCheck for MujocoAuboReachDynamicConfig {}

@@ -2,6 +2,15 @@
 //! interpreter, builds its env for a seed (seeding the task's stream once; later resets
 //! continue it, Gymnasium's semantics) and checks the bridge when validated.
 
+/// What a task needs beyond the Python packages before anything runs: the native library
+/// for a task on the native bridge (checked once, before any file is written).
+pub(crate) trait BridgeCheck {
+    /// Checks that the task's bridge can run; the error names `bridge`.
+    fn check_bridge(&self, _python: &str) -> Result<(), gadrl_core::ConfigError> {
+        Ok(())
+    }
+}
+
 /// Declares a task's config struct `$config` registered as `$name`: fields `reward`
 /// (default `$reward`), `python`, and any task-specific `doc field: Type = default`;
 /// `$new(reward, python, &config)` builds the env (boxed).
@@ -45,7 +54,8 @@ macro_rules! mujoco_task {
             fn validate(&self) -> Result<(), gadrl_core::ConfigError> {
                 let python = $crate::python::interpreter(self.python.as_deref());
                 $crate::python::ensure_ready(&python)
-                    .map_err(|e| gadrl_core::ConfigError::new("python", e))
+                    .map_err(|e| gadrl_core::ConfigError::new("python", e))?;
+                $crate::config::BridgeCheck::check_bridge(self, &python)
             }
         }
     };

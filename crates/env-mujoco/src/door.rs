@@ -117,3 +117,9 @@ mujoco_task!(
      never touches it) or `near` (7 cm in front of the handle, where exploration opens it)."
     start: DoorStart = DoorStart::Far
 );
+
+/// Through the interpreter only: nothing more to check.
+impl crate::config::BridgeCheck for MujocoDoorReachConfig {}
+
+/// Through the interpreter only: nothing more to check.
+impl crate::config::BridgeCheck for MujocoDoorOpenConfig {}

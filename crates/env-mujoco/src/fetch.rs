@@ -259,3 +259,38 @@ mujoco_task!(
      (the Gymnasium env through the interpreter, the reference)."
     bridge: Bridge = Bridge::Native,
 );
+
+/// The native bridge needs MuJoCo's library (the pinned version) and gymnasium-robotics'
+/// models.
+fn check_native(bridge: Bridge, python: &str) -> Result<(), gadrl_core::ConfigError> {
+    if bridge == Bridge::Native {
+        crate::native::Library::get(python)
+            .and_then(|_| crate::native::fetch_assets(python))
+            .map_err(|e| gadrl_core::ConfigError::new("bridge", format!("native: {e}")))?;
+    }
+    Ok(())
+}
+
+impl crate::config::BridgeCheck for MujocoFetchReachConfig {
+    fn check_bridge(&self, python: &str) -> Result<(), gadrl_core::ConfigError> {
+        check_native(self.bridge, python)
+    }
+}
+
+impl crate::config::BridgeCheck for MujocoFetchPushConfig {
+    fn check_bridge(&self, python: &str) -> Result<(), gadrl_core::ConfigError> {
+        check_native(self.bridge, python)
+    }
+}
+
+impl crate::config::BridgeCheck for MujocoFetchSlideConfig {
+    fn check_bridge(&self, python: &str) -> Result<(), gadrl_core::ConfigError> {
+        check_native(self.bridge, python)
+    }
+}
+
+impl crate::config::BridgeCheck for MujocoFetchPickAndPlaceConfig {
+    fn check_bridge(&self, python: &str) -> Result<(), gadrl_core::ConfigError> {
+        check_native(self.bridge, python)
+    }
+}
