@@ -182,3 +182,59 @@ fn a_missing_or_mismatched_mujoco_library_exits_2_naming_the_fix() {
         assert!(!out.exists(), "{needle}: results were written");
     }
 }
+
+/// An agent trained on one bridge runs on the other: a DDPG+HER agent saved after a native
+/// epoch acts greedily through the Python bridge and natively from the same seed, and the two
+/// episodes are the same (observations to 1e-6, every success equal).
+#[test]
+fn a_saved_agent_runs_the_same_on_both_bridges() {
+    use gadrl::core::{ActMode, Env, EnvConfig};
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("results");
+    let o = Command::new(env!("CARGO_BIN_EXE_gadrl"))
+        .args([
+            "train",
+            "--task",
+            "mujoco.fetch_reach",
+            "--agent",
+            "ddpg_her",
+            "--max-epochs",
+            "1",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let saved = out.join("ddpg_her/mujoco.fetch_reach/seed-0/agent.json");
+    let episode = |bridge: &str| {
+        let config: Box<dyn EnvConfig> = serde_json::from_value(serde_json::json!({
+            "type": "mujoco.fetch_reach", "bridge": bridge
+        }))
+        .unwrap();
+        let mut env = config.build(0).unwrap();
+        let mut agent = gadrl::saved_agent::load(&saved, env.spec()).unwrap();
+        let mut obs = env.reset(Some(5)).unwrap();
+        let mut action = vec![0.0f32; env.spec().action_dim];
+        let mut rows = Vec::new();
+        loop {
+            agent.act(&obs, ActMode::Greedy, &mut action).unwrap();
+            let step = env.step(&action).unwrap();
+            rows.push((step.obs.observation.clone(), step.is_success));
+            obs = step.obs;
+            if step.truncated || step.terminated {
+                return rows;
+            }
+        }
+    };
+    let native = episode("native");
+    let python = episode("python");
+    assert_eq!(native.len(), python.len());
+    for (t, ((a, sa), (b, sb))) in native.iter().zip(&python).enumerate() {
+        assert_eq!(sa, sb, "success differs at step {t}");
+        for (x, y) in a.iter().zip(b) {
+            assert!((x - y).abs() <= 1e-6, "step {t}: {x} vs {y}");
+        }
+    }
+}
