@@ -188,7 +188,7 @@ fn a_missing_or_mismatched_mujoco_library_exits_2_naming_the_fix() {
 /// episodes are the same (observations to 1e-6, every success equal).
 #[test]
 fn a_saved_agent_runs_the_same_on_both_bridges() {
-    use gadrl::core::{ActMode, Env, EnvConfig};
+    use gadrl::core::{ActMode, EnvConfig};
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("results");
     let o = Command::new(env!("CARGO_BIN_EXE_gadrl"))
