@@ -54,6 +54,7 @@ int main(void) {
   FIELD(mjData, act, "DATA_ACT")
   printf("/// `mjNEQDATA`: values per equality constraint in `eq_data`.\npub const NEQDATA: usize = %d;\n", mjNEQDATA);
   printf("/// `mjOBJ_JOINT`.\npub const OBJ_JOINT: i32 = %d;\n", (int)mjOBJ_JOINT);
+  printf("/// `mjOBJ_ACTUATOR`.\npub const OBJ_ACTUATOR: i32 = %d;\n", (int)mjOBJ_ACTUATOR);
   printf("/// `mjEQ_WELD`.\npub const EQ_WELD: i32 = %d;\n", (int)mjEQ_WELD);
   printf("/// `mjJNT_FREE`.\npub const JNT_FREE: i32 = %d;\n", (int)mjJNT_FREE);
   printf("/// `mjJNT_BALL`.\npub const JNT_BALL: i32 = %d;\n", (int)mjJNT_BALL);

@@ -21,10 +21,45 @@ const AUBO_SIM: SimSource = SimSource {
     class: "Aubo",
 };
 
+/// Where the arm is simulated.
+enum AuboSim {
+    Python(MjcfSim),
+    Native(crate::native::NativeAubo),
+}
+
+/// The joint names of the model, in the spec's order.
+const JOINT_NAMES: [&str; JOINTS] = ["shoulder", "upper_arm", "forearm", "wrist1"];
+
+/// Each of `v`'s first [`JOINTS`] values as f32.
+fn f32s(v: &[f64]) -> [f32; JOINTS] {
+    std::array::from_fn(|k| v.get(k).copied().unwrap_or(0.0) as f32)
+}
+
+impl AuboSim {
+    fn call(
+        &mut self,
+        method: &str,
+        values: &[f32],
+    ) -> Result<([f32; JOINTS], [f32; JOINTS]), EnvError> {
+        match self {
+            AuboSim::Python(sim) => sim.call(method, (to_f64(values),), joints),
+            AuboSim::Native(sim) => {
+                let v: Vec<f64> = values.iter().map(|&x| f64::from(x)).collect();
+                let (q, qvel) = if method == "reset" {
+                    sim.reset(&v)
+                } else {
+                    sim.step(&v)
+                };
+                Ok((f32s(&q), f32s(&qvel)))
+            }
+        }
+    }
+}
+
 /// `aubo_reach_dynamic` on MuJoCo.
 pub struct AuboDynamicEnv {
     task: GoalTask,
-    sim: MjcfSim,
+    sim: AuboSim,
     q: [f32; JOINTS],
     qvel: [f32; JOINTS],
     goal: [f32; JOINTS],
@@ -43,13 +78,36 @@ fn joints(out: &Bound<'_, PyAny>) -> Result<([f32; JOINTS], [f32; JOINTS]), EnvE
 impl AuboDynamicEnv {
     /// The task in the interpreter `python`, its episode RNG seeded with `seed`.
     pub fn new(reward: RewardKind, python: &str, seed: u64) -> Result<Self, EnvError> {
+        Self::on(crate::Bridge::Python, reward, python, seed)
+    }
+
+    /// The task on `bridge` (the native library, or the interpreter `python`).
+    pub fn on(
+        bridge: crate::Bridge,
+        reward: RewardKind,
+        python: &str,
+        seed: u64,
+    ) -> Result<Self, EnvError> {
+        let sim = match bridge {
+            crate::Bridge::Python => AuboSim::Python(MjcfSim::new(python, &AUBO_SIM, AUBO_XML)?),
+            crate::Bridge::Native => {
+                crate::python::ensure_ready(python).map_err(EnvError::Backend)?;
+                let library = crate::native::Library::get(python)
+                    .map_err(|e| EnvError::Backend(e.to_string()))?;
+                AuboSim::Native(crate::native::NativeAubo::new(
+                    library,
+                    AUBO_XML,
+                    &JOINT_NAMES,
+                )?)
+            }
+        };
         Ok(Self {
             task: GoalTask::new(
                 spec::spec(format!("mujoco.{}", spec::NAME)),
                 spec::rule(reward),
                 seed,
             ),
-            sim: MjcfSim::new(python, &AUBO_SIM, AUBO_XML)?,
+            sim,
             q: [0.0; JOINTS],
             qvel: [0.0; JOINTS],
             goal: [0.0; JOINTS],
@@ -69,7 +127,7 @@ impl Env for AuboDynamicEnv {
 
     fn reset(&mut self, seed: Option<u64>) -> Result<Obs, EnvError> {
         let (start, goal) = spec::sample_episode(self.task.begin(seed));
-        (self.q, self.qvel) = self.sim.call("reset", (to_f64(&start),), joints)?;
+        (self.q, self.qvel) = self.sim.call("reset", &start)?;
         self.goal = goal;
         Ok(spec::observation(&self.q, &self.qvel, &self.goal))
     }
@@ -77,7 +135,7 @@ impl Env for AuboDynamicEnv {
     fn step(&mut self, action: &[f32]) -> Result<Step, EnvError> {
         let action = self.task.clipped(action)?;
         let targets = spec::servo_targets(&self.q, &action);
-        (self.q, self.qvel) = self.sim.call("step", (to_f64(&targets),), joints)?;
+        (self.q, self.qvel) = self.sim.call("step", &targets)?;
         let obs = spec::observation(&self.q, &self.qvel, &self.goal);
         Ok(self.task.finish(obs))
     }
@@ -91,10 +149,18 @@ mujoco_task!(
     MujocoAuboReachDynamicConfig,
     "mujoco.aubo_reach_dynamic",
     spec::DEFAULT_REWARD,
-    |reward, python: &str, _| AuboDynamicEnv::new(reward, python, 0)
-        .map(|e| Box::new(e) as Box<dyn gadrl_core::Env>),
-    "`mujoco.aubo_reach_dynamic`: reach a random joint goal with the servo-driven Aubo i5 arm (reward dense by default)."
+    |reward, python: &str, c: &MujocoAuboReachDynamicConfig| AuboDynamicEnv::on(
+        c.bridge, reward, python, 0
+    )
+    .map(|e| Box::new(e) as Box<dyn gadrl_core::Env>),
+    "`mujoco.aubo_reach_dynamic`: reach a random joint goal with the servo-driven Aubo i5 arm (reward dense by default).",
+    "Where the step runs: `native` (MuJoCo's C library from Rust, the default) or `python` \
+     (the mujoco package through the interpreter, the reference)."
+    bridge: crate::Bridge = crate::Bridge::Native,
 );
 
-/// Through the interpreter only: nothing more to check.
-impl crate::config::BridgeCheck for MujocoAuboReachDynamicConfig {}
+impl crate::config::BridgeCheck for MujocoAuboReachDynamicConfig {
+    fn check_bridge(&self, python: &str) -> Result<(), gadrl_core::ConfigError> {
+        crate::fetch::check_native(self.bridge, python, false)
+    }
+}

@@ -18,12 +18,18 @@ const DOOR_SIM: SimSource = SimSource {
     class: "Door",
 };
 
+/// Where the door is simulated.
+enum DoorSim {
+    Python(MjcfSim),
+    Native(crate::native::NativeDoor),
+}
+
 /// A door task on MuJoCo.
 pub struct DoorEnv {
     task: DoorTask,
     /// Spec, goal rule, reset RNG, step count and truncation at T.
     goal_task: GoalTask,
-    sim: MjcfSim,
+    sim: DoorSim,
     /// Where episodes start.
     start: DoorStart,
 }
@@ -36,13 +42,43 @@ impl DoorEnv {
         python: &str,
         seed: u64,
     ) -> Result<Self, EnvError> {
+        Self::on(crate::Bridge::Python, task, reward, python, seed)
+    }
+
+    /// The door task `task` on `bridge` (the native library, or the interpreter `python`).
+    pub fn on(
+        bridge: crate::Bridge,
+        task: DoorTask,
+        reward: RewardKind,
+        python: &str,
+        seed: u64,
+    ) -> Result<Self, EnvError> {
         let spec = task.spec(format!("mujoco.{}", task.name()));
+        let sim = match bridge {
+            crate::Bridge::Python => DoorSim::Python(MjcfSim::new(python, &DOOR_SIM, DOOR_XML)?),
+            crate::Bridge::Native => {
+                crate::python::ensure_ready(python).map_err(EnvError::Backend)?;
+                let library = crate::native::Library::get(python)
+                    .map_err(|e| EnvError::Backend(e.to_string()))?;
+                DoorSim::Native(crate::native::NativeDoor::new(library, DOOR_XML)?)
+            }
+        };
         Ok(Self {
             task,
             goal_task: GoalTask::new(spec, task.rule(reward), seed),
-            sim: MjcfSim::new(python, &DOOR_SIM, DOOR_XML)?,
+            sim,
             start: DoorStart::Far,
         })
+    }
+
+    fn native_obs(&self, r: crate::native::DoorReport) -> Obs {
+        let observation = r.observation.iter().map(|&v| v as f32).collect();
+        let t = r.target;
+        self.task.obs(
+            observation,
+            [t[0] as f32, t[1] as f32, t[2] as f32],
+            r.hinge as f32,
+        )
     }
 
     /// The same env with episodes starting at `start`.
@@ -52,11 +88,14 @@ impl DoorEnv {
 
     /// The hinge angle in radians.
     pub fn hinge_angle(&self) -> Result<f32, EnvError> {
-        self.sim.call("hinge_angle", (), |v| {
-            v.extract::<f64>()
-                .map(|a| a as f32)
-                .map_err(crate::convert::backend)
-        })
+        match &self.sim {
+            DoorSim::Python(sim) => sim.call("hinge_angle", (), |v| {
+                v.extract::<f64>()
+                    .map(|a| a as f32)
+                    .map_err(crate::convert::backend)
+            }),
+            DoorSim::Native(sim) => Ok(sim.hinge() as f32),
+        }
     }
 
     fn read(&self, out: &Bound<'_, PyAny>) -> Result<Obs, EnvError> {
@@ -77,17 +116,35 @@ impl Env for DoorEnv {
     fn reset(&mut self, seed: Option<u64>) -> Result<Obs, EnvError> {
         let start = spec::sample_start(self.goal_task.begin(seed), self.start);
         let grip: Vec<f64> = start.grip.iter().map(|&x| f64::from(x)).collect();
-        self.sim
-            .call("reset", (f64::from(start.hinge), grip), |out| {
+        if let DoorSim::Native(sim) = &mut self.sim {
+            let report = sim.reset(f64::from(start.hinge), &[grip[0], grip[1], grip[2]]);
+            return Ok(self.native_obs(report));
+        }
+        match &self.sim {
+            DoorSim::Python(sim) => sim.call("reset", (f64::from(start.hinge), grip), |out| {
                 self.read(out)
-            })
+            }),
+            DoorSim::Native(_) => Err(EnvError::Backend("the native door was reset above".into())),
+        }
     }
 
     fn step(&mut self, action: &[f32]) -> Result<Step, EnvError> {
         let action = self.goal_task.clipped(action)?;
-        let obs = self
-            .sim
-            .call("step", (to_f64(&action),), |out| self.read(out))?;
+        let obs = if let DoorSim::Native(sim) = &mut self.sim {
+            let report = sim.step(&to_f64(&action));
+            self.native_obs(report)
+        } else {
+            match &self.sim {
+                DoorSim::Python(sim) => {
+                    sim.call("step", (to_f64(&action),), |out| self.read(out))?
+                }
+                DoorSim::Native(_) => {
+                    return Err(EnvError::Backend(
+                        "the native door was stepped above".into(),
+                    ))
+                }
+            }
+        };
         Ok(self.goal_task.finish(obs))
     }
 
@@ -100,26 +157,44 @@ mujoco_task!(
     MujocoDoorReachConfig,
     "mujoco.door_reach",
     RewardKind::Sparse,
-    |reward, python: &str, _| DoorEnv::new(DoorTask::Reach, reward, python, 0)
-        .map(|e| Box::new(e) as Box<dyn gadrl_core::Env>),
-    "`mujoco.door_reach`: reach the target point near the door handle (reward sparse by default)."
+    |reward, python: &str, c: &MujocoDoorReachConfig| DoorEnv::on(
+        c.bridge,
+        DoorTask::Reach,
+        reward,
+        python,
+        0
+    )
+    .map(|e| Box::new(e) as Box<dyn gadrl_core::Env>),
+    "`mujoco.door_reach`: reach the target point near the door handle (reward sparse by default).",
+    "Where the step runs: `native` (MuJoCo's C library from Rust, the default) or `python` \
+     (the mujoco package through the interpreter, the reference)."
+    bridge: crate::Bridge = crate::Bridge::Native,
 );
 mujoco_task!(
     MujocoDoorOpenConfig,
     "mujoco.door_open",
     RewardKind::Sparse,
     |reward, python: &str, c: &MujocoDoorOpenConfig| {
-        DoorEnv::new(DoorTask::Open, reward, python, 0)
+        DoorEnv::on(c.bridge, DoorTask::Open, reward, python, 0)
             .map(|env| Box::new(env.with_start(c.start)) as Box<dyn gadrl_core::Env>)
     },
     "`mujoco.door_open`: push the door open to at least 0.35 rad (reward sparse by default).",
     "Where the gripper starts: `far` (default, about 0.3 m from the door: a random policy \
      never touches it) or `near` (7 cm in front of the handle, where exploration opens it)."
-    start: DoorStart = DoorStart::Far
+    start: DoorStart = DoorStart::Far,
+    "Where the step runs: `native` (MuJoCo's C library from Rust, the default) or `python` \
+     (the mujoco package through the interpreter, the reference)."
+    bridge: crate::Bridge = crate::Bridge::Native,
 );
 
-/// Through the interpreter only: nothing more to check.
-impl crate::config::BridgeCheck for MujocoDoorReachConfig {}
+impl crate::config::BridgeCheck for MujocoDoorReachConfig {
+    fn check_bridge(&self, python: &str) -> Result<(), gadrl_core::ConfigError> {
+        crate::fetch::check_native(self.bridge, python, false)
+    }
+}
 
-/// Through the interpreter only: nothing more to check.
-impl crate::config::BridgeCheck for MujocoDoorOpenConfig {}
+impl crate::config::BridgeCheck for MujocoDoorOpenConfig {
+    fn check_bridge(&self, python: &str) -> Result<(), gadrl_core::ConfigError> {
+        crate::fetch::check_native(self.bridge, python, false)
+    }
+}

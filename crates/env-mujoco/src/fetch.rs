@@ -7,6 +7,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
 use crate::convert::{backend, read_array};
+use crate::native::NativeError;
 use crate::python::ensure_ready;
 
 /// A Fetch task on MuJoCo.
@@ -262,35 +263,41 @@ mujoco_task!(
 
 /// The native bridge needs MuJoCo's library (the pinned version) and gymnasium-robotics'
 /// models.
-fn check_native(bridge: Bridge, python: &str) -> Result<(), gadrl_core::ConfigError> {
+pub(crate) fn check_native(
+    bridge: Bridge,
+    python: &str,
+    fetch_models: bool,
+) -> Result<(), gadrl_core::ConfigError> {
     if bridge == Bridge::Native {
-        crate::native::Library::get(python)
-            .and_then(|_| crate::native::fetch_assets(python))
-            .map_err(|e| gadrl_core::ConfigError::new("bridge", format!("native: {e}")))?;
+        let bad = |e: NativeError| gadrl_core::ConfigError::new("bridge", format!("native: {e}"));
+        crate::native::Library::get(python).map_err(bad)?;
+        if fetch_models {
+            crate::native::fetch_assets(python).map_err(bad)?;
+        }
     }
     Ok(())
 }
 
 impl crate::config::BridgeCheck for MujocoFetchReachConfig {
     fn check_bridge(&self, python: &str) -> Result<(), gadrl_core::ConfigError> {
-        check_native(self.bridge, python)
+        check_native(self.bridge, python, true)
     }
 }
 
 impl crate::config::BridgeCheck for MujocoFetchPushConfig {
     fn check_bridge(&self, python: &str) -> Result<(), gadrl_core::ConfigError> {
-        check_native(self.bridge, python)
+        check_native(self.bridge, python, true)
     }
 }
 
 impl crate::config::BridgeCheck for MujocoFetchSlideConfig {
     fn check_bridge(&self, python: &str) -> Result<(), gadrl_core::ConfigError> {
-        check_native(self.bridge, python)
+        check_native(self.bridge, python, true)
     }
 }
 
 impl crate::config::BridgeCheck for MujocoFetchPickAndPlaceConfig {
     fn check_bridge(&self, python: &str) -> Result<(), gadrl_core::ConfigError> {
-        check_native(self.bridge, python)
+        check_native(self.bridge, python, true)
     }
 }

@@ -72,17 +72,8 @@ fn every_task_replays_the_trajectories_gadrl_recorded() {
     let mut tasks = Vec::new();
     for entry in std::fs::read_dir(&dir).unwrap() {
         let fixture = read(&entry.unwrap().path());
-        // Each bridge a Fetch task has (the others have only the Python one).
-        let bridges: &[Option<&str>] = if fixture.task.starts_with("mujoco.fetch") {
-            &[Some("native"), Some("python")]
-        } else {
-            &[None]
-        };
-        for bridge in bridges {
-            let mut json = serde_json::json!({ "type": fixture.task });
-            if let Some(b) = bridge {
-                json["bridge"] = serde_json::Value::from(*b);
-            }
+        for bridge in ["native", "python"] {
+            let json = serde_json::json!({ "type": fixture.task, "bridge": bridge });
             let config: Box<dyn EnvConfig> = serde_json::from_value(json).unwrap();
             let mut env = config.build(0).unwrap();
             replays_within_1e6(env.as_mut(), &fixture);

@@ -72,6 +72,8 @@ pub const DATA_ACT: usize = 160696;
 pub const NEQDATA: usize = 11;
 /// `mjOBJ_JOINT`.
 pub const OBJ_JOINT: i32 = 3;
+/// `mjOBJ_ACTUATOR`.
+pub const OBJ_ACTUATOR: i32 = 19;
 /// `mjEQ_WELD`.
 pub const EQ_WELD: i32 = 1;
 /// `mjJNT_FREE`.

@@ -48,6 +48,8 @@ type MakeData = unsafe extern "C" fn(*const c_void) -> *mut c_void;
 type Delete = unsafe extern "C" fn(*mut c_void);
 type Name2Id = unsafe extern "C" fn(*const c_void, c_int, *const c_char) -> c_int;
 type Version = unsafe extern "C" fn() -> c_int;
+type ObjectVelocity =
+    unsafe extern "C" fn(*const c_void, *const c_void, c_int, c_int, *mut f64, c_int);
 type JacSite = unsafe extern "C" fn(*const c_void, *const c_void, *mut f64, *mut f64, c_int);
 
 /// The functions of the library gadrl calls.
@@ -63,6 +65,7 @@ pub struct Library {
     pub(crate) reset_data: ModelData,
     pub(crate) name2id: Name2Id,
     pub(crate) jac_site: JacSite,
+    pub(crate) object_velocity: ObjectVelocity,
     // Kept loaded for as long as the function pointers are used (the process).
     _library: libloading::Library,
 }
@@ -156,6 +159,7 @@ impl Library {
             reset_data: symbol!(b"mj_resetData\0", ModelData),
             name2id: symbol!(b"mj_name2id\0", Name2Id),
             jac_site: symbol!(b"mj_jacSite\0", JacSite),
+            object_velocity: symbol!(b"mj_objectVelocity\0", ObjectVelocity),
             path: path.to_path_buf(),
             _library: library,
         })

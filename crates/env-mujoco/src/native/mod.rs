@@ -7,10 +7,12 @@
 mod fetch;
 pub mod layout;
 mod library;
+mod mjcf_sims;
 mod model;
 mod numpy_random;
 
 pub use fetch::{fetch_assets, NativeFetchEnv};
 pub use library::{Library, NativeError, LIBRARY_ENV};
+pub use mjcf_sims::{DoorReport, NativeAubo, NativeDoor};
 pub use model::{Data, Model};
 pub use numpy_random::NumpyRandom;

@@ -55,6 +55,31 @@ impl Model {
         Ok(Self { library, raw })
     }
 
+    /// Loads an MJCF model given as text (through a temporary file, removed after).
+    pub fn from_xml_text(library: &'static Library, xml: &str) -> Result<Self, NativeError> {
+        use std::sync::atomic::{AtomicU64, Ordering};
+        static NEXT: AtomicU64 = AtomicU64::new(0);
+        let path = std::env::temp_dir().join(format!(
+            "gadrl-model-{}-{}.xml",
+            std::process::id(),
+            NEXT.fetch_add(1, Ordering::Relaxed)
+        ));
+        let written = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&path)
+            .and_then(|mut f| std::io::Write::write_all(&mut f, xml.as_bytes()));
+        if let Err(e) = written {
+            return Err(NativeError::Model {
+                path: path.display().to_string(),
+                message: format!("cannot write the model to a temporary file: {e}"),
+            });
+        }
+        let model = Self::from_xml(library, &path);
+        let _ = std::fs::remove_file(&path);
+        model
+    }
+
     fn ints(&self, offset: usize, len: usize) -> &[i32] {
         // SAFETY: `offset` is that of an int* field of mjModel whose array holds `len` values
         // for this model (layout.rs, mjmodel.h's sizes).
@@ -176,6 +201,11 @@ impl Model {
         self.ints(layout::MODEL_ACTUATOR_TRNID, 2 * self.nu())
     }
 
+    /// The index of the actuator named `name`.
+    pub fn actuator(&self, name: &str) -> Option<usize> {
+        self.id(layout::OBJ_ACTUATOR, name)
+    }
+
     /// The index of the joint named `name`.
     pub fn joint(&self, name: &str) -> Option<usize> {
         self.id(layout::OBJ_JOINT, name)
@@ -259,6 +289,24 @@ impl Data {
             )
         };
         (jacp, jacr)
+    }
+
+    /// The 6-D velocity (rotational, then translational) of a site (`mj_objectVelocity` with
+    /// `mjOBJ_SITE`), in the world frame (`local` false) or the site's.
+    pub fn site_velocity(&self, site: usize, local: bool) -> [f64; 6] {
+        let mut v = [0.0; 6];
+        // SAFETY: a result buffer of 6, a site index of this model.
+        unsafe {
+            (self.model.library.object_velocity)(
+                self.model.raw,
+                self.raw,
+                layout::OBJ_SITE,
+                site as i32,
+                v.as_mut_ptr(),
+                i32::from(local),
+            )
+        };
+        v
     }
 
     /// Simulated time, to set.

@@ -1,0 +1,194 @@
+//! The door and Aubo simulations of this repository's MJCF models on the native library: what
+//! `src/door.py` and `src/aubo.py` do on the Python bridge (reset to a state, step 20 × 0.002 s,
+//! report), so the two bridges step the same.
+
+use std::sync::Arc;
+
+use gadrl_core::EnvError;
+
+use super::{Data, Library, Model, NativeError};
+
+/// Physics steps per env step (both models).
+const SUBSTEPS: usize = 20;
+
+fn backend(e: NativeError) -> EnvError {
+    EnvError::Backend(e.to_string())
+}
+
+fn named(found: Option<usize>, what: &str, name: &str) -> Result<usize, EnvError> {
+    found.ok_or_else(|| EnvError::Backend(format!("the model has no {what} `{name}`")))
+}
+
+/// The Aubo i5's four driven joints, servo-controlled.
+pub struct NativeAubo {
+    data: Data,
+    qpos: Vec<usize>,
+    qvel: Vec<usize>,
+    act: Vec<usize>,
+}
+
+impl NativeAubo {
+    /// The arm of the MJCF `xml`, its driven joints (and their actuators) named `joints`.
+    pub fn new(library: &'static Library, xml: &str, joints: &[&str]) -> Result<Self, EnvError> {
+        let model = Arc::new(Model::from_xml_text(library, xml).map_err(backend)?);
+        let mut qpos = Vec::new();
+        let mut qvel = Vec::new();
+        let mut act = Vec::new();
+        for name in joints {
+            let j = named(model.joint(name), "joint", name)?;
+            qpos.push(model.jnt_qposadr()[j] as usize);
+            qvel.push(model.jnt_dofadr()[j] as usize);
+            act.push(named(model.actuator(name), "actuator", name)?);
+        }
+        Ok(Self {
+            data: Data::new(model),
+            qpos,
+            qvel,
+            act,
+        })
+    }
+
+    /// Joint angles and velocities of the driven joints.
+    pub fn state(&self) -> (Vec<f64>, Vec<f64>) {
+        (
+            self.qpos.iter().map(|&i| self.data.qpos()[i]).collect(),
+            self.qvel.iter().map(|&i| self.data.qvel()[i]).collect(),
+        )
+    }
+
+    /// Starts at joint angles `q`, the servos holding them.
+    pub fn reset(&mut self, q: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        self.data.reset();
+        for (k, &v) in q.iter().enumerate() {
+            let (p, a) = (self.qpos[k], self.act[k]);
+            self.data.qpos_mut()[p] = v;
+            self.data.ctrl_mut()[a] = v;
+        }
+        self.data.forward();
+        self.state()
+    }
+
+    /// One env step towards the servo targets `target`.
+    pub fn step(&mut self, target: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        for (k, &v) in target.iter().enumerate() {
+            let a = self.act[k];
+            self.data.ctrl_mut()[a] = v;
+        }
+        for _ in 0..SUBSTEPS {
+            self.data.step();
+        }
+        self.state()
+    }
+}
+
+/// The door model: a mocap-driven gripper and a hinged door.
+pub struct NativeDoor {
+    data: Data,
+    grip: usize,
+    target: usize,
+    door: usize,
+    hinge: usize,
+    free: usize,
+    gripper: usize,
+    goal: [f64; 3],
+}
+
+/// What the door reports after a reset or step: the observation, the target point fixed at
+/// reset, and the hinge angle.
+pub struct DoorReport {
+    /// The task's observation (float64).
+    pub observation: Vec<f64>,
+    /// The target point.
+    pub target: [f64; 3],
+    /// The hinge angle, radians.
+    pub hinge: f64,
+}
+
+impl NativeDoor {
+    /// The door of the MJCF `xml`.
+    pub fn new(library: &'static Library, xml: &str) -> Result<Self, EnvError> {
+        let model = Arc::new(Model::from_xml_text(library, xml).map_err(backend)?);
+        let hinge = named(model.joint("hinge"), "joint", "hinge")?;
+        let free = named(model.joint("gripper"), "joint", "gripper")?;
+        Ok(Self {
+            grip: named(model.site("grip"), "site", "grip")?,
+            target: named(model.site("target"), "site", "target")?,
+            door: named(model.body("door"), "body", "door")?,
+            hinge: model.jnt_qposadr()[hinge] as usize,
+            free: model.jnt_qposadr()[free] as usize,
+            gripper: named(model.body("gripper"), "body", "gripper")?,
+            data: Data::new(model),
+            goal: [0.0; 3],
+        })
+    }
+
+    /// The hinge angle, radians.
+    pub fn hinge(&self) -> f64 {
+        self.data.qpos()[self.hinge]
+    }
+
+    fn site(&self, site: usize) -> [f64; 3] {
+        let p = &self.data.site_xpos()[3 * site..3 * site + 3];
+        [p[0], p[1], p[2]]
+    }
+
+    /// Starts with the hinge at `hinge` and the gripper at `grip`.
+    pub fn reset(&mut self, hinge: f64, grip: &[f64; 3]) -> DoorReport {
+        self.data.reset();
+        self.data.qpos_mut()[self.hinge] = hinge;
+        let free = self.free;
+        self.data.qpos_mut()[free..free + 3].copy_from_slice(grip);
+        self.data.mocap_pos_mut()[..3].copy_from_slice(grip);
+        self.data.forward();
+        self.goal = self.site(self.target);
+        self.report()
+    }
+
+    /// One env step: the mocap re-based on the gripper and moved 0.05 m per unit action.
+    pub fn step(&mut self, action: &[f64]) -> DoorReport {
+        let g = 3 * self.gripper;
+        let base: [f64; 3] = [
+            self.data.xpos()[g],
+            self.data.xpos()[g + 1],
+            self.data.xpos()[g + 2],
+        ];
+        for k in 0..3 {
+            let a = action.get(k).copied().unwrap_or(0.0).clamp(-1.0, 1.0);
+            self.data.mocap_pos_mut()[k] = base[k] + 0.05 * a;
+        }
+        for _ in 0..SUBSTEPS {
+            self.data.step();
+        }
+        self.report()
+    }
+
+    fn report(&self) -> DoorReport {
+        let dt = 0.002 * SUBSTEPS as f64;
+        let grip = self.site(self.grip);
+        let target = self.site(self.target);
+        let gv = self.data.site_velocity(self.grip, false);
+        let tv = self.data.site_velocity(self.target, false);
+        let grip_velp = [gv[3], gv[4], gv[5]];
+        let (target_velr, target_velp) = ([tv[0], tv[1], tv[2]], [tv[3], tv[4], tv[5]]);
+        let q = &self.data.xquat()[4 * self.door..4 * self.door + 4];
+        let (w, x, y, z) = (q[0], q[1], q[2], q[3]);
+        let euler = [
+            (2.0 * (w * x + y * z)).atan2(1.0 - 2.0 * (x * x + y * y)),
+            (2.0 * (w * y - z * x)).clamp(-1.0, 1.0).asin(),
+            (2.0 * (w * z + x * y)).atan2(1.0 - 2.0 * (y * y + z * z)),
+        ];
+        let mut observation = Vec::with_capacity(21);
+        observation.extend(grip);
+        observation.extend(target);
+        observation.extend((0..3).map(|k| target[k] - grip[k]));
+        observation.extend(euler);
+        observation.extend((0..3).map(|k| (target_velp[k] - grip_velp[k]) * dt));
+        observation.extend(target_velr.iter().map(|v| v * dt));
+        observation.extend(grip_velp.iter().map(|v| v * dt));
+        DoorReport {
+            observation,
+            target: self.goal,
+            hinge: self.data.qpos()[self.hinge],
+        }
+    }
+}
