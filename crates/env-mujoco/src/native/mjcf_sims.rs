@@ -152,9 +152,9 @@ impl NativeDoor {
             self.data.xpos()[g + 1],
             self.data.xpos()[g + 2],
         ];
-        for k in 0..3 {
+        for (k, b) in base.iter().enumerate() {
             let a = action.get(k).copied().unwrap_or(0.0).clamp(-1.0, 1.0);
-            self.data.mocap_pos_mut()[k] = base[k] + 0.05 * a;
+            self.data.mocap_pos_mut()[k] = b + 0.05 * a;
         }
         for _ in 0..SUBSTEPS {
             self.data.step();
