@@ -153,14 +153,5 @@ mujoco_task!(
         c.bridge, reward, python, 0
     )
     .map(|e| Box::new(e) as Box<dyn gadrl_core::Env>),
-    "`mujoco.aubo_reach_dynamic`: reach a random joint goal with the servo-driven Aubo i5 arm (reward dense by default).",
-    "Where the step runs: `native` (MuJoCo's C library from Rust, the default) or `python` \
-     (the mujoco package through the interpreter, the reference)."
-    bridge: crate::Bridge = crate::Bridge::Native,
+    "`mujoco.aubo_reach_dynamic`: reach a random joint goal with the servo-driven Aubo i5 arm (reward dense by default)."
 );
-
-impl crate::config::BridgeCheck for MujocoAuboReachDynamicConfig {
-    fn check_bridge(&self, python: &str) -> Result<(), gadrl_core::ConfigError> {
-        crate::fetch::check_native(self.bridge, python, false)
-    }
-}

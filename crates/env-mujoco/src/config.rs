@@ -2,17 +2,9 @@
 //! interpreter, builds its env for a seed (seeding the task's stream once; later resets
 //! continue it, Gymnasium's semantics) and checks the bridge when validated.
 
-/// What a task needs beyond the Python packages before anything runs: the native library
-/// for a task on the native bridge (checked once, before any file is written).
-pub(crate) trait BridgeCheck {
-    /// Checks that the task's bridge can run; the error names `bridge`.
-    fn check_bridge(&self, _python: &str) -> Result<(), gadrl_core::ConfigError> {
-        Ok(())
-    }
-}
-
 /// Declares a task's config struct `$config` registered as `$name`: fields `reward`
-/// (default `$reward`), `python`, and any task-specific `doc field: Type = default`;
+/// (default `$reward`), `python`, `bridge` (default native), and any task-specific
+/// `doc field: Type = default`;
 /// `$new(reward, python, &config)` builds the env (boxed).
 macro_rules! mujoco_task {
     ($config:ident, $name:literal, $reward:expr, $new:expr, $doc:literal
@@ -26,6 +18,9 @@ macro_rules! mujoco_task {
             /// The Python interpreter whose packages to use (default `$GADRL_PYTHON`, else
             /// `python3`).
             pub python: Option<String>,
+            /// Where the step runs: `native` (MuJoCo's C library from Rust, the default) or
+            /// `python` (through the interpreter, the reference).
+            pub bridge: $crate::Bridge,
             $(
                 #[doc = $fdoc]
                 pub $field: $fty,
@@ -37,6 +32,7 @@ macro_rules! mujoco_task {
                 Self {
                     reward: $reward,
                     python: None,
+                    bridge: $crate::Bridge::Native,
                     $($field: $fdefault,)*
                 }
             }
@@ -55,7 +51,8 @@ macro_rules! mujoco_task {
                 let python = $crate::python::interpreter(self.python.as_deref());
                 $crate::python::ensure_ready(&python)
                     .map_err(|e| gadrl_core::ConfigError::new("python", e))?;
-                $crate::config::BridgeCheck::check_bridge(self, &python)
+                // The native bridge needs the library (and, for Fetch, Gymnasium's models).
+                $crate::fetch::check_native(self.bridge, &python, $name.starts_with("mujoco.fetch"))
             }
         }
     };

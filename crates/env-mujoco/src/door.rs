@@ -165,10 +165,7 @@ mujoco_task!(
         0
     )
     .map(|e| Box::new(e) as Box<dyn gadrl_core::Env>),
-    "`mujoco.door_reach`: reach the target point near the door handle (reward sparse by default).",
-    "Where the step runs: `native` (MuJoCo's C library from Rust, the default) or `python` \
-     (the mujoco package through the interpreter, the reference)."
-    bridge: crate::Bridge = crate::Bridge::Native,
+    "`mujoco.door_reach`: reach the target point near the door handle (reward sparse by default)."
 );
 mujoco_task!(
     MujocoDoorOpenConfig,
@@ -181,20 +178,5 @@ mujoco_task!(
     "`mujoco.door_open`: push the door open to at least 0.35 rad (reward sparse by default).",
     "Where the gripper starts: `far` (default, about 0.3 m from the door: a random policy \
      never touches it) or `near` (7 cm in front of the handle, where exploration opens it)."
-    start: DoorStart = DoorStart::Far,
-    "Where the step runs: `native` (MuJoCo's C library from Rust, the default) or `python` \
-     (the mujoco package through the interpreter, the reference)."
-    bridge: crate::Bridge = crate::Bridge::Native,
+    start: DoorStart = DoorStart::Far
 );
-
-impl crate::config::BridgeCheck for MujocoDoorReachConfig {
-    fn check_bridge(&self, python: &str) -> Result<(), gadrl_core::ConfigError> {
-        crate::fetch::check_native(self.bridge, python, false)
-    }
-}
-
-impl crate::config::BridgeCheck for MujocoDoorOpenConfig {
-    fn check_bridge(&self, python: &str) -> Result<(), gadrl_core::ConfigError> {
-        crate::fetch::check_native(self.bridge, python, false)
-    }
-}

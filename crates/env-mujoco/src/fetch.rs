@@ -207,10 +207,7 @@ mujoco_task!(
         python,
         "mujoco.fetch_reach"
     ),
-    "`mujoco.fetch_reach`: FetchReach-v4 in MuJoCo (reward sparse by default).",
-    "Where the step runs: `native` (MuJoCo's C library from Rust, the default) or `python` \
-     (the Gymnasium env through the interpreter, the reference)."
-    bridge: Bridge = Bridge::Native,
+    "`mujoco.fetch_reach`: FetchReach-v4 in MuJoCo (reward sparse by default)."
 );
 mujoco_task!(
     MujocoFetchPushConfig,
@@ -223,10 +220,7 @@ mujoco_task!(
         python,
         "mujoco.fetch_push"
     ),
-    "`mujoco.fetch_push`: FetchPush-v4 in MuJoCo (reward sparse by default).",
-    "Where the step runs: `native` (MuJoCo's C library from Rust, the default) or `python` \
-     (the Gymnasium env through the interpreter, the reference)."
-    bridge: Bridge = Bridge::Native,
+    "`mujoco.fetch_push`: FetchPush-v4 in MuJoCo (reward sparse by default)."
 );
 mujoco_task!(
     MujocoFetchSlideConfig,
@@ -239,10 +233,7 @@ mujoco_task!(
         python,
         "mujoco.fetch_slide"
     ),
-    "`mujoco.fetch_slide`: FetchSlide-v4 in MuJoCo (reward sparse by default).",
-    "Where the step runs: `native` (MuJoCo's C library from Rust, the default) or `python` \
-     (the Gymnasium env through the interpreter, the reference)."
-    bridge: Bridge = Bridge::Native,
+    "`mujoco.fetch_slide`: FetchSlide-v4 in MuJoCo (reward sparse by default)."
 );
 mujoco_task!(
     MujocoFetchPickAndPlaceConfig,
@@ -255,14 +246,11 @@ mujoco_task!(
         python,
         "mujoco.fetch_pick_and_place"
     ),
-    "`mujoco.fetch_pick_and_place`: FetchPickAndPlace-v4 in MuJoCo (reward sparse by default).",
-    "Where the step runs: `native` (MuJoCo's C library from Rust, the default) or `python` \
-     (the Gymnasium env through the interpreter, the reference)."
-    bridge: Bridge = Bridge::Native,
+    "`mujoco.fetch_pick_and_place`: FetchPickAndPlace-v4 in MuJoCo (reward sparse by default)."
 );
 
-/// The native bridge needs MuJoCo's library (the pinned version) and gymnasium-robotics'
-/// models.
+/// The native bridge needs MuJoCo's library (the pinned version), and a Fetch task also
+/// gymnasium-robotics' models.
 pub(crate) fn check_native(
     bridge: Bridge,
     python: &str,
@@ -276,28 +264,4 @@ pub(crate) fn check_native(
         }
     }
     Ok(())
-}
-
-impl crate::config::BridgeCheck for MujocoFetchReachConfig {
-    fn check_bridge(&self, python: &str) -> Result<(), gadrl_core::ConfigError> {
-        check_native(self.bridge, python, true)
-    }
-}
-
-impl crate::config::BridgeCheck for MujocoFetchPushConfig {
-    fn check_bridge(&self, python: &str) -> Result<(), gadrl_core::ConfigError> {
-        check_native(self.bridge, python, true)
-    }
-}
-
-impl crate::config::BridgeCheck for MujocoFetchSlideConfig {
-    fn check_bridge(&self, python: &str) -> Result<(), gadrl_core::ConfigError> {
-        check_native(self.bridge, python, true)
-    }
-}
-
-impl crate::config::BridgeCheck for MujocoFetchPickAndPlaceConfig {
-    fn check_bridge(&self, python: &str) -> Result<(), gadrl_core::ConfigError> {
-        check_native(self.bridge, python, true)
-    }
 }
