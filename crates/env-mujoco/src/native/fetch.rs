@@ -124,6 +124,28 @@ struct Ids {
     /// `(qpos, qvel)` index of the two finger joints, right then left (the last two robot
     /// joints, as the Python env's `robot_get_obs` takes them).
     fingers: [(usize, usize); 2],
+    /// Each weld's `(mocap, body)`: the mocap re-based on the body before every action.
+    welds: Vec<(usize, usize)>,
+    /// Each finger actuator's `qpos` index when its control is relative to the joint (a biased
+    /// actuator), `None` when the control is the action itself.
+    relative_ctrl: Vec<Option<usize>>,
+}
+
+/// Each weld constraint's `(mocap, body)`, the mocap being whichever side has one.
+fn welds_of(model: &Model) -> Vec<(usize, usize)> {
+    let mocapid = model.body_mocapid();
+    let (obj1, obj2) = (model.eq_obj1id(), model.eq_obj2id());
+    (0..model.neq())
+        .filter(|&k| model.eq_type()[k] == layout::EQ_WELD)
+        .filter_map(|k| {
+            let (a, b) = (obj1[k] as usize, obj2[k] as usize);
+            match (mocapid[a], mocapid[b]) {
+                (m, _) if m >= 0 => Some((m as usize, b)),
+                (_, m) if m >= 0 => Some((m as usize, a)),
+                _ => None,
+            }
+        })
+        .collect()
 }
 
 /// A Fetch task stepped natively.
@@ -194,6 +216,15 @@ impl NativeFetchEnv {
                 finger("robot0:r_gripper_finger_joint")?,
                 finger("robot0:l_gripper_finger_joint")?,
             ],
+            welds: welds_of(&model),
+            relative_ctrl: (0..model.nu().min(2))
+                .map(|i| {
+                    (model.actuator_biastype()[i] != 0).then(|| {
+                        let joint = model.actuator_trnid()[2 * i] as usize;
+                        model.jnt_qposadr()[joint] as usize
+                    })
+                })
+                .collect(),
         };
         let mocap_body = model
             .body("robot0:mocap")
@@ -297,36 +328,15 @@ impl NativeFetchEnv {
         } else {
             [action[3], action[3]]
         };
-        let model = self.data.model();
-        let nu = model.nu();
-        let biastype = model.actuator_biastype().to_vec();
-        let trnid = model.actuator_trnid().to_vec();
-        let qposadr = model.jnt_qposadr().to_vec();
-        for i in 0..nu.min(2) {
-            let ctrl = if biastype[i] == 0 {
-                grip[i]
-            } else {
-                self.data.qpos()[qposadr[trnid[2 * i] as usize] as usize] + grip[i]
+        for (i, relative) in self.ids.relative_ctrl.iter().enumerate() {
+            let ctrl = match relative {
+                None => grip[i],
+                Some(q) => self.data.qpos()[*q] + grip[i],
             };
             self.data.ctrl_mut()[i] = ctrl;
         }
         // reset_mocap2body_xpos: each welded mocap on its body, then moved by the action.
-        let model = self.data.model();
-        let (types, obj1, obj2) = (
-            model.eq_type().to_vec(),
-            model.eq_obj1id().to_vec(),
-            model.eq_obj2id().to_vec(),
-        );
-        let mocapid = model.body_mocapid().to_vec();
-        for k in 0..types.len() {
-            if types[k] != layout::EQ_WELD {
-                continue;
-            }
-            let (mocap, body) = if mocapid[obj1[k] as usize] != -1 {
-                (mocapid[obj1[k] as usize] as usize, obj2[k] as usize)
-            } else {
-                (mocapid[obj2[k] as usize] as usize, obj1[k] as usize)
-            };
+        for &(mocap, body) in &self.ids.welds {
             let pos: [f64; 3] = self.data.xpos()[3 * body..3 * body + 3]
                 .try_into()
                 .unwrap_or_default();
