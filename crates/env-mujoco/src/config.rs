@@ -52,8 +52,27 @@ macro_rules! mujoco_task {
                 $crate::python::ensure_ready(&python)
                     .map_err(|e| gadrl_core::ConfigError::new("python", e))?;
                 // The native bridge needs the library (and, for Fetch, Gymnasium's models).
-                $crate::fetch::check_native(self.bridge, &python, $name.starts_with("mujoco.fetch"))
+                $crate::config::check_native(self.bridge, &python, $name.starts_with("mujoco.fetch"))
             }
         }
     };
+}
+
+/// The native bridge needs MuJoCo's library (the pinned version), and a Fetch task also
+/// gymnasium-robotics' models.
+pub(crate) fn check_native(
+    bridge: crate::Bridge,
+    python: &str,
+    fetch_models: bool,
+) -> Result<(), gadrl_core::ConfigError> {
+    if bridge == crate::Bridge::Native {
+        let bad = |e: crate::native::NativeError| {
+            gadrl_core::ConfigError::new("bridge", format!("native: {e}"))
+        };
+        crate::native::Library::get(python).map_err(bad)?;
+        if fetch_models {
+            crate::native::fetch_assets(python).map_err(bad)?;
+        }
+    }
+    Ok(())
 }

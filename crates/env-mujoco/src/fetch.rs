@@ -7,7 +7,6 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
 use crate::convert::{backend, read_array};
-use crate::native::NativeError;
 use crate::python::ensure_ready;
 
 /// A Fetch task on MuJoCo.
@@ -248,20 +247,3 @@ mujoco_task!(
     ),
     "`mujoco.fetch_pick_and_place`: FetchPickAndPlace-v4 in MuJoCo (reward sparse by default)."
 );
-
-/// The native bridge needs MuJoCo's library (the pinned version), and a Fetch task also
-/// gymnasium-robotics' models.
-pub(crate) fn check_native(
-    bridge: Bridge,
-    python: &str,
-    fetch_models: bool,
-) -> Result<(), gadrl_core::ConfigError> {
-    if bridge == Bridge::Native {
-        let bad = |e: NativeError| gadrl_core::ConfigError::new("bridge", format!("native: {e}"));
-        crate::native::Library::get(python).map_err(bad)?;
-        if fetch_models {
-            crate::native::fetch_assets(python).map_err(bad)?;
-        }
-    }
-    Ok(())
-}

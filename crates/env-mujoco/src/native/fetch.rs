@@ -4,7 +4,7 @@
 //! sequence of actions give what the Python envs give — without the interpreter in the step.
 
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 use gadrl_core::{check_action, Env, EnvError, EnvSpec, Obs, RewardKind, Step};
 use gadrl_tasks::{FetchKind, GoalRule};
@@ -98,29 +98,24 @@ fn params(kind: FetchKind) -> Params {
     }
 }
 
-/// The directory of gymnasium-robotics' Fetch models, for the interpreter `python`.
+/// The directory of gymnasium-robotics' Fetch models, for the interpreter `python` (looked up
+/// once per process: every env of a run shares it).
 pub fn fetch_assets(python: &str) -> Result<PathBuf, NativeError> {
-    let out = std::process::Command::new(python)
-        .args([
-            "-c",
-            "import gymnasium_robotics, os; print(os.path.join(os.path.dirname(\
-             gymnasium_robotics.__file__), 'envs', 'assets', 'fetch'))",
-        ])
-        .output()
-        .map_err(|e| NativeError::Library(format!("cannot run {python}: {e}")))?;
-    if !out.status.success() {
-        return Err(NativeError::Library(format!(
-            "{python} cannot import gymnasium_robotics: install the pinned packages with \
-             `{python} -m pip install -r python/requirements-mujoco.txt`"
-        )));
-    }
-    Ok(PathBuf::from(String::from_utf8_lossy(&out.stdout).trim()))
+    static ASSETS: OnceLock<Result<PathBuf, NativeError>> = OnceLock::new();
+    ASSETS
+        .get_or_init(|| {
+            super::library::package_dir(python, "gymnasium_robotics")
+                .map(|d| d.join("envs").join("assets").join("fetch"))
+        })
+        .clone()
 }
 
 /// Indices into the model the env reads every step.
 struct Ids {
     grip: usize,
     object: Option<usize>,
+    /// The object's free joint's first `qpos` index.
+    object_qpos: Option<usize>,
     /// `(qpos, qvel)` index of the two finger joints, right then left (the last two robot
     /// joints, as the Python env's `robot_get_obs` takes them).
     fingers: [(usize, usize); 2],
@@ -212,6 +207,12 @@ impl NativeFetchEnv {
             } else {
                 None
             },
+            object_qpos: if params.has_object {
+                let j = joint("object0:joint")?;
+                Some(model.jnt_qposadr()[j] as usize)
+            } else {
+                None
+            },
             fingers: [
                 finger("robot0:r_gripper_finger_joint")?,
                 finger("robot0:l_gripper_finger_joint")?,
@@ -287,7 +288,7 @@ impl NativeFetchEnv {
         self.data.set_time(self.initial_time);
         self.data.qpos_mut().copy_from_slice(&self.initial_qpos);
         self.data.qvel_mut().copy_from_slice(&self.initial_qvel);
-        if self.params.has_object {
+        if let Some(adr) = self.ids.object_qpos {
             let g = self.initial_gripper_xpos;
             let r = self.params.obj_range;
             let mut xy = [g[0], g[1]];
@@ -297,9 +298,6 @@ impl NativeFetchEnv {
                     g[1] + self.rng.uniform(-r, r),
                 ];
             }
-            let model = self.data.model();
-            let j = model.joint("object0:joint").unwrap_or(0);
-            let adr = model.jnt_qposadr()[j] as usize;
             self.data.qpos_mut()[adr..adr + 2].copy_from_slice(&xy);
         }
         self.data.forward();

@@ -75,25 +75,24 @@ fn version_text(v: i32) -> String {
     format!("{}.{}.{}", v / 1_000_000, v / 1_000 % 1_000, v % 1_000)
 }
 
-/// The library file of the `mujoco` package the interpreter `python` imports.
-fn wheel_library(python: &str) -> Result<PathBuf, NativeError> {
+/// The directory of the Python package `module` the interpreter `python` imports (asked once
+/// per lookup, never per step).
+pub(crate) fn package_dir(python: &str, module: &str) -> Result<PathBuf, NativeError> {
+    let code = format!("import {module}, os; print(os.path.dirname({module}.__file__))");
     let out = std::process::Command::new(python)
-        .args([
-            "-c",
-            "import mujoco, os; print(os.path.dirname(mujoco.__file__))",
-        ])
+        .args(["-c", &code])
         .output()
         .map_err(|e| {
             NativeError::Library(format!(
-                "cannot run {python} to find the mujoco package ({e}); install it \
+                "cannot run {python} to find the {module} package ({e}); install it \
                  (`python3 -m pip install -r python/requirements-mujoco.txt`) or set \
                  ${LIBRARY_ENV}"
             ))
         })?;
     if !out.status.success() {
         return Err(NativeError::Library(format!(
-            "{python} cannot import mujoco ({}): install the pinned packages with `{python} -m \
-             pip install -r python/requirements-mujoco.txt`, or set ${LIBRARY_ENV}",
+            "{python} cannot import {module} ({}): install the pinned packages with `{python} \
+             -m pip install -r python/requirements-mujoco.txt`, or set ${LIBRARY_ENV}",
             String::from_utf8_lossy(&out.stderr)
                 .trim()
                 .lines()
@@ -101,7 +100,12 @@ fn wheel_library(python: &str) -> Result<PathBuf, NativeError> {
                 .unwrap_or("")
         )));
     }
-    let dir = PathBuf::from(String::from_utf8_lossy(&out.stdout).trim());
+    Ok(PathBuf::from(String::from_utf8_lossy(&out.stdout).trim()))
+}
+
+/// The library file of the `mujoco` package the interpreter `python` imports.
+fn wheel_library(python: &str) -> Result<PathBuf, NativeError> {
+    let dir = package_dir(python, "mujoco")?;
     let entries = std::fs::read_dir(&dir)
         .map_err(|e| NativeError::Library(format!("reading {}: {e}", dir.display())))?;
     let mut found: Vec<PathBuf> = entries
