@@ -20,6 +20,8 @@ pub enum Actions {
     Random,
     /// The task's scripted expert (gadrl_tasks::expert::for_task).
     Expert,
+    /// Held and slowly varied commands (gadrl_tasks::sustained), shaped by the run's seed.
+    Sustained,
 }
 
 /// How `gadrl golden compare` starts each run.
@@ -64,11 +66,12 @@ pub(super) fn record(
         return Err(InputError(format!("--steps {n}: must be 1 to 100,000")).into());
     }
     let expert = match actions {
-        Actions::Random => None,
+        Actions::Random | Actions::Sustained => None,
         Actions::Expert => Some(gadrl_tasks::expert::for_task(task).ok_or_else(|| {
             InputError(format!("--actions expert: {task} has no scripted expert"))
         })?),
     };
+    let sustain = actions == Actions::Sustained;
     let mut env = build_task(task)?;
     let spec = env.spec().clone();
     let steps = steps.unwrap_or(spec.max_episode_steps);
@@ -79,10 +82,17 @@ pub(super) fn record(
         let mut actions = Vec::new();
         let mut recorded = Vec::new();
         let mut obs = reset.clone();
-        for _ in 0..steps {
-            let a: Vec<f32> = match expert {
-                Some(expert) => expert(&obs),
-                None => spec
+        let sustained = sustain
+            .then(|| gadrl_tasks::sustained::actions(seed, steps, spec.action_low.len()));
+        for t in 0..steps {
+            let a: Vec<f32> = match (expert, &sustained) {
+                (Some(expert), _) => expert(&obs),
+                (None, Some(sustained)) => sustained[t]
+                    .iter()
+                    .zip(spec.action_low.iter().zip(&spec.action_high))
+                    .map(|(&x, (&l, &h))| x.clamp(l, h))
+                    .collect(),
+                (None, None) => spec
                     .action_low
                     .iter()
                     .zip(&spec.action_high)
@@ -114,6 +124,7 @@ pub(super) fn record(
             match actions {
                 Actions::Random => "random",
                 Actions::Expert => "expert",
+                Actions::Sustained => "sustained",
             }
             .into(),
         ),
@@ -125,6 +136,7 @@ pub(super) fn record(
     let path = match actions {
         Actions::Random => out.join(format!("{task}.json")),
         Actions::Expert => out.join(format!("{task}.expert.json")),
+        Actions::Sustained => out.join(format!("{task}.sustained.json")),
     };
     let bytes = serde_json::to_vec(&doc).context("serialising the trajectories")?;
     write_atomic(&path, &bytes).with_context(|| format!("writing {}", path.display()))?;

@@ -98,8 +98,8 @@ pub enum Command {
 /// `gadrl golden` subcommands.
 #[derive(Debug, Subcommand)]
 pub enum GoldenAction {
-    /// Record the reset observation and every step of seeded random actions or of the task's
-    /// scripted expert.
+    /// Record the reset observation and every step of seeded random actions, the task's
+    /// scripted expert, or sustained commands.
     Record {
         /// Task type, e.g. `mujoco.fetch_push`.
         #[arg(long)]
@@ -110,10 +110,12 @@ pub enum GoldenAction {
         /// Steps per run (default: the task's episode length).
         #[arg(long)]
         steps: Option<usize>,
-        /// Which actions to take: seeded uniform random ones or the scripted expert's.
+        /// Which actions to take: seeded uniform random ones, the scripted expert's, or held
+        /// and slowly varied commands shaped by each seed (`sustained`).
         #[arg(long, value_enum, default_value_t = golden::Actions::Random)]
         actions: golden::Actions,
-        /// Directory for `<task>.json` (`<task>.expert.json` for expert actions).
+        /// Directory for `<task>.json` (`<task>.expert.json`, `<task>.sustained.json` for
+        /// expert and sustained actions).
         #[arg(long)]
         out: PathBuf,
     },

@@ -7,9 +7,9 @@ use rapier3d::glamx::Quat;
 use rapier3d::prelude::*;
 
 use crate::euler::{from_euler, to_euler};
+use crate::fetch_arm::ArmStart;
 use crate::gripper::Gripper;
 use crate::physics::{arr3, tag, vec3, PairRule, Physics};
-use crate::tracker::Tracker;
 
 /// Physics steps per 0.04 s control step (MuJoCo takes 20).
 pub const SUBSTEPS: usize = 4;
@@ -97,7 +97,7 @@ impl FetchScene {
             &mut physics,
             layout.initial_grip,
             layout.fingers_actuated,
-            Tracker::FETCH,
+            ArmStart::of(kind),
         );
         let object = layout.object_height.map(|h| {
             let shape = match kind {
@@ -188,6 +188,7 @@ impl FetchScene {
         for _ in 0..self.physics.substeps {
             self.gripper.drive(&mut self.physics);
             self.physics.step();
+            self.gripper.follow(&self.physics);
             self.touched |= self.gripper_on_object();
         }
     }

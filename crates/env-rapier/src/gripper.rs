@@ -1,14 +1,15 @@
 //! The Fetch gripper as its observation sees it (the arm is invisible to the agent): a palm
-//! driven towards a displacement target re-based on its own position every control step
-//! ([`Tracker`]), and two fingers — fixed closed, or on prismatic joints with position servos
-//! (PickAndPlace). The palm is a dynamic body whose velocity the drive sets before each physics
-//! step, so the solver still stops it at the table and at objects instead of letting it pass
-//! through them.
+//! that follows the grip site of the arm behind it ([`FetchArm`], pulled by its mocap weld
+//! towards a displacement target re-based on the gripper every control step), and two
+//! fingers — fixed closed, or on prismatic joints with position servos (PickAndPlace). The
+//! palm is a dynamic body whose velocity the drive sets before each physics step, so the
+//! solver still stops it at the table and at objects instead of letting it pass through
+//! them; the arm is then put back where the palm is.
 
 use rapier3d::prelude::*;
 
+use crate::fetch_arm::{ArmStart, FetchArm};
 use crate::physics::{arr3, tag, vec3, Physics};
-use crate::tracker::Tracker;
 
 /// A finger box's half extents (m): 2.7 cm deep (x), 1.4 cm thick (y), 7.45 cm tall (z).
 pub const FINGER_HALF: [f32; 3] = [0.0135, 0.007, 0.037_25];
@@ -54,8 +55,7 @@ struct Finger {
 pub struct Gripper {
     palm: RigidBodyHandle,
     fingers: Option<[Finger; 2]>,
-    tracker: Tracker,
-    target: [f32; 3],
+    arm: FetchArm,
 }
 
 /// A finger box centred at `centre` in its body's frame.
@@ -76,9 +76,14 @@ fn finger_collider(centre: Vector) -> Collider {
 }
 
 impl Gripper {
-    /// A gripper with its grip site at `at`; `actuated` fingers get joints and servos,
-    /// otherwise they are held closed.
-    pub fn build(physics: &mut Physics, at: [f32; 3], actuated: bool, tracker: Tracker) -> Self {
+    /// A gripper with its grip site at `at` on the arm of `start`; `actuated` fingers get
+    /// joints and servos, otherwise they are held closed.
+    pub fn build(
+        physics: &mut Physics,
+        at: [f32; 3],
+        actuated: bool,
+        start: &'static ArmStart,
+    ) -> Self {
         let w = &mut physics.world;
         let palm = w.insert_body(
             RigidBodyBuilder::dynamic()
@@ -126,12 +131,9 @@ impl Gripper {
             }
             None
         };
-        Self {
-            palm,
-            fingers,
-            tracker,
-            target: at,
-        }
+        let mut arm = FetchArm::new(start);
+        arm.place(at.map(f64::from), [0.0; 3]);
+        Self { palm, fingers, arm }
     }
 
     /// Puts the grip site at `at` with velocity `vel` and the fingers open by `fingers`
@@ -152,15 +154,15 @@ impl Gripper {
                 body.set_linvel(vec3(vel), true);
             }
         }
-        self.target = at;
+        self.arm.place(at.map(f64::from), vel.map(f64::from));
     }
 
-    /// Starts a control step: the target is the grip site displaced by `displacement`, and
-    /// (actuated fingers) each finger's servo aims at its opening + `finger` (clipped to
-    /// the servo's range), as MuJoCo's position actuators with relative control.
+    /// Starts a control step: the arm's mocap goes to the gripper displaced by
+    /// `displacement`, and (actuated fingers) each finger's servo aims at its opening +
+    /// `finger` (clipped to the servo's range), as MuJoCo's position actuators with relative
+    /// control.
     pub fn command(&mut self, physics: &mut Physics, displacement: [f32; 3], finger: f32) {
-        let at = self.position(physics);
-        self.target = std::array::from_fn(|k| at[k] + displacement[k]);
+        self.arm.command(displacement.map(f64::from));
         let Some(fs) = self.fingers else { return };
         let q = self.fingers(physics);
         for (f, q) in fs.iter().zip(q) {
@@ -176,14 +178,19 @@ impl Gripper {
         }
     }
 
-    /// Before each physics step: the palm's velocity from the tracker, the fingers carried
-    /// with it (their own sliding kept).
-    pub fn drive(&self, physics: &mut Physics) {
+    /// Before each physics step: the arm moves on, and the palm's velocity is set to reach
+    /// the arm's grip site by the end of the step, the fingers carried with it (their own
+    /// sliding kept).
+    pub fn drive(&mut self, physics: &mut Physics) {
         let h = physics.h();
+        self.arm.advance(f64::from(h));
+        let goal = self.arm.grip();
         let bodies = &mut physics.world.bodies;
         let palm = &bodies[self.palm];
         let (x, v) = (arr3(palm.translation()), palm.linvel());
-        let new = vec3(self.tracker.velocity(x, arr3(v), self.target, h));
+        let new = vec3(std::array::from_fn(|k| {
+            ((goal[k] - f64::from(x[k])) / f64::from(h)) as f32
+        }));
         bodies[self.palm].set_linvel(new, true);
         if let Some(fs) = &self.fingers {
             for f in fs {
@@ -191,6 +198,19 @@ impl Gripper {
                 let vf = body.linvel();
                 body.set_linvel(vf + (new - v), true);
             }
+        }
+    }
+
+    /// After each physics step: where contact stopped the palm short of the arm's grip
+    /// site, the arm is put back on the palm, moving as the palm moves.
+    pub fn follow(&mut self, physics: &Physics) {
+        let palm = &physics.world.bodies[self.palm];
+        let at = arr3(palm.translation()).map(f64::from);
+        let grip = self.arm.grip();
+        let off = (0..3).map(|k| (at[k] - grip[k]).abs()).fold(0.0, f64::max);
+        // Below a tenth of a millimetre the palm went where the arm did (single precision).
+        if off > 1e-4 {
+            self.arm.follow(at, arr3(palm.linvel()).map(f64::from));
         }
     }
 

@@ -4,7 +4,8 @@
 //! and the servo-driven Aubo arm (`rapier.aubo_reach_dynamic`) on rapier3d, in pure Rust.
 //! Layouts, sampling, observations, rewards and success come from `gadrl-tasks`, shared with
 //! the MuJoCo backend; this crate holds only the physics: a driven gripper that follows
-//! displacement targets the way MuJoCo's mocap weld pulls the Fetch arm ([`tracker`]),
+//! displacement targets the way MuJoCo's mocap weld pulls the Fetch arm, whose joints are
+//! integrated with MuJoCo's equations and the model's own constants ([`fetch_arm`]),
 //! fingers that grasp by friction, the table and the objects ([`fetch_scene`]); the door on
 //! its damped hinge and the driven sphere that pushes it ([`door_scene`]); the Aubo's joint
 //! chain with its position servos ([`aubo_scene`]).
@@ -21,6 +22,9 @@ pub mod door;
 pub mod door_scene;
 pub mod euler;
 pub mod fetch;
+pub mod fetch_arm;
+#[rustfmt::skip]
+pub mod fetch_arm_model;
 pub mod fetch_scene;
 pub mod gripper;
 pub mod physics;

@@ -1,8 +1,6 @@
-//! How the driven gripper follows its target: a damped spring per axis, integrated implicitly
-//! over each physics step — MuJoCo's mocap weld (a soft equality constraint pulling the arm's
-//! gripper link to the mocap body) seen from the gripper. The constants were fitted to the
-//! recorded MuJoCo gripper paths of every committed Fetch fixture (random and expert actions,
-//! free motion), see `tests/fidelity.rs`.
+//! How a driven body without an arm behind it follows its target (the door tasks' sphere): a
+//! damped spring per axis, integrated implicitly over each physics step — a mocap weld seen
+//! from the body. (The Fetch gripper follows its arm instead: [`crate::fetch_arm`].)
 
 /// A per-axis damped spring `ẍ = ω²(target − x) − 2ζω ẋ + bias`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -16,13 +14,6 @@ pub struct Tracker {
 }
 
 impl Tracker {
-    /// The Fetch arm's response to its mocap target, at 4 physics steps per control step.
-    pub const FETCH: Tracker = Tracker {
-        omega: [57.0, 57.0, 57.0],
-        zeta: [1.0, 1.0, 1.0],
-        bias: [0.5, 0.0, -0.25],
-    };
-
     /// The velocity after one physics step of `h` seconds from position `x` and velocity `v`
     /// towards `target`: implicit Euler, stable at any step.
     pub fn velocity(&self, x: [f32; 3], v: [f32; 3], target: [f32; 3], h: f32) -> [f32; 3] {
@@ -42,8 +33,9 @@ mod tests {
     #[test]
     fn a_step_moves_most_of_the_way_and_settles_without_overshoot() {
         let t = Tracker {
+            omega: [57.0; 3],
+            zeta: [1.0; 3],
             bias: [0.0; 3],
-            ..Tracker::FETCH
         };
         let (mut x, mut v) = ([0.0f32; 3], [0.0f32; 3]);
         let h = 0.01;

@@ -4,7 +4,8 @@
 //!   backend.
 //! - [`episode`]: the RNG, step counter and action checks every task's episode follows;
 //!   [`goal_task`]: a task's spec, rule and episode with the step tail they all end with.
-//! - [`expert`]: scripted experts used as sanity baselines.
+//! - [`expert`]: scripted experts used as sanity baselines; [`sustained`]: held and slowly
+//!   varied commands, the inputs a backend's arm is measured on.
 //! - [`aubo`]: the AuboReach family's joints, fixed setup and observation layout.
 //! - Specs the physics backends share: [`fetch`] (with its samplers, [`fetch_layout`], and
 //!   observation builders, [`fetch_obs`]) and [`fetch_expert`], [`door`],
@@ -27,6 +28,7 @@ pub mod fetch_obs;
 pub mod goal;
 pub mod goal_task;
 pub mod point_reach;
+pub mod sustained;
 
 pub use aubo_reach::{AuboReach, AuboReachConfig};
 pub use aubo_reach_random::{AuboReachRandom, AuboReachRandomConfig};

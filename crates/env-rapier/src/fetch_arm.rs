@@ -1,0 +1,599 @@
+//! The Fetch arm behind the gripper, integrated in joint space with MuJoCo's own equations:
+//! the seven hinges from the shoulder out, with the masses, inertias, armature, damping,
+//! stiffness and ranges MuJoCo compiles from Gymnasium-Robotics' model
+//! ([`crate::fetch_arm_model`]), pulled by the mocap weld as MuJoCo's solver pulls it — a
+//! soft equality constraint (solref, solimp, the regulariser from the body's inverse weights)
+//! solved exactly, then an Euler step with implicit damping.
+//!
+//! Why an arm and not just a point that follows its target: under commands held for many
+//! steps the arm is what decides where the gripper goes — it lags about a third of each
+//! displacement, answers x less readily than z, slows as it stretches and stops at its reach
+//! and its joints' limits — and none of that shows under random actions, which average to no
+//! motion. Contact stays rapier's: the palm follows the arm's grip, and where the table or an
+//! object stops it, the arm is put back where the palm is ([`FetchArm::follow`]).
+
+use nalgebra::{Matrix3, Quaternion, SMatrix, SVector, Unit, UnitQuaternion, Vector3};
+
+use gadrl_tasks::FetchKind;
+
+use crate::fetch_arm_model::{
+    BODIES, GRAVITY, GRIP_SITE, JOINTS, PICK_AND_PLACE, PUSH, REACH, SLIDE, WELDED, WELD_INVWEIGHT,
+    WELD_SOLIMP, WELD_SOLREF,
+};
+
+/// The arm's hinges.
+pub const DOF: usize = 7;
+/// MuJoCo's own timestep is 2 ms; 5 ms keeps the paths within a millimetre of it at less
+/// than half the cost (the weld's 20 ms time constant is four of these).
+pub const STEP: f64 = 0.005;
+
+type Vec7 = SVector<f64, DOF>;
+type Mat7 = SMatrix<f64, DOF, DOF>;
+type Jac = SMatrix<f64, 3, DOF>;
+
+/// One rigid body of the arm (generated data).
+#[derive(Debug, Clone, Copy)]
+pub struct ArmBody {
+    /// The parent body's index, `None` for the shoulder (whose parent is the fixed torso).
+    pub parent: Option<usize>,
+    /// Position in the parent's frame (m).
+    pub pos: [f64; 3],
+    /// Orientation in the parent's frame (w, x, y, z).
+    pub quat: [f64; 4],
+    /// The hinge that turns it, if any (index into the joints).
+    pub hinge: Option<usize>,
+    /// Mass (kg).
+    pub mass: f64,
+    /// Centre of mass in the body's frame (m).
+    pub com: [f64; 3],
+    /// Inertia about the centre of mass in the body's frame (kg·m², row-major 3×3).
+    pub inertia: [f64; 9],
+}
+
+/// One hinge of the arm (generated data).
+#[derive(Debug, Clone, Copy)]
+pub struct ArmJoint {
+    /// Axis in its body's frame.
+    pub axis: [f64; 3],
+    /// Range (rad); infinite for an unlimited hinge.
+    pub range: [f64; 2],
+    /// Armature (kg·m²).
+    pub armature: f64,
+    /// Damping (N·m·s/rad).
+    pub damping: f64,
+    /// Stiffness (N·m/rad) towards `springref`.
+    pub stiffness: f64,
+    /// The spring's rest angle (rad).
+    pub springref: f64,
+    /// The range's soft constraint: solref (time constant, damping ratio).
+    pub limit_solref: [f64; 2],
+    /// The range's soft constraint: solimp (d0, dmax, width, midpoint, power).
+    pub limit_solimp: [f64; 5],
+    /// The hinge's inverse weight at qpos0 (the range constraint's regulariser).
+    pub invweight: f64,
+}
+
+/// Where a task's episodes start (generated data): the arm's base differs between tasks.
+#[derive(Debug, Clone, Copy)]
+pub struct ArmStart {
+    /// The torso's position in the world (m).
+    pub root_pos: [f64; 3],
+    /// The torso's orientation (w, x, y, z).
+    pub root_quat: [f64; 4],
+    /// The hinges' angles (rad).
+    pub joints: [f64; DOF],
+    /// The grip site (m).
+    pub grip: [f64; 3],
+}
+
+impl ArmStart {
+    /// The start of a Fetch task.
+    pub fn of(kind: FetchKind) -> &'static ArmStart {
+        match kind {
+            FetchKind::Reach => &REACH,
+            FetchKind::Push => &PUSH,
+            FetchKind::Slide => &SLIDE,
+            FetchKind::PickAndPlace => &PICK_AND_PLACE,
+        }
+    }
+}
+
+/// Where every body is for a posture.
+struct Kinematics {
+    /// Orientations composed as MuJoCo composes `xquat` (the sign matters: Gymnasium adds
+    /// (1, 0, 1, 0) to the gripper's).
+    quat: [UnitQuaternion<f64>; BODIES.len()],
+    rot: [Matrix3<f64>; BODIES.len()],
+    pos: [Vector3<f64>; BODIES.len()],
+    /// Each hinge's axis and origin in the world.
+    axis: [(Vector3<f64>, Vector3<f64>); DOF],
+}
+
+fn v3(a: [f64; 3]) -> Vector3<f64> {
+    Vector3::new(a[0], a[1], a[2])
+}
+
+fn quat_of(q: [f64; 4]) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3]))
+}
+
+/// Whether hinge `k` turns body `i` (it is on the path from the shoulder to `i`).
+fn moves(k: usize, mut i: usize) -> bool {
+    loop {
+        if BODIES[i].hinge == Some(k) {
+            return true;
+        }
+        match BODIES[i].parent {
+            Some(p) => i = p,
+            None => return false,
+        }
+    }
+}
+
+/// MuJoCo's impedance for a constraint violated by `x` (solimp: d0, dmax, width, mid, power).
+fn impedance(x: f64, solimp: [f64; 5]) -> f64 {
+    let [d0, dmax, width, mid, power] = solimp;
+    let x = (x.abs() / width).min(1.0);
+    let y = if x < mid {
+        x.powf(power) / mid.powf(power - 1.0)
+    } else {
+        1.0 - (1.0 - x).powf(power) / (1.0 - mid).powf(power - 1.0)
+    };
+    d0 + (dmax - d0) * y
+}
+
+/// The Fetch arm's state and its mocap target.
+#[derive(Debug, Clone)]
+pub struct FetchArm {
+    start: &'static ArmStart,
+    q: Vec7,
+    v: Vec7,
+    /// The mass distribution of this control step, taken at its first physics step.
+    mass: Option<Mass>,
+    mocap_pos: Vector3<f64>,
+    mocap_quat: UnitQuaternion<f64>,
+}
+
+/// MuJoCo's reference acceleration stiffness and damping for a solref.
+fn spring_of(solref: [f64; 2], dmax: f64) -> (f64, f64) {
+    let [timeconst, dampratio] = solref;
+    let b = 2.0 / (dmax * timeconst);
+    let k = 1.0 / (dmax * dmax * timeconst * timeconst * dampratio * dampratio);
+    (k, b)
+}
+
+/// Constraint rows: the weld's six, then one per hinge (its range, when beyond it).
+const ROWS: usize = 6 + DOF;
+
+/// A posture's mass distribution, taken once per control step (the arm turns by a few
+/// degrees over one): M⁻¹, gravity's joint forces, (M + hD)⁻¹ M.
+#[derive(Debug, Clone, Copy)]
+struct Mass {
+    inv_mass: Mat7,
+    gravity: Vec7,
+    damping: Mat7,
+}
+
+/// What a posture gives for a physics step: M⁻¹, gravity's joint forces, (M + hD)⁻¹ M
+/// (Euler's implicit damping), and the weld's rows there (residual, Jacobian, J̇q̇).
+struct Dynamics {
+    inv_mass: Mat7,
+    gravity: Vec7,
+    damping: Mat7,
+    posture: Vec7,
+    weld_jac: SMatrix<f64, 6, DOF>,
+    weld: SVector<f64, 6>,
+    weld_jdot_v: SVector<f64, 6>,
+}
+
+/// MuJoCo's soft-constraint forces for `R` rows `jac` with residuals `r` and Jacobian rate
+/// `jdot_v`, the joints moving at `v` and accelerating by `free` without them: each row's
+/// (solref, solimp's dmax, impedance, inverse weight) come from `row`; a row of zeros is
+/// left out.
+fn solve<const R: usize>(
+    jac: &SMatrix<f64, R, DOF>,
+    inv_mass: &Mat7,
+    free: &Vec7,
+    v: &Vec7,
+    r: &SVector<f64, R>,
+    jdot_v: &SVector<f64, R>,
+    row: impl Fn(usize) -> ([f64; 2], f64, f64, f64),
+) -> Option<SVector<f64, R>> {
+    let mut a = jac * inv_mass * jac.transpose();
+    let vel = jac * v;
+    let mut aref = SVector::<f64, R>::zeros();
+    for i in 0..R {
+        if jac.row(i).iter().all(|&x| x == 0.0) {
+            a[(i, i)] = 1.0;
+            continue;
+        }
+        let (solref, dmax, imp, diag) = row(i);
+        let (k, b) = spring_of(solref, dmax);
+        a[(i, i)] += (1.0 - imp) / imp * diag;
+        aref[i] = -b * vel[i] - k * imp * r[i];
+    }
+    let rhs = aref - jac * free - jdot_v;
+    Some(a.cholesky()?.solve(&rhs))
+}
+
+impl FetchArm {
+    /// The arm of a task in the posture its episodes start from, at rest, its mocap on the
+    /// gripper.
+    pub fn new(start: &'static ArmStart) -> Self {
+        let mut arm = Self {
+            start,
+            q: Vec7::from(start.joints),
+            v: Vec7::zeros(),
+            mass: None,
+            mocap_pos: Vector3::zeros(),
+            mocap_quat: UnitQuaternion::identity(),
+        };
+        arm.command([0.0; 3]);
+        arm
+    }
+
+    fn kinematics(&self) -> Kinematics {
+        let mut quat = [UnitQuaternion::identity(); BODIES.len()];
+        let mut rot = [Matrix3::identity(); BODIES.len()];
+        let mut pos = [Vector3::zeros(); BODIES.len()];
+        let mut axis = [(Vector3::zeros(), Vector3::zeros()); DOF];
+        let (root_quat, root_pos) = (quat_of(self.start.root_quat), v3(self.start.root_pos));
+        for (i, b) in BODIES.iter().enumerate() {
+            let (pq, pp) = match b.parent {
+                Some(p) => (quat[p], pos[p]),
+                None => (root_quat, root_pos),
+            };
+            let mut q = pq * quat_of(b.quat);
+            let p = pp + pq * v3(b.pos);
+            if let Some(k) = b.hinge {
+                let a = Unit::new_normalize(v3(JOINTS[k].axis));
+                axis[k] = (q * a.into_inner(), p);
+                q *= UnitQuaternion::from_axis_angle(&a, self.q[k]);
+            }
+            quat[i] = q;
+            rot[i] = q.to_rotation_matrix().into_inner();
+            pos[i] = p;
+        }
+        Kinematics {
+            quat,
+            rot,
+            pos,
+            axis,
+        }
+    }
+
+    /// The translational and rotational Jacobians of a point `x` fixed to body `i`.
+    fn jacobian(kin: &Kinematics, i: usize, x: &Vector3<f64>) -> (Jac, Jac) {
+        let (mut jv, mut jw) = (Jac::zeros(), Jac::zeros());
+        for (k, (a, o)) in kin.axis.iter().enumerate() {
+            if moves(k, i) {
+                jv.set_column(k, &a.cross(&(x - o)));
+                jw.set_column(k, a);
+            }
+        }
+        (jv, jw)
+    }
+
+    fn grip_of(kin: &Kinematics) -> Vector3<f64> {
+        kin.pos[WELDED] + kin.rot[WELDED] * v3(GRIP_SITE)
+    }
+
+    /// The grip site's position.
+    pub fn grip(&self) -> [f64; 3] {
+        Self::grip_of(&self.kinematics()).into()
+    }
+
+    /// The grip site's velocity (m/s).
+    pub fn grip_velocity(&self) -> [f64; 3] {
+        let kin = self.kinematics();
+        let (jv, _) = Self::jacobian(&kin, WELDED, &Self::grip_of(&kin));
+        (jv * self.v).into()
+    }
+
+    /// `reset_mocap2body_xpos` and the action: the mocap on the gripper link, moved by
+    /// `displacement`, its orientation the link's plus Gymnasium's (1, 0, 1, 0), normalised.
+    pub fn command(&mut self, displacement: [f64; 3]) {
+        self.mass = None;
+        let kin = self.kinematics();
+        self.mocap_pos = kin.pos[WELDED] + v3(displacement);
+        let q = kin.quat[WELDED].into_inner();
+        let q = q.coords + nalgebra::Vector4::new(0.0, 1.0, 0.0, 1.0);
+        // nalgebra's coords are (i, j, k, w): the +1s land on w and y as MuJoCo's do.
+        self.mocap_quat = UnitQuaternion::from_quaternion(Quaternion::from(q));
+    }
+
+    /// Integrates the arm over `dt` seconds in steps of [`STEP`]. The mass matrix, gravity
+    /// and the weld's Jacobian are taken once for the whole `dt` (a physics step of rapier's:
+    /// the posture changes by a fraction of a degree over it), the weld's residual followed
+    /// to first order.
+    pub fn advance(&mut self, dt: f64) {
+        let n = (dt / STEP).round().max(1.0) as usize;
+        let h = dt / n as f64;
+        let Some(dynamics) = self.dynamics(h) else {
+            return;
+        };
+        self.mass = Some(Mass {
+            inv_mass: dynamics.inv_mass,
+            gravity: dynamics.gravity,
+            damping: dynamics.damping,
+        });
+        for _ in 0..n {
+            if self.substep(h, &dynamics).is_none() {
+                return;
+            }
+        }
+    }
+
+    /// The mass matrix (with its inverse, and the factor Euler's implicit damping solves
+    /// with) and the gravity forces of the current posture; `None` if it is not positive
+    /// definite (never, with armature on every hinge).
+    fn dynamics(&self, h: f64) -> Option<Dynamics> {
+        let mass = match self.mass {
+            Some(m) => m,
+            None => self.mass_of(h)?,
+        };
+        let kin = self.kinematics();
+        // The weld, and its Jacobian's rate along the motion (J̇q̇, which MuJoCo takes out of
+        // the reference acceleration) by a finite difference over a microsecond of motion.
+        let (weld_jac, weld) = self.weld_rows(&kin);
+        const EPS: f64 = 1e-6;
+        let ahead = Self {
+            q: self.q + self.v * EPS,
+            ..self.clone()
+        };
+        let (jac_ahead, _) = ahead.weld_rows(&ahead.kinematics());
+        let weld_jdot_v = (jac_ahead - weld_jac) * self.v / EPS;
+        Some(Dynamics {
+            inv_mass: mass.inv_mass,
+            gravity: mass.gravity,
+            damping: mass.damping,
+            posture: self.q,
+            weld_jac,
+            weld,
+            weld_jdot_v,
+        })
+    }
+
+    /// The mass matrix's inverse, gravity's joint forces and Euler's implicit damping for
+    /// substeps of `h` seconds, in the current posture.
+    fn mass_of(&self, h: f64) -> Option<Mass> {
+        let kin = self.kinematics();
+        let g = v3(GRAVITY);
+        let mut mass = Mat7::from_diagonal(&Vec7::from_fn(|k, _| JOINTS[k].armature));
+        let mut gravity = Vec7::zeros();
+        for (i, b) in BODIES.iter().enumerate() {
+            let com = kin.pos[i] + kin.rot[i] * v3(b.com);
+            let (jv, jw) = Self::jacobian(&kin, i, &com);
+            let inertia = kin.rot[i] * Matrix3::from_row_slice(&b.inertia) * kin.rot[i].transpose();
+            mass += jv.transpose() * jv * b.mass + jw.transpose() * inertia * jw;
+            gravity += jv.transpose() * (g * b.mass);
+        }
+        let inv_mass = mass.cholesky()?.inverse();
+        let damped = mass + Mat7::from_diagonal(&Vec7::from_fn(|k, _| h * JOINTS[k].damping));
+        // Euler with implicit damping: (M + hD) a' = M a, so a' = (M + hD)⁻¹ M a.
+        let damping = damped.cholesky()?.solve(&mass);
+        Some(Mass {
+            inv_mass,
+            gravity,
+            damping,
+        })
+    }
+
+    /// The weld's six rows in MuJoCo's form: the residual mocap − body, the rotation
+    /// imag(q̄_body q_mocap), and its Jacobian ½ imag(q̄_body (0, −ω) q_mocap) column by column.
+    fn weld_rows(&self, kin: &Kinematics) -> (SMatrix<f64, 6, DOF>, SVector<f64, 6>) {
+        let p = kin.pos[WELDED];
+        let (jv, jw) = Self::jacobian(kin, WELDED, &p);
+        let body_inv = kin.quat[WELDED].inverse().into_inner();
+        let mocap = self.mocap_quat.into_inner();
+        let e = (body_inv * mocap).imag();
+        let d = self.mocap_pos - p;
+        let residual = SVector::<f64, 6>::new(d.x, d.y, d.z, e.x, e.y, e.z);
+        let mut jac = SMatrix::<f64, 6, DOF>::zeros();
+        jac.fixed_rows_mut::<3>(0).copy_from(&(-jv));
+        for k in 0..DOF {
+            let w = -jw.column(k).into_owned();
+            let col = (body_inv * Quaternion::from_imag(w) * mocap).imag() * 0.5;
+            jac.fixed_view_mut::<3, 1>(3, k).copy_from(&col);
+        }
+        (jac, residual)
+    }
+
+    /// One Euler step of `h` seconds: the weld's force from MuJoCo's soft-constraint
+    /// solution, gravity, passive forces, implicit damping, the hinges' ranges.
+    fn substep(&mut self, h: f64, dynamics: &Dynamics) -> Option<()> {
+        let mut force = dynamics.gravity;
+        for (k, j) in JOINTS.iter().enumerate() {
+            force[k] -= j.damping * self.v[k] + j.stiffness * (self.q[k] - j.springref);
+        }
+        let inv_mass = &dynamics.inv_mass;
+        let free = inv_mass * force;
+        // The weld's rows, linear in the posture over the physics step.
+        let (wjac, jdot_v) = (dynamics.weld_jac, dynamics.weld_jdot_v);
+        let weld = dynamics.weld + wjac * (self.q - dynamics.posture);
+        // One impedance for the weld's six rows, from the size of its whole residual.
+        let weld_imp = impedance(weld.norm(), WELD_SOLIMP);
+        let weld_row = |row: usize| {
+            (
+                WELD_SOLREF,
+                WELD_SOLIMP[1],
+                weld_imp,
+                WELD_INVWEIGHT[row / 3],
+            )
+        };
+        let beyond = JOINTS
+            .iter()
+            .enumerate()
+            .any(|(k, j)| self.q[k] < j.range[0] || self.q[k] > j.range[1]);
+        let qacc = if !beyond {
+            let f = solve(&wjac, inv_mass, &free, &self.v, &weld, &jdot_v, weld_row)?;
+            free + inv_mass * wjac.transpose() * f
+        } else {
+            // A range is a one-sided constraint: active while the hinge is beyond it,
+            // pushing only back (an active set, dropped where its force would pull).
+            let mut jac = SMatrix::<f64, ROWS, DOF>::zeros();
+            jac.fixed_rows_mut::<6>(0).copy_from(&wjac);
+            let mut r = SVector::<f64, ROWS>::zeros();
+            r.fixed_rows_mut::<6>(0).copy_from(&weld);
+            let mut bias = SVector::<f64, ROWS>::zeros();
+            bias.fixed_rows_mut::<6>(0).copy_from(&jdot_v);
+            let mut active = [false; DOF];
+            for (k, j) in JOINTS.iter().enumerate() {
+                let (below, above) = (self.q[k] - j.range[0], j.range[1] - self.q[k]);
+                if below < 0.0 || above < 0.0 {
+                    active[k] = true;
+                    jac[(6 + k, k)] = if below < 0.0 { 1.0 } else { -1.0 };
+                    r[6 + k] = below.min(above);
+                }
+            }
+            let mut f = SVector::<f64, ROWS>::zeros();
+            for _ in 0..DOF {
+                let row_of = |row: usize| match row {
+                    0..6 => weld_row(row),
+                    _ => {
+                        let j = &JOINTS[row - 6];
+                        let imp = impedance(r[row], j.limit_solimp);
+                        (j.limit_solref, j.limit_solimp[1], imp, j.invweight)
+                    }
+                };
+                f = solve(&jac, inv_mass, &free, &self.v, &r, &bias, row_of)?;
+                match (0..DOF).find(|&k| active[k] && f[6 + k] < 0.0) {
+                    Some(k) => {
+                        active[k] = false;
+                        jac.row_mut(6 + k).fill(0.0);
+                        r[6 + k] = 0.0;
+                    }
+                    None => break,
+                }
+            }
+            free + inv_mass * jac.transpose() * f
+        };
+        let qacc = dynamics.damping * qacc;
+        self.v += qacc * h;
+        self.q += self.v * h;
+        Some(())
+    }
+
+    /// Puts the arm where the palm is: the grip site moved onto `at` with velocity `vel`
+    /// by the least joint motion (damped least squares), when contact stopped the palm
+    /// short of the arm's path or a start put it elsewhere.
+    pub fn follow(&mut self, at: [f64; 3], vel: [f64; 3]) {
+        let target = v3(at);
+        for _ in 0..4 {
+            let kin = self.kinematics();
+            let grip = Self::grip_of(&kin);
+            let off = target - grip;
+            let (jv, _) = Self::jacobian(&kin, WELDED, &grip);
+            let jjt = jv * jv.transpose() + Matrix3::identity() * 1e-6;
+            let Some(inv) = jjt.try_inverse() else { return };
+            let pinv = jv.transpose() * inv;
+            if off.norm() > 1e-7 {
+                self.q += pinv * off;
+            }
+            let dv = v3(vel) - jv * self.v;
+            self.v += pinv * dv;
+            if off.norm() <= 1e-7 {
+                return;
+            }
+        }
+    }
+
+    /// The start posture moved (if need be) so the grip site is at `at`, with velocity
+    /// `vel`, the mocap on the gripper.
+    pub fn place(&mut self, at: [f64; 3], vel: [f64; 3]) {
+        *self = Self::new(self.start);
+        let off = (0..3)
+            .map(|k| (at[k] - self.start.grip[k]).abs())
+            .fold(0.0, f64::max);
+        if off > 1e-9 || vel.iter().any(|&x| x != 0.0) {
+            self.follow(at, vel);
+        }
+        self.command([0.0; 3]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_start_posture_puts_the_grip_where_mujoco_does() {
+        for kind in FetchKind::ALL {
+            let start = ArmStart::of(kind);
+            let g = FetchArm::new(start).grip();
+            for k in 0..3 {
+                assert!(
+                    (g[k] - start.grip[k]).abs() < 1e-9,
+                    "{kind:?}: {g:?} vs {:?}",
+                    start.grip
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_held_command_moves_two_thirds_of_each_step_and_stops_at_the_reach() {
+        let mut arm = FetchArm::new(&REACH);
+        let mut last = arm.grip();
+        let mut steps = Vec::new();
+        for _ in 0..60 {
+            arm.command([0.05, 0.0, 0.0]);
+            arm.advance(0.04);
+            let g = arm.grip();
+            steps.push(g[0] - last[0]);
+            last = g;
+        }
+        // About 0.6 of the first displacement, 0.65 once moving (MuJoCo: 0.60, 0.66).
+        assert!((0.025..0.035).contains(&steps[0]), "{steps:?}");
+        assert!((0.029..0.036).contains(&steps[3]), "{steps:?}");
+        // Stretched out, it no longer moves outwards.
+        assert!(steps[59].abs() < 2e-3, "{steps:?}");
+        assert!(last[0] < 1.9, "{last:?}");
+    }
+
+    #[test]
+    fn following_puts_the_grip_on_the_palm() {
+        let mut arm = FetchArm::new(&REACH);
+        let at = [
+            REACH.grip[0] + 0.03,
+            REACH.grip[1] - 0.02,
+            REACH.grip[2] - 0.05,
+        ];
+        arm.place(at, [0.1, 0.0, 0.0]);
+        let (g, v) = (arm.grip(), arm.grip_velocity());
+        for k in 0..3 {
+            assert!((g[k] - at[k]).abs() < 1e-6, "{g:?} {at:?}");
+        }
+        assert!((v[0] - 0.1).abs() < 1e-6 && v[1].abs() < 1e-6, "{v:?}");
+    }
+}
+#[cfg(test)]
+mod timing {
+    use super::*;
+    #[test]
+    #[ignore]
+    fn time_it() {
+        let mut arm = FetchArm::new(&REACH);
+        let t = std::time::Instant::now();
+        for i in 0..5000 {
+            arm.command([0.02 * ((i as f64) * 0.1).sin(), 0.01, 0.0]);
+            for _ in 0..4 {
+                arm.advance(0.01);
+                let _ = arm.grip();
+            }
+        }
+        let per = t.elapsed().as_secs_f64() / 5000.0 * 1e6;
+        let t = std::time::Instant::now();
+        let mut x = 0.0;
+        for _ in 0..20000 {
+            x += arm.dynamics(0.005).map(|d| d.gravity[0]).unwrap_or(0.0);
+        }
+        let dynamics = t.elapsed().as_secs_f64() / 20000.0 * 1e6;
+        let t = std::time::Instant::now();
+        for _ in 0..20000 {
+            x += arm.kinematics().pos[3][0];
+        }
+        let kin = t.elapsed().as_secs_f64() / 20000.0 * 1e6;
+        println!("per control step {per:.1} us, dynamics {dynamics:.2} us, kinematics {kin:.2} us {x}");
+    }
+}
