@@ -136,6 +136,10 @@ for name, e in envs.items():
     w(f"    root_quat: {arr(ed.xquat[top])},")
     w(f"    joints: {arr(ed.qpos[qadr])},")
     w(f"    grip: {arr(ed.site_xpos[eid(obj.mjOBJ_SITE, 'robot0:grip')])},")
+    tb = eid(obj.mjOBJ_BODY, "table0")
+    tg = [g for g in range(em.ngeom) if em.geom_bodyid[g] == tb][0]
+    w(f"    table_centre: {arr(ed.xpos[tb] + em.geom_pos[tg])},")
+    w(f"    table_half: {arr(em.geom_size[tg])},")
     w("};")
 w("/// The arm's bodies from the shoulder out, each after its parent.")
 w("pub const BODIES: [ArmBody; %d] = [" % len(bodies))
@@ -183,6 +187,34 @@ w("/// See [`TIMESTEP`].")
 w(f"pub const SUBSTEPS: usize = {env.unwrapped.n_substeps};")
 w("/// Gravity (m/s²).")
 w(f"pub const GRAVITY: [f64; 3] = {arr(m.opt.gravity)};")
+# Contact of the fingers with the table and the floor, mixed as MuJoCo mixes two geoms'
+# (equal solmix: the mean of solref and solimp, the larger margin and friction).
+finger = mujoco.mj_name2id(m, obj.mjOBJ_GEOM, "robot0:r_gripper_finger_link")
+table = [g for g in range(m.ngeom) if m.geom_bodyid[g] == body_id("table0")][0]
+assert m.geom_solmix[finger] == m.geom_solmix[table]
+fbody = m.geom_bodyid[finger]
+assert m.body_parentid[fbody] == gripper and np.allclose(m.body_quat[fbody], [1, 0, 0, 0])
+tip = m.body_pos[fbody] + m.geom_pos[finger] + np.array([m.geom_size[finger][0], 0, 0])
+tip[1] = 0.0  # midway between the two fingers
+w("/// Below the fingers, midway between them, in the welded body's frame: where they touch")
+w("/// a surface under the gripper.")
+w(f"pub const FINGER_TIP: [f64; 3] = {arr(tip)};")
+# The two fingers' boxes seen from above (the gripper points down: its z along the world's x,
+# its y along the world's y): half extents of their footprint about the tip.
+foot = [m.geom_size[finger][2], abs(m.body_pos[fbody][1] + m.geom_pos[finger][1]) + m.geom_size[finger][1]]
+w("/// Half extents (x, y) of the fingers' footprint about [`FINGER_TIP`]: they rest on a")
+w("/// surface until all of it has passed the edge.")
+w(f"pub const FINGER_FOOTPRINT: [f64; 2] = {arr(foot)};")
+w("/// A finger's translational inverse weight at qpos0 (the contact's regulariser).")
+w(f"pub const FINGER_INVWEIGHT: f64 = {f(m.body_invweight0[fbody][0])};")
+w("/// The finger–surface contact's solref, solimp and margin.")
+w(f"pub const CONTACT_SOLREF: [f64; 2] = {arr((m.geom_solref[finger] + m.geom_solref[table]) / 2)};")
+w("/// See [`CONTACT_SOLREF`].")
+w(f"pub const CONTACT_SOLIMP: [f64; 5] = {arr((m.geom_solimp[finger] + m.geom_solimp[table]) / 2)};")
+w("/// See [`CONTACT_SOLREF`].")
+w(f"pub const CONTACT_MARGIN: f64 = {f(max(m.geom_margin[finger], m.geom_margin[table]))};")
+w("/// The contact's sliding friction: the fingers' (the larger of the two geoms').")
+w(f"pub const CONTACT_FRICTION: f64 = {f(m.geom_friction[finger][0])};")
 path = os.path.join(os.path.dirname(__file__), "..", "crates", "env-rapier", "src", "fetch_arm_model.rs")
 with open(path, "w") as fh:
     fh.write("\n".join(out) + "\n")

@@ -82,8 +82,8 @@ pub(super) fn record(
         let mut actions = Vec::new();
         let mut recorded = Vec::new();
         let mut obs = reset.clone();
-        let sustained = sustain
-            .then(|| gadrl_tasks::sustained::actions(seed, steps, spec.action_low.len()));
+        let sustained =
+            sustain.then(|| gadrl_tasks::sustained::actions(seed, steps, spec.action_low.len()));
         for t in 0..steps {
             let a: Vec<f32> = match (expert, &sustained) {
                 (Some(expert), _) => expert(&obs),

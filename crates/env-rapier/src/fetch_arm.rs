@@ -9,16 +9,20 @@
 //! steps the arm is what decides where the gripper goes — it lags about a third of each
 //! displacement, answers x less readily than z, slows as it stretches and stops at its reach
 //! and its joints' limits — and none of that shows under random actions, which average to no
-//! motion. Contact stays rapier's: the palm follows the arm's grip, and where the table or an
-//! object stops it, the arm is put back where the palm is ([`FetchArm::follow`]).
+//! motion. The fingers rest on the table (or the floor) as MuJoCo's soft contact holds them,
+//! with friction, inside the same solve: pressed down, the gripper creeps across the table at
+//! a third to a half of its free speed, as MuJoCo's does. Contact with objects stays rapier's:
+//! the palm follows the arm's grip, and where an object stops it, the arm is put back where
+//! the palm is ([`FetchArm::follow`]).
 
 use nalgebra::{Matrix3, Quaternion, SMatrix, SVector, Unit, UnitQuaternion, Vector3};
 
 use gadrl_tasks::FetchKind;
 
 use crate::fetch_arm_model::{
-    BODIES, GRAVITY, GRIP_SITE, JOINTS, PICK_AND_PLACE, PUSH, REACH, SLIDE, WELDED, WELD_INVWEIGHT,
-    WELD_SOLIMP, WELD_SOLREF,
+    BODIES, CONTACT_FRICTION, CONTACT_MARGIN, CONTACT_SOLIMP, CONTACT_SOLREF, FINGER_FOOTPRINT,
+    FINGER_INVWEIGHT, FINGER_TIP, GRAVITY, GRIP_SITE, JOINTS, PICK_AND_PLACE, PUSH, REACH, SLIDE,
+    WELDED, WELD_INVWEIGHT, WELD_SOLIMP, WELD_SOLREF,
 };
 
 /// The arm's hinges.
@@ -84,6 +88,23 @@ pub struct ArmStart {
     pub joints: [f64; DOF],
     /// The grip site (m).
     pub grip: [f64; 3],
+    /// The table's centre (m).
+    pub table_centre: [f64; 3],
+    /// The table's half extents (m).
+    pub table_half: [f64; 3],
+}
+
+impl ArmStart {
+    /// The height of the surface under fingers at `(x, y)`: the table's top while any of
+    /// their footprint is over it, else the floor.
+    fn surface_under(&self, x: f64, y: f64) -> f64 {
+        let (c, h, f) = (self.table_centre, self.table_half, FINGER_FOOTPRINT);
+        if (x - c[0]).abs() <= h[0] + f[0] && (y - c[1]).abs() <= h[1] + f[1] {
+            c[2] + h[2]
+        } else {
+            0.0
+        }
+    }
 }
 
 impl ArmStart {
@@ -162,8 +183,21 @@ fn spring_of(solref: [f64; 2], dmax: f64) -> (f64, f64) {
     (k, b)
 }
 
-/// Constraint rows: the weld's six, then one per hinge (its range, when beyond it).
-const ROWS: usize = 6 + DOF;
+/// Constraint rows: the weld's six, one per hinge (its range, when beyond it), and the
+/// fingers' contact with the surface under them as a pyramid of four (normal ± friction
+/// along x and y).
+const ROWS: usize = 6 + DOF + 4;
+/// The first contact row.
+const CONTACT: usize = 6 + DOF;
+/// MuJoCo's fingers rest on a surface at eight box corners of six pyramid rows each; the one
+/// contact here stands for them all, its rows that much stiffer. Fitted (not derived: it
+/// lumps what one point cannot hold) to native MuJoCo's sustained runs of seeds 1000–1179,
+/// with [`SLIDE_FRICTION_Y`]; judged on held-out seeds in `tests/fidelity.rs`.
+const CONTACT_STIFFENING: f64 = 4.0;
+/// Friction along the fingers' own slide axis (y) relative to across it: MuJoCo's finger
+/// joints give a little along it, so a pressed gripper slides more readily that way. Fitted
+/// with [`CONTACT_STIFFENING`].
+const SLIDE_FRICTION_Y: f64 = 0.8;
 
 /// A posture's mass distribution, taken once per control step (the arm turns by a few
 /// degrees over one): M⁻¹, gravity's joint forces, (M + hD)⁻¹ M.
@@ -175,15 +209,16 @@ struct Mass {
 }
 
 /// What a posture gives for a physics step: M⁻¹, gravity's joint forces, (M + hD)⁻¹ M
-/// (Euler's implicit damping), and the weld's rows there (residual, Jacobian, J̇q̇).
+/// (Euler's implicit damping), the weld's J̇q̇ and the fingertips' place and Jacobian.
 struct Dynamics {
     inv_mass: Mat7,
     gravity: Vec7,
     damping: Mat7,
     posture: Vec7,
-    weld_jac: SMatrix<f64, 6, DOF>,
-    weld: SVector<f64, 6>,
     weld_jdot_v: SVector<f64, 6>,
+    /// Where the fingertips are and how they move with the joints.
+    tip: Vector3<f64>,
+    tip_jac: Jac,
 }
 
 /// MuJoCo's soft-constraint forces for `R` rows `jac` with residuals `r` and Jacobian rate
@@ -302,10 +337,9 @@ impl FetchArm {
         self.mocap_quat = UnitQuaternion::from_quaternion(Quaternion::from(q));
     }
 
-    /// Integrates the arm over `dt` seconds in steps of [`STEP`]. The mass matrix, gravity
-    /// and the weld's Jacobian are taken once for the whole `dt` (a physics step of rapier's:
-    /// the posture changes by a fraction of a degree over it), the weld's residual followed
-    /// to first order.
+    /// Integrates the arm over `dt` seconds in steps of [`STEP`]. The mass matrix and gravity
+    /// are taken once per control step and the weld's J̇q̇ and the fingertips' Jacobian once
+    /// per `dt` (the posture changes by a few degrees and a fraction of one over them).
     pub fn advance(&mut self, dt: f64) {
         let n = (dt / STEP).round().max(1.0) as usize;
         let h = dt / n as f64;
@@ -335,7 +369,7 @@ impl FetchArm {
         let kin = self.kinematics();
         // The weld, and its Jacobian's rate along the motion (J̇q̇, which MuJoCo takes out of
         // the reference acceleration) by a finite difference over a microsecond of motion.
-        let (weld_jac, weld) = self.weld_rows(&kin);
+        let (weld_jac, _) = self.weld_rows(&kin);
         const EPS: f64 = 1e-6;
         let ahead = Self {
             q: self.q + self.v * EPS,
@@ -343,14 +377,16 @@ impl FetchArm {
         };
         let (jac_ahead, _) = ahead.weld_rows(&ahead.kinematics());
         let weld_jdot_v = (jac_ahead - weld_jac) * self.v / EPS;
+        let tip = kin.pos[WELDED] + kin.rot[WELDED] * v3(FINGER_TIP);
+        let (tip_jac, _) = Self::jacobian(&kin, WELDED, &tip);
         Some(Dynamics {
             inv_mass: mass.inv_mass,
             gravity: mass.gravity,
             damping: mass.damping,
             posture: self.q,
-            weld_jac,
-            weld,
             weld_jdot_v,
+            tip,
+            tip_jac,
         })
     }
 
@@ -408,9 +444,10 @@ impl FetchArm {
         }
         let inv_mass = &dynamics.inv_mass;
         let free = inv_mass * force;
-        // The weld's rows, linear in the posture over the physics step.
-        let (wjac, jdot_v) = (dynamics.weld_jac, dynamics.weld_jdot_v);
-        let weld = dynamics.weld + wjac * (self.q - dynamics.posture);
+        // The weld's rows in this very posture (followed to first order instead, the arm
+        // shakes when stretched to its reach), their rate J̇q̇ from the physics step's start.
+        let jdot_v = dynamics.weld_jdot_v;
+        let (wjac, weld) = self.weld_rows(&self.kinematics());
         // One impedance for the weld's six rows, from the size of its whole residual.
         let weld_imp = impedance(weld.norm(), WELD_SOLIMP);
         let weld_row = |row: usize| {
@@ -425,7 +462,10 @@ impl FetchArm {
             .iter()
             .enumerate()
             .any(|(k, j)| self.q[k] < j.range[0] || self.q[k] > j.range[1]);
-        let qacc = if !beyond {
+        let tip = dynamics.tip + dynamics.tip_jac * (self.q - dynamics.posture);
+        let gap = tip.z - self.start.surface_under(tip.x, tip.y);
+        let touching = gap < CONTACT_MARGIN;
+        let qacc = if !beyond && !touching {
             let f = solve(&wjac, inv_mass, &free, &self.v, &weld, &jdot_v, weld_row)?;
             free + inv_mass * wjac.transpose() * f
         } else {
@@ -437,19 +477,36 @@ impl FetchArm {
             r.fixed_rows_mut::<6>(0).copy_from(&weld);
             let mut bias = SVector::<f64, ROWS>::zeros();
             bias.fixed_rows_mut::<6>(0).copy_from(&jdot_v);
-            let mut active = [false; DOF];
             for (k, j) in JOINTS.iter().enumerate() {
                 let (below, above) = (self.q[k] - j.range[0], j.range[1] - self.q[k]);
                 if below < 0.0 || above < 0.0 {
-                    active[k] = true;
                     jac[(6 + k, k)] = if below < 0.0 { 1.0 } else { -1.0 };
                     r[6 + k] = below.min(above);
                 }
             }
+            if touching {
+                let jt = &dynamics.tip_jac;
+                let mu = CONTACT_FRICTION;
+                for (c, (axis, sign)) in [(0, 1.0), (0, -1.0), (1, 1.0), (1, -1.0)]
+                    .into_iter()
+                    .enumerate()
+                {
+                    let mu = if axis == 1 { mu * SLIDE_FRICTION_Y } else { mu };
+                    let row = jt.row(2) + jt.row(axis) * (sign * mu);
+                    jac.row_mut(CONTACT + c).copy_from(&row);
+                    r[CONTACT + c] = gap - CONTACT_MARGIN;
+                }
+            }
+            let contact_imp = impedance(gap - CONTACT_MARGIN, CONTACT_SOLIMP);
+            // MuJoCo's pyramid rows weigh the normal and the friction alike: 2(1 + μ²)
+            // times the body's inverse weight.
+            let contact_diag = 2.0 * (1.0 + CONTACT_FRICTION * CONTACT_FRICTION) * FINGER_INVWEIGHT
+                / CONTACT_STIFFENING;
             let mut f = SVector::<f64, ROWS>::zeros();
-            for _ in 0..DOF {
+            for _ in 0..ROWS {
                 let row_of = |row: usize| match row {
                     0..6 => weld_row(row),
+                    CONTACT.. => (CONTACT_SOLREF, CONTACT_SOLIMP[1], contact_imp, contact_diag),
                     _ => {
                         let j = &JOINTS[row - 6];
                         let imp = impedance(r[row], j.limit_solimp);
@@ -457,11 +514,13 @@ impl FetchArm {
                     }
                 };
                 f = solve(&jac, inv_mass, &free, &self.v, &r, &bias, row_of)?;
-                match (0..DOF).find(|&k| active[k] && f[6 + k] < 0.0) {
-                    Some(k) => {
-                        active[k] = false;
-                        jac.row_mut(6 + k).fill(0.0);
-                        r[6 + k] = 0.0;
+                // One-sided rows push only: the first that pulls leaves the active set.
+                let pulling =
+                    (6..ROWS).find(|&row| f[row] < 0.0 && jac.row(row).iter().any(|&x| x != 0.0));
+                match pulling {
+                    Some(row) => {
+                        jac.row_mut(row).fill(0.0);
+                        r[row] = 0.0;
                     }
                     None => break,
                 }
@@ -547,7 +606,7 @@ mod tests {
         assert!((0.025..0.035).contains(&steps[0]), "{steps:?}");
         assert!((0.029..0.036).contains(&steps[3]), "{steps:?}");
         // Stretched out, it no longer moves outwards.
-        assert!(steps[59].abs() < 2e-3, "{steps:?}");
+        assert!(steps[59].abs() < 2e-3, "{:?} at {last:?}", &steps[50..]);
         assert!(last[0] < 1.9, "{last:?}");
     }
 
@@ -565,35 +624,5 @@ mod tests {
             assert!((g[k] - at[k]).abs() < 1e-6, "{g:?} {at:?}");
         }
         assert!((v[0] - 0.1).abs() < 1e-6 && v[1].abs() < 1e-6, "{v:?}");
-    }
-}
-#[cfg(test)]
-mod timing {
-    use super::*;
-    #[test]
-    #[ignore]
-    fn time_it() {
-        let mut arm = FetchArm::new(&REACH);
-        let t = std::time::Instant::now();
-        for i in 0..5000 {
-            arm.command([0.02 * ((i as f64) * 0.1).sin(), 0.01, 0.0]);
-            for _ in 0..4 {
-                arm.advance(0.01);
-                let _ = arm.grip();
-            }
-        }
-        let per = t.elapsed().as_secs_f64() / 5000.0 * 1e6;
-        let t = std::time::Instant::now();
-        let mut x = 0.0;
-        for _ in 0..20000 {
-            x += arm.dynamics(0.005).map(|d| d.gravity[0]).unwrap_or(0.0);
-        }
-        let dynamics = t.elapsed().as_secs_f64() / 20000.0 * 1e6;
-        let t = std::time::Instant::now();
-        for _ in 0..20000 {
-            x += arm.kinematics().pos[3][0];
-        }
-        let kin = t.elapsed().as_secs_f64() / 20000.0 * 1e6;
-        println!("per control step {per:.1} us, dynamics {dynamics:.2} us, kinematics {kin:.2} us {x}");
     }
 }

@@ -10,6 +10,8 @@ pub const REACH: ArmStart = ArmStart {
     root_quat: [1.0, 0.0, 0.0, 0.0],
     joints: [0.009691463451352265, -0.8256280706460933, -0.003120484819579592, 1.4438479039591063, 0.002639348283405012, 0.9532871318620356, 0.005873381100812442],
     grip: [1.3418334020970384, 0.749101016751708, 0.5347334407806914],
+    table_centre: [1.3, 0.75, 0.2],
+    table_half: [0.25, 0.35, 0.2],
 };
 /// Where FetchPush-v4's episodes start: the torso's pose, the hinges, the grip site.
 pub const PUSH: ArmStart = ArmStart {
@@ -17,6 +19,8 @@ pub const PUSH: ArmStart = ArmStart {
     root_quat: [1.0, 0.0, 0.0, 0.0],
     joints: [0.01163777720647639, -0.5804334278563196, -0.004579149173437208, 1.4215299703410886, 0.0014533683339212429, 0.690240166325114, 0.00724187327832353],
     grip: [1.3629773998713488, 0.7491001459938745, 0.4160112930678299],
+    table_centre: [1.3, 0.75, 0.2],
+    table_half: [0.25, 0.35, 0.2],
 };
 /// Where FetchSlide-v4's episodes start: the torso's pose, the hinges, the grip site.
 pub const SLIDE: ArmStart = ArmStart {
@@ -24,6 +28,8 @@ pub const SLIDE: ArmStart = ArmStart {
     root_quat: [1.0, 0.0, 0.0, 0.0],
     joints: [0.013368588527596002, -0.5759054957855122, -0.005929734004112663, 1.4139215009081205, -1.282344762618309e-06, 0.6825035649948237, 0.008712187593558905],
     grip: [1.0130982193247642, 0.7491544549901731, 0.4155005897282968],
+    table_centre: [1.32441906, 0.75018422, 0.2],
+    table_half: [0.625, 0.45, 0.2],
 };
 /// Where FetchPickAndPlace-v4's episodes start: the torso's pose, the hinges, the grip site.
 pub const PICK_AND_PLACE: ArmStart = ArmStart {
@@ -31,6 +37,8 @@ pub const PICK_AND_PLACE: ArmStart = ArmStart {
     root_quat: [1.0, 0.0, 0.0, 0.0],
     joints: [0.009690376541737804, -0.8256281079909441, -0.0031198944344497733, 1.4438479490882334, 0.0026407555696871293, 0.9532870937213926, 0.005871912432781042],
     grip: [1.3419334014385829, 0.7491010366470368, 0.5347334472671508],
+    table_centre: [1.3, 0.75, 0.2],
+    table_half: [0.25, 0.35, 0.2],
 };
 /// The arm's bodies from the shoulder out, each after its parent.
 pub const BODIES: [ArmBody; 10] = [
@@ -238,3 +246,19 @@ pub const TIMESTEP: f64 = 0.002;
 pub const SUBSTEPS: usize = 20;
 /// Gravity (m/s²).
 pub const GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
+/// Below the fingers, midway between them, in the welded body's frame: where they touch
+/// a surface under the gripper.
+pub const FINGER_TIP: [f64; 3] = [0.0385, 0.0, 0.0];
+/// Half extents (x, y) of the fingers' footprint about [`FINGER_TIP`]: they rest on a
+/// surface until all of it has passed the edge.
+pub const FINGER_FOOTPRINT: [f64; 2] = [0.0135, 0.0149];
+/// A finger's translational inverse weight at qpos0 (the contact's regulariser).
+pub const FINGER_INVWEIGHT: f64 = 0.05674991020834765;
+/// The finger–surface contact's solref, solimp and margin.
+pub const CONTACT_SOLREF: [f64; 2] = [0.015, 1.0];
+/// See [`CONTACT_SOLREF`].
+pub const CONTACT_SOLIMP: [f64; 5] = [0.9450000000000001, 0.97, 0.0055, 0.5, 2.0];
+/// See [`CONTACT_SOLREF`].
+pub const CONTACT_MARGIN: f64 = 0.001;
+/// The contact's sliding friction: the fingers' (the larger of the two geoms').
+pub const CONTACT_FRICTION: f64 = 1.0;

@@ -24,9 +24,10 @@ pub const OBJECT_MASS: f32 = 2.0;
 /// The puck's radius and half height (m).
 pub const PUCK: [f32; 2] = [0.025, 0.02];
 
-/// Friction between the gripper and the table: MuJoCo's gripper slides along the table
-/// while pressed onto it (fitted to the fixtures' table contacts).
-pub const GRIPPER_TABLE_FRICTION: f32 = 0.25;
+/// Friction between the gripper and the table or the floor in rapier's own contact: none, as
+/// the arm's contact with them ([`crate::fetch_arm`]) already holds the fingers with MuJoCo's
+/// friction; rapier's only keeps the boxes out of each other.
+pub const GRIPPER_SURFACE_FRICTION: f32 = 0.0;
 
 /// Restitution of the gripper striking the puck: MuJoCo's soft contact sends the puck off at
 /// about 1.4 times the gripper's speed, a rigid inelastic hit at 1.0. Fitted so the Slide
@@ -82,7 +83,13 @@ impl FetchScene {
         physics.pairs.rules.push(PairRule {
             a: tag::TABLE,
             b: tag::GRIPPER,
-            friction: Some(GRIPPER_TABLE_FRICTION),
+            friction: Some(GRIPPER_SURFACE_FRICTION),
+            restitution: None,
+        });
+        physics.pairs.rules.push(PairRule {
+            a: tag::FLOOR,
+            b: tag::GRIPPER,
+            friction: Some(GRIPPER_SURFACE_FRICTION),
             restitution: None,
         });
         if kind == FetchKind::Slide {

@@ -208,8 +208,9 @@ impl Gripper {
         let at = arr3(palm.translation()).map(f64::from);
         let grip = self.arm.grip();
         let off = (0..3).map(|k| (at[k] - grip[k]).abs()).fold(0.0, f64::max);
-        // Below a tenth of a millimetre the palm went where the arm did (single precision).
-        if off > 1e-4 {
+        // Below 2 mm the palm was only nudged (by its own fingers' joints, PickAndPlace's
+        // servos): the next drive brings it back onto the arm's path, which stays the arm's.
+        if off > 2e-3 {
             self.arm.follow(at, arr3(palm.linvel()).map(f64::from));
         }
     }

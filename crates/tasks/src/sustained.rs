@@ -90,7 +90,8 @@ pub fn actions(seed: u64, steps: usize, dim: usize) -> Vec<Vec<f32>> {
         Shape::Sine => {
             let amp = displacement(&mut rng);
             let period: [f32; 3] = std::array::from_fn(|_| rng.gen_range(20.0f32..=60.0));
-            let phase: [f32; 3] = std::array::from_fn(|_| rng.gen_range(0.0..std::f32::consts::TAU));
+            let phase: [f32; 3] =
+                std::array::from_fn(|_| rng.gen_range(0.0..std::f32::consts::TAU));
             (0..steps)
                 .map(|t| {
                     std::array::from_fn(|k| {
@@ -171,11 +172,18 @@ mod tests {
             let mean: f32 = (0..3)
                 .map(|k| (a[..8].iter().map(|s| s[k]).sum::<f32>() / 8.0).abs())
                 .fold(0.0, f32::max);
-            assert!(shape == Shape::Sine || mean >= 0.3, "seed {seed} ({shape:?}): {mean}");
+            assert!(
+                shape == Shape::Sine || mean >= 0.3,
+                "seed {seed} ({shape:?}): {mean}"
+            );
             match shape {
                 Shape::Hold => assert!(a.iter().all(|s| s == &a[0])),
                 Shape::PressAndSlide => {
-                    assert!(a.iter().all(|s| s == &a[0]) && a[0][2] <= -0.5, "{:?}", a[0])
+                    assert!(
+                        a.iter().all(|s| s == &a[0]) && a[0][2] <= -0.5,
+                        "{:?}",
+                        a[0]
+                    )
                 }
                 Shape::Raise => assert!(a[0][2] >= 0.6 && a[49][2] == 0.3, "{:?}", a[0]),
                 _ => {}
