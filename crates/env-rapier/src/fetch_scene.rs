@@ -195,8 +195,9 @@ impl FetchScene {
         for _ in 0..self.physics.substeps {
             self.gripper.drive(&mut self.physics);
             self.physics.step();
-            self.gripper.follow(&self.physics);
-            self.touched |= self.gripper_on_object();
+            let on_object = self.gripper_on_object();
+            self.gripper.follow(&self.physics, on_object);
+            self.touched |= on_object;
         }
     }
 

@@ -202,15 +202,18 @@ impl Gripper {
     }
 
     /// After each physics step: where contact stopped the palm short of the arm's grip
-    /// site, the arm is put back on the palm, moving as the palm moves.
-    pub fn follow(&mut self, physics: &Physics) {
+    /// site, the arm is put back on the palm, moving as the palm moves. `pressed`: the palm
+    /// touches an object, whose push back the arm must feel at once; otherwise a nudge of
+    /// under 2 mm (PickAndPlace's finger joints pull on the palm) is left for the next drive
+    /// to take back, so the arm's path stays the arm's.
+    pub fn follow(&mut self, physics: &Physics, pressed: bool) {
         let palm = &physics.world.bodies[self.palm];
         let at = arr3(palm.translation()).map(f64::from);
         let grip = self.arm.grip();
         let off = (0..3).map(|k| (at[k] - grip[k]).abs()).fold(0.0, f64::max);
-        // Below 2 mm the palm was only nudged (by its own fingers' joints, PickAndPlace's
-        // servos): the next drive brings it back onto the arm's path, which stays the arm's.
-        if off > 2e-3 {
+        // A tenth of a millimetre is single precision's noise at these distances.
+        let tolerance = if pressed { 1e-4 } else { 2e-3 };
+        if off > tolerance {
             self.arm.follow(at, arr3(palm.linvel()).map(f64::from));
         }
     }
