@@ -95,17 +95,25 @@ pub struct ArmStart {
 }
 
 impl ArmStart {
-    /// The height of the surface under fingers at `(x, y)`: the table's top while any of
-    /// their footprint is over it, else the floor.
-    fn surface_under(&self, x: f64, y: f64) -> f64 {
+    /// The height of the surface under fingertips at `(x, y, z)`: the table's top while any
+    /// of their footprint is over it and they are not below it (beside the table, under its
+    /// top, its side is rapier's contact: taken for the top, it would be a deep penetration
+    /// and a huge force), else the floor.
+    fn surface_under(&self, x: f64, y: f64, z: f64) -> f64 {
         let (c, h, f) = (self.table_centre, self.table_half, FINGER_FOOTPRINT);
-        if (x - c[0]).abs() <= h[0] + f[0] && (y - c[1]).abs() <= h[1] + f[1] {
-            c[2] + h[2]
+        let top = c[2] + h[2];
+        let over = (x - c[0]).abs() <= h[0] + f[0] && (y - c[1]).abs() <= h[1] + f[1];
+        if over && z > top - TABLE_TOP_DEPTH {
+            top
         } else {
             0.0
         }
     }
 }
+
+/// How far below the table's top the fingertips may be and still rest on it: a contact
+/// penetrates a few millimetres at most, deeper means they came in from the side.
+const TABLE_TOP_DEPTH: f64 = 0.01;
 
 impl ArmStart {
     /// The start of a Fetch task.
@@ -463,7 +471,7 @@ impl FetchArm {
             .enumerate()
             .any(|(k, j)| self.q[k] < j.range[0] || self.q[k] > j.range[1]);
         let tip = dynamics.tip + dynamics.tip_jac * (self.q - dynamics.posture);
-        let gap = tip.z - self.start.surface_under(tip.x, tip.y);
+        let gap = tip.z - self.start.surface_under(tip.x, tip.y, tip.z);
         let touching = gap < CONTACT_MARGIN;
         let qacc = if !beyond && !touching {
             let f = solve(&wjac, inv_mass, &free, &self.v, &weld, &jdot_v, weld_row)?;
@@ -528,8 +536,16 @@ impl FetchArm {
             free + inv_mass * jac.transpose() * f
         };
         let qacc = dynamics.damping * qacc;
-        self.v += qacc * h;
-        self.q += self.v * h;
+        let v = self.v + qacc * h;
+        let q = self.q + v * h;
+        // Never a non-finite posture: a step that would make one is not taken, and the arm
+        // stops where it is (the palm's contact then puts it right).
+        if !(q.iter().chain(v.iter()).all(|x| x.is_finite())) {
+            self.v = Vec7::zeros();
+            return None;
+        }
+        self.v = v;
+        self.q = q;
         Some(())
     }
 
@@ -624,5 +640,25 @@ mod tests {
             assert!((g[k] - at[k]).abs() < 1e-6, "{g:?} {at:?}");
         }
         assert!((v[0] - 0.1).abs() < 1e-6 && v[1].abs() < 1e-6, "{v:?}");
+    }
+
+    #[test]
+    fn coming_under_the_table_edge_from_the_side_is_no_deep_contact() {
+        // Beside the table (x past its edge), well below its top, moving in and up: the
+        // fingertips pass under the top's footprint, which must not count as resting on it.
+        let mut arm = FetchArm::new(&REACH);
+        arm.place([1.60, 0.75, 0.22], [0.0; 3]);
+        let mut last = arm.grip();
+        for t in 0..30 {
+            arm.command([-0.05, 0.0, 0.02]);
+            arm.advance(0.04);
+            let g = arm.grip();
+            let step = (0..3).map(|k| (g[k] - last[k]).abs()).fold(0.0, f64::max);
+            assert!(
+                g.iter().all(|x| x.is_finite()) && step < 0.06,
+                "step {t}: {g:?} after {last:?}"
+            );
+            last = g;
+        }
     }
 }

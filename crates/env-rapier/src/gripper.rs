@@ -35,6 +35,8 @@ pub const FINGER_STIFFNESS: f32 = 300.0;
 pub const FINGER_DAMPING: f32 = 10.0;
 /// The servo target's range: MuJoCo's `ctrlrange` (targets are the opening + the command).
 pub const FINGER_TARGET_RANGE: [f32; 2] = [0.0, 0.2];
+/// The palm's top speed (m/s): above MuJoCo's gripper's (about 1.3 m/s).
+pub const MAX_PALM_SPEED: f32 = 2.0;
 /// Finger friction (MuJoCo's finger geoms).
 pub const FINGER_FRICTION: f32 = 1.0;
 
@@ -191,6 +193,13 @@ impl Gripper {
         let new = vec3(std::array::from_fn(|k| {
             ((goal[k] - f64::from(x[k])) / f64::from(h)) as f32
         }));
+        // No faster than the arm ever moves it (MuJoCo's gripper: about 1.3 m/s): a palm the
+        // solver pushed out of the table's side is brought back, not flung.
+        let new = if new.length() > MAX_PALM_SPEED {
+            new * (MAX_PALM_SPEED / new.length())
+        } else {
+            new
+        };
         bodies[self.palm].set_linvel(new, true);
         if let Some(fs) = &self.fingers {
             for f in fs {
@@ -211,9 +220,11 @@ impl Gripper {
         let at = arr3(palm.translation()).map(f64::from);
         let grip = self.arm.grip();
         let off = (0..3).map(|k| (at[k] - grip[k]).abs()).fold(0.0, f64::max);
-        // A tenth of a millimetre is single precision's noise at these distances.
+        // A tenth of a millimetre is single precision's noise at these distances; beyond
+        // 3 cm the solver threw the palm out of a penetration (under the table's edge),
+        // which the arm does not follow.
         let tolerance = if pressed { 1e-4 } else { 2e-3 };
-        if off > tolerance {
+        if off > tolerance && off < 0.03 {
             self.arm.follow(at, arr3(palm.linvel()).map(f64::from));
         }
     }
