@@ -216,12 +216,10 @@ struct Mass {
     damping: Mat7,
 }
 
-/// What a posture gives for a physics step: M⁻¹, gravity's joint forces, (M + hD)⁻¹ M
-/// (Euler's implicit damping), the weld's J̇q̇ and the fingertips' place and Jacobian.
+/// What a posture gives for a physics step: its control step's [`Mass`], the posture it
+/// was taken at, the weld's J̇q̇ and the fingertips' place and Jacobian.
 struct Dynamics {
-    inv_mass: Mat7,
-    gravity: Vec7,
-    damping: Mat7,
+    mass: Mass,
     posture: Vec7,
     weld_jdot_v: SVector<f64, 6>,
     /// Where the fingertips are and how they move with the joints.
@@ -354,11 +352,7 @@ impl FetchArm {
         let Some(dynamics) = self.dynamics(h) else {
             return;
         };
-        self.mass = Some(Mass {
-            inv_mass: dynamics.inv_mass,
-            gravity: dynamics.gravity,
-            damping: dynamics.damping,
-        });
+        self.mass = Some(dynamics.mass);
         for _ in 0..n {
             if self.substep(h, &dynamics).is_none() {
                 return;
@@ -366,9 +360,10 @@ impl FetchArm {
         }
     }
 
-    /// The mass matrix (with its inverse, and the factor Euler's implicit damping solves
-    /// with) and the gravity forces of the current posture; `None` if it is not positive
-    /// definite (never, with armature on every hinge).
+    /// What a physics step of substeps of `h` seconds needs: this control step's mass
+    /// distribution (taken now if not yet), the weld's J̇q̇ and the fingertips' place and
+    /// Jacobian; `None` if the mass matrix is not positive definite (never, with armature on
+    /// every hinge).
     fn dynamics(&self, h: f64) -> Option<Dynamics> {
         let mass = match self.mass {
             Some(m) => m,
@@ -388,9 +383,7 @@ impl FetchArm {
         let tip = kin.pos[WELDED] + kin.rot[WELDED] * v3(FINGER_TIP);
         let (tip_jac, _) = Self::jacobian(&kin, WELDED, &tip);
         Some(Dynamics {
-            inv_mass: mass.inv_mass,
-            gravity: mass.gravity,
-            damping: mass.damping,
+            mass,
             posture: self.q,
             weld_jdot_v,
             tip,
@@ -446,11 +439,11 @@ impl FetchArm {
     /// One Euler step of `h` seconds: the weld's force from MuJoCo's soft-constraint
     /// solution, gravity, passive forces, implicit damping, the hinges' ranges.
     fn substep(&mut self, h: f64, dynamics: &Dynamics) -> Option<()> {
-        let mut force = dynamics.gravity;
+        let mut force = dynamics.mass.gravity;
         for (k, j) in JOINTS.iter().enumerate() {
             force[k] -= j.damping * self.v[k] + j.stiffness * (self.q[k] - j.springref);
         }
-        let inv_mass = &dynamics.inv_mass;
+        let inv_mass = &dynamics.mass.inv_mass;
         let free = inv_mass * force;
         // The weld's rows in this very posture (followed to first order instead, the arm
         // shakes when stretched to its reach), their rate J̇q̇ from the physics step's start.
@@ -535,7 +528,7 @@ impl FetchArm {
             }
             free + inv_mass * jac.transpose() * f
         };
-        let qacc = dynamics.damping * qacc;
+        let qacc = dynamics.mass.damping * qacc;
         let v = self.v + qacc * h;
         let q = self.q + v * h;
         // Never a non-finite posture: a step that would make one is not taken, and the arm
