@@ -173,8 +173,11 @@ impl FetchScene {
         self.was_moving
     }
 
-    /// Puts every body where `start` says, at rest (the gripper at its recorded velocity).
+    /// Puts every body where `start` says, at rest (the gripper at its recorded velocity), in
+    /// a world built afresh: rapier's contact caches, warm starts and the arm's state carry
+    /// nothing from the previous episode, so an episode depends only on its start and actions.
     pub fn start(&mut self, start: &FetchStart) {
+        *self = Self::new(self.kind);
         self.gripper
             .place(&mut self.physics, start.grip, start.grip_vel, start.fingers);
         if let (Some(h), Some((pos, euler))) = (self.object, start.object) {

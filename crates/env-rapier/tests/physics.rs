@@ -177,3 +177,27 @@ fn same_seed_and_actions_are_bit_identical_on_one_thread_and_two() {
         assert!(alone == a && alone == b, "{kind:?} differs between runs");
     }
 }
+
+#[test]
+fn an_episode_depends_only_on_its_seed_and_actions_not_on_the_episodes_before() {
+    // Gymnasium's env checker resets one env with the same seed twice and compares: a world
+    // carried over between episodes (contact caches, warm starts) differed by 0.16 mm.
+    for kind in [FetchKind::Push, FetchKind::Slide, FetchKind::PickAndPlace] {
+        let actions = random_actions(7, 30);
+        let run = |env: &mut RapierFetchEnv| -> Vec<Obs> {
+            let mut out = vec![env.reset(Some(123)).unwrap()];
+            for a in &actions {
+                out.push(env.step(a).unwrap().obs);
+            }
+            out
+        };
+        let fresh = run(&mut env(kind));
+        let mut used = env(kind);
+        run(&mut used);
+        used.reset(Some(5)).unwrap();
+        for a in random_actions(8, 20) {
+            used.step(&a).unwrap();
+        }
+        assert_eq!(run(&mut used), fresh, "{kind:?}");
+    }
+}
