@@ -2,12 +2,28 @@
 //! running, records it and exits resumable); a second press exits at once, after cancelling
 //! the Slurm jobs this process submitted (they would otherwise run on unwatched).
 
-use std::sync::OnceLock;
+use std::sync::{Mutex, OnceLock};
 
 use gadrl_core::CancelFlag;
 
-/// The process's flag, with the Ctrl-C handler installed on first use.
+/// The flag of an embedded run ([`super::run_embedded`]), which installs no handler.
+static EMBEDDED: Mutex<Option<CancelFlag>> = Mutex::new(None);
+
+/// Makes `flag` the one long work watches (`None`: back to the process's own), for a host
+/// (Python) that owns Ctrl-C itself.
+pub(super) fn set_embedded(flag: Option<CancelFlag>) {
+    match EMBEDDED.lock() {
+        Ok(mut slot) => *slot = flag,
+        Err(poisoned) => *poisoned.into_inner() = flag,
+    }
+}
+
+/// The flag long work watches: an embedded run's, else the process's, with the Ctrl-C handler
+/// installed on first use.
 pub(super) fn cancel_flag() -> CancelFlag {
+    if let Some(flag) = EMBEDDED.lock().ok().and_then(|slot| slot.clone()) {
+        return flag;
+    }
     static FLAG: OnceLock<CancelFlag> = OnceLock::new();
     FLAG.get_or_init(|| {
         let flag = CancelFlag::new();

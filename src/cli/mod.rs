@@ -184,6 +184,20 @@ pub fn main() -> ExitCode {
     }
 }
 
+/// Runs one parsed command inside a host that handles Ctrl-C itself (gadrl's Python
+/// package): long work watches `cancel` instead of installing a signal handler. One embedded
+/// run at a time; a second waits for the first.
+pub fn run_embedded(cli: Cli, cancel: gadrl_core::CancelFlag) -> Result<(), CliError> {
+    static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    let _turn = ONE_AT_A_TIME
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    cancel::set_embedded(Some(cancel));
+    let result = run(cli);
+    cancel::set_embedded(None);
+    result
+}
+
 /// Runs one parsed command.
 pub fn run(cli: Cli) -> Result<(), CliError> {
     gadrl_core::DirLock::set_breaking(cli.break_lock);
