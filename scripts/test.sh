@@ -3,7 +3,9 @@
 # virtual environment under target/, or into $GADRL_PYTHON), a
 # one-node Slurm cluster for the cluster executor's tests (scripts/slurm-local.sh: Debian's
 # slurm-wlm and munge, installed if missing; needs root or sudo), then every crate with
-# every feature against the committed lock file. The cluster is stopped at the end.
+# every feature against the committed lock file, then the Python package (python/: built
+# by maturin from what that build compiled, installed into the same interpreter, tested with
+# pytest). The cluster is stopped at the end.
 #
 # GADRL_SKIP_SLURM=1 runs without the cluster (the Slurm tests then say they did not run).
 set -euo pipefail
@@ -42,3 +44,14 @@ if [ "${GADRL_SKIP_SLURM:-0}" != 1 ]; then
   export GADRL_SLURM_TESTS=1
 fi
 cargo test --workspace --all-features --locked
+
+# The Python package. maturin builds it with the profile the tests used (Cargo.toml gives
+# dev and test the same settings), so only pyo3 and the two crates above it compile again.
+"$GADRL_PYTHON" -m pip install --quiet --disable-pip-version-check -r python/requirements-test.txt
+rm -rf target/wheels
+"$GADRL_PYTHON" -m maturin build --quiet --manifest-path python/Cargo.toml --locked \
+  --interpreter "$GADRL_PYTHON" --out target/wheels
+"$GADRL_PYTHON" -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps \
+  target/wheels/gadrl-*.whl
+# From the repository root, so `import gadrl` is the installed wheel, not python/gadrl/.
+"$GADRL_PYTHON" -m pytest -q -p no:cacheprovider python/tests

@@ -152,7 +152,8 @@ class GadrlEnv(gymnasium.Env):
     def step(self, action: Any) -> tuple[Obs, SupportsFloat, bool, bool, dict[str, Any]]:
         """One control step; the action is clipped to the task's bounds, a wrong shape or a
         NaN raises ``ValueError``."""
-        a = np.asarray(action, dtype=np.float32)
+        with np.errstate(over="ignore"):  # beyond float32 becomes inf, which Rust refuses
+            a = np.asarray(action, dtype=np.float32)
         if a.shape != self._action_shape:
             raise ValueError(
                 f"action must have shape {self._action_shape}, got {np.shape(action)}"

@@ -29,17 +29,11 @@ def run_study(
     Runs evaluations in this process: a config with the ``slurm`` executor needs the CLI.
     """
     directory = _study_dir(path, out)
-    args = ["run", os.fspath(path)]
-    if out is not None:
-        args += ["--out", os.fspath(out)]
-    if resume:
-        args.append("--resume")
+    args = _arguments("run", path, out, resume, quiet)
     if retry_failed:
         args.append("--retry-failed")
     if jobs is not None:
         args += ["--jobs", str(int(jobs))]
-    if quiet:
-        args.append("--quiet")
     _gadrl.run_cli(args)
     return read_report(Path(directory) / "report")
 
@@ -49,14 +43,7 @@ def tune(
 ) -> None:
     """Runs a tune file (as ``gadrl tune``): records in ``<out>/tune/`` (default
     ``results/<tune.name>``)."""
-    args = ["tune", os.fspath(path)]
-    if out is not None:
-        args += ["--out", os.fspath(out)]
-    if resume:
-        args.append("--resume")
-    if quiet:
-        args.append("--quiet")
-    _gadrl.run_cli(args)
+    _gadrl.run_cli(_arguments("tune", path, out, resume, quiet))
 
 
 def report(directory: PathLike) -> "Report":
@@ -102,6 +89,19 @@ def read_report(directory: PathLike) -> Report:
     figures = {p.stem: p for p in sorted(d.glob("*.svg"))}
     figures.update({p.stem: p for p in sorted(d.glob("*.png")) if p.stem not in figures})
     return Report(d, md.read_text(), tables, figures)
+
+
+def _arguments(
+    command: str, path: PathLike, out: Optional[PathLike], resume: bool, quiet: bool
+) -> list[str]:
+    args = [command, os.fspath(path)]
+    if out is not None:
+        args += ["--out", os.fspath(out)]
+    if resume:
+        args.append("--resume")
+    if quiet:
+        args.append("--quiet")
+    return args
 
 
 def _study_dir(path: PathLike, out: Optional[PathLike]) -> str:

@@ -92,7 +92,8 @@ class GadrlVectorEnv(VectorEnv):
     ) -> tuple[Obs, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         """Steps every env (a ``(num_envs, action_dim)`` array; a wrong shape or a NaN raises
         ``ValueError`` before any env moves)."""
-        a = np.asarray(actions, dtype=np.float32)
+        with np.errstate(over="ignore"):  # beyond float32 becomes inf, which Rust refuses
+            a = np.asarray(actions, dtype=np.float32)
         if a.shape != self._action_shape:
             raise ValueError(f"actions must have shape {self._action_shape}, got {np.shape(actions)}")
         parts, rewards, terminated, truncated, success, reset = self._envs.step(

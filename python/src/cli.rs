@@ -18,7 +18,8 @@ use crate::errors::{config_error, GadrlError};
 #[pyfunction]
 pub(crate) fn run_cli(py: Python<'_>, args: Vec<String>) -> PyResult<()> {
     let argv = std::iter::once("gadrl".to_string()).chain(args);
-    let cli = Cli::try_parse_from(argv).map_err(|e| PyValueError::new_err(e.render().to_string()))?;
+    let cli =
+        Cli::try_parse_from(argv).map_err(|e| PyValueError::new_err(e.render().to_string()))?;
     let cancel = CancelFlag::new();
     let flag = cancel.clone();
     let worker = std::thread::Builder::new()

@@ -23,6 +23,9 @@ use crate::errors::{config_error, from_config, GadrlError};
 /// must strictly beat to matter, and an earlier candidate whose result answers it.
 type PyCandidate = (u64, Option<String>, String, Option<f64>, Option<u64>);
 
+/// A scored candidate as Python gets it: index, genome, hyperparameters (JSON), fitness.
+type PyScored = (u64, Option<String>, String, f64);
+
 /// The state schema written by `state()`.
 const STATE_SCHEMA: u32 = 1;
 
@@ -90,7 +93,11 @@ impl AskTell {
         config.validate().map_err(|e| from_config(py, &e))?;
         let spec: SpaceSpec = serde_path_to_error::deserialize(&recipe.space).map_err(|e| {
             let path = e.path().to_string();
-            let at = if path == "." { "space".to_string() } else { format!("space.{path}") };
+            let at = if path == "." {
+                "space".to_string()
+            } else {
+                format!("space.{path}")
+            };
             config_error(py, &at, e.into_inner())
         })?;
         let (space, default_decoding) = spec
@@ -98,11 +105,12 @@ impl AskTell {
             .map_err(|e| from_config(py, &e.under("space")))?;
         let decoding: Decoding = match &recipe.encoding {
             None => default_decoding,
-            Some(v) => serde_json::from_value(v.clone())
-                .map_err(|e| config_error(py, "encoding", e))?,
+            Some(v) => {
+                serde_json::from_value(v.clone()).map_err(|e| config_error(py, "encoding", e))?
+            }
         };
-        let encoding = BinaryEncoding::new(space.clone(), decoding)
-            .map_err(|e| from_config(py, &e))?;
+        let encoding =
+            BinaryEncoding::new(space.clone(), decoding).map_err(|e| from_config(py, &e))?;
         if recipe.keep == 0 {
             return Err(config_error(py, "keep", "must be at least 1"));
         }
@@ -113,9 +121,7 @@ impl AskTell {
             keep: recipe.keep,
         };
         let optimizer = config.build(&context).map_err(|e| optimizer_error(py, e))?;
-        let checkpoint = optimizer
-            .save_state()
-            .map_err(|e| optimizer_error(py, e))?;
+        let checkpoint = optimizer.save_state().map_err(|e| optimizer_error(py, e))?;
         Ok(Self {
             asynchronous: optimizer.is_asynchronous(),
             recipe,
@@ -290,15 +296,26 @@ impl AskTell {
     fn from_state(py: Python<'_>, state: &Value) -> PyResult<Self> {
         let bad = |what: &str| GadrlError::new_err(format!("optimizer state: {what}"));
         if state.get("schema").and_then(Value::as_u64) != Some(u64::from(STATE_SCHEMA)) {
-            return Err(bad("not a gadrl optimizer state of this version (schema 1)"));
+            return Err(bad(
+                "not a gadrl optimizer state of this version (schema 1)",
+            ));
         }
-        let field = |k: &str| state.get(k).cloned().ok_or_else(|| bad(&format!("no `{k}`")));
+        let field = |k: &str| {
+            state
+                .get(k)
+                .cloned()
+                .ok_or_else(|| bad(&format!("no `{k}`")))
+        };
         let recipe = Recipe {
             config: field("optimizer_config")?,
             space: field("space")?,
             encoding: state.get("encoding").filter(|v| !v.is_null()).cloned(),
-            seed: field("seed")?.as_u64().ok_or_else(|| bad("`seed` is not a count"))?,
-            keep: field("keep")?.as_u64().ok_or_else(|| bad("`keep` is not a count"))? as usize,
+            seed: field("seed")?
+                .as_u64()
+                .ok_or_else(|| bad("`seed` is not a count"))?,
+            keep: field("keep")?
+                .as_u64()
+                .ok_or_else(|| bad("`keep` is not a count"))? as usize,
         };
         let mut this = Self::build(py, recipe)?;
         this.optimizer
@@ -311,7 +328,15 @@ impl AskTell {
             serde_json::from_value(field("answers")?).map_err(json_error)?;
         this.answers = answers
             .into_iter()
-            .map(|(k, (index, pruned_below))| (k, Answer { index, pruned_below }))
+            .map(|(k, (index, pruned_below))| {
+                (
+                    k,
+                    Answer {
+                        index,
+                        pruned_below,
+                    },
+                )
+            })
             .collect();
         if !this.asynchronous {
             this.checkpoint = field("optimizer")?;
@@ -319,9 +344,16 @@ impl AskTell {
                 // The batch is asked again from the checkpoint: the same candidates.
                 this.batch = this.optimizer.ask().map_err(|e| optimizer_error(py, e))?;
                 this.handed = asked.len();
-                let again: Vec<u64> = this.batch.iter().take(asked.len()).map(|c| c.index).collect();
+                let again: Vec<u64> = this
+                    .batch
+                    .iter()
+                    .take(asked.len())
+                    .map(|c| c.index)
+                    .collect();
                 if again != asked || this.handed > this.batch.len() {
-                    return Err(bad("the optimizer asks another batch than the state recorded"));
+                    return Err(bad(
+                        "the optimizer asks another batch than the state recorded",
+                    ));
                 }
                 for (index, fitness, pruned) in told {
                     if !asked.contains(&index) {
@@ -433,7 +465,12 @@ impl Optimizer {
     fn pending(&self) -> PyResult<Vec<u64>> {
         let inner = self.inner()?;
         Ok(if inner.asynchronous {
-            inner.optimizer.in_flight().iter().map(|c| c.index).collect()
+            inner
+                .optimizer
+                .in_flight()
+                .iter()
+                .map(|c| c.index)
+                .collect()
         } else {
             inner.batch[..inner.handed]
                 .iter()
@@ -444,7 +481,7 @@ impl Optimizer {
     }
 
     /// The best told candidate as `(index, genome, hyperparameters JSON, fitness)`.
-    fn best(&self) -> PyResult<Option<(u64, Option<String>, String, f64)>> {
+    fn best(&self) -> PyResult<Option<PyScored>> {
         Ok(self.inner()?.optimizer.best().map(|s| {
             (
                 s.index,

@@ -63,12 +63,19 @@ pub(crate) fn task_config(
         return Err(config_error(
             py,
             "task",
-            format!("unknown task `{task}`{hint}; expected one of {}", names.join(", ")),
+            format!(
+                "unknown task `{task}`{hint}; expected one of {}",
+                names.join(", ")
+            ),
         ));
     };
     let fields: Map<String, Value> = match serde_json::from_str(fields_json) {
         Ok(Value::Object(map)) => map,
-        Ok(_) => return Err(PyValueError::new_err("task fields must be keyword arguments")),
+        Ok(_) => {
+            return Err(PyValueError::new_err(
+                "task fields must be keyword arguments",
+            ))
+        }
         Err(e) => {
             return Err(config_error(
                 py,
@@ -85,7 +92,11 @@ pub(crate) fn task_config(
                 key,
                 format!(
                     "`{task}` has no field `{key}`; its fields are {}",
-                    if known.is_empty() { "none".to_string() } else { known.join(", ") }
+                    if known.is_empty() {
+                        "none".to_string()
+                    } else {
+                        known.join(", ")
+                    }
                 ),
             ));
         }

@@ -65,6 +65,26 @@ fn pack<'py, 'a>(
 }
 
 impl VecEnv {
+    /// Runs `f` on every env (its index, the env, its slot) on the pool's threads with the
+    /// interpreter's lock released.
+    fn each_env(
+        &self,
+        py: Python<'_>,
+        state: &mut State,
+        f: impl Fn(usize, &mut dyn gadrl_core::Env, &mut Slot) -> Result<(), EnvError> + Sync,
+    ) -> PyResult<()> {
+        let State { envs, slots, .. } = state;
+        py.detach(|| {
+            self.pool.install(|| {
+                envs.par_iter_mut()
+                    .zip(slots.par_iter_mut())
+                    .enumerate()
+                    .try_for_each(|(i, (env, slot))| f(i, env.as_mut(), slot))
+            })
+        })
+        .map_err(|e| from_env(py, e))
+    }
+
     fn state(&self) -> PyResult<std::sync::MutexGuard<'_, State>> {
         self.state
             .lock()
@@ -153,22 +173,12 @@ impl VecEnv {
                 seeds.len()
             )));
         }
-        let State { envs, slots, .. } = state;
-        let pool = &self.pool;
-        py.detach(|| {
-            pool.install(|| {
-                envs.par_iter_mut()
-                    .zip(slots.par_iter_mut())
-                    .zip(seeds.par_iter())
-                    .try_for_each(|((env, slot), &seed)| -> Result<(), EnvError> {
-                        slot.step.obs = env.reset(seed)?;
-                        slot.reset = true;
-                        slot.ended = false;
-                        Ok(())
-                    })
-            })
-        })
-        .map_err(|e| from_env(py, e))?;
+        self.each_env(py, state, |i, env, slot| {
+            slot.step.obs = env.reset(seeds[i])?;
+            slot.reset = true;
+            slot.ended = false;
+            Ok(())
+        })?;
         state.started = true;
         pack(py, state.slots.iter().map(|s| &s.step.obs), n)
     }
@@ -187,7 +197,10 @@ impl VecEnv {
                 actions.len()
             )));
         }
-        if let Some(i) = actions.chunks_exact(dim.max(1)).position(|a| a.iter().any(|v| !v.is_finite())) {
+        if let Some(i) = actions
+            .chunks_exact(dim.max(1))
+            .position(|a| a.iter().any(|v| !v.is_finite()))
+        {
             return Err(PyValueError::new_err(format!(
                 "the action of env {i} holds a non-finite value"
             )));
@@ -197,32 +210,22 @@ impl VecEnv {
                 "step() called before reset(): call reset() first",
             ));
         }
-        let State { envs, slots, .. } = state;
-        let pool = &self.pool;
-        py.detach(|| {
-            pool.install(|| {
-                envs.par_iter_mut()
-                    .zip(slots.par_iter_mut())
-                    .zip(actions.par_chunks_exact(dim.max(1)))
-                    .try_for_each(|((env, slot), action)| -> Result<(), EnvError> {
-                        if slot.ended {
-                            let obs = env.reset(None)?;
-                            slot.step = Step {
-                                obs,
-                                ..Step::default()
-                            };
-                            slot.reset = true;
-                            slot.ended = false;
-                        } else {
-                            env.step_into(action, &mut slot.step)?;
-                            slot.reset = false;
-                            slot.ended = slot.step.terminated || slot.step.truncated;
-                        }
-                        Ok(())
-                    })
-            })
-        })
-        .map_err(|e| from_env(py, e))?;
+        self.each_env(py, state, |i, env, slot| {
+            if slot.ended {
+                let obs = env.reset(None)?;
+                slot.step = Step {
+                    obs,
+                    ..Step::default()
+                };
+                slot.reset = true;
+                slot.ended = false;
+            } else {
+                env.step_into(&actions[i * dim..(i + 1) * dim], &mut slot.step)?;
+                slot.reset = false;
+                slot.ended = slot.step.terminated || slot.step.truncated;
+            }
+            Ok(())
+        })?;
         let slots = &state.slots;
         Ok((
             pack(py, slots.iter().map(|s| &s.step.obs), n)?,
