@@ -9,7 +9,6 @@ use gadrl_core::{EnvError, EnvSpec, Obs, Step};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyByteArray;
-use rayon::prelude::*;
 
 use crate::bytes::{f32s, f64_array_of, flags};
 use crate::env::{compute_rewards, ObsArrays};
@@ -36,7 +35,7 @@ struct State {
 #[pyclass(module = "gadrl._gadrl", frozen)]
 pub(crate) struct VecEnv {
     spec: EnvSpec,
-    pool: rayon::ThreadPool,
+    threads: usize,
     state: Mutex<State>,
 }
 
@@ -65,8 +64,10 @@ fn pack<'py, 'a>(
 }
 
 impl VecEnv {
-    /// Runs `f` on every env (its index, the env, its slot) on the pool's threads with the
-    /// interpreter's lock released.
+    /// Runs `f` on every env (its index, the env, its slot) with the interpreter's lock
+    /// released: the envs split into `threads` runs of neighbours, the calling thread taking
+    /// the first and a scoped thread each other one. Threads started per step cost ~10 µs
+    /// each; a pool's idle workers would spin on the cores the interpreter needs between steps.
     fn each_env(
         &self,
         py: Python<'_>,
@@ -74,12 +75,30 @@ impl VecEnv {
         f: impl Fn(usize, &mut dyn gadrl_core::Env, &mut Slot) -> Result<(), EnvError> + Sync,
     ) -> PyResult<()> {
         let State { envs, slots, .. } = state;
+        let per = envs.len().div_ceil(self.threads.max(1)).max(1);
+        let run = |first: usize, envs: &mut [Box<dyn gadrl_core::Env>], slots: &mut [Slot]| {
+            envs.iter_mut()
+                .zip(slots.iter_mut())
+                .enumerate()
+                .try_for_each(|(k, (env, slot))| f(first + k, env.as_mut(), slot))
+        };
         py.detach(|| {
-            self.pool.install(|| {
-                envs.par_iter_mut()
-                    .zip(slots.par_iter_mut())
-                    .enumerate()
-                    .try_for_each(|(i, (env, slot))| f(i, env.as_mut(), slot))
+            std::thread::scope(|scope| {
+                let mut chunks = envs.chunks_mut(per).zip(slots.chunks_mut(per)).enumerate();
+                let Some((_, (envs0, slots0))) = chunks.next() else {
+                    return Ok(());
+                };
+                let others: Vec<_> = chunks
+                    .map(|(c, (e, s))| scope.spawn(move || run(c * per, e, s)))
+                    .collect();
+                let mut result = run(0, envs0, slots0);
+                for handle in others {
+                    let r = handle.join().unwrap_or_else(|_| {
+                        Err(EnvError::Backend("an env thread panicked".into()))
+                    });
+                    result = result.and(r);
+                }
+                result
             })
         })
         .map_err(|e| from_env(py, e))
@@ -129,14 +148,9 @@ impl VecEnv {
             .map_err(|e| from_env(py, e))?;
         let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
         let threads = threads.unwrap_or(cores).clamp(1, num_envs);
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .thread_name(|i| format!("gadrl-vec-env-{i}"))
-            .build()
-            .map_err(|e| GadrlError::new_err(format!("starting the env threads: {e}")))?;
         Ok(Self {
             spec: envs[0].spec().clone(),
-            pool,
+            threads,
             state: Mutex::new(State {
                 slots: (0..num_envs).map(|_| Slot::default()).collect(),
                 envs,
@@ -159,7 +173,7 @@ impl VecEnv {
     /// The number of threads stepping them.
     #[getter]
     fn threads(&self) -> usize {
-        self.pool.current_num_threads()
+        self.threads
     }
 
     /// Resets every env, env `i` with `seeds[i]` (`None`: continue its stream).
