@@ -10,7 +10,8 @@ use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex};
 
 use gadrl_core::{
-    Candidate, Fitness, InverseEpochs, OptimizerConfig, OptimizerContext, OptimizerError,
+    AsyncOptimizer, Candidate, Fitness, InverseEpochs, OptimizerConfig, OptimizerContext,
+    OptimizerError,
 };
 use gadrl_ga::{BinaryEncoding, Decoding, SpaceSpec};
 use pyo3::exceptions::PyValueError;
@@ -120,10 +121,11 @@ impl AskTell {
             seed: recipe.seed,
             keep: recipe.keep,
         };
-        let optimizer = config.build(&context).map_err(|e| optimizer_error(py, e))?;
+        let mut optimizer = config.build(&context).map_err(|e| optimizer_error(py, e))?;
+        let asynchronous = optimizer.as_async().is_some();
         let checkpoint = optimizer.save_state().map_err(|e| optimizer_error(py, e))?;
         Ok(Self {
-            asynchronous: optimizer.is_asynchronous(),
+            asynchronous,
             recipe,
             optimizer,
             checkpoint,
@@ -165,13 +167,28 @@ impl AskTell {
         )
     }
 
+    /// The asynchronous protocol of an optimizer built with one.
+    fn protocol(&mut self) -> PyResult<&mut dyn AsyncOptimizer> {
+        self.optimizer
+            .as_async()
+            .ok_or_else(|| GadrlError::new_err("the optimizer has no asynchronous protocol"))
+    }
+
+    /// The asynchronous optimizer's candidates in flight (none for a batch one).
+    fn in_flight(&mut self) -> Vec<Candidate> {
+        self.optimizer
+            .as_async()
+            .map(|a| a.in_flight())
+            .unwrap_or_default()
+    }
+
     fn ask(&mut self, py: Python<'_>, n: Option<usize>) -> PyResult<Vec<PyCandidate>> {
         if self.asynchronous {
             let new = self
-                .optimizer
+                .protocol()?
                 .ask_more(n.unwrap_or(1))
                 .map_err(|e| optimizer_error(py, e))?;
-            let in_flight = self.optimizer.in_flight();
+            let in_flight = self.in_flight();
             return Ok(new.iter().map(|c| self.to_python(c, &in_flight)).collect());
         }
         if self.handed == self.batch.len() && self.told.len() == self.batch.len() {
@@ -201,10 +218,7 @@ impl AskTell {
 
     fn tell(&mut self, py: Python<'_>, index: u64, fitness: f64, pruned: bool) -> PyResult<()> {
         let candidate = if self.asynchronous {
-            self.optimizer
-                .in_flight()
-                .into_iter()
-                .find(|c| c.index == index)
+            self.in_flight().into_iter().find(|c| c.index == index)
         } else {
             self.batch[..self.handed]
                 .iter()
@@ -223,7 +237,7 @@ impl AskTell {
         }
         self.remember(&candidate, pruned);
         if self.asynchronous {
-            self.optimizer
+            self.protocol()?
                 .tell_one(index, fitness)
                 .map_err(|e| optimizer_error(py, e))?;
             return Ok(());
@@ -463,14 +477,9 @@ impl Optimizer {
 
     /// Candidates asked and not yet told, by index.
     fn pending(&self) -> PyResult<Vec<u64>> {
-        let inner = self.inner()?;
+        let mut inner = self.inner()?;
         Ok(if inner.asynchronous {
-            inner
-                .optimizer
-                .in_flight()
-                .iter()
-                .map(|c| c.index)
-                .collect()
+            inner.in_flight().iter().map(|c| c.index).collect()
         } else {
             inner.batch[..inner.handed]
                 .iter()

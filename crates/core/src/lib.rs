@@ -84,7 +84,7 @@ pub use local_executor::LocalExecutor;
 pub use local_pool::LocalPool;
 pub use objective::{Objective, ObjectiveConfig, ObjectiveContext, ObjectiveError, Outcome};
 pub use optimizer::{
-    Candidate, Optimizer, OptimizerConfig, OptimizerContext, OptimizerError, Scored,
+    AsyncOptimizer, Candidate, Optimizer, OptimizerConfig, OptimizerContext, OptimizerError, Scored,
 };
 pub use progress_csv::{
     read_progress, ProgressCsv, ProgressRow, LEGACY_PROGRESS_COLUMNS, PROGRESS_COLUMNS,

@@ -101,34 +101,28 @@ pub trait Optimizer: Send {
         Vec::new()
     }
 
-    /// True for asynchronous optimizers: the driver then asks with [`Optimizer::ask_more`]
-    /// whenever an evaluation slot frees and tells each result with [`Optimizer::tell_one`] as
-    /// it arrives, instead of batch by batch.
-    fn is_asynchronous(&self) -> bool {
-        false
+    /// The asynchronous protocol, for an optimizer that has one: the driver then asks and
+    /// tells through it, one candidate at a time, instead of batch by batch. `None` (the
+    /// default): batches only.
+    fn as_async(&mut self) -> Option<&mut dyn AsyncOptimizer> {
+        None
     }
+}
 
-    /// Asynchronous optimizers: at most `n` new candidates that can be evaluated now (fewer,
-    /// or none, while the optimizer waits for results it needs). Candidates come one at a
-    /// time from the optimizer's state, so the first k of `ask_more(n)` are those of
-    /// `ask_more(k)`.
-    fn ask_more(&mut self, _n: usize) -> Result<Vec<Candidate>, OptimizerError> {
-        Err(OptimizerError::State(
-            "this optimizer is not asynchronous".into(),
-        ))
-    }
+/// The asynchronous protocol: candidates asked whenever an evaluation slot frees and told
+/// one by one as their results arrive, in any order. An optimizer offers it through
+/// [`Optimizer::as_async`]; its state ([`Optimizer::save_state`]) keeps what is in flight.
+pub trait AsyncOptimizer: Send {
+    /// At most `n` new candidates that can be evaluated now (fewer, or none, while the
+    /// optimizer waits for results it needs). Candidates come one at a time from the
+    /// optimizer's state, so the first k of `ask_more(n)` are those of `ask_more(k)`.
+    fn ask_more(&mut self, n: usize) -> Result<Vec<Candidate>, OptimizerError>;
 
-    /// Asynchronous optimizers: the fitness of the asked candidate `index`, in any order.
-    fn tell_one(&mut self, _index: u64, _fitness: f64) -> Result<(), OptimizerError> {
-        Err(OptimizerError::State(
-            "this optimizer is not asynchronous".into(),
-        ))
-    }
+    /// The fitness of the asked candidate `index`, in any order.
+    fn tell_one(&mut self, index: u64, fitness: f64) -> Result<(), OptimizerError>;
 
-    /// Asynchronous optimizers: the candidates asked and not yet told, in ask order.
-    fn in_flight(&self) -> Vec<Candidate> {
-        Vec::new()
-    }
+    /// The candidates asked and not yet told, in ask order.
+    fn in_flight(&self) -> Vec<Candidate>;
 }
 
 /// What an optimizer is built over.

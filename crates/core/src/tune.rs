@@ -203,16 +203,46 @@ pub(crate) fn record_of(
     Ok(Some(Evaluation { batch, ..record }))
 }
 
-/// Where each candidate of a batch gets its record from.
-enum Source {
+/// Where a candidate gets its record from: one rule for the batch driver and the
+/// asynchronous one.
+pub(crate) enum Source {
     /// Recorded before a resume.
     Recorded(Evaluation),
-    /// Answered by the cache: a new record, appended when planned.
+    /// Answered by the cache: a new record (the source's result under this index), to be
+    /// appended.
     Cached(Evaluation),
-    /// Runs: job `k` of the batch.
+    /// The same genome as candidate `index`, which runs now: it takes that result.
+    SameAs(u64),
+    /// Runs.
     Run,
-    /// The same genome as candidate `j` of this batch, which runs.
-    SameAs(usize),
+}
+
+/// Classifies candidate `c`: recorded (a resume; checked against `c`), answered by the
+/// cache (a stored result answers it if it finished, or was pruned no earlier than `c`'s own
+/// bound), the same genome as a candidate in `running` (cache key → index), or a job — which
+/// is then added to `running`.
+pub(crate) fn classify(
+    evaluator: &Evaluator,
+    c: &Candidate,
+    seeds: &[u64],
+    progress: &Progress,
+    running: &mut BTreeMap<String, u64>,
+    batch: Option<u64>,
+) -> Result<Source, TuneError> {
+    if let Some(r) = progress.done.get(&c.index) {
+        check_record(r, c, seeds)?;
+        return Ok(Source::Recorded(r.clone()));
+    }
+    let key = cache_key(c.genome.as_ref(), &c.hyperparams);
+    let bound = evaluator.bound(c);
+    if let Some(source) = progress.cache.get(&key).filter(|s| answers(s, bound)) {
+        return Ok(Source::Cached(cached_copy(source, c, batch)));
+    }
+    if let Some(&original) = running.get(&key) {
+        return Ok(Source::SameAs(original));
+    }
+    running.insert(key, c.index);
+    Ok(Source::Run)
 }
 
 /// The parts of a run the phases share: where records go and who hears of them.
@@ -331,7 +361,7 @@ impl Tuner {
         sink.observer
             .on_start(&progress.summary, self.max_candidates);
         let seeds = self.evaluation_seeds();
-        if self.optimizer.is_asynchronous() {
+        if self.optimizer.as_async().is_some() {
             self.run_async(executor, &seeds, &mut progress, &mut sink, cancel)?;
             self.write_best(sink.recorder, &mut progress)?;
             return Ok(progress.summary);
@@ -421,7 +451,7 @@ impl Tuner {
             // asynchronous scheme's asks depend on the order results arrived in, which only
             // its checkpoint knows: it continues from there unless the log is shorter than
             // the checkpoint counts (its tail lost before it was synced).
-            if self.optimizer.is_asynchronous() && records.len() as u64 >= state.evaluations {
+            if self.optimizer.as_async().is_some() && records.len() as u64 >= state.evaluations {
                 progress.checkpoint = state.optimizer.clone();
                 self.optimizer.load_state(state.optimizer)?;
                 progress.batches_done = state.batches_done;
@@ -465,28 +495,16 @@ impl Tuner {
         sink: &mut Sink,
     ) -> Result<Vec<Source>, TuneError> {
         let evaluator = self.evaluator();
-        let mut first_in_batch: BTreeMap<String, usize> = BTreeMap::new();
+        let mut first_in_batch = BTreeMap::new();
         let mut plan = Vec::with_capacity(candidates.len());
-        for (i, c) in candidates.iter().enumerate() {
+        for c in candidates {
             progress.asked.insert(c.index);
-            if let Some(r) = progress.done.get(&c.index) {
-                check_record(r, c, seeds)?;
-                plan.push(Source::Recorded(r.clone()));
-                continue;
+            let batch = Some(progress.batches_done);
+            let source = classify(&evaluator, c, seeds, progress, &mut first_in_batch, batch)?;
+            if let Source::Cached(record) = &source {
+                sink.append(progress, record)?;
             }
-            let key = cache_key(c.genome.as_ref(), &c.hyperparams);
-            let bound = evaluator.bound(c);
-            let hit = progress.cache.get(&key).filter(|s| answers(s, bound));
-            if let Some(source) = hit {
-                let record = cached_copy(source, c, Some(progress.batches_done));
-                sink.append(progress, &record)?;
-                plan.push(Source::Cached(record));
-            } else if let Some(&j) = first_in_batch.get(&key) {
-                plan.push(Source::SameAs(j));
-            } else {
-                first_in_batch.insert(key, i);
-                plan.push(Source::Run);
-            }
+            plan.push(source);
         }
         Ok(plan)
     }
@@ -561,8 +579,9 @@ impl Tuner {
             return Err(TuneError::Cancelled);
         }
         for (i, source) in plan.iter().enumerate() {
-            if let Source::SameAs(j) = *source {
-                let Some(original) = results[j].clone() else {
+            if let Source::SameAs(original) = *source {
+                let Some(original) = position.get(&original).and_then(|&j| results[j].clone())
+                else {
                     return Err(TuneError::Cancelled);
                 };
                 let record = cached_copy(&original, &candidates[i], batch);

@@ -6,8 +6,12 @@
 
 use std::collections::BTreeMap;
 
-use crate::tune::{answers, cache_key, cached_copy, check_record, record_of, Progress, Sink};
-use crate::{CancelFlag, Candidate, Executor, Job, OptimizerError, TuneError, Tuner};
+use crate::tune::{
+    cache_key, cached_copy, check_record, classify, record_of, Progress, Sink, Source,
+};
+use crate::{
+    AsyncOptimizer, CancelFlag, Candidate, Executor, Job, OptimizerError, TuneError, Tuner,
+};
 
 /// What is in flight: the running candidates, by index and by cache key, and the duplicates
 /// waiting for a running candidate's result.
@@ -30,7 +34,7 @@ impl Tuner {
         let mut flight = Flight::default();
         // A resume: results that reached the log after the last state are told first, in
         // log order; the other candidates in flight run (or are found running) again.
-        let asked = self.optimizer.in_flight();
+        let asked = self.async_optimizer()?.in_flight();
         let recorded: Vec<u64> = progress
             .order
             .iter()
@@ -42,7 +46,7 @@ impl Tuner {
             if let Some(c) = asked.iter().find(|c| c.index == *index) {
                 check_record(record, c, seeds)?;
             }
-            self.optimizer.tell_one(*index, record.fitness)?;
+            self.async_optimizer()?.tell_one(*index, record.fitness)?;
         }
         let waiting: Vec<Candidate> = asked
             .into_iter()
@@ -61,7 +65,7 @@ impl Tuner {
             while lost.is_none() {
                 let free = executor.slots().saturating_sub(flight.running.len());
                 let fresh = if free > 0 {
-                    self.optimizer.ask_more(free)?
+                    self.async_optimizer()?.ask_more(free)?
                 } else {
                     Vec::new()
                 };
@@ -105,11 +109,12 @@ impl Tuner {
                     continue;
                 };
                 sink.append(progress, &record)?;
-                self.optimizer.tell_one(record.index, record.fitness)?;
+                self.async_optimizer()?
+                    .tell_one(record.index, record.fitness)?;
                 for f in followers.unwrap_or_default() {
                     let copy = cached_copy(&record, &f, None);
                     sink.append(progress, &copy)?;
-                    self.optimizer.tell_one(copy.index, copy.fitness)?;
+                    self.async_optimizer()?.tell_one(copy.index, copy.fitness)?;
                 }
             }
             self.save(executor, progress, sink)?;
@@ -135,31 +140,33 @@ impl Tuner {
         let evaluator = self.evaluator();
         let mut jobs = Vec::new();
         for c in candidates {
-            if let Some(record) = progress.done.get(&c.index) {
-                check_record(record, &c, seeds)?;
-                let fitness = record.fitness;
-                self.optimizer.tell_one(c.index, fitness)?;
-                continue;
-            }
-            let key = cache_key(c.genome.as_ref(), &c.hyperparams);
-            let bound = evaluator.bound(&c);
-            if let Some(source) = progress.cache.get(&key).filter(|s| answers(s, bound)) {
-                let record = cached_copy(source, &c, None);
-                sink.append(progress, &record)?;
-                self.optimizer.tell_one(c.index, record.fitness)?;
-            } else if let Some(&original) = flight.by_key.get(&key) {
-                flight.followers.entry(original).or_default().push(c);
-            } else {
-                flight.by_key.insert(key, c.index);
-                flight.running.insert(c.index, c.clone());
-                jobs.push(Job {
-                    candidate: c,
-                    seeds: seeds.to_vec(),
-                });
+            match classify(&evaluator, &c, seeds, progress, &mut flight.by_key, None)? {
+                Source::Recorded(record) => {
+                    self.async_optimizer()?.tell_one(c.index, record.fitness)?;
+                }
+                Source::Cached(record) => {
+                    sink.append(progress, &record)?;
+                    self.async_optimizer()?.tell_one(c.index, record.fitness)?;
+                }
+                Source::SameAs(original) => flight.followers.entry(original).or_default().push(c),
+                Source::Run => {
+                    flight.running.insert(c.index, c.clone());
+                    jobs.push(Job {
+                        candidate: c,
+                        seeds: seeds.to_vec(),
+                    });
+                }
             }
         }
         self.start(executor, &jobs, progress, sink.recorder)?;
         self.save(executor, progress, sink)
+    }
+
+    /// The optimizer's asynchronous protocol (this driver runs only when it has one).
+    fn async_optimizer(&mut self) -> Result<&mut dyn AsyncOptimizer, TuneError> {
+        self.optimizer.as_async().ok_or_else(|| {
+            OptimizerError::State("the optimizer has no asynchronous protocol".into()).into()
+        })
     }
 
     /// Writes the optimizer's current state, the running jobs and the best so far.

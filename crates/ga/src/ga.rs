@@ -3,8 +3,8 @@
 use std::sync::Arc;
 
 use gadrl_core::{
-    fitness_serde, Candidate, ConfigError, Encoding, Genome, Hyperparams, Optimizer,
-    OptimizerConfig, OptimizerContext, OptimizerError, Scored, SearchSpace,
+    fitness_serde, AsyncOptimizer, Candidate, ConfigError, Encoding, Genome, Hyperparams,
+    Optimizer, OptimizerConfig, OptimizerContext, OptimizerError, Scored, SearchSpace,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -437,12 +437,32 @@ impl Optimizer for Ga {
         Ok(())
     }
 
-    fn is_asynchronous(&self) -> bool {
-        self.config.scheme == Scheme::SteadyStateAsync
+    fn as_async(&mut self) -> Option<&mut dyn AsyncOptimizer> {
+        if self.config.scheme == Scheme::SteadyStateAsync {
+            Some(self)
+        } else {
+            None
+        }
     }
 
+    fn population(&self) -> Vec<Scored> {
+        self.state
+            .population
+            .iter()
+            .map(|m| Scored {
+                index: m.index,
+                genome: Some(m.genome.clone()),
+                hyperparams: m.hyperparams.clone(),
+                fitness: m.fitness,
+            })
+            .collect()
+    }
+}
+
+/// The `steady_state_async` scheme's protocol (reached through [`Optimizer::as_async`]).
+impl AsyncOptimizer for Ga {
     fn ask_more(&mut self, n: usize) -> Result<Vec<Candidate>, OptimizerError> {
-        if !self.is_asynchronous() {
+        if self.config.scheme != Scheme::SteadyStateAsync {
             return Err(OptimizerError::State(format!(
                 "scheme {:?} is driven by ask/tell",
                 self.config.scheme
@@ -497,23 +517,10 @@ impl Optimizer for Ga {
     }
 
     fn in_flight(&self) -> Vec<Candidate> {
-        if self.is_asynchronous() {
+        if self.config.scheme == Scheme::SteadyStateAsync {
             self.state.pending.clone()
         } else {
             Vec::new()
         }
-    }
-
-    fn population(&self) -> Vec<Scored> {
-        self.state
-            .population
-            .iter()
-            .map(|m| Scored {
-                index: m.index,
-                genome: Some(m.genome.clone()),
-                hyperparams: m.hyperparams.clone(),
-                fitness: m.fitness,
-            })
-            .collect()
     }
 }
