@@ -1,55 +1,15 @@
 //! The one plugin registry: every typetag plugin of every crate, with its defaults.
 //!
-//! typetag registrations live in the crate that defines each type; listing them here also
-//! makes the binary reference every plugin crate, so the linker keeps their registrations.
+//! Each crate registers its types with typetag and describes them next to them in its own
+//! `plugins()` (a summary and the default config); this registry only gathers those lists.
+//! Gathering them also makes the binary reference every plugin crate, so the linker keeps
+//! their typetag registrations.
 
-use gadrl_core::{
-    AgentConfig, EnvConfig, ExecutorConfig, Fitness, ObjectiveConfig, OptimizerConfig,
-};
+use gadrl_core::PluginDescription;
 use serde::Serialize;
 use serde_json::Value;
 
-/// The trait a plugin implements.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PluginKind {
-    /// A task ([`EnvConfig`]): `task = { type = ... }`.
-    Task,
-    /// An agent ([`AgentConfig`]): `agent = { type = ... }`.
-    Agent,
-    /// An optimizer ([`OptimizerConfig`]): `optimizer = { type = ... }`.
-    Optimizer,
-    /// A fitness ([`Fitness`]): `fitness = { type = ... }`.
-    Fitness,
-    /// An objective ([`ObjectiveConfig`]): `[objective] type = ...`.
-    Objective,
-    /// An executor ([`ExecutorConfig`]): `executor = { type = ... }`.
-    Executor,
-}
-
-impl PluginKind {
-    /// All kinds, in listing order.
-    pub const ALL: [PluginKind; 6] = [
-        PluginKind::Task,
-        PluginKind::Agent,
-        PluginKind::Optimizer,
-        PluginKind::Fitness,
-        PluginKind::Objective,
-        PluginKind::Executor,
-    ];
-
-    /// The kind's name as printed.
-    pub fn name(self) -> &'static str {
-        match self {
-            PluginKind::Task => "task",
-            PluginKind::Agent => "agent",
-            PluginKind::Optimizer => "optimizer",
-            PluginKind::Fitness => "fitness",
-            PluginKind::Objective => "objective",
-            PluginKind::Executor => "executor",
-        }
-    }
-}
+pub use gadrl_core::PluginKind;
 
 /// One registered plugin.
 #[derive(Debug, Clone, Serialize)]
@@ -66,8 +26,9 @@ pub struct PluginInfo {
     pub required: Vec<&'static str>,
 }
 
-fn info<T: Serialize + ?Sized>(kind: PluginKind, summary: &'static str, plugin: &T) -> PluginInfo {
-    let mut defaults = match serde_json::to_value(plugin) {
+/// The listing of one description: its type name taken from its example's `type`.
+fn info(d: PluginDescription) -> PluginInfo {
+    let mut defaults = match d.example.to_json() {
         Ok(Value::Object(map)) => map,
         _ => serde_json::Map::new(),
     };
@@ -76,196 +37,56 @@ fn info<T: Serialize + ?Sized>(kind: PluginKind, summary: &'static str, plugin: 
         _ => "?".to_string(),
     };
     PluginInfo {
-        kind,
+        kind: d.example.kind(),
         name,
-        summary,
+        summary: d.summary,
         defaults,
-        required: Vec::new(),
+        required: d.required,
     }
 }
 
-fn task(summary: &'static str, c: Box<dyn EnvConfig>) -> PluginInfo {
-    info(PluginKind::Task, summary, &c)
-}
-fn agent(summary: &'static str, c: Box<dyn AgentConfig>) -> PluginInfo {
-    info(PluginKind::Agent, summary, &c)
-}
-fn optimizer(summary: &'static str, c: Box<dyn OptimizerConfig>) -> PluginInfo {
-    info(PluginKind::Optimizer, summary, &c)
-}
-fn fitness(summary: &'static str, c: Box<dyn Fitness>) -> PluginInfo {
-    info(PluginKind::Fitness, summary, &c)
-}
-fn objective(summary: &'static str, c: Box<dyn ObjectiveConfig>) -> PluginInfo {
-    info(PluginKind::Objective, summary, &c)
-}
-fn executor(summary: &'static str, c: Box<dyn ExecutorConfig>) -> PluginInfo {
-    info(PluginKind::Executor, summary, &c)
-}
-
-/// The MuJoCo backend's tasks, when the build has the `mujoco` feature.
+/// The MuJoCo backend's plugins, when the build has the `mujoco` feature.
 #[cfg(feature = "mujoco")]
-fn mujoco_tasks() -> Vec<PluginInfo> {
-    use gadrl_env_mujoco as mj;
-    vec![
-        task(
-            "FetchReach-v4 in MuJoCo (Python bridge)",
-            Box::new(mj::MujocoFetchReachConfig::default()),
-        ),
-        task(
-            "FetchPush-v4 in MuJoCo (Python bridge)",
-            Box::new(mj::MujocoFetchPushConfig::default()),
-        ),
-        task(
-            "FetchSlide-v4 in MuJoCo (Python bridge)",
-            Box::new(mj::MujocoFetchSlideConfig::default()),
-        ),
-        task(
-            "FetchPickAndPlace-v4 in MuJoCo (Python bridge)",
-            Box::new(mj::MujocoFetchPickAndPlaceConfig::default()),
-        ),
-        task(
-            "the paper's DoorOpening: reach the point by the handle (MJCF model, mujoco package)",
-            Box::new(mj::MujocoDoorReachConfig::default()),
-        ),
-        task(
-            "push the door open to at least 0.35 rad (MJCF model, mujoco package)",
-            Box::new(mj::MujocoDoorOpenConfig::default()),
-        ),
-        task(
-            "AuboReach on a servo-driven Aubo i5 arm: motion takes time (MJCF model, mujoco package)",
-            Box::new(mj::MujocoAuboReachDynamicConfig::default()),
-        ),
-    ]
+fn mujoco_plugins() -> Vec<PluginDescription> {
+    gadrl_env_mujoco::plugins()
 }
 
 #[cfg(not(feature = "mujoco"))]
-fn mujoco_tasks() -> Vec<PluginInfo> {
+fn mujoco_plugins() -> Vec<PluginDescription> {
     Vec::new()
 }
 
-/// The rapier backend's tasks (the default backend, always built).
-fn rapier_tasks() -> Vec<PluginInfo> {
-    use gadrl_env_rapier as rp;
-    vec![
-        task(
-            "FetchReach-v4 on rapier (pure Rust)",
-            Box::new(rp::RapierFetchReachConfig::default()),
-        ),
-        task(
-            "FetchPush-v4 on rapier (pure Rust)",
-            Box::new(rp::RapierFetchPushConfig::default()),
-        ),
-        task(
-            "FetchSlide-v4 on rapier (pure Rust)",
-            Box::new(rp::RapierFetchSlideConfig::default()),
-        ),
-        task(
-            "FetchPickAndPlace-v4 on rapier (pure Rust)",
-            Box::new(rp::RapierFetchPickAndPlaceConfig::default()),
-        ),
-        task(
-            "the paper's DoorOpening: reach the point by the handle (rapier, pure Rust)",
-            Box::new(rp::RapierDoorReachConfig::default()),
-        ),
-        task(
-            "push the door open to at least 0.35 rad (rapier, pure Rust)",
-            Box::new(rp::RapierDoorOpenConfig::default()),
-        ),
-        task(
-            "AuboReach on a servo-driven Aubo i5 arm: motion takes time (rapier, pure Rust)",
-            Box::new(rp::RapierAuboReachDynamicConfig::default()),
-        ),
-    ]
+/// The `train` objective: described here, where a task and an agent exist for its example.
+fn train_objective() -> PluginDescription {
+    PluginDescription::objective(
+        "train an agent on a task with the candidate's hyperparameters (the paper's GA)",
+        gadrl_core::TrainObjectiveConfig {
+            task: Box::new(gadrl_tasks::PointReachConfig::default()),
+            agent: Box::new(gadrl_ddpg_her::DdpgHerConfig::default()),
+            n_test_episodes: 20,
+        },
+    )
+    .requiring(&["task", "agent"])
 }
 
 /// Every plugin this build registers, grouped by kind.
 pub fn plugins() -> Vec<PluginInfo> {
-    let mut all = builtin_plugins();
-    all.extend(rapier_tasks());
-    all.extend(mujoco_tasks());
+    let lists = [
+        gadrl_tasks::plugins(),
+        gadrl_env_rapier::plugins(),
+        mujoco_plugins(),
+        gadrl_ddpg_her::plugins(),
+        gadrl_ppo::plugins(),
+        gadrl_a2c::plugins(),
+        vec![train_objective()],
+        gadrl_ga::plugins(),
+        gadrl_core::plugins(),
+        gadrl_slurm::plugins(),
+    ];
+    let mut all: Vec<PluginInfo> = lists.into_iter().flatten().map(info).collect();
+    // Grouped by kind, each crate's order kept within a kind.
+    all.sort_by_key(|p| p.kind);
     all
-}
-
-fn builtin_plugins() -> Vec<PluginInfo> {
-    use gadrl_tasks as tasks;
-    vec![
-        task(
-            "a point in 3-D moved by 0.05·action toward a goal (physics-free; tests, examples)",
-            Box::new(tasks::PointReachConfig::default()),
-        ),
-        task(
-            "the paper's fixed AuboReach: 4 joints, the action is the new joint state",
-            Box::new(tasks::AuboReachConfig::default()),
-        ),
-        task(
-            "AuboReach with random start and goal, q += 0.05·a, T 200, dense (physics-free)",
-            Box::new(tasks::AuboReachRandomConfig::default()),
-        ),
-        agent(
-            "DDPG + HER (future, k 4), the baselines preset the paper tuned",
-            Box::new(gadrl_ddpg_her::DdpgHerConfig::default()),
-        ),
-        agent(
-            "DDPG without HER (her.strategy none); preset = \"sb3\" gives Stable-Baselines3's DDPG",
-            Box::new(gadrl_ddpg_her::PlainDdpgConfig::default()),
-        ),
-        agent(
-            "PPO with Stable-Baselines3's defaults (Gaussian policy, GAE, clipped surrogate)",
-            Box::new(gadrl_ppo::PpoConfig::default()),
-        ),
-        agent(
-            "A2C with Stable-Baselines3's defaults (5-step rollouts, RMSprop)",
-            Box::new(gadrl_a2c::A2cConfig::default()),
-        ),
-        optimizer(
-            "the paper's GA: rank selection, uniform crossover, flip mutation, exact pruning",
-            Box::new(gadrl_ga::GaConfig::default()),
-        ),
-        optimizer(
-            "uniformly random genomes under the tune's encoding",
-            Box::new(gadrl_ga::RandomSearchConfig::default()),
-        ),
-        optimizer(
-            "a sweep over one or two parameters",
-            Box::new(gadrl_ga::GridConfig::default()),
-        ),
-        fitness(
-            "1 / epochs to the target; never reached = 1 / (max_epochs + 1)",
-            Box::new(gadrl_core::InverseEpochs {}),
-        ),
-        fitness(
-            "mean test success over all epochs (area under the curve)",
-            Box::new(gadrl_core::MeanSuccess {}),
-        ),
-        PluginInfo {
-            required: vec!["task", "agent"],
-            ..objective(
-                "train an agent on a task with the candidate's hyperparameters (the paper's GA)",
-                Box::new(gadrl_core::TrainObjectiveConfig {
-                    task: Box::new(gadrl_tasks::PointReachConfig::default()),
-                    agent: Box::new(gadrl_ddpg_her::DdpgHerConfig::default()),
-                    n_test_episodes: 20,
-                }),
-            )
-        },
-        objective(
-            "minus the distance of the decoded point to a target (optimizer tests)",
-            Box::new(gadrl_ga::SphereConfig::default()),
-        ),
-        objective(
-            "a deterministic model of epochs-to-target as a function of the hyperparameters",
-            Box::new(gadrl_ga::SyntheticEpochsConfig::default()),
-        ),
-        executor(
-            "evaluations in this process, on a thread per core (the default)",
-            Box::new(gadrl_core::LocalExecutorConfig {}),
-        ),
-        executor(
-            "each batch a Slurm job array of `gadrl evaluate` tasks (the tune directory on a shared filesystem)",
-            Box::new(gadrl_slurm::SlurmConfig::default()),
-        ),
-    ]
 }
 
 /// What a `null` default means, by field name.
@@ -520,5 +341,65 @@ fn render_value(v: &Value) -> String {
         format!("{}…", text.chars().take(97).collect::<String>())
     } else {
         text
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use gadrl_core::{
+        AgentConfig, EnvConfig, ExecutorConfig, Fitness, ObjectiveConfig, OptimizerConfig,
+    };
+
+    /// Parses a listed plugin's defaults back as its kind's config and writes it again.
+    fn round_trip(p: &PluginInfo) -> Result<Value, serde_json::Error> {
+        let mut object = p.defaults.clone();
+        object.insert("type".into(), Value::String(p.name.clone()));
+        let v = Value::Object(object);
+        match p.kind {
+            PluginKind::Task => {
+                serde_json::to_value(serde_json::from_value::<Box<dyn EnvConfig>>(v)?)
+            }
+            PluginKind::Agent => {
+                serde_json::to_value(serde_json::from_value::<Box<dyn AgentConfig>>(v)?)
+            }
+            PluginKind::Optimizer => {
+                serde_json::to_value(serde_json::from_value::<Box<dyn OptimizerConfig>>(v)?)
+            }
+            PluginKind::Fitness => {
+                serde_json::to_value(serde_json::from_value::<Box<dyn Fitness>>(v)?)
+            }
+            PluginKind::Objective => {
+                serde_json::to_value(serde_json::from_value::<Box<dyn ObjectiveConfig>>(v)?)
+            }
+            PluginKind::Executor => {
+                serde_json::to_value(serde_json::from_value::<Box<dyn ExecutorConfig>>(v)?)
+            }
+        }
+    }
+
+    #[test]
+    fn every_described_plugin_is_registered_under_its_name_and_kind_once() {
+        let all = plugins();
+        let mut names: Vec<(PluginKind, &str)> =
+            all.iter().map(|p| (p.kind, p.name.as_str())).collect();
+        names.sort();
+        let before = names.len();
+        names.dedup();
+        assert_eq!(names.len(), before, "a plugin is described twice");
+        for p in &all {
+            let again =
+                round_trip(p).unwrap_or_else(|e| panic!("{} {}: {e}", p.kind.name(), p.name));
+            assert_eq!(again["type"], Value::String(p.name.clone()), "{}", p.name);
+        }
+        for kind in PluginKind::ALL {
+            assert!(
+                all.iter().any(|p| p.kind == kind),
+                "no {} is described",
+                kind.name()
+            );
+        }
+        // The list is grouped by kind, in the kinds' order.
+        assert!(all.windows(2).all(|w| w[0].kind <= w[1].kind));
     }
 }

@@ -42,6 +42,7 @@ mod local_executor;
 mod local_pool;
 mod objective;
 mod optimizer;
+mod plugin;
 mod progress_csv;
 mod recorder;
 pub mod rollout;
@@ -86,6 +87,7 @@ pub use objective::{Objective, ObjectiveConfig, ObjectiveContext, ObjectiveError
 pub use optimizer::{
     AsyncOptimizer, Candidate, Optimizer, OptimizerConfig, OptimizerContext, OptimizerError, Scored,
 };
+pub use plugin::{plugins, PluginDescription, PluginExample, PluginKind};
 pub use progress_csv::{
     read_progress, ProgressCsv, ProgressRow, LEGACY_PROGRESS_COLUMNS, PROGRESS_COLUMNS,
 };

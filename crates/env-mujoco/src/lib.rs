@@ -18,6 +18,7 @@ pub mod door;
 pub mod fetch;
 mod mjcf;
 pub mod native;
+mod plugins;
 pub mod python;
 
 pub use aubo::{AuboDynamicEnv, MujocoAuboReachDynamicConfig};
@@ -26,6 +27,7 @@ pub use fetch::{
     Bridge, FetchEnv, MujocoFetchPickAndPlaceConfig, MujocoFetchPushConfig, MujocoFetchReachConfig,
     MujocoFetchSlideConfig,
 };
+pub use plugins::plugins;
 
 /// The task types this crate registers.
 pub fn plugin_names() -> &'static [&'static str] {

@@ -28,6 +28,7 @@ pub mod fetch_arm_model;
 pub mod fetch_scene;
 pub mod gripper;
 pub mod physics;
+mod plugins;
 pub mod tracker;
 
 pub use aubo::{RapierAuboReachDynamicConfig, RapierAuboReachDynamicEnv};
@@ -39,3 +40,4 @@ pub use fetch::{
     RapierFetchSlideConfig,
 };
 pub use fetch_scene::{FetchScene, FetchStart};
+pub use plugins::plugins;

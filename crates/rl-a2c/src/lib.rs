@@ -9,9 +9,11 @@
 #![warn(missing_docs)]
 
 pub mod config;
+mod plugins;
 pub mod update;
 
 pub use config::{A2cConfig, CheckedA2c};
+pub use plugins::plugins;
 pub use update::{A2c, DIAGNOSTICS};
 
 /// The agent type.

@@ -15,6 +15,7 @@
 
 pub mod agent;
 pub mod config;
+mod plugins;
 pub mod preset;
 pub mod replay;
 pub mod transition_replay;
@@ -25,6 +26,7 @@ pub use config::{
     CheckedDdpg, DdpgConfig, DdpgHerConfig, GradientSteps, HerConfig, HerStrategy, NoHer,
     PlainDdpgConfig, Preset, Schedule, TrainFreqUnit, UpdateOrder, Variant, WithHer,
 };
+pub use plugins::plugins;
 pub use replay::{Episode, EpisodeReplay, EpisodeShape, Transitions};
 pub use transition_replay::{Transition, TransitionReplay};
 pub use update::UpdateError;

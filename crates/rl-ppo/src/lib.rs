@@ -10,9 +10,11 @@
 #![warn(missing_docs)]
 
 pub mod config;
+mod plugins;
 pub mod update;
 
 pub use config::{CheckedPpo, PpoConfig};
+pub use plugins::plugins;
 pub use update::{clipped_surrogate, Ppo, DIAGNOSTICS};
 
 /// The agent type.

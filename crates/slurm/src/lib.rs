@@ -18,11 +18,13 @@
 mod commands;
 mod config;
 mod executor;
+mod plugins;
 mod submission;
 
 pub use commands::{parse_scontrol, parse_squeue, QueuedTask};
 pub use config::SlurmConfig;
 pub use executor::{cancel_all_submitted, SlurmExecutor};
+pub use plugins::plugins;
 pub use submission::Submission;
 
 /// The typetag names this crate registers (for the facade's registry check).

@@ -27,6 +27,7 @@ pub mod fetch_layout;
 pub mod fetch_obs;
 pub mod goal;
 pub mod goal_task;
+mod plugins;
 pub mod point_reach;
 pub mod sustained;
 
@@ -38,6 +39,7 @@ pub use fetch_layout::FetchLayout;
 pub use fetch_obs::{FetchState, ObjectState};
 pub use goal::{GoalMetric, GoalRule};
 pub use goal_task::GoalTask;
+pub use plugins::plugins;
 pub use point_reach::{PointReach, PointReachConfig};
 
 /// The `type` names of the task plugins this crate registers.

@@ -1,0 +1,43 @@
+//! This crate's plugins, as `gadrl list` describes them.
+
+use gadrl_core::PluginDescription;
+
+use crate::{
+    MujocoAuboReachDynamicConfig, MujocoDoorOpenConfig, MujocoDoorReachConfig,
+    MujocoFetchPickAndPlaceConfig, MujocoFetchPushConfig, MujocoFetchReachConfig,
+    MujocoFetchSlideConfig,
+};
+
+/// The MuJoCo backend's tasks.
+pub fn plugins() -> Vec<PluginDescription> {
+    vec![
+        PluginDescription::task(
+            "FetchReach-v4 in MuJoCo (Python bridge)",
+            MujocoFetchReachConfig::default(),
+        ),
+        PluginDescription::task(
+            "FetchPush-v4 in MuJoCo (Python bridge)",
+            MujocoFetchPushConfig::default(),
+        ),
+        PluginDescription::task(
+            "FetchSlide-v4 in MuJoCo (Python bridge)",
+            MujocoFetchSlideConfig::default(),
+        ),
+        PluginDescription::task(
+            "FetchPickAndPlace-v4 in MuJoCo (Python bridge)",
+            MujocoFetchPickAndPlaceConfig::default(),
+        ),
+        PluginDescription::task(
+            "the paper's DoorOpening: reach the point by the handle (MJCF model, mujoco package)",
+            MujocoDoorReachConfig::default(),
+        ),
+        PluginDescription::task(
+            "push the door open to at least 0.35 rad (MJCF model, mujoco package)",
+            MujocoDoorOpenConfig::default(),
+        ),
+        PluginDescription::task(
+            "AuboReach on a servo-driven Aubo i5 arm: motion takes time (MJCF model, mujoco package)",
+            MujocoAuboReachDynamicConfig::default(),
+        ),
+    ]
+}

@@ -1,0 +1,28 @@
+//! This crate's plugins, as `gadrl list` describes them.
+
+use gadrl_core::PluginDescription;
+
+use crate::{GaConfig, GridConfig, RandomSearchConfig, SphereConfig, SyntheticEpochsConfig};
+
+/// The GA, random search, the grid, and the two test objectives.
+pub fn plugins() -> Vec<PluginDescription> {
+    vec![
+        PluginDescription::optimizer(
+            "the paper's GA: rank selection, uniform crossover, flip mutation, exact pruning",
+            GaConfig::default(),
+        ),
+        PluginDescription::optimizer(
+            "uniformly random genomes under the tune's encoding",
+            RandomSearchConfig::default(),
+        ),
+        PluginDescription::optimizer("a sweep over one or two parameters", GridConfig::default()),
+        PluginDescription::objective(
+            "minus the distance of the decoded point to a target (optimizer tests)",
+            SphereConfig::default(),
+        ),
+        PluginDescription::objective(
+            "a deterministic model of epochs-to-target as a function of the hyperparameters",
+            SyntheticEpochsConfig::default(),
+        ),
+    ]
+}
