@@ -98,6 +98,7 @@ fn null_meaning(field: &str) -> Option<&'static str> {
         "n_cycles" => "epoch episodes / (workers × rollout_batch_size)",
         "clip_return" => "1 / (1 − gamma)",
         "python" => "$GADRL_PYTHON, else python3",
+        "population" => "4 + ⌊3 ln d⌋ for d parameters",
         _ => return None,
     })
 }

@@ -77,14 +77,14 @@ impl BinaryEncoding {
     }
 }
 
-fn to_unit(scale: Scale, v: f64) -> f64 {
+pub(crate) fn to_unit(scale: Scale, v: f64) -> f64 {
     match scale {
         Scale::Linear => v,
         Scale::Log => v.ln(),
     }
 }
 
-fn from_unit(scale: Scale, u: f64) -> f64 {
+pub(crate) fn from_unit(scale: Scale, u: f64) -> f64 {
     match scale {
         Scale::Linear => u,
         Scale::Log => u.exp(),

@@ -12,6 +12,7 @@
 //! - Objectives [`Sphere`] and [`SyntheticEpochs`].
 #![deny(missing_docs)]
 
+mod cmaes;
 mod encoding;
 mod ga;
 mod grid;
@@ -21,7 +22,10 @@ mod random_search;
 mod space;
 mod sphere;
 mod synthetic_epochs;
+mod tpe;
+pub mod unit_cube;
 
+pub use cmaes::{Cmaes, CmaesConfig};
 pub use encoding::{BinaryEncoding, Decoding};
 pub use ga::{Ga, GaConfig, Scheme};
 pub use grid::{Grid, GridConfig};
@@ -32,6 +36,7 @@ pub use sphere::{Sphere, SphereConfig};
 pub use synthetic_epochs::{
     synthetic_tuner, SyntheticEpochs, SyntheticEpochsConfig, SyntheticParam,
 };
+pub use tpe::{Tpe, TpeConfig};
 
 /// Most evaluations one tune may ask for.
 pub const MAX_EVALUATIONS: u64 = 10_000_000;
@@ -39,6 +44,6 @@ pub const MAX_EVALUATIONS: u64 = 10_000_000;
 pub const MAX_BATCH: u64 = 100_000;
 
 /// The typetag names this crate registers, by plugin kind (for the facade's registry check).
-pub const OPTIMIZER_NAMES: [&str; 3] = ["ga", "random_search", "grid"];
+pub const OPTIMIZER_NAMES: [&str; 5] = ["ga", "random_search", "grid", "tpe", "cmaes"];
 /// The objective names this crate registers.
 pub const OBJECTIVE_NAMES: [&str; 2] = ["sphere", "synthetic_epochs"];

@@ -2,9 +2,12 @@
 
 use gadrl_core::PluginDescription;
 
-use crate::{GaConfig, GridConfig, RandomSearchConfig, SphereConfig, SyntheticEpochsConfig};
+use crate::{
+    CmaesConfig, GaConfig, GridConfig, RandomSearchConfig, SphereConfig, SyntheticEpochsConfig,
+    TpeConfig,
+};
 
-/// The GA, random search, the grid, and the two test objectives.
+/// The GA, random search, the grid, TPE, CMA-ES, and the two test objectives.
 pub fn plugins() -> Vec<PluginDescription> {
     vec![
         PluginDescription::optimizer(
@@ -16,6 +19,14 @@ pub fn plugins() -> Vec<PluginDescription> {
             RandomSearchConfig::default(),
         ),
         PluginDescription::optimizer("a sweep over one or two parameters", GridConfig::default()),
+        PluginDescription::optimizer(
+            "tree-structured Parzen estimators with Optuna's defaults, constant liar per batch, exact pruning",
+            TpeConfig::default(),
+        ),
+        PluginDescription::optimizer(
+            "CMA-ES on the space's unit cube, a generation per batch, IPOP restarts",
+            CmaesConfig::default(),
+        ),
         PluginDescription::objective(
             "minus the distance of the decoded point to a target (optimizer tests)",
             SphereConfig::default(),
