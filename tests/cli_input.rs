@@ -31,7 +31,7 @@ fn bad_input_exits_2_naming_the_key_and_writes_nothing() {
             "[tune]\noptimizer = { type = \"ga\", mutation_rate = 1.5 }\n",
             "tune.optimizer.mutation_rate",
         ),
-        ("[tune]\noptimizer = { type = \"cmaes\" }\n", "cmaes"),
+        ("[tune]\noptimizer = { type = \"hyperband\" }\n", "hyperband"),
         (
             "[tune]\nstop = { rule = \"first_reach\", threshold = 2.0 }\n",
             "tune.stop.threshold",

@@ -883,3 +883,64 @@ fn an_io_error_is_not_a_failed_run_and_retry_failed_runs_failures_again() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// Three tuned methods on one task, each optimizer at the same tiny budget.
+const OPTIMIZERS_STUDY: &str = r#"
+[experiment]
+name = "optimizers"
+seeds = 3
+max_epochs = 3
+n_test_episodes = 1
+stop = { rule = "first_reach", threshold = 0.3 }
+
+[[task]]
+env = { type = "point_reach" }
+
+[[method]]
+name = "GA"
+agent = { type = "a2c", hidden = [16] }
+tune = { optimizer = { type = "ga", population = 2, generations = 1, children_per_generation = 2 }, space = [{ key = "gamma", low = 0.9, high = 0.99, resolution = 0.001 }], max_epochs = 2 }
+
+[[method]]
+name = "TPE"
+agent = { type = "a2c", hidden = [16] }
+tune = { optimizer = { type = "tpe", evaluations = 4, batch = 2, startup_trials = 2 }, space = [{ key = "gamma", low = 0.9, high = 0.99, resolution = 0.001 }], max_epochs = 2 }
+
+[[method]]
+name = "CMA-ES"
+agent = { type = "a2c", hidden = [16] }
+tune = { optimizer = { type = "cmaes", evaluations = 4, population = 2 }, space = [{ key = "gamma", low = 0.9, high = 0.99, resolution = 0.001 }], max_epochs = 2 }
+"#;
+
+#[test]
+fn tpe_and_cmaes_rows_tune_and_the_report_sets_each_pair_of_optimizers_side_by_side() {
+    let dir = tempfile::tempdir().unwrap();
+    let (o, out) = run_text(dir.path(), OPTIMIZERS_STUDY);
+    assert_ok(&o);
+    for method in ["GA", "TPE", "CMA-ES"] {
+        let tune = out.join(method).join("point_reach/tune");
+        assert_eq!(records(&tune).len(), 4, "{method}");
+        assert!(tune.join("chosen.json").exists(), "{method}");
+    }
+    let rows = csv(&out.join("report/improvement.csv"));
+    let pairs: Vec<(String, String)> = rows
+        .iter()
+        .map(|r| (cell(r, "x").to_string(), cell(r, "y").to_string()))
+        .collect();
+    let want = [("GA", "TPE"), ("GA", "CMA-ES"), ("TPE", "CMA-ES")];
+    assert_eq!(
+        pairs,
+        want.map(|(x, y)| (x.to_string(), y.to_string())).to_vec()
+    );
+    for r in &rows {
+        let p: f64 = cell(r, "p").parse().unwrap();
+        let (lo, hi): (f64, f64) = (
+            cell(r, "p_lo").parse().unwrap(),
+            cell(r, "p_hi").parse().unwrap(),
+        );
+        assert!((0.0..=1.0).contains(&p) && lo <= p && p <= hi, "{r:?}");
+        assert_eq!(cell(r, "tasks"), "1");
+    }
+    let md = std::fs::read_to_string(out.join("report/report.md")).unwrap();
+    assert!(md.contains("probability of improvement"), "{md}");
+}

@@ -16,6 +16,8 @@ pub struct RenderedTables {
     pub measures: Vec<(Measure, TableText)>,
     /// The all-tasks aggregate.
     pub aggregate: TableText,
+    /// The probability of improvement between tuned methods (shown with two or more).
+    pub improvement: Option<TableText>,
     /// Default against chosen hyperparameters.
     pub hyperparams: TableText,
     /// The chosen candidates.
@@ -320,6 +322,18 @@ pub fn markdown(
         &tables.aggregate,
         "Epochs to target as a fraction of the cap, pooled over tasks (lower is better).",
     );
+    if let Some(table) = &tables.improvement {
+        section(
+            &mut out,
+            "### Tuned methods, pairwise: probability of improvement",
+            table,
+            "P(X > Y): the chance that a final run of X, drawn at random, reaches the target in \
+             fewer epochs than one of Y on the same task (never reached = ∞, ties count half), \
+             averaged over the tasks both ran (rliable's probability of improvement). 0.5 is no \
+             difference; an interval that excludes 0.5 separates them. 95 % stratified \
+             bootstrap intervals (runs resampled within each task); P(Y > X) = 1 − P(X > Y).",
+        );
+    }
     against_paper(&mut out, &tables.against_paper);
     let _ = writeln!(out, "## Figures\n");
     if figs.is_empty() {

@@ -10,7 +10,8 @@
 //!   the hyperparameters and the cost;
 //! - one CSV per table: `measure-episodes.csv`, `measure-wall_s.csv`,
 //!   `measure-env_steps.csv`, `measure-epochs.csv`, `aggregate.csv`, `hyperparams.csv`,
-//!   `choice.csv`, `reevaluations.csv`, `cost.csv` and `runs.csv` (every final run's
+//!   `choice.csv`, `reevaluations.csv`, `improvement.csv` (with two or more tuned methods:
+//!   the probability of improvement of each pair), `cost.csv` and `runs.csv` (every final run's
 //!   measures), `paper-episodes.csv`, `paper-env_steps.csv`, `paper-epochs.csv` (the
 //!   measures in the paper's units and statistic, beside the paper's own numbers) and
 //!   `paper-time-ratio.csv`;
@@ -38,6 +39,7 @@ pub mod figures;
 pub mod findings;
 pub mod format;
 pub mod ga_progress;
+pub mod improvement;
 pub mod measures;
 pub mod paper_data;
 pub mod plot;
@@ -126,6 +128,10 @@ pub fn write_report(study_dir: &Path) -> Result<ReportSummary, ReportError> {
             .map(|t| (t.measure, table_text::measure_table(t)))
             .collect(),
         aggregate: table_text::aggregate_table(&tables),
+        improvement: {
+            let rows = improvement::improvement_rows(&study, &tables);
+            (!rows.is_empty()).then(|| table_text::improvement_table(&rows))
+        },
         hyperparams: table_text::hyperparam_table(&tables),
         choice: table_text::choice_table(&tables),
         reevaluations: (!tables.reevaluations.is_empty())
@@ -146,6 +152,7 @@ pub fn write_report(study_dir: &Path) -> Result<ReportSummary, ReportError> {
         &rendered.runs,
     ]);
     csvs.extend(rendered.reevaluations.as_ref());
+    csvs.extend(rendered.improvement.as_ref());
     csvs.extend(&rendered.against_paper);
     let mut table_paths = Vec::new();
     for t in csvs {
