@@ -29,7 +29,7 @@ CONFIG_CASES = [
     ("GA unknown field", lambda: gadrl.GA(populaton=8), None),
     ("unknown space", lambda: gadrl.GA("paper7"), "space"),
     ("empty range", lambda: gadrl.GA([{"key": "gamma", "low": 1.0, "high": 0.5}]), "space[0].high"),
-    ("unknown optimizer", lambda: gadrl.Optimizer("tpe"), None),
+    ("unknown optimizer", lambda: gadrl.Optimizer("hyperband"), None),
     ("unknown encoding", lambda: gadrl.GA(encoding="gray"), "encoding"),
     ("keep 0", lambda: gadrl.GA(keep=0), "keep"),
 ]

@@ -334,8 +334,7 @@ impl Optimizer for Cmaes {
     }
 
     fn is_finished(&self) -> bool {
-        self.state.ledger.pending.is_empty()
-            && self.state.ledger.next_index >= self.config.evaluations as u64
+        self.state.ledger.finished(self.config.evaluations)
     }
 
     fn save_state(&self) -> Result<serde_json::Value, OptimizerError> {

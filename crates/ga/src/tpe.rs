@@ -1,7 +1,7 @@
 //! Tree-structured Parzen estimators (Bergstra et al. 2011) with Optuna's defaults: random
 //! points for the first `startup_trials`, then per parameter the told points split into the
 //! best γ(n) = min(⌈0.1 n⌉, 25) and the rest, each a mixture of truncated Gaussians (Optuna's
-//! bandwidths: the larger gap to a sorted neighbour, clipped to [range / min(100, n + 1),
+//! bandwidths: the larger gap to a sorted neighbour, clipped to [range / min(100, n + 2),
 //! range], plus a prior at the centre with the range as its width, older points weighted
 //! down past 25), and of `ei_candidates` draws from the good mixture the one with the
 //! largest log l(x) − log g(x). Univariate, as Optuna's default. A batch is asked with the
@@ -161,17 +161,16 @@ fn normal_cdf(z: f64) -> f64 {
 }
 
 impl Mixture {
-    /// Optuna's univariate Parzen estimator of points `mus` (in [0, 1]) weighted `w`, with
-    /// the prior appended.
+    /// Optuna's univariate Parzen estimator of points `points` (in [0, 1]) weighted `w`:
+    /// each point's width the larger gap to its sorted neighbours (the outermost: their inner
+    /// gap), clipped to [1 / min(100, n + 2), 1]; then the prior, at the centre with the
+    /// whole range as its width.
     fn new(points: &[f64], w: &[f64], prior_weight: f64) -> Self {
-        let mut mus: Vec<f64> = points.to_vec();
-        mus.push(0.5);
-        let n = mus.len();
+        let n = points.len();
         let mut order: Vec<usize> = (0..n).collect();
-        order.sort_by(|&a, &b| mus[a].total_cmp(&mus[b]));
-        let sorted: Vec<f64> = order.iter().map(|&i| mus[i]).collect();
+        order.sort_by(|&a, &b| points[a].total_cmp(&points[b]));
         let mut with_ends = vec![0.0];
-        with_ends.extend(&sorted);
+        with_ends.extend(order.iter().map(|&i| points[i]));
         with_ends.push(1.0);
         let mut sorted_sigmas: Vec<f64> = (0..n)
             .map(|k| (with_ends[k + 1] - with_ends[k]).max(with_ends[k + 2] - with_ends[k + 1]))
@@ -181,14 +180,17 @@ impl Mixture {
             sorted_sigmas[0] = with_ends[2] - with_ends[1];
             sorted_sigmas[n - 1] = with_ends[n] - with_ends[n - 1];
         }
-        let min_sigma = 1.0 / (100.0f64).min(1.0 + n as f64);
+        // The prior is a kernel too.
+        let min_sigma = 1.0 / (100.0f64).min(2.0 + n as f64);
         let mut sigmas = vec![0.0; n];
         for (k, &i) in order.iter().enumerate() {
             sigmas[i] = sorted_sigmas[k].clamp(min_sigma, 1.0);
         }
-        sigmas[n - 1] = 1.0;
+        let mut mus = points.to_vec();
+        mus.push(0.5);
+        sigmas.push(1.0);
         let mut weights: Vec<f64> = w.to_vec();
-        weights.push(prior_weight);
+        weights.push(if n == 0 { 1.0 } else { prior_weight });
         let total: f64 = weights.iter().sum();
         for x in &mut weights {
             *x /= total;
@@ -316,8 +318,7 @@ impl Optimizer for Tpe {
     }
 
     fn is_finished(&self) -> bool {
-        self.state.ledger.pending.is_empty()
-            && self.state.ledger.next_index >= self.config.evaluations as u64
+        self.state.ledger.finished(self.config.evaluations)
     }
 
     fn save_state(&self) -> Result<serde_json::Value, OptimizerError> {

@@ -88,6 +88,11 @@ impl Ledger {
         Ok(told)
     }
 
+    /// Whether all `evaluations` were asked and told.
+    pub fn finished(&self, evaluations: usize) -> bool {
+        self.pending.is_empty() && self.next_index >= evaluations as u64
+    }
+
     /// The pending batch's candidates.
     pub fn asked(&self) -> Vec<Candidate> {
         self.pending.iter().map(|(c, _)| c.clone()).collect()

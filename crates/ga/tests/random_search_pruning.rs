@@ -3,12 +3,15 @@
 //! fitnesses, ranked as a study's choice ranks them — is that of the unpruned search, for
 //! fewer epochs.
 
+mod common;
+use common::CancelAfter;
+
 use std::sync::Arc;
 
 use gadrl_core::{
     CancelFlag, Encoding, Evaluation, Fitness, InverseEpochs, MemoryRecorder, ObjectiveConfig,
     ObjectiveContext, Optimizer, OptimizerConfig, OptimizerContext, Resumed, StopRule,
-    TrainOutcome, TuneObserver, TuneSettings, TuneSummary, Tuner,
+    TrainOutcome, TuneSettings, TuneSummary, Tuner,
 };
 use gadrl_ga::{paper6, BinaryEncoding, Decoding, RandomSearchConfig, SyntheticEpochsConfig};
 use serde::{Deserialize, Serialize};
@@ -245,22 +248,6 @@ fn a_restored_state_asks_the_same_candidates_with_the_same_bounds() {
     b.tell(&f).unwrap();
     assert_eq!(drive(a.as_mut(), 100), drive(b.as_mut(), 100));
     assert!(a.is_finished() && b.is_finished());
-}
-
-/// Cancels the tune once `after` records were written.
-struct CancelAfter {
-    after: usize,
-    seen: usize,
-    flag: CancelFlag,
-}
-
-impl TuneObserver for CancelAfter {
-    fn on_evaluation(&mut self, _e: &Evaluation, _s: &TuneSummary) {
-        self.seen += 1;
-        if self.seen == self.after {
-            self.flag.cancel();
-        }
-    }
 }
 
 #[test]

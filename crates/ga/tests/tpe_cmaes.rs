@@ -1,11 +1,14 @@
 //! TPE and CMA-ES: better than random search where there is something to find, resumable to
 //! the same records, and pruning exactly against the k-th best told.
 
+mod common;
+use common::CancelAfter;
+
 use std::sync::Arc;
 
 use gadrl_core::{
     CancelFlag, Encoding, Evaluation, MemoryRecorder, Optimizer, OptimizerConfig, OptimizerContext,
-    Resumed, TuneObserver, TuneSummary,
+    Resumed,
 };
 use gadrl_ga::{
     paper6, synthetic_tuner, BinaryEncoding, CmaesConfig, Decoding, RandomSearchConfig, Sphere,
@@ -123,22 +126,6 @@ fn on_synthetic_epochs_each_finds_the_optimum_region() {
                 1.0 / best
             );
             assert!(best > random, "{name} seed {seed}");
-        }
-    }
-}
-
-/// Cancels the tune once `after` records were written.
-struct CancelAfter {
-    after: usize,
-    seen: usize,
-    flag: CancelFlag,
-}
-
-impl TuneObserver for CancelAfter {
-    fn on_evaluation(&mut self, _e: &Evaluation, _s: &TuneSummary) {
-        self.seen += 1;
-        if self.seen == self.after {
-            self.flag.cancel();
         }
     }
 }

@@ -88,3 +88,22 @@ pub fn tune(
     let population = tuner.optimizer().population();
     (summary, population)
 }
+
+/// Cancels the tune once `after` records were written.
+pub struct CancelAfter {
+    /// Records to let through.
+    pub after: usize,
+    /// Records seen so far.
+    pub seen: usize,
+    /// The flag it sets.
+    pub flag: gadrl_core::CancelFlag,
+}
+
+impl gadrl_core::TuneObserver for CancelAfter {
+    fn on_evaluation(&mut self, _e: &gadrl_core::Evaluation, _s: &gadrl_core::TuneSummary) {
+        self.seen += 1;
+        if self.seen == self.after {
+            self.flag.cancel();
+        }
+    }
+}
