@@ -1,5 +1,5 @@
 """gadrl from Python: fast Fetch-style manipulation tasks as Gymnasium envs, and gadrl's
-optimizers (the paper's GA with exact pruning, random search, the grid) by ask/tell.
+optimizers (the paper's GA with exact pruning, random search, the grid, TPE, CMA-ES) by ask/tell.
 
 >>> import gadrl, gymnasium
 >>> env = gymnasium.make("gadrl/FetchPush-v0")          # or gadrl.make("rapier.fetch_push")
@@ -14,13 +14,15 @@ from __future__ import annotations
 
 from ._gadrl import ConfigError, GadrlError, ResetNeeded, __version__
 from ._envs import GadrlEnv, expert, make, tasks
-from ._optim import GA, Candidate, Optimizer, RandomSearch
+from ._optim import CMAES, GA, TPE, Candidate, Optimizer, RandomSearch
 from ._registry import gym_id, register_envs
 from ._study import Report, read_report, report, run_study, tune
 from ._vector import GadrlVectorEnv, make_vec
 
 __all__ = [
+    "CMAES",
     "GA",
+    "TPE",
     "Candidate",
     "ConfigError",
     "GadrlEnv",

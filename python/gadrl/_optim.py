@@ -170,6 +170,46 @@ class RandomSearch(Optimizer):
         super().__init__("random_search", space, seed=seed, keep=keep, encoding=encoding, **fields)
 
 
+class TPE(Optimizer):
+    """Tree-structured Parzen estimators with Optuna's defaults (10 random startup trials, 24
+    candidates per parameter), ``batch`` at a time with the constant liar, pruning exactly
+    (a candidate's bar is the max(keep, γ)-th best told: what TPE asks does not change)."""
+
+    def __init__(
+        self,
+        space: Space = "paper6",
+        *,
+        evaluations: Optional[int] = None,
+        batch: Optional[int] = None,
+        seed: int = 0,
+        keep: int = 1,
+        **fields: Any,
+    ) -> None:
+        given = {"evaluations": evaluations, "batch": batch}
+        fields.update({k: v for k, v in given.items() if v is not None})
+        super().__init__("tpe", space, seed=seed, keep=keep, **fields)
+
+
+class CMAES(Optimizer):
+    """CMA-ES on the space's unit cube: a generation (``population``, default 4 + ⌊3 ln d⌋)
+    per batch, restarts with twice the population when it stalls; unpruned unless
+    ``prune=True``."""
+
+    def __init__(
+        self,
+        space: Space = "paper6",
+        *,
+        evaluations: Optional[int] = None,
+        population: Optional[int] = None,
+        seed: int = 0,
+        keep: int = 1,
+        **fields: Any,
+    ) -> None:
+        given = {"evaluations": evaluations, "population": population}
+        fields.update({k: v for k, v in given.items() if v is not None})
+        super().__init__("cmaes", space, seed=seed, keep=keep, **fields)
+
+
 def _dumps(value: Any, what: str) -> str:
     try:
         return json.dumps(value, allow_nan=False)

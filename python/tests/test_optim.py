@@ -138,3 +138,16 @@ def test_epoch_bound_is_the_paper_fitness_bound():
     assert gadrl.Candidate(0, {}, None, None, None).epoch_bound(50) is None
     assert gadrl.Candidate(0, {}, None, -math.inf, None).epoch_bound(50) is None
     assert gadrl.Candidate(0, {}, None, 1.0 / 60, None).epoch_bound(50) is None
+
+
+@pytest.mark.parametrize("make", [lambda: gadrl.TPE("paper4", evaluations=40, batch=4, seed=3), lambda: gadrl.CMAES("paper4", evaluations=40, seed=3)])
+def test_tpe_and_cmaes_from_python_resume_identically(make):
+    whole, _ = drive(make())
+    first = make()
+    part, untold = drive(first, 13)
+    resumed = gadrl.Optimizer.from_state(json.loads(json.dumps(first.state())))
+    assert resumed.pending() == [untold.index]
+    resumed.tell(untold, synthetic(untold))
+    rest, _ = drive(resumed)
+    assert part + rest == whole
+    assert all(c.genome is None for c in whole)
