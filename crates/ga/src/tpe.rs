@@ -4,7 +4,9 @@
 //! bandwidths: the larger gap to a sorted neighbour, clipped to [range / min(100, n + 2),
 //! range], plus a prior at the centre with the range as its width, older points weighted
 //! down past 25), and of `ei_candidates` draws from the good mixture the one with the
-//! largest log l(x) − log g(x). Univariate, as Optuna's default. A batch is asked with the
+//! largest log l(x) − log g(x). Univariate by default (Optuna's default before 5.0);
+//! `multivariate = true` takes one product kernel per point over all parameters, as Optuna 5
+//! does by default. A batch is asked with the
 //! constant liar: each point already asked in it counts as one of the worst.
 //! Works on the space's unit cube ([`crate::unit_cube`]); maximises the fitness.
 //!
@@ -39,6 +41,10 @@ pub struct TpeConfig {
     pub ei_candidates: usize,
     /// Weight of the prior component in each mixture (Optuna: 1.0).
     pub prior_weight: f64,
+    /// One estimator over all parameters together (Optuna's `multivariate = True`, its
+    /// default since 5.0); false (the default here): one per parameter, Optuna's default
+    /// before 5.0 and the variant these tests and benchmarks measured best on this space.
+    pub multivariate: bool,
 }
 
 impl Default for TpeConfig {
@@ -49,6 +55,7 @@ impl Default for TpeConfig {
             startup_trials: 10,
             ei_candidates: 24,
             prior_weight: 1.0,
+            multivariate: false,
         }
     }
 }
@@ -202,27 +209,36 @@ impl Mixture {
         }
     }
 
-    fn log_pdf(&self, x: f64) -> f64 {
-        let mut p = 0.0;
-        for ((&mu, &s), &w) in self.mus.iter().zip(&self.sigmas).zip(&self.weights) {
-            let z = (x - mu) / s;
-            let mass = (normal_cdf((1.0 - mu) / s) - normal_cdf(-mu / s)).max(1e-300);
-            p += w * (-0.5 * z * z).exp() / (s * (2.0 * std::f64::consts::PI).sqrt() * mass);
-        }
-        p.max(1e-300).ln()
+    /// The log density of component `k` alone at `x` (truncated to [0, 1]).
+    fn component_log_pdf(&self, k: usize, x: f64) -> f64 {
+        let (mu, s) = (self.mus[k], self.sigmas[k]);
+        let z = (x - mu) / s;
+        let mass = (normal_cdf((1.0 - mu) / s) - normal_cdf(-mu / s)).max(1e-300);
+        -0.5 * z * z - (s * (2.0 * std::f64::consts::PI).sqrt() * mass).ln()
     }
 
-    fn sample<R: Rng>(&self, rng: &mut R) -> f64 {
+    fn log_pdf(&self, x: f64) -> f64 {
+        let terms: Vec<f64> = (0..self.mus.len())
+            .map(|k| self.weights[k].max(1e-300).ln() + self.component_log_pdf(k, x))
+            .collect();
+        log_sum_exp(&terms)
+    }
+
+    /// A component drawn by weight.
+    fn pick<R: Rng>(&self, rng: &mut R) -> usize {
         let r: f64 = rng.gen();
         let mut acc = 0.0;
-        let mut k = self.weights.len() - 1;
         for (i, &w) in self.weights.iter().enumerate() {
             acc += w;
             if r < acc {
-                k = i;
-                break;
+                return i;
             }
         }
+        self.weights.len() - 1
+    }
+
+    /// A draw from component `k`.
+    fn sample_component<R: Rng>(&self, k: usize, rng: &mut R) -> f64 {
         let (mu, s) = (self.mus[k], self.sigmas[k]);
         for _ in 0..100 {
             let x = mu + s * standard_normal(rng);
@@ -231,6 +247,52 @@ impl Mixture {
             }
         }
         mu.clamp(0.0, 1.0)
+    }
+
+    fn sample<R: Rng>(&self, rng: &mut R) -> f64 {
+        let k = self.pick(rng);
+        self.sample_component(k, rng)
+    }
+}
+
+/// log Σ exp(terms), stably.
+fn log_sum_exp(terms: &[f64]) -> f64 {
+    let top = terms.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if !top.is_finite() {
+        return top;
+    }
+    top + terms.iter().map(|t| (t - top).exp()).sum::<f64>().ln()
+}
+
+/// The multivariate estimator: one product kernel per point, its per-parameter widths those
+/// of the univariate ones (Optuna's `multivariate = True`, its default since 5.0).
+struct ProductMixture {
+    dims: Vec<Mixture>,
+}
+
+impl ProductMixture {
+    fn log_pdf(&self, x: &[f64]) -> f64 {
+        let first = &self.dims[0];
+        let terms: Vec<f64> = (0..first.mus.len())
+            .map(|k| {
+                first.weights[k].max(1e-300).ln()
+                    + self
+                        .dims
+                        .iter()
+                        .zip(x)
+                        .map(|(m, &v)| m.component_log_pdf(k, v))
+                        .sum::<f64>()
+            })
+            .collect();
+        log_sum_exp(&terms)
+    }
+
+    fn sample<R: Rng>(&self, rng: &mut R) -> Vec<f64> {
+        let k = self.dims[0].pick(rng);
+        self.dims
+            .iter()
+            .map(|m| m.sample_component(k, rng))
+            .collect()
     }
 }
 
@@ -269,13 +331,31 @@ impl Tpe {
         below.sort_unstable();
         above.sort_unstable();
         let (wb, wa) = (weights(below.len()), weights(above.len() + liars.len()));
+        let estimators = |j: usize| {
+            let good: Vec<f64> = below.iter().map(|&i| observations[i].u[j]).collect();
+            let mut bad: Vec<f64> = above.iter().map(|&i| observations[i].u[j]).collect();
+            bad.extend(liars.iter().map(|l| l[j]));
+            (
+                Mixture::new(&good, &wb, self.config.prior_weight),
+                Mixture::new(&bad, &wa, self.config.prior_weight),
+            )
+        };
+        if self.config.multivariate {
+            let (l, g): (Vec<Mixture>, Vec<Mixture>) = (0..d).map(estimators).unzip();
+            let (l, g) = (ProductMixture { dims: l }, ProductMixture { dims: g });
+            let mut best = (f64::NEG_INFINITY, vec![0.5; d]);
+            for _ in 0..self.config.ei_candidates {
+                let x = l.sample(rng);
+                let score = l.log_pdf(&x) - g.log_pdf(&x);
+                if score > best.0 {
+                    best = (score, x);
+                }
+            }
+            return best.1;
+        }
         (0..d)
             .map(|j| {
-                let good: Vec<f64> = below.iter().map(|&i| observations[i].u[j]).collect();
-                let mut bad: Vec<f64> = above.iter().map(|&i| observations[i].u[j]).collect();
-                bad.extend(liars.iter().map(|l| l[j]));
-                let l = Mixture::new(&good, &wb, self.config.prior_weight);
-                let g = Mixture::new(&bad, &wa, self.config.prior_weight);
+                let (l, g) = estimators(j);
                 let mut best = (f64::NEG_INFINITY, 0.5);
                 for _ in 0..self.config.ei_candidates {
                     let x = l.sample(rng);

@@ -85,9 +85,22 @@ fn on_the_sphere_tpe_and_cmaes_beat_random_search_after_100_over_20_seeds() {
             .map(|s| best_on_sphere(&tpe(100), s))
             .collect(),
     );
-    let c = median(seeds.map(|s| best_on_sphere(&cmaes(100), s)).collect());
-    eprintln!("median best after 100: random {rs:.5}, tpe {t:.5}, cmaes {c:.5}");
+    let c = median(
+        seeds
+            .clone()
+            .map(|s| best_on_sphere(&cmaes(100), s))
+            .collect(),
+    );
+    let multivariate = TpeConfig {
+        multivariate: true,
+        ..tpe(100)
+    };
+    let m = median(seeds.map(|s| best_on_sphere(&multivariate, s)).collect());
+    eprintln!(
+        "median best after 100: random {rs:.5}, tpe {t:.5}, multivariate tpe {m:.5}, cmaes {c:.5}"
+    );
     assert!(t > rs, "tpe {t} vs random {rs}");
+    assert!(m > rs, "multivariate tpe {m} vs random {rs}");
     assert!(c > rs, "cmaes {c} vs random {rs}");
 }
 
