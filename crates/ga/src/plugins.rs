@@ -20,7 +20,7 @@ pub fn plugins() -> Vec<PluginDescription> {
         ),
         PluginDescription::optimizer("a sweep over one or two parameters", GridConfig::default()),
         PluginDescription::optimizer(
-            "tree-structured Parzen estimators with Optuna's defaults, constant liar per batch, exact pruning",
+            "tree-structured Parzen estimators (Optuna's, univariate unless multivariate = true), constant liar per batch, exact pruning",
             TpeConfig::default(),
         ),
         PluginDescription::optimizer(
