@@ -147,8 +147,7 @@ class GA(Optimizer):
         encoding: Optional[str] = None,
         **fields: Any,
     ) -> None:
-        given = {"population": population, "generations": generations, "scheme": scheme}
-        fields.update({k: v for k, v in given.items() if v is not None})
+        _given(fields, population=population, generations=generations, scheme=scheme)
         super().__init__("ga", space, seed=seed, keep=keep, encoding=encoding, **fields)
 
 
@@ -166,7 +165,8 @@ class RandomSearch(Optimizer):
         keep: int = 1,
         encoding: Optional[str] = None,
     ) -> None:
-        fields = {k: v for k, v in {"evaluations": evaluations, "batch": batch}.items() if v is not None}
+        fields: dict[str, Any] = {}
+        _given(fields, evaluations=evaluations, batch=batch)
         super().__init__("random_search", space, seed=seed, keep=keep, encoding=encoding, **fields)
 
 
@@ -185,8 +185,7 @@ class TPE(Optimizer):
         keep: int = 1,
         **fields: Any,
     ) -> None:
-        given = {"evaluations": evaluations, "batch": batch}
-        fields.update({k: v for k, v in given.items() if v is not None})
+        _given(fields, evaluations=evaluations, batch=batch)
         super().__init__("tpe", space, seed=seed, keep=keep, **fields)
 
 
@@ -205,9 +204,13 @@ class CMAES(Optimizer):
         keep: int = 1,
         **fields: Any,
     ) -> None:
-        given = {"evaluations": evaluations, "population": population}
-        fields.update({k: v for k, v in given.items() if v is not None})
+        _given(fields, evaluations=evaluations, population=population)
         super().__init__("cmaes", space, seed=seed, keep=keep, **fields)
+
+
+def _given(fields: dict[str, Any], **named: Any) -> None:
+    """Adds the named settings that were given (None: gadrl's default) to `fields`."""
+    fields.update({k: v for k, v in named.items() if v is not None})
 
 
 def _dumps(value: Any, what: str) -> str:

@@ -294,31 +294,31 @@ pub fn runs_table(t: &Tables) -> TableText {
 
 /// The probability of improvement of each pair of tuned methods.
 pub fn improvement_table(rows: &[super::improvement::ImprovementRow]) -> TableText {
-    let md: Vec<Vec<String>> = rows
-        .iter()
-        .map(|r| {
-            vec![
-                r.x.clone(),
-                r.y.clone(),
-                r.tasks.to_string(),
-                format!("{:.2}", r.p.estimate),
-                format!("[{:.2}, {:.2}]", r.p.lo, r.p.hi),
+    let (mut md, mut csv) = (Vec::new(), Vec::new());
+    for r in rows {
+        let pair = [r.x.clone(), r.y.clone(), r.tasks.to_string()];
+        md.push(
+            [
+                pair.to_vec(),
+                vec![
+                    format!("{:.2}", r.p.estimate),
+                    format!("[{:.2}, {:.2}]", r.p.lo, r.p.hi),
+                ],
             ]
-        })
-        .collect();
-    let csv: Vec<Vec<String>> = rows
-        .iter()
-        .map(|r| {
-            vec![
-                r.x.clone(),
-                r.y.clone(),
-                r.tasks.to_string(),
-                r.p.estimate.to_string(),
-                r.p.lo.to_string(),
-                r.p.hi.to_string(),
+            .concat(),
+        );
+        csv.push(
+            [
+                pair.to_vec(),
+                vec![
+                    r.p.estimate.to_string(),
+                    r.p.lo.to_string(),
+                    r.p.hi.to_string(),
+                ],
             ]
-        })
-        .collect();
+            .concat(),
+        );
+    }
     TableText {
         stem: "improvement".into(),
         markdown: markdown_table(&["X", "Y", "tasks", "P(X > Y)", "95 % CI"], &md),
