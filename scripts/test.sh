@@ -43,10 +43,13 @@ if [ "${GADRL_SKIP_SLURM:-0}" != 1 ]; then
   fi
   export GADRL_SLURM_TESTS=1
 fi
-cargo test --workspace --all-features --locked
+# The dev profile, not test: Cargo keeps a workspace crate's test-profile build apart from its
+# dev one, so under `test` maturin's build below (dev) compiled every workspace crate a second
+# time. Cargo.toml gives the two profiles the same settings.
+cargo test --workspace --all-features --locked --profile dev
 
-# The Python package. maturin builds it with the profile the tests used (Cargo.toml gives
-# dev and test the same settings), so only pyo3 and the two crates above it compile again.
+# The Python package. maturin builds it with the profile the tests used (dev), so only pyo3
+# (with the stable ABI), the facade (without the MuJoCo backend) and the module compile again.
 "$GADRL_PYTHON" -m pip install --quiet --disable-pip-version-check -r python/requirements-test.txt
 rm -rf target/wheels
 "$GADRL_PYTHON" -m maturin build --quiet --manifest-path python/Cargo.toml --locked \
