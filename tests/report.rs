@@ -726,6 +726,15 @@ fn hyperparameter_and_cost_tables() {
 
 /// `(stroke colour, vertex count)` of every series (2 px `<polyline>`) in an SVG.
 fn series(svg: &str) -> Vec<(String, usize)> {
+    series_of_width(svg, |w| w == 2)
+        .into_iter()
+        .map(|(colour, n, _)| (colour, n))
+        .collect()
+}
+
+/// The polylines whose stroke width passes `wanted`, in drawing order: (colour, vertices,
+/// width).
+fn series_of_width(svg: &str, wanted: impl Fn(u32) -> bool) -> Vec<(String, usize, u32)> {
     let attr = |tag: &str, name: &str| -> Option<String> {
         let start = tag.find(&format!(" {name}=\""))? + name.len() + 3;
         Some(tag[start..].split('"').next()?.to_string())
@@ -733,13 +742,16 @@ fn series(svg: &str) -> Vec<(String, usize)> {
     svg.split("<polyline")
         .skip(1)
         .map(|rest| &rest[..rest.find("/>").unwrap()])
-        .filter(|tag| attr(tag, "stroke-width").as_deref() == Some("2"))
-        .map(|tag| {
-            let points = attr(tag, "points").unwrap();
-            (
-                attr(tag, "stroke").unwrap(),
-                points.split_whitespace().count(),
-            )
+        .filter_map(|tag| {
+            let width: u32 = attr(tag, "stroke-width")?.parse().ok()?;
+            wanted(width).then(|| {
+                let points = attr(tag, "points").unwrap();
+                (
+                    attr(tag, "stroke").unwrap(),
+                    points.split_whitespace().count(),
+                    width,
+                )
+            })
         })
         .collect()
 }
@@ -798,7 +810,20 @@ fn figures_are_linked_and_well_formed() {
         let pixels = &buf[..info.buffer_size()];
         let white = pixels.iter().filter(|b| **b == 255).count();
         assert!(white < pixels.len() * 99 / 100, "{stem}.png is blank");
-        let found = series(&svg);
+        // The tunes' best-so-far curves are nested (each drawn earlier wider), so they are
+        // the polylines of width 2 and up; the batch means are width 1.
+        let found = if stem.starts_with("tune-progress-") {
+            let nested = series_of_width(&svg, |w| w >= 2);
+            let widths: Vec<u32> = nested.iter().map(|s| s.2).collect();
+            assert!(
+                widths.windows(2).all(|w| w[0] > w[1]) && widths.last() == Some(&2),
+                "{stem}: each later best-so-far curve must be narrower, so none hides another: \
+                 {widths:?}"
+            );
+            nested.into_iter().map(|(c, n, _)| (c, n)).collect()
+        } else {
+            series(&svg)
+        };
         let want = match stem {
             // One median series per method (every method finished a run on each task).
             "success-reach" | "success-door" | "return-reach" | "return-door" => methods().len(),

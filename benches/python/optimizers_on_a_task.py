@@ -83,13 +83,21 @@ def run_tune(kind: str, seed: int, args: argparse.Namespace) -> Path:
     return tune
 
 
-def best_after(tune: Path, budgets: list[int]) -> dict[int, float]:
+def measured(tune: Path) -> list[tuple[int, float]]:
+    """(index, fitness) of the evaluations that measured their fitness: a pruned record's is
+    the bound it could not beat, a failed one has none."""
     records = [json.loads(line) for line in (tune / "evaluations.jsonl").read_text().splitlines() if line]
-    # A pruned record's fitness is the bound it could not beat, not a measurement; a failed
-    # one has none.
-    measured = [(r["index"], r["fitness"]) for r in records
-                if r["status"]["kind"] == "ok" and r["fitness"] is not None]
-    return {n: max((f for i, f in measured if i < n), default=float("nan")) for n in budgets}
+    return sorted((r["index"], r["fitness"]) for r in records
+                  if r["status"]["kind"] == "ok" and r["fitness"] is not None)
+
+
+def best_after(records: list[tuple[int, float]], budgets: list[int]) -> dict[int, float]:
+    return {n: max((f for i, f in records if i < n), default=float("nan")) for n in budgets}
+
+
+def evaluations_to(records: list[tuple[int, float]], fitness: float) -> int | None:
+    """Evaluations asked up to the first that reached `fitness`."""
+    return next((i + 1 for i, f in records if f >= fitness), None)
 
 
 def improvement(xs: list[float], ys: list[float]) -> float:
@@ -135,7 +143,8 @@ def main() -> None:
             tunes[(kind, seed)] = future.result()
             print(f"[{n}/{len(jobs)}] {kind} seed {seed} done", file=sys.stderr, flush=True)
 
-    best = {key: best_after(tune, budgets) for key, tune in tunes.items()}
+    records = {key: measured(tune) for key, tune in tunes.items()}
+    best = {key: best_after(rows, budgets) for key, rows in records.items()}
     with open(args.out / "best.csv", "w") as f:
         f.write("optimizer,tune_seed,evaluations,best_fitness,best_epochs\n")
         for (kind, seed), row in sorted(best.items()):
@@ -153,16 +162,29 @@ def main() -> None:
             mean = sum(values) / len(values)
             cells.append(f"{mean:.3f} ({1 / mean:.1f})")
         print(f"| {NAMES[kind]} | " + " | ".join(cells) + " |")
+    # Where the bests tie (fitness is 1 / whole epochs), how soon each found the best any
+    # tune found tells the optimizers apart.
+    top = max(best[key][budgets[-1]] for key in best)
+    print(f"\nEvaluations to the best fitness any tune found ({top:.3f}, {1 / top:.0f} epochs): "
+          "mean over the tune seeds that found it")
+    for kind in kinds:
+        found = [n for s in range(args.seeds) if (n := evaluations_to(records[(kind, s)], top))]
+        mean = f"{sum(found) / len(found):.0f} ({', '.join(map(str, found))})" if found else "-"
+        print(f"- {NAMES[kind]}: {len(found)} of {args.seeds} seeds, {mean}")
     if "ga" in kinds:
-        last = budgets[-1]
-        ga = [best[("ga", s)][last] for s in range(args.seeds)]
-        print(f"\nP(the GA's best after {last} beats the other's), over tune seeds [95 % CI]:")
+        print("\nP(the GA's best beats the other's), over tune seeds, ties half [95 % CI]:\n")
+        print("| GA over | " + " | ".join(f"after {n}" for n in budgets) + " |")
+        print("|---|" + "---|" * len(budgets))
         for kind in kinds:
             if kind == "ga":
                 continue
-            other = [best[(kind, s)][last] for s in range(args.seeds)]
-            low, high = improvement_interval(ga, other)
-            print(f"- {NAMES[kind]}: {improvement(ga, other):.2f} [{low:.2f}, {high:.2f}]")
+            cells = []
+            for n in budgets:
+                ga = [best[("ga", s)][n] for s in range(args.seeds)]
+                other = [best[(kind, s)][n] for s in range(args.seeds)]
+                low, high = improvement_interval(ga, other)
+                cells.append(f"{improvement(ga, other):.2f} [{low:.2f}, {high:.2f}]")
+            print(f"| {NAMES[kind]} | " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":

@@ -10,7 +10,7 @@ use gadrl_core::{Evaluation, StopRule};
 use plotters::style::RGBColor;
 
 use super::format::{file_stem, value_text};
-use super::plot::{padded_range, Line, LineChart, Marks, PALETTE, SERIES_WIDTH};
+use super::plot::{nested, padded_range, Line, LineChart, Marks, PALETTE, SERIES_WIDTH};
 use super::stats::{quantile, sorted};
 use super::study::{RunState, Study, TuneData};
 
@@ -288,14 +288,15 @@ pub fn tune_figures(study: &Study) -> Vec<FigureSpec> {
             let progress = tune_progress(tune);
             max_x = max_x.max(progress.last().map_or(0, |p| p.0));
             let point = |x: u64, y: Option<f64>| y.map(|y| (x as f64, y));
+            // A marker per batch, so a one-batch tune still shows; each later tune narrower,
+            // so equal curves show inside each other.
+            let (width, marker) = nested(i, tunes.len(), SERIES_WIDTH, 3);
             lines.push(Line {
                 label: format!("{} ({optimizer}): best so far", tune.method),
                 colour,
                 points: progress.iter().filter_map(|p| point(p.0, p.1)).collect(),
-                width: SERIES_WIDTH,
-                // A marker per batch, so a one-batch tune still shows; smaller for each later
-                // tune, so equal curves show as rings around each other.
-                marker: 7u32.saturating_sub(2 * i as u32).max(3),
+                width,
+                marker,
                 band: Vec::new(),
             });
             lines.push(Line {

@@ -7,7 +7,7 @@ use gadrl_core::Evaluation;
 
 use super::figures::{method_index, FigureSpec};
 use super::format::file_stem;
-use super::plot::{padded_range, Line, LineChart, Marks, PALETTE, SERIES_WIDTH};
+use super::plot::{nested, padded_range, Line, LineChart, Marks, PALETTE, SERIES_WIDTH};
 use super::stats::{mean, quantile, sorted};
 use super::study::{Study, TuneData};
 
@@ -87,8 +87,8 @@ pub fn ga_progress_figures(study: &Study) -> Vec<FigureSpec> {
                     colour: PALETTE[k % PALETTE.len()],
                     points: points.iter().map(|(x, v)| (*x, v[p])).collect(),
                     width: SERIES_WIDTH,
-                    // Smaller markers for each later tune, so equal values stay visible.
-                    marker: 4u32.saturating_sub(i as u32).max(2),
+                    // Smaller markers for each later tune, so equal values show as rings.
+                    marker: nested(i, series.len(), SERIES_WIDTH, 2).1,
                     band: Vec::new(),
                 })
                 .collect();

@@ -36,6 +36,15 @@ use super::ReportError;
 /// The stroke width of a series: what a reader of the SVG counts.
 pub const SERIES_WIDTH: u32 = 2;
 
+/// Stroke width and marker radius of the `i`-th of `n` series drawn in order that may lie on
+/// each other (tunes of one task whose best so far is equal): each one drawn earlier is 2 px
+/// wider and its markers 2 px larger than the next, so equal curves show as stripes and
+/// rings inside each other and none hides another. The last drawn gets `width` and `marker`.
+pub fn nested(i: usize, n: usize, width: u32, marker: u32) -> (u32, u32) {
+    let outside = n.saturating_sub(i + 1) as u32;
+    (width + 2 * outside, marker + 2 * outside)
+}
+
 /// The radius (px) of a [`MarkKind::Dot`].
 pub const DOT_RADIUS: u32 = 4;
 
@@ -480,6 +489,13 @@ pub fn padded_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn nested_series_narrow_in_drawing_order_down_to_the_given_size() {
+        let four: Vec<(u32, u32)> = (0..4).map(|i| nested(i, 4, SERIES_WIDTH, 3)).collect();
+        assert_eq!(four, vec![(8, 9), (6, 7), (4, 5), (2, 3)]);
+        assert_eq!(nested(0, 1, SERIES_WIDTH, 3), (SERIES_WIDTH, 3));
+    }
 
     #[test]
     fn ranges_pad_and_widen_nearly_equal_values() {
