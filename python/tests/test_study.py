@@ -3,6 +3,7 @@
 import os
 import signal
 import threading
+import time
 
 import gadrl
 import pytest
@@ -50,11 +51,25 @@ def test_ctrl_c_stops_a_study_resumably_and_python_keeps_its_ctrl_c(tmp_path):
     path = tmp_path / "study.toml"
     path.write_text(STUDY.format(seeds=6, epochs=40))
     out = tmp_path / "out"
-    timer = threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT))
-    timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        gadrl.run_study(path, out=out, quiet=True, jobs=1)
-    timer.cancel()
+    returned = threading.Event()
+
+    def interrupt_after_the_first_run():
+        # Ctrl-C once a final run is on disk: the study is under way and 11 runs from done
+        # (a timer raced a fast machine, which finished the study first).
+        while not returned.is_set():
+            if any(out.rglob("run.json")):
+                os.kill(os.getpid(), signal.SIGINT)
+                return
+            time.sleep(0.005)
+
+    watcher = threading.Thread(target=interrupt_after_the_first_run)
+    watcher.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            gadrl.run_study(path, out=out, quiet=True, jobs=1)
+    finally:
+        returned.set()
+        watcher.join()
     assert not (out / "report" / "report.md").exists(), "the study was not cut short"
     report = gadrl.run_study(path, out=out, resume=True, quiet=True)
     assert len(report.table("runs")) == 12
