@@ -16,7 +16,7 @@ Only the standard library is needed.
     python3 benches/python/optimizers_on_a_task.py [--seeds 5] [--evaluations 330] [--jobs 2]
 
 Writes `<out>/best.csv` (one row per optimizer, tune seed and budget) and prints a Markdown
-table: mean best fitness (its epochs to the target, 1 / fitness, in brackets).
+table: mean best fitness (the mean of its epochs to the target, 1 / fitness, in brackets).
 """
 
 from __future__ import annotations
@@ -66,10 +66,18 @@ n_test_episodes = 20
 """
 
 
+def finished(tune: Path, evaluations: int) -> bool:
+    """Whether the tune in `tune` has told its optimizer all `evaluations` (its state says)."""
+    try:
+        return json.loads((tune / "state.json").read_text())["evaluations"] >= evaluations
+    except (OSError, ValueError, KeyError):
+        return False
+
+
 def run_tune(kind: str, seed: int, args: argparse.Namespace) -> Path:
     out = args.out / kind / f"seed-{seed}"
     tune = out / "tune"
-    if (tune / "best.json").exists():
+    if finished(tune, args.evaluations):
         return tune
     out.mkdir(parents=True, exist_ok=True)
     path = out / "tune.toml"
@@ -126,16 +134,22 @@ def main() -> None:
                         help=f"comma-separated, of {', '.join(OPTIMIZERS)}")
     parser.add_argument("--gadrl", type=Path, default=Path("target/release/gadrl"))
     parser.add_argument("--out", type=Path, default=Path("results/optimizers-on-a-task"))
+    parser.add_argument("--summary-only", action="store_true",
+                        help="run nothing: summarise the tunes in --out that finished")
     args = parser.parse_args()
     kinds = args.optimizers.split(",")
     if unknown := [k for k in kinds if k not in OPTIMIZERS]:
         sys.exit(f"unknown optimizer {unknown[0]!r}: one of {', '.join(OPTIMIZERS)}")
-    if not args.gadrl.exists():
+    if not args.summary_only and not args.gadrl.exists():
         sys.exit(f"{args.gadrl} does not exist: build it with `cargo build --release`")
     budgets = sorted({n for n in (30, 100, 330) if n < args.evaluations} | {args.evaluations})
 
     jobs = [(k, s) for s in range(args.seeds) for k in kinds]
     tunes: dict[tuple[str, int], Path] = {}
+    if args.summary_only:
+        tunes = {(k, s): tune for k, s in jobs
+                 if finished(tune := args.out / k / f"seed-{s}" / "tune", args.evaluations)}
+        jobs = []
     with concurrent.futures.ThreadPoolExecutor(args.jobs) as pool:
         futures = {pool.submit(run_tune, k, s, args): (k, s) for k, s in jobs}
         for n, future in enumerate(concurrent.futures.as_completed(futures), 1):
@@ -145,32 +159,38 @@ def main() -> None:
 
     records = {key: measured(tune) for key, tune in tunes.items()}
     best = {key: best_after(rows, budgets) for key, rows in records.items()}
+    # The tune seeds each optimizer finished (all of them, unless --summary-only).
+    seeds = {k: [s for s in range(args.seeds) if (k, s) in best] for k in kinds}
+    kinds = [k for k in kinds if seeds[k]]
     with open(args.out / "best.csv", "w") as f:
         f.write("optimizer,tune_seed,evaluations,best_fitness,best_epochs\n")
         for (kind, seed), row in sorted(best.items()):
             for n, fit in row.items():
                 f.write(f"{kind},{seed},{n},{fit},{1 / fit}\n")
 
-    print(f"{args.task}, {args.space}, cap {args.max_epochs} epochs, {args.seeds} tune seeds: "
-          "mean best fitness (1 / that, in epochs)\n")
-    print("| | " + " | ".join(f"after {n}" for n in budgets) + " |")
-    print("|---|" + "---|" * len(budgets))
+    print(f"{args.task}, {args.space}, cap {args.max_epochs} epochs: mean best fitness over the "
+          "tune seeds (in brackets the mean of its epochs to the target, 1 / fitness; never "
+          "reached counts as the cap + 1)\n")
+    print("| | seeds | " + " | ".join(f"after {n}" for n in budgets) + " |")
+    print("|---|---|" + "---|" * len(budgets))
     for kind in kinds:
-        cells = []
+        cells = [str(len(seeds[kind]))]
         for n in budgets:
-            values = [best[(kind, s)][n] for s in range(args.seeds)]
+            values = [best[(kind, s)][n] for s in seeds[kind]]
             mean = sum(values) / len(values)
-            cells.append(f"{mean:.3f} ({1 / mean:.1f})")
+            epochs = sum(1 / v for v in values) / len(values)
+            cells.append(f"{mean:.3f} ({epochs:.1f})")
         print(f"| {NAMES[kind]} | " + " | ".join(cells) + " |")
-    # Where the bests tie (fitness is 1 / whole epochs), how soon each found the best any
-    # tune found tells the optimizers apart.
-    top = max(best[key][budgets[-1]] for key in best)
-    print(f"\nEvaluations to the best fitness any tune found ({top:.3f}, {1 / top:.0f} epochs): "
-          "mean over the tune seeds that found it")
-    for kind in kinds:
-        found = [n for s in range(args.seeds) if (n := evaluations_to(records[(kind, s)], top))]
-        mean = f"{sum(found) / len(found):.0f} ({', '.join(map(str, found))})" if found else "-"
-        print(f"- {NAMES[kind]}: {len(found)} of {args.seeds} seeds, {mean}")
+    # Where the bests tie (fitness is 1 / whole epochs), how soon each found the two best
+    # levels any tune found tells the optimizers apart.
+    levels = sorted({best[key][budgets[-1]] for key in best}, reverse=True)[:2]
+    for level in levels:
+        print(f"\nEvaluations to fitness {level:.3f} or more (the target by epoch {1 / level:.0f}), "
+              "mean over the tune seeds that reached it (each seed's in brackets)")
+        for kind in kinds:
+            found = [n for s in seeds[kind] if (n := evaluations_to(records[(kind, s)], level))]
+            mean = f"{sum(found) / len(found):.1f} ({', '.join(map(str, found))})" if found else "-"
+            print(f"- {NAMES[kind]}: {len(found)} of {len(seeds[kind])} seeds, {mean}")
     if "ga" in kinds:
         print("\nP(the GA's best beats the other's), over tune seeds, ties half [95 % CI]:\n")
         print("| GA over | " + " | ".join(f"after {n}" for n in budgets) + " |")
@@ -180,8 +200,8 @@ def main() -> None:
                 continue
             cells = []
             for n in budgets:
-                ga = [best[("ga", s)][n] for s in range(args.seeds)]
-                other = [best[(kind, s)][n] for s in range(args.seeds)]
+                ga = [best[("ga", s)][n] for s in seeds["ga"]]
+                other = [best[(kind, s)][n] for s in seeds[kind]]
                 low, high = improvement_interval(ga, other)
                 cells.append(f"{improvement(ga, other):.2f} [{low:.2f}, {high:.2f}]")
             print(f"| {NAMES[kind]} | " + " | ".join(cells) + " |")

@@ -4,7 +4,9 @@
 //!
 //! What the SVG holds, for readers that parse it: every **series** (a [`Line`] of width 2,
 //! e.g. a method's median curve) is exactly one `<polyline stroke-width="2" points="x,y …">`
-//! with one vertex per data point; nothing else is drawn 2 px wide (axes and ticks are
+//! with one vertex per data point (curves that may coincide are [`nested`]: the tuning
+//! progress's best-so-far curves are 2 px wide for the last tune drawn and 2 px wider for each
+//! one before it); nothing else is drawn 2 px wide (axes and ticks are
 //! 1 px `<polyline>`s, grid lines `<line>`s, a band is one `<polygon>`, legend swatches are
 //! `<rect>`s, line markers filled `<circle>`s, labels `<text>`). The horizontal reference
 //! line is one 1 px `<polyline>` of stroke `#5A5A5A` ([`GREY`]) with two vertices at the same
