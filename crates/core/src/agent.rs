@@ -4,7 +4,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::{ConfigError, EnvError, EnvSpec, Obs, VecEnv};
+use crate::{ConfigError, EnvError, EnvSpec, FailureCause, Obs, VecEnv};
 
 /// How an agent should act.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -86,6 +86,23 @@ pub enum AgentError {
     /// The agent's own machinery failed (e.g. a network given inputs of the wrong shape).
     #[error(transparent)]
     Internal(Box<dyn std::error::Error + Send + Sync>),
+}
+
+impl AgentError {
+    /// Whose doing the failure was (see [`FailureCause`]): divergence and a config that does
+    /// not fit are the candidate's; I/O, buffers of the wrong length, a saved agent that does
+    /// not fit, an episode of the wrong length and internal errors are not.
+    pub fn cause(&self) -> FailureCause {
+        match self {
+            Self::Diverged(_) | Self::Config(_) => FailureCause::Candidate,
+            Self::Env(e) => e.cause(),
+            Self::Io { .. }
+            | Self::EpisodeLength { .. }
+            | Self::ActionBuffer { .. }
+            | Self::SavedAgent { .. }
+            | Self::Internal(_) => FailureCause::Machine,
+        }
+    }
 }
 
 /// A learner. The trainer calls [`Agent::train_epoch`] then runs greedy test episodes with

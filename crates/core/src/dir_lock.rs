@@ -3,18 +3,29 @@
 //! (where `flock` may be per-node under `local_lock`, and a crashed client's lock can outlive
 //! it) and Lustre mounted `noflock` (where `flock` fails).
 //!
-//! A holder on this host that is gone (its pid no longer runs the process that took the
-//! lock) is taken over at once, so a SIGKILL leaves nothing to clean. A holder on another
-//! host cannot be checked from here: it is refused, with its last heartbeat, until the user
-//! passes `--break-lock` ([`DirLock::set_breaking`]).
+//! Who may take a lease over:
+//! - A holder this process can see is checked by its pid: gone (no such process, a zombie, or
+//!   the pid reused by a later process) is taken over at once, so a SIGKILL leaves nothing to
+//!   clean.
+//! - A holder on this host that this process cannot see — in another PID namespace (a
+//!   container, `apptainer --containall`), or hidden by `/proc`'s `hidepid` — is judged by its
+//!   heartbeat: taken over once it has missed several beats.
+//! - A holder on another host is refused, with its last heartbeat, until the user passes
+//!   `--break-lock` ([`DirLock::set_breaking`]).
+//!
+//! A takeover never removes a file that may be another's: the stale lease is renamed to a
+//! unique name and checked to be the one judged stale; a fresh lease moved by a racer is put
+//! back. A holder that loses its lease all the same (a `--break-lock` elsewhere, a lock file
+//! that cannot be read for several beats) is told: [`DirLock::check_held`] fails from then on,
+//! and every writer of a locked directory calls it before it writes.
 
 use std::fs::{self, OpenOptions};
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc;
+use std::sync::{mpsc, Arc, Mutex};
 use std::thread::JoinHandle;
-use std::time::Duration;
+use std::time::{Duration, Instant, SystemTime};
 
 use serde::{Deserialize, Serialize};
 
@@ -22,6 +33,14 @@ use crate::write_atomic;
 
 /// Seconds between two heartbeats of a held lock.
 const HEARTBEAT_S: u64 = 10;
+/// Heartbeats missed before others may take the lease of a holder they cannot see.
+const STALE_BEATS: u32 = 6;
+/// Heartbeats in a row that fail (the lease unreadable or unwritable) before its holder
+/// counts it as lost: fewer than [`STALE_BEATS`], so the holder stops before others may
+/// take over.
+const LOSE_BEATS: u32 = 3;
+/// Seconds for which a lock file that holds no lease is taken for one being written.
+const FRESH_S: f64 = 30.0;
 
 /// Whether `--break-lock` was given: locks held by others are broken (and their holder named).
 static BREAKING: AtomicBool = AtomicBool::new(false);
@@ -35,6 +54,13 @@ struct Lease {
     /// taken for the holder.
     #[serde(default)]
     process_start: Option<u64>,
+    /// The kernel's boot id: a pid means this host's process only within one boot.
+    #[serde(default)]
+    boot_id: Option<String>,
+    /// The holder's PID namespace (`/proc/self/ns/pid`): a pid means a process of this
+    /// namespace only (containers share a host name with the host).
+    #[serde(default)]
+    pid_namespace: Option<String>,
     gadrl: String,
     /// Unique to this acquisition.
     token: String,
@@ -43,6 +69,24 @@ struct Lease {
 }
 
 impl Lease {
+    fn ours() -> Self {
+        let pid = std::process::id();
+        let here = PidSpace::current();
+        Self {
+            host: here.host,
+            pid,
+            process_start: match see_process(pid) {
+                Seen::Running(start) => Some(start),
+                _ => None,
+            },
+            boot_id: here.boot_id,
+            pid_namespace: here.pid_namespace,
+            gadrl: crate::VERSION.to_string(),
+            token: token(),
+            heartbeat_unix: unix_now(),
+        }
+    }
+
     fn describe(&self) -> String {
         let age = (unix_now() - self.heartbeat_unix).max(0.0);
         format!(
@@ -66,35 +110,137 @@ fn human_age(s: f64) -> String {
 }
 
 fn unix_now() -> f64 {
-    std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
+    unix_seconds(SystemTime::now())
+}
+
+fn unix_seconds(t: SystemTime) -> f64 {
+    t.duration_since(SystemTime::UNIX_EPOCH)
         .map_or(0.0, |d| d.as_secs_f64())
 }
 
-/// The start time of process `pid` (field 22 of `/proc/<pid>/stat`), `None` where there is
-/// no `/proc` or no such process.
-fn process_start(pid: u32) -> Option<u64> {
-    let stat = fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
-    // The command name (field 2) is in parentheses and may hold spaces.
-    let rest = &stat[stat.rfind(')')? + 1..];
-    rest.split_whitespace().nth(19)?.parse().ok()
+/// Where a pid names a process: a host, within one boot and one PID namespace.
+#[derive(Debug, Clone, PartialEq)]
+struct PidSpace {
+    host: String,
+    boot_id: Option<String>,
+    pid_namespace: Option<String>,
 }
 
-/// Whether a lease taken on this host is still held by a live process; `None` when this host
-/// cannot tell (no `/proc`).
-fn holder_alive(lease: &Lease) -> Option<bool> {
-    if !Path::new("/proc/self/stat").exists() {
-        return None;
+impl PidSpace {
+    fn current() -> Self {
+        Self {
+            host: host_name(),
+            boot_id: fs::read_to_string("/proc/sys/kernel/random/boot_id")
+                .ok()
+                .map(|b| b.trim().to_string())
+                .filter(|b| !b.is_empty()),
+            pid_namespace: fs::read_link("/proc/self/ns/pid")
+                .ok()
+                .map(|l| l.to_string_lossy().into_owned()),
+        }
     }
-    Some(match process_start(lease.pid) {
-        None => false,
-        Some(start) => lease.process_start.is_none_or(|s| s == start),
-    })
+
+    /// Whether `lease`'s pid names a process of this space. A lease that does not say where
+    /// its pid lives (an older gadrl's) is not taken to be of this space.
+    fn holds(&self, lease: &Lease) -> bool {
+        lease.host == self.host
+            && lease.boot_id.is_some()
+            && lease.boot_id == self.boot_id
+            && lease.pid_namespace.is_some()
+            && lease.pid_namespace == self.pid_namespace
+    }
+}
+
+/// What this process can see of a pid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Seen {
+    /// A running (or sleeping, or stopped) process, with its start time.
+    Running(u64),
+    /// No such process, or one that has exited (a zombie not yet reaped).
+    Gone,
+    /// A process exists but this process may not see it (`/proc` mounted `hidepid`).
+    Hidden,
+    /// This host cannot tell (no `/proc`).
+    Unknown,
+}
+
+/// What `/proc/<pid>/stat` (fields 3, the state, and 22, the start time) and, where it is
+/// hidden, `kill(pid, 0)` say of `pid`.
+fn see_process(pid: u32) -> Seen {
+    if !Path::new("/proc/self/stat").exists() {
+        return Seen::Unknown;
+    }
+    match fs::read_to_string(format!("/proc/{pid}/stat")) {
+        Ok(stat) => parse_stat(&stat).unwrap_or(Seen::Unknown),
+        Err(e) if e.kind() == io::ErrorKind::PermissionDenied => Seen::Hidden,
+        Err(_) => signal_probe(pid),
+    }
+}
+
+/// The state and start time in a `/proc/<pid>/stat` line.
+fn parse_stat(stat: &str) -> Option<Seen> {
+    // The command name (field 2) is in parentheses and may hold spaces.
+    let mut rest = stat[stat.rfind(')')? + 1..].split_whitespace();
+    let state = rest.next()?;
+    // Z: a zombie (killed, not yet reaped: under a slow or absent init it stays for long);
+    // X (x on old kernels): dead.
+    if matches!(state, "Z" | "X" | "x") {
+        return Some(Seen::Gone);
+    }
+    Some(Seen::Running(rest.nth(18)?.parse().ok()?))
+}
+
+/// Whether `pid` exists where `/proc` does not show it: `kill(pid, 0)` fails with `ESRCH` for
+/// no such process and `EPERM` for another user's.
+#[cfg(unix)]
+fn signal_probe(pid: u32) -> Seen {
+    // 0 and negative pids name process groups, not a process.
+    let Ok(pid) = i32::try_from(pid) else {
+        return Seen::Gone;
+    };
+    if pid <= 0 {
+        return Seen::Gone;
+    }
+    // SAFETY: signal 0 sends nothing; it only checks that the process exists.
+    if unsafe { libc::kill(pid, 0) } == 0 {
+        return Seen::Hidden;
+    }
+    match io::Error::last_os_error().raw_os_error() {
+        Some(libc::ESRCH) => Seen::Gone,
+        _ => Seen::Hidden,
+    }
+}
+
+#[cfg(not(unix))]
+fn signal_probe(_pid: u32) -> Seen {
+    Seen::Gone
 }
 
 /// Whether a lease's heartbeat has missed several beats.
 fn heartbeat_stopped(lease: &Lease) -> bool {
-    unix_now() - lease.heartbeat_unix > 6.0 * HEARTBEAT_S as f64
+    unix_now() - lease.heartbeat_unix > f64::from(STALE_BEATS) * HEARTBEAT_S as f64
+}
+
+/// Whether a holder on this host is gone: by its pid where this process can see it, else by
+/// its heartbeat. Holders on other hosts are never judged gone (only `--break-lock` breaks
+/// them).
+fn holder_gone(lease: &Lease, here: &PidSpace) -> bool {
+    judge(lease, here, || see_process(lease.pid))
+}
+
+/// [`holder_gone`] with what this process sees of the holder's pid given.
+fn judge(lease: &Lease, here: &PidSpace, seen: impl FnOnce() -> Seen) -> bool {
+    if lease.host != here.host {
+        return false;
+    }
+    if !here.holds(lease) {
+        return heartbeat_stopped(lease);
+    }
+    match seen() {
+        Seen::Gone => true,
+        Seen::Running(start) => lease.process_start.is_some_and(|s| s != start),
+        Seen::Hidden | Seen::Unknown => heartbeat_stopped(lease),
+    }
 }
 
 /// This machine's name.
@@ -108,12 +254,118 @@ pub(crate) fn host_name() -> String {
         .unwrap_or_else(|| "this host".into())
 }
 
+/// What a holder shares with its heartbeat thread.
+#[derive(Debug)]
+struct Holding {
+    path: PathBuf,
+    token: String,
+    /// Why the lease was lost, once it was.
+    lost: Mutex<Option<String>>,
+    /// When the lease was last read back as ours.
+    confirmed: Mutex<Instant>,
+    /// Heartbeats in a row that failed.
+    failures: Mutex<u32>,
+    interval: Duration,
+}
+
+/// What one heartbeat found.
+#[derive(Debug, Clone, PartialEq)]
+enum Beat {
+    /// The lease is ours and its heartbeat was renewed.
+    Renewed,
+    /// The lease could not be read or renewed this time.
+    Failed,
+    /// The lease is lost (another holds it, or it failed too often).
+    Lost,
+}
+
+impl Holding {
+    fn lose(&self, why: String) {
+        if let Ok(mut lost) = self.lost.lock() {
+            lost.get_or_insert(why);
+        }
+    }
+
+    fn lost(&self) -> Option<String> {
+        self.lost.lock().ok().and_then(|l| l.clone())
+    }
+
+    fn confirm(&self) {
+        if let Ok(mut at) = self.confirmed.lock() {
+            *at = Instant::now();
+        }
+    }
+
+    /// What reading the lease says: `Ok(true)` ours, `Ok(false)` lost (and recorded).
+    fn read_back(&self) -> io::Result<bool> {
+        match read_lease(&self.path) {
+            Ok(Some(l)) if l.token == self.token => {
+                self.confirm();
+                Ok(true)
+            }
+            Ok(Some(l)) => {
+                self.lose(format!("another process took it over ({})", l.describe()));
+                Ok(false)
+            }
+            Ok(None) => {
+                self.lose("its lock file was overwritten".into());
+                Ok(false)
+            }
+            Err(e) if e.kind() == io::ErrorKind::NotFound => {
+                self.lose("its lock file was removed".into());
+                Ok(false)
+            }
+            Err(e) => Err(e),
+        }
+    }
+
+    /// One heartbeat: the lease read back and, while it is ours, renewed. A read or write
+    /// error (an NFS `EIO` or `ESTALE`) is retried at the next beat; [`LOSE_BEATS`] in a row
+    /// lose the lease.
+    fn beat(&self, lease: &mut Lease) -> Beat {
+        if self.lost().is_some() {
+            return Beat::Lost;
+        }
+        let renewed = match self.read_back() {
+            Ok(false) => return Beat::Lost,
+            Ok(true) => {
+                lease.heartbeat_unix = unix_now();
+                serde_json::to_vec(lease)
+                    .map_err(io::Error::other)
+                    .and_then(|bytes| write_atomic(&self.path, &bytes))
+            }
+            Err(e) => Err(e),
+        };
+        let Ok(mut failures) = self.failures.lock() else {
+            return Beat::Failed;
+        };
+        match renewed {
+            Ok(()) => {
+                *failures = 0;
+                Beat::Renewed
+            }
+            Err(e) => {
+                *failures += 1;
+                if *failures >= LOSE_BEATS {
+                    self.lose(format!(
+                        "its lock file could not be read or renewed for {} heartbeats in a row \
+                         ({e}), so another process may take it over",
+                        *failures
+                    ));
+                    Beat::Lost
+                } else {
+                    Beat::Failed
+                }
+            }
+        }
+    }
+}
+
 /// The lock on a results directory (a tune, a training run, a study), held while one process
 /// writes it and released when dropped. A second process is refused and told who holds it.
 #[derive(Debug)]
 pub struct DirLock {
-    path: PathBuf,
-    token: String,
+    holding: Arc<Holding>,
     stop: Option<mpsc::Sender<()>>,
     heartbeat: Option<JoinHandle<()>>,
 }
@@ -132,35 +384,64 @@ impl DirLock {
     /// Takes the lock on `dir` (which must exist), or fails with
     /// [`io::ErrorKind::WouldBlock`] naming the holder.
     pub fn acquire(dir: &Path) -> io::Result<Self> {
-        Self::acquire_with(dir, BREAKING.load(Ordering::Relaxed))
+        Self::acquire_with(
+            dir,
+            BREAKING.load(Ordering::Relaxed),
+            Duration::from_secs(HEARTBEAT_S),
+        )
     }
 
-    fn acquire_with(dir: &Path, breaking: bool) -> io::Result<Self> {
+    /// Fails once this process no longer holds the lock (another took it over, or its file
+    /// could not be read or renewed for several heartbeats), with an error that says so;
+    /// every write into the locked directory checks it first, so a lost lock stops the
+    /// writes. It reads the lease back; a read that fails while the last heartbeat confirmed
+    /// the lease is not taken for a loss.
+    pub fn check_held(&self) -> io::Result<()> {
+        let h = &self.holding;
+        if h.lost().is_none() {
+            match h.read_back() {
+                Ok(_) => {}
+                Err(e) => {
+                    let recent = h
+                        .confirmed
+                        .lock()
+                        .is_ok_and(|at| at.elapsed() < h.interval * LOSE_BEATS);
+                    if !recent {
+                        h.lose(format!("its lock file could not be read ({e})"));
+                    }
+                }
+            }
+        }
+        match h.lost() {
+            None => Ok(()),
+            Some(why) => Err(io::Error::other(format!(
+                "this process lost its lock on {}: {why}; it stopped writing there. If no \
+                 other gadrl process writes that directory, resume to continue",
+                h.path.parent().unwrap_or(&h.path).display()
+            ))),
+        }
+    }
+
+    fn acquire_with(dir: &Path, breaking: bool, interval: Duration) -> io::Result<Self> {
         let path = dir.join(Self::FILE);
-        // Two rounds: a stale lease found in the first is removed, then created anew (a
-        // process that wins that race in between holds it).
-        for _ in 0..3 {
-            let pid = std::process::id();
-            let lease = Lease {
-                host: host_name(),
-                pid,
-                process_start: process_start(pid),
-                gadrl: crate::VERSION.to_string(),
-                token: token(),
-                heartbeat_unix: unix_now(),
-            };
+        let here = PidSpace::current();
+        // Leases this call made: one put back by a racer (below) is still ours.
+        let mut made: Vec<Lease> = Vec::new();
+        for _ in 0..4 {
+            let lease = Lease::ours();
             match create_lease(&path, &lease) {
                 Ok(()) => {
-                    // The exclusive create must have excluded: the file holds our lease.
-                    if read_lease(&path)?.map(|l| l.token) != Some(lease.token.clone()) {
-                        return Err(io::Error::other(format!(
-                            "{}: the lock file does not hold what this process wrote: the \
-                             filesystem does not make files exclusively, so gadrl cannot lock \
-                             it",
-                            path.display()
-                        )));
+                    made.push(lease);
+                    // Read back: a racer may have moved it aside meanwhile (and puts it back,
+                    // or another lease is there now; the next round tells).
+                    match read_lease(&path) {
+                        Ok(Some(l)) if made.iter().any(|m| m.token == l.token) => {
+                            return Ok(Self::held(path, l, interval));
+                        }
+                        Ok(_) => continue,
+                        Err(e) if e.kind() == io::ErrorKind::NotFound => continue,
+                        Err(e) => return Err(e),
                     }
-                    return Ok(Self::held(path, lease));
                 }
                 Err(e) if e.kind() == io::ErrorKind::AlreadyExists => {}
                 Err(e) => {
@@ -170,20 +451,32 @@ impl DirLock {
                     ))
                 }
             }
-            let holder = match read_lease(&path) {
-                Ok(h) => h,
+            let found = match LockFile::read(&path) {
+                Ok(f) => f,
                 // Removed in between: try again.
                 Err(e) if e.kind() == io::ErrorKind::NotFound => continue,
                 Err(e) => return Err(e),
             };
-            match holder {
-                // Not a lease (an older gadrl's flock file, or a write cut short).
+            match found.lease() {
+                Some(l) if made.iter().any(|m| m.token == l.token) => {
+                    return Ok(Self::held(path, l, interval));
+                }
+                // Not a lease: a lease being written (an exclusive create is empty until its
+                // maker writes it), a write cut short, or an older gadrl's flock file.
+                None if !found.is_link && found.age_s() < FRESH_S && !breaking => {
+                    return Err(io::Error::new(
+                        io::ErrorKind::WouldBlock,
+                        format!(
+                            "{} is being locked by another process just now (its lock file \
+                             {} is {:.0} s old and not yet written); try again",
+                            dir.display(),
+                            path.display(),
+                            found.age_s()
+                        ),
+                    ));
+                }
                 None => {}
-                // A holder on this host that is gone; where this host cannot tell (no
-                // `/proc`), one whose heartbeat stopped.
-                Some(h)
-                    if h.host == host_name()
-                        && !holder_alive(&h).unwrap_or_else(|| !heartbeat_stopped(&h)) => {}
+                Some(h) if holder_gone(&h, &here) => {}
                 Some(h) if breaking => {
                     eprintln!(
                         "--break-lock: breaking the lock on {} held by {}",
@@ -191,35 +484,11 @@ impl DirLock {
                         h.describe()
                     );
                 }
-                Some(h) => {
-                    let hint = if h.host == host_name() {
-                        "wait for it to end".to_string()
-                    } else {
-                        format!(
-                            "wait for it to end; if that process is gone (its node crashed), \
-                             run again with --break-lock{}",
-                            if heartbeat_stopped(&h) {
-                                " (its heartbeat has stopped)"
-                            } else {
-                                ""
-                            }
-                        )
-                    };
-                    return Err(io::Error::new(
-                        io::ErrorKind::WouldBlock,
-                        format!(
-                            "{} is in use by another gadrl process ({}); {hint}",
-                            dir.display(),
-                            h.describe()
-                        ),
-                    ));
-                }
+                Some(h) => return Err(refusal(dir, &h, &here)),
             }
-            match fs::remove_file(&path) {
-                Ok(()) => {}
-                Err(e) if e.kind() == io::ErrorKind::NotFound => {}
-                Err(e) => return Err(e),
-            }
+            #[cfg(test)]
+            tests::before_takeover();
+            found.take_away(&path)?;
         }
         Err(io::Error::new(
             io::ErrorKind::WouldBlock,
@@ -230,37 +499,75 @@ impl DirLock {
         ))
     }
 
-    fn held(path: PathBuf, lease: Lease) -> Self {
+    fn held(path: PathBuf, lease: Lease, interval: Duration) -> Self {
+        let holding = Arc::new(Holding {
+            path,
+            token: lease.token.clone(),
+            lost: Mutex::new(None),
+            confirmed: Mutex::new(Instant::now()),
+            failures: Mutex::new(0),
+            interval,
+        });
         let (stop, stopped) = mpsc::channel::<()>();
-        let beat_path = path.clone();
-        let token = lease.token.clone();
+        let beating = Arc::clone(&holding);
         let heartbeat = std::thread::Builder::new()
             .name("gadrl-lock-heartbeat".into())
             .spawn(move || {
                 let mut lease = lease;
                 while let Err(mpsc::RecvTimeoutError::Timeout) =
-                    stopped.recv_timeout(Duration::from_secs(HEARTBEAT_S))
+                    stopped.recv_timeout(beating.interval)
                 {
-                    // Only while the file is still ours (a --break-lock elsewhere took it).
-                    if read_lease(&beat_path).ok().flatten().map(|l| l.token)
-                        != Some(lease.token.clone())
-                    {
+                    if beating.beat(&mut lease) == Beat::Lost {
                         return;
                     }
-                    lease.heartbeat_unix = unix_now();
-                    if let Ok(bytes) = serde_json::to_vec(&lease) {
-                        let _ = write_atomic(&beat_path, &bytes);
-                    }
                 }
-            })
-            .ok();
+            });
+        let heartbeat = match heartbeat {
+            Ok(h) => Some(h),
+            Err(e) => {
+                // No heartbeat: others would take the lease for a dead one's.
+                holding.lose(format!("its heartbeat thread could not start ({e})"));
+                None
+            }
+        };
         Self {
-            path,
-            token,
+            holding,
             stop: Some(stop),
             heartbeat,
         }
     }
+}
+
+/// The refusal of a holder that is not gone, with what to do.
+fn refusal(dir: &Path, h: &Lease, here: &PidSpace) -> io::Error {
+    let hint = if h.host != here.host {
+        format!(
+            "wait for it to end; if that process is gone (its node crashed), run again with \
+             --break-lock{}",
+            if heartbeat_stopped(h) {
+                " (its heartbeat has stopped)"
+            } else {
+                ""
+            }
+        )
+    } else if here.holds(h) {
+        "wait for it to end".to_string()
+    } else {
+        format!(
+            "wait for it to end (it runs where this process cannot see its pid: another PID \
+             namespace or boot, or a /proc that hides it; its lock is free {} s after its last \
+             heartbeat)",
+            u64::from(STALE_BEATS) * HEARTBEAT_S
+        )
+    };
+    io::Error::new(
+        io::ErrorKind::WouldBlock,
+        format!(
+            "{} is in use by another gadrl process ({}); {hint}",
+            dir.display(),
+            h.describe()
+        ),
+    )
 }
 
 impl Drop for DirLock {
@@ -269,9 +576,93 @@ impl Drop for DirLock {
         if let Some(h) = self.heartbeat.take() {
             let _ = h.join();
         }
-        if read_lease(&self.path).ok().flatten().map(|l| l.token) == Some(self.token.clone()) {
-            let _ = fs::remove_file(&self.path);
+        let h = &self.holding;
+        if h.lost().is_none()
+            && read_lease(&h.path).ok().flatten().map(|l| l.token) == Some(h.token.clone())
+        {
+            let _ = fs::remove_file(&h.path);
         }
+    }
+}
+
+/// A lock file as read, with what identifies that very file.
+#[derive(Debug, PartialEq)]
+struct LockFile {
+    bytes: Vec<u8>,
+    /// A link planted at the lock's name: no lease, never read through.
+    is_link: bool,
+    modified: Option<SystemTime>,
+    #[cfg(unix)]
+    inode: (u64, u64),
+}
+
+impl LockFile {
+    fn read(path: &Path) -> io::Result<Self> {
+        let meta = fs::symlink_metadata(path)?;
+        let is_link = meta.file_type().is_symlink();
+        let bytes = if is_link { Vec::new() } else { fs::read(path)? };
+        Ok(Self {
+            bytes,
+            is_link,
+            modified: meta.modified().ok(),
+            #[cfg(unix)]
+            inode: {
+                use std::os::unix::fs::MetadataExt;
+                (meta.dev(), meta.ino())
+            },
+        })
+    }
+
+    fn lease(&self) -> Option<Lease> {
+        serde_json::from_slice(&self.bytes).ok()
+    }
+
+    /// Seconds since it was last written (0 where the filesystem does not say).
+    fn age_s(&self) -> f64 {
+        self.modified
+            .map_or(0.0, |m| (unix_now() - unix_seconds(m)).max(0.0))
+    }
+
+    /// Moves this (stale) lock file out of the way: renamed to a name of this process's own,
+    /// then checked to be the very file judged stale. If a racer's fresh lease was moved
+    /// instead, it is put back (never over a third process's lease: that racer then finds its
+    /// lease lost at its next check).
+    fn take_away(&self, path: &Path) -> io::Result<()> {
+        let aside = path.with_file_name(format!("{}.stale-{}", DirLock::FILE, token()));
+        match fs::rename(path, &aside) {
+            Ok(()) => {}
+            // Another process took it first.
+            Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(()),
+            Err(e) => {
+                return Err(io::Error::new(
+                    e.kind(),
+                    format!("moving the stale lock file {} aside: {e}", path.display()),
+                ))
+            }
+        }
+        let moved = Self::read(&aside);
+        if moved.as_ref().is_ok_and(|m| m == self) {
+            return remove_quietly(&aside);
+        }
+        // Not the file judged stale: a racer's fresh lease. A hard link puts it back only
+        // where nothing is; where links are not supported, a rename does so unless a lease
+        // is there by now.
+        match fs::hard_link(&aside, path) {
+            Ok(()) => {}
+            Err(e) if e.kind() == io::ErrorKind::AlreadyExists => {}
+            Err(_) if !path.exists() => {
+                return fs::rename(&aside, path).or_else(|_| remove_quietly(&aside));
+            }
+            Err(_) => {}
+        }
+        remove_quietly(&aside)
+    }
+}
+
+fn remove_quietly(path: &Path) -> io::Result<()> {
+    match fs::remove_file(path) {
+        Err(e) if e.kind() != io::ErrorKind::NotFound => Err(e),
+        _ => Ok(()),
     }
 }
 
@@ -306,116 +697,4 @@ fn read_lease(path: &Path) -> io::Result<Option<Lease>> {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_lock_excludes_and_is_released_on_drop() {
-        let dir = tempfile::tempdir().unwrap();
-        let lock = DirLock::acquire(dir.path()).unwrap();
-        let err = DirLock::acquire(dir.path()).unwrap_err();
-        assert_eq!(err.kind(), io::ErrorKind::WouldBlock);
-        let text = err.to_string();
-        assert!(
-            text.contains("in use by another gadrl process")
-                && text.contains(&format!("pid {}", std::process::id())),
-            "{text}"
-        );
-        drop(lock);
-        assert!(!dir.path().join(DirLock::FILE).exists());
-        let _again = DirLock::acquire(dir.path()).unwrap();
-    }
-
-    fn plant(dir: &Path, lease: &Lease) {
-        fs::write(dir.join(DirLock::FILE), serde_json::to_vec(lease).unwrap()).unwrap();
-    }
-
-    fn lease(host: &str, pid: u32, heartbeat_unix: f64) -> Lease {
-        Lease {
-            host: host.into(),
-            pid,
-            process_start: None,
-            gadrl: "0.0.0".into(),
-            token: "t".into(),
-            heartbeat_unix,
-        }
-    }
-
-    /// A dead holder on this host (a SIGKILLed process) is taken over; a live one is not; an
-    /// older gadrl's flock file is no lease.
-    #[test]
-    fn a_dead_holder_on_this_host_is_taken_over() {
-        let dir = tempfile::tempdir().unwrap();
-        let mut child = std::process::Command::new("true").spawn().unwrap();
-        let dead = child.id();
-        child.wait().unwrap();
-        plant(dir.path(), &lease(&host_name(), dead, unix_now() - 5.0));
-        let held = DirLock::acquire(dir.path()).expect("a dead holder's lock is taken over");
-        drop(held);
-
-        // A live holder (this test's parent, say: pid 1 is alive everywhere).
-        let live = Lease {
-            process_start: process_start(1),
-            ..lease(&host_name(), 1, unix_now())
-        };
-        plant(dir.path(), &live);
-        let err = DirLock::acquire(dir.path()).unwrap_err();
-        assert_eq!(err.kind(), io::ErrorKind::WouldBlock, "{err}");
-        // The same pid with another start time is a reused pid: the holder is gone.
-        plant(
-            dir.path(),
-            &Lease {
-                process_start: process_start(1).map(|s| s + 1),
-                ..live
-            },
-        );
-        drop(DirLock::acquire(dir.path()).unwrap());
-
-        fs::write(
-            dir.path().join(DirLock::FILE),
-            b"pid 77 on elsewhere, gadrl 0.1.0\n",
-        )
-        .unwrap();
-        drop(DirLock::acquire(dir.path()).unwrap());
-    }
-
-    /// A holder on another host is refused with its heartbeat's age, and the hint to break a
-    /// stale one; `--break-lock` breaks it.
-    #[test]
-    fn a_holder_on_another_host_needs_break_lock() {
-        let dir = tempfile::tempdir().unwrap();
-        plant(dir.path(), &lease("node-17", 4242, unix_now() - 3600.0));
-        let err = DirLock::acquire(dir.path()).unwrap_err();
-        let text = err.to_string();
-        assert_eq!(err.kind(), io::ErrorKind::WouldBlock);
-        assert!(
-            text.contains("pid 4242 on node-17")
-                && text.contains("60 min ago")
-                && text.contains("--break-lock")
-                && text.contains("heartbeat has stopped"),
-            "{text}"
-        );
-        let held = DirLock::acquire_with(dir.path(), true).unwrap();
-        let lease = read_lease(&dir.path().join(DirLock::FILE))
-            .unwrap()
-            .unwrap();
-        assert_eq!(lease.pid, std::process::id());
-        drop(held);
-    }
-
-    #[test]
-    fn a_link_at_the_lock_name_is_never_written_through() {
-        let dir = tempfile::tempdir().unwrap();
-        let target = dir.path().join("victim");
-        fs::write(&target, b"precious").unwrap();
-        #[cfg(unix)]
-        {
-            std::os::unix::fs::symlink(&target, dir.path().join(DirLock::FILE)).unwrap();
-            // Not a lease: removed (the link, not its target) and made anew.
-            let lock = DirLock::acquire(dir.path()).unwrap();
-            assert_eq!(fs::read(&target).unwrap(), b"precious");
-            assert!(!dir.path().join(DirLock::FILE).is_symlink());
-            drop(lock);
-        }
-    }
-}
+mod tests;

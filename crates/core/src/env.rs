@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::ConfigError;
+use crate::{ConfigError, FailureCause};
 
 /// The fixed facts about a task that agents and the trainer need.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -91,6 +91,22 @@ pub enum EnvError {
     /// The task cannot do what was asked (e.g. start from a recorded observation).
     #[error("{0}")]
     Unsupported(String),
+}
+
+impl EnvError {
+    /// Whose doing the failure was (see [`FailureCause`]): a non-finite action (an agent
+    /// driven there by its hyperparameters) and a config the task cannot build are the
+    /// candidate's; the backend or its bridge failing (a Python exception, a model file that
+    /// cannot be written) and misuse (a wrong action length, a step outside an episode) are
+    /// the machine's.
+    pub fn cause(&self) -> FailureCause {
+        match self {
+            Self::NonFiniteAction | Self::Config(_) => FailureCause::Candidate,
+            Self::ActionDim { .. } | Self::NotRunning | Self::Backend(_) | Self::Unsupported(_) => {
+                FailureCause::Machine
+            }
+        }
+    }
 }
 
 /// A goal-conditioned episodic environment.

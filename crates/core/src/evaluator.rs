@@ -4,7 +4,16 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use crate::{Candidate, EvalStatus, Evaluation, Fitness, Objective, Outcome, SeedRun};
+use crate::{
+    Candidate, EvalStatus, Evaluation, FailureCause, Fitness, Objective, Outcome, SeedRun,
+};
+
+/// An evaluation that produced no result because the machine failed it (I/O, the physics
+/// backend or its bridge, a panic): nothing is recorded or cached, and a resume runs it
+/// again.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct EvaluationLost(pub String);
 
 /// The parts of a tune an evaluation needs, cheap to clone and shareable across threads (an
 /// executor holds one; `gadrl evaluate` builds one from a tune directory's config).
@@ -31,8 +40,13 @@ impl std::fmt::Debug for Evaluator {
 }
 
 impl Evaluator {
-    /// Evaluates one candidate on every evaluation seed.
-    pub fn evaluate(&self, candidate: &Candidate, seeds: &[u64]) -> Evaluation {
+    /// Evaluates one candidate on every evaluation seed: a record, failed where the
+    /// candidate caused the failure, or [`EvaluationLost`] where the machine did.
+    pub fn evaluate(
+        &self,
+        candidate: &Candidate,
+        seeds: &[u64],
+    ) -> Result<Evaluation, EvaluationLost> {
         let start = Instant::now();
         let bound = self.bound(candidate);
         let mut values = Vec::new();
@@ -42,8 +56,11 @@ impl Evaluator {
             match self.objective.evaluate(&candidate.hyperparams, seed, bound) {
                 Ok(Outcome::Value(v)) => values.push(v),
                 Ok(Outcome::Train(o)) => outcomes.push((seed, o)),
+                Err(e) if e.cause == FailureCause::Machine => {
+                    return Err(EvaluationLost(format!("seed {seed}: {}", e.reason)));
+                }
                 Err(e) => {
-                    failure = Some(e.0);
+                    failure = Some(e.reason);
                     break;
                 }
             }
@@ -84,7 +101,7 @@ impl Evaluator {
             }
         }
         record.wall_s = start.elapsed().as_secs_f64();
-        record
+        Ok(record)
     }
 
     /// The epoch bound a candidate trains under (exact pruning), if any.

@@ -72,7 +72,7 @@ pub use episode_log::{EpisodeEnd, EpisodeLog, TrailingSuccess};
 pub use evaluation::{
     fitness_serde, optional_fitness_serde, EvalStatus, Evaluation, SeedRun, EVALUATION_SCHEMA,
 };
-pub use evaluator::Evaluator;
+pub use evaluator::{EvaluationLost, Evaluator};
 pub use executor::{
     Executor, ExecutorConfig, ExecutorContext, ExecutorError, Finished, Job, JobHandle, JobResult,
     LocalExecutorConfig,
@@ -83,7 +83,9 @@ pub use hyperparams::{HyperparamError, Hyperparams};
 pub use job_files::{tune_identity, JobFiles};
 pub use local_executor::LocalExecutor;
 pub use local_pool::LocalPool;
-pub use objective::{Objective, ObjectiveConfig, ObjectiveContext, ObjectiveError, Outcome};
+pub use objective::{
+    FailureCause, Objective, ObjectiveConfig, ObjectiveContext, ObjectiveError, Outcome,
+};
 pub use optimizer::{
     AsyncOptimizer, Candidate, Optimizer, OptimizerConfig, OptimizerContext, OptimizerError, Scored,
 };

@@ -41,13 +41,18 @@ impl LocalExecutor {
     }
 }
 
-/// One job, a panic turned into a failure.
+/// One job. A failure the machine caused, and a panic (a bug, not the candidate's result),
+/// is a lost job: never recorded or cached as the candidate's fitness.
 fn run_job(evaluator: &Evaluator, job: &Job) -> JobResult {
     match catch_unwind(AssertUnwindSafe(|| {
         evaluator.evaluate(&job.candidate, &job.seeds)
     })) {
-        Ok(record) => JobResult::Done(record),
-        Err(payload) => JobResult::Failed(panic_text(payload)),
+        Ok(Ok(record)) => JobResult::Done(record),
+        Ok(Err(lost)) => JobResult::Lost(lost.0),
+        Err(payload) => JobResult::Lost(format!(
+            "the evaluation panicked (a bug: please report it): {}",
+            panic_text(payload)
+        )),
     }
 }
 
@@ -132,5 +137,82 @@ impl Executor for LocalExecutor {
     fn cancel(&mut self) -> Result<(), ExecutorError> {
         self.stopped.store(true, Ordering::SeqCst);
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use super::*;
+    use crate::{
+        Candidate, EvalStatus, FailureCause, Hyperparams, InverseEpochs, Objective, ObjectiveError,
+        Outcome,
+    };
+
+    /// Fails as its name says.
+    struct Failing(Option<FailureCause>);
+
+    impl Objective for Failing {
+        fn evaluate(
+            &self,
+            _hyperparams: &Hyperparams,
+            _seed: u64,
+            _epoch_bound: Option<u32>,
+        ) -> Result<Outcome, ObjectiveError> {
+            match self.0 {
+                Some(FailureCause::Candidate) => Err(ObjectiveError::candidate("diverged")),
+                Some(FailureCause::Machine) => {
+                    Err(ObjectiveError::machine("backend error: the bridge raised"))
+                }
+                None => panic!("index out of bounds"),
+            }
+        }
+    }
+
+    fn job_result(objective: Failing) -> JobResult {
+        let evaluator = Evaluator {
+            objective: Arc::new(objective),
+            fitness: Arc::new(InverseEpochs {}),
+            max_epochs: 10,
+            seeds_per_evaluation: 1,
+        };
+        let job = Job {
+            candidate: Candidate {
+                index: 0,
+                genome: None,
+                hyperparams: Hyperparams::new(),
+                must_beat: None,
+            },
+            seeds: vec![1],
+        };
+        run_job(&evaluator, &job)
+    }
+
+    /// Finding: every failure became a failed record (fitness −∞, cached by genome, never
+    /// run again), a backend's exception and a panic included. Only the candidate's own
+    /// failure is a result; the machine's and a panic are lost jobs.
+    #[test]
+    fn only_the_candidates_failures_are_results() {
+        match job_result(Failing(Some(FailureCause::Candidate))) {
+            JobResult::Done(record) => {
+                assert!(
+                    matches!(record.status, EvalStatus::Failed { .. }),
+                    "{record:?}"
+                );
+                assert_eq!(record.fitness, f64::NEG_INFINITY);
+            }
+            other => panic!("a divergence is a result: {other:?}"),
+        }
+        match job_result(Failing(Some(FailureCause::Machine))) {
+            JobResult::Lost(reason) => assert!(reason.contains("the bridge raised"), "{reason}"),
+            other => panic!("a backend failure is no result: {other:?}"),
+        }
+        match job_result(Failing(None)) {
+            JobResult::Lost(reason) => {
+                assert!(reason.contains("panicked") && reason.contains("out of bounds"));
+            }
+            other => panic!("a panic is no result: {other:?}"),
+        }
     }
 }

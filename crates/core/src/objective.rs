@@ -11,10 +11,45 @@ pub enum Outcome {
     Train(TrainOutcome),
 }
 
-/// Why an evaluation failed. The tune records it and goes on.
-#[derive(Debug, thiserror::Error)]
-#[error("{0}")]
-pub struct ObjectiveError(pub String);
+/// Why an evaluation failed, and whose doing it was.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{reason}")]
+pub struct ObjectiveError {
+    /// What went wrong.
+    pub reason: String,
+    /// Whether the candidate caused it (a result) or the machine did (no result).
+    pub cause: FailureCause,
+}
+
+impl ObjectiveError {
+    /// A failure the candidate caused: the tune records it (fitness −∞) and goes on.
+    pub fn candidate(reason: impl Into<String>) -> Self {
+        Self {
+            reason: reason.into(),
+            cause: FailureCause::Candidate,
+        }
+    }
+
+    /// A failure of the machine the candidate ran on: no result; the evaluation is lost.
+    pub fn machine(reason: impl Into<String>) -> Self {
+        Self {
+            reason: reason.into(),
+            cause: FailureCause::Machine,
+        }
+    }
+}
+
+/// Whose doing a failed evaluation or run was.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FailureCause {
+    /// The candidate's: its hyperparameters diverged, drove the agent to non-finite actions,
+    /// or do not fit the task. That is a result: recorded as failed (fitness −∞) and cached.
+    Candidate,
+    /// The machine's: I/O, a physics backend or its bridge, resources, a panic (a bug). That
+    /// is no result: nothing is recorded or cached, the tune stops once the running jobs
+    /// end, and a resume runs it again.
+    Machine,
+}
 
 /// The tune settings an objective is built with.
 #[derive(Debug, Clone, Copy, PartialEq)]

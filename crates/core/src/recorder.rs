@@ -124,7 +124,7 @@ pub struct TuneRecorder {
     evaluations: Option<File>,
     /// A resumed log's length without the line a kill cut short, cut to at the first append.
     truncate_to: Option<u64>,
-    _lock: DirLock,
+    lock: DirLock,
 }
 
 impl TuneRecorder {
@@ -187,7 +187,7 @@ impl TuneRecorder {
             dir: dir.to_path_buf(),
             evaluations: Some(evaluations),
             truncate_to: None,
-            _lock: lock,
+            lock,
         })
     }
 
@@ -215,7 +215,7 @@ impl TuneRecorder {
                 dir: dir.to_path_buf(),
                 evaluations: None,
                 truncate_to,
-                _lock: lock,
+                lock,
             },
             state,
             records,
@@ -233,7 +233,14 @@ impl TuneRecorder {
         &self.dir
     }
 
+    /// Fails once this recorder no longer holds the directory's lock (see
+    /// [`DirLock::check_held`]); every write checks it first.
+    pub fn check_held(&self) -> io::Result<()> {
+        self.lock.check_held()
+    }
+
     fn write_json<T: Serialize>(&self, name: &str, value: &T) -> io::Result<()> {
+        self.lock.check_held()?;
         let mut bytes = serde_json::to_vec_pretty(value).map_err(io::Error::other)?;
         bytes.push(b'\n');
         write_atomic(&self.dir.join(name), &bytes)
@@ -261,6 +268,7 @@ impl Recorder for TuneRecorder {
     /// Appends one record and syncs it to disk, so neither a kill nor a power loss loses
     /// anything finished or leaves `state.json` counting a record the log lacks.
     fn append(&mut self, evaluation: &Evaluation) -> io::Result<()> {
+        self.lock.check_held()?;
         let mut line = serde_json::to_vec(evaluation).map_err(io::Error::other)?;
         line.push(b'\n');
         let log = self.log()?;
@@ -396,6 +404,27 @@ mod tests {
         let (state, records) = resumed.expect("a tune to resume");
         assert!(state.is_none());
         assert_eq!(records, vec![record(0)]);
+    }
+
+    /// A recorder whose lock was taken from it (a `--break-lock` elsewhere) writes nothing
+    /// more: each write fails saying the lock was lost, and the files stay as they were.
+    #[test]
+    fn a_recorder_that_lost_its_lock_writes_nothing() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("tune");
+        let mut recorder = TuneRecorder::create(&dir).unwrap();
+        recorder.append(&record(0)).unwrap();
+        let log = fs::read(dir.join(TuneRecorder::EVALUATIONS)).unwrap();
+        let lease =
+            r#"{"host":"node-17","pid":4242,"gadrl":"0.1.0","token":"x","heartbeat_unix":1.0}"#;
+        fs::write(dir.join(DirLock::FILE), lease).unwrap();
+        let err = recorder.append(&record(1)).unwrap_err();
+        assert!(err.to_string().contains("lost its lock"), "{err}");
+        assert!(recorder.append(&record(2)).is_err(), "and stays lost");
+        assert_eq!(fs::read(dir.join(TuneRecorder::EVALUATIONS)).unwrap(), log);
+        assert!(!dir.join(TuneRecorder::BEST).exists());
+        drop(recorder);
+        assert_eq!(fs::read_to_string(dir.join(DirLock::FILE)).unwrap(), lease);
     }
 
     /// Links planted at the temporary names an atomic write will use are never written

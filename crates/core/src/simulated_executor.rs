@@ -109,18 +109,24 @@ impl SimulatedExecutor {
             let Some(job) = self.queue.pop_front() else {
                 return;
             };
-            let record = self.evaluator.evaluate(&job.candidate, &job.seeds);
+            let (result, duration) = match self.evaluator.evaluate(&job.candidate, &job.seeds) {
+                Ok(record) => {
+                    let duration = (self.duration)(&record).max(0.0);
+                    (JobResult::Done(record), duration)
+                }
+                Err(lost) => (JobResult::Lost(lost.0), 0.0),
+            };
             let run = SimulatedRun {
                 index: job.candidate.index,
                 start: self.now,
-                end: self.now + (self.duration)(&record).max(0.0),
+                end: self.now + duration,
             };
             self.timeline
                 .runs
                 .lock()
                 .unwrap_or_else(PoisonError::into_inner)
                 .push(run);
-            self.running.push((run, JobResult::Done(record)));
+            self.running.push((run, result));
         }
     }
 }

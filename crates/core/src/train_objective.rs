@@ -105,7 +105,7 @@ impl Objective for TrainObjective {
     ) -> Result<Outcome, ObjectiveError> {
         let agent = hyperparams
             .apply(&self.agent)
-            .map_err(|e| ObjectiveError(e.to_string()))?;
+            .map_err(|e| ObjectiveError::candidate(e.to_string()))?;
         // The agent checks its config once, when the trainer builds it; an invalid candidate
         // is a failed evaluation with the config error as its reason.
         let outcome = self
@@ -117,7 +117,10 @@ impl Objective for TrainObjective {
                 epoch_bound,
                 &mut |_| {},
             )
-            .map_err(|e| ObjectiveError(e.to_string()))?;
+            .map_err(|e| ObjectiveError {
+                reason: e.to_string(),
+                cause: e.cause(),
+            })?;
         Ok(Outcome::Train(outcome))
     }
 }

@@ -8,8 +8,8 @@ use crate::seeds::derive_seed;
 use crate::Agent;
 use crate::{
     run_epochs, ActMode, AgentConfig, AgentError, CancelFlag, ConfigError, EnvClock, EnvConfig,
-    EnvError, EpisodeLog, EpochLimits, EpochPlan, EpochRecord, StopRule, TrailingSuccess,
-    TrainOutcome, VecEnv,
+    EnvError, EpisodeLog, EpochLimits, EpochPlan, EpochRecord, FailureCause, StopRule,
+    TrailingSuccess, TrainOutcome, VecEnv,
 };
 
 /// The trainer's settings.
@@ -72,6 +72,20 @@ pub enum TrainError {
     /// The trainer's cancellation flag was set; the run stopped before an epoch.
     #[error("cancelled")]
     Cancelled,
+}
+
+impl TrainError {
+    /// Whose doing the failure was: the candidate's (divergence, non-finite actions, a
+    /// config that does not fit), or the machine's (I/O, the physics backend or its bridge,
+    /// a bug such as a buffer of the wrong length). A cancelled run is neither: it is
+    /// reported as the machine's (no result).
+    pub fn cause(&self) -> FailureCause {
+        match self {
+            Self::Agent(e) => e.cause(),
+            Self::Env(e) => e.cause(),
+            Self::Cancelled => FailureCause::Machine,
+        }
+    }
 }
 
 /// Runs an agent on a task: per epoch, `train_epoch`, then greedy test episodes
@@ -201,5 +215,45 @@ impl Trainer {
             Ok::<_, TrainError>(record)
         })?;
         Ok((TrainOutcome { setup_s, ..outcome }, learner))
+    }
+}
+
+#[cfg(test)]
+mod cause_tests {
+    use super::*;
+
+    /// What a candidate caused is a result; what the machine caused is not.
+    #[test]
+    fn failures_are_the_candidates_or_the_machines() {
+        use FailureCause::{Candidate, Machine};
+        let cases: Vec<(TrainError, FailureCause)> = vec![
+            (
+                AgentError::Diverged("critic loss NaN".into()).into(),
+                Candidate,
+            ),
+            (EnvError::NonFiniteAction.into(), Candidate),
+            (AgentError::Env(EnvError::NonFiniteAction).into(), Candidate),
+            (
+                EnvError::Backend("the bridge raised".into()).into(),
+                Machine,
+            ),
+            (
+                AgentError::Env(EnvError::Backend("x".into())).into(),
+                Machine,
+            ),
+            (EnvError::NotRunning.into(), Machine),
+            (
+                AgentError::Io {
+                    context: "writing".into(),
+                    source: std::io::Error::other("EIO"),
+                }
+                .into(),
+                Machine,
+            ),
+            (TrainError::Cancelled, Machine),
+        ];
+        for (error, cause) in cases {
+            assert_eq!(error.cause(), cause, "{error}");
+        }
     }
 }

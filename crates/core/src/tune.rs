@@ -366,6 +366,10 @@ impl Tuner {
             self.write_best(sink.recorder, &mut progress)?;
             return Ok(progress.summary);
         }
+        // A resume replays its recorded batches without writing: every record is checked
+        // before any file changes, so a refused resume leaves the directory as it was. The
+        // checkpoint is written once a batch brings something new (or at the end).
+        let mut unwritten = false;
         loop {
             if cancel.is_cancelled() {
                 return Err(TuneError::Cancelled);
@@ -375,6 +379,7 @@ impl Tuner {
                 break;
             }
             let plan = self.plan(&candidates, &seeds, &mut progress, &mut sink)?;
+            let replayed = plan.iter().all(|s| matches!(s, Source::Recorded(_)));
             let results = self.evaluate(
                 executor,
                 &candidates,
@@ -386,7 +391,13 @@ impl Tuner {
             )?;
             self.commit(&results)?;
             progress.batches_done += 1;
-            self.checkpoint(&mut progress, sink.recorder, Vec::new())?;
+            if replayed {
+                progress.checkpoint = self.optimizer.save_state()?;
+                unwritten = true;
+            } else {
+                self.checkpoint(&mut progress, sink.recorder, Vec::new())?;
+                unwritten = false;
+            }
         }
         // Every record answered a candidate the replay asked; one that answered none is not
         // this tune's.
@@ -395,6 +406,11 @@ impl Tuner {
                 "evaluations.jsonl holds evaluation #{index}, which this config never asks (the \
                  log was edited, or holds another tune's records)"
             )));
+        }
+        if unwritten {
+            sink.recorder
+                .write_state(&self.state(&progress, Vec::new()))
+                .map_err(io_err("writing state.json"))?;
         }
         self.write_best(sink.recorder, &mut progress)?;
         Ok(progress.summary)

@@ -55,9 +55,9 @@ impl Sphere {
     pub fn distance(&self, hyperparams: &Hyperparams) -> Result<f64, ObjectiveError> {
         let mut sum = 0.0;
         for (key, t) in &self.target {
-            let v = hyperparams
-                .get_f64(key)
-                .ok_or_else(|| ObjectiveError(format!("no numeric value for `{key}`")))?;
+            let v = hyperparams.get_f64(key).ok_or_else(|| {
+                ObjectiveError::candidate(format!("no numeric value for `{key}`"))
+            })?;
             sum += (v - t) * (v - t);
         }
         Ok(sum.sqrt())

@@ -107,7 +107,9 @@ impl SyntheticEpochs {
             + self.config.epochs_per_unit * d2
             + self.config.noise * (2.0 * u - 1.0);
         if !e.is_finite() {
-            return Err(ObjectiveError("the modelled epochs are not finite".into()));
+            return Err(ObjectiveError::candidate(
+                "the modelled epochs are not finite",
+            ));
         }
         Ok(e.round().clamp(1.0, 1e6) as u32)
     }
@@ -131,7 +133,7 @@ impl Objective for SyntheticEpochs {
     ) -> Result<Outcome, ObjectiveError> {
         let needed = self.epochs_needed(hyperparams, seed)?;
         if let Some(limit) = self.config.fail_above.filter(|&l| f64::from(needed) > l) {
-            return Err(ObjectiveError(format!(
+            return Err(ObjectiveError::candidate(format!(
                 "diverged (modelled: {needed} epochs needed, above fail_above = {limit})"
             )));
         }
