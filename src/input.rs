@@ -33,8 +33,15 @@ pub fn missing_feature_hint(message: &str) -> &'static str {
 pub fn parse_toml<T: DeserializeOwned>(text: &str, origin: &str) -> Result<T, InputError> {
     let de = toml::Deserializer::new(text);
     serde_path_to_error::deserialize(de).map_err(|e| {
-        let path = e.path().to_string();
+        let mut path = e.path().to_string();
         let inner = e.into_inner();
+        // An error of the TOML syntax itself (a number out of range) comes before serde knows
+        // the key: it is read off the text before the error.
+        if path == "." || path.is_empty() {
+            if let Some(key) = inner.span().and_then(|s| key_at(text, s.start)) {
+                path = key;
+            }
+        }
         let message = inner.message().trim().to_string();
         let message = format!("{message}{}", missing_feature_hint(&message));
         let location = inner
@@ -74,6 +81,39 @@ pub fn parse_toml<T: DeserializeOwned>(text: &str, origin: &str) -> Result<T, In
             InputError(format!("{origin}{location}: `{path}`: {message}"))
         }
     })
+}
+
+/// The dotted key whose value starts at byte `start` of TOML `text`: the last table header
+/// before it, the keys of the inline tables it sits in, and its own key (`None` where the
+/// text there is no `key = value`).
+fn key_at(text: &str, start: usize) -> Option<String> {
+    let before = text.get(..start)?;
+    let line = before.rsplit('\n').next()?;
+    let mut keys: Vec<String> = before
+        .lines()
+        .rev()
+        .skip(1)
+        .map(str::trim)
+        .find(|l| l.starts_with('['))
+        .map(|header| {
+            header
+                .trim_matches(|c| c == '[' || c == ']')
+                .trim()
+                .to_string()
+        })
+        .into_iter()
+        .filter(|h| !h.is_empty())
+        .collect();
+    for part in line.split('{') {
+        let last = part.rsplit(',').next()?;
+        let (key, _) = last.rsplit_once('=')?;
+        let key = key.trim().trim_matches('"');
+        if key.is_empty() || key.contains(char::is_whitespace) {
+            return None;
+        }
+        keys.push(key.to_string());
+    }
+    Some(keys.join("."))
 }
 
 /// The largest config file read (a config is kilobytes; this only stops `/dev/zero`-like
@@ -140,5 +180,23 @@ mod tests {
             assert!(hint.contains("--features mujoco"), "{hint}");
         }
         assert_eq!(missing_feature_hint("unknown variant `nope`"), "");
+    }
+
+    /// Finding: a number out of f64's range named its line but not its key.
+    #[test]
+    fn a_number_out_of_range_names_its_key() {
+        let text = "[tune]\nname = \"x\"\n\n[objective]\ntype = \"t\"\nbase_epochs = 1e309\n";
+        let e = parse_toml::<toml::Value>(text, "t.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("`objective.base_epochs`") && e.contains("line 6") && e.contains("1.8e308"),
+            "{e}"
+        );
+        let inline = "[[method]]\nagent = { type = \"ddpg_her\", polyak = 1e309 }\n";
+        let e = parse_toml::<toml::Value>(inline, "t.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`method.agent.polyak`"), "{e}");
     }
 }

@@ -6,8 +6,8 @@ use std::path::Path;
 use std::time::Instant;
 
 use gadrl_core::{
-    AgentConfig, EnvConfig, EpochRecord, Host, Hyperparams, ProgressCsv, RunConfig, RunOutcome,
-    RunRecord, TrainError, Trainer, TrainerRecord, RUN_SCHEMA,
+    AgentConfig, DirLock, EnvConfig, EpochRecord, Host, Hyperparams, ProgressCsv, RunConfig,
+    RunOutcome, RunRecord, TrainError, Trainer, TrainerRecord, RUN_SCHEMA,
 };
 
 /// What one run trains.
@@ -53,11 +53,13 @@ pub enum RunError {
 /// The saved agent's file name.
 pub const AGENT_FILE: &str = "agent.json";
 
-/// Trains `spec` into `dir` (which must exist and be locked by the caller). `on_epoch` sees
-/// each record after its line is written. A failure to save the agent is reported in the
+/// Trains `spec` into `dir` (which must exist and be locked by the caller with `lock`: a
+/// lost lock stops the writes, and the run ends with its error). `on_epoch` sees each record
+/// after its line is written. A failure to save the agent is reported in the
 /// second value, not as an error: the run's results stand.
 pub fn train_run(
     dir: &Path,
+    lock: &DirLock,
     spec: &RunSpec,
     on_epoch: &mut dyn FnMut(&EpochRecord),
 ) -> Result<(RunRecord, Option<String>), RunError> {
@@ -76,8 +78,11 @@ pub fn train_run(
         .map_err(io("creating progress.csv"))?;
     let mut csv_error = None;
     let mut each_epoch = |r: &EpochRecord| {
-        if let Err(e) = csv.append(r) {
-            csv_error.get_or_insert(e);
+        // After a failed write (a lost lock among them), nothing more is written.
+        if csv_error.is_none() {
+            if let Err(e) = lock.check_held().and_then(|()| csv.append(r)) {
+                csv_error = Some(e);
+            }
         }
         on_epoch(r);
     };
@@ -89,9 +94,11 @@ pub fn train_run(
     }
     let (outcome, learner) = result?;
     let saved = spec.save_agent.then(|| {
-        learner
-            .save(&dir.join(AGENT_FILE))
-            .map_err(|e| e.to_string())
+        lock.check_held().map_err(|e| e.to_string()).and_then(|()| {
+            learner
+                .save(&dir.join(AGENT_FILE))
+                .map_err(|e| e.to_string())
+        })
     });
     let config = &spec.trainer.config;
     let record = RunRecord {
@@ -116,6 +123,8 @@ pub fn train_run(
         outcome: RunOutcome::of(&outcome, start.elapsed().as_secs_f64()),
         agent_file: matches!(saved, Some(Ok(()))).then(|| AGENT_FILE.into()),
     };
-    record.write(dir).map_err(io("writing run.json"))?;
+    lock.check_held()
+        .and_then(|()| record.write(dir))
+        .map_err(io("writing run.json"))?;
     Ok((record, saved.and_then(Result::err)))
 }

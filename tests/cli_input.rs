@@ -203,3 +203,28 @@ fn list_shows_every_registered_plugin() {
         );
     }
 }
+
+/// `gadrl evaluate` on a directory that holds no tune says so (it named only the missing
+/// pending file); `gadrl report` on a study of an unknown schema is bad input (exit 2, not 1).
+#[test]
+fn evaluate_outside_a_tune_and_report_of_an_unknown_schema_exit_2_saying_why() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(dir.path().join("empty")).unwrap();
+    let o = gadrl(dir.path(), &["evaluate", "empty", "--index", "0"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("is not a tune directory"), "{err}");
+
+    let study = dir.path().join("study");
+    std::fs::create_dir_all(&study).unwrap();
+    std::fs::write(
+        study.join("experiment.json"),
+        r#"{"schema": 999, "gadrl_version": "9.9.9"}"#,
+    )
+    .unwrap();
+    let o = gadrl(dir.path(), &["report", "study"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("not a study this gadrl reads"), "{err}");
+    assert!(!study.join("report").exists(), "nothing written");
+}

@@ -180,8 +180,11 @@ fn an_unwritable_out_is_refused_before_rendering() {
     ]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
+    // The path given is named, not only the directory the probe failed in.
     assert!(
-        err.contains("--out") && err.contains("cannot write"),
+        err.contains("--out")
+            && err.contains("cannot write")
+            && err.contains(gif.to_str().unwrap()),
         "{err}"
     );
     assert!(start.elapsed() < std::time::Duration::from_secs(20));

@@ -377,7 +377,9 @@ fn the_synthetic_ga_prints_the_best_hyperparameters() {
 
 /// Records before the checkpoint are checked like those after it: an edited hyperparameter
 /// or seed list, or an index the config never asks, is refused (exit 2, naming the record)
-/// and the log is left as it was — never resumed over as if it were this tune's.
+/// and every file is left as it was — never resumed over as if it were this tune's. A record
+/// of a late batch edited is refused before the replay of the batches before it writes a
+/// checkpoint (it rewrote `state.json` and `best.json` first).
 #[test]
 fn records_inside_the_checkpoint_are_checked_against_their_candidates() {
     for (config, name) in [(CONFIG, "sync"), (ASYNC_CONFIG, "async")] {
@@ -392,18 +394,33 @@ fn records_inside_the_checkpoint_are_checked_against_their_candidates() {
             serde_json::from_str(&std::fs::read_to_string(tune.join("state.json")).unwrap())
                 .unwrap();
         assert!(state["evaluations"].as_u64().unwrap() >= 4, "{name}");
+        let last = original
+            .lines()
+            .map(|l| serde_json::from_str::<Value>(l).unwrap())
+            .filter(|r| r["cached_of"].is_null())
+            .map(|r| r["index"].as_u64().unwrap())
+            .max()
+            .unwrap();
+        assert!(
+            last >= 10,
+            "{name}: the last record is past the first batch"
+        );
+        let others = ["state.json", "best.json"].map(|f| (f, std::fs::read(tune.join(f)).unwrap()));
         type Edit = fn(&mut Value);
-        let edits: Vec<(&str, Edit, &str)> = vec![
+        let polyak: Edit = |r| r["hyperparams"]["polyak"] = Value::from(0.123);
+        let edits: Vec<(&str, u64, Edit, &str)> = vec![
+            ("polyak", 2, polyak, "hyperparams"),
+            ("late polyak", last, polyak, "hyperparams"),
             (
-                "polyak",
-                |r| r["hyperparams"]["polyak"] = Value::from(0.123),
-                "hyperparams",
+                "seeds",
+                2,
+                |r| r["seeds"] = serde_json::json!([1, 2]),
+                "seeds",
             ),
-            ("seeds", |r| r["seeds"] = serde_json::json!([1, 2]), "seeds"),
-            ("index", |r| r["index"] = Value::from(999), "#999"),
+            ("index", 2, |r| r["index"] = Value::from(999), "#999"),
         ];
-        for (what, edit, expect) in edits {
-            if name == "async" && what == "polyak" {
+        for (what, index, edit, expect) in edits {
+            if name == "async" && what.contains("polyak") {
                 // The asynchronous scheme's asks follow the arrival order only its checkpoint
                 // knows: its records before the checkpoint are checked for seeds and index.
                 continue;
@@ -414,8 +431,8 @@ fn records_inside_the_checkpoint_are_checked_against_their_candidates() {
                 .collect();
             let target = lines
                 .iter_mut()
-                .find(|r| r["index"] == 2 && r["cached_of"].is_null())
-                .unwrap_or_else(|| panic!("{name}: record #2"));
+                .find(|r| r["index"] == index && r["cached_of"].is_null())
+                .unwrap_or_else(|| panic!("{name}: record #{index}"));
             edit(target);
             let edited: String = lines.iter().map(|l| format!("{l}\n")).collect();
             std::fs::write(&log_path, &edited).unwrap();
@@ -428,6 +445,12 @@ fn records_inside_the_checkpoint_are_checked_against_their_candidates() {
                 edited,
                 "{name} {what}: a refused resume changed the log"
             );
+            for (f, bytes) in &others {
+                assert!(
+                    std::fs::read(tune.join(f)).unwrap() == *bytes,
+                    "{name} {what}: a refused resume rewrote {f}"
+                );
+            }
         }
         std::fs::write(&log_path, &original).unwrap();
         assert!(
@@ -511,4 +534,61 @@ fn a_lock_from_another_host_needs_break_lock_and_leftover_job_files_stop_a_fresh
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("job files of an earlier tune"), "{err}");
     assert!(!tune.join("evaluations.jsonl").exists());
+}
+
+/// A tune whose lock is taken from it while it runs (a `--break-lock` on another host, say)
+/// stops writing and ends with an error that says so, leaving the new holder's lease; once
+/// that holder is gone, a resume continues the tune to its end.
+#[test]
+fn a_tune_that_loses_its_lock_stops_writing_and_resumes() {
+    let dir = tempfile::tempdir().unwrap();
+    // Slow enough that it runs when its lease is replaced, short enough to resume to its end.
+    let config = CONFIG
+        .replace("epoch_ms = 3", "epoch_ms = 40")
+        .replace("generations = 8", "generations = 2");
+    std::fs::write(dir.path().join("t.toml"), config).unwrap();
+    let mut first = gadrl(dir.path(), &["tune", "t.toml", "--out", "o"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let tune = dir.path().join("o/tune");
+    let log = tune.join("evaluations.jsonl");
+    let start = Instant::now();
+    while std::fs::read_to_string(&log).map_or(0, |t| t.lines().count()) < 2 {
+        assert!(start.elapsed() < Duration::from_secs(120), "no progress");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let lease = serde_json::json!({
+        "host": "login-7", "pid": 4242, "process_start": null, "gadrl": "0.1.0",
+        "token": "taken", "heartbeat_unix": 1.0e9
+    })
+    .to_string();
+    std::fs::write(tune.join(".gadrl.lock"), &lease).unwrap();
+    let at_theft = std::fs::read_to_string(&log).unwrap().lines().count();
+    let out = first.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "it ran on without its lock: {err}");
+    assert!(
+        err.contains("lost its lock") && err.contains("login-7"),
+        "{err}"
+    );
+    // At most the evaluation being written when the lease was replaced got in.
+    let after = std::fs::read_to_string(&log).unwrap().lines().count();
+    assert!(
+        after <= at_theft + 1,
+        "{after} records, {at_theft} at the theft"
+    );
+    assert_eq!(
+        std::fs::read_to_string(tune.join(".gadrl.lock")).unwrap(),
+        lease,
+        "the new holder's lease is left alone"
+    );
+    std::fs::remove_file(tune.join(".gadrl.lock")).unwrap();
+    let out = tune_out(dir.path(), "t.toml", true);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }

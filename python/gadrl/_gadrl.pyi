@@ -1,7 +1,7 @@
 """Types of gadrl's extension module (Rust). Use the package's wrappers (gadrl.make,
 gadrl.make_vec, gadrl.GA, ...) rather than these directly."""
 
-from typing import Optional
+from typing import Callable, Optional
 
 __version__: str
 
@@ -75,5 +75,5 @@ def expert_action(
 def epoch_bound(must_beat: float, max_epochs: int) -> Optional[int]:
     """The epochs after which a run cannot beat ``must_beat`` (1 / epochs fitness)."""
 
-def run_cli(args: list[str]) -> None:
-    """Runs ``gadrl <args>`` in this process."""
+def run_cli(args: list[str], on_progress: Optional[Callable[[str], object]] = None) -> None:
+    """Runs ``gadrl <args>`` in this process; ``on_progress`` sees each progress line."""

@@ -6,7 +6,7 @@ import csv
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Optional, Union
+from typing import Callable, Optional, Union
 
 from . import _gadrl
 from ._registry import config_error
@@ -22,10 +22,14 @@ def run_study(
     retry_failed: bool = False,
     jobs: Optional[int] = None,
     quiet: bool = False,
+    on_progress: Optional[Callable[[str], object]] = None,
 ) -> "Report":
     """Runs the study a TOML file describes (as ``gadrl run``) and returns its report.
     Results go to ``out`` (default ``results/<experiment.name>``); ``resume`` continues a
-    stopped one. Ctrl-C stops it at a safe point (resumable) and raises ``KeyboardInterrupt``.
+    stopped one. Ctrl-C stops it at a safe point (resumable) and raises ``KeyboardInterrupt``;
+    a second Ctrl-C raises at once (the run still stops at its safe point, in the background).
+    ``on_progress`` is called with each progress line (a unit finished) before the study goes
+    on; an exception it raises stops the study as Ctrl-C does and is raised.
     Runs evaluations in this process: a config with the ``slurm`` executor needs the CLI.
     """
     directory = _study_dir(path, out)
@@ -34,16 +38,22 @@ def run_study(
         args.append("--retry-failed")
     if jobs is not None:
         args += ["--jobs", str(int(jobs))]
-    _gadrl.run_cli(args)
+    _gadrl.run_cli(args, on_progress)
     return read_report(Path(directory) / "report")
 
 
 def tune(
-    path: PathLike, *, out: Optional[PathLike] = None, resume: bool = False, quiet: bool = False
+    path: PathLike,
+    *,
+    out: Optional[PathLike] = None,
+    resume: bool = False,
+    quiet: bool = False,
+    on_progress: Optional[Callable[[str], object]] = None,
 ) -> None:
     """Runs a tune file (as ``gadrl tune``): records in ``<out>/tune/`` (default
-    ``results/<tune.name>``)."""
-    _gadrl.run_cli(_arguments("tune", path, out, resume, quiet))
+    ``results/<tune.name>``). Ctrl-C and ``on_progress`` (called with each evaluation's line)
+    work as in :func:`run_study`."""
+    _gadrl.run_cli(_arguments("tune", path, out, resume, quiet), on_progress)
 
 
 def report(directory: PathLike) -> "Report":

@@ -1,5 +1,7 @@
 //! The exceptions gadrl raises in Python, and the mapping of its Rust errors onto them.
 
+use std::sync::{Mutex, MutexGuard, TryLockError};
+
 use gadrl_core::EnvError;
 use pyo3::create_exception;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -56,5 +58,22 @@ pub(crate) fn from_env(py: Python<'_>, e: EnvError) -> PyErr {
         ),
         EnvError::Config(c) => from_config(py, &c),
         EnvError::Backend(_) => GadrlError::new_err(e.to_string()),
+    }
+}
+
+/// Locks an env's state for one call. A second thread calling into the same env while a
+/// call runs (with the interpreter's lock released) gets `RuntimeError` at once: waiting in
+/// `lock()` would hold the interpreter's lock and deadlock against the running call, which
+/// needs it back to return (and Ctrl-C could not break the wait).
+pub(crate) fn lock_env<T>(state: &Mutex<T>) -> PyResult<MutexGuard<'_, T>> {
+    match state.try_lock() {
+        Ok(guard) => Ok(guard),
+        Err(TryLockError::WouldBlock) => Err(PyRuntimeError::new_err(
+            "the env is in use by another thread: one env steps, resets or computes on one \
+             thread at a time (give each thread its own env, or a vector env)",
+        )),
+        Err(TryLockError::Poisoned(_)) => Err(GadrlError::new_err(
+            "the env was poisoned by an earlier failure",
+        )),
     }
 }

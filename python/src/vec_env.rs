@@ -105,9 +105,7 @@ impl VecEnv {
     }
 
     fn state(&self) -> PyResult<std::sync::MutexGuard<'_, State>> {
-        self.state
-            .lock()
-            .map_err(|_| GadrlError::new_err("the env was poisoned by an earlier failure"))
+        crate::errors::lock_env(&self.state)
     }
 }
 

@@ -2,8 +2,6 @@
 
 import os
 import signal
-import threading
-import time
 
 import gadrl
 import pytest
@@ -51,27 +49,58 @@ def test_ctrl_c_stops_a_study_resumably_and_python_keeps_its_ctrl_c(tmp_path):
     path = tmp_path / "study.toml"
     path.write_text(STUDY.format(seeds=6, epochs=40))
     out = tmp_path / "out"
-    returned = threading.Event()
+    lines = []
 
-    def interrupt_after_the_first_run():
-        # Ctrl-C once a final run is on disk: the study is under way and 11 runs from done
-        # (a timer raced a fast machine, which finished the study first).
-        while not returned.is_set():
-            if any(out.rglob("run.json")):
-                os.kill(os.getpid(), signal.SIGINT)
-                return
-            time.sleep(0.005)
+    def ctrl_c_after_the_first_unit(line):
+        # A real Ctrl-C, from inside the study: the run waits for this callback, so the
+        # interrupt lands while 11 of its 12 final runs are still to come, however fast the
+        # machine (a watcher thread raced it, and a fast run finished the study first).
+        lines.append(line)
+        if len(lines) == 1:
+            os.kill(os.getpid(), signal.SIGINT)
 
-    watcher = threading.Thread(target=interrupt_after_the_first_run)
-    watcher.start()
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            gadrl.run_study(path, out=out, quiet=True, jobs=1)
-    finally:
-        returned.set()
-        watcher.join()
+    with pytest.raises(KeyboardInterrupt):
+        gadrl.run_study(path, out=out, quiet=True, jobs=1, on_progress=ctrl_c_after_the_first_unit)
+    assert len(lines) == 1, lines
     assert not (out / "report" / "report.md").exists(), "the study was not cut short"
+    assert len(list(out.rglob("run.json"))) == 1
     report = gadrl.run_study(path, out=out, resume=True, quiet=True)
     assert len(report.table("runs")) == 12
     # Python's own handler is still in place.
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+TUNE = """
+[tune]
+name = "py-tune"
+seed = 7
+optimizer = {{ type = "ga", population = 8, generations = 2 }}
+max_epochs = 30
+space = "paper6"
+threads = {threads}
+
+[objective]
+type = "synthetic_epochs"
+epoch_ms = 2
+"""
+
+
+def test_a_second_interrupt_stops_waiting_for_the_running_work(tmp_path):
+    path = tmp_path / "tune.toml"
+    path.write_text(TUNE.format(threads=4))
+    out = tmp_path / "out"
+    calls = []
+
+    def interrupt(line):
+        calls.append(line)
+        raise KeyboardInterrupt
+
+    # The first interrupt asks the tune to stop once its 4 running evaluations are recorded;
+    # the second (at the next evaluation's line) stops waiting for them.
+    with pytest.raises(KeyboardInterrupt):
+        gadrl.tune(path, out=out, quiet=True, on_progress=interrupt)
+    assert len(calls) == 2, calls
+    # The tune stopped at its safe point in the background: it resumes to its end (the next
+    # run waits for it).
+    gadrl.tune(path, out=out, resume=True, quiet=True)
+    assert (out / "tune" / "best.json").exists()

@@ -13,6 +13,15 @@ use crate::input::InputError;
 use crate::tune_file::TuneFile;
 
 pub(super) fn evaluate(dir: &Path, index: u64) -> Result<(), CliError> {
+    if !TuneRecorder::holds_tune(dir) {
+        return Err(InputError(format!(
+            "{} is not a tune directory (it has no state.json or evaluations.jsonl): `gadrl \
+             evaluate` runs a pending evaluation of a tune that `gadrl tune` or `gadrl run` \
+             started there",
+            dir.display()
+        ))
+        .into());
+    }
     // The record is stamped with the identity of the tune that wrote the job.
     let tune = JobFiles::pending_tune(dir, index).map_err(|e| {
         InputError(format!(
@@ -70,7 +79,18 @@ pub(super) fn evaluate(dir: &Path, index: u64) -> Result<(), CliError> {
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0.0, |d| d.as_secs_f64());
     println!("evaluation #{index} starts at unix time {started:.3}");
-    let record = built.tuner.evaluator().evaluate(&job.candidate, &job.seeds);
+    // A failure of this machine (I/O, the backend) writes no record: the task fails, and the
+    // tune retries it or counts it lost, never as the candidate's fitness.
+    let record = built
+        .tuner
+        .evaluator()
+        .evaluate(&job.candidate, &job.seeds)
+        .map_err(|lost| {
+            anyhow::anyhow!(
+                "evaluation #{index} was lost, not failed by its candidate: {lost}; no record \
+                 was written"
+            )
+        })?;
     files
         .write_record(&record)
         .with_context(|| format!("writing the record of #{index}"))?;

@@ -9,6 +9,7 @@ mod run;
 mod train;
 mod tune;
 
+pub use cancel::ProgressHook;
 pub use render::RenderArgs;
 pub use run::RunArgs;
 pub use train::TrainArgs;
@@ -185,15 +186,23 @@ pub fn main() -> ExitCode {
 }
 
 /// Runs one parsed command inside a host that handles Ctrl-C itself (gadrl's Python
-/// package): long work watches `cancel` instead of installing a signal handler. One embedded
-/// run at a time; a second waits for the first.
-pub fn run_embedded(cli: Cli, cancel: gadrl_core::CancelFlag) -> Result<(), CliError> {
+/// package): long work watches `cancel` instead of installing a signal handler, and each
+/// progress line (a study's unit finished, a tune's evaluation recorded) is handed to
+/// `on_progress` on the run's thread before the run goes on. One embedded run at a time; a
+/// second waits for the first.
+pub fn run_embedded(
+    cli: Cli,
+    cancel: gadrl_core::CancelFlag,
+    on_progress: Option<ProgressHook>,
+) -> Result<(), CliError> {
     static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
     let _turn = ONE_AT_A_TIME
         .lock()
         .unwrap_or_else(std::sync::PoisonError::into_inner);
     cancel::set_embedded(Some(cancel));
+    cancel::set_progress_hook(on_progress);
     let result = run(cli);
+    cancel::set_progress_hook(None);
     cancel::set_embedded(None);
     result
 }

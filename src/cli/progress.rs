@@ -81,6 +81,7 @@ impl TuneObserver for TuneProgress {
     }
 
     fn on_evaluation(&mut self, evaluation: &Evaluation, summary: &TuneSummary) {
+        super::cancel::report_progress(&describe(evaluation));
         if self.quiet {
             return;
         }

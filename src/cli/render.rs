@@ -135,6 +135,12 @@ fn check_writable(out: &std::path::Path) -> Result<(), CliError> {
         .create_new(true)
         .open(&probe)
         .and_then(|_| std::fs::remove_file(&probe))
-        .map_err(|e| InputError(format!("--out: cannot write into {}: {e}", dir.display())))?;
+        .map_err(|e| {
+            InputError(format!(
+                "--out {}: cannot write into its directory {}: {e}",
+                out.display(),
+                dir.display()
+            ))
+        })?;
     Ok(())
 }

@@ -103,6 +103,9 @@ impl StudyObserver for StudyProgress {
     }
 
     fn on_advance(&self, n: u64, line: Option<&str>) {
+        if let Some(line) = line {
+            super::cancel::report_progress(line);
+        }
         match &self.bars {
             Some((multi, overall, _)) => {
                 overall.inc(n);
@@ -204,7 +207,16 @@ pub(super) fn report(dir: &Path) -> Result<(), CliError> {
         ))
         .into());
     }
-    let summary = crate::report::write_report(dir).context("writing the report")?;
+    let summary = crate::report::write_report(dir).map_err(|e| match e {
+        // A study file that does not hold what it should is bad input (exit 2), as a bad
+        // config is; a failed write or drawing is a run-time failure.
+        e @ (crate::report::ReportError::Parse { .. }
+        | crate::report::ReportError::NoManifest(_)) => CliError::Input(InputError(format!(
+            "{} is not a study this gadrl reads: {e}",
+            dir.display()
+        ))),
+        e => CliError::Run(anyhow::Error::new(e).context("writing the report")),
+    })?;
     println!("report in {}", summary.markdown.display());
     Ok(())
 }

@@ -224,7 +224,7 @@ impl EpochProgress {
 pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
     // Everything about the input is checked before a file is written.
     let input = resolve(&args)?;
-    let (dir, _lock) = prepare_dir(&args)?;
+    let (dir, lock) = prepare_dir(&args)?;
     let progress = EpochProgress::new(args.max_epochs, args.quiet);
     let spec = RunSpec {
         task: input.task.as_ref(),
@@ -235,7 +235,7 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
         task_set: &input.task_hp,
         save_agent: true,
     };
-    let result = train_run(&dir, &spec, &mut |r| progress.epoch(r));
+    let result = train_run(&dir, &lock, &spec, &mut |r| progress.epoch(r));
     progress.finish();
     let (run, save_error) = result.map_err(anyhow::Error::new)?;
     if let Some(e) = save_error {

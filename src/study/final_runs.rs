@@ -1,11 +1,14 @@
 //! A study's final runs: every (method, task, seed) not yet finished, in parallel, each into
-//! its own directory; a failed one gets `failed.json`, a cancelled one — or one an I/O error
-//! stopped (a full disk, a lock the filesystem refused), which says nothing of the method —
-//! starts again on resume.
+//! its own directory; one its hyperparameters failed (divergence) gets `failed.json`; a
+//! cancelled one — or one the machine stopped (a full disk, a lock the filesystem refused or
+//! lost, the physics backend failing, a panic), which says nothing of the method — starts
+//! again on resume.
 
 use std::sync::Mutex;
 
-use gadrl_core::{DirLock, Hyperparams, RunRecord, TrainError, Trainer, TrainerConfig};
+use gadrl_core::{
+    DirLock, FailureCause, Hyperparams, RunRecord, TrainError, Trainer, TrainerConfig,
+};
 
 use super::layout::{
     final_finished, final_state, read_json, write_json, Chosen, FinalUnit, TuneOf, UnitFailure,
@@ -67,6 +70,11 @@ impl Runner<'_> {
             Ok(record) => FinalEnd::Done(Box::new(record)),
             Err(RunError::Train(TrainError::Cancelled)) => FinalEnd::Cancelled,
             Err(e @ RunError::Io { .. }) => FinalEnd::Lost(e.to_string()),
+            // The machine's failure (the backend, I/O inside training) is no result of these
+            // hyperparameters: no failed.json, and a resume runs it again.
+            Err(RunError::Train(e)) if e.cause() == FailureCause::Machine => {
+                FinalEnd::Lost(format!("training failed on this machine: {e}"))
+            }
             Err(e) => FinalEnd::Failed(e.to_string()),
         }
     }
@@ -87,7 +95,7 @@ impl Runner<'_> {
             context: format!("creating {}", dir.display()),
             source,
         })?;
-        let _lock = DirLock::acquire(&dir).map_err(|source| RunError::Io {
+        let lock = DirLock::acquire(&dir).map_err(|source| RunError::Io {
             context: format!("locking {}", dir.display()),
             source,
         })?;
@@ -114,7 +122,7 @@ impl Runner<'_> {
             save_agent: false,
         };
         let label = format!("{} on {} seed {}", method.name, task.name, f.seed);
-        let (record, _) = train_run(&dir, &spec, &mut |r| {
+        let (record, _) = train_run(&dir, &lock, &spec, &mut |r| {
             observer.on_status(&format!(
                 "{label}: epoch {}/{max}, success {:.2}",
                 r.epoch, r.test_success_rate
@@ -160,7 +168,7 @@ impl Runner<'_> {
                 );
                 let line = match result {
                     Ok(None) | Ok(Some(FinalEnd::Cancelled)) => return,
-                    Ok(Some(FinalEnd::Lost(reason))) => {
+                    Ok(Some(FinalEnd::Lost(reason))) | Err(reason) => {
                         let line = format!("{label}: not finished ({reason}); resume to run it");
                         if let Ok(mut slot) = lost.lock() {
                             slot.get_or_insert(format!("{label}: {reason}"));
@@ -175,7 +183,7 @@ impl Runner<'_> {
                             run.outcome.epochs_run
                         ),
                     },
-                    Ok(Some(FinalEnd::Failed(reason))) | Err(reason) => {
+                    Ok(Some(FinalEnd::Failed(reason))) => {
                         let failure = UnitFailure {
                             schema: STUDY_SCHEMA,
                             reason: reason.clone(),

@@ -4,8 +4,8 @@
 use std::path::Path;
 
 use gadrl_core::{
-    Evaluation, Fitness, Hyperparams, ObjectiveContext, Outcome, Scored, TrainOutcome, TuneError,
-    TuneObserver, TuneRecorder, TuneSummary,
+    Evaluation, FailureCause, Fitness, Hyperparams, ObjectiveContext, Outcome, Scored,
+    TrainOutcome, TuneError, TuneObserver, TuneRecorder, TuneSummary,
 };
 
 use super::layout::{
@@ -193,20 +193,32 @@ impl Runner<'_> {
             .map_err(io_err("opening reevaluations.jsonl"))?;
         let executor = self.executor();
         let mut failure = None;
+        // A run the machine failed (the backend, I/O, a panic) is no result: not recorded,
+        // and the study stops unfinished so that a resume runs it again.
+        let mut lost = None;
         executor.run(
             &jobs,
             |(_, hp, seed)| {
                 (!cancel.is_cancelled()).then(|| match objective.evaluate(hp, *seed, None) {
-                    Ok(Outcome::Train(o)) => Ok(o),
-                    Ok(Outcome::Value(_)) => Err("the objective gave no training run".to_string()),
-                    Err(e) => Err(e.0),
+                    Ok(Outcome::Train(o)) => Ok(Ok(o)),
+                    Ok(Outcome::Value(_)) => {
+                        Ok(Err("the objective gave no training run".to_string()))
+                    }
+                    Err(e) if e.cause == FailureCause::Machine => Err(e.reason),
+                    Err(e) => Ok(Err(e.reason)),
                 })
             },
             |k, result| {
                 let outcome = match result {
                     Ok(None) => return,
-                    Ok(Some(o)) => o,
-                    Err(panic) => Err(panic),
+                    Ok(Some(Ok(o))) => o,
+                    Ok(Some(Err(reason))) | Err(reason) => {
+                        lost.get_or_insert(format!(
+                            "re-evaluation of candidate #{} on seed {}: {reason}",
+                            jobs[k].0, jobs[k].2
+                        ));
+                        return;
+                    }
                 };
                 let run = ReevaluationRun {
                     index: jobs[k].0,
@@ -225,6 +237,9 @@ impl Runner<'_> {
         }
         if cancel.is_cancelled() {
             return Err(StudyError::Cancelled);
+        }
+        if let Some(reason) = lost {
+            return Err(StudyError::Unfinished(reason));
         }
         Ok(runs)
     }

@@ -45,8 +45,8 @@ fn bench_native(c: &mut Criterion) {
     let assets = std::path::PathBuf::from(String::from_utf8_lossy(&out.stdout).trim());
     for task in ["reach", "push"] {
         let model = Model::from_xml(library, &assets.join(format!("{task}.xml"))).expect("model");
-        let mut data = Data::new(std::sync::Arc::new(model));
-        data.forward();
+        let mut data = Data::new(std::sync::Arc::new(model)).expect("data");
+        data.forward().expect("forward");
         let mut t = 0usize;
         c.bench_function(&format!("native_fetch_{task}_physics_step"), |b| {
             b.iter(|| {
@@ -55,7 +55,7 @@ fn bench_native(c: &mut Criterion) {
                 pos[0] += 0.001 * x;
                 pos[1] -= 0.001 * x;
                 for _ in 0..20 {
-                    data.step();
+                    data.step().expect("step");
                 }
                 t += 1;
             })

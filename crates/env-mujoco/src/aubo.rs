@@ -46,9 +46,9 @@ impl AuboSim {
             AuboSim::Native(sim) => {
                 let v: Vec<f64> = values.iter().map(|&x| f64::from(x)).collect();
                 let (q, qvel) = if method == "reset" {
-                    sim.reset(&v)
+                    sim.reset(&v)?
                 } else {
-                    sim.step(&v)
+                    sim.step(&v)?
                 };
                 Ok((f32s(&q), f32s(&qvel)))
             }

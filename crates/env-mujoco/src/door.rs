@@ -117,7 +117,7 @@ impl Env for DoorEnv {
         let start = spec::sample_start(self.goal_task.begin(seed), self.start);
         let grip: Vec<f64> = start.grip.iter().map(|&x| f64::from(x)).collect();
         if let DoorSim::Native(sim) = &mut self.sim {
-            let report = sim.reset(f64::from(start.hinge), &[grip[0], grip[1], grip[2]]);
+            let report = sim.reset(f64::from(start.hinge), &[grip[0], grip[1], grip[2]])?;
             return Ok(self.native_obs(report));
         }
         match &self.sim {
@@ -131,7 +131,7 @@ impl Env for DoorEnv {
     fn step(&mut self, action: &[f32]) -> Result<Step, EnvError> {
         let action = self.goal_task.clipped(action)?;
         let obs = if let DoorSim::Native(sim) = &mut self.sim {
-            let report = sim.step(&to_f64(&action));
+            let report = sim.step(&to_f64(&action))?;
             self.native_obs(report)
         } else {
             match &self.sim {

@@ -71,7 +71,7 @@ fn native_runs(kind: FetchKind, seeds: &[u64], steps: usize) -> Vec<Vec<Vec<f64>
         .map(|&seed| {
             env.reset(Some(seed)).unwrap();
             let row = |env: &NativeFetchEnv| {
-                let (mut obs, achieved, desired) = env.observation_f64();
+                let (mut obs, achieved, desired) = env.observation_f64().unwrap();
                 obs.extend(achieved);
                 obs.extend(desired);
                 obs

@@ -7,11 +7,31 @@
 //! the current thread's MXCSR and restores them when dropped, so code outside the network
 //! passes (Python, MuJoCo) keeps the mode it had. On other architectures it does nothing.
 
+use std::marker::PhantomData;
+
 /// While alive, the current thread treats subnormal `f32`/`f64` inputs and results as zero.
+///
+/// The mode is the thread's, so the guard is neither `Send` nor `Sync`: dropped on another
+/// thread it would write this thread's saved mode into that one's. It stays where it was made:
+///
+/// ```
+/// let guard = gadrl_nn::FlushDenormals::new();
+/// // ... network arithmetic on this thread ...
+/// drop(guard);
+/// ```
+///
+/// and cannot be moved to another thread:
+///
+/// ```compile_fail,E0277
+/// let guard = gadrl_nn::FlushDenormals::new();
+/// std::thread::spawn(move || drop(guard)).join().unwrap();
+/// ```
 #[must_use = "the mode lasts while the guard lives"]
 pub struct FlushDenormals {
     #[cfg(target_arch = "x86_64")]
     saved: u32,
+    /// Makes the guard `!Send` and `!Sync` (a raw pointer is neither).
+    _thread_bound: PhantomData<*const ()>,
 }
 
 /// MXCSR bits: flush to zero (15) and denormals are zero (6).
@@ -44,10 +64,15 @@ impl FlushDenormals {
         {
             let saved = read_mxcsr();
             write_mxcsr(saved | FTZ_DAZ);
-            Self { saved }
+            Self {
+                saved,
+                _thread_bound: PhantomData,
+            }
         }
         #[cfg(not(target_arch = "x86_64"))]
-        Self {}
+        Self {
+            _thread_bound: PhantomData,
+        }
     }
 }
 

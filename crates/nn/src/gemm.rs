@@ -26,10 +26,16 @@ impl<'a> Operand<'a> {
     /// `transposed`, as its transpose.
     ///
     /// # Panics
-    /// If `data` holds fewer than `rows · cols` values.
+    /// If `rows · cols` overflows `usize` (no slice holds that many values), or `data` holds
+    /// fewer than `rows · cols` values.
     pub fn new(data: &'a [f32], rows: usize, cols: usize, transposed: bool) -> Self {
+        // Checked: a wrapped product would pass the length check with a short `data`, and the
+        // kernels index `rows × cols` values through raw strides.
+        let Some(len) = rows.checked_mul(cols) else {
+            panic!("a {rows}×{cols} operand: rows · cols overflows usize");
+        };
         assert!(
-            data.len() >= rows * cols,
+            data.len() >= len,
             "{} values for a {rows}×{cols} operand",
             data.len()
         );
@@ -44,7 +50,7 @@ impl<'a> Operand<'a> {
     /// The `rows × cols` matrix stored row-major in `data`.
     ///
     /// # Panics
-    /// If `data` holds fewer than `rows · cols` values.
+    /// As [`Operand::new`].
     pub fn plain(data: &'a [f32], rows: usize, cols: usize) -> Self {
         Self::new(data, rows, cols, false)
     }
@@ -52,7 +58,7 @@ impl<'a> Operand<'a> {
     /// The transpose of the `rows × cols` matrix stored row-major in `data`.
     ///
     /// # Panics
-    /// If `data` holds fewer than `rows · cols` values.
+    /// As [`Operand::new`].
     pub fn t(data: &'a [f32], rows: usize, cols: usize) -> Self {
         Self::new(data, rows, cols, true)
     }
@@ -107,12 +113,14 @@ pub fn matmul(a: Operand, b: Operand, c: &mut [f32], accumulate: bool) {
 /// other).
 ///
 /// # Panics
-/// If the shapes do not agree.
+/// If the shapes do not agree (`m · n` overflowing `usize` included).
 pub fn matmul_with(kernel: Kernel, a: Operand, b: Operand, c: &mut [f32], accumulate: bool) {
     let (m, k) = a.shape();
     let (k2, n) = b.shape();
+    // Checked: with k = 0 both operands are empty whatever m and n are, and a wrapped m · n
+    // would let sgemm write m × n values into a short `c`.
     assert!(
-        k == k2 && c.len() == m * n,
+        k == k2 && m.checked_mul(n) == Some(c.len()),
         "matmul shapes {m}×{k} · {k2}×{n} into {}",
         c.len()
     );
@@ -245,6 +253,30 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// `rows · cols` past `usize` is refused, not wrapped (to 0 here, which a short slice
+    /// would pass in release builds).
+    #[test]
+    #[should_panic(expected = "rows · cols overflows usize")]
+    fn an_operand_whose_size_overflows_usize_panics_with_the_shape() {
+        let _ = Operand::t(&[], usize::MAX / 2 + 1, 2);
+    }
+
+    /// Two empty operands (k = 0) whose product m × n overflows `usize`: refused before
+    /// sgemm would write m × n values into `c`.
+    #[test]
+    #[should_panic(expected = "matmul shapes")]
+    fn a_product_whose_size_overflows_usize_panics_with_the_shapes() {
+        let (m, n) = (1usize << 33, 1usize << 31);
+        let mut c = vec![0.0; 0];
+        matmul_with(
+            Kernel::MatrixMultiply,
+            Operand::plain(&[], m, 0),
+            Operand::plain(&[], 0, n),
+            &mut c,
+            false,
+        );
     }
 
     #[test]

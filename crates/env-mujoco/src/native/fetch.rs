@@ -162,6 +162,9 @@ pub struct NativeFetchEnv {
     running: bool,
 }
 
+/// [`NativeFetchEnv::observation_f64`]: the observation, the achieved and the desired goal.
+pub type ObservationF64 = (Vec<f64>, [f64; 3], [f64; 3]);
+
 fn model_err(e: NativeError) -> EnvError {
     EnvError::Backend(e.to_string())
 }
@@ -237,14 +240,14 @@ impl NativeFetchEnv {
             let j = joint(name)?;
             joints.push((model.jnt_qposadr()[j] as usize, *value));
         }
-        let mut data = Data::new(model.clone());
+        let mut data = Data::new(model.clone()).map_err(model_err)?;
         // _env_setup: the initial joints, the welds (forward), the gripper moved into place
         // and let settle.
         for (adr, value) in joints {
             data.qpos_mut()[adr..adr + value.len()].copy_from_slice(value);
         }
-        data.forward();
-        data.forward();
+        data.forward().map_err(model_err)?;
+        data.forward().map_err(model_err)?;
         let grip = site_pos(&data, ids.grip);
         let target = [
             -0.498 + grip[0],
@@ -254,7 +257,7 @@ impl NativeFetchEnv {
         data.mocap_pos_mut()[3 * mocap..3 * mocap + 3].copy_from_slice(&target);
         data.mocap_quat_mut()[4 * mocap..4 * mocap + 4].copy_from_slice(&[1.0, 0.0, 1.0, 0.0]);
         for _ in 0..10 * N_SUBSTEPS {
-            data.step();
+            data.step().map_err(model_err)?;
         }
         let initial_gripper_xpos = site_pos(&data, ids.grip);
         let height_offset = ids.object.map_or(0.0, |o| site_pos(&data, o)[2]);
@@ -283,8 +286,8 @@ impl NativeFetchEnv {
     }
 
     /// `_reset_sim` and `_sample_goal`, drawing from the env's generator.
-    fn reset_sim(&mut self) {
-        self.data.reset();
+    fn reset_sim(&mut self) -> Result<(), EnvError> {
+        self.data.reset().map_err(model_err)?;
         self.data.set_time(self.initial_time);
         self.data.qpos_mut().copy_from_slice(&self.initial_qpos);
         self.data.qvel_mut().copy_from_slice(&self.initial_qvel);
@@ -300,7 +303,7 @@ impl NativeFetchEnv {
             }
             self.data.qpos_mut()[adr..adr + 2].copy_from_slice(&xy);
         }
-        self.data.forward();
+        self.data.forward().map_err(model_err)?;
         let g = self.initial_gripper_xpos;
         let r = self.params.target_range;
         let mut goal = [0.0; 3];
@@ -317,6 +320,7 @@ impl NativeFetchEnv {
             }
         }
         self.goal = goal;
+        Ok(())
     }
 
     /// `_set_action`, `ctrl_set_action` and `mocap_set_action` for one (clipped) action.
@@ -358,7 +362,7 @@ impl NativeFetchEnv {
 
     /// The observation in float64, as the Python env computes it: observation, achieved goal,
     /// desired goal.
-    pub fn observation_f64(&self) -> (Vec<f64>, [f64; 3], [f64; 3]) {
+    pub fn observation_f64(&self) -> Result<ObservationF64, EnvError> {
         let dt = self.dt();
         let qvel = self.data.qvel();
         let velocity = |jac: &[f64]| -> [f64; 3] {
@@ -375,7 +379,7 @@ impl NativeFetchEnv {
             v
         };
         let grip_pos = site_pos(&self.data, self.ids.grip);
-        let grip_velp = velocity(&self.data.jac_site(self.ids.grip).0);
+        let grip_velp = velocity(&self.data.jac_site(self.ids.grip).map_err(model_err)?.0);
         let [(qr, vr), (ql, vl)] = self.ids.fingers;
         let gripper_state = [self.data.qpos()[qr], self.data.qpos()[ql]];
         let gripper_vel = [qvel[vr] * dt, qvel[vl] * dt];
@@ -391,7 +395,7 @@ impl NativeFetchEnv {
                 let xmat: [f64; 9] = self.data.site_xmat()[9 * o..9 * o + 9]
                     .try_into()
                     .unwrap_or_default();
-                let (jacp, jacr) = self.data.jac_site(o);
+                let (jacp, jacr) = self.data.jac_site(o).map_err(model_err)?;
                 let mut velp = velocity(&jacp);
                 let velr = velocity(&jacr);
                 for k in 0..3 {
@@ -408,17 +412,17 @@ impl NativeFetchEnv {
         };
         obs.extend(grip_velp);
         obs.extend(gripper_vel);
-        (obs, achieved, self.goal)
+        Ok((obs, achieved, self.goal))
     }
 
-    fn obs(&self) -> Obs {
-        let (observation, achieved, desired) = self.observation_f64();
+    fn obs(&self) -> Result<Obs, EnvError> {
+        let (observation, achieved, desired) = self.observation_f64()?;
         let f32s = |v: &[f64]| v.iter().map(|&x| x as f32).collect();
-        Obs {
+        Ok(Obs {
             observation: f32s(&observation),
             achieved_goal: f32s(&achieved),
             desired_goal: f32s(&desired),
-        }
+        })
     }
 
     /// The task.
@@ -456,10 +460,10 @@ impl Env for NativeFetchEnv {
         if let Some(s) = seed {
             self.rng = NumpyRandom::new(s);
         }
-        self.reset_sim();
+        self.reset_sim()?;
         self.steps = 0;
         self.running = true;
-        Ok(self.obs())
+        self.obs()
     }
 
     fn step(&mut self, action: &[f32]) -> Result<Step, EnvError> {
@@ -473,20 +477,20 @@ impl Env for NativeFetchEnv {
         }
         self.apply_action(&a);
         for _ in 0..N_SUBSTEPS {
-            self.data.step();
+            self.data.step().map_err(model_err)?;
         }
         if self.params.block_gripper {
             let [(qr, _), (ql, _)] = self.ids.fingers;
             self.data.qpos_mut()[qr] = 0.0;
             self.data.qpos_mut()[ql] = 0.0;
-            self.data.forward();
+            self.data.forward().map_err(model_err)?;
         }
         self.steps += 1;
         let truncated = self.steps >= MAX_STEPS;
         if truncated {
             self.running = false;
         }
-        Ok(self.rule.step(self.obs(), false, truncated))
+        Ok(self.rule.step(self.obs()?, false, truncated))
     }
 
     fn compute_reward(&self, achieved: &[f32], desired: &[f32]) -> f32 {

@@ -1,12 +1,14 @@
 //! MuJoCo's C library, loaded at run time from the installed `mujoco` wheel (the pinned
 //! version, the one whose headers [`super::layout`] was generated from), or from
-//! `$GADRL_MUJOCO_LIB`.
+//! `$GADRL_MUJOCO_LIB`, its version and `mjtNum` checked, and gadrl's error and warning
+//! handlers installed in it (see `handlers.rs`).
 
 use std::ffi::{c_char, c_int, c_void};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicPtr, Ordering};
 use std::sync::OnceLock;
 
-use super::layout;
+use super::{handlers, layout};
 
 /// Names a MuJoCo library file for the native backend instead of the wheel's.
 pub const LIBRARY_ENV: &str = "GADRL_MUJOCO_LIB";
@@ -31,6 +33,21 @@ pub enum NativeError {
         /// The headers' version.
         expected: String,
     },
+    /// The library is built with another `mjtNum` than the layout's (doubles).
+    #[error(
+        "MuJoCo's C library at {path} has {found}-byte mjtNums, gadrl's native backend is \
+         built for {expected}-byte ones (MuJoCo built with doubles): install the pinned wheel \
+         (`python3 -m pip install -r python/requirements-mujoco.txt`), or point \
+         ${LIBRARY_ENV} at a libmujoco built with doubles"
+    )]
+    Abi {
+        /// The library file.
+        path: String,
+        /// `sizeof(mjtNum)` measured in the library.
+        found: usize,
+        /// The headers' `sizeof(mjtNum)`.
+        expected: usize,
+    },
     /// A model could not be loaded.
     #[error("MuJoCo could not load {path}: {message}")]
     Model {
@@ -39,18 +56,48 @@ pub enum NativeError {
         /// MuJoCo's message.
         message: String,
     },
+    /// MuJoCo raised a fatal error (`mju_error`) in a call, e.g. an allocation that failed or
+    /// its stack overflowing in a step.
+    #[error("MuJoCo's {call} failed: {message}")]
+    Mujoco {
+        /// The MuJoCo function called.
+        call: &'static str,
+        /// MuJoCo's message.
+        message: String,
+    },
+    /// A simulation state left inconsistent by an earlier MuJoCo error, used before a reset.
+    #[error("the simulation state is invalid after MuJoCo's error in {call}: reset it first")]
+    NeedsReset {
+        /// The call that failed.
+        call: &'static str,
+    },
+    /// An object index past the model's objects of that kind.
+    #[error("{kind} index {index} is out of range: the model has {count}")]
+    Index {
+        /// The kind of object (`site`, ...).
+        kind: &'static str,
+        /// The index given.
+        index: usize,
+        /// How many the model has.
+        count: usize,
+    },
 }
 
+// "C-unwind": a MuJoCo error unwinds out of these calls from gadrl's error handler (see
+// handlers.rs); through a plain "C" function that would be undefined behaviour.
 type LoadXml =
-    unsafe extern "C" fn(*const c_char, *const c_void, *mut c_char, c_int) -> *mut c_void;
-type ModelData = unsafe extern "C" fn(*const c_void, *mut c_void);
-type MakeData = unsafe extern "C" fn(*const c_void) -> *mut c_void;
-type Delete = unsafe extern "C" fn(*mut c_void);
-type Name2Id = unsafe extern "C" fn(*const c_void, c_int, *const c_char) -> c_int;
-type Version = unsafe extern "C" fn() -> c_int;
+    unsafe extern "C-unwind" fn(*const c_char, *const c_void, *mut c_char, c_int) -> *mut c_void;
+pub(crate) type ModelData = unsafe extern "C-unwind" fn(*const c_void, *mut c_void);
+type MakeData = unsafe extern "C-unwind" fn(*const c_void) -> *mut c_void;
+type Delete = unsafe extern "C-unwind" fn(*mut c_void);
+type Name2Id = unsafe extern "C-unwind" fn(*const c_void, c_int, *const c_char) -> c_int;
+type Version = unsafe extern "C-unwind" fn() -> c_int;
+type Zero = unsafe extern "C-unwind" fn(*mut c_void, c_int);
 type ObjectVelocity =
-    unsafe extern "C" fn(*const c_void, *const c_void, c_int, c_int, *mut f64, c_int);
-type JacSite = unsafe extern "C" fn(*const c_void, *const c_void, *mut f64, *mut f64, c_int);
+    unsafe extern "C-unwind" fn(*const c_void, *const c_void, c_int, c_int, *mut f64, c_int);
+type JacSite = unsafe extern "C-unwind" fn(*const c_void, *const c_void, *mut f64, *mut f64, c_int);
+/// The address of one of MuJoCo's global `void (*)(const char*)` handler variables.
+type HandlerVar = *mut *mut c_void;
 
 /// The functions of the library gadrl calls.
 pub struct Library {
@@ -153,7 +200,24 @@ impl Library {
                 expected: version_text(layout::VERSION_HEADER),
             });
         }
-        Ok(Self {
+        // The same version can be built with floats (mjUSESINGLE): measure sizeof(mjtNum) as
+        // the bytes `mju_zero` clears for one value.
+        let zero: Zero = symbol!(b"mju_zero\0", Zero);
+        let mut probe = [u64::MAX; 2];
+        // SAFETY: room for two doubles (16 bytes, 8-aligned), more than one mjtNum of any build.
+        unsafe { zero(probe.as_mut_ptr().cast(), 1) };
+        let bytes: Vec<u8> = probe.iter().flat_map(|w| w.to_ne_bytes()).collect();
+        let mjtnum = bytes.iter().take_while(|&&b| b == 0).count();
+        if mjtnum != layout::MJTNUM_SIZE {
+            return Err(NativeError::Abi {
+                path: shown,
+                found: mjtnum,
+                expected: layout::MJTNUM_SIZE,
+            });
+        }
+        let on_error: HandlerVar = symbol!(b"mju_user_error\0", HandlerVar);
+        let on_warning: HandlerVar = symbol!(b"mju_user_warning\0", HandlerVar);
+        let opened = Self {
             load_xml: symbol!(b"mj_loadXML\0", LoadXml),
             delete_model: symbol!(b"mj_deleteModel\0", Delete),
             make_data: symbol!(b"mj_makeData\0", MakeData),
@@ -166,7 +230,19 @@ impl Library {
             object_velocity: symbol!(b"mj_objectVelocity\0", ObjectVelocity),
             path: path.to_path_buf(),
             _library: library,
-        })
+        };
+        let installs = [
+            (on_error, handlers::on_error as *const () as *mut c_void),
+            (on_warning, handlers::on_warning as *const () as *mut c_void),
+        ];
+        for (var, handler) in installs {
+            // SAFETY: `var` is the address of one of MuJoCo's global `void (*)(const
+            // char*)` variables (pointer-sized and aligned), which lives as long as the
+            // library; the handler has that signature. The store is atomic on our side:
+            // MuJoCo reads the variable only when it reports an error or a warning.
+            unsafe { AtomicPtr::from_ptr(var) }.store(handler, Ordering::SeqCst);
+        }
+        Ok(opened)
     }
 
     /// The process's library: `$GADRL_MUJOCO_LIB`, else the `mujoco` wheel of the interpreter

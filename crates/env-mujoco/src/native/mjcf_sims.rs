@@ -41,7 +41,7 @@ impl NativeAubo {
             act.push(named(model.actuator(name), "actuator", name)?);
         }
         Ok(Self {
-            data: Data::new(model),
+            data: Data::new(model).map_err(backend)?,
             qpos,
             qvel,
             act,
@@ -57,27 +57,27 @@ impl NativeAubo {
     }
 
     /// Starts at joint angles `q`, the servos holding them.
-    pub fn reset(&mut self, q: &[f64]) -> (Vec<f64>, Vec<f64>) {
-        self.data.reset();
+    pub fn reset(&mut self, q: &[f64]) -> Result<(Vec<f64>, Vec<f64>), EnvError> {
+        self.data.reset().map_err(backend)?;
         for (k, &v) in q.iter().enumerate() {
             let (p, a) = (self.qpos[k], self.act[k]);
             self.data.qpos_mut()[p] = v;
             self.data.ctrl_mut()[a] = v;
         }
-        self.data.forward();
-        self.state()
+        self.data.forward().map_err(backend)?;
+        Ok(self.state())
     }
 
     /// One env step towards the servo targets `target`.
-    pub fn step(&mut self, target: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    pub fn step(&mut self, target: &[f64]) -> Result<(Vec<f64>, Vec<f64>), EnvError> {
         for (k, &v) in target.iter().enumerate() {
             let a = self.act[k];
             self.data.ctrl_mut()[a] = v;
         }
         for _ in 0..SUBSTEPS {
-            self.data.step();
+            self.data.step().map_err(backend)?;
         }
-        self.state()
+        Ok(self.state())
     }
 }
 
@@ -117,7 +117,7 @@ impl NativeDoor {
             hinge: model.jnt_qposadr()[hinge] as usize,
             free: model.jnt_qposadr()[free] as usize,
             gripper: named(model.body("gripper"), "body", "gripper")?,
-            data: Data::new(model),
+            data: Data::new(model).map_err(backend)?,
             goal: [0.0; 3],
         })
     }
@@ -133,19 +133,19 @@ impl NativeDoor {
     }
 
     /// Starts with the hinge at `hinge` and the gripper at `grip`.
-    pub fn reset(&mut self, hinge: f64, grip: &[f64; 3]) -> DoorReport {
-        self.data.reset();
+    pub fn reset(&mut self, hinge: f64, grip: &[f64; 3]) -> Result<DoorReport, EnvError> {
+        self.data.reset().map_err(backend)?;
         self.data.qpos_mut()[self.hinge] = hinge;
         let free = self.free;
         self.data.qpos_mut()[free..free + 3].copy_from_slice(grip);
         self.data.mocap_pos_mut()[..3].copy_from_slice(grip);
-        self.data.forward();
+        self.data.forward().map_err(backend)?;
         self.goal = self.site(self.target);
         self.report()
     }
 
     /// One env step: the mocap re-based on the gripper and moved 0.05 m per unit action.
-    pub fn step(&mut self, action: &[f64]) -> DoorReport {
+    pub fn step(&mut self, action: &[f64]) -> Result<DoorReport, EnvError> {
         let g = 3 * self.gripper;
         let base: [f64; 3] = [
             self.data.xpos()[g],
@@ -157,17 +157,20 @@ impl NativeDoor {
             self.data.mocap_pos_mut()[k] = b + 0.05 * a;
         }
         for _ in 0..SUBSTEPS {
-            self.data.step();
+            self.data.step().map_err(backend)?;
         }
         self.report()
     }
 
-    fn report(&self) -> DoorReport {
+    fn report(&self) -> Result<DoorReport, EnvError> {
         let dt = 0.002 * SUBSTEPS as f64;
         let grip = self.site(self.grip);
         let target = self.site(self.target);
-        let gv = self.data.site_velocity(self.grip, false);
-        let tv = self.data.site_velocity(self.target, false);
+        let gv = self.data.site_velocity(self.grip, false).map_err(backend)?;
+        let tv = self
+            .data
+            .site_velocity(self.target, false)
+            .map_err(backend)?;
         let grip_velp = [gv[3], gv[4], gv[5]];
         let (target_velr, target_velp) = ([tv[0], tv[1], tv[2]], [tv[3], tv[4], tv[5]]);
         let q = &self.data.xquat()[4 * self.door..4 * self.door + 4];
@@ -185,10 +188,10 @@ impl NativeDoor {
         observation.extend((0..3).map(|k| (target_velp[k] - grip_velp[k]) * dt));
         observation.extend(target_velr.iter().map(|v| v * dt));
         observation.extend(grip_velp.iter().map(|v| v * dt));
-        DoorReport {
+        Ok(DoorReport {
             observation,
             target: self.goal,
             hinge: self.data.qpos()[self.hinge],
-        }
+        })
     }
 }

@@ -1,10 +1,12 @@
 //! MuJoCo's C library stepped from Rust, without the interpreter: the library of the pinned
 //! `mujoco` wheel (or `$GADRL_MUJOCO_LIB`) loaded at run time and checked against the version
 //! whose headers the struct layout was generated from (`scripts/mujoco-layout.sh`), and safe
-//! wrappers over a model and its state. The first part of the native backend: the Fetch and
-//! MJCF tasks on it come next.
+//! wrappers over a model and its state, MuJoCo's fatal errors returned as
+//! [`NativeError::Mujoco`] instead of ending the process. The first part of the native
+//! backend: the Fetch and MJCF tasks on it come next.
 
 mod fetch;
+mod handlers;
 pub mod layout;
 mod library;
 mod mjcf_sims;

@@ -4,8 +4,9 @@ use std::ffi::{c_char, CString};
 use std::path::Path;
 use std::sync::Arc;
 
+use super::handlers::guarded;
 use super::layout;
-use super::library::{Library, NativeError};
+use super::library::{Library, ModelData, NativeError};
 
 const _: () = assert!(
     layout::MJTNUM_SIZE == 8,
@@ -33,15 +34,19 @@ impl Model {
                 message: "the path holds a NUL byte".into(),
             })?;
         let mut error = vec![0 as c_char; 1000];
-        // SAFETY: a NUL-terminated path, no VFS, an error buffer of the length given.
-        let raw = unsafe {
-            (library.load_xml)(
-                c_path.as_ptr(),
-                std::ptr::null(),
-                error.as_mut_ptr(),
-                error.len() as i32,
-            )
-        };
+        // The loader catches its own errors (it returns null with the message); guarded all
+        // the same, so that none can end the process.
+        let raw = guarded("mj_loadXML", || {
+            // SAFETY: a NUL-terminated path, no VFS, an error buffer of the length given.
+            unsafe {
+                (library.load_xml)(
+                    c_path.as_ptr(),
+                    std::ptr::null(),
+                    error.as_mut_ptr(),
+                    error.len() as i32,
+                )
+            }
+        })?;
         if raw.is_null() {
             // SAFETY: MuJoCo wrote a NUL-terminated message into the buffer.
             let message = unsafe { std::ffi::CStr::from_ptr(error.as_ptr()) }
@@ -225,8 +230,13 @@ impl Model {
 
     fn id(&self, kind: i32, name: &str) -> Option<usize> {
         let name = CString::new(name).ok()?;
-        // SAFETY: a loaded model and a NUL-terminated name.
-        let id = unsafe { (self.library.name2id)(self.raw, kind, name.as_ptr()) };
+        // MuJoCo raises an error only for an object type it does not know (never one of
+        // layout's): no such object, then.
+        let id = guarded("mj_name2id", || {
+            // SAFETY: a loaded model and a NUL-terminated name.
+            unsafe { (self.library.name2id)(self.raw, kind, name.as_ptr()) }
+        })
+        .ok()?;
         (id >= 0).then_some(id as usize)
     }
 
@@ -243,15 +253,24 @@ impl Model {
 
 impl Drop for Model {
     fn drop(&mut self) {
-        // SAFETY: made by mj_loadXML, deleted once; every Data of it borrows it.
-        unsafe { (self.library.delete_model)(self.raw) }
+        // Deleting raises no MuJoCo error; were one raised, the model would only leak.
+        let _ = guarded("mj_deleteModel", || {
+            // SAFETY: made by mj_loadXML, deleted once; every Data of it holds an Arc of it.
+            unsafe { (self.library.delete_model)(self.raw) }
+        });
     }
 }
 
 /// A simulation state of a [`Model`] (`mjData`).
+///
+/// A MuJoCo error in [`Data::step`] or [`Data::forward`] (its stack overflowing, say) is
+/// returned, and leaves the state inconsistent: they refuse to run again
+/// ([`NativeError::NeedsReset`]) until [`Data::reset`] succeeds.
 pub struct Data {
     model: Arc<Model>,
     raw: *mut std::ffi::c_void,
+    /// The call whose MuJoCo error left the state inconsistent, until a reset.
+    failed: Option<&'static str>,
 }
 
 // SAFETY: an mjData is only touched through `&mut self` (or read through `&self`), and
@@ -259,12 +278,57 @@ pub struct Data {
 unsafe impl Send for Data {}
 
 impl Data {
-    /// A fresh state of `model` (its reference configuration).
-    pub fn new(model: Arc<Model>) -> Self {
-        // SAFETY: a loaded model.
-        let raw = unsafe { (model.library.make_data)(model.raw) };
-        assert!(!raw.is_null(), "mj_makeData failed: out of memory");
-        Self { model, raw }
+    /// A fresh state of `model` (its reference configuration), or MuJoCo's error (an
+    /// allocation that failed, sizes too large).
+    pub fn new(model: Arc<Model>) -> Result<Self, NativeError> {
+        let raw = guarded("mj_makeData", || {
+            // SAFETY: a loaded model.
+            unsafe { (model.library.make_data)(model.raw) }
+        })?;
+        if raw.is_null() {
+            // MuJoCo returns null, after a warning, for sizes whose buffer overflows.
+            return Err(NativeError::Mujoco {
+                call: "mj_makeData",
+                message: "no data made: the model's sizes are too large (see MuJoCo's warning)"
+                    .into(),
+            });
+        }
+        Ok(Self {
+            model,
+            raw,
+            failed: None,
+        })
+    }
+
+    /// Refuses a site index past the model's sites, and a state left inconsistent.
+    fn check_site(&self, site: usize) -> Result<(), NativeError> {
+        if let Some(call) = self.failed {
+            return Err(NativeError::NeedsReset { call });
+        }
+        let count = self.model.nsite();
+        if site >= count {
+            return Err(NativeError::Index {
+                kind: "site",
+                index: site,
+                count,
+            });
+        }
+        Ok(())
+    }
+
+    /// Runs `call` (`mj_step`, `mj_forward`) on this state, unless an earlier error left it
+    /// inconsistent; an error now leaves it so.
+    fn run(&mut self, name: &'static str, call: ModelData) -> Result<(), NativeError> {
+        if let Some(call) = self.failed {
+            return Err(NativeError::NeedsReset { call });
+        }
+        let (model, data) = (self.model.raw, self.raw);
+        // SAFETY: this data belongs to this model, and `&mut self` is its only view.
+        let result = guarded(name, || unsafe { call(model, data) });
+        if result.is_err() {
+            self.failed = Some(name);
+        }
+        result
     }
 
     /// The model it simulates.
@@ -273,40 +337,48 @@ impl Data {
     }
 
     /// The translational and rotational Jacobians of site `site` (`mj_jacSite`), each 3 × nv
-    /// row-major.
-    pub fn jac_site(&self, site: usize) -> (Vec<f64>, Vec<f64>) {
+    /// row-major; [`NativeError::Index`] for a site past the model's.
+    pub fn jac_site(&self, site: usize) -> Result<(Vec<f64>, Vec<f64>), NativeError> {
+        self.check_site(site)?;
         let nv = self.model.nv();
         let mut jacp = vec![0.0; 3 * nv];
         let mut jacr = vec![0.0; 3 * nv];
-        // SAFETY: buffers of 3 × nv, a site index of this model.
-        unsafe {
-            (self.model.library.jac_site)(
-                self.model.raw,
-                self.raw,
-                jacp.as_mut_ptr(),
-                jacr.as_mut_ptr(),
-                site as i32,
-            )
-        };
-        (jacp, jacr)
+        guarded("mj_jacSite", || {
+            // SAFETY: buffers of 3 × nv, a site index of this model (checked above, so it
+            // fits an i32 as nsite does).
+            unsafe {
+                (self.model.library.jac_site)(
+                    self.model.raw,
+                    self.raw,
+                    jacp.as_mut_ptr(),
+                    jacr.as_mut_ptr(),
+                    site as i32,
+                )
+            }
+        })?;
+        Ok((jacp, jacr))
     }
 
     /// The 6-D velocity (rotational, then translational) of a site (`mj_objectVelocity` with
-    /// `mjOBJ_SITE`), in the world frame (`local` false) or the site's.
-    pub fn site_velocity(&self, site: usize, local: bool) -> [f64; 6] {
+    /// `mjOBJ_SITE`), in the world frame (`local` false) or the site's;
+    /// [`NativeError::Index`] for a site past the model's.
+    pub fn site_velocity(&self, site: usize, local: bool) -> Result<[f64; 6], NativeError> {
+        self.check_site(site)?;
         let mut v = [0.0; 6];
-        // SAFETY: a result buffer of 6, a site index of this model.
-        unsafe {
-            (self.model.library.object_velocity)(
-                self.model.raw,
-                self.raw,
-                layout::OBJ_SITE,
-                site as i32,
-                v.as_mut_ptr(),
-                i32::from(local),
-            )
-        };
-        v
+        guarded("mj_objectVelocity", || {
+            // SAFETY: a result buffer of 6, a site index of this model (checked above).
+            unsafe {
+                (self.model.library.object_velocity)(
+                    self.model.raw,
+                    self.raw,
+                    layout::OBJ_SITE,
+                    site as i32,
+                    v.as_mut_ptr(),
+                    i32::from(local),
+                )
+            }
+        })?;
+        Ok(v)
     }
 
     /// Simulated time, to set.
@@ -315,23 +387,27 @@ impl Data {
         unsafe { *(self.raw.cast::<u8>().add(layout::DATA_TIME).cast::<f64>()) = time }
     }
 
-    /// One physics step (`mj_step`).
-    pub fn step(&mut self) {
-        // SAFETY: this data belongs to this model.
-        unsafe { (self.model.library.step)(self.model.raw, self.raw) }
+    /// One physics step (`mj_step`), or MuJoCo's error (after which the state needs a
+    /// [`Data::reset`]).
+    pub fn step(&mut self) -> Result<(), NativeError> {
+        self.run("mj_step", self.model.library.step)
     }
 
     /// Recomputes the derived quantities (positions of bodies and sites) without stepping
-    /// (`mj_forward`).
-    pub fn forward(&mut self) {
-        // SAFETY: as in `step`.
-        unsafe { (self.model.library.forward)(self.model.raw, self.raw) }
+    /// (`mj_forward`), or MuJoCo's error (after which the state needs a [`Data::reset`]).
+    pub fn forward(&mut self) -> Result<(), NativeError> {
+        self.run("mj_forward", self.model.library.forward)
     }
 
-    /// Back to the reference configuration (`mj_resetData`).
-    pub fn reset(&mut self) {
-        // SAFETY: as in `step`.
-        unsafe { (self.model.library.reset_data)(self.model.raw, self.raw) }
+    /// Back to the reference configuration (`mj_resetData`, which also clears what an
+    /// earlier MuJoCo error left behind).
+    pub fn reset(&mut self) -> Result<(), NativeError> {
+        let (model, data) = (self.model.raw, self.raw);
+        let reset = self.model.library.reset_data;
+        // SAFETY: this data belongs to this model, and `&mut self` is its only view.
+        let result = guarded("mj_resetData", || unsafe { reset(model, data) });
+        self.failed = result.as_ref().err().map(|_| "mj_resetData");
+        result
     }
 
     /// Simulated time, in seconds.
@@ -435,7 +511,9 @@ impl Data {
 
 impl Drop for Data {
     fn drop(&mut self) {
+        let (delete, raw) = (self.model.library.delete_data, self.raw);
+        // Deleting raises no MuJoCo error; were one raised, the state would only leak.
         // SAFETY: made by mj_makeData, deleted once.
-        unsafe { (self.model.library.delete_data)(self.raw) }
+        let _ = guarded("mj_deleteData", || unsafe { delete(raw) });
     }
 }
