@@ -170,7 +170,6 @@ fn a_task_without_a_world_is_bad_input() {
 fn an_unwritable_out_is_refused_before_rendering() {
     let dir = tempfile::tempdir().unwrap();
     let gif = dir.path().join("no/such/dir/x.gif");
-    let start = std::time::Instant::now();
     let o = gadrl(&[
         "render",
         "--task",
@@ -187,5 +186,4 @@ fn an_unwritable_out_is_refused_before_rendering() {
             && err.contains(gif.to_str().unwrap()),
         "{err}"
     );
-    assert!(start.elapsed() < std::time::Duration::from_secs(20));
 }

@@ -547,7 +547,7 @@ fn a_tune_that_loses_its_lock_stops_writing_and_resumes() {
         .replace("epoch_ms = 3", "epoch_ms = 40")
         .replace("generations = 8", "generations = 2");
     std::fs::write(dir.path().join("t.toml"), config).unwrap();
-    let mut first = gadrl(dir.path(), &["tune", "t.toml", "--out", "o"])
+    let first = gadrl(dir.path(), &["tune", "t.toml", "--out", "o"])
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()

@@ -120,12 +120,26 @@ pub(crate) fn cached_copy(
 }
 
 /// Checks that a stored record is the evaluation `candidate` would be: a record written by
-/// another config (or another seed) must not be taken for this one's.
+/// another config (or another seed) must not be taken for this one's, nor one pruned under
+/// a lower bound than the candidate's `bound` (a job queued by an earlier driver whose bar
+/// was lower: it stopped where this candidate may still reach).
 pub(crate) fn check_record(
     record: &Evaluation,
     candidate: &Candidate,
     seeds: &[u64],
+    bound: Option<u32>,
 ) -> Result<(), TuneError> {
+    if let (EvalStatus::Pruned { at }, false) = (&record.status, answers(record, bound)) {
+        return Err(TuneError::Resume(format!(
+            "evaluation #{} was pruned at epoch {at}, under another pruning bound than this \
+             candidate trains to ({}): it was made by an earlier run of the tune whose bar was \
+             lower; remove its record (records/{}.json, or its line in evaluations.jsonl) to \
+             run it again",
+            record.index,
+            bound.map_or("no bound".to_string(), |b| format!("epoch {b}")),
+            record.index
+        )));
+    }
     let what = if record.genome != candidate.genome {
         Some("genome")
     } else if record.hyperparams != candidate.hyperparams {
@@ -182,6 +196,7 @@ pub(crate) fn record_of(
     finished: Finished,
     candidate: &Candidate,
     seeds: &[u64],
+    bound: Option<u32>,
     batch: Option<u64>,
     lost: &mut Option<TuneError>,
 ) -> Result<Option<Evaluation>, TuneError> {
@@ -195,7 +210,7 @@ pub(crate) fn record_of(
             return Ok(None);
         }
         JobResult::Done(record) => {
-            check_record(&record, candidate, seeds)?;
+            check_record(&record, candidate, seeds, bound)?;
             record
         }
         JobResult::Failed(reason) => Evaluation::failed(candidate, seeds, reason),
@@ -230,7 +245,7 @@ pub(crate) fn classify(
     batch: Option<u64>,
 ) -> Result<Source, TuneError> {
     if let Some(r) = progress.done.get(&c.index) {
-        check_record(r, c, seeds)?;
+        check_record(r, c, seeds, evaluator.bound(c))?;
         return Ok(Source::Recorded(r.clone()));
     }
     let key = cache_key(c.genome.as_ref(), &c.hyperparams);
@@ -577,7 +592,8 @@ impl Tuner {
                 let Some(&i) = position.get(&finished.index) else {
                     continue;
                 };
-                let record = record_of(finished, &candidates[i], seeds, batch, &mut lost)?;
+                let bound = self.evaluator().bound(&candidates[i]);
+                let record = record_of(finished, &candidates[i], seeds, bound, batch, &mut lost)?;
                 if let Some(record) = record {
                     sink.append(progress, &record)?;
                     results[i] = Some(record);
@@ -661,7 +677,7 @@ impl Tuner {
                 let Some(c) = candidates.iter().find(|c| c.index == f.index) else {
                     continue;
                 };
-                match record_of(f, c, seeds, batch, &mut None) {
+                match record_of(f, c, seeds, self.evaluator().bound(c), batch, &mut None) {
                     Ok(Some(record)) => {
                         if let Err(e) = sink.append(progress, &record) {
                             return e;
@@ -758,5 +774,39 @@ impl Tuner {
             epochs_to_target: summary.best_epochs_to_target,
             cost: summary.cost.clone(),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn candidate() -> Candidate {
+        Candidate {
+            index: 4,
+            genome: None,
+            hyperparams: Hyperparams::new(),
+            must_beat: None,
+        }
+    }
+
+    /// Finding: a record made under another pruning bound (a job an earlier driver queued
+    /// with a lower bar) was taken for this candidate's. One pruned before this candidate's
+    /// bound is refused; one pruned at or past it, or not pruned, answers it.
+    #[test]
+    fn a_record_pruned_under_a_lower_bound_is_not_the_candidates() {
+        let c = candidate();
+        let pruned = Evaluation::untrained(&c, &[1], EvalStatus::Pruned { at: 5 });
+        let err = check_record(&pruned, &c, &[1], Some(8)).unwrap_err();
+        assert!(err.to_string().contains("another pruning bound"), "{err}");
+        assert!(
+            check_record(&pruned, &c, &[1], None).is_err(),
+            "no bound: it runs to the cap"
+        );
+        check_record(&pruned, &c, &[1], Some(5)).unwrap();
+        check_record(&pruned, &c, &[1], Some(3)).unwrap();
+        let finished = Evaluation::untrained(&c, &[1], EvalStatus::Ok);
+        check_record(&finished, &c, &[1], Some(8)).unwrap();
+        check_record(&finished, &c, &[1], None).unwrap();
     }
 }

@@ -44,7 +44,7 @@ impl Tuner {
         for index in &recorded {
             let record = &progress.done[index];
             if let Some(c) = asked.iter().find(|c| c.index == *index) {
-                check_record(record, c, seeds)?;
+                check_record(record, c, seeds, self.evaluator().bound(c))?;
             }
             self.async_optimizer()?.tell_one(*index, record.fitness)?;
         }
@@ -104,7 +104,9 @@ impl Tuner {
                     &candidate.hyperparams,
                 ));
                 let followers = flight.followers.remove(&candidate.index);
-                let Some(record) = record_of(finished, &candidate, seeds, None, &mut lost)? else {
+                let bound = self.evaluator().bound(&candidate);
+                let Some(record) = record_of(finished, &candidate, seeds, bound, None, &mut lost)?
+                else {
                     // Not run (stopped) or lost: a resume runs it and its duplicates again.
                     continue;
                 };

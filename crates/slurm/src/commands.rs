@@ -1,8 +1,11 @@
 //! The Slurm commands the executor runs, and what it reads from their output.
 
 use std::ffi::OsString;
+use std::fs::File;
 use std::io::Read;
-use std::process::{Command as Process, Stdio};
+use std::os::fd::{AsRawFd, OwnedFd};
+use std::os::unix::process::CommandExt;
+use std::process::{Child, Command as Process, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 
 use gadrl_core::ExecutorError;
@@ -53,69 +56,240 @@ impl Command {
         self.output_within(COMMAND_TIMEOUT)
     }
 
-    /// [`Command::output`] with another time limit.
+    /// [`Command::output`] with another time limit, a hard bound on the call: the command
+    /// runs in a process group of its own, killed whole (`SIGKILL`) once the limit passes;
+    /// its pipes are read without blocking, so a process it left behind holding them (a
+    /// site's wrapper starting something in the background) delays nothing; and the killed
+    /// command is waited for only [`KILL_GRACE`] (a process stuck in uninterruptible I/O is
+    /// left behind and the call reports it).
     pub fn output_within(&self, limit: Duration) -> Result<String, ExecutorError> {
         let fail = |message: String| ExecutorError::Command {
             command: self.line(),
             message,
         };
-        let mut process = Process::new(&self.program);
+        let mut process = self.process();
         process
-            .args(&self.args)
             .stdin(Stdio::null())
             .stdout(Stdio::piped())
-            .stderr(Stdio::piped());
+            .stderr(Stdio::piped())
+            .process_group(0);
         for (key, _) in std::env::vars_os() {
             let k = key.to_string_lossy();
             if k.starts_with("SQUEUE_") || k.starts_with("SBATCH_") || k == "SLURM_CLUSTERS" {
                 process.env_remove(&key);
             }
         }
+        let start = Instant::now();
+        let deadline = start + limit;
         let mut child = process
             .spawn()
             .map_err(|e| fail(format!("could not run it: {e}")))?;
-        // Read both pipes while waiting, so a long output cannot block the child.
-        let mut stdout = child.stdout.take();
-        let mut stderr = child.stderr.take();
-        let out_reader = std::thread::spawn(move || {
-            let mut b = Vec::new();
-            if let Some(p) = stdout.as_mut() {
-                let _ = p.read_to_end(&mut b);
-            }
-            b
-        });
-        let err_reader = std::thread::spawn(move || {
-            let mut b = Vec::new();
-            if let Some(p) = stderr.as_mut() {
-                let _ = p.read_to_end(&mut b);
-            }
-            b
-        });
-        let start = Instant::now();
-        let status = loop {
-            match child.try_wait() {
-                Ok(Some(status)) => break status,
-                Ok(None) if start.elapsed() >= limit => {
-                    let _ = child.kill();
-                    let _ = child.wait();
-                    return Err(fail(format!(
-                        "timed out after {} s (killed)",
-                        limit.as_secs()
-                    )));
-                }
-                Ok(None) => std::thread::sleep(Duration::from_millis(10)),
-                Err(e) => return Err(fail(format!("waiting for it: {e}"))),
+        // Its own group: the group's id is its pid.
+        let group = i32::try_from(child.id()).unwrap_or(0);
+        let pipes = Pipe::new(child.stdout.take().map(OwnedFd::from))
+            .and_then(|out| Ok((out, Pipe::new(child.stderr.take().map(OwnedFd::from))?)));
+        let (mut out, mut err) = match pipes {
+            Ok(pipes) => pipes,
+            Err(e) => {
+                kill_group(group);
+                let _ = reap(&mut child, KILL_GRACE);
+                return Err(fail(format!("reading its output: {e}")));
             }
         };
-        let out = out_reader.join().unwrap_or_default();
-        let err = err_reader.join().unwrap_or_default();
+        let mut exited: Option<(ExitStatus, Instant)> = None;
+        let status = loop {
+            out.drain();
+            err.drain();
+            if exited.is_none() {
+                match child.try_wait() {
+                    Ok(Some(status)) => exited = Some((status, Instant::now())),
+                    Ok(None) => {}
+                    Err(e) => {
+                        kill_group(group);
+                        let _ = reap(&mut child, KILL_GRACE);
+                        return Err(fail(format!("waiting for it: {e}")));
+                    }
+                }
+            }
+            let now = Instant::now();
+            match exited {
+                Some((status, _)) if out.is_closed() && err.is_closed() => break status,
+                // It exited, but a process it started still holds its output open: all it
+                // wrote itself is in the pipes (read below); what it left behind is killed.
+                Some((status, at)) if now >= deadline.min(at + EXIT_LINGER) => {
+                    kill_group(group);
+                    out.drain();
+                    err.drain();
+                    break status;
+                }
+                None if now >= deadline => {
+                    kill_group(group);
+                    let gone = reap(&mut child, KILL_GRACE);
+                    return Err(fail(format!(
+                        "timed out after {:.1} s (its process group was killed{})",
+                        limit.as_secs_f64(),
+                        if gone {
+                            String::new()
+                        } else {
+                            format!(
+                                "; it had not exited {} s later — stuck in uninterruptible I/O? \
+                                 — and was left behind",
+                                KILL_GRACE.as_secs()
+                            )
+                        }
+                    )));
+                }
+                _ => {}
+            }
+            let until = match exited {
+                Some((_, at)) => deadline.min(at + EXIT_LINGER),
+                None => deadline,
+            };
+            wait_readable(
+                &[&out, &err],
+                POLL_STEP.min(until.saturating_duration_since(now)),
+            );
+        };
         if !status.success() {
             return Err(fail(format!(
                 "{status}: {}",
-                String::from_utf8_lossy(&err).trim()
+                String::from_utf8_lossy(&err.bytes).trim()
             )));
         }
-        Ok(String::from_utf8_lossy(&out).into_owned())
+        Ok(String::from_utf8_lossy(&out.bytes).into_owned())
+    }
+
+    /// The process to run: `program args…`; in this crate's tests, the fake of `program` when
+    /// the thread set fakes ([`FAKE_BIN`]), run with `sh` (a script just written cannot be
+    /// executed while another thread's fork holds it open for writing).
+    fn process(&self) -> Process {
+        #[cfg(test)]
+        if let Some(dir) = FAKE_BIN.with(|b| b.borrow().clone()) {
+            let mut process = Process::new("sh");
+            process.arg(dir.join(&self.program)).args(&self.args);
+            return process;
+        }
+        let mut process = Process::new(&self.program);
+        process.args(&self.args);
+        process
+    }
+}
+
+#[cfg(test)]
+thread_local! {
+    /// In this crate's tests: the directory of fake Slurm commands this thread runs instead
+    /// of the real ones.
+    pub(crate) static FAKE_BIN: std::cell::RefCell<Option<std::path::PathBuf>> =
+        const { std::cell::RefCell::new(None) };
+}
+
+/// How long a command that exited may keep its pipes open (held by a process it left
+/// behind) before what it left is killed.
+const EXIT_LINGER: Duration = Duration::from_secs(1);
+
+/// How long a killed command is waited for before it is left behind.
+pub const KILL_GRACE: Duration = Duration::from_secs(5);
+
+/// The longest wait between two looks at a running command.
+const POLL_STEP: Duration = Duration::from_millis(10);
+
+/// Kills process group `group` (`SIGKILL`); a no-op for an id that cannot be a child's.
+fn kill_group(group: i32) {
+    if group > 1 {
+        // SAFETY: kill(2) takes no pointer. A negative id names the command's own process
+        // group: its leader is not reaped yet (a timeout), or was reaped at most a moment ago
+        // (EXIT_LINGER) with members left holding its pipes, which keep the id; and pids are
+        // handed out cyclically, so the id does not name another group in that moment.
+        unsafe {
+            libc::kill(-group, libc::SIGKILL);
+        }
+    }
+}
+
+/// Waits up to `grace` for a killed child to exit; whether it did.
+fn reap(child: &mut Child, grace: Duration) -> bool {
+    let until = Instant::now() + grace;
+    loop {
+        match child.try_wait() {
+            Ok(Some(_)) => return true,
+            Ok(None) if Instant::now() < until => std::thread::sleep(POLL_STEP),
+            _ => return false,
+        }
+    }
+}
+
+/// One of a command's output pipes, read without blocking.
+struct Pipe {
+    /// `None` once it reached its end (or failed).
+    file: Option<File>,
+    bytes: Vec<u8>,
+}
+
+impl Pipe {
+    fn new(fd: Option<OwnedFd>) -> std::io::Result<Self> {
+        let file = match fd {
+            Some(fd) => {
+                // SAFETY: fcntl(2) on a descriptor this process owns, no pointers.
+                let flags = unsafe { libc::fcntl(fd.as_raw_fd(), libc::F_GETFL) };
+                if flags < 0
+                    || unsafe {
+                        libc::fcntl(fd.as_raw_fd(), libc::F_SETFL, flags | libc::O_NONBLOCK)
+                    } < 0
+                {
+                    return Err(std::io::Error::last_os_error());
+                }
+                Some(File::from(fd))
+            }
+            None => None,
+        };
+        Ok(Self {
+            file,
+            bytes: Vec::new(),
+        })
+    }
+
+    fn is_closed(&self) -> bool {
+        self.file.is_none()
+    }
+
+    /// Reads all it holds now.
+    fn drain(&mut self) {
+        let Some(file) = self.file.as_mut() else {
+            return;
+        };
+        let mut buf = [0u8; 8192];
+        loop {
+            match file.read(&mut buf) {
+                Ok(0) => break,
+                Ok(n) => self.bytes.extend_from_slice(&buf[..n]),
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => return,
+                Err(_) => break,
+            }
+        }
+        self.file = None;
+    }
+}
+
+/// Waits until one of `pipes` has something to read or is closed, at most `wait`.
+fn wait_readable(pipes: &[&Pipe], wait: Duration) {
+    let mut fds: Vec<libc::pollfd> = pipes
+        .iter()
+        .filter_map(|p| p.file.as_ref())
+        .map(|f| libc::pollfd {
+            fd: f.as_raw_fd(),
+            events: libc::POLLIN,
+            revents: 0,
+        })
+        .collect();
+    let ms = i32::try_from(wait.as_millis()).unwrap_or(i32::MAX).max(1);
+    if fds.is_empty() {
+        std::thread::sleep(wait);
+        return;
+    }
+    // SAFETY: `fds` is a live array of `fds.len()` pollfd structs for the call's duration.
+    unsafe {
+        libc::poll(fds.as_mut_ptr(), fds.len() as libc::nfds_t, ms);
     }
 }
 
@@ -141,8 +315,9 @@ pub struct QueuedTask {
 pub const SQUEUE_FORMAT: &str = "%F|%K|%j|%T|%r";
 
 /// Pending reasons that do not clear by themselves: the job asks for more than its
-/// partition, QOS or account allows, or is held. Each with what to do about it.
-pub const NEVER_CLEARS: [(&str, &str); 14] = [
+/// partition, QOS or account allows, or is held. Each with what to do about it. (A spent
+/// budget of TRES-minutes is a family of reasons: see [`never_clears`].)
+pub const NEVER_CLEARS: [(&str, &str); 19] = [
     (
         "PartitionTimeLimit",
         "`time` is above the partition's limit",
@@ -172,6 +347,14 @@ pub const NEVER_CLEARS: [(&str, &str); 14] = [
         "`cpus_per_task` is above the account's limit",
     ),
     (
+        "QOSMaxCpuMinutesPerJobLimit",
+        "`cpus_per_task` × `time` is above the QOS's limit",
+    ),
+    (
+        "AssocMaxCpuMinutesPerJobLimit",
+        "`cpus_per_task` × `time` is above the account's limit",
+    ),
+    (
         "QOSMaxMemoryPerJob",
         "the memory asked is above the QOS's limit",
     ),
@@ -181,15 +364,68 @@ pub const NEVER_CLEARS: [(&str, &str); 14] = [
     ("BadConstraints", "its constraints cannot be met"),
     ("JobHeldUser", "it is held (scontrol release it, or cancel)"),
     ("JobHeldAdmin", "an administrator holds it"),
+    (
+        "launch failed requeued held",
+        "Slurm could not launch it and holds it (scontrol release it once its node works, \
+         or cancel)",
+    ),
+    (
+        "JobHoldMaxRequeue",
+        "it was requeued too many times and is held",
+    ),
+    (
+        "DependencyNeverSatisfied",
+        "a job it depends on ended in a way that can never satisfy the dependency",
+    ),
 ];
 
-/// What to do about a pending `reason` that never clears by itself, if it is one.
+/// What to do about a pending `reason` that never clears by itself, if it is one: those of
+/// [`NEVER_CLEARS`], and a spent budget of TRES-minutes (`GrpTRESMins`: `AssocGrpCPUMinutesLimit`,
+/// `AssocGrpGRESMinutes`, `AssocGrpBillingMinutes`, … and their `QOSGrp` twins), which only
+/// an administrator (or usage decaying over days) clears. The `…RunMinutes…` limits are not
+/// among them: they clear as running jobs progress.
 pub fn never_clears(reason: &str) -> Option<&'static str> {
-    NEVER_CLEARS
+    let reason = reason.trim();
+    if let Some((_, hint)) = NEVER_CLEARS.iter().find(|(r, _)| reason == *r) {
+        return Some(hint);
+    }
+    let budget = (reason.starts_with("AssocGrp") || reason.starts_with("QOSGrp"))
+        && reason.contains("Minutes")
+        && !reason.contains("RunMinutes");
+    budget.then_some(
+        "the account's (or QOS's) budget of TRES-minutes (GrpTRESMins) is spent: ask its \
+         administrator, or use another account",
+    )
+}
+
+/// Job states (not PENDING) in which a job is held and waits for someone to release it:
+/// never running by itself. Each with what to do about it.
+pub const HELD_STATES: [(&str, &str); 3] = [
+    (
+        "REQUEUE_HOLD",
+        "it was requeued and is held (scontrol release it, or cancel)",
+    ),
+    (
+        "SPECIAL_EXIT",
+        "it exited with the special exit code and is held (scontrol release it, or cancel)",
+    ),
+    (
+        "RESV_DEL_HOLD",
+        "its reservation was deleted and it is held (scontrol release it, or cancel)",
+    ),
+];
+
+/// What to do about a job in a held `state` ([`HELD_STATES`]), if it is one.
+pub fn held_state(state: &str) -> Option<&'static str> {
+    HELD_STATES
         .iter()
-        .find(|(r, _)| reason.trim() == *r)
+        .find(|(s, _)| state.trim() == *s)
         .map(|(_, hint)| *hint)
 }
+
+/// Job states in which a job has started but does not run now: suspended (preemption, an
+/// administrator) or stopped; it may go on by itself, so the tune waits, saying so.
+pub const PAUSED_STATES: [&str; 2] = ["SUSPENDED", "STOPPED"];
 
 /// Seconds in a Slurm time limit: `M`, `M:S`, `H:M:S`, `D-H`, `D-H:M`, `D-H:M:S`; `None` for
 /// `infinite`/`UNLIMITED` or anything else.
@@ -364,9 +600,9 @@ pub fn parse_scontrol(text: &str) -> Option<(String, String, String)> {
     Some((state, reason, exit))
 }
 
-/// The job id of this user's job named `name`, if the controller lists one (an `sbatch`
-/// that timed out may still have been accepted).
-pub fn job_named(name: &str) -> Result<Option<String>, ExecutorError> {
+/// The ids of this user's jobs named `name` that the controller lists, lowest first (an
+/// `sbatch` that timed out may still have been accepted, even after a retry was).
+pub fn jobs_named(name: &str) -> Result<Vec<String>, ExecutorError> {
     let text = Command::new(
         "squeue",
         [
@@ -377,11 +613,10 @@ pub fn job_named(name: &str) -> Result<Option<String>, ExecutorError> {
         ],
     )
     .output()?;
-    Ok(text
-        .lines()
-        .map(str::trim)
-        .find(|l| !l.is_empty() && l.chars().all(|c| c.is_ascii_digit()))
-        .map(str::to_string))
+    let mut ids: Vec<u64> = text.lines().filter_map(|l| l.trim().parse().ok()).collect();
+    ids.sort_unstable();
+    ids.dedup();
+    Ok(ids.into_iter().map(|id| id.to_string()).collect())
 }
 
 #[cfg(test)]
@@ -400,6 +635,109 @@ mod tests {
         assert_eq!(tasks[1].state, "RUNNING");
         assert!(never_clears(&tasks[0].reason).is_some());
         assert!(never_clears("Resources").is_none() && never_clears("Priority").is_none());
+    }
+
+    /// Before, these waited for ever: matched exactly, the list lacked them.
+    #[test]
+    fn reasons_that_never_clear_include_held_launches_dead_dependencies_and_spent_budgets() {
+        for reason in [
+            "launch failed requeued held",
+            "JobHoldMaxRequeue",
+            "DependencyNeverSatisfied",
+            "AssocGrpCPUMinutesLimit",
+            "AssocGrpGRESMinutes",
+            "AssocGrpBillingMinutes",
+            "AssocGrpNodeMinutes",
+            "QOSGrpCPUMinutesLimit",
+            "AssocMaxCpuMinutesPerJobLimit",
+        ] {
+            assert!(never_clears(reason).is_some(), "{reason}");
+        }
+        // Limits that clear as jobs run or end.
+        for reason in [
+            "AssocGrpCPURunMinutesLimit",
+            "AssocGrpGRESRunMinutes",
+            "AssocGrpCpuLimit",
+            "AssocGrpJobsLimit",
+            "Dependency",
+            "Resources",
+            "JobArrayTaskLimit",
+        ] {
+            assert!(never_clears(reason).is_none(), "{reason}");
+        }
+        assert!(held_state("REQUEUE_HOLD").is_some() && held_state("SPECIAL_EXIT").is_some());
+        assert!(held_state("RUNNING").is_none() && held_state("SUSPENDED").is_none());
+    }
+
+    /// Whether process `pid` is gone (or a zombie: killed, not yet reaped by its parent).
+    fn gone(pid: &str) -> bool {
+        match std::fs::read_to_string(format!("/proc/{pid}/stat")) {
+            Err(_) => true,
+            // `pid (comm) S …`: the state follows the last `)`.
+            Ok(stat) => stat
+                .rsplit_once(')')
+                .is_some_and(|(_, rest)| rest.trim_start().starts_with('Z')),
+        }
+    }
+
+    /// Runs `command` within `limit` on another thread; its result, or `None` if it has not
+    /// returned after `bound` (a generous upper bound: the old code never returned).
+    fn within(
+        command: Command,
+        limit: Duration,
+        bound: Duration,
+    ) -> Option<(Result<String, ExecutorError>, Duration)> {
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let start = Instant::now();
+            let out = command.output_within(limit);
+            let _ = tx.send((out, start.elapsed()));
+        });
+        rx.recv_timeout(bound).ok()
+    }
+
+    /// Before, the pipe readers were joined after the command exited: a process it left in
+    /// the background holding stdout (a site's wrapper) made the call wait until that one
+    /// ended. Now what the command wrote is read, what it left is killed.
+    #[test]
+    fn a_background_process_holding_stdout_does_not_hold_the_call() {
+        let command = Command::new("sh", ["-c", "sleep 1000 & echo $!"]);
+        let (out, took) = within(command, Duration::from_secs(2), Duration::from_secs(60))
+            .expect("the call did not return");
+        let pid = out.unwrap().trim().to_string();
+        assert!(took < Duration::from_secs(30), "{took:?}");
+        let start = Instant::now();
+        while !gone(&pid) {
+            assert!(
+                start.elapsed() < Duration::from_secs(30),
+                "sleep {pid} lives"
+            );
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+
+    /// Before, a timeout killed the direct child only, and the readers' join waited for the
+    /// rest of its process group (holding the pipes). Now the whole group is killed.
+    #[test]
+    fn a_timeout_kills_the_commands_whole_process_group() {
+        let dir = tempfile::tempdir().unwrap();
+        let pid_file = dir.path().join("pid");
+        let script = format!("sleep 1000 & echo $! > '{}'; wait", pid_file.display());
+        let command = Command::new("sh", ["-c", &script]);
+        let (out, took) = within(command, Duration::from_millis(500), Duration::from_secs(60))
+            .expect("the call did not return");
+        assert!(took < Duration::from_secs(30), "{took:?}");
+        let pid = std::fs::read_to_string(&pid_file).unwrap();
+        let start = Instant::now();
+        while !gone(pid.trim()) {
+            assert!(
+                start.elapsed() < Duration::from_secs(30),
+                "sleep {pid} lives"
+            );
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let e = out.unwrap_err().to_string();
+        assert!(e.contains("timed out"), "{e}");
     }
 
     #[test]

@@ -14,8 +14,10 @@ use gadrl_core::{
 use serde::Serialize;
 
 use crate::commands::{
-    job_named, job_state, never_clears, queued_tasks, Command, JobState, QueuedTask,
+    held_state, job_state, jobs_named, never_clears, queued_tasks, Command, JobState, QueuedTask,
+    PAUSED_STATES,
 };
+use crate::program::task_program;
 use crate::submission::{slurm_dir, Submission};
 use crate::SlurmConfig;
 
@@ -55,6 +57,11 @@ pub struct SlurmExecutor {
     /// Consecutive looks at the queue that found a task pending for a reason that never
     /// clears by itself.
     stuck_polls: u32,
+    /// The first wait before `sbatch` is tried again.
+    sbatch_backoff: Duration,
+    /// Job names submitted after an `sbatch` timed out, with the array followed: any other
+    /// array under such a name is one the controller accepted late, cancelled when seen.
+    followed: BTreeMap<String, String>,
 }
 
 /// Every array job this process submitted: a second Ctrl-C, which exits at once, still
@@ -93,13 +100,68 @@ const STUCK_POLLS: u32 = 3;
 /// How long the controller may fail to answer `squeue` or `sbatch` before the tune stops.
 const SCHEDULER_PATIENCE: Duration = Duration::from_secs(600);
 
-/// `sbatch args`, tried again (after 5, 10, 20, … s, within [`SCHEDULER_PATIENCE`]) while the
-/// controller does not answer; a refusal for any other reason is returned at once. A timeout
-/// can follow an accepted job, so after one the job is looked up by its `name` (asking until
-/// the controller answers): found, its id is the answer, never a second submission.
-fn sbatch(args: Vec<String>, name: &str, interrupt: &CancelFlag) -> Result<String, ExecutorError> {
+/// What [`sbatch`] submitted.
+#[derive(Debug, PartialEq, Eq)]
+struct Submitted {
+    /// The array's job id, the one the driver follows.
+    array: String,
+    /// Whether an `sbatch` timed out on the way: the controller may still accept that
+    /// request after the one answered (it had a backlog), making a second array of the name.
+    after_timeout: bool,
+}
+
+/// The job id `sbatch --parsable` printed (`id` or `id;cluster`).
+fn array_id(out: &str) -> Result<String, ExecutorError> {
+    let array = out.trim().split(';').next().unwrap_or_default().to_string();
+    if array.is_empty() || !array.chars().all(|ch| ch.is_ascii_digit()) {
+        return Err(ExecutorError::Command {
+            command: "sbatch --parsable".into(),
+            message: format!("expected a job id, got {out:?}"),
+        });
+    }
+    Ok(array)
+}
+
+/// Cancels the arrays named `name` but `keep` (submitted twice: a timed-out request the
+/// controller processed after all); those cancelled. A failed listing or `scancel` is left
+/// to the next look at the queue ([`SlurmExecutor::followed`]).
+fn cancel_duplicates(name: &str, keep: &str) -> Vec<String> {
+    let others: Vec<String> = jobs_named(name)
+        .unwrap_or_default()
+        .into_iter()
+        .filter(|id| id != keep)
+        .collect();
+    if !others.is_empty() {
+        let _ = Command::new("scancel", others.iter()).output();
+    }
+    others
+}
+
+/// `sbatch args`, tried again (after `backoff`, then twice as long each time, within
+/// [`SCHEDULER_PATIENCE`]) while the controller does not answer; a refusal for any other
+/// reason is returned at once. A timeout can follow an accepted job, so after one the job is
+/// looked up by its `name` (asking until the controller answers): found, its id is the
+/// answer, never a second submission. And once a timeout happened, the arrays of that name
+/// are listed after the submission and all but the one followed cancelled: a controller with
+/// a backlog may process the timed-out request after the lookup found nothing.
+fn sbatch(
+    args: Vec<String>,
+    name: &str,
+    interrupt: &CancelFlag,
+    backoff: Duration,
+) -> Result<Submitted, ExecutorError> {
     let start = Instant::now();
-    let mut wait = Duration::from_secs(5);
+    let mut wait = backoff;
+    let mut after_timeout = false;
+    let followed = |array: String, after_timeout: bool| -> Result<Submitted, ExecutorError> {
+        if after_timeout {
+            cancel_duplicates(name, &array);
+        }
+        Ok(Submitted {
+            array,
+            after_timeout,
+        })
+    };
     // Ctrl-C while the controller does not answer: a job it may have accepted is cancelled by
     // its name, and the submission fails (the tune stops, resumable).
     let interrupted = |command: String| {
@@ -113,7 +175,7 @@ fn sbatch(args: Vec<String>, name: &str, interrupt: &CancelFlag) -> Result<Strin
     };
     loop {
         match Command::new("sbatch", args.iter().cloned()).output() {
-            Ok(out) => return Ok(out),
+            Ok(out) => return followed(array_id(&out)?, after_timeout),
             Err(ExecutorError::Command { command, message }) => {
                 let transient = [
                     "timed out",
@@ -126,11 +188,14 @@ fn sbatch(args: Vec<String>, name: &str, interrupt: &CancelFlag) -> Result<Strin
                 if !transient {
                     return Err(ExecutorError::Command { command, message });
                 }
+                after_timeout = true;
                 // An accepted job is listed at once; ask until the controller answers.
                 loop {
-                    match job_named(name) {
-                        Ok(Some(id)) => return Ok(id),
-                        Ok(None) => break,
+                    match jobs_named(name) {
+                        Ok(ids) if !ids.is_empty() => {
+                            return followed(ids[0].clone(), after_timeout);
+                        }
+                        Ok(_) => break,
                         Err(e) if start.elapsed() + wait > SCHEDULER_PATIENCE => return Err(e),
                         Err(_) => {
                             if sleep_unless(interrupt, wait) {
@@ -151,6 +216,17 @@ fn sbatch(args: Vec<String>, name: &str, interrupt: &CancelFlag) -> Result<Strin
             Err(e) => return Err(e),
         }
     }
+}
+
+/// Whether the job described in a pending file differs from `asked` in its pruning bound
+/// (`must_beat`) alone.
+fn only_the_bound_differs(pending: &Job, asked: &Job) -> bool {
+    let (p, a) = (&pending.candidate, &asked.candidate);
+    p.must_beat != a.must_beat
+        && p.index == a.index
+        && p.genome == a.genome
+        && p.hyperparams == a.hyperparams
+        && pending.seeds == asked.seeds
 }
 
 fn io_err(context: String) -> impl FnOnce(std::io::Error) -> ExecutorError {
@@ -228,7 +304,7 @@ impl SlurmExecutor {
             config,
             files: JobFiles::new(&dir, &context.identity),
             dir,
-            program: context.program.clone(),
+            program: task_program(&context.program)?,
             prefix,
             next_submission,
             tasks: BTreeMap::new(),
@@ -239,6 +315,8 @@ impl SlurmExecutor {
             status: None,
             reported: None,
             stuck_polls: 0,
+            sbatch_backoff: Duration::from_secs(5),
+            followed: BTreeMap::new(),
         })
     }
 
@@ -287,14 +365,13 @@ impl SlurmExecutor {
         args.push(submission.script_path(&self.dir).display().to_string());
         let sbatch_at = unix_now();
         let name = format!("{}{}", self.prefix, submission.number);
-        let out = sbatch(args, &name, &self.interrupt)?;
+        let Submitted {
+            array,
+            after_timeout,
+        } = sbatch(args, &name, &self.interrupt, self.sbatch_backoff)?;
         let sbatch_s = unix_now() - sbatch_at;
-        let array = out.trim().split(';').next().unwrap_or_default().to_string();
-        if array.is_empty() || !array.chars().all(|ch| ch.is_ascii_digit()) {
-            return Err(ExecutorError::Command {
-                command: "sbatch --parsable".into(),
-                message: format!("expected a job id, got {out:?}"),
-            });
+        if after_timeout {
+            self.followed.insert(name, array.clone());
         }
         if let Ok(mut submitted) = SUBMITTED.lock() {
             submitted.insert(array.clone());
@@ -347,35 +424,57 @@ impl SlurmExecutor {
         submission.indices.get(task.task as usize).copied()
     }
 
-    /// Reads the queue for the progress line — how many run, how many wait and why — and stops
-    /// the tune (cancelling its tasks) when one has waited [`STUCK_POLLS`] looks in a row for
-    /// a reason that never clears by itself (`time` above the partition's limit, a hold, a
-    /// QOS limit): waiting would be for ever.
+    /// Reads the queue for the progress line — how many run, how many wait and why, how many
+    /// are suspended or held — and stops the tune (cancelling its tasks) when one has waited
+    /// [`STUCK_POLLS`] looks in a row for something that never clears by itself: a pending
+    /// reason such as `time` above the partition's limit, a hold or a QOS limit, or a held
+    /// state ([`crate::commands::HELD_STATES`]): waiting would be for ever.
     fn look_at_queue(&mut self, tasks: &[QueuedTask]) -> Result<(), ExecutorError> {
         let mut running = 0;
         let mut pending: BTreeMap<&str, usize> = BTreeMap::new();
+        let mut held: BTreeMap<&str, usize> = BTreeMap::new();
+        let mut paused: BTreeMap<&str, usize> = BTreeMap::new();
         let mut stuck = None;
         for t in tasks {
+            let id = || format!("{}_{}", t.array_job, t.task);
             if t.state == "PENDING" {
                 *pending.entry(t.reason.as_str()).or_default() += 1;
                 if let Some(hint) = never_clears(&t.reason) {
-                    stuck.get_or_insert((format!("{}_{}", t.array_job, t.task), t, hint));
+                    stuck.get_or_insert_with(|| {
+                        format!(
+                            "slurm job {} is pending for a reason that does not clear by \
+                             itself: {} ({hint})",
+                            id(),
+                            t.reason
+                        )
+                    });
                 }
+            } else if let Some(hint) = held_state(&t.state) {
+                *held.entry(t.state.as_str()).or_default() += 1;
+                stuck.get_or_insert_with(|| {
+                    format!(
+                        "slurm job {} is held in state {}, which does not clear by itself \
+                         ({hint})",
+                        id(),
+                        t.state
+                    )
+                });
+            } else if PAUSED_STATES.contains(&t.state.as_str()) {
+                *paused.entry(t.state.as_str()).or_default() += 1;
             } else {
                 running += 1;
             }
         }
-        let waiting: usize = pending.values().sum();
-        let reasons: Vec<String> = pending.iter().map(|(r, n)| format!("{r} {n}")).collect();
-        self.status = Some(if waiting == 0 {
-            format!("slurm: {running} running")
-        } else {
-            format!(
-                "slurm: {running} running, {waiting} pending ({})",
-                reasons.join(", ")
-            )
-        });
-        let Some((id, task, hint)) = stuck else {
+        let mut status = format!("slurm: {running} running");
+        for (what, counts) in [("pending", &pending), ("held", &held), ("paused", &paused)] {
+            let n: usize = counts.values().sum();
+            if n > 0 {
+                let each: Vec<String> = counts.iter().map(|(r, n)| format!("{r} {n}")).collect();
+                status.push_str(&format!(", {n} {what} ({})", each.join(", ")));
+            }
+        }
+        self.status = Some(status);
+        let Some(why) = stuck else {
             self.stuck_polls = 0;
             return Ok(());
         };
@@ -383,16 +482,83 @@ impl SlurmExecutor {
         if self.stuck_polls < STUCK_POLLS {
             return Ok(());
         }
-        let reason = task.reason.clone();
         let _ = self.cancel();
         Err(ExecutorError::Command {
             command: "squeue".into(),
             message: format!(
-                "slurm job {id} is pending for a reason that does not clear by itself: \
-                 {reason} ({hint}); this tune's tasks were cancelled — fix the executor's \
-                 config and resume"
+                "{why}; this tune's tasks were cancelled — fix the executor's config (or \
+                 release the job's hold) and resume"
             ),
         })
+    }
+
+    /// Cancels, and takes out of `tasks`, the arrays listed under a name in
+    /// [`SlurmExecutor::followed`] that are not the one followed: a request that timed out,
+    /// processed by the controller after the one the driver follows.
+    fn cancel_late_duplicates(&self, tasks: &mut Vec<QueuedTask>) {
+        let late: BTreeSet<String> = tasks
+            .iter()
+            .filter(|t| {
+                self.followed
+                    .get(&t.name)
+                    .is_some_and(|keep| *keep != t.array_job)
+            })
+            .map(|t| t.array_job.clone())
+            .collect();
+        if late.is_empty() {
+            return;
+        }
+        let _ = Command::new("scancel", late.iter()).output();
+        tasks.retain(|t| !late.contains(&t.array_job));
+    }
+
+    /// Cancels the tasks `ids` and waits until Slurm reports each ended (within
+    /// [`SCHEDULER_PATIENCE`]).
+    fn cancel_and_wait(&self, ids: &[String]) -> Result<(), ExecutorError> {
+        if ids.is_empty() {
+            return Ok(());
+        }
+        Command::new("scancel", ids).output()?;
+        let start = Instant::now();
+        let mut left = ids.to_vec();
+        loop {
+            left.retain(|id| matches!(job_state(id), JobState::Alive(_)));
+            if left.is_empty() {
+                return Ok(());
+            }
+            let why = if start.elapsed() > SCHEDULER_PATIENCE {
+                format!(
+                    "did not end within {} s of being cancelled",
+                    SCHEDULER_PATIENCE.as_secs()
+                )
+            } else if sleep_unless(&self.interrupt, Duration::from_secs_f64(self.config.poll_s)) {
+                "were cancelled, and the wait for their end interrupted".to_string()
+            } else {
+                continue;
+            };
+            return Err(ExecutorError::Command {
+                command: format!("scancel {}", ids.join(" ")),
+                message: format!(
+                    "tasks {} (of candidates described otherwise than this resume asks them, \
+                     under another pruning bound say) {why}",
+                    left.join(", ")
+                ),
+            });
+        }
+    }
+
+    /// Moves candidate `index`'s record, if there is one, to `slurm/superseded-<index>.json`:
+    /// it was made under another pruning bound than the candidate is asked with now.
+    fn set_record_aside(&self, index: u64) -> Result<(), ExecutorError> {
+        let from = self.files.record_path(index);
+        let to = slurm_dir(&self.dir).join(format!("superseded-{index}.json"));
+        match std::fs::rename(&from, &to) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(ExecutorError::Io {
+                context: format!("moving {} to {}", from.display(), to.display()),
+                source: e,
+            }),
+            _ => Ok(()),
+        }
     }
 
     /// The last non-empty line a task printed, for a failure's reason.
@@ -414,8 +580,9 @@ impl SlurmExecutor {
         // that does not answer (busy, restarting) is asked again at the next poll; only a
         // silence longer than SCHEDULER_PATIENCE stops the tune.
         let alive: Option<BTreeSet<String>> = match queued_tasks(&self.prefix) {
-            Ok(tasks) => {
+            Ok(mut tasks) => {
                 self.unanswered_since = None;
+                self.cancel_late_duplicates(&mut tasks);
                 self.look_at_queue(&tasks)?;
                 Some(
                     tasks
@@ -595,6 +762,34 @@ impl Executor for SlurmExecutor {
         } else {
             Vec::new()
         };
+        // Tasks of a candidate described otherwise than it is asked now (another pruning
+        // bound) are not this candidate's: they are cancelled and waited for, so that none
+        // writes its record from here on, and a record made under another bound is set aside:
+        // the candidate runs again, under its bound.
+        let mut stale = Vec::new();
+        let mut rebound = Vec::new();
+        for job in jobs {
+            let index = job.candidate.index;
+            let Ok(pending) = self.files.read_pending(index) else {
+                continue;
+            };
+            if pending == *job {
+                continue;
+            }
+            stale.extend(
+                queued
+                    .iter()
+                    .filter(|t| self.index_of(t) == Some(index))
+                    .map(|t| format!("{}_{}", t.array_job, t.task)),
+            );
+            if only_the_bound_differs(&pending, job) {
+                rebound.push(index);
+            }
+        }
+        self.cancel_and_wait(&stale)?;
+        for index in rebound {
+            self.set_record_aside(index)?;
+        }
         let mut taken = Vec::new();
         for job in jobs {
             let index = job.candidate.index;
@@ -627,5 +822,222 @@ impl Executor for SlurmExecutor {
             }
         }
         Ok(taken)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use gadrl_core::{
+        Candidate, EvalStatus, Evaluation, Evaluator, Hyperparams, MeanSuccess, Objective,
+        ObjectiveError, Outcome,
+    };
+
+    use super::*;
+    use crate::fake::FakeSlurm;
+
+    struct Nothing;
+
+    impl Objective for Nothing {
+        fn evaluate(
+            &self,
+            _: &Hyperparams,
+            _: u64,
+            _: Option<u32>,
+        ) -> Result<Outcome, ObjectiveError> {
+            Ok(Outcome::Value(0.0))
+        }
+    }
+
+    fn executor(dir: &Path) -> SlurmExecutor {
+        let context = ExecutorContext {
+            evaluator: Evaluator {
+                objective: Arc::new(Nothing),
+                fitness: Arc::new(MeanSuccess {}),
+                max_epochs: 10,
+                seeds_per_evaluation: 1,
+            },
+            parallel: false,
+            dir: dir.to_path_buf(),
+            program: PathBuf::from("/opt/gadrl/bin/gadrl"),
+            name: "t".into(),
+            identity: "0123456789abcdef".into(),
+            cancel: CancelFlag::new(),
+        };
+        let config = SlurmConfig {
+            poll_s: 0.1,
+            ..SlurmConfig::default()
+        };
+        let mut executor = SlurmExecutor::new(config, &context).unwrap();
+        executor.sbatch_backoff = Duration::from_millis(10);
+        executor
+    }
+
+    fn job(index: u64, must_beat: Option<f64>) -> Job {
+        Job {
+            candidate: Candidate {
+                index,
+                genome: None,
+                hyperparams: Hyperparams::new(),
+                must_beat,
+            },
+            seeds: vec![1],
+        }
+    }
+
+    /// `sbatch` times out on its first call, the lookup by name finds nothing, the second
+    /// call is accepted as array 101; the controller has then processed the first request
+    /// too, as array 100 (`$F/ids`, what `squeue --name` lists).
+    fn sbatch_that_times_out_once(fake: &FakeSlurm, late_at_once: bool) {
+        let ids = if late_at_once { "100\n101" } else { "101" };
+        fake.script(
+            "sbatch",
+            &format!(
+                "if [ ! -e \"$F/timed-out\" ]; then touch \"$F/timed-out\"; \
+                 echo 'sbatch: error: Batch job submission failed: Socket timed out on \
+                 send/recv operation' >&2; exit 1; fi\nprintf '{ids}\\n' > \"$F/ids\"\necho 101"
+            ),
+        );
+        // `--array` lists tasks (`$F/tasks`), `--name=` job ids.
+        fake.script(
+            "squeue",
+            "case \"$*\" in *--array*) cat \"$F/tasks\" 2>/dev/null ;; \
+             *) cat \"$F/ids\" 2>/dev/null ;; esac\nexit 0",
+        );
+        fake.script("scancel", "echo \"$@\" >> \"$F/scancel.log\"");
+    }
+
+    /// Before, the retry after a timeout made a second array that nobody followed or
+    /// cancelled; now the arrays of the name are listed after it and the others cancelled.
+    #[test]
+    fn an_sbatch_request_processed_after_its_retry_leaves_one_array() {
+        let fake = FakeSlurm::new();
+        sbatch_that_times_out_once(&fake, true);
+        let dir = tempfile::tempdir().unwrap();
+        let mut executor = executor(dir.path());
+        executor.submit(&[job(0, None)]).unwrap();
+        assert_eq!(fake.read("scancel.log"), "100\n");
+        assert_eq!(executor.tasks[&0].id.as_deref(), Some("101_0"));
+    }
+
+    /// The late array shows up only after the listing that followed the submission: the
+    /// next look at the queue cancels it, and does not count it.
+    #[test]
+    fn a_late_duplicate_array_is_cancelled_when_the_queue_shows_it() {
+        let fake = FakeSlurm::new();
+        sbatch_that_times_out_once(&fake, false);
+        let dir = tempfile::tempdir().unwrap();
+        let mut executor = executor(dir.path());
+        executor.submit(&[job(0, None)]).unwrap();
+        assert_eq!(fake.read("scancel.log"), "");
+        let name = format!("{}0", executor.prefix);
+        std::fs::write(
+            fake.path("tasks"),
+            format!("100|0|{name}|PENDING|Priority\n101|0|{name}|RUNNING|None\n"),
+        )
+        .unwrap();
+        assert!(executor.poll().unwrap().is_empty());
+        assert_eq!(fake.read("scancel.log"), "100\n");
+        assert_eq!(executor.status.as_deref(), Some("slurm: 1 running"));
+        // The name stays watched (a slow controller may list the late array again).
+        assert_eq!(
+            executor.followed.get(&name).map(String::as_str),
+            Some("101")
+        );
+    }
+
+    /// Before, a queued task of a candidate whose pending file described another bound was
+    /// left running (its record, written later, taken for the new candidate's), and a record
+    /// made under another bound was taken as this candidate's. Now the task is cancelled
+    /// (and waited for), the record set aside, and the candidate runs again.
+    #[test]
+    fn resume_cancels_the_tasks_and_sets_aside_the_records_of_another_bound() {
+        let fake = FakeSlurm::new();
+        let dir = tempfile::tempdir().unwrap();
+        let tune = dir.path().canonicalize().unwrap();
+        Submission {
+            number: 0,
+            indices: vec![3, 4, 5],
+        }
+        .write(Path::new("/opt/gadrl/bin/gadrl"), &tune)
+        .unwrap();
+        let mut executor = executor(&tune);
+        assert!(executor.inherited);
+        for index in [3, 4, 5] {
+            executor
+                .files
+                .write_pending(&job(index, Some(0.5)))
+                .unwrap();
+        }
+        // #3 ran under must_beat 0.5; #4 and #5 still run.
+        let made = Evaluation::untrained(&job(3, Some(0.5)).candidate, &[1], EvalStatus::Ok);
+        executor.files.write_record(&made).unwrap();
+        let name = format!("{}0", executor.prefix);
+        std::fs::write(
+            fake.path("tasks"),
+            format!(
+                "77|0|{name}|RUNNING|None\n77|1|{name}|RUNNING|None\n77|2|{name}|RUNNING|None\n"
+            ),
+        )
+        .unwrap();
+        fake.script("squeue", "[ -e \"$F/cancelled\" ] || cat \"$F/tasks\"");
+        fake.script(
+            "scancel",
+            "echo \"$@\" >> \"$F/scancel.log\"; touch \"$F/cancelled\"",
+        );
+        fake.script(
+            "scontrol",
+            "if [ -e \"$F/cancelled\" ]; then echo 'JobState=CANCELLED Reason=None \
+             ExitCode=0:15'; else echo 'JobState=RUNNING Reason=None ExitCode=0:0'; fi",
+        );
+        // Asked now: #3 and #5 under another bound, #4 as submitted.
+        let asked = [job(3, Some(0.25)), job(4, Some(0.5)), job(5, None)];
+        let taken = executor.reattach(&asked, &[]).unwrap();
+        assert_eq!(taken, [4]);
+        assert_eq!(executor.tasks[&4].id.as_deref(), Some("77_1"));
+        assert_eq!(fake.read("scancel.log"), "77_0 77_2\n");
+        assert_eq!(executor.files.read_record(3).unwrap(), None);
+        assert!(slurm_dir(&tune).join("superseded-3.json").exists());
+    }
+
+    /// Before, a task held in a state other than PENDING (REQUEUE_HOLD, SPECIAL_EXIT, …)
+    /// counted as running and the tune waited for ever; a suspended one counted as running.
+    #[test]
+    fn held_states_stop_the_tune_and_suspended_tasks_do_not_count_as_running() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut executor = executor(dir.path());
+        let task = |task, state: &str| QueuedTask {
+            array_job: "9".into(),
+            task,
+            name: "x".into(),
+            state: state.into(),
+            reason: "None".into(),
+        };
+        let paused = [task(0, "RUNNING"), task(1, "SUSPENDED"), task(2, "STOPPED")];
+        for _ in 0..2 * STUCK_POLLS {
+            executor.look_at_queue(&paused).unwrap();
+        }
+        assert_eq!(
+            executor.status.as_deref(),
+            Some("slurm: 1 running, 2 paused (STOPPED 1, SUSPENDED 1)")
+        );
+        for state in ["REQUEUE_HOLD", "SPECIAL_EXIT", "RESV_DEL_HOLD"] {
+            let held = [task(0, "RUNNING"), task(1, state)];
+            for _ in 1..STUCK_POLLS {
+                executor.look_at_queue(&held).unwrap();
+            }
+            assert_eq!(
+                executor.status,
+                Some(format!("slurm: 1 running, 1 held ({state} 1)"))
+            );
+            let e = executor.look_at_queue(&held).unwrap_err().to_string();
+            assert!(
+                e.contains(&format!("slurm job 9_1 is held in state {state}"))
+                    && e.contains("does not clear by itself"),
+                "{e}"
+            );
+            executor.stuck_polls = 0;
+        }
     }
 }

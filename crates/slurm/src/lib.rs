@@ -19,7 +19,11 @@ mod commands;
 mod config;
 mod executor;
 mod plugins;
+mod program;
 mod submission;
+
+#[cfg(test)]
+mod fake;
 
 pub use commands::{parse_scontrol, parse_squeue, QueuedTask};
 pub use config::SlurmConfig;
