@@ -56,7 +56,8 @@ pub(crate) fn run_cli(
     let (hook, lines) = match on_progress {
         Some(_) => {
             let (hook, lines) = line_hook();
-            (Some(hook), Some(lines))
+            // In a mutex: waiting on it happens with the interpreter's lock released.
+            (Some(hook), Some(Mutex::new(lines)))
         }
         None => (None, None),
     };
@@ -67,7 +68,10 @@ pub(crate) fn run_cli(
     let mut interrupted: Option<PyErr> = None;
     while !worker.is_finished() {
         let line = py.detach(|| match &lines {
-            Some(lines) => lines.recv_timeout(Duration::from_millis(50)).ok(),
+            Some(lines) => lines
+                .lock()
+                .ok()
+                .and_then(|l| l.recv_timeout(Duration::from_millis(50)).ok()),
             None => {
                 std::thread::sleep(Duration::from_millis(50));
                 None

@@ -64,7 +64,7 @@ def test_two_threads_on_one_vector_env_finish_or_get_runtime_error():
 
     def calls():
         venv.step(actions)
-        assert venv._envs.num_envs() == 3
+        assert venv._envs.num_envs == 3
 
     ended = hammer(calls)
     assert all(e[0] == "done" for e in ended), ended

@@ -814,10 +814,12 @@ mod tests {
 
     #[test]
     fn a_command_past_its_time_limit_is_killed_and_the_users_filters_are_cleared() {
-        let slow = Command::new("sleep", ["5"]);
+        // Returning long before the sleep would end is the proof it was killed (a bound, not
+        // a race: a loaded machine takes seconds, not a minute).
+        let slow = Command::new("sleep", ["120"]);
         let start = Instant::now();
         let err = slow.output_within(Duration::from_millis(200)).unwrap_err();
-        assert!(start.elapsed() < Duration::from_secs(3));
+        assert!(start.elapsed() < Duration::from_secs(60));
         assert!(err.to_string().contains("timed out"), "{err}");
         // SAFETY of the test: no other test of this crate reads these variables.
         std::env::set_var("SQUEUE_USERS", "someone-else");
