@@ -30,7 +30,8 @@ def run_study(
     a second Ctrl-C raises at once (the run still stops at its safe point, in the background).
     ``on_progress`` is called with each progress line (a unit finished) before the study goes
     on; an exception it raises stops the study as Ctrl-C does and is raised.
-    Runs evaluations in this process: a config with the ``slurm`` executor needs the CLI.
+    Runs evaluations in this process; the ``slurm`` executor's array tasks run the ``gadrl``
+    program (``$GADRL_BIN``, or ``gadrl`` on ``PATH``).
     """
     directory = _study_dir(path, out)
     args = _arguments("run", path, out, resume, quiet)
