@@ -130,6 +130,22 @@ fn the_model_reports_its_sizes_and_names() {
     assert_eq!(data.time(), 0.0);
 }
 
+/// `source` compiled into the shared library `dir/name` (with the C compiler the Rust
+/// toolchain links with).
+fn shared_library(dir: &std::path::Path, name: &str, source: &str) -> std::path::PathBuf {
+    let c = dir.join(format!("{name}.c"));
+    std::fs::write(&c, source).unwrap();
+    let so = dir.join(name);
+    let built = Command::new("cc")
+        .args(["-shared", "-fPIC", "-o"])
+        .arg(&so)
+        .arg(&c)
+        .status()
+        .expect("a C compiler (the Rust toolchain's linker) is installed");
+    assert!(built.success());
+    so
+}
+
 #[test]
 fn a_missing_foreign_or_other_version_library_is_a_clear_error() {
     let err = Library::open(Path::new("/no/such/libmujoco.so"))
@@ -142,16 +158,7 @@ fn a_missing_foreign_or_other_version_library_is_a_clear_error() {
         ("libother.so", "int something_else(void) { return 1; }\n"),
         ("libfake.so", "int mj_version(void) { return 3012000; }\n"),
     ] {
-        let c = dir.path().join(format!("{name}.c"));
-        std::fs::write(&c, source).unwrap();
-        let so = dir.path().join(name);
-        let built = Command::new("cc")
-            .args(["-shared", "-fPIC", "-o"])
-            .arg(&so)
-            .arg(&c)
-            .status()
-            .expect("a C compiler (the Rust toolchain's linker) is installed");
-        assert!(built.success());
+        let so = shared_library(dir.path(), name, source);
         let err = Library::open(&so).err().unwrap();
         let text = err.to_string();
         match name {
@@ -187,16 +194,7 @@ fn a_library_built_with_floats_is_refused() {
         void mj_deleteData(void) {} void mj_step(void) {} void mj_forward(void) {}\n\
         void mj_resetData(void) {} void mj_name2id(void) {} void mj_jacSite(void) {}\n\
         void mj_objectVelocity(void) {}\n";
-    let c = dir.path().join("libfloat.c");
-    std::fs::write(&c, source).unwrap();
-    let so = dir.path().join("libfloat.so");
-    let built = Command::new("cc")
-        .args(["-shared", "-fPIC", "-o"])
-        .arg(&so)
-        .arg(&c)
-        .status()
-        .expect("a C compiler (the Rust toolchain's linker) is installed");
-    assert!(built.success());
+    let so = shared_library(dir.path(), "libfloat.so", source);
     let err = Library::open(&so).err().expect("a float build is refused");
     let text = err.to_string();
     assert!(
