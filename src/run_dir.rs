@@ -6,8 +6,8 @@ use std::path::Path;
 use std::time::Instant;
 
 use gadrl_core::{
-    AgentConfig, DirLock, EnvConfig, EpochRecord, Host, Hyperparams, ProgressCsv, RunConfig,
-    RunOutcome, RunRecord, TrainError, Trainer, TrainerRecord, RUN_SCHEMA,
+    AgentConfig, CancelFlag, DirLock, EnvConfig, EpochRecord, Host, Hyperparams, ProgressCsv,
+    RunConfig, RunOutcome, RunRecord, TrainError, Trainer, TrainerRecord, RUN_SCHEMA,
 };
 
 /// What one run trains.
@@ -77,18 +77,24 @@ pub fn train_run(
     let mut csv = ProgressCsv::create(&dir.join(ProgressCsv::FILE), names)
         .map_err(io("creating progress.csv"))?;
     let mut csv_error = None;
+    // A failed write (a lost lock among them) stops this run before its next epoch (and
+    // nothing more is written); the caller's own cancellation still stops it too.
+    let stop = spec
+        .trainer
+        .cancel
+        .as_ref()
+        .map_or_else(CancelFlag::new, CancelFlag::child);
+    let trainer = spec.trainer.clone().cancelled_by(stop.clone());
     let mut each_epoch = |r: &EpochRecord| {
-        // After a failed write (a lost lock among them), nothing more is written.
         if csv_error.is_none() {
             if let Err(e) = lock.check_held().and_then(|()| csv.append(r)) {
                 csv_error = Some(e);
+                stop.cancel();
             }
         }
         on_epoch(r);
     };
-    let result =
-        spec.trainer
-            .run_keeping_agent(spec.task, spec.agent, spec.seed, None, &mut each_epoch);
+    let result = trainer.run_keeping_agent(spec.task, spec.agent, spec.seed, None, &mut each_epoch);
     if let Some(e) = csv_error {
         return Err(io("writing progress.csv")(e));
     }

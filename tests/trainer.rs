@@ -202,3 +202,40 @@ fn a_set_cancel_flag_stops_the_run_before_its_next_epoch() {
     assert!(matches!(out, Err(TrainError::Cancelled)), "{out:?}");
     assert_eq!(epochs, 3, "no epoch starts after the flag is set");
 }
+
+/// A run whose lock is taken from it (a `--break-lock` elsewhere) stops writing at once and
+/// stops training before its next epoch (it trained on to its cap), ending with the lost
+/// lock's error and no `run.json`.
+#[test]
+fn a_run_that_loses_its_lock_stops_before_its_next_epoch() {
+    use gadrl::core::{DirLock, Hyperparams};
+    use gadrl::run_dir::{train_run, RunSpec};
+    let dir = tempfile::tempdir().unwrap();
+    let lock = DirLock::acquire(dir.path()).unwrap();
+    // Never reaches the target: without the lost lock it would run all 30 epochs.
+    let t = trainer(StopRule::default(), 30, false);
+    let none = Hyperparams::new();
+    let spec = RunSpec {
+        task: &PointReachConfig::default(),
+        agent: &Scripted { rate: 0.0 },
+        trainer: &t,
+        seed: 1,
+        hyperparams: &none,
+        task_set: &none,
+        save_agent: false,
+    };
+    let lease = r#"{"host":"node-17","pid":4242,"gadrl":"0.1.0","token":"x","heartbeat_unix":1.0}"#;
+    let mut seen = 0;
+    let err = train_run(dir.path(), &lock, &spec, &mut |_| {
+        seen += 1;
+        if seen == 1 {
+            std::fs::write(dir.path().join(DirLock::FILE), lease).unwrap();
+        }
+    })
+    .unwrap_err();
+    assert!(err.to_string().contains("lost its lock"), "{err}");
+    assert_eq!(seen, 2, "epoch 2 was refused its line, and no epoch 3 ran");
+    let csv = std::fs::read_to_string(dir.path().join("progress.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 2, "the header and epoch 1: {csv}");
+    assert!(!dir.path().join("run.json").exists());
+}
