@@ -1,15 +1,20 @@
 """One env called from two Python threads: each call finishes or raises RuntimeError, never a
-deadlock (a Rust lock was held while the interpreter's lock was released, so a second thread
-blocked in it holding the interpreter's lock, and the first could never return)."""
+deadlock. (A Rust lock was held while the interpreter's lock was released, so a second
+thread blocked in it holding the interpreter's lock, and the first could never return: the
+whole interpreter hung, so each case runs in a child process that a timeout can end.)"""
 
-import threading
+import json
+import subprocess
+import sys
 
+import pytest
+
+HAMMER = """
+import json, threading
 import gadrl
 import numpy as np
 
-
 def hammer(calls, n_threads=2, rounds=300):
-    """Runs `calls` on `n_threads` threads at once; returns what each thread ended with."""
     ended = [None] * n_threads
     start = threading.Barrier(n_threads)
 
@@ -23,26 +28,21 @@ def hammer(calls, n_threads=2, rounds=300):
                 except RuntimeError as e:
                     assert "in use by another thread" in str(e), e
                     contended += 1
-            ended[k] = ("done", contended)
-        except BaseException as e:  # noqa: BLE001 - reported below
-            ended[k] = ("error", repr(e))
+            ended[k] = ["done", contended]
+        except BaseException as e:
+            ended[k] = ["error", repr(e)]
 
-    threads = [threading.Thread(target=work, args=(k,), daemon=True) for k in range(n_threads)]
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(n_threads)]
     for t in threads:
         t.start()
     for t in threads:
-        # An upper bound only: a deadlock never ends.
-        t.join(timeout=120)
-    assert not any(t.is_alive() for t in threads), "two threads on one env deadlocked"
+        t.join()
     return ended
 
-
-def test_two_threads_on_one_env_finish_or_get_runtime_error():
-    env = gadrl.make("rapier.fetch_reach").unwrapped
-    raw = env._env
+if CASE == "env":
+    raw = gadrl.make("rapier.fetch_reach").unwrapped._env
     raw.reset(1)
     action = np.zeros(4, np.float32).tobytes()
-
     goals = np.zeros((8, 3), np.float32).tobytes()
 
     def calls():
@@ -52,12 +52,7 @@ def test_two_threads_on_one_env_finish_or_get_runtime_error():
         except gadrl.ResetNeeded:
             raw.reset(None)
         raw.compute_rewards(goals, goals)
-
-    ended = hammer(calls)
-    assert all(e[0] == "done" for e in ended), ended
-
-
-def test_two_threads_on_one_vector_env_finish_or_get_runtime_error():
+else:
     venv = gadrl.make_vec("rapier.fetch_reach", 3, threads=2)
     venv.reset(seed=1)
     actions = np.zeros((3, 4), np.float32)
@@ -66,5 +61,20 @@ def test_two_threads_on_one_vector_env_finish_or_get_runtime_error():
         venv.step(actions)
         assert venv._envs.num_envs == 3
 
-    ended = hammer(calls)
+print(json.dumps(hammer(calls)))
+"""
+
+
+@pytest.mark.parametrize("case", ["env", "vector env"])
+def test_two_threads_on_one_env_finish_or_get_runtime_error(case):
+    script = f"CASE = {case!r}\n" + HAMMER
+    try:
+        # An upper bound only: a deadlock never ends.
+        done = subprocess.run(
+            [sys.executable, "-c", script], capture_output=True, text=True, timeout=180
+        )
+    except subprocess.TimeoutExpired:
+        pytest.fail(f"two threads on one {case} deadlocked")
+    assert done.returncode == 0, done.stderr
+    ended = json.loads(done.stdout.strip().splitlines()[-1])
     assert all(e[0] == "done" for e in ended), ended
