@@ -31,7 +31,8 @@ pub struct Cli {
     /// Break the lock of a results directory held by another gadrl process instead of
     /// refusing (naming the holder): for a holder on another host that is known to be gone,
     /// e.g. a driver whose node crashed. A holder on this host that is gone is taken over
-    /// without it.
+    /// without it (at once where its pid is visible here, else once its heartbeat is 60 s
+    /// old). A holder whose lock is broken while it runs stops writing, with an error.
     #[arg(long, global = true)]
     pub break_lock: bool,
 }
