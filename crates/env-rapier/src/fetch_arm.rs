@@ -19,14 +19,13 @@ use nalgebra::{Matrix3, Quaternion, SMatrix, SVector, Unit, UnitQuaternion, Vect
 
 use gadrl_tasks::FetchKind;
 
+pub use crate::fetch_arm_data::{ArmBody, ArmJoint, ArmStart, DOF};
 use crate::fetch_arm_model::{
     BODIES, CONTACT_FRICTION, CONTACT_MARGIN, CONTACT_SOLIMP, CONTACT_SOLREF, FINGER_FOOTPRINT,
     FINGER_INVWEIGHT, FINGER_TIP, GRAVITY, GRIP_SITE, JOINTS, PICK_AND_PLACE, PUSH, REACH, SLIDE,
     WELDED, WELD_INVWEIGHT, WELD_SOLIMP, WELD_SOLREF,
 };
 
-/// The arm's hinges.
-pub const DOF: usize = 7;
 /// MuJoCo's own timestep is 2 ms; 5 ms keeps the paths within a millimetre of it at less
 /// than half the cost (the weld's 20 ms time constant is four of these).
 pub const STEP: f64 = 0.005;
@@ -34,65 +33,6 @@ pub const STEP: f64 = 0.005;
 type Vec7 = SVector<f64, DOF>;
 type Mat7 = SMatrix<f64, DOF, DOF>;
 type Jac = SMatrix<f64, 3, DOF>;
-
-/// One rigid body of the arm (generated data).
-#[derive(Debug, Clone, Copy)]
-pub struct ArmBody {
-    /// The parent body's index, `None` for the shoulder (whose parent is the fixed torso).
-    pub parent: Option<usize>,
-    /// Position in the parent's frame (m).
-    pub pos: [f64; 3],
-    /// Orientation in the parent's frame (w, x, y, z).
-    pub quat: [f64; 4],
-    /// The hinge that turns it, if any (index into the joints).
-    pub hinge: Option<usize>,
-    /// Mass (kg).
-    pub mass: f64,
-    /// Centre of mass in the body's frame (m).
-    pub com: [f64; 3],
-    /// Inertia about the centre of mass in the body's frame (kg·m², row-major 3×3).
-    pub inertia: [f64; 9],
-}
-
-/// One hinge of the arm (generated data).
-#[derive(Debug, Clone, Copy)]
-pub struct ArmJoint {
-    /// Axis in its body's frame.
-    pub axis: [f64; 3],
-    /// Range (rad); infinite for an unlimited hinge.
-    pub range: [f64; 2],
-    /// Armature (kg·m²).
-    pub armature: f64,
-    /// Damping (N·m·s/rad).
-    pub damping: f64,
-    /// Stiffness (N·m/rad) towards `springref`.
-    pub stiffness: f64,
-    /// The spring's rest angle (rad).
-    pub springref: f64,
-    /// The range's soft constraint: solref (time constant, damping ratio).
-    pub limit_solref: [f64; 2],
-    /// The range's soft constraint: solimp (d0, dmax, width, midpoint, power).
-    pub limit_solimp: [f64; 5],
-    /// The hinge's inverse weight at qpos0 (the range constraint's regulariser).
-    pub invweight: f64,
-}
-
-/// Where a task's episodes start (generated data): the arm's base differs between tasks.
-#[derive(Debug, Clone, Copy)]
-pub struct ArmStart {
-    /// The torso's position in the world (m).
-    pub root_pos: [f64; 3],
-    /// The torso's orientation (w, x, y, z).
-    pub root_quat: [f64; 4],
-    /// The hinges' angles (rad).
-    pub joints: [f64; DOF],
-    /// The grip site (m).
-    pub grip: [f64; 3],
-    /// The table's centre (m).
-    pub table_centre: [f64; 3],
-    /// The table's half extents (m).
-    pub table_half: [f64; 3],
-}
 
 impl ArmStart {
     /// The height of the surface under fingertips at `(x, y, z)`: the table's top while any

@@ -24,6 +24,7 @@ pub mod euler;
 pub mod fetch;
 pub mod fetch_arm;
 #[rustfmt::skip]
+mod fetch_arm_data;
 pub mod fetch_arm_model;
 pub mod fetch_scene;
 pub mod gripper;

@@ -1,12 +1,9 @@
 //! A2C's configuration: Stable-Baselines3's names and defaults; every field a
 //! hyperparameter addressable by key path.
 
-use gadrl_core::{Agent, AgentConfig, AgentError, ConfigError, EnvSpec};
+use gadrl_core::ConfigError;
 use gadrl_nn::{check_on_policy_fields, Activation};
 use serde::{Deserialize, Serialize};
-
-use crate::update::{A2c, DIAGNOSTICS};
-use crate::A2cAgent;
 
 /// The registered agent type.
 pub const NAME: &str = "a2c";
@@ -101,21 +98,5 @@ impl A2cConfig {
             ));
         }
         Ok(CheckedA2c(self.clone()))
-    }
-}
-
-#[typetag::serde(name = "a2c")]
-impl AgentConfig for A2cConfig {
-    fn build(&self, spec: &EnvSpec, seed: u64) -> Result<Box<dyn Agent>, AgentError> {
-        Ok(Box::new(A2cAgent::new(A2c::new(self.check()?), spec, seed)))
-    }
-    fn n_envs(&self) -> usize {
-        self.n_envs
-    }
-    fn diagnostic_names(&self) -> Vec<&'static str> {
-        DIAGNOSTICS.to_vec()
-    }
-    fn validate(&self) -> Result<(), ConfigError> {
-        self.check().map(drop)
     }
 }

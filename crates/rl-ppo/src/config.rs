@@ -1,12 +1,9 @@
 //! PPO's configuration: Stable-Baselines3's names and defaults; every field a hyperparameter
 //! addressable by key path (`learning_rate`, `clip_range`, `hidden`).
 
-use gadrl_core::{Agent, AgentConfig, AgentError, ConfigError, EnvSpec};
+use gadrl_core::ConfigError;
 use gadrl_nn::{check_on_policy_fields, Activation};
 use serde::{Deserialize, Serialize};
-
-use crate::update::{Ppo, DIAGNOSTICS};
-use crate::PpoAgent;
 
 /// The registered agent type.
 pub const NAME: &str = "ppo";
@@ -110,21 +107,5 @@ impl PpoConfig {
         ConfigError::count("n_epochs", self.n_epochs as u64, 10_000)?;
         ConfigError::positive("clip_range", self.clip_range)?;
         Ok(CheckedPpo(self.clone()))
-    }
-}
-
-#[typetag::serde(name = "ppo")]
-impl AgentConfig for PpoConfig {
-    fn build(&self, spec: &EnvSpec, seed: u64) -> Result<Box<dyn Agent>, AgentError> {
-        Ok(Box::new(PpoAgent::new(Ppo::new(self.check()?), spec, seed)))
-    }
-    fn n_envs(&self) -> usize {
-        self.n_envs
-    }
-    fn diagnostic_names(&self) -> Vec<&'static str> {
-        DIAGNOSTICS.to_vec()
-    }
-    fn validate(&self) -> Result<(), ConfigError> {
-        self.check().map(drop)
     }
 }
