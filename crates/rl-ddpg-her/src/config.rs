@@ -10,7 +10,24 @@ use gadrl_core::ConfigError;
 use gadrl_nn::Init;
 use serde::{Deserialize, Serialize};
 
-pub use crate::preset::Preset;
+/// Which library's DDPG the defaults of a [`DdpgConfig`] reproduce.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Preset {
+    /// OpenAI baselines' HER ([`DdpgConfig::default`]): cycles of episodes and updates,
+    /// normaliser, clipped targets, action penalty, Xavier initialisation.
+    #[default]
+    Baselines,
+    /// Stable-Baselines3 ≥ 2.3's DDPG ([`DdpgConfig::sb3`]): an update after every env
+    /// step, the critic's step before the actor's gradient, raw inputs, unclipped targets,
+    /// PyTorch initialisation, no HER.
+    Sb3,
+    /// Stable-Baselines3 1.4's DDPG ([`DdpgConfig::sb3_1x`], written `sb3_1x`): `sb3` with
+    /// batch 100 and, after each finished episode, as many updates as the episode's steps
+    /// (`train_freq = 1` episode, `gradient_steps = -1`) — the paper's plain-DDPG baseline.
+    #[serde(rename = "sb3_1x")]
+    Sb3V1,
+}
 
 /// How an epoch interleaves acting and learning.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

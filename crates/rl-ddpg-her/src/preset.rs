@@ -1,5 +1,5 @@
-//! Presets: which library's DDPG a config's defaults reproduce, and the deserialisation that
-//! starts from them.
+//! The deserialisation that starts from a preset ([`Preset`]: which library's DDPG a
+//! config's defaults reproduce).
 //!
 //! A table `{ preset = "sb3", batch_size = 128 }` is read in three steps: the `preset` key
 //! (default `baselines`) picks [`DdpgConfig::for_preset`]; its serialised fields are
@@ -10,31 +10,12 @@
 use std::marker::PhantomData;
 
 use serde::de::Error as _;
-use serde::{Deserialize, Deserializer, Serialize};
+use serde::{Deserialize, Deserializer};
 use serde_json::{Map, Value};
 
 use crate::config::{
-    DdpgConfig, GradientSteps, HerConfig, Schedule, TrainFreqUnit, UpdateOrder, Variant,
+    DdpgConfig, GradientSteps, HerConfig, Preset, Schedule, TrainFreqUnit, UpdateOrder, Variant,
 };
-
-/// Which library's DDPG the defaults of a [`DdpgConfig`] reproduce.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Preset {
-    /// OpenAI baselines' HER ([`DdpgConfig::default`]): cycles of episodes and updates,
-    /// normaliser, clipped targets, action penalty, Xavier initialisation.
-    #[default]
-    Baselines,
-    /// Stable-Baselines3 ≥ 2.3's DDPG ([`DdpgConfig::sb3`]): an update after every env
-    /// step, the critic's step before the actor's gradient, raw inputs, unclipped targets,
-    /// PyTorch initialisation, no HER.
-    Sb3,
-    /// Stable-Baselines3 1.4's DDPG ([`DdpgConfig::sb3_1x`], written `sb3_1x`): `sb3` with
-    /// batch 100 and, after each finished episode, as many updates as the episode's steps
-    /// (`train_freq = 1` episode, `gradient_steps = -1`) — the paper's plain-DDPG baseline.
-    #[serde(rename = "sb3_1x")]
-    Sb3V1,
-}
 
 impl<'de, V: Variant> Deserialize<'de> for DdpgConfig<V> {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
