@@ -76,9 +76,10 @@ fn joints(out: &Bound<'_, PyAny>) -> Result<([f32; JOINTS], [f32; JOINTS]), EnvE
 }
 
 impl AuboDynamicEnv {
-    /// The task in the interpreter `python`, its episode RNG seeded with `seed`.
+    /// The task on the config's default bridge (native: MuJoCo's C library, found through
+    /// the interpreter `python`'s packages), its episode RNG seeded with `seed`.
     pub fn new(reward: RewardKind, python: &str, seed: u64) -> Result<Self, EnvError> {
-        Self::on(crate::Bridge::Python, reward, python, seed)
+        Self::on(crate::Bridge::default(), reward, python, seed)
     }
 
     /// The task on `bridge` (the native library, or the interpreter `python`).

@@ -32,7 +32,7 @@ macro_rules! mujoco_task {
                 Self {
                     reward: $reward,
                     python: None,
-                    bridge: $crate::Bridge::Native,
+                    bridge: $crate::Bridge::default(),
                     $($field: $fdefault,)*
                 }
             }

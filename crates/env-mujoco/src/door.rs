@@ -35,14 +35,23 @@ pub struct DoorEnv {
 }
 
 impl DoorEnv {
-    /// The door task `task` in the interpreter `python`, its reset RNG seeded with `seed`.
+    /// The door task `task` on the config's default bridge (native: MuJoCo's C library, found
+    /// through the interpreter `python`'s packages), its reset RNG seeded with `seed`.
     pub fn new(
         task: DoorTask,
         reward: RewardKind,
         python: &str,
         seed: u64,
     ) -> Result<Self, EnvError> {
-        Self::on(crate::Bridge::Python, task, reward, python, seed)
+        Self::on(crate::Bridge::default(), task, reward, python, seed)
+    }
+
+    /// The bridge its steps run on.
+    pub fn bridge(&self) -> crate::Bridge {
+        match self.sim {
+            DoorSim::Python(_) => crate::Bridge::Python,
+            DoorSim::Native(_) => crate::Bridge::Native,
+        }
     }
 
     /// The door task `task` on `bridge` (the native library, or the interpreter `python`).

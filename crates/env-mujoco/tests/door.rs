@@ -89,3 +89,19 @@ fn door_hinge_angle_is_the_open_task_achieved_goal() {
         "past the stop: {hinge}"
     );
 }
+
+/// `DoorEnv::new` runs on the bridge a config runs on by default (native); it defaulted to
+/// the Python bridge.
+#[test]
+fn door_env_new_runs_on_the_configs_default_bridge() {
+    let env = DoorEnv::new(
+        DoorTask::Reach,
+        Default::default(),
+        &gadrl_env_mujoco::python::interpreter(None),
+        0,
+    )
+    .unwrap();
+    assert_eq!(env.bridge(), MujocoDoorReachConfig::default().bridge);
+    assert_eq!(env.bridge(), MujocoDoorOpenConfig::default().bridge);
+    assert_eq!(env.bridge(), gadrl_env_mujoco::Bridge::Native);
+}
