@@ -2,8 +2,8 @@
 //! `mujoco` wheel (or `$GADRL_MUJOCO_LIB`) loaded at run time and checked against the version
 //! whose headers the struct layout was generated from (`scripts/mujoco-layout.sh`), and safe
 //! wrappers over a model and its state, MuJoCo's fatal errors returned as
-//! [`NativeError::Mujoco`] instead of ending the process. The first part of the native
-//! backend: the Fetch and MJCF tasks on it come next.
+//! [`NativeError::Mujoco`] instead of ending the process; on them, the four Fetch tasks
+//! ([`NativeFetchEnv`]) and the door and Aubo MJCF models ([`NativeDoor`], [`NativeAubo`]).
 
 mod fetch;
 mod handlers;
