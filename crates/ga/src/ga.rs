@@ -10,6 +10,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::must_beat::update_best;
 use crate::operators::{
     cumulative, flip_mutation, random_genome, ranked_slots, select, slot_probabilities,
     uniform_crossover,
@@ -202,17 +203,6 @@ pub struct Ga {
     config: GaConfig,
     encoding: Arc<dyn Encoding>,
     state: GaState,
-}
-
-/// Keeps `best` as the first strictly fittest finite candidate seen.
-pub(crate) fn update_best(best: &mut Option<Scored>, candidate: &Candidate, fitness: f64) {
-    let better = match best {
-        Some(b) => fitness > b.fitness,
-        None => fitness.is_finite(),
-    };
-    if better {
-        *best = Some(Scored::new(candidate, fitness));
-    }
 }
 
 impl Ga {

@@ -6,7 +6,7 @@ use gadrl_core::{
 };
 use serde::{Deserialize, Serialize};
 
-use crate::ga::update_best;
+use crate::must_beat::update_best;
 
 /// `optimizer = { type = "grid", points = 11 }`: evenly spaced values from `low` to `high`
 /// of each searched parameter (log-spaced for log parameters); two parameters give the

@@ -16,6 +16,7 @@ mod cmaes;
 mod encoding;
 mod ga;
 mod grid;
+mod must_beat;
 pub mod operators;
 mod plugins;
 mod random_search;

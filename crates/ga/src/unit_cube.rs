@@ -7,8 +7,7 @@ use gadrl_core::{Candidate, Hyperparams, Scored, SearchSpace};
 use serde::{Deserialize, Serialize};
 
 use crate::encoding::{from_unit, to_unit};
-use crate::ga::update_best;
-use crate::random_search::{enter_top, kth_best};
+use crate::must_beat::{enter_top, kth_best, update_best};
 
 /// The hyperparameters at unit-cube point `u` (one coordinate per parameter, clamped).
 pub fn decode_unit(space: &SearchSpace, u: &[f64]) -> Hyperparams {
