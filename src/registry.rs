@@ -63,7 +63,7 @@ fn train_objective() -> PluginDescription {
         gadrl_core::TrainObjectiveConfig {
             task: Box::new(gadrl_tasks::PointReachConfig::default()),
             agent: Box::new(gadrl_ddpg_her::DdpgHerConfig::default()),
-            n_test_episodes: 20,
+            n_test_episodes: gadrl_core::DEFAULT_TEST_EPISODES,
         },
     )
     .requiring(&["task", "agent"])

@@ -20,7 +20,7 @@ const OBJECTIVE: &str = "[objective]\ntype = \"synthetic_epochs\"\n";
 
 #[test]
 fn bad_input_exits_2_naming_the_key_and_writes_nothing() {
-    let cases: [(&str, &str); 17] = [
+    let cases: [(&str, &str); 18] = [
         ("[tune]\nnmae = \"x\"\n", "tune.nmae"),
         (
             "[tune]\noptimizer = { type = \"ga\", popsize = 3 }\n",
@@ -73,6 +73,11 @@ fn bad_input_exits_2_naming_the_key_and_writes_nothing() {
         (
             "[tune]\nspace = [{ key = \"polyak\", low = 1e309, high = 0.9 }]\n",
             "at `1e309`",
+        ),
+        // ...and by its key.
+        (
+            "[tune]\nspace = [{ key = \"polyak\", low = 1e309, high = 0.9 }]\n",
+            "`tune.space.low`",
         ),
     ];
     for (tune, key) in cases {
@@ -227,4 +232,21 @@ fn evaluate_outside_a_tune_and_report_of_an_unknown_schema_exit_2_saying_why() {
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("not a study this gadrl reads"), "{err}");
     assert!(!study.join("report").exists(), "nothing written");
+}
+
+/// `n_test_episodes` has one limit wherever it is set: a tune's objective refused 100,001
+/// (its limit was 1,000,000 there and 100,000 in an experiment).
+#[test]
+fn n_test_episodes_has_one_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    let tune = "[tune]\n[objective]\ntype = \"train\"\ntask = { type = \"point_reach\" }\n\
+                agent = { type = \"ddpg_her\" }\nn_test_episodes = 100001\n";
+    std::fs::write(dir.path().join("t.toml"), tune).unwrap();
+    let out = gadrl(dir.path(), &["tune", "t.toml"]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("n_test_episodes") && err.contains("100000"),
+        "{err}"
+    );
 }

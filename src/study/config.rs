@@ -32,10 +32,8 @@ fn default_seeds() -> usize {
 fn default_max_epochs() -> u32 {
     60
 }
-/// Greedy test episodes per worker: OpenAI baselines' HER ran `n_test_rollouts = 10` of
-/// `rollout_batch_size = 2` episodes each, 20 per worker.
 fn default_test_episodes() -> usize {
-    20
+    gadrl_core::DEFAULT_TEST_EPISODES
 }
 
 /// `[experiment]`.

@@ -194,7 +194,7 @@ impl Pairs {
         let n_test = objective
             .get("n_test_episodes")
             .and_then(|n| n.as_u64())
-            .unwrap_or(20) as usize;
+            .map_or(gadrl_core::DEFAULT_TEST_EPISODES, |n| n as usize);
         self.index(
             task.as_ref(),
             agent.as_ref(),

@@ -261,10 +261,9 @@ fn check_experiment(file: &ExperimentFile) -> Result<(), InputError> {
     check_name(&x.name).map_err(|e| e.under("experiment"))?;
     ConfigError::count("experiment.seeds", x.seeds as u64, 10_000)?;
     ConfigError::count("experiment.max_epochs", u64::from(x.max_epochs), 100_000)?;
-    ConfigError::count(
+    gadrl_core::TrainerConfig::check_test_episodes(
         "experiment.n_test_episodes",
-        x.n_test_episodes as u64,
-        100_000,
+        x.n_test_episodes,
     )?;
     x.stop.validate().map_err(|e| e.under("experiment.stop"))?;
     if file.tasks.is_empty() || file.methods.is_empty() {

@@ -104,7 +104,10 @@ pub use search_space::{ParamSpec, Scale, SearchSpace};
 pub use simulated_executor::{DurationFn, SimulatedExecutor, SimulatedRun, Timeline};
 pub use stop::{run_epochs, EpochLimits, EpochRecord, StopRule, TrainOutcome};
 pub use train_objective::TrainObjectiveConfig;
-pub use trainer::{check_agent_for_task, TrainError, Trainer, TrainerConfig};
+pub use trainer::{
+    check_agent_for_task, TrainError, Trainer, TrainerConfig, DEFAULT_TEST_EPISODES,
+    MAX_TEST_EPISODES,
+};
 pub use tune::{Resumed, TuneError, TuneObserver, Tuner};
 pub use tune_records::{
     BestRecord, CostCounters, TuneSettings, TuneState, TuneSummary, STATE_SCHEMA,

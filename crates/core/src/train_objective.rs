@@ -9,7 +9,7 @@ use crate::{
 };
 
 fn default_test_episodes() -> usize {
-    TrainerConfig::default().n_test_episodes
+    crate::DEFAULT_TEST_EPISODES
 }
 
 /// `[objective] type = "train"`: train `agent` on `task` with the candidate's
@@ -65,7 +65,7 @@ impl ObjectiveConfig for TrainObjectiveConfig {
     }
 
     fn validate(&self, space: &SearchSpace) -> Result<(), ConfigError> {
-        ConfigError::count("n_test_episodes", self.n_test_episodes as u64, 1_000_000)?;
+        TrainerConfig::check_test_episodes("n_test_episodes", self.n_test_episodes)?;
         self.task.validate().map_err(|e| e.under("task"))?;
         crate::check_agent_for_task(self.task.as_ref(), self.agent.as_ref())?;
         // Every key of the space must name a field of the agent, and both ends of its range

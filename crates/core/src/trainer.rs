@@ -12,6 +12,14 @@ use crate::{
     TrailingSuccess, TrainOutcome, VecEnv,
 };
 
+/// Greedy test episodes per emulated worker by default: OpenAI baselines' HER ran
+/// `n_test_rollouts = 10` of `rollout_batch_size = 2` episodes each, 20 per worker.
+pub const DEFAULT_TEST_EPISODES: usize = 20;
+
+/// The most test episodes per worker a config may ask for (every `n_test_episodes` in
+/// gadrl's configs is checked against it, by [`TrainerConfig::check_test_episodes`]).
+pub const MAX_TEST_EPISODES: u64 = 100_000;
+
 /// The trainer's settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -30,7 +38,7 @@ pub struct TrainerConfig {
 impl Default for TrainerConfig {
     fn default() -> Self {
         Self {
-            n_test_episodes: 20,
+            n_test_episodes: DEFAULT_TEST_EPISODES,
             max_epochs: 50,
             stop: StopRule::default(),
             run_to_cap: false,
@@ -39,9 +47,15 @@ impl Default for TrainerConfig {
 }
 
 impl TrainerConfig {
+    /// Checks a count of test episodes (at least 1, at most [`MAX_TEST_EPISODES`]), the
+    /// error naming `key`.
+    pub fn check_test_episodes(key: &str, n: usize) -> Result<(), ConfigError> {
+        ConfigError::count(key, n as u64, MAX_TEST_EPISODES)
+    }
+
     /// Checks the fields.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        ConfigError::count("n_test_episodes", self.n_test_episodes as u64, 1_000_000)?;
+        Self::check_test_episodes("n_test_episodes", self.n_test_episodes)?;
         ConfigError::count("max_epochs", u64::from(self.max_epochs), 100_000)?;
         self.stop.validate().map_err(|e| e.under("stop"))
     }
