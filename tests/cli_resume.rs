@@ -61,6 +61,17 @@ fn killed_and_resumed_asynchronous_tune_matches_an_uninterrupted_one() {
 
 /// SIGKILLs the tune `config` after 35 of its 90 records, resumes it, and compares with an
 /// uninterrupted run.
+/// Whether `pid` has exited and waits to be reaped (`Z` in `/proc/<pid>/stat`).
+fn is_zombie(pid: u32) -> bool {
+    std::fs::read_to_string(format!("/proc/{pid}/stat"))
+        .ok()
+        .and_then(|s| {
+            s.rfind(')')
+                .and_then(|i| s[i + 1..].split_whitespace().next().map(|st| st == "Z"))
+        })
+        .unwrap_or(false)
+}
+
 fn kill_and_resume(config: &str) {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("t.toml"), config).unwrap();
@@ -90,7 +101,14 @@ fn kill_and_resume(config: &str) {
         std::thread::sleep(Duration::from_millis(5));
     }
     child.kill().unwrap(); // SIGKILL
-    child.wait().unwrap();
+                           // Not reaped before the resume: a killed holder stays a zombie until its parent waits
+                           // (under a slow or absent init, for long), and the resume must follow it at once.
+    let pid = child.id();
+    let start = Instant::now();
+    while !is_zombie(pid) {
+        assert!(start.elapsed() < Duration::from_secs(60), "never a zombie");
+        std::thread::sleep(Duration::from_millis(5));
+    }
     let before = records(&dir.path().join("killed"));
     assert!(
         before.len() < 90,
@@ -98,14 +116,19 @@ fn kill_and_resume(config: &str) {
         before.len()
     );
 
-    let status = gadrl(
+    let resume = gadrl(
         dir.path(),
         &["tune", "t.toml", "--out", "killed", "--resume"],
     )
     .stdout(Stdio::null())
-    .status()
+    .output()
     .unwrap();
-    assert!(status.success());
+    child.wait().unwrap();
+    assert!(
+        resume.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resume.stderr)
+    );
 
     let (full, resumed) = (
         records(&dir.path().join("full")),
