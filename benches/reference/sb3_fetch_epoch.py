@@ -7,7 +7,7 @@ Needs SB3 beside the pinned MuJoCo packages (python/requirements-mujoco.txt) in 
     python benches/reference/sb3_fetch_epoch.py [--epochs 3]
 Prints seconds per epoch (after one untimed warm-up epoch) and their median; compare with the
 `wall_s` column of `gadrl train --task mujoco.fetch_reach --agent ddpg_her --max-epochs 4
---run-to-cap` (README, "Speed").
+--run-to-cap` (docs/benchmarks.md).
 """
 
 import argparse
