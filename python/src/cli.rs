@@ -20,21 +20,18 @@ use crate::errors::{config_error, GadrlError};
 type Line = (String, mpsc::Sender<()>);
 
 /// A hook that hands each progress line to this thread and waits until it was handled, so
-/// what `on_progress` does (raise, or Ctrl-C) takes effect before the run goes on.
-fn line_hook() -> (ProgressHook, mpsc::Receiver<Line>) {
+/// what `on_progress` does (raise, or Ctrl-C) takes effect before the run goes on. The
+/// receiver is in a mutex: it is waited on with the interpreter's lock released.
+fn line_hook() -> (ProgressHook, Mutex<mpsc::Receiver<Line>>) {
     let (lines, received) = mpsc::channel::<Line>();
-    let lines = Mutex::new(lines);
     let hook: ProgressHook = Arc::new(move |line: &str| {
         let (done, wait) = mpsc::channel();
-        let sent = lines
-            .lock()
-            .is_ok_and(|l| l.send((line.to_string(), done)).is_ok());
-        if sent {
+        if lines.send((line.to_string(), done)).is_ok() {
             // Ends when handled, or when the caller stopped waiting (the channel dropped).
             let _ = wait.recv();
         }
     });
-    (hook, received)
+    (hook, Mutex::new(received))
 }
 
 /// Runs `gadrl <args>` in this process; returns when it ends. Bad input raises `ConfigError`,
@@ -56,8 +53,7 @@ pub(crate) fn run_cli(
     let (hook, lines) = match on_progress {
         Some(_) => {
             let (hook, lines) = line_hook();
-            // In a mutex: waiting on it happens with the interpreter's lock released.
-            (Some(hook), Some(Mutex::new(lines)))
+            (Some(hook), Some(lines))
         }
         None => (None, None),
     };

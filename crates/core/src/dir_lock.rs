@@ -259,13 +259,19 @@ pub(crate) fn host_name() -> String {
 struct Holding {
     path: PathBuf,
     token: String,
-    /// Why the lease was lost, once it was.
-    lost: Mutex<Option<String>>,
-    /// When the lease was last read back as ours.
-    confirmed: Mutex<Instant>,
-    /// Heartbeats in a row that failed.
-    failures: Mutex<u32>,
+    state: Mutex<HoldState>,
     interval: Duration,
+}
+
+/// What the holder and its heartbeat know of the lease.
+#[derive(Debug)]
+struct HoldState {
+    /// Why the lease was lost, once it was.
+    lost: Option<String>,
+    /// When the lease was last read back as ours.
+    confirmed: Instant,
+    /// Heartbeats in a row that failed.
+    failures: u32,
 }
 
 /// What one heartbeat found.
@@ -280,20 +286,23 @@ enum Beat {
 }
 
 impl Holding {
+    /// The state (a panic elsewhere while it was held leaves it usable: it is plain data).
+    fn state(&self) -> std::sync::MutexGuard<'_, HoldState> {
+        self.state
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
     fn lose(&self, why: String) {
-        if let Ok(mut lost) = self.lost.lock() {
-            lost.get_or_insert(why);
-        }
+        self.state().lost.get_or_insert(why);
     }
 
     fn lost(&self) -> Option<String> {
-        self.lost.lock().ok().and_then(|l| l.clone())
+        self.state().lost.clone()
     }
 
     fn confirm(&self) {
-        if let Ok(mut at) = self.confirmed.lock() {
-            *at = Instant::now();
-        }
+        self.state().confirmed = Instant::now();
     }
 
     /// What reading the lease says: `Ok(true)` ours, `Ok(false)` lost (and recorded).
@@ -336,22 +345,21 @@ impl Holding {
             }
             Err(e) => Err(e),
         };
-        let Ok(mut failures) = self.failures.lock() else {
-            return Beat::Failed;
-        };
+        let mut state = self.state();
         match renewed {
             Ok(()) => {
-                *failures = 0;
+                state.failures = 0;
                 Beat::Renewed
             }
             Err(e) => {
-                *failures += 1;
-                if *failures >= LOSE_BEATS {
-                    self.lose(format!(
+                state.failures += 1;
+                if state.failures >= LOSE_BEATS {
+                    let why = format!(
                         "its lock file could not be read or renewed for {} heartbeats in a row \
                          ({e}), so another process may take it over",
-                        *failures
-                    ));
+                        state.failures
+                    );
+                    state.lost.get_or_insert(why);
                     Beat::Lost
                 } else {
                     Beat::Failed
@@ -402,10 +410,7 @@ impl DirLock {
             match h.read_back() {
                 Ok(_) => {}
                 Err(e) => {
-                    let recent = h
-                        .confirmed
-                        .lock()
-                        .is_ok_and(|at| at.elapsed() < h.interval * LOSE_BEATS);
+                    let recent = h.state().confirmed.elapsed() < h.interval * LOSE_BEATS;
                     if !recent {
                         h.lose(format!("its lock file could not be read ({e})"));
                     }
@@ -425,17 +430,18 @@ impl DirLock {
     fn acquire_with(dir: &Path, breaking: bool, interval: Duration) -> io::Result<Self> {
         let path = dir.join(Self::FILE);
         let here = PidSpace::current();
-        // Leases this call made: one put back by a racer (below) is still ours.
-        let mut made: Vec<Lease> = Vec::new();
+        // The tokens of the leases this call made: one put back by a racer (below) is still
+        // ours.
+        let mut made: Vec<String> = Vec::new();
         for _ in 0..4 {
             let lease = Lease::ours();
             match create_lease(&path, &lease) {
                 Ok(()) => {
-                    made.push(lease);
+                    made.push(lease.token.clone());
                     // Read back: a racer may have moved it aside meanwhile (and puts it back,
                     // or another lease is there now; the next round tells).
                     match read_lease(&path) {
-                        Ok(Some(l)) if made.iter().any(|m| m.token == l.token) => {
+                        Ok(Some(l)) if made.contains(&l.token) => {
                             return Ok(Self::held(path, l, interval));
                         }
                         Ok(_) => continue,
@@ -458,7 +464,7 @@ impl DirLock {
                 Err(e) => return Err(e),
             };
             match found.lease() {
-                Some(l) if made.iter().any(|m| m.token == l.token) => {
+                Some(l) if made.contains(&l.token) => {
                     return Ok(Self::held(path, l, interval));
                 }
                 // Not a lease: a lease being written (an exclusive create is empty until its
@@ -503,9 +509,11 @@ impl DirLock {
         let holding = Arc::new(Holding {
             path,
             token: lease.token.clone(),
-            lost: Mutex::new(None),
-            confirmed: Mutex::new(Instant::now()),
-            failures: Mutex::new(0),
+            state: Mutex::new(HoldState {
+                lost: None,
+                confirmed: Instant::now(),
+                failures: 0,
+            }),
             interval,
         });
         let (stop, stopped) = mpsc::channel::<()>();
