@@ -1,0 +1,115 @@
+//! `gadrl report` on a committed study directory writes the bytes committed beside it: the
+//! report's text files (report.md, the CSVs, the SVGs) equal, the PNGs by their SHA-256.
+//!
+//! The study in `tests/fixtures/report-golden/study` is a real run of
+//! `tests/fixtures/tiny-study.toml`; `expected/` is what `gadrl report` wrote on it. A change
+//! that means to change the report regenerates `expected/` with `GADRL_BLESS=1` (and says so
+//! in its commit); any other change must leave every byte as it is.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use gadrl::report::write_report;
+use sha2::{Digest, Sha256};
+
+fn fixture() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/report-golden")
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let entry = entry.unwrap();
+        let target = to.join(entry.file_name());
+        if entry.file_type().unwrap().is_dir() {
+            copy_dir(&entry.path(), &target);
+        } else {
+            std::fs::copy(entry.path(), &target).unwrap();
+        }
+    }
+}
+
+fn sha256_hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// `png.sha256` as `sha256sum` writes it: digest, two spaces, file name.
+fn read_digests(path: &Path) -> BTreeMap<String, String> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let (digest, name) = l.split_once("  ").expect("`<digest>  <name>` lines");
+            (name.to_string(), digest.to_string())
+        })
+        .collect()
+}
+
+#[test]
+fn the_report_of_a_committed_study_is_byte_identical() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = dir.path().join("study");
+    copy_dir(&fixture().join("study"), &study);
+    let summary = write_report(&study).unwrap();
+    let report = summary.markdown.parent().unwrap().to_path_buf();
+
+    let mut written: BTreeMap<String, Vec<u8>> = BTreeMap::new();
+    for entry in std::fs::read_dir(&report).unwrap() {
+        let entry = entry.unwrap();
+        let name = entry.file_name().to_string_lossy().into_owned();
+        written.insert(name, std::fs::read(entry.path()).unwrap());
+    }
+    let expected_dir = fixture().join("expected");
+    if std::env::var_os("GADRL_BLESS").is_some() {
+        std::fs::remove_dir_all(&expected_dir).unwrap();
+        std::fs::create_dir_all(&expected_dir).unwrap();
+        let mut digests = String::new();
+        for (name, bytes) in &written {
+            if name.ends_with(".png") {
+                digests.push_str(&format!("{}  {name}\n", sha256_hex(bytes)));
+            } else {
+                std::fs::write(expected_dir.join(name), bytes).unwrap();
+            }
+        }
+        std::fs::write(expected_dir.join("png.sha256"), digests).unwrap();
+        return;
+    }
+
+    let digests = read_digests(&expected_dir.join("png.sha256"));
+    let mut expected_names: Vec<String> = digests.keys().cloned().collect();
+    for entry in std::fs::read_dir(&expected_dir).unwrap() {
+        let name = entry.unwrap().file_name().to_string_lossy().into_owned();
+        if name != "png.sha256" {
+            expected_names.push(name);
+        }
+    }
+    expected_names.sort();
+    let written_names: Vec<String> = written.keys().cloned().collect();
+    assert_eq!(written_names, expected_names, "the report's files");
+
+    for (name, bytes) in &written {
+        if let Some(digest) = digests.get(name) {
+            assert_eq!(&sha256_hex(bytes), digest, "{name} differs from its digest");
+        } else {
+            let want = std::fs::read(expected_dir.join(name)).unwrap();
+            if bytes != &want {
+                let got = String::from_utf8_lossy(bytes);
+                let want = String::from_utf8_lossy(&want);
+                let line = got
+                    .lines()
+                    .zip(want.lines())
+                    .position(|(a, b)| a != b)
+                    .map_or(got.lines().count().min(want.lines().count()), |i| i);
+                panic!(
+                    "{name} differs from the committed file at line {}:\n  got:  {:?}\n  want: {:?}",
+                    line + 1,
+                    got.lines().nth(line),
+                    want.lines().nth(line)
+                );
+            }
+        }
+    }
+}
