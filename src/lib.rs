@@ -1,9 +1,11 @@
 //! gadrl: a genetic algorithm tunes the hyperparameters of deep RL agents for robotic
 //! manipulation, with RL algorithms and physics backends that plug together through traits.
 //!
-//! This facade re-exports the member crates under short names, holds the one plugin
-//! registry ([`registry::plugins`]), the config files of the CLI ([`tune_file`]) and the CLI
-//! itself ([`cli`]).
+//! This facade re-exports the member crates under short names and holds what wires them
+//! together: the one plugin registry ([`registry::plugins`]), which links every agent,
+//! backend and optimizer, and the CLI ([`cli`]) with the scene drawing of `gadrl render`
+//! ([`render`]). The study runner is [`study`] (`gadrl-study`), the report [`report`]
+//! (`gadrl-report`).
 //!
 //! ```
 //! use gadrl::ga::{paper6, BinaryEncoding, Decoding};
@@ -23,14 +25,13 @@ pub use gadrl_env_rapier as env_rapier;
 pub use gadrl_ga as ga;
 pub use gadrl_nn as nn;
 pub use gadrl_ppo as ppo;
+pub use gadrl_report as report;
+pub use gadrl_study as study;
 pub use gadrl_tasks as tasks;
 
 pub mod cli;
-pub mod input;
 pub mod registry;
 pub mod render;
-pub mod report;
-pub mod run_dir;
 pub mod saved_agent;
-pub mod study;
-pub mod tune_file;
+
+pub use gadrl_study::{input, run_dir, tune_file};

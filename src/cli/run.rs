@@ -185,11 +185,12 @@ fn estimate(plan: &StudyPlan, jobs: usize, args: &RunArgs) -> Result<(), CliErro
     gadrl_core::ConfigError::count("--slots", args.slots as u64, 1_000_000)
         .map_err(InputError::from)?;
     let quiet = args.quiet;
-    let estimate = crate::study::estimate::estimate(plan, jobs, args.slots, &mut |line| {
+    let estimate = gadrl_study::estimate::estimate(plan, jobs, args.slots, &mut |line| {
         if !quiet {
             eprintln!("{line}");
         }
-    })?;
+    })
+    .map_err(anyhow::Error::from)?;
     if let Some(path) = &args.estimate_json {
         let mut bytes = serde_json::to_vec_pretty(&estimate).context("writing the estimate")?;
         bytes.push(b'\n');

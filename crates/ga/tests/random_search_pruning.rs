@@ -82,7 +82,7 @@ fn run(evaluations: usize, batch: usize, keep: usize, prune: bool, seed: u64) ->
     }
 }
 
-/// The top k as a study chooses them (src/study/tune_units.rs): records with a measured
+/// The top k as a study chooses them (crates/study/src/tune_units.rs): records with a measured
 /// fitness that are not cache copies, by fitness, ties to the earlier index.
 fn top_k(records: &[Evaluation], k: usize) -> Vec<(u64, f64)> {
     let mut top: Vec<&Evaluation> = records

@@ -7,12 +7,12 @@ use gadrl_core::{
     read_jsonl, read_progress, BestRecord, Evaluation, ProgressCsv, ProgressRow, RunRecord,
 };
 
-use super::ReportError;
-use crate::study::layout::{
+use crate::error::ReportError;
+use gadrl_study::layout::{
     final_dir, read_json, sweep_dir, tune_dir, Chosen, StudyManifest, SweepEntry, UnitFailure,
     STUDY_SCHEMA,
 };
-use crate::study::provenance::{read_sessions, Session, SESSIONS_FILE};
+use gadrl_study::provenance::{read_sessions, Session, SESSIONS_FILE};
 
 /// Everything a report is made from.
 #[derive(Debug, Clone)]

@@ -5,9 +5,9 @@ use std::collections::{BTreeMap, BTreeSet};
 use gadrl_core::{CostCounters, EvalStatus, Evaluation};
 use serde_json::Value;
 
-use super::measures::{at_cap, at_target, at_target_on, AtTarget, Measure, PaperUnits};
-use super::stats::{self, Interval};
-use super::study::{RunState, Study, TuneData};
+use crate::measures::{at_cap, at_target, at_target_on, AtTarget, Measure, PaperUnits};
+use crate::stats::{self, Interval};
+use crate::study::{RunState, Study, TuneData};
 
 /// Every table of a report.
 #[derive(Debug, Clone)]

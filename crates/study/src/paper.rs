@@ -15,7 +15,7 @@
 //! require its failures to be exactly the listed ones.
 //!
 //! ```
-//! use gadrl::report::paper_data::{sehgal2022, PaperMethod, PaperTable, PaperTask};
+//! use gadrl_study::paper::{sehgal2022, PaperMethod, PaperTable, PaperTask};
 //! let paper = sehgal2022().unwrap();
 //! let push = paper.value(PaperTable::Episodes, PaperMethod::DdpgHer, PaperTask::FetchPush);
 //! assert_eq!(push, 2_760.0);
@@ -28,7 +28,7 @@ use serde::Deserialize;
 pub const PAPER_DATA_PATH: &str = "data/sehgal2022.toml";
 
 /// The data file's text, embedded at build time.
-pub const PAPER_DATA_TOML: &str = include_str!("../../data/sehgal2022.toml");
+pub const PAPER_DATA_TOML: &str = include_str!("../../../data/sehgal2022.toml");
 
 /// The `schema_version` this module reads.
 pub const SCHEMA_VERSION: u32 = 1;
@@ -1076,37 +1076,6 @@ mod tests {
         }
         // Whole cells at the cap: DDPG+HER 1, GA 1, PPO 5, A2C 5, DDPG 4.
         assert_eq!(full, 16);
-    }
-
-    #[test]
-    fn our_task_types_are_registered() {
-        let p = paper();
-        let registered: BTreeSet<String> = crate::registry::plugins()
-            .into_iter()
-            .filter(|i| i.kind == crate::registry::PluginKind::Task)
-            .map(|i| i.name)
-            .collect();
-        for task in PaperTask::ALL {
-            for ours in &p.task(task).ours {
-                if ours.starts_with("mujoco.") && !cfg!(feature = "mujoco") {
-                    continue;
-                }
-                assert!(registered.contains(ours), "{ours} is not a registered task");
-            }
-        }
-        assert_eq!(
-            p.paper_task_of("rapier.fetch_push"),
-            Some(PaperTask::FetchPush)
-        );
-        assert_eq!(
-            p.paper_task_of("mujoco.fetch_reach"),
-            Some(PaperTask::FetchReach)
-        );
-        assert_eq!(
-            p.paper_task_of("rapier.door_reach"),
-            Some(PaperTask::DoorOpening)
-        );
-        assert_eq!(p.paper_task_of("aubo_reach"), None);
     }
 
     /// Our tasks for each paper task have its episode length and DDPG+HER's epoch of

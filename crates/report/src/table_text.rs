@@ -2,12 +2,12 @@
 
 use std::collections::BTreeMap;
 
-use super::format::{
+use crate::format::{
     csv_number, csv_opt, csv_text, markdown_table, sig3, truncate, value_text, whole,
 };
-use super::measures::Measure;
-use super::stats::Interval;
-use super::tables::{Cell, MeasureTable, RunResult, Tables};
+use crate::measures::Measure;
+use crate::stats::Interval;
+use crate::tables::{Cell, MeasureTable, RunResult, Tables};
 
 /// One table in both forms.
 #[derive(Debug, Clone, PartialEq)]
@@ -293,7 +293,7 @@ pub fn runs_table(t: &Tables) -> TableText {
 }
 
 /// The probability of improvement of each pair of tuned methods.
-pub fn improvement_table(rows: &[super::improvement::ImprovementRow]) -> TableText {
+pub fn improvement_table(rows: &[crate::improvement::ImprovementRow]) -> TableText {
     let (mut md, mut csv) = (Vec::new(), Vec::new());
     for r in rows {
         let pair = [r.x.clone(), r.y.clone(), r.tasks.to_string()];

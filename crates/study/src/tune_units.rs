@@ -8,12 +8,12 @@ use gadrl_core::{
     TrainOutcome, TuneError, TuneObserver, TuneRecorder, TuneSummary,
 };
 
-use super::layout::{
+use crate::layout::{
     read_reevaluations, tune_search_finished, tune_state, write_json, Chosen, Reevaluation,
     ReevaluationRun, TuneOf, UnitFailure, UnitState, STUDY_SCHEMA,
 };
-use super::plan::{StudyPlan, TuneUnit};
-use super::{io_err, Runner, StudyError, StudyObserver};
+use crate::plan::{StudyPlan, TuneUnit};
+use crate::runner::{io_err, Runner, StudyError, StudyObserver};
 
 /// How a tune unit is named in progress lines.
 fn unit_label(plan: &StudyPlan, unit: &TuneUnit) -> String {

@@ -33,7 +33,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::ReportError;
+use crate::error::ReportError;
 
 /// The stroke width of a series: what a reader of the SVG counts.
 pub const SERIES_WIDTH: u32 = 2;

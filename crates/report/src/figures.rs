@@ -9,10 +9,10 @@ use std::collections::BTreeMap;
 use gadrl_core::{Evaluation, StopRule};
 use plotters::style::RGBColor;
 
-use super::format::{file_stem, value_text};
-use super::plot::{nested, padded_range, Line, LineChart, Marks, PALETTE, SERIES_WIDTH};
-use super::stats::{quantile, sorted};
-use super::study::{RunState, Study, TuneData};
+use crate::format::{file_stem, value_text};
+use crate::plot::{nested, padded_range, Line, LineChart, Marks, PALETTE, SERIES_WIDTH};
+use crate::stats::{quantile, sorted};
+use crate::study::{RunState, Study, TuneData};
 
 /// Records per generation when a record carries no `batch` (records before gadrl kept it).
 pub const FALLBACK_BATCH: u64 = 10;
@@ -246,7 +246,7 @@ pub fn tune_progress(tune: &TuneData) -> Vec<(u64, Option<f64>, Option<f64>)> {
             for f in &measured {
                 best = Some(best.map_or(*f, |b| b.max(*f)));
             }
-            let mean = super::stats::mean(&measured);
+            let mean = crate::stats::mean(&measured);
             (done, best, mean)
         })
         .collect()

@@ -5,11 +5,36 @@
 
 use std::time::Instant;
 
-use gadrl_core::{AgentConfig, EnvConfig, StopRule, Trainer, TrainerConfig};
+use gadrl_core::{
+    AgentConfig, ConfigError, EnvConfig, StopRule, TrainError, Trainer, TrainerConfig,
+};
 use serde::Serialize;
 
-use super::plan::{task_with, type_of, StudyPlan, TuneOf, TuneUnit};
+use crate::input::InputError;
+use crate::plan::{task_with, type_of, StudyPlan, TuneOf, TuneUnit};
 use crate::tune_file::clone_plugin;
+
+/// Why a study could not be priced.
+#[derive(Debug, thiserror::Error)]
+pub enum EstimateError {
+    /// A unit's task or agent config did not turn into JSON and back.
+    #[error(transparent)]
+    Json(#[from] serde_json::Error),
+    /// A unit's task or agent config could not be rebuilt.
+    #[error(transparent)]
+    Input(#[from] InputError),
+    /// A method's task settings do not apply to a task.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// Training a pair's first epochs failed.
+    #[error("measuring {label}: {error}")]
+    Measure {
+        /// The pair: agent, task and the units that train it.
+        label: String,
+        /// Why its training failed (in the message, so not a `source` too).
+        error: TrainError,
+    },
+}
 
 /// Layout version of `--estimate-json`.
 pub const ESTIMATE_SCHEMA: u32 = 1;
@@ -159,7 +184,7 @@ impl Pairs {
         n_test_episodes: usize,
         stop: StopRule,
         user: String,
-    ) -> anyhow::Result<usize> {
+    ) -> Result<usize, EstimateError> {
         let key = serde_json::to_string(&(
             serde_json::to_value(task)?,
             serde_json::to_value(agent)?,
@@ -184,7 +209,7 @@ impl Pairs {
 
     /// The pair a tune (or sweep) trains: its objective's task and base agent; `None` for an
     /// objective that is no training run.
-    fn of_tune(&mut self, unit: &TuneUnit, user: String) -> anyhow::Result<Option<usize>> {
+    fn of_tune(&mut self, unit: &TuneUnit, user: String) -> Result<Option<usize>, EstimateError> {
         let objective = serde_json::to_value(&unit.file.objective)?;
         let (Some(task), Some(agent)) = (objective.get("task"), objective.get("agent")) else {
             return Ok(None);
@@ -213,7 +238,7 @@ pub fn estimate(
     jobs: usize,
     slots: usize,
     progress: &mut dyn FnMut(&str),
-) -> anyhow::Result<Estimate> {
+) -> Result<Estimate, EstimateError> {
     let mut pairs = Pairs {
         keys: Vec::new(),
         items: Vec::new(),
@@ -276,7 +301,10 @@ pub fn estimate(
                 run_to_cap: true,
             })
             .run(p.task.as_ref(), p.agent.as_ref(), 0, None, &mut |_| {})
-            .map_err(|e| anyhow::anyhow!("measuring {label}: {e}"))
+            .map_err(|error| EstimateError::Measure {
+                label: label.clone(),
+                error,
+            })
         };
         let start = Instant::now();
         let mut outcome = run(1)?;

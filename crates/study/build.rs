@@ -1,6 +1,7 @@
 //! Records the git commit the binary is built from (`GADRL_GIT_COMMIT`, empty outside a git
 //! checkout) and whether tracked files differed from it (`GADRL_GIT_DIRTY`), so a study's
-//! `sessions.jsonl` can say which code produced it.
+//! `sessions.jsonl` can say which code produced it (`provenance::Build`). The checkout is
+//! the workspace's, two folders up.
 
 use std::path::Path;
 use std::process::Command;
@@ -20,6 +21,7 @@ fn main() {
     println!("cargo:rustc-env=GADRL_GIT_COMMIT={commit}");
     println!("cargo:rustc-env=GADRL_GIT_DIRTY={dirty}");
     // Rerun when the commit moves or a source changes (cargo scans directories' mtimes).
+    let root = Path::new("../..");
     for path in [
         ".git/HEAD",
         ".git/index",
@@ -28,8 +30,9 @@ fn main() {
         "Cargo.toml",
         "configs",
     ] {
-        if Path::new(path).exists() {
-            println!("cargo:rerun-if-changed={path}");
+        let path = root.join(path);
+        if path.exists() {
+            println!("cargo:rerun-if-changed={}", path.display());
         }
     }
 }

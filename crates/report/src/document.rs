@@ -2,12 +2,12 @@
 
 use std::fmt::Write;
 
-use super::figures::FigureSpec;
-use super::measures::Measure;
-use super::stats::{BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED};
-use super::study::{RunState, Study};
-use super::table_text::TableText;
-use crate::study::provenance::SessionEvent;
+use crate::figures::FigureSpec;
+use crate::measures::Measure;
+use crate::stats::{BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED};
+use crate::study::{RunState, Study};
+use crate::table_text::TableText;
+use gadrl_study::provenance::SessionEvent;
 
 /// The tables `report.md` shows, already rendered.
 #[derive(Debug, Clone)]
@@ -30,7 +30,7 @@ pub struct RenderedTables {
     pub runs: TableText,
     /// "Against the paper": episodes, env steps, epochs, then the running-time ratios.
     pub against_paper: Vec<TableText>,
-    /// "What this run found", its Markdown (see [`super::findings`]), after the first line.
+    /// "What this run found", its Markdown (see [`crate::findings`]), after the first line.
     pub findings: String,
 }
 

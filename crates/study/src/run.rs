@@ -7,12 +7,12 @@ use std::path::Path;
 
 use gadrl_core::{first_difference, CancelFlag, DirLock, TuneRecorder};
 
-use super::layout::{
+use crate::layout::{
     final_finished, read_json, read_reevaluations, write_json, StudyManifest, TuneOf, UnitFailure,
 };
-use super::plan::{StudyPlan, TuneUnit};
-use super::provenance::{self, Build, Machine, SessionEvent};
-use super::{io_err, Runner, StudyError, StudyObserver, StudyOptions, StudyOutcome};
+use crate::plan::{StudyPlan, TuneUnit};
+use crate::provenance::{self, Build, Machine, SessionEvent};
+use crate::runner::{io_err, Runner, StudyError, StudyObserver, StudyOptions, StudyOutcome};
 
 /// Runs the whole study.
 pub fn run_study(

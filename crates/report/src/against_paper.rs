@@ -2,13 +2,13 @@
 //! number the paper's Tables 5–8 print for it, their ratio, and whether the paper's value
 //! lies inside our 95 % interval; running time only as ratios within one study.
 
-use super::format::{csv_opt, csv_text, markdown_table, sig3, whole};
-use super::measures::{Measure, PaperUnits};
-use super::paper_data::{PaperData, PaperMethod, PaperTable, PaperTask};
-use super::stats::Interval;
-use super::study::Study;
-use super::table_text::TableText;
-use super::tables::{PaperCell, Tables};
+use crate::format::{csv_opt, csv_text, markdown_table, sig3, whole};
+use crate::measures::{Measure, PaperUnits};
+use crate::stats::Interval;
+use crate::study::Study;
+use crate::table_text::TableText;
+use crate::tables::{PaperCell, Tables};
+use gadrl_study::paper::{PaperData, PaperMethod, PaperTable, PaperTask};
 
 /// One (task, method) set beside the paper.
 #[derive(Debug, Clone, PartialEq)]

@@ -20,11 +20,11 @@
 
 use std::fmt::Write;
 
-use super::format::sig3;
-use super::measures::Measure;
-use super::stats::Interval;
-use super::study::Study;
-use super::tables::{AggregateRow, Cell, Tables};
+use crate::format::sig3;
+use crate::measures::Measure;
+use crate::stats::Interval;
+use crate::study::Study;
+use crate::tables::{AggregateRow, Cell, Tables};
 
 /// The default method the others are set against, when a study has it.
 pub const DEFAULT_METHOD: &str = "DDPG+HER";
@@ -686,8 +686,8 @@ mod tests {
     use gadrl_core::{Hyperparams, StopRule};
 
     use super::*;
-    use crate::report::tables::{AggregateRow, MeasureTable};
-    use crate::study::layout::{MethodEntry, StudyManifest, TaskEntry, STUDY_SCHEMA};
+    use crate::tables::{AggregateRow, MeasureTable};
+    use gadrl_study::layout::{MethodEntry, StudyManifest, TaskEntry, STUDY_SCHEMA};
 
     const CAP: u32 = 6;
 

@@ -10,13 +10,13 @@ use gadrl_core::{
     DirLock, FailureCause, Hyperparams, RunRecord, TrainError, Trainer, TrainerConfig,
 };
 
-use super::layout::{
+use crate::layout::{
     final_finished, final_state, read_json, write_json, Chosen, FinalUnit, TuneOf, UnitFailure,
     UnitState, STUDY_SCHEMA,
 };
-use super::plan::task_with;
-use super::{io_err, Runner, StudyError, StudyOutcome};
+use crate::plan::task_with;
 use crate::run_dir::{train_run, RunError, RunSpec};
+use crate::runner::{io_err, Runner, StudyError, StudyOutcome};
 
 /// How a final run ended.
 enum FinalEnd {

@@ -3,19 +3,19 @@
 //! the same task — fewer epochs to the target, a run that never reached it counting as ∞,
 //! ties counting half — averaged over the tasks both have runs on. Its 95 % interval is the
 //! percentile bootstrap of that average with the runs of each method resampled within each
-//! task ([`crate::report::stats::BOOTSTRAP_RESAMPLES`] resamples from the report's seed).
+//! task ([`crate::stats::BOOTSTRAP_RESAMPLES`] resamples from the report's seed).
 
 use std::collections::BTreeMap;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::stats::{
+use crate::stats::{
     nearest_rank, sorted, Interval, BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED, INTERVAL_LOWER_PER_MILLE,
     INTERVAL_UPPER_PER_MILLE,
 };
-use super::study::Study;
-use super::tables::{RunResult, Tables};
+use crate::study::Study;
+use crate::tables::{RunResult, Tables};
 
 /// P(x beats y) on one task from the two samples of epochs (lower is better; ties half);
 /// `None` if either is empty.

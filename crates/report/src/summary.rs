@@ -13,12 +13,12 @@
 
 use std::fmt::Write;
 
-use super::figures::{method_index, FigureSpec};
-use super::measures::Measure;
-use super::plot::{LineChart, Mark, MarkKind, Marks, Sample, Whisker, PALETTE};
-use super::stats::Interval;
-use super::study::Study;
-use super::tables::{RunResult, Tables};
+use crate::figures::{method_index, FigureSpec};
+use crate::measures::Measure;
+use crate::plot::{LineChart, Mark, MarkKind, Marks, Sample, Whisker, PALETTE};
+use crate::stats::Interval;
+use crate::study::Study;
+use crate::tables::{RunResult, Tables};
 
 /// The figure's file stem.
 pub const STEM: &str = "summary-epochs";

@@ -312,8 +312,7 @@ tune = {{ optimizer = {{ type = "random_search", evaluations = 4 }}, space = [{{
 "#
             );
             let plan =
-                crate::study::plan::StudyPlan::build(&parse_toml(&text, "keep.toml").unwrap())
-                    .unwrap();
+                crate::plan::StudyPlan::build(&parse_toml(&text, "keep.toml").unwrap()).unwrap();
             plan.tunes[0].file.tune.keep_top
         };
         assert_eq!(study(""), 1);

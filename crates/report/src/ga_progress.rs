@@ -5,11 +5,11 @@
 
 use gadrl_core::Evaluation;
 
-use super::figures::{method_index, FigureSpec};
-use super::format::file_stem;
-use super::plot::{nested, padded_range, Line, LineChart, Marks, PALETTE, SERIES_WIDTH};
-use super::stats::{mean, quantile, sorted};
-use super::study::{Study, TuneData};
+use crate::figures::{method_index, FigureSpec};
+use crate::format::file_stem;
+use crate::plot::{nested, padded_range, Line, LineChart, Marks, PALETTE, SERIES_WIDTH};
+use crate::stats::{mean, quantile, sorted};
+use crate::study::{Study, TuneData};
 
 /// A tune's series: its method's index (the colour), the tune, and (x, panel values) per
 /// evaluation.

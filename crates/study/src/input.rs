@@ -17,9 +17,16 @@ impl From<gadrl_core::ConfigError> for InputError {
 }
 
 /// The fix for a message about an unknown plugin type that this build lacks: `mujoco.*`
-/// tasks are the optional MuJoCo backend.
+/// tasks are the optional MuJoCo backend. The message lists the types the program links
+/// after the unknown one (`expected one of …`); where none of them is a `mujoco.` task, the
+/// backend is not in this build (where some are, the name is a typo and the list says so).
 pub fn missing_feature_hint(message: &str) -> &'static str {
-    if cfg!(not(feature = "mujoco")) && message.contains("unknown variant `mujoco.") {
+    const UNKNOWN: &str = "unknown variant `mujoco.";
+    let backend_missing = message.find(UNKNOWN).is_some_and(|at| {
+        let rest = &message[at + UNKNOWN.len()..];
+        !rest.contains("`mujoco.")
+    });
+    if backend_missing {
         "; the mujoco.* tasks are the MuJoCo backend, not in this build: build with \
          `--features mujoco` (e.g. `cargo run --release --features mujoco -- ...`) after \
          `python3 -m pip install -r python/requirements-mujoco.txt`"
@@ -172,13 +179,13 @@ mod tests {
 
     #[test]
     fn an_unknown_mujoco_task_names_the_feature_only_where_it_is_missing() {
+        // A build without the backend lists no `mujoco.` type among those it knows.
         let message = "unknown variant `mujoco.fetch_push`, expected one of `point_reach`";
         let hint = missing_feature_hint(message);
-        if cfg!(feature = "mujoco") {
-            assert_eq!(hint, "");
-        } else {
-            assert!(hint.contains("--features mujoco"), "{hint}");
-        }
+        assert!(hint.contains("--features mujoco"), "{hint}");
+        // A build with it does: the name is a typo, and the list says so.
+        let typo = "unknown variant `mujoco.fetch_psh`, expected one of `mujoco.fetch_push`";
+        assert_eq!(missing_feature_hint(typo), "");
         assert_eq!(missing_feature_hint("unknown variant `nope`"), "");
     }
 

@@ -1,28 +1,13 @@
-//! `gadrl run`: the paper's study from one config — tunes, final runs on fresh seeds, and
-//! the files a report is made from.
-//!
-//! [`config`] reads the experiment file, [`plan`] checks it into units, [`layout`] says where
-//! every unit's files go and when a unit is finished, and [`run`] runs the units (the tunes in
-//! `tune_units`, the final runs in `final_runs`) with the `Runner` defined here; [`estimate`]
-//! prices a plan's units without running them (`gadrl run --estimate`).
+//! What every unit of a running study shares: how it is run ([`StudyOptions`]), who hears
+//! of it ([`StudyObserver`]), how it ends ([`StudyOutcome`], [`StudyError`]) and the
+//! `Runner` the tune and final-run units are given.
 
 use std::io;
 use std::path::{Path, PathBuf};
 
 use gadrl_core::{CancelFlag, LocalPool, TuneError};
 
-pub mod config;
-pub mod estimate;
-mod final_runs;
-pub mod layout;
-pub mod plan;
-pub mod provenance;
-pub mod run;
-mod tune_units;
-
-pub use config::ExperimentFile;
-pub use plan::StudyPlan;
-pub use run::run_study;
+use crate::plan::StudyPlan;
 
 /// How to run a study.
 #[derive(Debug, Clone)]
@@ -83,7 +68,7 @@ pub enum StudyError {
 }
 
 /// Turns an I/O error into a [`StudyError::Io`] saying what was being done.
-fn io_err(context: impl Into<String>) -> impl FnOnce(io::Error) -> StudyError {
+pub(crate) fn io_err(context: impl Into<String>) -> impl FnOnce(io::Error) -> StudyError {
     let context = context.into();
     move |source| StudyError::Io { context, source }
 }
@@ -99,17 +84,17 @@ pub struct StudyOutcome {
 
 /// A study being run: its plan, where it goes, how, and who hears of it.
 #[derive(Clone, Copy)]
-struct Runner<'a> {
-    plan: &'a StudyPlan,
-    out: &'a Path,
-    options: &'a StudyOptions,
-    cancel: &'a CancelFlag,
-    observer: &'a dyn StudyObserver,
+pub(crate) struct Runner<'a> {
+    pub(crate) plan: &'a StudyPlan,
+    pub(crate) out: &'a Path,
+    pub(crate) options: &'a StudyOptions,
+    pub(crate) cancel: &'a CancelFlag,
+    pub(crate) observer: &'a dyn StudyObserver,
 }
 
 impl Runner<'_> {
     /// The pool evaluations, re-evaluations and final runs run on (`--jobs`).
-    fn executor(&self) -> LocalPool {
+    pub(crate) fn executor(&self) -> LocalPool {
         if self.options.jobs > 1 {
             LocalPool::parallel()
         } else {

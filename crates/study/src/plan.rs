@@ -10,12 +10,12 @@ use gadrl_core::{
 use gadrl_ga::GridConfig;
 use serde::Serialize;
 
-use super::config::{ExperimentFile, ExperimentSection, MethodSection, MethodTune, SweepSection};
-use super::layout::{
+use crate::config::{ExperimentFile, ExperimentSection, MethodSection, MethodTune, SweepSection};
+use crate::input::InputError;
+use crate::layout::{
     FinalCap, MethodEntry, StudyManifest, SweepEntry, TaskEntry, TuneEntry, STUDY_SCHEMA,
 };
-pub use super::layout::{FinalUnit, TuneOf};
-use crate::input::InputError;
+pub use crate::layout::{FinalUnit, TuneOf};
 use crate::tune_file::{check_name, clone_plugin, TuneFile, TuneSection};
 
 /// A checked task.
@@ -374,9 +374,9 @@ fn plan_method(
 
 /// The labels of the paper's methods (the rows of its Tables 5–8): what `paper_row` may name.
 fn paper_rows() -> Result<Vec<String>, InputError> {
-    let paper = crate::report::paper_data::sehgal2022()
+    let paper = crate::paper::sehgal2022()
         .map_err(|e| InputError(format!("the paper's data cannot be read: {e}")))?;
-    Ok(crate::report::paper_data::PaperMethod::ALL
+    Ok(crate::paper::PaperMethod::ALL
         .into_iter()
         .map(|m| paper.method(m).label.clone())
         .collect())

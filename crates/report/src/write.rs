@@ -1,0 +1,88 @@
+//! [`write_report`]: a study directory's report, its tables, figures and `report.md`.
+
+use std::path::{Path, PathBuf};
+
+use gadrl_study::layout::report_dir;
+use gadrl_study::paper;
+
+use crate::document::{self, RenderedTables};
+use crate::error::{write_file, ReportError, ReportSummary};
+use crate::study::Study;
+use crate::{against_paper, figures, findings, ga_progress, improvement, summary, table_text};
+
+/// Writes the report of the study in `study_dir` into `<study_dir>/report/` (created if
+/// missing; files of an earlier report are replaced).
+pub fn write_report(study_dir: &Path) -> Result<ReportSummary, ReportError> {
+    let study = Study::load(study_dir)?;
+    let tables = study.tables();
+    let paper = paper::sehgal2022().map_err(|e| ReportError::Parse {
+        path: PathBuf::from(paper::PAPER_DATA_PATH),
+        message: e.to_string(),
+    })?;
+    let out = report_dir(study_dir);
+    std::fs::create_dir_all(&out).map_err(|source| ReportError::Io {
+        path: out.clone(),
+        source,
+    })?;
+    let rendered = RenderedTables {
+        measures: tables
+            .measures
+            .iter()
+            .map(|t| (t.measure, table_text::measure_table(t)))
+            .collect(),
+        aggregate: table_text::aggregate_table(&tables),
+        improvement: {
+            let rows = improvement::improvement_rows(&study, &tables);
+            (!rows.is_empty()).then(|| table_text::improvement_table(&rows))
+        },
+        hyperparams: table_text::hyperparam_table(&tables),
+        choice: table_text::choice_table(&tables),
+        reevaluations: (!tables.reevaluations.is_empty())
+            .then(|| table_text::reevaluation_table(&tables)),
+        cost: table_text::cost_table(&tables),
+        runs: table_text::runs_table(&tables),
+        against_paper: against_paper::against_paper_text(&against_paper::against_paper(
+            &study, &tables, &paper,
+        )),
+        findings: findings::findings_markdown(&findings::findings(&study, &tables)),
+    };
+    let mut csvs: Vec<&table_text::TableText> = rendered.measures.iter().map(|(_, t)| t).collect();
+    csvs.extend([
+        &rendered.aggregate,
+        &rendered.hyperparams,
+        &rendered.choice,
+        &rendered.cost,
+        &rendered.runs,
+    ]);
+    csvs.extend(rendered.reevaluations.as_ref());
+    csvs.extend(rendered.improvement.as_ref());
+    csvs.extend(&rendered.against_paper);
+    let mut table_paths = Vec::new();
+    for t in csvs {
+        let path = out.join(format!("{}.csv", t.stem));
+        write_file(&path, &t.csv)?;
+        table_paths.push(path);
+    }
+    let mut specs: Vec<figures::FigureSpec> = summary::summary_figure(&study, &tables)
+        .into_iter()
+        .collect();
+    specs.extend(figures::success_figures(&study));
+    specs.extend(figures::return_figures(&study));
+    specs.extend(figures::tune_figures(&study));
+    specs.extend(ga_progress::ga_progress_figures(&study));
+    specs.extend(figures::sweep_figures(&study));
+    let mut figure_paths = Vec::new();
+    for spec in &specs {
+        figure_paths.extend(spec.chart.save(&out, &spec.stem)?);
+    }
+    let markdown = out.join("report.md");
+    write_file(
+        &markdown,
+        &document::markdown(&study, &rendered, &tables.warnings, &specs),
+    )?;
+    Ok(ReportSummary {
+        markdown,
+        tables: table_paths,
+        figures: figure_paths,
+    })
+}
