@@ -3,7 +3,8 @@
 //!
 //! This facade re-exports the member crates under short names and holds what wires them
 //! together: the one plugin registry ([`registry::plugins`]), which links every agent,
-//! backend and optimizer, and the CLI ([`cli`]) with the scene drawing of `gadrl render`
+//! backend and optimizer, the files' JSON Schema with those plugins filled in ([`schema`]),
+//! and the CLI ([`cli`]) with the scene drawing of `gadrl render`
 //! ([`render`]). The study runner is [`study`] (`gadrl-study`), the report [`report`]
 //! (`gadrl-report`).
 //!
@@ -33,5 +34,6 @@ pub mod cli;
 pub mod registry;
 pub mod render;
 pub mod saved_agent;
+pub mod schema;
 
 pub use gadrl_study::{input, run_dir, tune_file};

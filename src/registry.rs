@@ -11,6 +11,8 @@ use serde_json::Value;
 
 pub use gadrl_core::PluginKind;
 
+use crate::schema::SchemaFile;
+
 /// One registered plugin.
 #[derive(Debug, Clone, Serialize)]
 pub struct PluginInfo {
@@ -89,8 +91,8 @@ pub fn plugins() -> Vec<PluginInfo> {
     all
 }
 
-/// What a `null` default means, by field name.
-fn null_meaning(field: &str) -> Option<&'static str> {
+/// What a `null` default of a plugin's field means, by field name.
+pub(crate) fn null_meaning(field: &str) -> Option<&'static str> {
     Some(match field {
         "max_u" => "the task's action bound",
         "partition" => "the cluster's default partition",
@@ -115,31 +117,6 @@ fn render_field(out: &mut String, key: &str, value: &Value, required: bool) {
     out.push_str(&format!("      {key} = {shown}\n"));
 }
 
-/// What each field of the `[tune]` table is, in the table's order.
-const TUNE_FIELDS: [(&str, &str); 12] = [
-    (
-        "name",
-        "results go to results/<name>/tune/ (one plain directory name)",
-    ),
-    ("seed", "drives the optimizer and the evaluation seeds"),
-    ("optimizer", "an [optimizer] plugin"),
-    ("fitness", "a [fitness] plugin"),
-    ("stop", "a [stop] rule"),
-    ("max_epochs", "epoch cap per evaluation"),
-    ("space", "a [space] preset or a list of parameters"),
-    ("encoding", "an [encoding]; default binary"),
-    ("seeds_per_evaluation", "seeds averaged per evaluation"),
-    (
-        "keep_top",
-        "the k best found exactly: pruning stops only candidates that cannot enter them (a study: its reevaluate_top)",
-    ),
-    ("threads", "evaluations run at once; default one per core"),
-    (
-        "executor",
-        "an [executor] plugin; default local (not part of the tune's identity: resume may change it)",
-    ),
-];
-
 /// The `[tune]` table's fields with their defaults, read from the table itself.
 pub fn tune_defaults() -> serde_json::Map<String, Value> {
     let section: Result<crate::tune_file::TuneSection, _> =
@@ -150,24 +127,73 @@ pub fn tune_defaults() -> serde_json::Map<String, Value> {
     }
 }
 
-/// What a field left out of a table means, for fields without a written default.
-fn absent_default(key: &str) -> String {
-    match key {
-        "executor" => "{ type = \"local\" }".into(),
-        "keep_top" => "1".into(),
-        _ => "(derived)".into(),
+/// The fields of one table of a file's schema, as `gadrl list` prints them: each with its
+/// default (`(required)`; `(derived)` where leaving it out lets the program choose, as its
+/// description says) and the first sentence of its doc comment.
+/// `defaults` are the table's fields as a table without them serialises (for the plugin
+/// fields, whose schemas carry no default).
+fn render_table(
+    out: &mut String,
+    schema: &Value,
+    definition: &str,
+    defaults: &serde_json::Map<String, Value>,
+) {
+    let table = &schema["definitions"][definition];
+    let required: Vec<&str> = table["required"]
+        .as_array()
+        .map(|r| r.iter().filter_map(Value::as_str).collect())
+        .unwrap_or_default();
+    let Some(properties) = table["properties"].as_object() else {
+        return;
+    };
+    for (key, field) in properties {
+        let value = if required.contains(&key.as_str()) {
+            "(required)".to_string()
+        } else {
+            match field.get("default").or_else(|| defaults.get(key)) {
+                None | Some(Value::Null) => "(derived)".to_string(),
+                Some(default) => render_value(default),
+            }
+        };
+        let what = field["description"]
+            .as_str()
+            .map_or_else(String::new, first_sentence);
+        out.push_str(&format!("      {key} = {value}    # {what}\n"));
     }
+}
+
+/// A doc comment's first sentence, on one line: up to the first `. ` outside brackets and
+/// code spans.
+fn first_sentence(doc: &str) -> String {
+    let text = doc.split_whitespace().collect::<Vec<_>>().join(" ");
+    let (mut depth, mut code) = (0i32, false);
+    for (i, c) in text.char_indices() {
+        match c {
+            '`' => code = !code,
+            '(' | '[' | '{' if !code => depth += 1,
+            ')' | ']' | '}' if !code => depth -= 1,
+            '.' if !code
+                && depth == 0
+                && text[i + 1..].starts_with(' ')
+                && !text[..i].ends_with("e.g")
+                && !text[..i].ends_with("i.e") =>
+            {
+                return text[..=i].to_string();
+            }
+            _ => {}
+        }
+    }
+    text
 }
 
 fn render_tune_file(out: &mut String) {
     out.push_str("[tune]  the table of a `gadrl tune FILE`; [objective] (an objective plugin) is required beside it\n");
-    let defaults = tune_defaults();
-    for (key, what) in TUNE_FIELDS {
-        let value = defaults
-            .get(key)
-            .map_or_else(|| absent_default(key), render_value);
-        out.push_str(&format!("      {key} = {value}    # {what}\n"));
-    }
+    render_table(
+        out,
+        &crate::schema::schema(SchemaFile::Tune),
+        "TuneSection",
+        &tune_defaults(),
+    );
     out.push('\n');
     out.push_str("[stop]  `stop = { rule = ... }` in [tune]; `gadrl train --stop RULE`\n");
     out.push_str("  first_reach        the first epoch with test success ≥ threshold (the paper: 0.85); --stop first_reach:0.85\n");
@@ -247,58 +273,8 @@ pub fn render() -> String {
     out
 }
 
-/// The fields of a `gadrl run FILE` experiment, in each table's order: `(key, what)`; the
-/// defaults are read from the tables themselves.
-const EXPERIMENT_FIELDS: [(&str, &str); 7] = [
-    (
-        "name",
-        "results go to results/<name>/ (one plain directory name)",
-    ),
-    (
-        "seeds",
-        "final runs per (method, task), on seeds 0..seeds, disjoint from every tuning seed",
-    ),
-    (
-        "max_epochs",
-        "epoch cap of the final runs; they always run to it",
-    ),
-    ("stop", "a [stop] rule; a [[task]] may override it"),
-    (
-        "n_test_episodes",
-        "greedy test episodes per worker after each epoch (OpenAI baselines: 10 rollouts × 2)",
-    ),
-    (
-        "tune_seed",
-        "drives every tune; a task's tunes share their evaluation seeds",
-    ),
-    (
-        "executor",
-        "an [executor] plugin for the tunes' evaluations; default local (final runs are local)",
-    ),
-];
-
-const METHOD_TUNE_FIELDS: [(&str, &str); 10] = [
-    ("optimizer", "an [optimizer] plugin"),
-    ("space", "a [space] preset or a list of parameters"),
-    ("encoding", "an [encoding]; default binary"),
-    ("fitness", "a [fitness] plugin; default inverse_epochs"),
-    ("max_epochs", "epoch cap per evaluation"),
-    ("seeds_per_evaluation", "seeds averaged per evaluation"),
-    (
-        "tune_on",
-        "a task name: tune once there, use the result on every task; default each task",
-    ),
-    (
-        "tune_separately",
-        "with tune_on: [\"<task>\", ...] each tuned on itself for its final runs; default none",
-    ),
-    (
-        "reevaluate_top",
-        "re-run the k best on fresh seeds before choosing (0: the tune's best)",
-    ),
-    ("reevaluate_seeds", "fresh seeds per re-evaluated candidate"),
-];
-
+/// A table's fields with their defaults: `required` (the fields it cannot go without)
+/// completed by the table's own defaults and serialised.
 fn defaults_of<T: serde::de::DeserializeOwned + Serialize>(
     required: Value,
 ) -> serde_json::Map<String, Value> {
@@ -309,31 +285,29 @@ fn defaults_of<T: serde::de::DeserializeOwned + Serialize>(
 }
 
 fn render_experiment_file(out: &mut String) {
-    use crate::study::config::{ExperimentSection, MethodTune};
-    out.push_str("[experiment]  the study of a `gadrl run FILE`, with [[task]]s, [[method]]s and optional [[sweep]]s
-");
-    let defaults = defaults_of::<ExperimentSection>(serde_json::json!({ "name": "" }));
-    for (key, what) in EXPERIMENT_FIELDS {
-        let value = match key {
-            "name" => "(required)".to_string(),
-            _ => defaults
-                .get(key)
-                .map_or_else(|| absent_default(key), render_value),
-        };
-        out.push_str(&format!("      {key} = {value}    # {what}\n"));
-    }
-    out.push_str("[[task]]\n      env = (required)    # a [task] plugin\n      name = null (the task type)    # its directory and table name\n      stop = null (the experiment's)    # a [stop] rule for this task\n");
-    out.push_str("[[method]]\n      name = (required)    # its table name and directory\n      agent = (required)    # an [agent] plugin with its fixed settings\n      reward = null (the task's)    # \"sparse\" or \"dense\" for this method\n      task_set = {}    # other task fields by key path\n      tune = null (not tuned)    # the table below\n      max_env_steps = null (the experiment's max_epochs)    # final runs train ceil(max_env_steps / steps per epoch) epochs; a tune keeps its max_epochs\n      max_env_steps_per_task = {}    # { \"<task>\" = steps }: the budget on single tasks\n      agent_on = {}    # { \"<task>\" = { key = value, ... } }: agent fields by key path on single tasks (final runs, base of a tune)\n      paper_row = null (the row named as the method, if any)    # the paper's row to set it beside: DDPG+HER, GA+DDPG+HER, PPO, A2C or DDPG\n");
+    use gadrl_study::config::{ExperimentSection, MethodTune};
+    let schema = crate::schema::schema(SchemaFile::Experiment);
+    out.push_str("[experiment]  the study of a `gadrl run FILE`, with [[task]]s, [[method]]s and optional [[sweep]]s\n");
+    render_table(
+        out,
+        &schema,
+        "ExperimentSection",
+        &defaults_of::<ExperimentSection>(serde_json::json!({ "name": "" })),
+    );
+    out.push_str("[[task]]\n");
+    render_table(out, &schema, "TaskSection", &serde_json::Map::new());
+    out.push_str("[[method]]\n");
+    render_table(out, &schema, "MethodSection", &serde_json::Map::new());
     out.push_str("  tune = { ... }\n");
-    let defaults = defaults_of::<MethodTune>(serde_json::json!({ "optimizer": { "type": "ga" } }));
-    for (key, what) in METHOD_TUNE_FIELDS {
-        let value = match key {
-            "optimizer" => "(required)".to_string(),
-            _ => defaults.get(key).map_or("null".into(), render_value),
-        };
-        out.push_str(&format!("      {key} = {value}    # {what}\n"));
-    }
-    out.push_str("[[sweep]]\n      name = (required)    # directory sweeps/<name>\n      task = (required)    # a task name\n      agent = (required)    # an [agent] plugin\n      space = (required)    # one parameter: [{ key, low, high, ... }]\n      points = 11    # values on the grid, ends included\n      max_epochs = null (the experiment's)    # every value runs to it\n\n");
+    render_table(
+        out,
+        &schema,
+        "MethodTune",
+        &defaults_of::<MethodTune>(serde_json::json!({ "optimizer": { "type": "ga" } })),
+    );
+    out.push_str("[[sweep]]\n");
+    render_table(out, &schema, "SweepSection", &serde_json::Map::new());
+    out.push('\n');
 }
 
 fn render_value(v: &Value) -> String {

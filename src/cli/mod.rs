@@ -45,6 +45,16 @@ pub enum Command {
     /// its fields and defaults (required ones marked), then the `[tune]` fields, the stop
     /// rules, the space presets with their ranges, and the encodings.
     List,
+    /// Print the JSON Schema of an experiment file (`gadrl run FILE`) or a tune file (`gadrl
+    /// tune FILE`), with this build's plugins and their defaults, from the files' types and
+    /// doc comments. Editors check and complete TOML files with it: save it as
+    /// `experiment.schema.json` and start the TOML file with `#:schema ./experiment.schema.json`
+    /// (Taplo, Even Better TOML).
+    Schema {
+        /// Which file.
+        #[arg(value_enum, default_value_t = crate::schema::SchemaFile::Experiment)]
+        file: crate::schema::SchemaFile,
+    },
     /// Train one agent on one task: progress.csv, run.json and agent.json in
     /// `<out>/<agent>/<task>/seed-<seed>/`.
     Train(TrainArgs),
@@ -214,6 +224,13 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::List => {
             print!("{}", crate::registry::render());
+            Ok(())
+        }
+        Command::Schema { file } => {
+            let schema = crate::schema::schema(file);
+            let text = serde_json::to_string_pretty(&schema)
+                .map_err(|e| anyhow::anyhow!("writing the schema: {e}"))?;
+            println!("{text}");
             Ok(())
         }
         Command::Tune {

@@ -224,6 +224,21 @@ impl Serialize for Hyperparams {
     }
 }
 
+/// A table of values by dotted key path (`{ gamma = 0.98, "her.k" = 4 }`); which keys a
+/// config takes is the config's to say.
+impl schemars::JsonSchema for Hyperparams {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "Hyperparams".into()
+    }
+
+    fn json_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        schemars::json_schema!({
+            "type": "object",
+            "description": "Values by dotted key path, e.g. `{ gamma = 0.98 }`."
+        })
+    }
+}
+
 impl<'de> Deserialize<'de> for Hyperparams {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
         struct OrderedMap;

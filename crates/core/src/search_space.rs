@@ -5,7 +5,9 @@ use serde::{Deserialize, Serialize};
 use crate::{ConfigError, Hyperparams};
 
 /// How a parameter's range is spread.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum Scale {
     /// Evenly in the value.
@@ -20,7 +22,7 @@ fn default_bits() -> u32 {
 }
 
 /// One searched parameter.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ParamSpec {
     /// Dotted key path into the agent config, e.g. `gamma` or `her.k`.

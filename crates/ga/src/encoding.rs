@@ -4,7 +4,7 @@ use gadrl_core::{ConfigError, Encoding, EncodingError, Genome, Hyperparams, Scal
 use serde::{Deserialize, Serialize};
 
 /// How a parameter's bit slice becomes a value.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Decoding {
     /// The slice's unsigned integer maps linearly onto [low, high] (in log space for log

@@ -107,6 +107,23 @@ impl Serialize for SpaceSpec {
     }
 }
 
+/// A preset's name or a list of parameters, as it deserialises.
+impl schemars::JsonSchema for SpaceSpec {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "SpaceSpec".into()
+    }
+
+    fn json_schema(generator: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        let params = generator.subschema_for::<Vec<ParamSpec>>();
+        schemars::json_schema!({
+            "anyOf": [
+                { "type": "string", "enum": PRESETS, "description": "A preset space by name." },
+                params,
+            ]
+        })
+    }
+}
+
 impl<'de> Deserialize<'de> for SpaceSpec {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         struct SpaceVisitor;

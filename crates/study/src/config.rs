@@ -7,10 +7,11 @@ use gadrl_core::{
     AgentConfig, EnvConfig, ExecutorConfig, Fitness, Hyperparams, OptimizerConfig, StopRule,
 };
 use gadrl_ga::{Decoding, SpaceSpec};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// A whole experiment file.
-#[derive(Debug, Serialize, Deserialize)]
+#[derive(Debug, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ExperimentFile {
     /// The study's settings.
@@ -37,7 +38,7 @@ fn default_test_episodes() -> usize {
 }
 
 /// `[experiment]`.
-#[derive(Debug, Serialize, Deserialize)]
+#[derive(Debug, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ExperimentSection {
     /// Names the results directory (`results/<name>` by default).
@@ -62,14 +63,16 @@ pub struct ExperimentSection {
     /// Where the tunes' evaluations run (`{ type = "slurm", ... }` for a cluster; default: in
     /// this process). Final runs and re-evaluations run in this process.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(schema_with = "crate::schema::executor")]
     pub executor: Option<Box<dyn ExecutorConfig>>,
 }
 
 /// `[[task]]`.
-#[derive(Debug, Serialize, Deserialize)]
+#[derive(Debug, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TaskSection {
     /// The task plugin (`env = { type = "rapier.fetch_push" }`).
+    #[schemars(schema_with = "crate::schema::task")]
     pub env: Box<dyn EnvConfig>,
     /// Its directory and table name (default: the task type).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -80,12 +83,13 @@ pub struct TaskSection {
 }
 
 /// `[[method]]`.
-#[derive(Debug, Serialize, Deserialize)]
+#[derive(Debug, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct MethodSection {
     /// Its name in tables, also its directory (`GA+DDPG+HER`).
     pub name: String,
     /// The agent with its fixed settings (`agent = { type = "ddpg_her", workers = 4 }`).
+    #[schemars(schema_with = "crate::schema::agent")]
     pub agent: Box<dyn AgentConfig>,
     /// The task's reward for this method (`"sparse"` or `"dense"`), as the paper ran its
     /// baselines on dense rewards; shorthand for `task_set = { reward = ... }`.
@@ -135,19 +139,22 @@ fn default_reevaluate_seeds() -> usize {
 }
 
 /// A method's `tune = { ... }`.
-#[derive(Debug, Serialize, Deserialize)]
+#[derive(Debug, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct MethodTune {
     /// The optimizer plugin (`{ type = "ga" }`, `{ type = "random_search", evaluations = 330 }`).
+    #[schemars(schema_with = "crate::schema::optimizer")]
     pub optimizer: Box<dyn OptimizerConfig>,
     /// The search space: a preset name or a list of parameters.
     #[serde(default)]
     pub space: SpaceSpec,
-    /// `binary` or `paper`; default: `paper` for the paper's presets, `binary` otherwise.
+    /// How a genome decodes: `binary` (the default) or `paper` (the original code's reading,
+    /// opt-in for reproducing it).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub encoding: Option<Decoding>,
     /// The fitness plugin (default `inverse_epochs`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(schema_with = "crate::schema::fitness")]
     pub fitness: Option<Box<dyn Fitness>>,
     /// Epoch cap of each evaluation.
     #[serde(default = "default_tune_max_epochs")]
@@ -179,7 +186,7 @@ fn default_points() -> usize {
 }
 
 /// `[[sweep]]`: one parameter over a grid, every value trained to the cap on one seed.
-#[derive(Debug, Serialize, Deserialize)]
+#[derive(Debug, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SweepSection {
     /// Its name (directory `sweeps/<name>`).
@@ -187,6 +194,7 @@ pub struct SweepSection {
     /// The task it runs on (a task name of the experiment).
     pub task: String,
     /// The agent swept.
+    #[schemars(schema_with = "crate::schema::agent")]
     pub agent: Box<dyn AgentConfig>,
     /// The swept parameter (`space = [{ key = "polyak", low = 0.0, high = 1.0 }]`).
     pub space: SpaceSpec,

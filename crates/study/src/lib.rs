@@ -28,6 +28,7 @@ pub mod provenance;
 pub mod run;
 pub mod run_dir;
 pub mod runner;
+pub mod schema;
 pub mod tune_file;
 mod tune_units;
 

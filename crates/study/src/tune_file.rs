@@ -8,17 +8,19 @@ use gadrl_core::{
     ObjectiveContext, OptimizerConfig, OptimizerContext, StopRule, TuneSettings, Tuner,
 };
 use gadrl_ga::{BinaryEncoding, Decoding, GaConfig, SpaceSpec};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use crate::input::InputError;
 
 /// A whole tune file: `[tune]` and `[objective]`.
-#[derive(Debug, Serialize, Deserialize)]
+#[derive(Debug, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TuneFile {
     /// How to search.
     pub tune: TuneSection,
     /// What a candidate is evaluated on (a plugin: `type = "..."`).
+    #[schemars(schema_with = "crate::schema::objective")]
     pub objective: Box<dyn ObjectiveConfig>,
 }
 
@@ -45,7 +47,7 @@ fn is_one(n: &usize) -> bool {
 }
 
 /// `[tune]`.
-#[derive(Debug, Serialize, Deserialize)]
+#[derive(Debug, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TuneSection {
     /// Names the results directory (`results/<name>` by default).
@@ -56,9 +58,11 @@ pub struct TuneSection {
     pub seed: u64,
     /// The optimizer plugin (default: the GA with the paper's settings).
     #[serde(default = "default_optimizer")]
+    #[schemars(schema_with = "crate::schema::optimizer")]
     pub optimizer: Box<dyn OptimizerConfig>,
     /// The fitness plugin (default `inverse_epochs`).
     #[serde(default = "default_fitness")]
+    #[schemars(schema_with = "crate::schema::fitness")]
     pub fitness: Box<dyn Fitness>,
     /// When an evaluation reached its target (default first_reach 0.85).
     #[serde(default)]
@@ -69,7 +73,8 @@ pub struct TuneSection {
     /// The search space: a preset name or a list of parameters.
     #[serde(default)]
     pub space: SpaceSpec,
-    /// `binary` or `paper`; default: `paper` for the paper's presets, `binary` otherwise.
+    /// How a genome decodes: `binary` (the default) or `paper` (the original code's reading,
+    /// opt-in for reproducing it).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub encoding: Option<Decoding>,
     /// Seeds averaged per evaluation.
@@ -88,6 +93,7 @@ pub struct TuneSection {
     /// `{ type = "slurm", ... }` (Slurm job arrays). Not part of the tune's identity: a tune
     /// started locally may be resumed on a cluster and back.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(schema_with = "crate::schema::executor")]
     pub executor: Option<Box<dyn ExecutorConfig>>,
 }
 
