@@ -1,7 +1,7 @@
 """Env steps per second of the MuJoCo tasks in pure Python, the loop gadrl's
 `fetch_step` bench runs through the bridge (one step of a sine sweep, a reset at the end of
 each episode): the four Fetch tasks through gymnasium, the door and the Aubo arm through this
-repository's simulator classes (crates/env-mujoco/src/*.py) on its MJCF models.
+repository's simulator classes (crates/env-mujoco/src/python/*.py) on its MJCF models.
 
 python3 benches/reference/fetch_steps.py
 """
@@ -15,7 +15,7 @@ import gymnasium_robotics
 import numpy as np
 
 MUJOCO = pathlib.Path(__file__).resolve().parents[2] / "crates" / "env-mujoco"
-sys.path.insert(0, str(MUJOCO / "src"))
+sys.path.insert(0, str(MUJOCO / "src" / "python"))
 from aubo import Aubo  # noqa: E402
 from door import Door  # noqa: E402
 

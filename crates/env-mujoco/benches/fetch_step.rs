@@ -1,13 +1,14 @@
-//! One env step of each MuJoCo task through gadrl (pyo3 bridge): the four Fetch tasks, the
-//! door and the dynamic Aubo arm. Compare with the same loop in pure Python:
-//! `python3 benches/reference/fetch_steps.py`. Beside them, the physics of one Fetch env step
-//! (20 `mj_step`s after a mocap move) through the native library, without the interpreter.
+//! One env step of each MuJoCo task through gadrl: the four Fetch tasks natively and through
+//! the Python bridge (pyo3; compare with the same loop in pure Python:
+//! `python3 benches/reference/fetch_steps.py`), the door and the dynamic Aubo arm on their
+//! configs' default bridge (native). Beside them, the physics of one Fetch env step (20
+//! `mj_step`s after a mocap move) through the native library. Needs the feature `python`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use gadrl_core::{Env, EnvConfig, RewardKind};
 use gadrl_env_mujoco::native::{fetch_assets, Data, Library, Model, NativeFetchEnv};
-use gadrl_env_mujoco::python::interpreter;
-use gadrl_env_mujoco::{FetchEnv, MujocoAuboReachDynamicConfig, MujocoDoorReachConfig};
+use gadrl_env_mujoco::python::{interpreter, PythonFetchEnv};
+use gadrl_env_mujoco::{MujocoAuboReachDynamicConfig, MujocoDoorReachConfig};
 use gadrl_tasks::FetchKind;
 
 /// Steps `env` with the reference loop's actions (a sine sweep), resetting at truncation.
@@ -74,7 +75,7 @@ fn bench(c: &mut Criterion) {
         bench_env(c, &format!("native_{}", kind.name()), Box::new(env));
     }
     for kind in FetchKind::ALL {
-        let env = FetchEnv::new(kind, RewardKind::Sparse, &interpreter(None), kind.name())
+        let env = PythonFetchEnv::new(kind, RewardKind::Sparse, &interpreter(None), kind.name())
             .expect("the pinned packages are installed");
         bench_env(c, kind.name(), Box::new(env));
     }

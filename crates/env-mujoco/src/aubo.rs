@@ -1,57 +1,57 @@
 //! `mujoco.aubo_reach_dynamic`: the Aubo i5's four driven joints as an MJCF model of this
-//! repository (`models/aubo_i5.xml`) stepped with the `mujoco` package by `src/aubo.py`;
-//! start, goal, servo targets, reward and success from the shared spec
-//! (`gadrl_tasks::aubo_reach_dynamic`), sampled from the Rust episode RNG. The observation
-//! adds the joint velocities to the family's `[q, q − goal]`.
+//! repository (`models/aubo_i5.xml`) on either bridge ([`NativeAubo`], the default, or
+//! `src/python/aubo.py` with the `mujoco` package: `PythonAubo`, feature `python`); start,
+//! goal, servo targets, reward and success from the shared spec
+//! (`gadrl_tasks::aubo_reach_dynamic`), sampled from the Rust episode RNG. The observation adds
+//! the joint velocities to the family's `[q, q − goal]`.
 
 use gadrl_core::{Env, EnvError, EnvSpec, Obs, RewardKind, Step};
 use gadrl_tasks::aubo::JOINTS;
 use gadrl_tasks::aubo_reach_dynamic as spec;
 use gadrl_tasks::GoalTask;
-use pyo3::prelude::*;
 
-use crate::mjcf::{read_vec, to_f64, MjcfSim, SimSource};
+use crate::native::{Library, NativeAubo};
+#[cfg(feature = "python")]
+use crate::python::PythonAubo;
+use crate::Bridge;
 
 /// The arm model.
 pub const AUBO_XML: &str = include_str!("../models/aubo_i5.xml");
-const AUBO_SIM: SimSource = SimSource {
-    code: include_str!("aubo.py"),
-    file: c"aubo.py",
-    module: c"gadrl_aubo",
-    class: "Aubo",
-};
+
+/// The joint names of the model, in the spec's order (`aubo.py` names them too).
+const JOINT_NAMES: [&str; JOINTS] = ["shoulder", "upper_arm", "forearm", "wrist1"];
 
 /// Where the arm is simulated.
 enum AuboSim {
-    Python(MjcfSim),
-    Native(crate::native::NativeAubo),
+    Native(NativeAubo),
+    #[cfg(feature = "python")]
+    Python(PythonAubo),
 }
-
-/// The joint names of the model, in the spec's order.
-const JOINT_NAMES: [&str; JOINTS] = ["shoulder", "upper_arm", "forearm", "wrist1"];
 
 /// Each of `v`'s first [`JOINTS`] values as f32.
 fn f32s(v: &[f64]) -> [f32; JOINTS] {
     std::array::from_fn(|k| v.get(k).copied().unwrap_or(0.0) as f32)
 }
 
+/// The joint angles and velocities a simulation reports.
+type JointState = (Vec<f64>, Vec<f64>);
+
 impl AuboSim {
-    fn call(
-        &mut self,
-        method: &str,
-        values: &[f32],
-    ) -> Result<([f32; JOINTS], [f32; JOINTS]), EnvError> {
+    /// Starts at joint angles `q`, the servos holding them.
+    fn reset(&mut self, q: &[f64]) -> Result<JointState, EnvError> {
         match self {
-            AuboSim::Python(sim) => sim.call(method, (to_f64(values),), joints),
-            AuboSim::Native(sim) => {
-                let v: Vec<f64> = values.iter().map(|&x| f64::from(x)).collect();
-                let (q, qvel) = if method == "reset" {
-                    sim.reset(&v)?
-                } else {
-                    sim.step(&v)?
-                };
-                Ok((f32s(&q), f32s(&qvel)))
-            }
+            AuboSim::Native(sim) => sim.reset(q),
+            #[cfg(feature = "python")]
+            AuboSim::Python(sim) => sim.reset(q),
+        }
+    }
+
+    /// One env step towards the servo targets `target`.
+    fn step(&mut self, target: &[f64]) -> Result<JointState, EnvError> {
+        match self {
+            AuboSim::Native(sim) => sim.step(target),
+            #[cfg(feature = "python")]
+            AuboSim::Python(sim) => sim.step(target),
         }
     }
 }
@@ -65,42 +65,30 @@ pub struct AuboDynamicEnv {
     goal: [f32; JOINTS],
 }
 
-/// The joint angles and velocities the simulator reports.
-fn joints(out: &Bound<'_, PyAny>) -> Result<([f32; JOINTS], [f32; JOINTS]), EnvError> {
-    let q = read_vec(out, "q", JOINTS)?;
-    let qvel = read_vec(out, "qvel", JOINTS)?;
-    Ok((
-        std::array::from_fn(|k| q[k]),
-        std::array::from_fn(|k| qvel[k]),
-    ))
-}
-
 impl AuboDynamicEnv {
     /// The task on the config's default bridge (native: MuJoCo's C library, found through
     /// the interpreter `python`'s packages), its episode RNG seeded with `seed`.
     pub fn new(reward: RewardKind, python: &str, seed: u64) -> Result<Self, EnvError> {
-        Self::on(crate::Bridge::default(), reward, python, seed)
+        Self::on(Bridge::default(), reward, python, seed)
     }
 
     /// The task on `bridge` (the native library, or the interpreter `python`).
     pub fn on(
-        bridge: crate::Bridge,
+        bridge: Bridge,
         reward: RewardKind,
         python: &str,
         seed: u64,
     ) -> Result<Self, EnvError> {
         let sim = match bridge {
-            crate::Bridge::Python => AuboSim::Python(MjcfSim::new(python, &AUBO_SIM, AUBO_XML)?),
-            crate::Bridge::Native => {
-                crate::python::ensure_ready(python).map_err(EnvError::Backend)?;
-                let library = crate::native::Library::get(python)
-                    .map_err(|e| EnvError::Backend(e.to_string()))?;
-                AuboSim::Native(crate::native::NativeAubo::new(
-                    library,
-                    AUBO_XML,
-                    &JOINT_NAMES,
-                )?)
-            }
+            Bridge::Native => AuboSim::Native(NativeAubo::new(
+                Library::for_env(python)?,
+                AUBO_XML,
+                &JOINT_NAMES,
+            )?),
+            #[cfg(feature = "python")]
+            Bridge::Python => AuboSim::Python(PythonAubo::new(python, AUBO_XML)?),
+            #[cfg(not(feature = "python"))]
+            Bridge::Python => return Err(crate::bridge::python_missing().into()),
         };
         Ok(Self {
             task: GoalTask::new(
@@ -113,6 +101,21 @@ impl AuboDynamicEnv {
             qvel: [0.0; JOINTS],
             goal: [0.0; JOINTS],
         })
+    }
+
+    /// The bridge its steps run on.
+    pub fn bridge(&self) -> Bridge {
+        match self.sim {
+            AuboSim::Native(_) => Bridge::Native,
+            #[cfg(feature = "python")]
+            AuboSim::Python(_) => Bridge::Python,
+        }
+    }
+
+    /// Keeps the joint angles and velocities the simulation reported.
+    fn keep(&mut self, (q, qvel): JointState) {
+        self.q = f32s(&q);
+        self.qvel = f32s(&qvel);
     }
 
     /// The joint velocities (rad/s) after the last reset or step.
@@ -128,7 +131,8 @@ impl Env for AuboDynamicEnv {
 
     fn reset(&mut self, seed: Option<u64>) -> Result<Obs, EnvError> {
         let (start, goal) = spec::sample_episode(self.task.begin(seed));
-        (self.q, self.qvel) = self.sim.call("reset", &start)?;
+        let state = self.sim.reset(&start.map(f64::from))?;
+        self.keep(state);
         self.goal = goal;
         Ok(spec::observation(&self.q, &self.qvel, &self.goal))
     }
@@ -136,7 +140,8 @@ impl Env for AuboDynamicEnv {
     fn step(&mut self, action: &[f32]) -> Result<Step, EnvError> {
         let action = self.task.clipped(action)?;
         let targets = spec::servo_targets(&self.q, &action);
-        (self.q, self.qvel) = self.sim.call("step", &targets)?;
+        let state = self.sim.step(&targets.map(f64::from))?;
+        self.keep(state);
         let obs = spec::observation(&self.q, &self.qvel, &self.goal);
         Ok(self.task.finish(obs))
     }
@@ -152,7 +157,6 @@ mujoco_task!(
     spec::DEFAULT_REWARD,
     |reward, python: &str, c: &MujocoAuboReachDynamicConfig| AuboDynamicEnv::on(
         c.bridge, reward, python, 0
-    )
-    .map(|e| Box::new(e) as Box<dyn gadrl_core::Env>),
+    ),
     "`mujoco.aubo_reach_dynamic`: reach a random joint goal with the servo-driven Aubo i5 arm (reward dense by default)."
 );

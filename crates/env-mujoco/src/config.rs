@@ -1,11 +1,11 @@
-//! The config plugins of the MuJoCo tasks: every task takes a reward kind and the Python
-//! interpreter, builds its env for a seed (seeding the task's stream once; later resets
-//! continue it, Gymnasium's semantics) and checks the bridge when validated.
+//! The config plugins of the MuJoCo tasks: every task takes a reward kind, the Python
+//! interpreter and the bridge, builds its env for a seed (seeding the task's stream once; later
+//! resets continue it, Gymnasium's semantics) and checks the bridge when validated.
 
 /// Declares a task's config struct `$config` registered as `$name`: fields `reward`
 /// (default `$reward`), `python`, `bridge` (default native), and any task-specific
 /// `doc field: Type = default`;
-/// `$new(reward, python, &config)` builds the env (boxed).
+/// `$new(reward, python, &config)` builds the env.
 macro_rules! mujoco_task {
     ($config:ident, $name:literal, $reward:expr, $new:expr, $doc:literal
         $(, $fdoc:literal $field:ident : $fty:ty = $fdefault:expr)* $(,)?) => {
@@ -19,7 +19,7 @@ macro_rules! mujoco_task {
             /// `python3`).
             pub python: Option<String>,
             /// Where the step runs: `native` (MuJoCo's C library from Rust, the default) or
-            /// `python` (through the interpreter, the reference).
+            /// `python` (through the interpreter, the reference; cargo feature `python`).
             pub bridge: $crate::Bridge,
             $(
                 #[doc = $fdoc]
@@ -42,37 +42,46 @@ macro_rules! mujoco_task {
         impl gadrl_core::EnvConfig for $config {
             fn build(&self, seed: u64) -> Result<Box<dyn gadrl_core::Env>, gadrl_core::EnvError> {
                 let python = $crate::python::interpreter(self.python.as_deref());
-                let mut env: Box<dyn gadrl_core::Env> = ($new)(self.reward, python.as_str(), self)?;
+                let mut env: Box<dyn gadrl_core::Env> =
+                    Box::new(($new)(self.reward, python.as_str(), self)?);
                 env.reset(Some(seed))?;
                 Ok(env)
             }
 
             fn validate(&self) -> Result<(), gadrl_core::ConfigError> {
                 let python = $crate::python::interpreter(self.python.as_deref());
-                $crate::python::ensure_ready(&python)
-                    .map_err(|e| gadrl_core::ConfigError::new("python", e))?;
-                // The native bridge needs the library (and, for Fetch, Gymnasium's models).
-                $crate::config::check_native(self.bridge, &python, $name.starts_with("mujoco.fetch"))
+                $crate::config::check_bridge(self.bridge, &python, $name.starts_with("mujoco.fetch"))
             }
         }
     };
 }
 
-/// The native bridge needs MuJoCo's library (the pinned version), and a Fetch task also
-/// gymnasium-robotics' models.
-pub(crate) fn check_native(
+/// Checks that the bridge can run with the interpreter `python`. The Python bridge needs the
+/// cargo feature `python` and the pinned packages in the embedded interpreter. The native
+/// bridge needs the pinned packages (checked by running `python`, never embedding it),
+/// MuJoCo's library (the pinned version) and, for Fetch (`fetch_models`), gymnasium-robotics'
+/// models.
+pub(crate) fn check_bridge(
     bridge: crate::Bridge,
     python: &str,
     fetch_models: bool,
 ) -> Result<(), gadrl_core::ConfigError> {
-    if bridge == crate::Bridge::Native {
-        let bad = |e: crate::native::NativeError| {
-            gadrl_core::ConfigError::new("bridge", format!("native: {e}"))
-        };
-        crate::native::Library::get(python).map_err(bad)?;
-        if fetch_models {
-            crate::native::fetch_assets(python).map_err(bad)?;
+    let bad_python = |e: String| gadrl_core::ConfigError::new("python", e);
+    match bridge {
+        #[cfg(feature = "python")]
+        crate::Bridge::Python => crate::python::ensure_ready(python).map_err(bad_python),
+        #[cfg(not(feature = "python"))]
+        crate::Bridge::Python => Err(crate::bridge::python_missing()),
+        crate::Bridge::Native => {
+            crate::python::check_packages(python).map_err(bad_python)?;
+            let bad = |e: crate::native::NativeError| {
+                gadrl_core::ConfigError::new("bridge", format!("native: {e}"))
+            };
+            crate::native::Library::get(python).map_err(bad)?;
+            if fetch_models {
+                crate::native::fetch_assets(python).map_err(bad)?;
+            }
+            Ok(())
         }
     }
-    Ok(())
 }

@@ -1,27 +1,62 @@
 //! `mujoco.door_reach` (the paper's DoorOpening) and `mujoco.door_open`: an MJCF model of
-//! this repository (`models/door.xml`) stepped with the `mujoco` package by `src/door.py`;
-//! goals, reward and success from the shared spec (`gadrl_tasks::door`).
+//! this repository (`models/door.xml`) on either bridge ([`NativeDoor`], the default, or
+//! `src/python/door.py` with the `mujoco` package: `PythonDoor`, feature `python`); goals,
+//! reward and success from the shared spec (`gadrl_tasks::door`).
 
 use gadrl_core::{Env, EnvError, EnvSpec, Obs, RewardKind, Step};
-use gadrl_tasks::door::{self as spec, DoorStart, DoorTask, OBS_DIM};
+use gadrl_tasks::door::{self as spec, DoorStart, DoorTask};
 use gadrl_tasks::GoalTask;
-use pyo3::prelude::*;
 
-use crate::mjcf::{read_f32, read_vec, to_f64, MjcfSim, SimSource};
+use crate::native::{Library, NativeDoor};
+#[cfg(feature = "python")]
+use crate::python::PythonDoor;
+use crate::Bridge;
 
 /// The door model.
 pub const DOOR_XML: &str = include_str!("../models/door.xml");
-const DOOR_SIM: SimSource = SimSource {
-    code: include_str!("door.py"),
-    file: c"door.py",
-    module: c"gadrl_door",
-    class: "Door",
-};
+
+/// What a door simulation (either bridge) reports after a reset or step: the observation, the
+/// target point fixed at reset, and the hinge angle.
+pub struct DoorReport {
+    /// The task's observation (float64).
+    pub observation: Vec<f64>,
+    /// The target point.
+    pub target: [f64; 3],
+    /// The hinge angle, radians.
+    pub hinge: f64,
+}
 
 /// Where the door is simulated.
 enum DoorSim {
-    Python(MjcfSim),
-    Native(crate::native::NativeDoor),
+    Native(NativeDoor),
+    #[cfg(feature = "python")]
+    Python(PythonDoor),
+}
+
+impl DoorSim {
+    fn reset(&mut self, hinge: f64, grip: &[f64; 3]) -> Result<DoorReport, EnvError> {
+        match self {
+            DoorSim::Native(sim) => sim.reset(hinge, grip),
+            #[cfg(feature = "python")]
+            DoorSim::Python(sim) => sim.reset(hinge, grip),
+        }
+    }
+
+    fn step(&mut self, action: &[f64]) -> Result<DoorReport, EnvError> {
+        match self {
+            DoorSim::Native(sim) => sim.step(action),
+            #[cfg(feature = "python")]
+            DoorSim::Python(sim) => sim.step(action),
+        }
+    }
+
+    fn hinge(&self) -> Result<f64, EnvError> {
+        match self {
+            DoorSim::Native(sim) => Ok(sim.hinge()),
+            #[cfg(feature = "python")]
+            DoorSim::Python(sim) => sim.hinge(),
+        }
+    }
 }
 
 /// A door task on MuJoCo.
@@ -43,20 +78,21 @@ impl DoorEnv {
         python: &str,
         seed: u64,
     ) -> Result<Self, EnvError> {
-        Self::on(crate::Bridge::default(), task, reward, python, seed)
+        Self::on(Bridge::default(), task, reward, python, seed)
     }
 
     /// The bridge its steps run on.
-    pub fn bridge(&self) -> crate::Bridge {
+    pub fn bridge(&self) -> Bridge {
         match self.sim {
-            DoorSim::Python(_) => crate::Bridge::Python,
-            DoorSim::Native(_) => crate::Bridge::Native,
+            DoorSim::Native(_) => Bridge::Native,
+            #[cfg(feature = "python")]
+            DoorSim::Python(_) => Bridge::Python,
         }
     }
 
     /// The door task `task` on `bridge` (the native library, or the interpreter `python`).
     pub fn on(
-        bridge: crate::Bridge,
+        bridge: Bridge,
         task: DoorTask,
         reward: RewardKind,
         python: &str,
@@ -64,13 +100,13 @@ impl DoorEnv {
     ) -> Result<Self, EnvError> {
         let spec = task.spec(format!("mujoco.{}", task.name()));
         let sim = match bridge {
-            crate::Bridge::Python => DoorSim::Python(MjcfSim::new(python, &DOOR_SIM, DOOR_XML)?),
-            crate::Bridge::Native => {
-                crate::python::ensure_ready(python).map_err(EnvError::Backend)?;
-                let library = crate::native::Library::get(python)
-                    .map_err(|e| EnvError::Backend(e.to_string()))?;
-                DoorSim::Native(crate::native::NativeDoor::new(library, DOOR_XML)?)
+            Bridge::Native => {
+                DoorSim::Native(NativeDoor::new(Library::for_env(python)?, DOOR_XML)?)
             }
+            #[cfg(feature = "python")]
+            Bridge::Python => DoorSim::Python(PythonDoor::new(python, DOOR_XML)?),
+            #[cfg(not(feature = "python"))]
+            Bridge::Python => return Err(crate::bridge::python_missing().into()),
         };
         Ok(Self {
             task,
@@ -80,7 +116,8 @@ impl DoorEnv {
         })
     }
 
-    fn native_obs(&self, r: crate::native::DoorReport) -> Obs {
+    /// The task's observation from what the simulation reports.
+    fn obs(&self, r: DoorReport) -> Obs {
         let observation = r.observation.iter().map(|&v| v as f32).collect();
         let t = r.target;
         self.task.obs(
@@ -97,23 +134,7 @@ impl DoorEnv {
 
     /// The hinge angle in radians.
     pub fn hinge_angle(&self) -> Result<f32, EnvError> {
-        match &self.sim {
-            DoorSim::Python(sim) => sim.call("hinge_angle", (), |v| {
-                v.extract::<f64>()
-                    .map(|a| a as f32)
-                    .map_err(crate::convert::backend)
-            }),
-            DoorSim::Native(sim) => Ok(sim.hinge() as f32),
-        }
-    }
-
-    fn read(&self, out: &Bound<'_, PyAny>) -> Result<Obs, EnvError> {
-        let observation = read_vec(out, "observation", OBS_DIM)?;
-        let target = read_vec(out, "target", 3)?;
-        let hinge = read_f32(out, "hinge")?;
-        Ok(self
-            .task
-            .obs(observation, [target[0], target[1], target[2]], hinge))
+        self.sim.hinge().map(|a| a as f32)
     }
 }
 
@@ -124,37 +145,17 @@ impl Env for DoorEnv {
 
     fn reset(&mut self, seed: Option<u64>) -> Result<Obs, EnvError> {
         let start = spec::sample_start(self.goal_task.begin(seed), self.start);
-        let grip: Vec<f64> = start.grip.iter().map(|&x| f64::from(x)).collect();
-        if let DoorSim::Native(sim) = &mut self.sim {
-            let report = sim.reset(f64::from(start.hinge), &[grip[0], grip[1], grip[2]])?;
-            return Ok(self.native_obs(report));
-        }
-        match &self.sim {
-            DoorSim::Python(sim) => sim.call("reset", (f64::from(start.hinge), grip), |out| {
-                self.read(out)
-            }),
-            DoorSim::Native(_) => Err(EnvError::Backend("the native door was reset above".into())),
-        }
+        let report = self
+            .sim
+            .reset(f64::from(start.hinge), &start.grip.map(f64::from))?;
+        Ok(self.obs(report))
     }
 
     fn step(&mut self, action: &[f32]) -> Result<Step, EnvError> {
         let action = self.goal_task.clipped(action)?;
-        let obs = if let DoorSim::Native(sim) = &mut self.sim {
-            let report = sim.step(&to_f64(&action))?;
-            self.native_obs(report)
-        } else {
-            match &self.sim {
-                DoorSim::Python(sim) => {
-                    sim.call("step", (to_f64(&action),), |out| self.read(out))?
-                }
-                DoorSim::Native(_) => {
-                    return Err(EnvError::Backend(
-                        "the native door was stepped above".into(),
-                    ))
-                }
-            }
-        };
-        Ok(self.goal_task.finish(obs))
+        let action: Vec<f64> = action.iter().map(|&x| f64::from(x)).collect();
+        let report = self.sim.step(&action)?;
+        Ok(self.goal_task.finish(self.obs(report)))
     }
 
     fn compute_reward(&self, achieved: &[f32], desired: &[f32]) -> f32 {
@@ -172,8 +173,7 @@ mujoco_task!(
         reward,
         python,
         0
-    )
-    .map(|e| Box::new(e) as Box<dyn gadrl_core::Env>),
+    ),
     "`mujoco.door_reach`: reach the target point near the door handle (reward sparse by default)."
 );
 mujoco_task!(
@@ -181,8 +181,7 @@ mujoco_task!(
     "mujoco.door_open",
     RewardKind::Sparse,
     |reward, python: &str, c: &MujocoDoorOpenConfig| {
-        DoorEnv::on(c.bridge, DoorTask::Open, reward, python, 0)
-            .map(|env| Box::new(env.with_start(c.start)) as Box<dyn gadrl_core::Env>)
+        DoorEnv::on(c.bridge, DoorTask::Open, reward, python, 0).map(|env| env.with_start(c.start))
     },
     "`mujoco.door_open`: push the door open to at least 0.35 rad (reward sparse by default).",
     "Where the gripper starts: `far` (default, about 0.3 m from the door: a random policy \

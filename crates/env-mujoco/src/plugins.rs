@@ -12,31 +12,31 @@ use crate::{
 pub fn plugins() -> Vec<PluginDescription> {
     vec![
         PluginDescription::task(
-            "FetchReach-v4 in MuJoCo (Python bridge)",
+            "FetchReach-v4 in MuJoCo (native, or the Gymnasium env on the Python bridge)",
             MujocoFetchReachConfig::default(),
         ),
         PluginDescription::task(
-            "FetchPush-v4 in MuJoCo (Python bridge)",
+            "FetchPush-v4 in MuJoCo (native, or the Gymnasium env on the Python bridge)",
             MujocoFetchPushConfig::default(),
         ),
         PluginDescription::task(
-            "FetchSlide-v4 in MuJoCo (Python bridge)",
+            "FetchSlide-v4 in MuJoCo (native, or the Gymnasium env on the Python bridge)",
             MujocoFetchSlideConfig::default(),
         ),
         PluginDescription::task(
-            "FetchPickAndPlace-v4 in MuJoCo (Python bridge)",
+            "FetchPickAndPlace-v4 in MuJoCo (native, or the Gymnasium env on the Python bridge)",
             MujocoFetchPickAndPlaceConfig::default(),
         ),
         PluginDescription::task(
-            "the paper's DoorOpening: reach the point by the handle (MJCF model, mujoco package)",
+            "the paper's DoorOpening: reach the point by the handle (MJCF model, native or Python bridge)",
             MujocoDoorReachConfig::default(),
         ),
         PluginDescription::task(
-            "push the door open to at least 0.35 rad (MJCF model, mujoco package)",
+            "push the door open to at least 0.35 rad (MJCF model, native or Python bridge)",
             MujocoDoorOpenConfig::default(),
         ),
         PluginDescription::task(
-            "AuboReach on a servo-driven Aubo i5 arm: motion takes time (MJCF model, mujoco package)",
+            "AuboReach on a servo-driven Aubo i5 arm: motion takes time (MJCF model, native or Python bridge)",
             MujocoAuboReachDynamicConfig::default(),
         ),
     ]

@@ -2,7 +2,7 @@
 
 use gadrl_core::{Env, RewardKind};
 use gadrl_env_mujoco::python::interpreter;
-use gadrl_env_mujoco::FetchEnv;
+use gadrl_env_mujoco::python::PythonFetchEnv as FetchEnv;
 use gadrl_tasks::{fetch_expert, FetchKind};
 
 fn success_rate(kind: FetchKind, episodes: u64) -> f64 {

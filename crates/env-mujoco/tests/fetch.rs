@@ -1,8 +1,9 @@
 //! The Fetch tasks through the bridge, against Python's own answers.
 
 use gadrl_core::{Env, EnvConfig, RewardKind};
+use gadrl_env_mujoco::python::PythonFetchEnv as FetchEnv;
 use gadrl_env_mujoco::python::{ensure_ready, interpreter};
-use gadrl_env_mujoco::{FetchEnv, MujocoFetchReachConfig};
+use gadrl_env_mujoco::MujocoFetchReachConfig;
 use gadrl_tasks::FetchKind;
 use pyo3::prelude::*;
 

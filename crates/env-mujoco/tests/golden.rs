@@ -6,7 +6,7 @@
 use gadrl_core::golden::{replay, GoldenFile, ReplayReport};
 use gadrl_core::{Env, EnvConfig, RewardKind};
 use gadrl_env_mujoco::python::interpreter;
-use gadrl_env_mujoco::FetchEnv;
+use gadrl_env_mujoco::python::PythonFetchEnv as FetchEnv;
 use gadrl_tasks::FetchKind;
 
 fn read(path: &std::path::Path) -> GoldenFile {

@@ -260,4 +260,12 @@ impl Library {
             .as_ref()
             .map_err(Clone::clone)
     }
+
+    /// The process's library for an env on the native bridge: the pinned Python packages of
+    /// the interpreter `python` checked (by running it, never embedding it), then
+    /// [`Library::get`].
+    pub(crate) fn for_env(python: &str) -> Result<&'static Library, gadrl_core::EnvError> {
+        crate::python::check_packages(python).map_err(gadrl_core::EnvError::Backend)?;
+        Library::get(python).map_err(|e| gadrl_core::EnvError::Backend(e.to_string()))
+    }
 }

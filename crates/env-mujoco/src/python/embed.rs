@@ -1,52 +1,17 @@
-//! The embedded interpreter: adopts the `sys.path` of the Python the user names (the binary
-//! may have loaded another libpython than that interpreter's), imports the pinned packages
-//! once, and turns every failure into one message that names the fix.
+//! The embedded interpreter (pyo3): adopts the `sys.path` of the Python the user names (the
+//! binary may have loaded another libpython than that interpreter's), imports the pinned
+//! packages once, and turns every failure into one message that names the fix.
 
-use std::process::Command;
 use std::sync::{Mutex, OnceLock};
 
 use pyo3::prelude::*;
 
-/// The pinned packages, as `(import name, distribution, version)`.
-pub const PINNED: [(&str, &str, &str); 3] = [
-    ("gymnasium", "gymnasium", "1.4.0"),
-    ("gymnasium_robotics", "gymnasium-robotics", "1.4.2"),
-    ("mujoco", "mujoco", "3.11.0"),
-];
-
-/// The environment variable that names the interpreter (default `python3`).
-pub const PYTHON_ENV: &str = "GADRL_PYTHON";
-
-/// The install line for `python`.
-pub fn install_line(python: &str) -> String {
-    let pins: Vec<String> = PINNED
-        .iter()
-        .map(|(_, d, v)| format!("\"{d}=={v}\""))
-        .collect();
-    format!("{python} -m pip install {}", pins.join(" "))
-}
-
-/// The interpreter to use: `explicit`, else `$GADRL_PYTHON`, else `python3`.
-pub fn interpreter(explicit: Option<&str>) -> String {
-    explicit
-        .map(str::to_string)
-        .or_else(|| std::env::var(PYTHON_ENV).ok().filter(|s| !s.is_empty()))
-        .unwrap_or_else(|| "python3".to_string())
-}
+use super::interpreter::{check_versions, pass_on_import_output, run};
 
 /// `sys.path` of `python`, by running it.
 fn sys_path_of(python: &str) -> Result<Vec<String>, String> {
-    let out = Command::new(python)
-        .args(["-c", "import sys, json; print(json.dumps(sys.path))"])
-        .output()
-        .map_err(|e| format!("cannot run the Python interpreter `{python}` ({e}); name another with ${PYTHON_ENV} or the task's `python` field"))?;
-    if !out.status.success() {
-        return Err(format!(
-            "`{python}` failed: {}",
-            String::from_utf8_lossy(&out.stderr).trim()
-        ));
-    }
-    serde_json::from_slice(&out.stdout).map_err(|e| format!("`{python}` printed no sys.path: {e}"))
+    let out = run(python, "import sys, json; print(json.dumps(sys.path))", &[])?;
+    serde_json::from_slice(&out).map_err(|e| format!("`{python}` printed no sys.path: {e}"))
 }
 
 fn prepare(python: &str) -> Result<(), String> {
@@ -61,13 +26,10 @@ fn prepare(python: &str) -> Result<(), String> {
                     .map_err(|e| e.to_string())?;
             }
         }
-        // gymnasium-robotics prints a notice about its Adroit tasks (which gadrl does not
-        // use) on import, into every run's output; import-time output is caught and passed
-        // on to stderr without that notice.
+        // Import-time output is caught and passed on to stderr without gymnasium-robotics'
+        // notice about tasks gadrl does not use.
         let captured = capture_output(py, || check_pins(py, python))?;
-        for line in captured.lines().filter(|l| !l.contains("AdroitHand")) {
-            eprintln!("{line}");
-        }
+        pass_on_import_output(&captured);
         Ok(())
     })
 }
@@ -102,21 +64,12 @@ fn capture_output(
 
 /// Imports the pinned packages, checks their versions and registers the robotics tasks.
 fn check_pins(py: Python<'_>, python: &str) -> Result<(), String> {
-    let fix = install_line(python);
-    for (module, dist, version) in PINNED {
-        let m = py.import(module).map_err(|e| {
-            format!("the MuJoCo backend needs the Python package {dist}=={version} in `{python}` ({e}); install it with: {fix}")
-        })?;
-        let found: String = m
-            .getattr("__version__")
+    check_versions(python, |module| {
+        let m = py.import(module).map_err(|e| e.to_string())?;
+        Ok(m.getattr("__version__")
             .and_then(|v| v.extract())
-            .unwrap_or_else(|_| "unknown".into());
-        if found != version {
-            return Err(format!(
-                "the MuJoCo backend needs {dist}=={version}, `{python}` has {found}; install the pinned versions with: {fix}"
-            ));
-        }
-    }
+            .unwrap_or_else(|_| "unknown".into()))
+    })?;
     let gym = py.import("gymnasium").map_err(|e| e.to_string())?;
     let robotics = py.import("gymnasium_robotics").map_err(|e| e.to_string())?;
     gym.call_method1("register_envs", (robotics,))
@@ -124,8 +77,8 @@ fn check_pins(py: Python<'_>, python: &str) -> Result<(), String> {
     Ok(())
 }
 
-/// Makes the pinned packages importable, once per process and interpreter. The first
-/// interpreter named wins: one process has one embedded Python.
+/// Makes the pinned packages importable in the embedded interpreter, once per process and
+/// interpreter. The first interpreter named wins: one process has one embedded Python.
 pub fn ensure_ready(python: &str) -> Result<(), String> {
     /// The interpreter first prepared, and how that went.
     type Prepared = Option<(String, Result<(), String>)>;

@@ -1,85 +1,13 @@
-//! The door and Aubo simulations of this repository's MJCF models on the native library: what
-//! `src/door.py` and `src/aubo.py` do on the Python bridge (reset to a state, step 20 × 0.002 s,
-//! report), so the two bridges step the same.
+//! The door model on the native library: what `src/python/door.py` does on the Python bridge
+//! (reset to a state, step 20 × 0.002 s, report), so the two bridges step the same.
 
 use std::sync::Arc;
 
 use gadrl_core::EnvError;
 
-use super::{Data, Library, Model, NativeError};
-
-/// Physics steps per env step (both models).
-const SUBSTEPS: usize = 20;
-
-fn backend(e: NativeError) -> EnvError {
-    EnvError::Backend(e.to_string())
-}
-
-fn named(found: Option<usize>, what: &str, name: &str) -> Result<usize, EnvError> {
-    found.ok_or_else(|| EnvError::Backend(format!("the model has no {what} `{name}`")))
-}
-
-/// The Aubo i5's four driven joints, servo-controlled.
-pub struct NativeAubo {
-    data: Data,
-    qpos: Vec<usize>,
-    qvel: Vec<usize>,
-    act: Vec<usize>,
-}
-
-impl NativeAubo {
-    /// The arm of the MJCF `xml`, its driven joints (and their actuators) named `joints`.
-    pub fn new(library: &'static Library, xml: &str, joints: &[&str]) -> Result<Self, EnvError> {
-        let model = Arc::new(Model::from_xml_text(library, xml).map_err(backend)?);
-        let mut qpos = Vec::new();
-        let mut qvel = Vec::new();
-        let mut act = Vec::new();
-        for name in joints {
-            let j = named(model.joint(name), "joint", name)?;
-            qpos.push(model.jnt_qposadr()[j] as usize);
-            qvel.push(model.jnt_dofadr()[j] as usize);
-            act.push(named(model.actuator(name), "actuator", name)?);
-        }
-        Ok(Self {
-            data: Data::new(model).map_err(backend)?,
-            qpos,
-            qvel,
-            act,
-        })
-    }
-
-    /// Joint angles and velocities of the driven joints.
-    pub fn state(&self) -> (Vec<f64>, Vec<f64>) {
-        (
-            self.qpos.iter().map(|&i| self.data.qpos()[i]).collect(),
-            self.qvel.iter().map(|&i| self.data.qvel()[i]).collect(),
-        )
-    }
-
-    /// Starts at joint angles `q`, the servos holding them.
-    pub fn reset(&mut self, q: &[f64]) -> Result<(Vec<f64>, Vec<f64>), EnvError> {
-        self.data.reset().map_err(backend)?;
-        for (k, &v) in q.iter().enumerate() {
-            let (p, a) = (self.qpos[k], self.act[k]);
-            self.data.qpos_mut()[p] = v;
-            self.data.ctrl_mut()[a] = v;
-        }
-        self.data.forward().map_err(backend)?;
-        Ok(self.state())
-    }
-
-    /// One env step towards the servo targets `target`.
-    pub fn step(&mut self, target: &[f64]) -> Result<(Vec<f64>, Vec<f64>), EnvError> {
-        for (k, &v) in target.iter().enumerate() {
-            let a = self.act[k];
-            self.data.ctrl_mut()[a] = v;
-        }
-        for _ in 0..SUBSTEPS {
-            self.data.step().map_err(backend)?;
-        }
-        Ok(self.state())
-    }
-}
+use super::mjcf::{backend, named, SUBSTEPS};
+use super::{Data, Library, Model};
+use crate::door::DoorReport;
 
 /// The door model: a mocap-driven gripper and a hinged door.
 pub struct NativeDoor {
@@ -91,17 +19,6 @@ pub struct NativeDoor {
     free: usize,
     gripper: usize,
     goal: [f64; 3],
-}
-
-/// What the door reports after a reset or step: the observation, the target point fixed at
-/// reset, and the hinge angle.
-pub struct DoorReport {
-    /// The task's observation (float64).
-    pub observation: Vec<f64>,
-    /// The target point.
-    pub target: [f64; 3],
-    /// The hinge angle, radians.
-    pub hinge: f64,
 }
 
 impl NativeDoor {
