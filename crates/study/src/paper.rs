@@ -738,10 +738,17 @@ impl PaperData {
                 expected: SCHEMA_VERSION,
             });
         }
-        let invalid = |what: String| Err(PaperDataError::Invalid(what));
         if self.statistic.runs == 0 {
-            return invalid("statistic.runs is 0".into());
+            return Err(PaperDataError::Invalid("statistic.runs is 0".into()));
         }
+        self.validate_tasks()?;
+        self.validate_cells()?;
+        self.validate_methods()?;
+        self.validate_inconsistencies()
+    }
+
+    /// Each task names ours and its episode length.
+    fn validate_tasks(&self) -> Result<(), PaperDataError> {
         for task in PaperTask::ALL {
             let info = self.task(task);
             if info.ours.is_empty() {
@@ -751,6 +758,11 @@ impl PaperData {
                 return invalid(format!("tasks.{}.episode_steps is 0", task.key()));
             }
         }
+        Ok(())
+    }
+
+    /// Every table cell is a finite value ≥ 0.
+    fn validate_cells(&self) -> Result<(), PaperDataError> {
         for table in PaperTable::ALL {
             for method in PaperMethod::ALL {
                 for task in PaperTask::ALL {
@@ -766,6 +778,11 @@ impl PaperData {
                 }
             }
         }
+        Ok(())
+    }
+
+    /// Each method's epoch base is 0 or 1 and its counting's sizes are positive.
+    fn validate_methods(&self) -> Result<(), PaperDataError> {
         for method in PaperMethod::ALL {
             let info = self.method(method);
             for task in PaperTask::ALL {
@@ -798,6 +815,12 @@ impl PaperData {
                 ));
             }
         }
+        Ok(())
+    }
+
+    /// A cross-check inconsistency names its check, method and task; no other kind names a
+    /// check.
+    fn validate_inconsistencies(&self) -> Result<(), PaperDataError> {
         for (i, x) in self.inconsistencies.iter().enumerate() {
             let cross = x.kind == InconsistencyKind::CrossCheck;
             let complete = x.check.is_some() && x.method.is_some() && x.task.is_some();
@@ -814,6 +837,11 @@ impl PaperData {
         }
         Ok(())
     }
+}
+
+/// The data file is read but does not hold what it must.
+fn invalid(what: String) -> Result<(), PaperDataError> {
+    Err(PaperDataError::Invalid(what))
 }
 
 #[cfg(test)]

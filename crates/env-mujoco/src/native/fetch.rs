@@ -173,27 +173,24 @@ fn missing(what: &str, name: &str) -> EnvError {
     EnvError::Backend(format!("the Fetch model has no {what} `{name}`"))
 }
 
-impl NativeFetchEnv {
-    /// Loads `kind`'s model from `assets` and sets it up as the Python env's constructor does.
-    pub fn new(
-        library: &'static Library,
-        assets: &Path,
-        kind: FetchKind,
-        reward: RewardKind,
-        name: &str,
-    ) -> Result<Self, EnvError> {
-        let params = params(kind);
-        let mut model = Model::from_xml(library, &assets.join(params.file)).map_err(model_err)?;
-        // reset_mocap_welds: every weld's relative pose to the identity.
-        let welds: Vec<usize> = (0..model.neq())
-            .filter(|&i| model.eq_type()[i] == layout::EQ_WELD)
-            .collect();
-        let eq_data = model.eq_data_mut();
-        for i in welds {
-            eq_data[i * layout::NEQDATA..i * layout::NEQDATA + 7]
-                .copy_from_slice(&[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]);
-        }
-        let model = Arc::new(model);
+/// The model, its mocap welds reset as `reset_mocap_welds` does (each weld's relative pose
+/// the identity).
+fn load_model(library: &'static Library, file: &Path) -> Result<Model, EnvError> {
+    let mut model = Model::from_xml(library, file).map_err(model_err)?;
+    let welds: Vec<usize> = (0..model.neq())
+        .filter(|&i| model.eq_type()[i] == layout::EQ_WELD)
+        .collect();
+    let eq_data = model.eq_data_mut();
+    for i in welds {
+        eq_data[i * layout::NEQDATA..i * layout::NEQDATA + 7]
+            .copy_from_slice(&[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]);
+    }
+    Ok(model)
+}
+
+impl Ids {
+    /// The sites, joints and actuators the env reads, by name.
+    fn find(model: &Model, params: &Params) -> Result<Self, EnvError> {
         let site = |n: &str| model.site(n).ok_or_else(|| missing("site", n));
         let joint = |n: &str| model.joint(n).ok_or_else(|| missing("joint", n));
         let finger = |n: &str| -> Result<(usize, usize), EnvError> {
@@ -203,7 +200,7 @@ impl NativeFetchEnv {
                 model.jnt_dofadr()[j] as usize,
             ))
         };
-        let ids = Ids {
+        Ok(Ids {
             grip: site("robot0:grip")?,
             object: if params.has_object {
                 Some(site("object0")?)
@@ -220,7 +217,7 @@ impl NativeFetchEnv {
                 finger("robot0:r_gripper_finger_joint")?,
                 finger("robot0:l_gripper_finger_joint")?,
             ],
-            welds: welds_of(&model),
+            welds: welds_of(model),
             relative_ctrl: (0..model.nu().min(2))
                 .map(|i| {
                     (model.actuator_biastype()[i] != 0).then(|| {
@@ -229,36 +226,53 @@ impl NativeFetchEnv {
                     })
                 })
                 .collect(),
-        };
-        let mocap_body = model
-            .body("robot0:mocap")
-            .ok_or_else(|| missing("body", "robot0:mocap"))?;
-        let mocap = usize::try_from(model.body_mocapid()[mocap_body])
-            .map_err(|_| EnvError::Backend("robot0:mocap is not a mocap body".into()))?;
-        let mut joints = Vec::new();
-        for (name, value) in params.initial_qpos {
-            let j = joint(name)?;
-            joints.push((model.jnt_qposadr()[j] as usize, *value));
-        }
+        })
+    }
+}
+
+/// `_env_setup`: the initial joints, the welds (forward), the gripper moved into place by its
+/// mocap body and let settle.
+fn env_setup(data: &mut Data, model: &Model, ids: &Ids, params: &Params) -> Result<(), EnvError> {
+    let mocap_body = model
+        .body("robot0:mocap")
+        .ok_or_else(|| missing("body", "robot0:mocap"))?;
+    let mocap = usize::try_from(model.body_mocapid()[mocap_body])
+        .map_err(|_| EnvError::Backend("robot0:mocap is not a mocap body".into()))?;
+    for (name, value) in params.initial_qpos {
+        let j = model.joint(name).ok_or_else(|| missing("joint", name))?;
+        let adr = model.jnt_qposadr()[j] as usize;
+        data.qpos_mut()[adr..adr + value.len()].copy_from_slice(value);
+    }
+    data.forward().map_err(model_err)?;
+    data.forward().map_err(model_err)?;
+    let grip = site_pos(data, ids.grip);
+    let target = [
+        -0.498 + grip[0],
+        0.005 + grip[1],
+        -0.431 + params.gripper_extra_height + grip[2],
+    ];
+    data.mocap_pos_mut()[3 * mocap..3 * mocap + 3].copy_from_slice(&target);
+    data.mocap_quat_mut()[4 * mocap..4 * mocap + 4].copy_from_slice(&[1.0, 0.0, 1.0, 0.0]);
+    for _ in 0..10 * N_SUBSTEPS {
+        data.step().map_err(model_err)?;
+    }
+    Ok(())
+}
+
+impl NativeFetchEnv {
+    /// Loads `kind`'s model from `assets` and sets it up as the Python env's constructor does.
+    pub fn new(
+        library: &'static Library,
+        assets: &Path,
+        kind: FetchKind,
+        reward: RewardKind,
+        name: &str,
+    ) -> Result<Self, EnvError> {
+        let params = params(kind);
+        let model = Arc::new(load_model(library, &assets.join(params.file))?);
+        let ids = Ids::find(&model, &params)?;
         let mut data = Data::new(model.clone()).map_err(model_err)?;
-        // _env_setup: the initial joints, the welds (forward), the gripper moved into place
-        // and let settle.
-        for (adr, value) in joints {
-            data.qpos_mut()[adr..adr + value.len()].copy_from_slice(value);
-        }
-        data.forward().map_err(model_err)?;
-        data.forward().map_err(model_err)?;
-        let grip = site_pos(&data, ids.grip);
-        let target = [
-            -0.498 + grip[0],
-            0.005 + grip[1],
-            -0.431 + params.gripper_extra_height + grip[2],
-        ];
-        data.mocap_pos_mut()[3 * mocap..3 * mocap + 3].copy_from_slice(&target);
-        data.mocap_quat_mut()[4 * mocap..4 * mocap + 4].copy_from_slice(&[1.0, 0.0, 1.0, 0.0]);
-        for _ in 0..10 * N_SUBSTEPS {
-            data.step().map_err(model_err)?;
-        }
+        env_setup(&mut data, &model, &ids, &params)?;
         let initial_gripper_xpos = site_pos(&data, ids.grip);
         let height_offset = ids.object.map_or(0.0, |o| site_pos(&data, o)[2]);
         Ok(Self {
