@@ -47,6 +47,9 @@ fi
 # dev one, so under `test` maturin's build below (dev) compiled every workspace crate a second
 # time. Cargo.toml gives the two profiles the same settings.
 cargo test --workspace --all-features --locked --profile dev
+# The MuJoCo backend without its Python bridge (cargo feature `python`): it builds without
+# pyo3, and a config asking for the bridge is an error naming the feature.
+cargo test -p gadrl-env-mujoco --no-default-features --locked --profile dev --test native_without_python
 
 # The Python package. maturin builds it with the profile the tests used (dev), so only pyo3
 # (with the stable ABI), the facade (without the MuJoCo backend) and the module compile again.
