@@ -12,6 +12,8 @@ use super::CliError;
 use crate::input::InputError;
 use crate::tune_file::TuneFile;
 
+/// `gadrl evaluate DIR --index I`: runs pending evaluation `index` of the tune in `dir` and
+/// writes its record, unless one is there.
 pub(super) fn evaluate(dir: &Path, index: u64) -> Result<(), CliError> {
     if !TuneRecorder::holds_tune(dir) {
         return Err(InputError(format!(
@@ -23,12 +25,7 @@ pub(super) fn evaluate(dir: &Path, index: u64) -> Result<(), CliError> {
         .into());
     }
     // The record is stamped with the identity of the tune that wrote the job.
-    let tune = JobFiles::pending_tune(dir, index).map_err(|e| {
-        InputError(format!(
-            "no pending evaluation #{index} in {}: {e}",
-            dir.display()
-        ))
-    })?;
+    let tune = JobFiles::pending_tune(dir, index).map_err(|e| no_pending(dir, index, e))?;
     let files = JobFiles::new(dir, &tune);
     if files
         .read_record(index)
@@ -39,26 +36,10 @@ pub(super) fn evaluate(dir: &Path, index: u64) -> Result<(), CliError> {
         println!("evaluation #{index} is already recorded");
         return Ok(());
     }
-    let state_path = dir.join(TuneRecorder::STATE);
-    let bytes = std::fs::read(&state_path)
-        .map_err(|e| InputError(format!("cannot read {}: {e}", state_path.display())))?;
-    let state: TuneState = serde_json::from_slice(&bytes)
-        .map_err(|e| InputError(format!("{}: {e}", state_path.display())))?;
-    let file: TuneFile = serde_path_to_error::deserialize(state.config).map_err(|e| {
-        InputError(format!(
-            "{}: the recorded config does not load in this gadrl (at `{}`): {}",
-            state_path.display(),
-            e.path(),
-            e.inner()
-        ))
-    })?;
-    let built = file.build()?;
-    let job = files.read_pending(index).map_err(|e| {
-        InputError(format!(
-            "no pending evaluation #{index} in {}: {e}",
-            dir.display()
-        ))
-    })?;
+    let built = recorded_tune(dir)?.build()?;
+    let job = files
+        .read_pending(index)
+        .map_err(|e| no_pending(dir, index, e))?;
     let seeds = built.tuner.evaluation_seeds();
     if job.seeds != seeds {
         return Err(InputError(format!(
@@ -67,14 +48,7 @@ pub(super) fn evaluate(dir: &Path, index: u64) -> Result<(), CliError> {
         ))
         .into());
     }
-    // A cluster task's evaluation uses the CPUs it was given (one thread otherwise).
-    let threads = std::env::var("SLURM_CPUS_PER_TASK")
-        .ok()
-        .and_then(|v| v.parse::<usize>().ok())
-        .unwrap_or(1);
-    let _ = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.max(1))
-        .build_global();
+    use_task_cpus();
     let started = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0.0, |d| d.as_secs_f64());
@@ -99,4 +73,41 @@ pub(super) fn evaluate(dir: &Path, index: u64) -> Result<(), CliError> {
         record.fitness, record.epochs_trained, record.wall_s
     );
     Ok(())
+}
+
+/// Pending evaluation `index` of `dir` could not be read.
+fn no_pending(dir: &Path, index: u64, e: impl std::fmt::Display) -> InputError {
+    InputError(format!(
+        "no pending evaluation #{index} in {}: {e}",
+        dir.display()
+    ))
+}
+
+/// The tune's config, as `dir/state.json` records it.
+fn recorded_tune(dir: &Path) -> Result<TuneFile, CliError> {
+    let state_path = dir.join(TuneRecorder::STATE);
+    let bytes = std::fs::read(&state_path)
+        .map_err(|e| InputError(format!("cannot read {}: {e}", state_path.display())))?;
+    let state: TuneState = serde_json::from_slice(&bytes)
+        .map_err(|e| InputError(format!("{}: {e}", state_path.display())))?;
+    let file = serde_path_to_error::deserialize(state.config).map_err(|e| {
+        InputError(format!(
+            "{}: the recorded config does not load in this gadrl (at `{}`): {}",
+            state_path.display(),
+            e.path(),
+            e.inner()
+        ))
+    })?;
+    Ok(file)
+}
+
+/// A cluster task's evaluation uses the CPUs it was given (one thread otherwise).
+fn use_task_cpus() {
+    let threads = std::env::var("SLURM_CPUS_PER_TASK")
+        .ok()
+        .and_then(|v| v.parse::<usize>().ok())
+        .unwrap_or(1);
+    let _ = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .build_global();
 }

@@ -6,12 +6,12 @@
 use std::time::Instant;
 
 use gadrl_core::{
-    AgentConfig, ConfigError, EnvConfig, StopRule, TrainError, Trainer, TrainerConfig,
+    AgentConfig, ConfigError, EnvConfig, StopRule, TrainError, TrainOutcome, Trainer, TrainerConfig,
 };
 use serde::Serialize;
 
 use crate::input::InputError;
-use crate::plan::{task_with, type_of, StudyPlan, TuneOf, TuneUnit};
+use crate::plan::{task_with, type_of, PlannedMethod, StudyPlan, TuneOf, TuneUnit};
 use crate::tune_file::clone_plugin;
 
 /// Why a study could not be priced.
@@ -207,6 +207,26 @@ impl Pairs {
         Ok(self.items.len() - 1)
     }
 
+    /// The pairs a method's final runs train, one per task in task order.
+    fn of_finals(
+        &mut self,
+        plan: &StudyPlan,
+        m: &PlannedMethod,
+    ) -> Result<Vec<usize>, EstimateError> {
+        let mut row = Vec::new();
+        for (ti, t) in plan.tasks.iter().enumerate() {
+            let env = task_with(t.env.as_ref(), &m.task_set)?;
+            row.push(self.index(
+                env.as_ref(),
+                m.agents[ti].as_ref(),
+                plan.trainer.n_test_episodes,
+                t.stop,
+                format!("{} on {}", m.name, t.name),
+            )?);
+        }
+        Ok(row)
+    }
+
     /// The pair a tune (or sweep) trains: its objective's task and base agent; `None` for an
     /// objective that is no training run.
     fn of_tune(&mut self, unit: &TuneUnit, user: String) -> Result<Option<usize>, EstimateError> {
@@ -239,97 +259,106 @@ pub fn estimate(
     slots: usize,
     progress: &mut dyn FnMut(&str),
 ) -> Result<Estimate, EstimateError> {
-    let mut pairs = Pairs {
-        keys: Vec::new(),
-        items: Vec::new(),
+    let units = UnitPairs::of(plan)?;
+    let costs = measure(&units.pairs, progress)?;
+    let mut pricing = Pricing {
+        plan,
+        costs: &costs,
+        unknown: Vec::new(),
     };
-    // The pair of each (method, task)'s final runs, of each tune, of each sweep.
-    let mut final_pair = Vec::new();
-    for m in &plan.methods {
-        let mut row = Vec::new();
-        for (ti, t) in plan.tasks.iter().enumerate() {
-            let env = task_with(t.env.as_ref(), &m.task_set)?;
-            row.push(pairs.index(
-                env.as_ref(),
-                m.agents[ti].as_ref(),
-                plan.trainer.n_test_episodes,
-                t.stop,
-                format!("{} on {}", m.name, t.name),
-            )?);
-        }
-        final_pair.push(row);
-    }
-    let mut tune_pair = Vec::new();
-    for u in &plan.tunes {
-        let user = match u.of {
-            TuneOf::Method(m) => format!(
-                "tune of {} on {}",
-                plan.methods[m].name, plan.tasks[u.task].name
-            ),
-            TuneOf::Sweep(s) => format!("sweep {}", plan.manifest.sweeps[s].name),
-        };
-        tune_pair.push(pairs.of_tune(u, user)?);
-    }
-    let mut sweep_pair = Vec::new();
-    for u in &plan.sweeps {
-        let user = match u.of {
-            TuneOf::Sweep(s) => format!("sweep {}", plan.manifest.sweeps[s].name),
-            TuneOf::Method(_) => "sweep".to_string(),
-        };
-        sweep_pair.push(pairs.of_tune(u, user)?);
-    }
+    let mut rows = pricing.method_rows(&units.finals, &units.tunes);
+    rows.extend(pricing.sweep_rows(&units.sweeps));
+    let unknown = pricing.unknown;
+    let total_core_s = rows
+        .iter()
+        .fold(Range::zero(), |acc, r| acc.add(r.total_core_s));
+    let jobs = jobs.max(1);
+    let slots = slots.max(1);
+    Ok(Estimate {
+        schema: ESTIMATE_SCHEMA,
+        name: plan.manifest.name.clone(),
+        pairs: costs,
+        rows,
+        total_core_s,
+        jobs,
+        wall_s_at_jobs: total_core_s.scale(1.0 / jobs as f64),
+        slots,
+        wall_s_at_slots: total_core_s.scale(1.0 / slots as f64),
+        assumptions: assumptions(jobs, slots, &unknown),
+    })
+}
 
-    // One run of one epoch per pair, as a final run trains (its test episodes included).
+/// The pairs a study's units train, and which of them each unit trains.
+struct UnitPairs {
+    pairs: Pairs,
+    /// Per method, per task: the pair of its final runs.
+    finals: Vec<Vec<usize>>,
+    /// Per tune (in `plan.tunes`' order): its pair; `None` if it trains none.
+    tunes: Vec<Option<usize>>,
+    /// Per sweep (in `plan.sweeps`' order): its pair; `None` if it trains none.
+    sweeps: Vec<Option<usize>>,
+}
+
+impl UnitPairs {
+    /// The pair of each (method, task)'s final runs, of each tune, of each sweep.
+    fn of(plan: &StudyPlan) -> Result<Self, EstimateError> {
+        let mut pairs = Pairs {
+            keys: Vec::new(),
+            items: Vec::new(),
+        };
+        let mut finals = Vec::new();
+        for m in &plan.methods {
+            finals.push(pairs.of_finals(plan, m)?);
+        }
+        let mut tunes = Vec::new();
+        for u in &plan.tunes {
+            let user = match u.of {
+                TuneOf::Method(m) => format!(
+                    "tune of {} on {}",
+                    plan.methods[m].name, plan.tasks[u.task].name
+                ),
+                TuneOf::Sweep(_) => format!("sweep {}", sweep_name(plan, u)),
+            };
+            tunes.push(pairs.of_tune(u, user)?);
+        }
+        let mut sweeps = Vec::new();
+        for u in &plan.sweeps {
+            let user = match u.of {
+                TuneOf::Sweep(_) => format!("sweep {}", sweep_name(plan, u)),
+                TuneOf::Method(_) => "sweep".to_string(),
+            };
+            sweeps.push(pairs.of_tune(u, user)?);
+        }
+        Ok(Self {
+            pairs,
+            finals,
+            tunes,
+            sweeps,
+        })
+    }
+}
+
+/// A sweep unit's sweep's name (empty for a method's tune).
+fn sweep_name<'a>(plan: &'a StudyPlan, u: &TuneUnit) -> &'a str {
+    match u.of {
+        TuneOf::Sweep(s) => &plan.manifest.sweeps[s].name,
+        TuneOf::Method(_) => "",
+    }
+}
+
+/// One run of one epoch per pair, as a final run trains (its test episodes included).
+fn measure(pairs: &Pairs, progress: &mut dyn FnMut(&str)) -> Result<Vec<PairCost>, EstimateError> {
     let n = pairs.items.len();
     let mut costs = Vec::new();
     for (k, p) in pairs.items.iter().enumerate() {
-        let label = format!(
-            "{} on {} ({})",
-            type_of(&p.agent),
-            type_of(&p.task),
-            p.used_by.join(", ")
-        );
+        let label = p.label();
         progress(&format!(
             "measuring {}/{n}: the first epochs of {label}",
             k + 1
         ));
-        let run = |epochs: u32| {
-            Trainer::new(TrainerConfig {
-                n_test_episodes: p.n_test_episodes,
-                max_epochs: epochs,
-                stop: p.stop,
-                run_to_cap: true,
-            })
-            .run(p.task.as_ref(), p.agent.as_ref(), 0, None, &mut |_| {})
-            .map_err(|error| EstimateError::Measure {
-                label: label.clone(),
-                error,
-            })
-        };
         let start = Instant::now();
-        let mut outcome = run(1)?;
-        let first = outcome.records.first();
-        let first_s = first.map_or(0.0, |r| r.wall_s);
-        // A first epoch without an update is no epoch's price: an on-policy agent's first
-        // 2,048-step rollout spans two 1,000-step epochs. Such a pair is timed over as many
-        // epochs as fit MEASURE_S (at most MEASURE_EPOCHS), and priced at their mean.
-        if first.is_some_and(|r| r.gradient_steps == 0) {
-            let epochs = (MEASURE_S / first_s.max(1e-3))
-                .floor()
-                .clamp(2.0, MEASURE_EPOCHS) as u32;
-            outcome = run(epochs)?;
-        }
+        let cost = p.measure(&label)?;
         let total = start.elapsed().as_secs_f64();
-        // `wall_s` is the run's time so far: the last epoch's over the count is the mean.
-        let epoch_s =
-            outcome.records.last().map_or(0.0, |r| r.wall_s) / outcome.records.len().max(1) as f64;
-        let cost = PairCost {
-            task_type: type_of(&p.task),
-            agent_type: type_of(&p.agent),
-            used_by: p.used_by.clone(),
-            setup_s: outcome.setup_s,
-            epoch_s,
-        };
         progress(&format!(
             "measured {}/{n}: {:.3} s setup, {:.3} s an epoch ({:.3} s in all)",
             k + 1,
@@ -339,82 +368,201 @@ pub fn estimate(
         ));
         costs.push(cost);
     }
+    Ok(costs)
+}
 
-    let mut rows = Vec::new();
-    let mut unknown = Vec::new();
-    let seeds = plan.manifest.final_seeds.len() as u64;
-    for (mi, m) in plan.methods.iter().enumerate() {
-        for (ti, t) in plan.tasks.iter().enumerate() {
-            let fc = &costs[final_pair[mi][ti]];
-            let cap = plan.manifest.final_max_epochs(mi, ti);
-            let final_core_s = seeds as f64 * fc.run_s(f64::from(cap));
-            let mut tune_runs = None;
-            let mut tune_max_epochs = None;
-            let mut tune_core_s = Range::zero();
-            let mut reevaluation_runs = 0;
-            let mut reevaluation_core_s = 0.0;
-            for (u, pair) in plan.tunes.iter().zip(&tune_pair) {
-                if u.of != TuneOf::Method(mi) || u.task != ti {
-                    continue;
-                }
-                let max = u.file.tune.max_epochs;
-                tune_max_epochs = Some(max);
-                let Some(pc) = pair.map(|p| &costs[p]) else {
-                    unknown.push(format!("the tune of {} on {}", m.name, t.name));
-                    continue;
-                };
-                let Some(candidates) = u.max_candidates else {
-                    unknown.push(format!("the tune of {} on {}", m.name, t.name));
-                    continue;
-                };
-                let runs = candidates * u.file.tune.seeds_per_evaluation.max(1) as u64;
-                tune_runs = Some(runs);
-                let max = f64::from(max);
-                tune_core_s =
-                    Range::new(pc.run_s(max * TUNE_LOW_SHARE), pc.run_s(max)).scale(runs as f64);
-                if let Some(settings) = &m.tune {
-                    let top = (settings.reevaluate_top as u64).min(candidates);
-                    reevaluation_runs = top * settings.reevaluate_seeds.len() as u64;
-                    reevaluation_core_s = reevaluation_runs as f64 * pc.run_s(max);
-                }
+impl Pair {
+    /// The pair in progress lines and errors: agent, task and the units that train it.
+    fn label(&self) -> String {
+        format!(
+            "{} on {} ({})",
+            type_of(&self.agent),
+            type_of(&self.task),
+            self.used_by.join(", ")
+        )
+    }
+
+    /// One run of `epochs` epochs on seed 0, to the cap.
+    fn train(&self, epochs: u32, label: &str) -> Result<TrainOutcome, EstimateError> {
+        Trainer::new(TrainerConfig {
+            n_test_episodes: self.n_test_episodes,
+            max_epochs: epochs,
+            stop: self.stop,
+            run_to_cap: true,
+        })
+        .run(
+            self.task.as_ref(),
+            self.agent.as_ref(),
+            0,
+            None,
+            &mut |_| {},
+        )
+        .map_err(|error| EstimateError::Measure {
+            label: label.to_string(),
+            error,
+        })
+    }
+
+    /// Its setup and the mean of its first epochs, timed on this machine.
+    fn measure(&self, label: &str) -> Result<PairCost, EstimateError> {
+        let mut outcome = self.train(1, label)?;
+        let first = outcome.records.first();
+        let first_s = first.map_or(0.0, |r| r.wall_s);
+        // A first epoch without an update is no epoch's price: an on-policy agent's first
+        // 2,048-step rollout spans two 1,000-step epochs. Such a pair is timed over as many
+        // epochs as fit MEASURE_S (at most MEASURE_EPOCHS), and priced at their mean.
+        if first.is_some_and(|r| r.gradient_steps == 0) {
+            let epochs = (MEASURE_S / first_s.max(1e-3))
+                .floor()
+                .clamp(2.0, MEASURE_EPOCHS) as u32;
+            outcome = self.train(epochs, label)?;
+        }
+        // `wall_s` is the run's time so far: the last epoch's over the count is the mean.
+        let epoch_s =
+            outcome.records.last().map_or(0.0, |r| r.wall_s) / outcome.records.len().max(1) as f64;
+        Ok(PairCost {
+            task_type: type_of(&self.task),
+            agent_type: type_of(&self.agent),
+            used_by: self.used_by.clone(),
+            setup_s: outcome.setup_s,
+            epoch_s,
+        })
+    }
+}
+
+/// Prices a study's units at their pairs' measured costs; what cannot be priced is named in
+/// `unknown`, in the order the rows come.
+struct Pricing<'a> {
+    plan: &'a StudyPlan,
+    /// Per pair, as [`UnitPairs`] indexes them.
+    costs: &'a [PairCost],
+    unknown: Vec<String>,
+}
+
+/// What a method's tune on one task costs, with its re-evaluations (nothing where it has none).
+struct TuneCost {
+    runs: Option<u64>,
+    max_epochs: Option<u32>,
+    core_s: Range,
+    reevaluation_runs: u64,
+    reevaluation_core_s: f64,
+}
+
+impl Pricing<'_> {
+    /// A row per method and task: its final runs there, its tune there and the re-evaluations.
+    fn method_rows(
+        &mut self,
+        final_pair: &[Vec<usize>],
+        tune_pair: &[Option<usize>],
+    ) -> Vec<EstimateRow> {
+        let mut rows = Vec::new();
+        for (mi, pairs) in final_pair.iter().enumerate() {
+            for (ti, &pair) in pairs.iter().enumerate() {
+                rows.push(self.method_row(mi, ti, pair, tune_pair));
             }
-            let total_core_s = tune_core_s.add(Range::exact(final_core_s + reevaluation_core_s));
-            rows.push(EstimateRow {
-                method: m.name.clone(),
-                task: t.name.clone(),
-                epoch_s: fc.epoch_s,
-                final_runs: seeds,
-                final_epochs: cap,
-                final_core_s,
-                tune_runs,
-                tune_max_epochs,
-                tune_core_s,
-                reevaluation_runs,
-                reevaluation_core_s,
-                total_core_s,
-            });
+        }
+        rows
+    }
+
+    /// Method `mi` on task `ti`, its final runs training `final_pair`.
+    fn method_row(
+        &mut self,
+        mi: usize,
+        ti: usize,
+        final_pair: usize,
+        tune_pair: &[Option<usize>],
+    ) -> EstimateRow {
+        let plan = self.plan;
+        let fc = &self.costs[final_pair];
+        let seeds = plan.manifest.final_seeds.len() as u64;
+        let cap = plan.manifest.final_max_epochs(mi, ti);
+        let final_core_s = seeds as f64 * fc.run_s(f64::from(cap));
+        let tune = self.tune_cost(mi, ti, tune_pair);
+        let total_core_s = tune
+            .core_s
+            .add(Range::exact(final_core_s + tune.reevaluation_core_s));
+        EstimateRow {
+            method: plan.methods[mi].name.clone(),
+            task: plan.tasks[ti].name.clone(),
+            epoch_s: fc.epoch_s,
+            final_runs: seeds,
+            final_epochs: cap,
+            final_core_s,
+            tune_runs: tune.runs,
+            tune_max_epochs: tune.max_epochs,
+            tune_core_s: tune.core_s,
+            reevaluation_runs: tune.reevaluation_runs,
+            reevaluation_core_s: tune.reevaluation_core_s,
+            total_core_s,
         }
     }
-    for (u, pair) in plan.sweeps.iter().zip(&sweep_pair) {
-        let name = match u.of {
-            TuneOf::Sweep(s) => plan.manifest.sweeps[s].name.clone(),
-            TuneOf::Method(_) => String::new(),
+
+    /// The tune of method `mi` on task `ti`: its evaluations at the optimizer's most
+    /// candidates, and its re-evaluations at the tune's max_epochs.
+    fn tune_cost(&mut self, mi: usize, ti: usize, tune_pair: &[Option<usize>]) -> TuneCost {
+        let (plan, costs) = (self.plan, self.costs);
+        let mut cost = TuneCost {
+            runs: None,
+            max_epochs: None,
+            core_s: Range::zero(),
+            reevaluation_runs: 0,
+            reevaluation_core_s: 0.0,
         };
+        let m = &plan.methods[mi];
+        for (u, pair) in plan.tunes.iter().zip(tune_pair) {
+            if u.of != TuneOf::Method(mi) || u.task != ti {
+                continue;
+            }
+            let max = u.file.tune.max_epochs;
+            cost.max_epochs = Some(max);
+            let (Some(pc), Some(candidates)) = (pair.map(|p| &costs[p]), u.max_candidates) else {
+                let task = &plan.tasks[ti].name;
+                self.unknown
+                    .push(format!("the tune of {} on {task}", m.name));
+                continue;
+            };
+            let runs = candidates * u.file.tune.seeds_per_evaluation.max(1) as u64;
+            cost.runs = Some(runs);
+            let max = f64::from(max);
+            cost.core_s =
+                Range::new(pc.run_s(max * TUNE_LOW_SHARE), pc.run_s(max)).scale(runs as f64);
+            if let Some(settings) = &m.tune {
+                let top = (settings.reevaluate_top as u64).min(candidates);
+                cost.reevaluation_runs = top * settings.reevaluate_seeds.len() as u64;
+                cost.reevaluation_core_s = cost.reevaluation_runs as f64 * pc.run_s(max);
+            }
+        }
+        cost
+    }
+
+    /// A row per sweep, in `plan.sweeps`' order.
+    fn sweep_rows(&mut self, sweep_pair: &[Option<usize>]) -> Vec<EstimateRow> {
+        let plan = self.plan;
+        plan.sweeps
+            .iter()
+            .zip(sweep_pair)
+            .map(|(u, &pair)| self.sweep_row(u, pair))
+            .collect()
+    }
+
+    /// A sweep: every point trained to the sweep's cap, no final runs.
+    fn sweep_row(&mut self, u: &TuneUnit, pair: Option<usize>) -> EstimateRow {
+        let name = sweep_name(self.plan, u);
         let max = u.file.tune.max_epochs;
-        let (epoch_s, tune_runs, core) = match (pair.map(|p| &costs[p]), u.max_candidates) {
+        let (epoch_s, tune_runs, core) = match (pair.map(|p| &self.costs[p]), u.max_candidates) {
             (Some(pc), Some(points)) => {
                 let runs = points * u.file.tune.seeds_per_evaluation.max(1) as u64;
                 let core = runs as f64 * pc.run_s(f64::from(max));
                 (pc.epoch_s, Some(runs), core)
             }
             _ => {
-                unknown.push(format!("the sweep {name}"));
+                self.unknown.push(format!("the sweep {name}"));
                 (0.0, None, 0.0)
             }
         };
-        rows.push(EstimateRow {
+        EstimateRow {
             method: format!("sweep {name}"),
-            task: plan.tasks[u.task].name.clone(),
+            task: self.plan.tasks[u.task].name.clone(),
             epoch_s,
             final_runs: 0,
             final_epochs: 0,
@@ -425,13 +573,13 @@ pub fn estimate(
             reevaluation_runs: 0,
             reevaluation_core_s: 0.0,
             total_core_s: Range::exact(core),
-        });
+        }
     }
-    let total_core_s = rows
-        .iter()
-        .fold(Range::zero(), |acc, r| acc.add(r.total_core_s));
-    let jobs = jobs.max(1);
-    let slots = slots.max(1);
+}
+
+/// What the numbers assume, at `jobs` jobs and `slots` Slurm slots; last, the units
+/// `unknown` that could not be priced, if any.
+fn assumptions(jobs: usize, slots: usize, unknown: &[String]) -> Vec<String> {
     let mut assumptions = vec![
         "per distinct (task, agent) pair the first epoch is timed on this machine, one job \
          alone (the first epochs, up to 10 within 2 s, when the first made no update: an \
@@ -466,18 +614,7 @@ pub fn estimate(
             unknown.join(", ")
         ));
     }
-    Ok(Estimate {
-        schema: ESTIMATE_SCHEMA,
-        name: plan.manifest.name.clone(),
-        pairs: costs,
-        rows,
-        total_core_s,
-        jobs,
-        wall_s_at_jobs: total_core_s.scale(1.0 / jobs as f64),
-        slots,
-        wall_s_at_slots: total_core_s.scale(1.0 / slots as f64),
-        assumptions,
-    })
+    assumptions
 }
 
 /// Core-hours, to three significant digits or so.
@@ -530,6 +667,18 @@ fn duration_range(r: Range) -> String {
 impl Estimate {
     /// The table `--estimate` prints.
     pub fn render(&self) -> String {
+        let mut out = format!("Estimated cost of study {}\n\n", self.name);
+        out.push_str(&columns(&self.cells()));
+        out.push_str(&self.totals());
+        out.push_str("\nassumptions:\n");
+        for a in &self.assumptions {
+            out.push_str(&format!("- {a}\n"));
+        }
+        out
+    }
+
+    /// The table's cells: its header, then a line per row.
+    fn cells(&self) -> Vec<Vec<String>> {
         let header = [
             "method",
             "task",
@@ -542,69 +691,77 @@ impl Estimate {
             "total core-h",
         ];
         let mut cells: Vec<Vec<String>> = vec![header.iter().map(|h| h.to_string()).collect()];
-        for r in &self.rows {
-            let finals = if r.final_runs == 0 {
-                "-".to_string()
-            } else {
-                format!("{} × {} ep", r.final_runs, r.final_epochs)
-            };
-            let tune = match (r.tune_runs, r.tune_max_epochs) {
-                (Some(n), Some(e)) => format!("{n} × ≤{e} ep"),
-                (None, Some(_)) => "?".to_string(),
-                _ => "-".to_string(),
-            };
-            cells.push(vec![
-                r.method.clone(),
-                r.task.clone(),
-                format!("{:.3}", r.epoch_s),
-                finals,
-                hours(r.final_core_s),
-                tune,
-                hours_range(r.tune_core_s),
-                hours(r.reevaluation_core_s),
-                hours_range(r.total_core_s),
-            ]);
-        }
-        let widths: Vec<usize> = (0..header.len())
-            .map(|c| {
-                cells
-                    .iter()
-                    .map(|r| r[c].chars().count())
-                    .max()
-                    .unwrap_or(0)
-            })
-            .collect();
-        let mut out = format!("Estimated cost of study {}\n\n", self.name);
-        for row in &cells {
-            let line: Vec<String> = row
-                .iter()
-                .zip(&widths)
-                .map(|(cell, w)| format!("{cell}{}", " ".repeat(w - cell.chars().count())))
-                .collect();
-            out.push_str(line.join("  ").trim_end());
-            out.push('\n');
-        }
-        out.push_str(&format!(
-            "\ntotal: {} core-hours (midpoint {})\n",
+        cells.extend(self.rows.iter().map(EstimateRow::cells));
+        cells
+    }
+
+    /// The lines under the table: the total, and the wall times at `--jobs` and the slots.
+    fn totals(&self) -> String {
+        format!(
+            "\ntotal: {} core-hours (midpoint {})\n\
+             wall time at --jobs {}: {}\n\
+             wall time at {} Slurm slots: {}\n",
             hours_range(self.total_core_s),
-            hours(self.total_core_s.mid)
-        ));
-        out.push_str(&format!(
-            "wall time at --jobs {}: {}\n",
+            hours(self.total_core_s.mid),
             self.jobs,
-            duration_range(self.wall_s_at_jobs)
-        ));
-        out.push_str(&format!(
-            "wall time at {} Slurm slots: {}\n",
+            duration_range(self.wall_s_at_jobs),
             self.slots,
             duration_range(self.wall_s_at_slots)
-        ));
-        out.push_str("\nassumptions:\n");
-        for a in &self.assumptions {
-            out.push_str(&format!("- {a}\n"));
-        }
-        out
+        )
     }
+}
+
+impl EstimateRow {
+    /// The row's cells, in the header's order.
+    fn cells(&self) -> Vec<String> {
+        let finals = if self.final_runs == 0 {
+            "-".to_string()
+        } else {
+            format!("{} × {} ep", self.final_runs, self.final_epochs)
+        };
+        let tune = match (self.tune_runs, self.tune_max_epochs) {
+            (Some(n), Some(e)) => format!("{n} × ≤{e} ep"),
+            (None, Some(_)) => "?".to_string(),
+            _ => "-".to_string(),
+        };
+        vec![
+            self.method.clone(),
+            self.task.clone(),
+            format!("{:.3}", self.epoch_s),
+            finals,
+            hours(self.final_core_s),
+            tune,
+            hours_range(self.tune_core_s),
+            hours(self.reevaluation_core_s),
+            hours_range(self.total_core_s),
+        ]
+    }
+}
+
+/// `cells` (rows of equal length) as left-aligned columns two spaces apart, a line per row
+/// with no trailing spaces.
+fn columns(cells: &[Vec<String>]) -> String {
+    let n = cells.first().map_or(0, Vec::len);
+    let widths: Vec<usize> = (0..n)
+        .map(|c| {
+            cells
+                .iter()
+                .map(|r| r[c].chars().count())
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
+    let mut out = String::new();
+    for row in cells {
+        let line: Vec<String> = row
+            .iter()
+            .zip(&widths)
+            .map(|(cell, w)| format!("{cell}{}", " ".repeat(w - cell.chars().count())))
+            .collect();
+        out.push_str(line.join("  ").trim_end());
+        out.push('\n');
+    }
+    out
 }
 
 #[cfg(test)]

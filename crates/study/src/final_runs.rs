@@ -4,8 +4,6 @@
 //! lost, the physics backend failing, a panic), which says nothing of the method — starts
 //! again on resume.
 
-use std::sync::Mutex;
-
 use gadrl_core::{
     DirLock, FailureCause, Hyperparams, RunRecord, TrainError, Trainer, TrainerConfig,
 };
@@ -17,6 +15,15 @@ use crate::layout::{
 use crate::plan::task_with;
 use crate::run_dir::{train_run, RunError, RunSpec};
 use crate::runner::{io_err, Runner, StudyError, StudyOutcome};
+
+/// What of the final runs' ends stops the study once all have ended: the first of each.
+#[derive(Default)]
+struct FinalsTally {
+    /// A `failed.json` that could not be written.
+    io_failure: Option<std::io::Error>,
+    /// A run the machine stopped (redone on resume).
+    lost: Option<String>,
+}
 
 /// How a final run ended.
 enum FinalEnd {
@@ -134,11 +141,7 @@ impl Runner<'_> {
     /// Every final run not yet finished, in parallel; a failed one gets `failed.json`.
     pub(super) fn run_finals(&self) -> Result<StudyOutcome, StudyError> {
         let Runner {
-            plan,
-            out,
-            cancel,
-            observer,
-            ..
+            plan, out, cancel, ..
         } = *self;
         let pending: Vec<FinalUnit> = plan
             .finals
@@ -146,8 +149,7 @@ impl Runner<'_> {
             .copied()
             .filter(|f| !final_finished(&plan.manifest.final_path(out, f)))
             .collect();
-        let io_failure = Mutex::new(None);
-        let lost = Mutex::new(None);
+        let mut tally = FinalsTally::default();
         self.executor().run(
             &pending,
             |f| {
@@ -159,57 +161,72 @@ impl Runner<'_> {
                     Err(end) => end,
                 })
             },
-            |k, result| {
-                let f = &pending[k];
-                let dir = plan.manifest.final_path(out, f);
-                let label = format!(
-                    "{} on {} seed {}",
-                    plan.methods[f.method].name, plan.tasks[f.task].name, f.seed
-                );
-                let line = match result {
-                    Ok(None) | Ok(Some(FinalEnd::Cancelled)) => return,
-                    Ok(Some(FinalEnd::Lost(reason))) | Err(reason) => {
-                        let line = format!("{label}: not finished ({reason}); resume to run it");
-                        if let Ok(mut slot) = lost.lock() {
-                            slot.get_or_insert(format!("{label}: {reason}"));
-                        }
-                        observer.on_status(&line);
-                        return;
-                    }
-                    Ok(Some(FinalEnd::Done(run))) => match run.outcome.epochs_to_target {
-                        Some(e) => format!("{label}: target at epoch {e}"),
-                        None => format!(
-                            "{label}: target not reached in {} epochs",
-                            run.outcome.epochs_run
-                        ),
-                    },
-                    Ok(Some(FinalEnd::Failed(reason))) => {
-                        let failure = UnitFailure {
-                            schema: STUDY_SCHEMA,
-                            reason: reason.clone(),
-                        };
-                        let written = std::fs::create_dir_all(&dir)
-                            .and_then(|()| write_json(&dir.join(UnitFailure::FILE), &failure));
-                        if let Err(e) = written {
-                            if let Ok(mut slot) = io_failure.lock() {
-                                slot.get_or_insert(e);
-                            }
-                        }
-                        format!("{label}: failed ({reason})")
-                    }
-                };
-                observer.on_advance(1, Some(&line));
-            },
+            |k, result| self.final_ended(&pending[k], result, &mut tally),
         );
-        if let Some(e) = io_failure.into_inner().ok().flatten() {
+        if let Some(e) = tally.io_failure {
             return Err(io_err("writing failed.json")(e));
         }
         if cancel.is_cancelled() {
             return Err(StudyError::Cancelled);
         }
-        if let Some(reason) = lost.into_inner().ok().flatten() {
+        if let Some(reason) = tally.lost {
             return Err(StudyError::Unfinished(reason));
         }
+        Ok(self.finals_outcome())
+    }
+
+    /// Reports how final run `f` ended (`result`: `None` if it never started, `Err` if it
+    /// panicked), writing `failed.json` for a failed one; what stops the study goes to `tally`.
+    fn final_ended(
+        &self,
+        f: &FinalUnit,
+        result: Result<Option<FinalEnd>, String>,
+        tally: &mut FinalsTally,
+    ) {
+        let Runner { plan, observer, .. } = *self;
+        let label = format!(
+            "{} on {} seed {}",
+            plan.methods[f.method].name, plan.tasks[f.task].name, f.seed
+        );
+        let line = match result {
+            Ok(None) | Ok(Some(FinalEnd::Cancelled)) => return,
+            Ok(Some(FinalEnd::Lost(reason))) | Err(reason) => {
+                let line = format!("{label}: not finished ({reason}); resume to run it");
+                tally.lost.get_or_insert(format!("{label}: {reason}"));
+                observer.on_status(&line);
+                return;
+            }
+            Ok(Some(FinalEnd::Done(run))) => match run.outcome.epochs_to_target {
+                Some(e) => format!("{label}: target at epoch {e}"),
+                None => format!(
+                    "{label}: target not reached in {} epochs",
+                    run.outcome.epochs_run
+                ),
+            },
+            Ok(Some(FinalEnd::Failed(reason))) => {
+                if let Err(e) = self.write_final_failure(f, &reason) {
+                    tally.io_failure.get_or_insert(e);
+                }
+                format!("{label}: failed ({reason})")
+            }
+        };
+        observer.on_advance(1, Some(&line));
+    }
+
+    /// Final run `f`'s `failed.json`, with why it failed.
+    fn write_final_failure(&self, f: &FinalUnit, reason: &str) -> std::io::Result<()> {
+        let dir = self.plan.manifest.final_path(self.out, f);
+        let failure = UnitFailure {
+            schema: STUDY_SCHEMA,
+            reason: reason.to_string(),
+        };
+        std::fs::create_dir_all(&dir)
+            .and_then(|()| write_json(&dir.join(UnitFailure::FILE), &failure))
+    }
+
+    /// The final runs finished and failed, as their directories say.
+    fn finals_outcome(&self) -> StudyOutcome {
+        let Runner { plan, out, .. } = *self;
         let mut outcome = StudyOutcome::default();
         for f in &plan.finals {
             match final_state(&plan.manifest.final_path(out, f)) {
@@ -218,6 +235,6 @@ impl Runner<'_> {
                 UnitState::Pending => {}
             }
         }
-        Ok(outcome)
+        outcome
     }
 }

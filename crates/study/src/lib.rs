@@ -3,7 +3,7 @@
 //!
 //! [`config`] reads the experiment file, [`plan`] checks it into units, [`layout`] says where
 //! every unit's files go and when a unit is finished, and [`run`] runs the units (the tunes in
-//! `tune_units`, the final runs in `final_runs`) with the `Runner` of [`runner`];
+//! `tune_units`, the final runs in `final_runs`) with the `Runner` they share;
 //! [`provenance`] records each session's command, build and machine; [`estimate`] prices a
 //! plan's units without running them (`gadrl run --estimate`).
 //!
@@ -27,7 +27,7 @@ pub mod plan;
 pub mod provenance;
 pub mod run;
 pub mod run_dir;
-pub mod runner;
+mod runner;
 pub mod schema;
 pub mod tune_file;
 mod tune_units;

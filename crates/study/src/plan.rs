@@ -4,8 +4,8 @@
 use gadrl_core::seeds::derive_seed;
 use gadrl_core::{
     check_agent_for_task, AgentConfig, ConfigError, EnvConfig, ExecutorConfig, Fitness,
-    HyperparamError, Hyperparams, InverseEpochs, MeanSuccess, StopRule, TrainObjectiveConfig,
-    TrainerConfig,
+    HyperparamError, Hyperparams, InverseEpochs, MeanSuccess, SearchSpace, StopRule,
+    TrainObjectiveConfig, TrainerConfig,
 };
 use gadrl_ga::GridConfig;
 use serde::Serialize;
@@ -16,7 +16,7 @@ use crate::layout::{
     FinalCap, MethodEntry, StudyManifest, SweepEntry, TaskEntry, TuneEntry, STUDY_SCHEMA,
 };
 pub use crate::layout::{FinalUnit, TuneOf};
-use crate::tune_file::{check_name, clone_plugin, TuneFile, TuneSection};
+use crate::tune_file::{check_name, clone_plugin, BuiltTune, TuneFile, TuneSection};
 
 /// A checked task.
 pub struct PlannedTask {
@@ -192,15 +192,8 @@ impl StudyPlan {
             tunes.extend(plan.tunes);
             tuning_seeds.extend(plan.seeds);
         }
-        // Final runs are the measurement: none may reuse a seed the tuning saw.
         let final_seeds: Vec<u64> = (0..x.seeds as u64).collect();
-        for (seed, what) in &tuning_seeds {
-            if final_seeds.contains(seed) {
-                return Err(InputError(format!(
-                    "invalid config: final seed {seed} is also {what}; change `experiment.tune_seed`"
-                )));
-            }
-        }
+        check_final_seeds(&final_seeds, &tuning_seeds)?;
         check_names("sweep", file.sweeps.iter().map(|s| s.name.as_str()))?;
         let mut sweeps = Vec::new();
         let mut sweep_entries = Vec::new();
@@ -209,17 +202,7 @@ impl StudyPlan {
             sweeps.push(unit);
             sweep_entries.push(entry);
         }
-        let finals = (0..methods.len())
-            .flat_map(|method| {
-                let seeds = final_seeds.clone();
-                (0..tasks.len()).flat_map(move |task| {
-                    seeds
-                        .clone()
-                        .into_iter()
-                        .map(move |seed| FinalUnit { method, task, seed })
-                })
-            })
-            .collect();
+        let finals = final_units(methods.len(), tasks.len(), &final_seeds);
         let manifest = StudyManifest {
             schema: STUDY_SCHEMA,
             gadrl_version: gadrl_core::VERSION.into(),
@@ -253,6 +236,34 @@ impl StudyPlan {
             },
         })
     }
+}
+
+/// Final runs are the measurement: none may reuse a seed the tuning saw.
+fn check_final_seeds(
+    final_seeds: &[u64],
+    tuning_seeds: &[(u64, String)],
+) -> Result<(), InputError> {
+    for (seed, what) in tuning_seeds {
+        if final_seeds.contains(seed) {
+            return Err(InputError(format!(
+                "invalid config: final seed {seed} is also {what}; change `experiment.tune_seed`"
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// The final runs, method-major: each of `methods` on each of `tasks` with each final seed.
+fn final_units(methods: usize, tasks: usize, final_seeds: &[u64]) -> Vec<FinalUnit> {
+    let mut units = Vec::new();
+    for method in 0..methods {
+        for task in 0..tasks {
+            for &seed in final_seeds {
+                units.push(FinalUnit { method, task, seed });
+            }
+        }
+    }
+    units
 }
 
 /// The `[experiment]` table's own fields, and that there is something to compare.
@@ -315,22 +326,7 @@ fn plan_method(
         task_set.insert("reward", reward.clone());
     }
     let agents = plan_agents(mi, m, tasks)?;
-    for (ti, t) in tasks.iter().enumerate() {
-        let on = format!("{at} on task[{ti}] ({})", t.name);
-        let task = task_with(t.env.as_ref(), &task_set).map_err(|e| e.under(&on))?;
-        if m.agent_on.contains_key(&t.name) {
-            // Its own agent there, named by its settings' key.
-            let key = format!("{at}.agent_on.\"{}\"", t.name);
-            let env = task
-                .build(0)
-                .map_err(|e| ConfigError::new(&on, e.to_string()))?;
-            agents[ti]
-                .validate_for(env.spec())
-                .map_err(|e| e.under(&key))?;
-        } else {
-            check_agent_for_task(task.as_ref(), agents[ti].as_ref()).map_err(|e| e.under(&on))?;
-        }
-    }
+    check_agents(&at, m, &task_set, tasks, &agents)?;
     let agent_json = serde_json::to_value(&m.agent)
         .map_err(|e| InputError(format!("`{at}.agent` cannot be recorded: {e}")))?;
     let tune = match &m.tune {
@@ -370,6 +366,33 @@ fn plan_method(
         tunes: units,
         seeds,
     })
+}
+
+/// A method's (`at`) agent on each task fits the task as the method changes it.
+fn check_agents(
+    at: &str,
+    m: &MethodSection,
+    task_set: &Hyperparams,
+    tasks: &[PlannedTask],
+    agents: &[Box<dyn AgentConfig>],
+) -> Result<(), InputError> {
+    for (ti, t) in tasks.iter().enumerate() {
+        let on = format!("{at} on task[{ti}] ({})", t.name);
+        let task = task_with(t.env.as_ref(), task_set).map_err(|e| e.under(&on))?;
+        if m.agent_on.contains_key(&t.name) {
+            // Its own agent there, named by its settings' key.
+            let key = format!("{at}.agent_on.\"{}\"", t.name);
+            let env = task
+                .build(0)
+                .map_err(|e| ConfigError::new(&on, e.to_string()))?;
+            agents[ti]
+                .validate_for(env.spec())
+                .map_err(|e| e.under(&key))?;
+        } else {
+            check_agent_for_task(task.as_ref(), agents[ti].as_ref()).map_err(|e| e.under(&on))?;
+        }
+    }
+    Ok(())
 }
 
 /// The labels of the paper's methods (the rows of its Tables 5–8): what `paper_row` may name.
@@ -459,24 +482,7 @@ fn plan_tune(
     agents: &[Box<dyn AgentConfig>],
 ) -> Result<TunePlan, InputError> {
     let at = format!("method[{mi}].tune");
-    let tune_on = match &tune.tune_on {
-        Some(name) => Some(task_index(tasks, name, &format!("{at}.tune_on"))?),
-        None => None,
-    };
-    let separately = plan_separately(&at, tune, tune_on, tasks)?;
-    ConfigError::count(
-        &format!("{at}.reevaluate_seeds"),
-        tune.reevaluate_seeds as u64,
-        1_000,
-    )?;
-    let mut entry = TuneEntry {
-        optimizer: type_of(&tune.optimizer),
-        tune_on: tune_on.map(|t| tasks[t].name.clone()),
-        separately,
-        max_epochs: tune.max_epochs,
-        reevaluate_top: tune.reevaluate_top,
-        keys: Vec::new(),
-    };
+    let mut entry = tune_entry(&at, tune, tasks)?;
     // The tasks it tunes on, as the manifest says (`StudyManifest::tuned_tasks`); every tune
     // has the experiment's `tune_seed`, so the methods tuned on a task share its seeds.
     let targets = (0..tasks.len()).filter(|&t| entry.tunes_on(&tasks[t].name));
@@ -493,41 +499,31 @@ fn plan_tune(
         .resolve()
         .map_err(|e| e.under(&format!("{at}.space")))?;
     for ti in targets {
-        let file = tune_unit(x, tune, agents[ti].as_ref(), task_set, &tasks[ti])
-            .map_err(|e| InputError(format!("{e} (in `{at}` on task {})", tasks[ti].name)))?;
-        file.objective
-            .validate(&method_space)
-            .map_err(|e| e.under(&at))?;
-        let built = file
-            .build()
-            .map_err(|e| InputError(format!("{e} (in `{at}` on task {})", tasks[ti].name)))?;
+        let task = &tasks[ti];
+        let (file, built) = build_tune_on(
+            x,
+            &at,
+            tune,
+            agents[ti].as_ref(),
+            task_set,
+            task,
+            &method_space,
+        )?;
         for s in built.tuner.evaluation_seeds() {
             seeds.push((s, format!("a tuning seed of {}", m.name)));
         }
         let (space, _) = file.tune.space.resolve().map_err(|e| e.under(&at))?;
         keys = space.params.iter().map(|p| p.key.clone()).collect();
-        if let Some(max) = built.tuner.max_candidates() {
-            if tune.reevaluate_top as u64 > max {
-                return Err(ConfigError::new(
-                    format!("{at}.reevaluate_top"),
-                    format!(
-                        "must be at most the {max} candidates the tune asks, got {} (method {:?})",
-                        tune.reevaluate_top, m.name
-                    ),
-                )
-                .into());
-            }
-        }
+        let max_candidates = built.tuner.max_candidates();
+        check_reevaluate_top(&at, m, tune, max_candidates)?;
         units.push(TuneUnit {
             of: TuneOf::Method(mi),
             task: ti,
-            max_candidates: built.tuner.max_candidates(),
+            max_candidates,
             file,
         });
     }
-    let reevaluate_seeds: Vec<u64> = (0..tune.reevaluate_seeds as u64)
-        .map(|i| derive_seed(x.tune_seed, "reevaluation", i) >> 1)
-        .collect();
+    let reevaluate_seeds = reevaluation_seeds(x, tune);
     if tune.reevaluate_top > 0 {
         for &s in &reevaluate_seeds {
             seeds.push((s, format!("a re-evaluation seed of {}", m.name)));
@@ -543,6 +539,77 @@ fn plan_tune(
         units,
         seeds,
     })
+}
+
+/// The manifest's entry of a method's tune (`at`), its searched keys left empty; its
+/// `tune_on`, `tune_separately` and `reevaluate_seeds` checked.
+fn tune_entry(at: &str, tune: &MethodTune, tasks: &[PlannedTask]) -> Result<TuneEntry, InputError> {
+    let tune_on = match &tune.tune_on {
+        Some(name) => Some(task_index(tasks, name, &format!("{at}.tune_on"))?),
+        None => None,
+    };
+    let separately = plan_separately(at, tune, tune_on, tasks)?;
+    ConfigError::count(
+        &format!("{at}.reevaluate_seeds"),
+        tune.reevaluate_seeds as u64,
+        1_000,
+    )?;
+    Ok(TuneEntry {
+        optimizer: type_of(&tune.optimizer),
+        tune_on: tune_on.map(|t| tasks[t].name.clone()),
+        separately,
+        max_epochs: tune.max_epochs,
+        reevaluate_top: tune.reevaluate_top,
+        keys: Vec::new(),
+    })
+}
+
+/// A method's tune (`at`) on `task` as a tune file, checked against the method's own space
+/// and built; an error names the method's `tune` and the task.
+fn build_tune_on(
+    x: &ExperimentSection,
+    at: &str,
+    tune: &MethodTune,
+    agent: &dyn AgentConfig,
+    task_set: &Hyperparams,
+    task: &PlannedTask,
+    method_space: &SearchSpace,
+) -> Result<(TuneFile, BuiltTune), InputError> {
+    let on = |e: InputError| InputError(format!("{e} (in `{at}` on task {})", task.name));
+    let file = tune_unit(x, tune, agent, task_set, task).map_err(on)?;
+    file.objective
+        .validate(method_space)
+        .map_err(|e| e.under(at))?;
+    let built = file.build().map_err(on)?;
+    Ok((file, built))
+}
+
+/// `reevaluate_top` may not exceed the candidates the tune asks (`max`, where its optimizer
+/// says).
+fn check_reevaluate_top(
+    at: &str,
+    m: &MethodSection,
+    tune: &MethodTune,
+    max: Option<u64>,
+) -> Result<(), InputError> {
+    match max {
+        Some(max) if tune.reevaluate_top as u64 > max => Err(ConfigError::new(
+            format!("{at}.reevaluate_top"),
+            format!(
+                "must be at most the {max} candidates the tune asks, got {} (method {:?})",
+                tune.reevaluate_top, m.name
+            ),
+        )
+        .into()),
+        _ => Ok(()),
+    }
+}
+
+/// The fresh seeds a method's re-evaluations train on, from the experiment's `tune_seed`.
+fn reevaluation_seeds(x: &ExperimentSection, tune: &MethodTune) -> Vec<u64> {
+    (0..tune.reevaluate_seeds as u64)
+        .map(|i| derive_seed(x.tune_seed, "reevaluation", i) >> 1)
+        .collect()
 }
 
 /// `tune_separately`: tasks other than the `tune_on` one, each once, only with `tune_on`;

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use gadrl_core::{
-    Evaluation, FailureCause, Fitness, Hyperparams, ObjectiveContext, Outcome, Scored,
+    Evaluation, FailureCause, Fitness, Hyperparams, Objective, ObjectiveContext, Outcome, Scored,
     TrainOutcome, TuneError, TuneObserver, TuneRecorder, TuneSummary,
 };
 
@@ -166,82 +166,123 @@ impl Runner<'_> {
         let Runner {
             cancel, observer, ..
         } = *self;
-        let mut runs = read_reevaluations(dir).map_err(io_err("reading reevaluations.jsonl"))?;
-        let jobs: Vec<(u64, Hyperparams, u64)> = top
-            .iter()
-            .flat_map(|e| {
-                seeds
-                    .iter()
-                    .map(move |&s| (e.index, e.hyperparams.clone(), s))
-            })
-            .filter(|(i, _, s)| !runs.iter().any(|r| r.index == *i && r.seed == *s))
-            .collect();
+        let runs = read_reevaluations(dir).map_err(io_err("reading reevaluations.jsonl"))?;
+        let jobs = pending_reevaluations(top, seeds, &runs);
         if jobs.is_empty() {
             return Ok(runs);
         }
-        let t = &unit.file.tune;
-        let objective = unit
-            .file
-            .objective
-            .build(&ObjectiveContext {
-                max_epochs: t.max_epochs,
-                stop: t.stop,
-                run_to_cap: t.fitness.needs_full_curve(),
-            })
-            .map_err(|e| StudyError::Input(format!("invalid config: {e}")))?;
-        let mut log = gadrl_core::open_jsonl_append(&dir.join(ReevaluationRun::FILE))
-            .map_err(io_err("opening reevaluations.jsonl"))?;
-        let executor = self.executor();
-        let mut failure = None;
-        // A run the machine failed (the backend, I/O, a panic) is no result: not recorded,
-        // and the study stops unfinished so that a resume runs it again.
-        let mut lost = None;
-        executor.run(
+        let objective = reevaluation_objective(unit)?;
+        let mut log = ReevaluationLog {
+            file: gadrl_core::open_jsonl_append(&dir.join(ReevaluationRun::FILE))
+                .map_err(io_err("opening reevaluations.jsonl"))?,
+            runs,
+            observer,
+            failure: None,
+            lost: None,
+        };
+        self.executor().run(
             &jobs,
             |(_, hp, seed)| {
-                (!cancel.is_cancelled()).then(|| match objective.evaluate(hp, *seed, None) {
-                    Ok(Outcome::Train(o)) => Ok(Ok(o)),
-                    Ok(Outcome::Value(_)) => {
-                        Ok(Err("the objective gave no training run".to_string()))
-                    }
-                    Err(e) if e.cause == FailureCause::Machine => Err(e.reason),
-                    Err(e) => Ok(Err(e.reason)),
-                })
+                (!cancel.is_cancelled()).then(|| reevaluation_run(objective.as_ref(), hp, *seed))
             },
-            |k, result| {
-                let outcome = match result {
-                    Ok(None) => return,
-                    Ok(Some(Ok(o))) => o,
-                    Ok(Some(Err(reason))) | Err(reason) => {
-                        lost.get_or_insert(format!(
-                            "re-evaluation of candidate #{} on seed {}: {reason}",
-                            jobs[k].0, jobs[k].2
-                        ));
-                        return;
-                    }
-                };
-                let run = ReevaluationRun {
-                    index: jobs[k].0,
-                    seed: jobs[k].2,
-                    outcome,
-                };
-                if let Err(e) = gadrl_core::append_jsonl(&mut log, &run) {
-                    failure.get_or_insert(e);
-                }
-                observer.on_advance(1, None);
-                runs.push(run);
-            },
+            |k, result| log.ended(&jobs[k], result),
         );
-        if let Some(e) = failure {
+        if let Some(e) = log.failure {
             return Err(io_err("appending to reevaluations.jsonl")(e));
         }
         if cancel.is_cancelled() {
             return Err(StudyError::Cancelled);
         }
-        if let Some(reason) = lost {
+        if let Some(reason) = log.lost {
             return Err(StudyError::Unfinished(reason));
         }
-        Ok(runs)
+        Ok(log.runs)
+    }
+}
+
+/// A re-evaluation to run: the candidate's index, its hyperparameters and the seed.
+type ReevaluationJob = (u64, Hyperparams, u64);
+
+/// How a re-evaluation run ended: `Ok` with its outcome (`Err`: the candidate failed), or
+/// `Err` where the machine failed it (no result of the candidate).
+type ReevaluationEnd = Result<Result<TrainOutcome, String>, String>;
+
+/// Each of `top` on each of `seeds`, but those `runs` already holds.
+fn pending_reevaluations(
+    top: &[&Evaluation],
+    seeds: &[u64],
+    runs: &[ReevaluationRun],
+) -> Vec<ReevaluationJob> {
+    top.iter()
+        .flat_map(|e| {
+            seeds
+                .iter()
+                .map(move |&s| (e.index, e.hyperparams.clone(), s))
+        })
+        .filter(|(i, _, s)| !runs.iter().any(|r| r.index == *i && r.seed == *s))
+        .collect()
+}
+
+/// The objective of `unit`'s tune, as its evaluations ran it.
+fn reevaluation_objective(unit: &TuneUnit) -> Result<Box<dyn Objective>, StudyError> {
+    let t = &unit.file.tune;
+    unit.file
+        .objective
+        .build(&ObjectiveContext {
+            max_epochs: t.max_epochs,
+            stop: t.stop,
+            run_to_cap: t.fitness.needs_full_curve(),
+        })
+        .map_err(|e| StudyError::Input(format!("invalid config: {e}")))
+}
+
+/// One re-evaluation run of `hp` on `seed`.
+fn reevaluation_run(objective: &dyn Objective, hp: &Hyperparams, seed: u64) -> ReevaluationEnd {
+    match objective.evaluate(hp, seed, None) {
+        Ok(Outcome::Train(o)) => Ok(Ok(o)),
+        Ok(Outcome::Value(_)) => Ok(Err("the objective gave no training run".to_string())),
+        Err(e) if e.cause == FailureCause::Machine => Err(e.reason),
+        Err(e) => Ok(Err(e.reason)),
+    }
+}
+
+/// `reevaluations.jsonl` as the runs end, and what stops the study once all have ended.
+struct ReevaluationLog<'a> {
+    file: std::fs::File,
+    /// The runs recorded, those there before first.
+    runs: Vec<ReevaluationRun>,
+    observer: &'a dyn StudyObserver,
+    /// The first append that failed.
+    failure: Option<std::io::Error>,
+    /// The first run the machine failed (the backend, I/O, a panic): it is no result, so it
+    /// is not recorded, and the study stops unfinished so that a resume runs it again.
+    lost: Option<String>,
+}
+
+impl ReevaluationLog<'_> {
+    /// Records how `job` ended (`result`: `None` if it never started, `Err` if it panicked).
+    fn ended(&mut self, job: &ReevaluationJob, result: Result<Option<ReevaluationEnd>, String>) {
+        let (index, _, seed) = *job;
+        let outcome = match result {
+            Ok(None) => return,
+            Ok(Some(Ok(o))) => o,
+            Ok(Some(Err(reason))) | Err(reason) => {
+                self.lost.get_or_insert(format!(
+                    "re-evaluation of candidate #{index} on seed {seed}: {reason}"
+                ));
+                return;
+            }
+        };
+        let run = ReevaluationRun {
+            index,
+            seed,
+            outcome,
+        };
+        if let Err(e) = gadrl_core::append_jsonl(&mut self.file, &run) {
+            self.failure.get_or_insert(e);
+        }
+        self.observer.on_advance(1, None);
+        self.runs.push(run);
     }
 }
 
