@@ -10,8 +10,8 @@ use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex};
 
 use gadrl_core::{
-    AsyncOptimizer, Candidate, Fitness, InverseEpochs, OptimizerConfig, OptimizerContext,
-    OptimizerError,
+    answers_bar, cache_key, AsyncOptimizer, Candidate, Fitness, InverseEpochs, OptimizerConfig,
+    OptimizerContext, OptimizerError,
 };
 use gadrl_ga::{BinaryEncoding, Decoding, SpaceSpec};
 use pyo3::exceptions::PyValueError;
@@ -64,11 +64,9 @@ struct AskTell {
     answers: BTreeMap<String, Answer>,
 }
 
+/// The tune's cache key of `c` ([`cache_key`]).
 fn key(c: &Candidate) -> String {
-    match &c.genome {
-        Some(g) => g.to_string(),
-        None => c.hyperparams.to_string(),
-    }
+    cache_key(c.genome.as_ref(), &c.hyperparams)
 }
 
 fn optimizer_error(py: Python<'_>, e: OptimizerError) -> PyErr {
@@ -140,13 +138,9 @@ impl AskTell {
     /// asked before it and not yet told.
     fn duplicate_of(&self, c: &Candidate, asked: &[Candidate]) -> Option<u64> {
         let k = key(c);
+        // The tune's rule, with must-beat fitnesses for bars (higher, stricter).
         if let Some(a) = self.answers.get(&k) {
-            let answers = match (a.pruned_below, c.must_beat) {
-                (None, _) => true,
-                (Some(old), Some(new)) => new >= old,
-                (Some(_), None) => false,
-            };
-            if answers {
+            if answers_bar(a.pruned_below, c.must_beat) {
                 return Some(a.index);
             }
         }
@@ -263,12 +257,11 @@ impl AskTell {
         };
         let slot = self.answers.entry(key(c)).or_insert(new);
         // Keep the result that answers the most: a finished one, else the one pruned latest
-        // (under the lowest bar).
-        let better = match (slot.pruned_below, new.pruned_below) {
-            (Some(_), None) => true,
-            (Some(old), Some(now)) => now < old,
-            _ => false,
-        };
+        // (under the lowest bar). Told results come in any order, so a kept pruned one gives
+        // way to a new one it would not have answered itself (bars are never NaN: they are
+        // told fitnesses, finite or −∞).
+        let better =
+            slot.pruned_below.is_some() && !answers_bar(slot.pruned_below, new.pruned_below);
         if better {
             *slot = new;
         }

@@ -84,7 +84,7 @@ pub use job_files::{tune_identity, JobFiles};
 pub use local_executor::LocalExecutor;
 pub use local_pool::LocalPool;
 pub use objective::{
-    FailureCause, Objective, ObjectiveConfig, ObjectiveContext, ObjectiveError, Outcome,
+    FailureCause, Objective, ObjectiveConfig, ObjectiveContext, ObjectiveError, Outcome, Training,
 };
 pub use optimizer::{
     AsyncOptimizer, Candidate, Optimizer, OptimizerConfig, OptimizerContext, OptimizerError, Scored,
@@ -108,7 +108,7 @@ pub use trainer::{
     check_agent_for_task, TrainError, Trainer, TrainerConfig, DEFAULT_TEST_EPISODES,
     MAX_TEST_EPISODES,
 };
-pub use tune::{Resumed, TuneError, TuneObserver, Tuner};
+pub use tune::{answers_bar, cache_key, Resumed, TuneError, TuneObserver, Tuner};
 pub use tune_records::{
     BestRecord, CostCounters, TuneSettings, TuneState, TuneSummary, STATE_SCHEMA,
 };

@@ -82,4 +82,22 @@ pub trait ObjectiveConfig: Send + Sync + std::fmt::Debug {
     /// Checks every field once, and that every searched key means something to this
     /// objective; the error names the field.
     fn validate(&self, space: &SearchSpace) -> Result<(), ConfigError>;
+
+    /// The training run an evaluation makes, for an objective that trains an agent on a
+    /// task (what `gadrl run --estimate` times); `None` for one that does not (a test
+    /// function, a model of training).
+    fn training(&self) -> Option<Training<'_>> {
+        None
+    }
+}
+
+/// What an objective trains: [`ObjectiveConfig::training`].
+#[derive(Debug, Clone, Copy)]
+pub struct Training<'a> {
+    /// The task.
+    pub task: &'a dyn crate::EnvConfig,
+    /// The agent before the candidate's hyperparameters are set.
+    pub agent: &'a dyn crate::AgentConfig,
+    /// Test episodes after each epoch.
+    pub n_test_episodes: usize,
 }

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::{
     AgentConfig, ConfigError, EnvConfig, Hyperparams, Objective, ObjectiveConfig, ObjectiveContext,
-    ObjectiveError, Outcome, SearchSpace, Trainer, TrainerConfig,
+    ObjectiveError, Outcome, SearchSpace, Trainer, TrainerConfig, Training,
 };
 
 fn default_test_episodes() -> usize {
@@ -93,6 +93,14 @@ impl ObjectiveConfig for TrainObjectiveConfig {
             }
         }
         Ok(())
+    }
+
+    fn training(&self) -> Option<Training<'_>> {
+        Some(Training {
+            task: self.task.as_ref(),
+            agent: self.agent.as_ref(),
+            n_test_episodes: self.n_test_episodes,
+        })
     }
 }
 

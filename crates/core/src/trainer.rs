@@ -5,12 +5,12 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use crate::seeds::derive_seed;
-use crate::Agent;
 use crate::{
     run_epochs, ActMode, AgentConfig, AgentError, CancelFlag, ConfigError, EnvClock, EnvConfig,
     EnvError, EpisodeLog, EpochLimits, EpochPlan, EpochRecord, FailureCause, StopRule,
     TrailingSuccess, TrainOutcome, VecEnv,
 };
+use crate::{Agent, Env};
 
 /// Greedy test episodes per emulated worker by default: OpenAI baselines' HER ran
 /// `n_test_rollouts = 10` of `rollout_batch_size = 2` episodes each, 20 per worker.
@@ -180,7 +180,9 @@ impl Trainer {
             bound,
             run_to_cap: self.config.run_to_cap,
         };
-        let mut first_test = true;
+        // Only the first test episode of the run is reset with a seed; the rest continue the
+        // test env's stream.
+        let mut test_reset = Some(derive_seed(seed, "test_reset", 0));
         let outcome = run_epochs(limits, &self.config.stop, |epoch| {
             if self.cancel.as_ref().is_some_and(CancelFlag::is_cancelled) {
                 return Err(TrainError::Cancelled);
@@ -196,24 +198,14 @@ impl Trainer {
             // The training episodes that ended in this epoch, in the order they ended.
             train_success.extend(episode_log.drain().iter().map(|end| end.success));
 
-            let (mut successes, mut total_return) = (0usize, 0.0f64);
-            for _ in 0..n_test {
-                let reset_seed = first_test.then(|| derive_seed(seed, "test_reset", 0));
-                first_test = false;
-                let mut obs = test_env.reset(reset_seed)?;
-                let mut success = false;
-                for _ in 0..spec.max_episode_steps {
-                    learner.act(&obs, ActMode::Greedy, &mut action)?;
-                    let step = test_env.step(&action)?;
-                    total_return += f64::from(step.reward);
-                    success = step.is_success;
-                    obs = step.obs;
-                    if step.terminated || step.truncated {
-                        break;
-                    }
-                }
-                successes += usize::from(success);
-            }
+            let (successes, total_return) = test_episodes(
+                learner.as_mut(),
+                test_env.as_mut(),
+                n_test,
+                spec.max_episode_steps,
+                &mut test_reset,
+                &mut action,
+            )?;
             let n = n_test as f64;
             let record = EpochRecord {
                 epoch,
@@ -230,6 +222,37 @@ impl Trainer {
         })?;
         Ok((TrainOutcome { setup_s, ..outcome }, learner))
     }
+}
+
+/// Runs `n` greedy test episodes of `agent` on `env`, each at most `max_steps` long (a
+/// success is `is_success` at its last step): the successes and the summed return. The
+/// first reset takes `reset_seed` (then `None`, so later episodes continue the env's
+/// stream); `action` is the buffer the agent acts into.
+fn test_episodes(
+    agent: &mut dyn Agent,
+    env: &mut dyn Env,
+    n: usize,
+    max_steps: usize,
+    reset_seed: &mut Option<u64>,
+    action: &mut [f32],
+) -> Result<(usize, f64), TrainError> {
+    let (mut successes, mut total_return) = (0usize, 0.0f64);
+    for _ in 0..n {
+        let mut obs = env.reset(reset_seed.take())?;
+        let mut success = false;
+        for _ in 0..max_steps {
+            agent.act(&obs, ActMode::Greedy, action)?;
+            let step = env.step(action)?;
+            total_return += f64::from(step.reward);
+            success = step.is_success;
+            obs = step.obs;
+            if step.terminated || step.truncated {
+                break;
+            }
+        }
+        successes += usize::from(success);
+    }
+    Ok((successes, total_return))
 }
 
 #[cfg(test)]

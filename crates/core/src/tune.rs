@@ -4,6 +4,7 @@
 //! **checkpoint** (state and best so far); a resume first **restores** from the records.
 //! Asynchronous optimizers skip the batches (`tune_async.rs`).
 
+use std::cmp::Reverse;
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
@@ -86,21 +87,42 @@ pub struct Tuner {
     executor: Option<Box<dyn Executor>>,
 }
 
-/// The cache key of a genome (or of the hyperparameters, for genome-free optimizers).
-pub(crate) fn cache_key(genome: Option<&Genome>, hyperparams: &Hyperparams) -> String {
+/// The cache key of a candidate or a record: its genome, or its hyperparameters for
+/// genome-free optimizers. Two candidates of one key are the same evaluation, so a stored
+/// result of that key may answer the later one ([`answers_bar`]). Public so that the Python
+/// package's ask/tell optimizer keys its told results by the same rule.
+pub fn cache_key(genome: Option<&Genome>, hyperparams: &Hyperparams) -> String {
     match genome {
         Some(g) => g.to_string(),
         None => hyperparams.to_string(),
     }
 }
 
-/// Whether a stored result answers a candidate with this epoch bound: any finished result
-/// does; a pruned one only if it trained at least as far as the new bound allows.
-pub(crate) fn answers(stored: &Evaluation, bound: Option<u32>) -> bool {
-    match stored.status {
-        EvalStatus::Pruned { at } => bound.is_some_and(|b| b <= at),
-        _ => true,
+/// The cache rule's pruning half, one rule for the tune's driver and the Python package's
+/// ask/tell optimizer: whether a stored result answers a candidate whose bar is `bar`
+/// (`None`: unbounded). A result that finished (`pruned_under` `None`) answers any
+/// candidate; one pruned under a bar answers only a candidate whose bar is at least as
+/// strict (it would have been pruned no later). Bars are ordered by strictness, stricter
+/// greater: the driver compares epoch bounds, fewer epochs stricter (as
+/// [`std::cmp::Reverse`]); Python, which knows no epochs, the must-beat fitnesses, higher
+/// stricter.
+pub fn answers_bar<B: PartialOrd>(pruned_under: Option<B>, bar: Option<B>) -> bool {
+    match (pruned_under, bar) {
+        (None, _) => true,
+        (Some(stored), Some(bar)) => bar >= stored,
+        (Some(_), None) => false,
     }
+}
+
+/// Whether a stored result answers a candidate with this epoch bound ([`answers_bar`]):
+/// any finished result does; a pruned one only if it trained at least as far as the new
+/// bound allows.
+pub(crate) fn answers(stored: &Evaluation, bound: Option<u32>) -> bool {
+    let pruned_at = match stored.status {
+        EvalStatus::Pruned { at } => Some(Reverse(at)),
+        _ => None,
+    };
+    answers_bar(pruned_at, bound.map(Reverse))
 }
 
 /// A cache hit: the source's result (its status too, `pruned` included) under the new index.
@@ -808,5 +830,26 @@ mod tests {
         let finished = Evaluation::untrained(&c, &[1], EvalStatus::Ok);
         check_record(&finished, &c, &[1], Some(8)).unwrap();
         check_record(&finished, &c, &[1], None).unwrap();
+    }
+
+    /// The one cache rule in both of its units: epoch bounds (fewer epochs stricter, as the
+    /// driver compares them) and must-beat fitnesses (higher stricter, as Python does).
+    #[test]
+    fn the_cache_rule_reads_the_same_in_epochs_and_in_bars() {
+        use std::cmp::Reverse;
+        // Pruned at epoch 5: answers bounds of 5 or fewer epochs, not 8, not unbounded.
+        let at = Some(Reverse(5u32));
+        assert!(answers_bar(at, Some(Reverse(5))));
+        assert!(answers_bar(at, Some(Reverse(3))));
+        assert!(!answers_bar(at, Some(Reverse(8))));
+        assert!(!answers_bar(at, None));
+        // Pruned under a bar of 0.2: answers bars of 0.2 or higher, not 0.1, not unbounded.
+        assert!(answers_bar(Some(0.2), Some(0.2)));
+        assert!(answers_bar(Some(0.2), Some(0.5)));
+        assert!(!answers_bar(Some(0.2), Some(0.1)));
+        assert!(!answers_bar(Some(0.2), None));
+        // Finished: answers every candidate.
+        assert!(answers_bar(None::<f64>, None));
+        assert!(answers_bar(None, Some(0.1)));
     }
 }

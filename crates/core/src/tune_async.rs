@@ -10,7 +10,8 @@ use crate::tune::{
     cache_key, cached_copy, check_record, classify, record_of, Progress, Sink, Source,
 };
 use crate::{
-    AsyncOptimizer, CancelFlag, Candidate, Executor, Job, OptimizerError, TuneError, Tuner,
+    AsyncOptimizer, CancelFlag, Candidate, Executor, Finished, Job, OptimizerError, TuneError,
+    Tuner,
 };
 
 /// What is in flight: the running candidates, by index and by cache key, and the duplicates
@@ -32,26 +33,7 @@ impl Tuner {
         cancel: &CancelFlag,
     ) -> Result<(), TuneError> {
         let mut flight = Flight::default();
-        // A resume: results that reached the log after the last state are told first, in
-        // log order; the other candidates in flight run (or are found running) again.
-        let asked = self.async_optimizer()?.in_flight();
-        let recorded: Vec<u64> = progress
-            .order
-            .iter()
-            .copied()
-            .filter(|i| asked.iter().any(|c| c.index == *i))
-            .collect();
-        for index in &recorded {
-            let record = &progress.done[index];
-            if let Some(c) = asked.iter().find(|c| c.index == *index) {
-                check_record(record, c, seeds, self.evaluator().bound(c))?;
-            }
-            self.async_optimizer()?.tell_one(*index, record.fitness)?;
-        }
-        let waiting: Vec<Candidate> = asked
-            .into_iter()
-            .filter(|c| !recorded.contains(&c.index))
-            .collect();
+        let waiting = self.resume_in_flight(seeds, progress)?;
         self.launch(executor, waiting, seeds, &mut flight, progress, sink)?;
         // Once a job is lost nothing new is asked: the running ones end, then the tune stops.
         let mut lost = None;
@@ -95,32 +77,74 @@ impl Tuner {
             if let Some(status) = executor.status() {
                 sink.observer.on_status(&status);
             }
-            for finished in finished {
-                let Some(candidate) = flight.running.remove(&finished.index) else {
-                    continue;
-                };
-                flight.by_key.remove(&cache_key(
-                    candidate.genome.as_ref(),
-                    &candidate.hyperparams,
-                ));
-                let followers = flight.followers.remove(&candidate.index);
-                let bound = self.evaluator().bound(&candidate);
-                let Some(record) = record_of(finished, &candidate, seeds, bound, None, &mut lost)?
-                else {
-                    // Not run (stopped) or lost: a resume runs it and its duplicates again.
-                    continue;
-                };
-                sink.append(progress, &record)?;
-                self.async_optimizer()?
-                    .tell_one(record.index, record.fitness)?;
-                for f in followers.unwrap_or_default() {
-                    let copy = cached_copy(&record, &f, None);
-                    sink.append(progress, &copy)?;
-                    self.async_optimizer()?.tell_one(copy.index, copy.fitness)?;
-                }
-            }
+            self.tell_finished(finished, seeds, &mut flight, progress, sink, &mut lost)?;
             self.save(executor, progress, sink)?;
         }
+    }
+
+    /// A resume: results that reached the log after the last state are told first, in log
+    /// order; the other candidates in flight are handed back, to run (or be found running)
+    /// again. A fresh tune has nothing in flight, and this hands back nothing.
+    fn resume_in_flight(
+        &mut self,
+        seeds: &[u64],
+        progress: &Progress,
+    ) -> Result<Vec<Candidate>, TuneError> {
+        let asked = self.async_optimizer()?.in_flight();
+        let recorded: Vec<u64> = progress
+            .order
+            .iter()
+            .copied()
+            .filter(|i| asked.iter().any(|c| c.index == *i))
+            .collect();
+        for index in &recorded {
+            let record = &progress.done[index];
+            if let Some(c) = asked.iter().find(|c| c.index == *index) {
+                check_record(record, c, seeds, self.evaluator().bound(c))?;
+            }
+            self.async_optimizer()?.tell_one(*index, record.fitness)?;
+        }
+        Ok(asked
+            .into_iter()
+            .filter(|c| !recorded.contains(&c.index))
+            .collect())
+    }
+
+    /// Records and tells each finished candidate's result, and copies of it for the
+    /// duplicates that waited for it. A job not run (stopped) or lost is neither: a resume
+    /// runs it and its duplicates again (the first loss is kept in `lost`).
+    fn tell_finished(
+        &mut self,
+        finished: Vec<Finished>,
+        seeds: &[u64],
+        flight: &mut Flight,
+        progress: &mut Progress,
+        sink: &mut Sink,
+        lost: &mut Option<TuneError>,
+    ) -> Result<(), TuneError> {
+        for finished in finished {
+            let Some(candidate) = flight.running.remove(&finished.index) else {
+                continue;
+            };
+            flight.by_key.remove(&cache_key(
+                candidate.genome.as_ref(),
+                &candidate.hyperparams,
+            ));
+            let followers = flight.followers.remove(&candidate.index);
+            let bound = self.evaluator().bound(&candidate);
+            let Some(record) = record_of(finished, &candidate, seeds, bound, None, lost)? else {
+                continue;
+            };
+            sink.append(progress, &record)?;
+            self.async_optimizer()?
+                .tell_one(record.index, record.fitness)?;
+            for f in followers.unwrap_or_default() {
+                let copy = cached_copy(&record, &f, None);
+                sink.append(progress, &copy)?;
+                self.async_optimizer()?.tell_one(copy.index, copy.fitness)?;
+            }
+        }
+        Ok(())
     }
 
     /// Plans newly asked (or resumed) candidates: a recorded one is told its record, a cache

@@ -19,7 +19,7 @@ use nalgebra::{Matrix3, Quaternion, SMatrix, SVector, Unit, UnitQuaternion, Vect
 
 use gadrl_tasks::FetchKind;
 
-pub use crate::fetch_arm_data::{ArmBody, ArmJoint, ArmStart, DOF};
+pub use crate::fetch_arm_data::{ArmStart, DOF};
 use crate::fetch_arm_model::{
     BODIES, CONTACT_FRICTION, CONTACT_MARGIN, CONTACT_SOLIMP, CONTACT_SOLREF, FINGER_FOOTPRINT,
     FINGER_INVWEIGHT, FINGER_TIP, GRAVITY, GRIP_SITE, JOINTS, PICK_AND_PLACE, PUSH, REACH, SLIDE,
@@ -165,6 +165,29 @@ struct Dynamics {
     /// Where the fingertips are and how they move with the joints.
     tip: Vector3<f64>,
     tip_jac: Jac,
+}
+
+/// The weld's six constraint rows in a substep's posture: their Jacobian, residuals and
+/// rate J̇q̇, and the one impedance all six share.
+struct Weld {
+    jac: SMatrix<f64, 6, DOF>,
+    residual: SVector<f64, 6>,
+    jdot_v: SVector<f64, 6>,
+    imp: f64,
+}
+
+impl Weld {
+    /// Row `row`'s (solref, solimp's dmax, impedance, inverse weight) for [`solve`]: the
+    /// translation's inverse weight for rows 0–2, the rotation's for 3–5.
+    #[inline(always)]
+    fn row(&self, row: usize) -> ([f64; 2], f64, f64, f64) {
+        (
+            WELD_SOLREF,
+            WELD_SOLIMP[1],
+            self.imp,
+            WELD_INVWEIGHT[row / 3],
+        )
+    }
 }
 
 /// MuJoCo's soft-constraint forces for `R` rows `jac` with residuals `r` and Jacobian rate
@@ -378,26 +401,22 @@ impl FetchArm {
 
     /// One Euler step of `h` seconds: the weld's force from MuJoCo's soft-constraint
     /// solution, gravity, passive forces, implicit damping, the hinges' ranges.
+    ///
+    /// The hot path of every rapier Fetch step: its parts ([`FetchArm::passive_force`],
+    /// [`FetchArm::constrained_qacc`], [`FetchArm::integrate`]) are split out to be read one
+    /// at a time, and inlined back (`#[inline(always)]`), on the stack, with no allocation.
     fn substep(&mut self, h: f64, dynamics: &Dynamics) -> Option<()> {
-        let mut force = dynamics.mass.gravity;
-        for (k, j) in JOINTS.iter().enumerate() {
-            force[k] -= j.damping * self.v[k] + j.stiffness * (self.q[k] - j.springref);
-        }
         let inv_mass = &dynamics.mass.inv_mass;
-        let free = inv_mass * force;
+        let free = inv_mass * self.passive_force(&dynamics.mass);
         // The weld's rows in this very posture (followed to first order instead, the arm
         // shakes when stretched to its reach), their rate J̇q̇ from the physics step's start.
-        let jdot_v = dynamics.weld_jdot_v;
-        let (wjac, weld) = self.weld_rows(&self.kinematics());
-        // One impedance for the weld's six rows, from the size of its whole residual.
-        let weld_imp = impedance(weld.norm(), WELD_SOLIMP);
-        let weld_row = |row: usize| {
-            (
-                WELD_SOLREF,
-                WELD_SOLIMP[1],
-                weld_imp,
-                WELD_INVWEIGHT[row / 3],
-            )
+        let (jac, residual) = self.weld_rows(&self.kinematics());
+        let weld = Weld {
+            jac,
+            residual,
+            jdot_v: dynamics.weld_jdot_v,
+            // One impedance for the weld's six rows, from the size of its whole residual.
+            imp: impedance(residual.norm(), WELD_SOLIMP),
         };
         let beyond = JOINTS
             .iter()
@@ -407,72 +426,135 @@ impl FetchArm {
         let gap = tip.z - self.start.surface_under(tip.x, tip.y, tip.z);
         let touching = gap < CONTACT_MARGIN;
         let qacc = if !beyond && !touching {
-            let f = solve(&wjac, inv_mass, &free, &self.v, &weld, &jdot_v, weld_row)?;
-            free + inv_mass * wjac.transpose() * f
+            let f = solve(
+                &weld.jac,
+                inv_mass,
+                &free,
+                &self.v,
+                &weld.residual,
+                &weld.jdot_v,
+                |row| weld.row(row),
+            )?;
+            free + inv_mass * weld.jac.transpose() * f
         } else {
-            // A range is a one-sided constraint: active while the hinge is beyond it,
-            // pushing only back (an active set, dropped where its force would pull).
-            let mut jac = SMatrix::<f64, ROWS, DOF>::zeros();
-            jac.fixed_rows_mut::<6>(0).copy_from(&wjac);
-            let mut r = SVector::<f64, ROWS>::zeros();
-            r.fixed_rows_mut::<6>(0).copy_from(&weld);
-            let mut bias = SVector::<f64, ROWS>::zeros();
-            bias.fixed_rows_mut::<6>(0).copy_from(&jdot_v);
-            for (k, j) in JOINTS.iter().enumerate() {
-                let (below, above) = (self.q[k] - j.range[0], j.range[1] - self.q[k]);
-                if below < 0.0 || above < 0.0 {
-                    jac[(6 + k, k)] = if below < 0.0 { 1.0 } else { -1.0 };
-                    r[6 + k] = below.min(above);
-                }
-            }
-            if touching {
-                let jt = &dynamics.tip_jac;
-                let mu = CONTACT_FRICTION;
-                for (c, (axis, sign)) in [(0, 1.0), (0, -1.0), (1, 1.0), (1, -1.0)]
-                    .into_iter()
-                    .enumerate()
-                {
-                    let mu = if axis == 1 { mu * SLIDE_FRICTION_Y } else { mu };
-                    let row = jt.row(2) + jt.row(axis) * (sign * mu);
-                    jac.row_mut(CONTACT + c).copy_from(&row);
-                    r[CONTACT + c] = gap - CONTACT_MARGIN;
-                }
-            }
-            let contact_imp = impedance(gap - CONTACT_MARGIN, CONTACT_SOLIMP);
-            // MuJoCo's pyramid rows weigh the normal and the friction alike: 2(1 + μ²)
-            // times the body's inverse weight.
-            let contact_diag = 2.0 * (1.0 + CONTACT_FRICTION * CONTACT_FRICTION) * FINGER_INVWEIGHT
-                / CONTACT_STIFFENING;
-            let mut f = SVector::<f64, ROWS>::zeros();
-            for _ in 0..ROWS {
-                let row_of = |row: usize| match row {
-                    0..6 => weld_row(row),
-                    CONTACT.. => (CONTACT_SOLREF, CONTACT_SOLIMP[1], contact_imp, contact_diag),
-                    _ => {
-                        let j = &JOINTS[row - 6];
-                        let imp = impedance(r[row], j.limit_solimp);
-                        (j.limit_solref, j.limit_solimp[1], imp, j.invweight)
-                    }
-                };
-                f = solve(&jac, inv_mass, &free, &self.v, &r, &bias, row_of)?;
-                // One-sided rows push only: the first that pulls leaves the active set.
-                let pulling =
-                    (6..ROWS).find(|&row| f[row] < 0.0 && jac.row(row).iter().any(|&x| x != 0.0));
-                match pulling {
-                    Some(row) => {
-                        jac.row_mut(row).fill(0.0);
-                        r[row] = 0.0;
-                    }
-                    None => break,
-                }
-            }
-            free + inv_mass * jac.transpose() * f
+            self.constrained_qacc(&weld, inv_mass, &free, &dynamics.tip_jac, gap, touching)?
         };
-        let qacc = dynamics.mass.damping * qacc;
+        self.integrate(h, dynamics.mass.damping * qacc)
+    }
+
+    /// The joint forces without the constraints: gravity's, each hinge's damping and its
+    /// spring to its rest angle.
+    #[inline(always)]
+    fn passive_force(&self, mass: &Mass) -> Vec7 {
+        let mut force = mass.gravity;
+        for (k, j) in JOINTS.iter().enumerate() {
+            force[k] -= j.damping * self.v[k] + j.stiffness * (self.q[k] - j.springref);
+        }
+        force
+    }
+
+    /// The joint accelerations when a hinge is beyond its range or the fingers touch the
+    /// surface under them (`gap` above it, within [`CONTACT_MARGIN`] when `touching`): the
+    /// weld's rows, the hinges' range rows and the contact's pyramid (its fingertips'
+    /// Jacobian `tip_jac`), solved together. A range is a one-sided constraint: active while
+    /// the hinge is beyond it, pushing only back (an active set, dropped where its force
+    /// would pull); so are the contact's rows.
+    #[inline(always)]
+    fn constrained_qacc(
+        &self,
+        weld: &Weld,
+        inv_mass: &Mat7,
+        free: &Vec7,
+        tip_jac: &Jac,
+        gap: f64,
+        touching: bool,
+    ) -> Option<Vec7> {
+        let (mut jac, mut r, bias) = self.constraint_rows(weld, tip_jac, gap, touching);
+        let contact_imp = impedance(gap - CONTACT_MARGIN, CONTACT_SOLIMP);
+        // MuJoCo's pyramid rows weigh the normal and the friction alike: 2(1 + μ²)
+        // times the body's inverse weight.
+        let contact_diag = 2.0 * (1.0 + CONTACT_FRICTION * CONTACT_FRICTION) * FINGER_INVWEIGHT
+            / CONTACT_STIFFENING;
+        let mut f = SVector::<f64, ROWS>::zeros();
+        for _ in 0..ROWS {
+            let row_of = |row: usize| match row {
+                0..6 => weld.row(row),
+                CONTACT.. => (CONTACT_SOLREF, CONTACT_SOLIMP[1], contact_imp, contact_diag),
+                _ => {
+                    let j = &JOINTS[row - 6];
+                    let imp = impedance(r[row], j.limit_solimp);
+                    (j.limit_solref, j.limit_solimp[1], imp, j.invweight)
+                }
+            };
+            f = solve(&jac, inv_mass, free, &self.v, &r, &bias, row_of)?;
+            // One-sided rows push only: the first that pulls leaves the active set.
+            let pulling =
+                (6..ROWS).find(|&row| f[row] < 0.0 && jac.row(row).iter().any(|&x| x != 0.0));
+            match pulling {
+                Some(row) => {
+                    jac.row_mut(row).fill(0.0);
+                    r[row] = 0.0;
+                }
+                None => break,
+            }
+        }
+        Some(free + inv_mass * jac.transpose() * f)
+    }
+
+    /// [`FetchArm::constrained_qacc`]'s rows before the active set drops any: the Jacobian,
+    /// the residuals and the rates J̇q̇ of the weld's six, of each hinge beyond its range
+    /// (zero rows for the others) and, when `touching`, of the contact's four pyramid rows
+    /// (normal ± friction along x and y, the slide axis's friction [`SLIDE_FRICTION_Y`] of
+    /// the other's).
+    #[inline(always)]
+    #[allow(clippy::type_complexity)]
+    fn constraint_rows(
+        &self,
+        weld: &Weld,
+        tip_jac: &Jac,
+        gap: f64,
+        touching: bool,
+    ) -> (
+        SMatrix<f64, ROWS, DOF>,
+        SVector<f64, ROWS>,
+        SVector<f64, ROWS>,
+    ) {
+        let mut jac = SMatrix::<f64, ROWS, DOF>::zeros();
+        jac.fixed_rows_mut::<6>(0).copy_from(&weld.jac);
+        let mut r = SVector::<f64, ROWS>::zeros();
+        r.fixed_rows_mut::<6>(0).copy_from(&weld.residual);
+        let mut bias = SVector::<f64, ROWS>::zeros();
+        bias.fixed_rows_mut::<6>(0).copy_from(&weld.jdot_v);
+        for (k, j) in JOINTS.iter().enumerate() {
+            let (below, above) = (self.q[k] - j.range[0], j.range[1] - self.q[k]);
+            if below < 0.0 || above < 0.0 {
+                jac[(6 + k, k)] = if below < 0.0 { 1.0 } else { -1.0 };
+                r[6 + k] = below.min(above);
+            }
+        }
+        if touching {
+            let jt = tip_jac;
+            let mu = CONTACT_FRICTION;
+            for (c, (axis, sign)) in [(0, 1.0), (0, -1.0), (1, 1.0), (1, -1.0)]
+                .into_iter()
+                .enumerate()
+            {
+                let mu = if axis == 1 { mu * SLIDE_FRICTION_Y } else { mu };
+                let row = jt.row(2) + jt.row(axis) * (sign * mu);
+                jac.row_mut(CONTACT + c).copy_from(&row);
+                r[CONTACT + c] = gap - CONTACT_MARGIN;
+            }
+        }
+        (jac, r, bias)
+    }
+
+    /// The Euler step of `h` seconds with the (damped) accelerations `qacc`. Never a
+    /// non-finite posture: a step that would make one is not taken, and the arm stops where
+    /// it is (the palm's contact then puts it right); `None` then.
+    #[inline(always)]
+    fn integrate(&mut self, h: f64, qacc: Vec7) -> Option<()> {
         let v = self.v + qacc * h;
         let q = self.q + v * h;
-        // Never a non-finite posture: a step that would make one is not taken, and the arm
-        // stops where it is (the palm's contact then puts it right).
         if !(q.iter().chain(v.iter()).all(|x| x.is_finite())) {
             self.v = Vec7::zeros();
             return None;

@@ -5,40 +5,54 @@
 //! Layouts, sampling, observations, rewards and success come from `gadrl-tasks`, shared with
 //! the MuJoCo backend; this crate holds only the physics: a driven gripper that follows
 //! displacement targets the way MuJoCo's mocap weld pulls the Fetch arm, whose joints are
-//! integrated with MuJoCo's equations and the model's own constants ([`fetch_arm`]),
-//! fingers that grasp by friction, the table and the objects ([`fetch_scene`]); the door on
-//! its damped hinge and the driven sphere that pushes it ([`door_scene`]); the Aubo's joint
-//! chain with its position servos ([`aubo_scene`]).
+//! integrated with MuJoCo's equations and the model's own constants ([`FetchArm`]),
+//! fingers that grasp by friction ([`Gripper`]), the table and the objects
+//! ([`FetchScene`]); the door on its damped hinge and the driven sphere that pushes it
+//! ([`DoorScene`]); the Aubo's joint chain with its position servos ([`AuboScene`]).
+//!
+//! Everything public is here at the crate root: the environments and their configs, the
+//! scenes and what they are built from (the arm, the gripper, the rapier world
+//! [`Physics`]), and the few dimensions callers check against ([`TABLE_TOP`],
+//! [`FINGER_HALF`], [`PANEL_HALF`]…).
 //!
 //! Every task can also start from a recorded observation ([`gadrl_core::Env::reset_to`]),
 //! which is how `gadrl golden compare` replays MuJoCo's episodes on rapier.
 #![warn(missing_docs)]
+// The modules are private and what a user needs is re-exported here: a type in a public
+// signature that is not re-exported would be one a user could not name.
+#![warn(unnameable_types)]
 
 #[macro_use]
 mod config;
-pub mod aubo;
-pub mod aubo_scene;
-pub mod door;
-pub mod door_scene;
-pub mod euler;
-pub mod fetch;
-pub mod fetch_arm;
+mod aubo;
+mod aubo_scene;
+mod door;
+mod door_scene;
+mod euler;
+mod fetch;
+mod fetch_arm;
 #[rustfmt::skip]
 mod fetch_arm_data;
-pub mod fetch_arm_model;
-pub mod fetch_scene;
-pub mod gripper;
-pub mod physics;
+// Generated (scripts/fetch-arm-model.py) and kept whole: MuJoCo's own `TIMESTEP` and
+// `SUBSTEPS` stay beside the constants the arm uses, though it steps at its own [`STEP`].
+#[allow(dead_code)]
+mod fetch_arm_model;
+mod fetch_scene;
+mod gripper;
+mod physics;
 mod plugins;
-pub mod tracker;
+mod tracker;
 
 pub use aubo::{RapierAuboReachDynamicConfig, RapierAuboReachDynamicEnv};
 pub use aubo_scene::AuboScene;
 pub use door::{RapierDoorEnv, RapierDoorOpenConfig, RapierDoorReachConfig};
-pub use door_scene::{DoorScene, DoorState};
+pub use door_scene::{DoorScene, DoorState, HANDLE_HALF, PANEL_HALF, TIP_RADIUS};
 pub use fetch::{
     RapierFetchEnv, RapierFetchPickAndPlaceConfig, RapierFetchPushConfig, RapierFetchReachConfig,
     RapierFetchSlideConfig,
 };
-pub use fetch_scene::{FetchScene, FetchStart};
+pub use fetch_arm::{ArmStart, FetchArm, DOF, STEP};
+pub use fetch_scene::{FetchScene, FetchStart, TABLE_TOP};
+pub use gripper::{Gripper, FINGER_HALF, FINGER_RAISE};
+pub use physics::{tag, PairRule, PairRules, Physics};
 pub use plugins::plugins;

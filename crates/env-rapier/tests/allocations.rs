@@ -61,7 +61,7 @@ fn fetch_steps_allocate_little_after_warm_up() {
 #[test]
 fn a_bare_rapier_step_allocates_as_much() {
     let _alone = alone();
-    use gadrl_env_rapier::physics::{tag, Physics};
+    use gadrl_env_rapier::{tag, Physics};
     use rapier3d::prelude::*;
     let mut p = Physics::new(0.04, 4);
     p.fixed_box([0.0, 0.0, -0.5], [1.0, 1.0, 0.5], 1.0, tag::NONE);

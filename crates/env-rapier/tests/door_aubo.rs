@@ -4,10 +4,9 @@
 
 use gadrl_core::golden::GoldenFile;
 use gadrl_core::{Env, EnvConfig, Obs, RewardKind, Step};
-use gadrl_env_rapier::door_scene::{DoorState, HANDLE_HALF, PANEL_HALF, TIP_RADIUS};
 use gadrl_env_rapier::{
-    RapierAuboReachDynamicConfig, RapierAuboReachDynamicEnv, RapierDoorEnv, RapierDoorOpenConfig,
-    RapierDoorReachConfig,
+    DoorState, RapierAuboReachDynamicConfig, RapierAuboReachDynamicEnv, RapierDoorEnv,
+    RapierDoorOpenConfig, RapierDoorReachConfig, HANDLE_HALF, PANEL_HALF, TIP_RADIUS,
 };
 use gadrl_tasks::door::{door_point, DoorStart, DoorTask, HANDLE_FACE, HINGE_POS, HINGE_RANGE};
 use rand::{Rng, SeedableRng};

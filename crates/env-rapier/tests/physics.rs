@@ -3,9 +3,7 @@
 //! seed and actions give bit-identical observations on one thread or two.
 
 use gadrl_core::{Env, Obs, RewardKind};
-use gadrl_env_rapier::fetch_scene::{FetchStart, TABLE_TOP};
-use gadrl_env_rapier::gripper::{FINGER_HALF, FINGER_RAISE};
-use gadrl_env_rapier::RapierFetchEnv;
+use gadrl_env_rapier::{FetchStart, RapierFetchEnv, FINGER_HALF, FINGER_RAISE, TABLE_TOP};
 use gadrl_tasks::FetchKind;
 use rand::{Rng, SeedableRng};
 

@@ -16,10 +16,11 @@ use gadrl_core::{
     SearchSpace,
 };
 use nalgebra::{DMatrix, DVector};
-use rand::{Rng, SeedableRng};
+use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::common::{check_evaluations, load_state, save_state, seeded_rng};
 use crate::tpe::standard_normal;
 use crate::unit_cube::Ledger;
 
@@ -59,8 +60,7 @@ impl OptimizerConfig for CmaesConfig {
         let lambda = self
             .population
             .unwrap_or(4 + (3.0 * (d.max(1) as f64).ln()).floor() as usize);
-        let rng =
-            ChaCha8Rng::seed_from_u64(gadrl_core::seeds::derive_seed(context.seed, "cmaes", 0));
+        let rng = seeded_rng(context.seed, "cmaes");
         let run = Run::new(d, lambda, self.sigma0, vec![0.5; d]);
         Ok(Box::new(Cmaes {
             config: self.clone(),
@@ -77,11 +77,7 @@ impl OptimizerConfig for CmaesConfig {
     }
 
     fn validate(&self) -> Result<(), ConfigError> {
-        ConfigError::count(
-            "evaluations",
-            self.evaluations as u64,
-            crate::MAX_EVALUATIONS,
-        )?;
+        check_evaluations(self.evaluations)?;
         if let Some(p) = self.population {
             if p < 2 {
                 return Err(ConfigError::new("population", "must be at least 2"));
@@ -338,12 +334,11 @@ impl Optimizer for Cmaes {
     }
 
     fn save_state(&self) -> Result<serde_json::Value, OptimizerError> {
-        serde_json::to_value(&self.state).map_err(|e| OptimizerError::State(e.to_string()))
+        save_state(&self.state)
     }
 
     fn load_state(&mut self, state: serde_json::Value) -> Result<(), OptimizerError> {
-        let state: CmaesState =
-            serde_json::from_value(state).map_err(|e| OptimizerError::State(e.to_string()))?;
+        let state: CmaesState = load_state(state)?;
         let d = self.dim();
         if state.run.mean.len() != d || state.run.cov.len() != d * d {
             return Err(OptimizerError::State(

@@ -6,10 +6,11 @@ use gadrl_core::{
     fitness_serde, AsyncOptimizer, Candidate, ConfigError, Encoding, Genome, Hyperparams,
     Optimizer, OptimizerConfig, OptimizerContext, OptimizerError, Scored, SearchSpace,
 };
-use rand::{Rng, SeedableRng};
+use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::common::{load_state, save_state, seeded_rng};
 use crate::must_beat::update_best;
 use crate::operators::{
     cumulative, flip_mutation, random_genome, ranked_slots, select, slot_probabilities,
@@ -212,7 +213,7 @@ impl Ga {
             config,
             encoding,
             state: GaState {
-                rng: ChaCha8Rng::seed_from_u64(gadrl_core::seeds::derive_seed(seed, "ga", 0)),
+                rng: seeded_rng(seed, "ga"),
                 next_index: 0,
                 rounds_done: 0,
                 population: Vec::new(),
@@ -408,12 +409,11 @@ impl Optimizer for Ga {
     }
 
     fn save_state(&self) -> Result<serde_json::Value, OptimizerError> {
-        serde_json::to_value(&self.state).map_err(|e| OptimizerError::State(e.to_string()))
+        save_state(&self.state)
     }
 
     fn load_state(&mut self, state: serde_json::Value) -> Result<(), OptimizerError> {
-        let state: GaState =
-            serde_json::from_value(state).map_err(|e| OptimizerError::State(e.to_string()))?;
+        let state: GaState = load_state(state)?;
         if state
             .population
             .iter()

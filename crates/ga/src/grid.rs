@@ -6,6 +6,7 @@ use gadrl_core::{
 };
 use serde::{Deserialize, Serialize};
 
+use crate::common::{load_state, save_state};
 use crate::must_beat::update_best;
 
 /// `optimizer = { type = "grid", points = 11 }`: evenly spaced values from `low` to `high`
@@ -181,12 +182,11 @@ impl Optimizer for Grid {
     }
 
     fn save_state(&self) -> Result<serde_json::Value, OptimizerError> {
-        serde_json::to_value(&self.state).map_err(|e| OptimizerError::State(e.to_string()))
+        save_state(&self.state)
     }
 
     fn load_state(&mut self, state: serde_json::Value) -> Result<(), OptimizerError> {
-        self.state =
-            serde_json::from_value(state).map_err(|e| OptimizerError::State(e.to_string()))?;
+        self.state = load_state(state)?;
         Ok(())
     }
 }

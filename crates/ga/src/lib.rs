@@ -13,6 +13,7 @@
 #![deny(missing_docs)]
 
 mod cmaes;
+mod common;
 mod encoding;
 mod ga;
 mod grid;

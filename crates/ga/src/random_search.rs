@@ -8,10 +8,10 @@ use gadrl_core::{
     Candidate, ConfigError, Encoding, Optimizer, OptimizerConfig, OptimizerContext, OptimizerError,
     Scored, SearchSpace,
 };
-use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::common::{check_evaluations, load_state, save_state, seeded_rng};
 use crate::must_beat::{enter_top, kth_best, update_best};
 use crate::operators::random_genome;
 
@@ -43,11 +43,7 @@ impl OptimizerConfig for RandomSearchConfig {
             encoding: context.encoding.clone(),
             keep: context.keep.max(1),
             state: State {
-                rng: ChaCha8Rng::seed_from_u64(gadrl_core::seeds::derive_seed(
-                    context.seed,
-                    "random_search",
-                    0,
-                )),
+                rng: seeded_rng(context.seed, "random_search"),
                 next_index: 0,
                 pending: Vec::new(),
                 best: None,
@@ -57,11 +53,7 @@ impl OptimizerConfig for RandomSearchConfig {
     }
 
     fn validate(&self) -> Result<(), ConfigError> {
-        ConfigError::count(
-            "evaluations",
-            self.evaluations as u64,
-            crate::MAX_EVALUATIONS,
-        )?;
+        check_evaluations(self.evaluations)?;
         ConfigError::count("batch", self.batch as u64, crate::MAX_BATCH)
     }
 
@@ -140,12 +132,11 @@ impl Optimizer for RandomSearch {
     }
 
     fn save_state(&self) -> Result<serde_json::Value, OptimizerError> {
-        serde_json::to_value(&self.state).map_err(|e| OptimizerError::State(e.to_string()))
+        save_state(&self.state)
     }
 
     fn load_state(&mut self, state: serde_json::Value) -> Result<(), OptimizerError> {
-        let mut state: State =
-            serde_json::from_value(state).map_err(|e| OptimizerError::State(e.to_string()))?;
+        let mut state: State = load_state(state)?;
         if state.top.is_empty() {
             state.top.extend(state.best.clone());
         }

@@ -21,10 +21,11 @@ use gadrl_core::{
     Candidate, ConfigError, Optimizer, OptimizerConfig, OptimizerContext, OptimizerError, Scored,
     SearchSpace,
 };
-use rand::{Rng, SeedableRng};
+use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::common::{check_evaluations, load_state, save_state, seeded_rng};
 use crate::unit_cube::{Ledger, Observation};
 
 /// `optimizer = { type = "tpe", evaluations = 330, batch = 10 }`.
@@ -69,22 +70,14 @@ impl OptimizerConfig for TpeConfig {
             space: context.space.clone(),
             keep: context.keep.max(1),
             state: TpeState {
-                rng: ChaCha8Rng::seed_from_u64(gadrl_core::seeds::derive_seed(
-                    context.seed,
-                    "tpe",
-                    0,
-                )),
+                rng: seeded_rng(context.seed, "tpe"),
                 ledger: Ledger::default(),
             },
         }))
     }
 
     fn validate(&self) -> Result<(), ConfigError> {
-        ConfigError::count(
-            "evaluations",
-            self.evaluations as u64,
-            crate::MAX_EVALUATIONS,
-        )?;
+        check_evaluations(self.evaluations)?;
         ConfigError::count("batch", self.batch as u64, crate::MAX_BATCH)?;
         ConfigError::count("ei_candidates", self.ei_candidates as u64, 100_000)?;
         if self.startup_trials > crate::MAX_EVALUATIONS as usize {
@@ -402,12 +395,11 @@ impl Optimizer for Tpe {
     }
 
     fn save_state(&self) -> Result<serde_json::Value, OptimizerError> {
-        serde_json::to_value(&self.state).map_err(|e| OptimizerError::State(e.to_string()))
+        save_state(&self.state)
     }
 
     fn load_state(&mut self, state: serde_json::Value) -> Result<(), OptimizerError> {
-        let state: TpeState =
-            serde_json::from_value(state).map_err(|e| OptimizerError::State(e.to_string()))?;
+        let state: TpeState = load_state(state)?;
         if state
             .ledger
             .observations
@@ -426,6 +418,7 @@ impl Optimizer for Tpe {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::SeedableRng;
 
     #[test]
     fn optunas_gamma_and_weights() {

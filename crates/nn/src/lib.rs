@@ -33,6 +33,7 @@ pub mod on_policy_agent;
 mod output_gradients;
 mod rmsprop;
 mod rows;
+mod saved_agent;
 pub mod schedule;
 
 pub use actor_critic::{
@@ -48,12 +49,13 @@ pub use native::{Trace, Workspace};
 pub use normalizer::{Normalizer, NormalizerSnapshot};
 pub use on_policy::{Collected, OnPolicyBuffer, OnPolicyRollout};
 pub use on_policy_agent::{
-    check_on_policy_fields, NetworkSettings, OnPolicyAgent, OnPolicyUpdate, RolloutSettings,
-    UpdateReport,
+    check_on_policy_fields, NetworkSettings, OnPolicyAgent, OnPolicyFields, OnPolicyUpdate,
+    RolloutSettings, UpdateReport,
 };
 pub use output_gradients::{normalize_advantages, OutputGradients};
 pub use rmsprop::{Rmsprop, RmspropSettings};
 pub use rows::{pack_rows, pack_rows_into};
+pub use saved_agent::{read_saved_agent, write_saved_agent, SavedAgentFile};
 pub use schedule::{join_halves, HalvesWorkspace};
 
 /// The dfdx device every network runs on.

@@ -5,16 +5,14 @@
 
 use std::path::Path;
 
-use gadrl_core::{
-    write_atomic_with, ActMode, Agent, AgentError, EnvSpec, EpochPlan, EpochStats, Obs, VecEnv,
-};
+use gadrl_core::{ActMode, Agent, AgentError, EnvSpec, EpochPlan, EpochStats, Obs, VecEnv};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::{
-    pack_rows_into, ActorCritic, ActorCriticShape, ActorCriticSnapshot, ActorCriticWorkspace,
-    OnPolicyBuffer, OnPolicyRollout,
+    pack_rows_into, read_saved_agent, write_saved_agent, ActorCritic, ActorCriticShape,
+    ActorCriticSnapshot, ActorCriticWorkspace, OnPolicyBuffer, OnPolicyRollout, SavedAgentFile,
 };
 
 /// The rollout shape an algorithm asks for.
@@ -78,6 +76,70 @@ pub fn check_on_policy_fields(
     ConfigError::within("log_std_init", log_std_init, -20.0, 5.0)
 }
 
+/// The hyperparameters PPO's and A2C's configs share, under the same names there: the one
+/// place their checks ([`check_on_policy_fields`]), their rollout ([`RolloutSettings`]) and
+/// their networks ([`NetworkSettings`]) are read from them. A config lends its fields
+/// (its own `fields()`); [`OnPolicyUpdate::rollout`] and [`OnPolicyUpdate::networks`] follow.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OnPolicyFields<'a> {
+    /// Steps per env per rollout.
+    pub n_steps: usize,
+    /// Envs stepped together.
+    pub n_envs: usize,
+    /// Discount.
+    pub gamma: f64,
+    /// GAE's λ.
+    pub gae_lambda: f64,
+    /// Weight of the entropy bonus.
+    pub ent_coef: f64,
+    /// Weight of the value loss.
+    pub vf_coef: f64,
+    /// Global gradient-norm clip.
+    pub max_grad_norm: f64,
+    /// Hidden widths of the policy and of the value network.
+    pub hidden: &'a [usize],
+    /// Hidden activation.
+    pub activation: crate::Activation,
+    /// Initial log standard deviation of the policy.
+    pub log_std_init: f64,
+}
+
+impl OnPolicyFields<'_> {
+    /// [`check_on_policy_fields`] on these fields.
+    pub fn check(&self) -> Result<(), gadrl_core::ConfigError> {
+        check_on_policy_fields(
+            self.n_steps,
+            self.n_envs,
+            self.gamma,
+            self.gae_lambda,
+            self.ent_coef,
+            self.vf_coef,
+            self.max_grad_norm,
+            self.hidden,
+            self.log_std_init,
+        )
+    }
+
+    /// The rollout these fields ask for (discounts in `f32`, as the rollout computes).
+    pub fn rollout(&self) -> RolloutSettings {
+        RolloutSettings {
+            n_steps: self.n_steps,
+            n_envs: self.n_envs,
+            gamma: self.gamma as f32,
+            gae_lambda: self.gae_lambda as f32,
+        }
+    }
+
+    /// The networks these fields ask for.
+    pub fn networks(&self) -> NetworkSettings {
+        NetworkSettings {
+            hidden: self.hidden.to_vec(),
+            activation: self.activation,
+            log_std_init: self.log_std_init as f32,
+        }
+    }
+}
+
 /// What one update did.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct UpdateReport {
@@ -93,10 +155,16 @@ pub trait OnPolicyUpdate: Send + 'static {
     const NAME: &'static str;
     /// The diagnostics every update reports (means over its gradient steps), fixed names.
     const DIAGNOSTICS: &'static [&'static str];
-    /// The rollout it learns from.
-    fn rollout(&self) -> RolloutSettings;
-    /// The networks it trains.
-    fn networks(&self) -> NetworkSettings;
+    /// The hyperparameters it shares with the other on-policy algorithms (its config's).
+    fn fields(&self) -> OnPolicyFields<'_>;
+    /// The rollout it learns from: its [`OnPolicyFields::rollout`].
+    fn rollout(&self) -> RolloutSettings {
+        self.fields().rollout()
+    }
+    /// The networks it trains: its [`OnPolicyFields::networks`].
+    fn networks(&self) -> NetworkSettings {
+        self.fields().networks()
+    }
     /// Learns from a full rollout (advantages and returns computed).
     fn update(
         &mut self,
@@ -130,6 +198,15 @@ struct SavedAgent {
     config: serde_json::Value,
     spec: EnvSpec,
     networks: ActorCriticSnapshot,
+}
+
+impl SavedAgentFile for SavedAgent {
+    fn format(&self) -> &str {
+        &self.format
+    }
+    fn agent_type(&self) -> &str {
+        &self.agent_type
+    }
 }
 
 fn format_of(name: &str) -> String {
@@ -261,39 +338,17 @@ impl<U: OnPolicyUpdate> Agent for OnPolicyAgent<U> {
             spec: self.spec.clone(),
             networks: self.ac.snapshot(),
         };
-        let io = |e: std::io::Error| AgentError::Io {
-            context: format!("saving the agent to {}", path.display()),
-            source: e,
-        };
-        write_atomic_with(path, |w| {
-            serde_json::to_writer(w, &saved).map_err(std::io::Error::other)
-        })
-        .map_err(io)
+        write_saved_agent(path, &saved)
     }
 
     fn load(&mut self, path: &Path) -> Result<(), AgentError> {
-        let bytes = std::fs::read(path).map_err(|e| AgentError::Io {
-            context: format!("loading the agent from {}", path.display()),
-            source: e,
-        })?;
-        let unfit = |reason: String| AgentError::SavedAgent {
-            path: path.to_path_buf(),
-            reason,
-        };
-        let saved: SavedAgent = serde_json::from_slice(&bytes)
-            .map_err(|e| unfit(format!("not a saved {} agent: {e}", U::NAME)))?;
-        let format = format_of(U::NAME);
-        if saved.format != format || saved.agent_type != U::NAME {
-            return Err(unfit(format!(
-                "format {} of type {}, expected {format} of type {}",
-                saved.format,
-                saved.agent_type,
-                U::NAME
-            )));
-        }
+        let saved: SavedAgent = read_saved_agent(path, &format_of(U::NAME), U::NAME)?;
         self.ac
             .restore(&saved.networks)
-            .map_err(|e| unfit(e.to_string()))
+            .map_err(|e| AgentError::SavedAgent {
+                path: path.to_path_buf(),
+                reason: e.to_string(),
+            })
     }
 }
 

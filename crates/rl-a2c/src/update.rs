@@ -5,9 +5,8 @@
 
 use gadrl_core::AgentError;
 use gadrl_nn::{
-    normalize_advantages, ActorCritic, ActorCriticWorkspace, NetworkSettings, OnPolicyBuffer,
-    OnPolicyUpdate, OutputGradients, PartsOptimizer, Rmsprop, RmspropSettings, RolloutSettings,
-    UpdateReport,
+    normalize_advantages, ActorCritic, ActorCriticWorkspace, OnPolicyBuffer, OnPolicyFields,
+    OnPolicyUpdate, OutputGradients, PartsOptimizer, Rmsprop, RmspropSettings, UpdateReport,
 };
 use rand_chacha::ChaCha8Rng;
 
@@ -51,21 +50,8 @@ impl OnPolicyUpdate for A2c {
     const NAME: &'static str = NAME;
     const DIAGNOSTICS: &'static [&'static str] = &DIAGNOSTICS;
 
-    fn rollout(&self) -> RolloutSettings {
-        RolloutSettings {
-            n_steps: self.config.n_steps,
-            n_envs: self.config.n_envs,
-            gamma: self.config.gamma as f32,
-            gae_lambda: self.config.gae_lambda as f32,
-        }
-    }
-
-    fn networks(&self) -> NetworkSettings {
-        NetworkSettings {
-            hidden: self.config.hidden.clone(),
-            activation: self.config.activation,
-            log_std_init: self.config.log_std_init as f32,
-        }
+    fn fields(&self) -> OnPolicyFields<'_> {
+        self.config.fields()
     }
 
     fn update(

@@ -65,9 +65,19 @@ fn random(rng: &mut ChaCha8Rng, n: usize) -> Vec<f32> {
     (0..n).map(|_| rng.gen_range(-1.0..1.0)).collect()
 }
 
+/// All of the file's benchmarks, from one seeded stream: each part draws its data from
+/// `rng` after the one before it, so every run benchmarks the same numbers.
 fn bench(c: &mut Criterion) {
     let mut rng = ChaCha8Rng::seed_from_u64(0);
-    let mut nets = networks(&mut rng);
+    bench_update(c, &mut rng);
+    bench_her_sample(c, &mut rng);
+    bench_normalizer(c, &mut rng);
+}
+
+/// The update itself: as a lone run calls it, then from inside a 2-thread pool whose other
+/// thread is busy (as in a tune with parallel evaluations).
+fn bench_update(c: &mut Criterion, rng: &mut ChaCha8Rng) {
+    let mut nets = networks(rng);
     let s = UpdateSettings {
         gamma: 0.98,
         clip_target: true,
@@ -77,10 +87,10 @@ fn bench(c: &mut Criterion) {
         order: UpdateOrder::Simultaneous,
     };
     let (o, o2, g, u) = (
-        random(&mut rng, BATCH * OBS),
-        random(&mut rng, BATCH * OBS),
-        random(&mut rng, BATCH * GOAL),
-        random(&mut rng, BATCH * ACT),
+        random(rng, BATCH * OBS),
+        random(rng, BATCH * OBS),
+        random(rng, BATCH * GOAL),
+        random(rng, BATCH * ACT),
     );
     let r: Vec<f32> = (0..BATCH).map(|i| -((i % 2) as f32)).collect();
     let mut scratch = Scratch::default();
@@ -117,7 +127,10 @@ fn bench(c: &mut Criterion) {
         });
         stop.store(true, std::sync::atomic::Ordering::Relaxed);
     });
+}
 
+/// One HER `future` sample of a batch from a replay of 1000 random episodes.
+fn bench_her_sample(c: &mut Criterion, rng: &mut ChaCha8Rng) {
     let shape = EpisodeShape {
         steps: T,
         obs: OBS,
@@ -127,12 +140,12 @@ fn bench(c: &mut Criterion) {
     let mut replay = EpisodeReplay::new(shape, 1000);
     for _ in 0..1000 {
         let ep = Episode {
-            obs: random(&mut rng, (T + 1) * OBS),
-            achieved: random(&mut rng, (T + 1) * GOAL),
-            goals: random(&mut rng, T * GOAL),
-            actions: random(&mut rng, T * ACT),
+            obs: random(rng, (T + 1) * OBS),
+            achieved: random(rng, (T + 1) * GOAL),
+            goals: random(rng, T * GOAL),
+            actions: random(rng, T * ACT),
         };
-        replay.store(&ep, &mut rng);
+        replay.store(&ep, rng);
     }
     let env = RewardOnly(EnvSpec {
         name: "reward_only".into(),
@@ -151,11 +164,14 @@ fn bench(c: &mut Criterion) {
     };
     let mut out = gadrl_ddpg_her::Transitions::default();
     c.bench_function("her_sample_future_256", |b| {
-        b.iter(|| replay.sample(BATCH, &her, &env, &mut rng, &mut out))
+        b.iter(|| replay.sample(BATCH, &her, &env, rng, &mut out))
     });
+}
 
+/// One normaliser update with two episodes' observations.
+fn bench_normalizer(c: &mut Criterion, rng: &mut ChaCha8Rng) {
     let mut norm = Normalizer::new(OBS, 0.01, 200.0, 5.0);
-    let data = random(&mut rng, T * 2 * OBS);
+    let data = random(rng, T * 2 * OBS);
     c.bench_function("normalizer_update_100x25", |b| {
         b.iter(|| norm.update(&data))
     });

@@ -7,12 +7,12 @@
 use std::path::Path;
 
 use gadrl_core::{
-    write_atomic_with, ActMode, Agent, AgentConfig, AgentError, ConfigError, EnvSpec, EpochPlan,
-    EpochStats, Obs, Reset, Rollout, VecEnv,
+    ActMode, Agent, AgentConfig, AgentError, ConfigError, EnvSpec, EpochPlan, EpochStats, Obs,
+    Reset, Rollout, VecEnv,
 };
 use gadrl_nn::{
-    heads, pack_rows_into, standard_normal, HeadWorkspace, Mlp, MlpSnapshot, Normalizer,
-    NormalizerSnapshot,
+    heads, pack_rows_into, read_saved_agent, standard_normal, write_saved_agent, HeadWorkspace,
+    Mlp, MlpSnapshot, Normalizer, NormalizerSnapshot, SavedAgentFile,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -108,6 +108,15 @@ struct SavedAgent<V: Variant> {
     critic_target: MlpSnapshot,
     o_norm: NormalizerSnapshot,
     g_norm: NormalizerSnapshot,
+}
+
+impl<V: Variant> SavedAgentFile for SavedAgent<V> {
+    fn format(&self) -> &str {
+        &self.format
+    }
+    fn agent_type(&self) -> &str {
+        &self.agent_type
+    }
 }
 
 impl<V: Variant> DdpgAgent<V> {
@@ -607,36 +616,15 @@ impl<V: Variant> Agent for DdpgAgent<V> {
             o_norm: self.nets.o_norm.snapshot(),
             g_norm: self.nets.g_norm.snapshot(),
         };
-        let io = |e: std::io::Error| AgentError::Io {
-            context: format!("saving the agent to {}", path.display()),
-            source: e,
-        };
-        write_atomic_with(path, |w| {
-            serde_json::to_writer(w, &saved).map_err(std::io::Error::other)
-        })
-        .map_err(io)
+        write_saved_agent(path, &saved)
     }
 
     fn load(&mut self, path: &Path) -> Result<(), AgentError> {
-        let io = |e: std::io::Error| AgentError::Io {
-            context: format!("loading the agent from {}", path.display()),
-            source: e,
-        };
-        let bytes = std::fs::read(path).map_err(io)?;
+        let saved: SavedAgent<V> = read_saved_agent(path, SAVE_FORMAT, V::NAME)?;
         let unfit = |reason: String| AgentError::SavedAgent {
             path: path.to_path_buf(),
             reason,
         };
-        let saved: SavedAgent<V> = serde_json::from_slice(&bytes)
-            .map_err(|e| unfit(format!("not a saved {} agent: {e}", V::NAME)))?;
-        if saved.format != SAVE_FORMAT || saved.agent_type != V::NAME {
-            return Err(unfit(format!(
-                "format {} of type {}, expected {SAVE_FORMAT} of type {}",
-                saved.format,
-                saved.agent_type,
-                V::NAME
-            )));
-        }
         let dims = |s: &EnvSpec| (s.obs_dim, s.goal_dim, s.action_dim);
         if dims(&saved.spec) != dims(&self.spec) {
             return Err(unfit(format!(

@@ -482,58 +482,41 @@ impl<V: Variant> DdpgConfig<V> {
     }
 
     /// Checks every field; the error names the field.
+    ///
+    /// The checks run in groups (network, sizes, exploration, normalisation, training
+    /// frequency, then the schedule's own rules), in that order, so the first broken field
+    /// in that order is the one reported.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let unit = |key: &str, v: f64| {
-            if (0.0..=1.0).contains(&v) {
-                Ok(())
-            } else {
-                Err(ConfigError::new(key, format!("must be in [0, 1], got {v}")))
-            }
-        };
-        let positive = |key: &str, v: f64| {
-            if v > 0.0 && v.is_finite() {
-                Ok(())
-            } else {
-                Err(ConfigError::new(
-                    key,
-                    format!("must be > 0 and finite, got {v}"),
-                ))
-            }
-        };
-        let non_negative = |key: &str, v: f64| {
-            if v >= 0.0 && v.is_finite() {
-                Ok(())
-            } else {
-                Err(ConfigError::new(
-                    key,
-                    format!("must be ≥ 0 and finite, got {v}"),
-                ))
-            }
-        };
-        // Sizes are bounded before anything is allocated from them.
-        let count = |key: &str, v: usize, max: usize| ConfigError::count(key, v as u64, max as u64);
-        if self.hidden.is_empty() || self.hidden.contains(&0) {
-            return Err(ConfigError::new(
-                "hidden",
-                "needs at least one layer, each at least 1 wide",
-            ));
+        self.validate_network()?;
+        self.validate_sizes()?;
+        self.validate_exploration()?;
+        self.validate_normalisation()?;
+        self.validate_train_freq()?;
+        if self.schedule == Schedule::Steps {
+            self.validate_steps()?;
         }
-        if self.hidden.len() > MAX_LAYERS || self.hidden.iter().any(|&w| w > MAX_WIDTH) {
-            return Err(ConfigError::new(
-                "hidden",
-                format!("at most {MAX_LAYERS} layers of at most {MAX_WIDTH} units"),
-            ));
-        }
+        Ok(())
+    }
+
+    /// The networks and what their updates learn with: widths, learning rates, polyak, gamma.
+    fn validate_network(&self) -> Result<(), ConfigError> {
+        ConfigError::layers("hidden", &self.hidden, MAX_LAYERS, MAX_WIDTH)?;
         // A learning rate of 0 is legal (the paper's space holds it): it trains nothing.
-        non_negative("actor_lr", self.actor_lr)?;
-        non_negative("critic_lr", self.critic_lr)?;
-        unit("polyak", self.polyak)?;
+        ConfigError::non_negative("actor_lr", self.actor_lr)?;
+        ConfigError::non_negative("critic_lr", self.critic_lr)?;
+        ConfigError::within("polyak", self.polyak, 0.0, 1.0)?;
         if !(0.0..1.0).contains(&self.gamma) {
             return Err(ConfigError::new(
                 "gamma",
                 format!("must be in [0, 1), got {}", self.gamma),
             ));
         }
+        Ok(())
+    }
+
+    /// Counts, bounded before anything is allocated from them.
+    fn validate_sizes(&self) -> Result<(), ConfigError> {
+        let count = |key: &str, v: usize, max: usize| ConfigError::count(key, v as u64, max as u64);
         count("batch_size", self.batch_size, 1 << 20)?;
         count("n_batches", self.n_batches, 1 << 20)?;
         count("rollout_batch_size", self.rollout_batch_size, 4096)?;
@@ -550,36 +533,43 @@ impl<V: Variant> DdpgConfig<V> {
         if let Some(n) = self.n_cycles {
             count("n_cycles", n, 1 << 20)?;
         }
-        count("buffer_size", self.buffer_size, 100_000_000)?;
-        if !(self.action_l2 >= 0.0 && self.action_l2.is_finite()) {
-            return Err(ConfigError::new(
-                "action_l2",
-                format!("must be ≥ 0, got {}", self.action_l2),
-            ));
-        }
+        count("buffer_size", self.buffer_size, 100_000_000)
+    }
+
+    /// The action penalty, the action scale, exploration noise and HER's relabelling ratio.
+    fn validate_exploration(&self) -> Result<(), ConfigError> {
+        // These three say "≥ 0" without "and finite" (unlike the learning rates); the
+        // messages stay as they were.
+        let non_negative = |key: &str, v: f64| {
+            if v >= 0.0 && v.is_finite() {
+                Ok(())
+            } else {
+                Err(ConfigError::new(key, format!("must be ≥ 0, got {v}")))
+            }
+        };
+        non_negative("action_l2", self.action_l2)?;
         if let Some(m) = self.max_u {
-            positive("max_u", m)?;
+            ConfigError::positive("max_u", m)?;
         }
-        unit("random_eps", self.random_eps)?;
-        if !(self.noise_eps >= 0.0 && self.noise_eps.is_finite()) {
-            return Err(ConfigError::new(
-                "noise_eps",
-                format!("must be ≥ 0, got {}", self.noise_eps),
-            ));
-        }
-        if !(self.her.k >= 0.0 && self.her.k.is_finite()) {
-            return Err(ConfigError::new(
-                "her.k",
-                format!("must be ≥ 0, got {}", self.her.k),
-            ));
-        }
-        positive("clip_obs", self.clip_obs)?;
-        positive("norm_eps", self.norm_eps)?;
-        positive("norm_clip", self.norm_clip)?;
+        ConfigError::within("random_eps", self.random_eps, 0.0, 1.0)?;
+        non_negative("noise_eps", self.noise_eps)?;
+        non_negative("her.k", self.her.k)
+    }
+
+    /// The observation clip, the normaliser's epsilon and clip, and the target clip.
+    fn validate_normalisation(&self) -> Result<(), ConfigError> {
+        ConfigError::positive("clip_obs", self.clip_obs)?;
+        ConfigError::positive("norm_eps", self.norm_eps)?;
+        ConfigError::positive("norm_clip", self.norm_clip)?;
         if let Some(c) = self.clip_return {
-            positive("clip_return", c)?;
+            ConfigError::positive("clip_return", c)?;
         }
-        count("train_freq", self.train_freq, 1 << 20)?;
+        Ok(())
+    }
+
+    /// How often the `steps` schedule trains, and how many gradient steps each time.
+    fn validate_train_freq(&self) -> Result<(), ConfigError> {
+        ConfigError::count("train_freq", self.train_freq as u64, 1 << 20)?;
         if let GradientSteps::Fixed(n) = self.gradient_steps {
             if n == 0 {
                 return Err(ConfigError::new(
@@ -587,10 +577,7 @@ impl<V: Variant> DdpgConfig<V> {
                     "must be at least 1, or -1 for as many as the rollout's env steps",
                 ));
             }
-            count("gradient_steps", n, 1 << 20)?;
-        }
-        if self.schedule == Schedule::Steps {
-            self.validate_steps()?;
+            ConfigError::count("gradient_steps", n as u64, 1 << 20)?;
         }
         Ok(())
     }

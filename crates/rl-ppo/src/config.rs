@@ -2,7 +2,7 @@
 //! addressable by key path (`learning_rate`, `clip_range`, `hidden`).
 
 use gadrl_core::ConfigError;
-use gadrl_nn::{check_on_policy_fields, Activation};
+use gadrl_nn::{Activation, OnPolicyFields};
 use serde::{Deserialize, Serialize};
 
 /// The registered agent type.
@@ -82,21 +82,28 @@ impl CheckedPpo {
 }
 
 impl PpoConfig {
+    /// The fields it shares with the other on-policy algorithms, for the checks, rollout
+    /// and networks `gadrl-nn` reads from them.
+    pub fn fields(&self) -> OnPolicyFields<'_> {
+        OnPolicyFields {
+            n_steps: self.n_steps,
+            n_envs: self.n_envs,
+            gamma: self.gamma,
+            gae_lambda: self.gae_lambda,
+            ent_coef: self.ent_coef,
+            vf_coef: self.vf_coef,
+            max_grad_norm: self.max_grad_norm,
+            hidden: &self.hidden,
+            activation: self.activation,
+            log_std_init: self.log_std_init,
+        }
+    }
+
     /// Checks every field once; the error names the field.
     pub fn check(&self) -> Result<CheckedPpo, ConfigError> {
         ConfigError::non_negative("learning_rate", self.learning_rate)?;
         ConfigError::positive("adam_eps", self.adam_eps)?;
-        check_on_policy_fields(
-            self.n_steps,
-            self.n_envs,
-            self.gamma,
-            self.gae_lambda,
-            self.ent_coef,
-            self.vf_coef,
-            self.max_grad_norm,
-            &self.hidden,
-            self.log_std_init,
-        )?;
+        self.fields().check()?;
         ConfigError::count("batch_size", self.batch_size as u64, 1 << 22)?;
         if self.normalize_advantage && self.batch_size < 2 {
             return Err(ConfigError::new(

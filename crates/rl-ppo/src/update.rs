@@ -5,8 +5,8 @@
 
 use gadrl_core::AgentError;
 use gadrl_nn::{
-    normalize_advantages, ActorCritic, ActorCriticWorkspace, Adam, AdamSettings, NetworkSettings,
-    OnPolicyBuffer, OnPolicyUpdate, OutputGradients, PartsOptimizer, RolloutSettings, UpdateReport,
+    normalize_advantages, ActorCritic, ActorCriticWorkspace, Adam, AdamSettings, OnPolicyBuffer,
+    OnPolicyFields, OnPolicyUpdate, OutputGradients, PartsOptimizer, UpdateReport,
 };
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
@@ -71,6 +71,64 @@ impl Minibatch {
             self.returns.push(b.returns[i]);
         }
     }
+
+    /// One gradient step on the minibatch of `rows` of `b`: gathered (its advantages
+    /// normalised if `c` says so), the clipped surrogate, the entropy bonus and the value
+    /// loss, their gradients through both networks, the global-norm clip and one `adam`
+    /// step. Its means of policy_loss, value_loss, entropy, approx_kl and clip_fraction (the
+    /// first five [`DIAGNOSTICS`]).
+    fn step(
+        &mut self,
+        c: &PpoConfig,
+        ac: &mut ActorCritic,
+        adam: &mut PartsOptimizer<Adam>,
+        b: &OnPolicyBuffer,
+        rows: &[usize],
+    ) -> Result<[f64; 5], AgentError> {
+        let (clip, ent_coef, vf_coef) = (c.clip_range as f32, c.ent_coef as f32, c.vf_coef as f32);
+        let m = rows.len();
+        self.gather(b, rows);
+        if c.normalize_advantage && m > 1 {
+            normalize_advantages(&mut self.advantages);
+        }
+        ac.forward(&self.inputs, m, &mut self.ws)
+            .map_err(|e| AgentError::Internal(Box::new(e)))?;
+
+        // The clipped surrogate, through log π(a|s).
+        let g = &mut self.out;
+        g.reset(&self.ws, ac.action_dim());
+        let (mut policy_loss, mut approx_kl, mut clipped) = (0.0f64, 0.0f64, 0usize);
+        let (old, advantages) = (&self.old_log_probs, &self.advantages);
+        g.through_log_prob(&self.ws, &ac.log_std, &self.actions, |i, log_prob| {
+            let log_ratio = log_prob - old[i];
+            let ratio = log_ratio.exp();
+            let (loss, d_log_prob) = clipped_surrogate(ratio, advantages[i], clip);
+            policy_loss += f64::from(loss) / m as f64;
+            approx_kl += f64::from((ratio - 1.0) - log_ratio) / m as f64;
+            clipped += usize::from((ratio - 1.0).abs() > clip);
+            d_log_prob / m as f32
+        });
+        // The entropy bonus and the value loss.
+        let entropy = g.entropy_bonus(&ac.log_std, ent_coef);
+        let value_loss = g.value_loss(&self.ws, &self.returns, vf_coef);
+        if !(policy_loss.is_finite() && value_loss.is_finite()) {
+            return Err(AgentError::Diverged(format!(
+                "losses not finite (policy {policy_loss}, value {value_loss})"
+            )));
+        }
+
+        // Backward through both networks, clip the global norm, one Adam step.
+        g.backward(ac, &mut self.ws, &mut self.grads);
+        ac.apply(adam, &mut self.grads, c.max_grad_norm as f32)
+            .map_err(|e| AgentError::Diverged(e.to_string()))?;
+        Ok([
+            policy_loss,
+            value_loss,
+            f64::from(entropy),
+            approx_kl,
+            clipped as f64 / m as f64,
+        ])
+    }
 }
 
 /// PPO's state between updates: its config, Adam's moments, the minibatch buffers.
@@ -102,21 +160,8 @@ impl OnPolicyUpdate for Ppo {
     const NAME: &'static str = NAME;
     const DIAGNOSTICS: &'static [&'static str] = &DIAGNOSTICS;
 
-    fn rollout(&self) -> RolloutSettings {
-        RolloutSettings {
-            n_steps: self.config.n_steps,
-            n_envs: self.config.n_envs,
-            gamma: self.config.gamma as f32,
-            gae_lambda: self.config.gae_lambda as f32,
-        }
-    }
-
-    fn networks(&self) -> NetworkSettings {
-        NetworkSettings {
-            hidden: self.config.hidden.clone(),
-            activation: self.config.activation,
-            log_std_init: self.config.log_std_init as f32,
-        }
+    fn fields(&self) -> OnPolicyFields<'_> {
+        self.config.fields()
     }
 
     fn update(
@@ -126,7 +171,6 @@ impl OnPolicyUpdate for Ppo {
         rng: &mut ChaCha8Rng,
     ) -> Result<UpdateReport, AgentError> {
         let c = &self.config;
-        let (clip, ent_coef, vf_coef) = (c.clip_range as f32, c.ent_coef as f32, c.vf_coef as f32);
         let adam_settings = AdamSettings {
             eps: c.adam_eps,
             ..AdamSettings::with_lr(c.learning_rate)
@@ -138,7 +182,6 @@ impl OnPolicyUpdate for Ppo {
         if mb.grads.is_empty() {
             mb.grads = ac.zeros_like_params();
         }
-        let ad = ac.action_dim();
         self.order.clear();
         self.order.extend(0..buffer.samples());
         // policy_loss, value_loss, entropy, approx_kl, clip_fraction: sums over minibatches.
@@ -147,49 +190,8 @@ impl OnPolicyUpdate for Ppo {
         for _ in 0..c.n_epochs {
             self.order.shuffle(rng);
             for rows in self.order.chunks(c.batch_size) {
-                let m = rows.len();
-                mb.gather(buffer, rows);
-                if c.normalize_advantage && m > 1 {
-                    normalize_advantages(&mut mb.advantages);
-                }
-                ac.forward(&mb.inputs, m, &mut mb.ws)
-                    .map_err(|e| AgentError::Internal(Box::new(e)))?;
-
-                // The clipped surrogate, through log π(a|s).
-                let g = &mut mb.out;
-                g.reset(&mb.ws, ad);
-                let (mut policy_loss, mut approx_kl, mut clipped) = (0.0f64, 0.0f64, 0usize);
-                let (old, advantages) = (&mb.old_log_probs, &mb.advantages);
-                g.through_log_prob(&mb.ws, &ac.log_std, &mb.actions, |i, log_prob| {
-                    let log_ratio = log_prob - old[i];
-                    let ratio = log_ratio.exp();
-                    let (loss, d_log_prob) = clipped_surrogate(ratio, advantages[i], clip);
-                    policy_loss += f64::from(loss) / m as f64;
-                    approx_kl += f64::from((ratio - 1.0) - log_ratio) / m as f64;
-                    clipped += usize::from((ratio - 1.0).abs() > clip);
-                    d_log_prob / m as f32
-                });
-                // The entropy bonus and the value loss.
-                let entropy = g.entropy_bonus(&ac.log_std, ent_coef);
-                let value_loss = g.value_loss(&mb.ws, &mb.returns, vf_coef);
-                if !(policy_loss.is_finite() && value_loss.is_finite()) {
-                    return Err(AgentError::Diverged(format!(
-                        "losses not finite (policy {policy_loss}, value {value_loss})"
-                    )));
-                }
-
-                // Backward through both networks, clip the global norm, one Adam step.
-                g.backward(ac, &mut mb.ws, &mut mb.grads);
-                ac.apply(adam, &mut mb.grads, c.max_grad_norm as f32)
-                    .map_err(|e| AgentError::Diverged(e.to_string()))?;
-
-                for (s, v) in sums.iter_mut().zip([
-                    policy_loss,
-                    value_loss,
-                    f64::from(entropy),
-                    approx_kl,
-                    clipped as f64 / m as f64,
-                ]) {
+                let means = mb.step(c, ac, adam, buffer, rows)?;
+                for (s, v) in sums.iter_mut().zip(means) {
                     *s += v;
                 }
                 steps += 1;

@@ -67,6 +67,21 @@ impl Command {
             command: self.line(),
             message,
         };
+        let mut running = self.start(limit).map_err(fail)?;
+        let status = running.wait(limit).map_err(fail)?;
+        if !status.success() {
+            return Err(fail(format!(
+                "{status}: {}",
+                String::from_utf8_lossy(&running.err.bytes).trim()
+            )));
+        }
+        Ok(String::from_utf8_lossy(&running.out.bytes).into_owned())
+    }
+
+    /// Starts it in a process group of its own, without the user's `SQUEUE_*`, `SBATCH_*`
+    /// and `SLURM_CLUSTERS`, its output pipes made non-blocking; its deadline is `limit` from
+    /// just before the spawn. The error is the reason for [`Command::output_within`]'s.
+    fn start(&self, limit: Duration) -> Result<Running, String> {
         let mut process = self.process();
         process
             .stdin(Stdio::null())
@@ -79,84 +94,28 @@ impl Command {
                 process.env_remove(&key);
             }
         }
-        let start = Instant::now();
-        let deadline = start + limit;
+        let deadline = Instant::now() + limit;
         let mut child = process
             .spawn()
-            .map_err(|e| fail(format!("could not run it: {e}")))?;
+            .map_err(|e| format!("could not run it: {e}"))?;
         // Its own group: the group's id is its pid.
         let group = i32::try_from(child.id()).unwrap_or(0);
         let pipes = Pipe::new(child.stdout.take().map(OwnedFd::from))
             .and_then(|out| Ok((out, Pipe::new(child.stderr.take().map(OwnedFd::from))?)));
-        let (mut out, mut err) = match pipes {
-            Ok(pipes) => pipes,
+        match pipes {
+            Ok((out, err)) => Ok(Running {
+                child,
+                group,
+                out,
+                err,
+                deadline,
+            }),
             Err(e) => {
                 kill_group(group);
                 let _ = reap(&mut child, KILL_GRACE);
-                return Err(fail(format!("reading its output: {e}")));
+                Err(format!("reading its output: {e}"))
             }
-        };
-        let mut exited: Option<(ExitStatus, Instant)> = None;
-        let status = loop {
-            out.drain();
-            err.drain();
-            if exited.is_none() {
-                match child.try_wait() {
-                    Ok(Some(status)) => exited = Some((status, Instant::now())),
-                    Ok(None) => {}
-                    Err(e) => {
-                        kill_group(group);
-                        let _ = reap(&mut child, KILL_GRACE);
-                        return Err(fail(format!("waiting for it: {e}")));
-                    }
-                }
-            }
-            let now = Instant::now();
-            match exited {
-                Some((status, _)) if out.is_closed() && err.is_closed() => break status,
-                // It exited, but a process it started still holds its output open: all it
-                // wrote itself is in the pipes (read below); what it left behind is killed.
-                Some((status, at)) if now >= deadline.min(at + EXIT_LINGER) => {
-                    kill_group(group);
-                    out.drain();
-                    err.drain();
-                    break status;
-                }
-                None if now >= deadline => {
-                    kill_group(group);
-                    let gone = reap(&mut child, KILL_GRACE);
-                    return Err(fail(format!(
-                        "timed out after {:.1} s (its process group was killed{})",
-                        limit.as_secs_f64(),
-                        if gone {
-                            String::new()
-                        } else {
-                            format!(
-                                "; it had not exited {} s later — stuck in uninterruptible I/O? \
-                                 — and was left behind",
-                                KILL_GRACE.as_secs()
-                            )
-                        }
-                    )));
-                }
-                _ => {}
-            }
-            let until = match exited {
-                Some((_, at)) => deadline.min(at + EXIT_LINGER),
-                None => deadline,
-            };
-            wait_readable(
-                &[&out, &err],
-                POLL_STEP.min(until.saturating_duration_since(now)),
-            );
-        };
-        if !status.success() {
-            return Err(fail(format!(
-                "{status}: {}",
-                String::from_utf8_lossy(&err.bytes).trim()
-            )));
         }
-        Ok(String::from_utf8_lossy(&out.bytes).into_owned())
     }
 
     /// The process to run: `program args…`; in this crate's tests, the fake of `program` when
@@ -192,6 +151,88 @@ pub const KILL_GRACE: Duration = Duration::from_secs(5);
 
 /// The longest wait between two looks at a running command.
 const POLL_STEP: Duration = Duration::from_millis(10);
+
+/// A command [`Command::start`]ed: its process group, its output so far and its deadline.
+struct Running {
+    child: Child,
+    /// The command's process group (its pid).
+    group: i32,
+    out: Pipe,
+    err: Pipe,
+    deadline: Instant,
+}
+
+impl Running {
+    /// Reads its pipes until it exited and they closed: its exit status, all it wrote in
+    /// `out` and `err`. Once it exited, a process it left holding the pipes gets
+    /// [`EXIT_LINGER`] and is then killed; past the deadline (`limit` after the start) the
+    /// group is killed and the error says so.
+    fn wait(&mut self, limit: Duration) -> Result<ExitStatus, String> {
+        let deadline = self.deadline;
+        let mut exited: Option<(ExitStatus, Instant)> = None;
+        loop {
+            self.out.drain();
+            self.err.drain();
+            if exited.is_none() {
+                match self.child.try_wait() {
+                    Ok(Some(status)) => exited = Some((status, Instant::now())),
+                    Ok(None) => {}
+                    Err(e) => {
+                        kill_group(self.group);
+                        let _ = reap(&mut self.child, KILL_GRACE);
+                        return Err(format!("waiting for it: {e}"));
+                    }
+                }
+            }
+            let now = Instant::now();
+            match exited {
+                Some((status, _)) if self.out.is_closed() && self.err.is_closed() => {
+                    return Ok(status)
+                }
+                // It exited, but a process it started still holds its output open: all it
+                // wrote itself is in the pipes (read below); what it left behind is killed.
+                Some((status, at)) if now >= deadline.min(at + EXIT_LINGER) => {
+                    kill_group(self.group);
+                    self.out.drain();
+                    self.err.drain();
+                    return Ok(status);
+                }
+                None if now >= deadline => {
+                    kill_group(self.group);
+                    let gone = reap(&mut self.child, KILL_GRACE);
+                    return Err(timed_out(limit, gone));
+                }
+                _ => {}
+            }
+            let until = match exited {
+                Some((_, at)) => deadline.min(at + EXIT_LINGER),
+                None => deadline,
+            };
+            wait_readable(
+                &[&self.out, &self.err],
+                POLL_STEP.min(until.saturating_duration_since(now)),
+            );
+        }
+    }
+}
+
+/// The reason of a command killed at its time `limit`; `gone`: whether it then exited
+/// within [`KILL_GRACE`].
+fn timed_out(limit: Duration, gone: bool) -> String {
+    format!(
+        "timed out after {:.1} s (its process group was killed{})",
+        limit.as_secs_f64(),
+        if gone {
+            String::new()
+        } else {
+            format!(
+                "; it had not exited {} s later — stuck in uninterruptible I/O? \
+                 — and was left behind",
+                KILL_GRACE.as_secs()
+            )
+        }
+    )
+}
 
 /// Kills process group `group` (`SIGKILL`); a no-op for an id that cannot be a child's.
 fn kill_group(group: i32) {

@@ -576,36 +576,14 @@ impl SlurmExecutor {
     /// for its record to show on the shared filesystem; one Slurm knows nothing of waits
     /// [`SCHEDULER_PATIENCE`]. Before a retry the old attempt is cancelled, so two never run.
     fn poll(&mut self) -> Result<Vec<Finished>, ExecutorError> {
-        // The queue first: a task writes its record before it leaves the queue. A controller
-        // that does not answer (busy, restarting) is asked again at the next poll; only a
-        // silence longer than SCHEDULER_PATIENCE stops the tune.
-        let alive: Option<BTreeSet<String>> = match queued_tasks(&self.prefix) {
-            Ok(mut tasks) => {
-                self.unanswered_since = None;
-                self.cancel_late_duplicates(&mut tasks);
-                self.look_at_queue(&tasks)?;
-                Some(
-                    tasks
-                        .into_iter()
-                        .map(|t| format!("{}_{}", t.array_job, t.task))
-                        .collect(),
-                )
-            }
-            Err(e) => {
-                let since = *self.unanswered_since.get_or_insert_with(Instant::now);
-                if since.elapsed() > SCHEDULER_PATIENCE {
-                    return Err(e);
-                }
-                None
-            }
-        };
+        // The queue first: a task writes its record before it leaves the queue.
+        let alive = self.alive_tasks()?;
         let listed = self.files.recorded().map_err(io_err(format!(
             "listing {}",
             self.dir.join(JobFiles::RECORDS).display()
         )))?;
         let mut done = Vec::new();
         let mut retry = Vec::new();
-        let grace = Duration::from_secs_f64(self.config.grace_s);
         let indices: Vec<u64> = self.tasks.keys().copied().collect();
         for index in indices {
             let record = if listed.contains(&index) {
@@ -623,63 +601,114 @@ impl SlurmExecutor {
                 });
                 continue;
             }
+            // Without an answer from the queue nothing is judged ended this poll.
             let Some(alive) = &alive else {
                 continue;
             };
-            let Some(task) = self.tasks.get_mut(&index) else {
+            let Some((id, description)) = self.ended_past_patience(index, alive) else {
                 continue;
             };
-            let id = task.id.clone().unwrap_or_default();
-            if alive.contains(&id) {
-                task.ended_since = None;
-                continue;
-            }
-            let (description, patience) = match job_state(&id) {
-                JobState::Alive(_) => {
-                    task.ended_since = None;
-                    continue;
-                }
-                JobState::Ended {
-                    succeeded: true,
-                    description,
-                    ..
-                } => (
-                    format!("{description}, but its record did not appear within grace_s"),
-                    grace,
-                ),
-                JobState::Ended { description, .. } => (description, grace),
-                JobState::Unknown => (
-                    "ended without writing a record (Slurm no longer knows the job)".to_string(),
-                    SCHEDULER_PATIENCE.max(grace),
-                ),
-            };
-            if task.ended_since.get_or_insert_with(Instant::now).elapsed() < patience {
-                continue;
-            }
             let Some(task) = self.tasks.remove(&index) else {
                 continue;
             };
-            let mut reason = format!("slurm job {id}: {description}");
-            if let Some(line) = self.last_output(&id) {
-                reason.push_str(&format!("; its last output: {line}"));
-            }
-            if task.attempt < self.config.retries {
-                // Whatever Slurm said, the old attempt must not run beside the new one.
-                let _ = Command::new("scancel", [id.as_str()]).output();
-                retry.push((task.job, task.attempt + 1));
-            } else {
-                let tries = task.attempt + 1;
-                done.push(Finished {
+            match self.retry_or_lose(task, &id, &description) {
+                Ok(again) => retry.push(again),
+                Err(lost) => done.push(Finished {
                     index,
-                    result: JobResult::Lost(format!(
-                        "{reason} (after {tries} attempt{})",
-                        if tries == 1 { "" } else { "s" }
-                    )),
-                });
+                    result: JobResult::Lost(lost),
+                }),
             }
         }
         self.submit_array(retry)?;
         Ok(done)
+    }
+
+    /// The ids (`<array job>_<task>`) of this tune's tasks in the queue, with late duplicate
+    /// arrays cancelled and held or stuck tasks looked at; `None` when the controller did not
+    /// answer. A controller that does not answer (busy, restarting) is asked again at the
+    /// next poll; only a silence longer than [`SCHEDULER_PATIENCE`] stops the tune.
+    fn alive_tasks(&mut self) -> Result<Option<BTreeSet<String>>, ExecutorError> {
+        match queued_tasks(&self.prefix) {
+            Ok(mut tasks) => {
+                self.unanswered_since = None;
+                self.cancel_late_duplicates(&mut tasks);
+                self.look_at_queue(&tasks)?;
+                Ok(Some(
+                    tasks
+                        .into_iter()
+                        .map(|t| format!("{}_{}", t.array_job, t.task))
+                        .collect(),
+                ))
+            }
+            Err(e) => {
+                let since = *self.unanswered_since.get_or_insert_with(Instant::now);
+                if since.elapsed() > SCHEDULER_PATIENCE {
+                    return Err(e);
+                }
+                Ok(None)
+            }
+        }
+    }
+
+    /// Whether the task of candidate `index`, without a record and absent from the queue's
+    /// `alive` ids, has been ended for longer than its patience: then its Slurm id and what
+    /// Slurm says of its end. A task seen alive again starts its patience afresh.
+    fn ended_past_patience(
+        &mut self,
+        index: u64,
+        alive: &BTreeSet<String>,
+    ) -> Option<(String, String)> {
+        let grace = Duration::from_secs_f64(self.config.grace_s);
+        let task = self.tasks.get_mut(&index)?;
+        let id = task.id.clone().unwrap_or_default();
+        if alive.contains(&id) {
+            task.ended_since = None;
+            return None;
+        }
+        let (description, patience) = match job_state(&id) {
+            JobState::Alive(_) => {
+                task.ended_since = None;
+                return None;
+            }
+            JobState::Ended {
+                succeeded: true,
+                description,
+                ..
+            } => (
+                format!("{description}, but its record did not appear within grace_s"),
+                grace,
+            ),
+            JobState::Ended { description, .. } => (description, grace),
+            JobState::Unknown => (
+                "ended without writing a record (Slurm no longer knows the job)".to_string(),
+                SCHEDULER_PATIENCE.max(grace),
+            ),
+        };
+        if task.ended_since.get_or_insert_with(Instant::now).elapsed() < patience {
+            return None;
+        }
+        Some((id, description))
+    }
+
+    /// What becomes of a `task` that ended without a record: `Ok` with the job and its next
+    /// attempt to submit again (the old attempt cancelled first), or, its retries spent,
+    /// `Err` with why it is lost ([`JobResult::Lost`]'s text).
+    fn retry_or_lose(&self, task: Task, id: &str, description: &str) -> Result<(Job, u32), String> {
+        let mut reason = format!("slurm job {id}: {description}");
+        if let Some(line) = self.last_output(id) {
+            reason.push_str(&format!("; its last output: {line}"));
+        }
+        if task.attempt < self.config.retries {
+            // Whatever Slurm said, the old attempt must not run beside the new one.
+            let _ = Command::new("scancel", [id]).output();
+            Ok((task.job, task.attempt + 1))
+        } else {
+            let tries = task.attempt + 1;
+            Err(format!(
+                "{reason} (after {tries} attempt{})",
+                if tries == 1 { "" } else { "s" }
+            ))
+        }
     }
 }
 

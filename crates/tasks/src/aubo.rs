@@ -1,8 +1,10 @@
 //! The AuboReach task family's shared facts: four arm joints (shoulder, upper arm, forearm,
 //! wrist 1), observation `[q, q − goal]`, achieved goal `q`, success within 0.1 rad.
 
-use gadrl_core::Obs;
+use gadrl_core::{EnvSpec, Obs, RewardKind};
 use rand::Rng;
+
+use crate::{GoalRule, GoalTask};
 
 /// Number of joints.
 pub const JOINTS: usize = 4;
@@ -20,6 +22,34 @@ pub const DT: f32 = 0.04;
 pub const FIXED_START: [f32; JOINTS] = [0.0, 0.0, 0.0, 0.0];
 /// The paper's fixed goal.
 pub const FIXED_GOAL: [f32; JOINTS] = [-0.503, 0.605, -1.676, 1.391];
+
+/// The goal task of a kinematic variant (`aubo_reach`, `aubo_reach_random`): the family's
+/// observation, goal and success rule with `reward`, actions in
+/// `[−action_limit, action_limit]^4`, episodes of `max_episode_steps`, its RNG seeded with
+/// `seed`. The variants differ only in what an action means.
+pub(crate) fn kinematic_task(
+    name: &str,
+    action_limit: f32,
+    max_episode_steps: usize,
+    reward: RewardKind,
+    seed: u64,
+) -> GoalTask {
+    GoalTask::new(
+        EnvSpec {
+            name: name.into(),
+            obs_dim: OBS_DIM,
+            goal_dim: JOINTS,
+            action_dim: JOINTS,
+            action_low: vec![-action_limit; JOINTS],
+            action_high: vec![action_limit; JOINTS],
+            max_episode_steps,
+            dt: DT,
+            epoch_episodes: EPOCH_EPISODES,
+        },
+        GoalRule::new(SUCCESS_THRESHOLD, reward),
+        seed,
+    )
+}
 
 /// The observation at joint state `q` with goal `goal`.
 pub fn observation(q: &[f32], goal: &[f32]) -> Obs {

@@ -4,7 +4,6 @@ use gadrl_core::{Env, EnvConfig, EnvError, EnvSpec, Obs, RewardKind, Step};
 use serde::{Deserialize, Serialize};
 
 use crate::aubo::{self, FIXED_GOAL, FIXED_START, JOINTS, JOINT_LIMIT};
-use crate::goal::GoalRule;
 use crate::GoalTask;
 
 /// The task's type name (`type = "aubo_reach"`).
@@ -40,21 +39,7 @@ impl AuboReach {
     /// nothing, so the seed changes nothing).
     pub fn new(config: &AuboReachConfig, seed: u64) -> Self {
         Self {
-            task: GoalTask::new(
-                EnvSpec {
-                    name: NAME.into(),
-                    obs_dim: aubo::OBS_DIM,
-                    goal_dim: JOINTS,
-                    action_dim: JOINTS,
-                    action_low: vec![-JOINT_LIMIT; JOINTS],
-                    action_high: vec![JOINT_LIMIT; JOINTS],
-                    max_episode_steps: MAX_EPISODE_STEPS,
-                    dt: aubo::DT,
-                    epoch_episodes: aubo::EPOCH_EPISODES,
-                },
-                GoalRule::new(aubo::SUCCESS_THRESHOLD, config.reward),
-                seed,
-            ),
+            task: aubo::kinematic_task(NAME, JOINT_LIMIT, MAX_EPISODE_STEPS, config.reward, seed),
             q: FIXED_START,
         }
     }

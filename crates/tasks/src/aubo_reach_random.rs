@@ -5,7 +5,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::aubo::{self, JOINTS};
 use crate::goal::straight_to_goal;
-use crate::goal::GoalRule;
 use crate::GoalTask;
 
 /// The task's type name (`type = "aubo_reach_random"`).
@@ -51,21 +50,7 @@ impl AuboReachRandom {
     /// Builds the environment from `config`, its RNG seeded with `seed`.
     pub fn new(config: &AuboReachRandomConfig, seed: u64) -> Self {
         Self {
-            task: GoalTask::new(
-                EnvSpec {
-                    name: NAME.into(),
-                    obs_dim: aubo::OBS_DIM,
-                    goal_dim: JOINTS,
-                    action_dim: JOINTS,
-                    action_low: vec![-1.0; JOINTS],
-                    action_high: vec![1.0; JOINTS],
-                    max_episode_steps: MAX_EPISODE_STEPS,
-                    dt: aubo::DT,
-                    epoch_episodes: aubo::EPOCH_EPISODES,
-                },
-                GoalRule::new(aubo::SUCCESS_THRESHOLD, config.reward),
-                seed,
-            ),
+            task: aubo::kinematic_task(NAME, 1.0, MAX_EPISODE_STEPS, config.reward, seed),
             q: [0.0; JOINTS],
             goal: [0.0; JOINTS],
         }
