@@ -230,20 +230,13 @@ impl Pairs {
     /// The pair a tune (or sweep) trains: its objective's task and base agent; `None` for an
     /// objective that is no training run.
     fn of_tune(&mut self, unit: &TuneUnit, user: String) -> Result<Option<usize>, EstimateError> {
-        let objective = serde_json::to_value(&unit.file.objective)?;
-        let (Some(task), Some(agent)) = (objective.get("task"), objective.get("agent")) else {
+        let Some(training) = unit.file.objective.training() else {
             return Ok(None);
         };
-        let task: Box<dyn EnvConfig> = serde_json::from_value(task.clone())?;
-        let agent: Box<dyn AgentConfig> = serde_json::from_value(agent.clone())?;
-        let n_test = objective
-            .get("n_test_episodes")
-            .and_then(|n| n.as_u64())
-            .map_or(gadrl_core::DEFAULT_TEST_EPISODES, |n| n as usize);
         self.index(
-            task.as_ref(),
-            agent.as_ref(),
-            n_test,
+            training.task,
+            training.agent,
+            training.n_test_episodes,
             unit.file.tune.stop,
             user,
         )
