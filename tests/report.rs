@@ -6,9 +6,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-use gadrl::report::findings::{findings, Fastest, Verdict};
-use gadrl::report::format::sig3;
-use gadrl::report::{write_report, ReportError, Study};
+use gadrl::report::{findings, sig3, write_report, Fastest, ReportError, Study, Verdict};
 use gadrl::study::layout::{
     final_dir, report_dir, sweep_dir, tune_dir, write_json, Chosen, MethodEntry, Reevaluation,
     StudyManifest, SweepEntry, TaskEntry, TuneEntry, UnitFailure, STUDY_SCHEMA,

@@ -631,7 +631,7 @@ fn a_task_tuned_separately_gets_its_own_tune_and_agent_on_reaches_only_its_task(
     assert_eq!(manifest["methods"][1]["paper_row"], "GA+DDPG+HER");
 
     // The report loads both tunes, in task order.
-    let study = gadrl::report::study::Study::load(&out).unwrap();
+    let study = gadrl::report::Study::load(&out).unwrap();
     let tunes: Vec<(&str, &str)> = study
         .tunes
         .iter()

@@ -2,11 +2,11 @@
 //! number the paper's Tables 5–8 print for it, their ratio, and whether the paper's value
 //! lies inside our 95 % interval; running time only as ratios within one study.
 
-use crate::format::{csv_opt, csv_text, markdown_table, sig3, whole};
+use crate::format::{csv_opt, csv_text, markdown_table, sig3};
 use crate::measures::{Measure, PaperUnits};
 use crate::stats::Interval;
 use crate::study::Study;
-use crate::table_text::TableText;
+use crate::table_text::{value_fine, TableText};
 use crate::tables::{PaperCell, Tables};
 use gadrl_study::paper::{PaperData, PaperMethod, PaperTable, PaperTask};
 
@@ -94,68 +94,85 @@ pub fn paper_method_of(study: &Study, paper: &PaperData, method: &str) -> Option
 
 /// Sets `tables`' paper-unit cells of `study` beside `paper`'s numbers.
 pub fn against_paper(study: &Study, tables: &Tables, paper: &PaperData) -> AgainstPaper {
-    let paper_task = |name: &str| {
-        study
-            .manifest
-            .tasks
-            .iter()
-            .find(|t| t.name == name)
-            .and_then(|t| paper.paper_task_of(&t.task_type))
-    };
     let mut rows = Vec::new();
     for measure in COMPARED {
         let Some(table) = tables.paper.iter().find(|t| t.measure == measure) else {
             continue;
         };
-        for c in &table.cells {
-            let task = paper_task(&c.task);
-            let method = paper_method_of(study, paper, &c.method);
-            let value = task
-                .zip(method)
-                .map(|(t, m)| paper.value(table_of(measure), m, t));
-            // DDPG+HER's epochs are ours (from 1); where the paper printed the 0-based
-            // index, ours are counted so too. The SB3 conversions already log as SB3 did.
-            let offset = match (task, method) {
-                (Some(t), Some(m))
-                    if measure == Measure::Epochs
-                        && matches!(c.units, PaperUnits::PerWorker { .. }) =>
-                {
-                    paper.value(PaperTable::Epochs, m, t) - paper.epoch_count(m, t)
-                }
-                _ => 0.0,
-            };
-            let ours = c.capped.map(|i| Interval {
-                estimate: i.estimate + offset,
-                lo: i.lo + offset,
-                hi: i.hi + offset,
-            });
-            rows.push(AgainstRow {
-                measure,
-                task: c.task.clone(),
-                method: c.method.clone(),
-                paper_task: task,
-                paper_method: method,
-                paper_label: method.map(|m| paper.method(m).label.clone()),
-                units: c.units,
-                finished: c.finished,
-                reached: c.reached,
-                ours,
-                paper: value,
-                ratio: ours
-                    .zip(value)
-                    .filter(|(_, p)| *p != 0.0)
-                    .map(|(o, p)| o.estimate / p),
-                inside: ours.zip(value).map(|(o, p)| o.lo <= p && p <= o.hi),
-            });
-        }
-    }
-    let mut time = Vec::new();
-    if let Some(table) = tables.paper.iter().find(|t| t.measure == Measure::WallS) {
-        for c in &table.cells {
-            let task = paper_task(&c.task);
-            let method = paper_method_of(study, paper, &c.method);
-            let reference = table
+        rows.extend(
+            table
                 .cells
+                .iter()
+                .map(|c| against_row(study, paper, measure, c)),
+        );
+    }
+    let time = tables
+        .paper
+        .iter()
+        .find(|t| t.measure == Measure::WallS)
+        .map_or_else(Vec::new, |t| time_ratio_rows(study, paper, &t.cells));
+    AgainstPaper { rows, time }
+}
+
+/// The paper's column of our task `name`, if the paper has one.
+fn paper_task_of(study: &Study, paper: &PaperData, name: &str) -> Option<PaperTask> {
+    study
+        .manifest
+        .tasks
+        .iter()
+        .find(|t| t.name == name)
+        .and_then(|t| paper.paper_task_of(&t.task_type))
+}
+
+/// One cell of `measure` beside the paper's number for its task and method.
+fn against_row(study: &Study, paper: &PaperData, measure: Measure, c: &PaperCell) -> AgainstRow {
+    let task = paper_task_of(study, paper, &c.task);
+    let method = paper_method_of(study, paper, &c.method);
+    let value = task
+        .zip(method)
+        .map(|(t, m)| paper.value(table_of(measure), m, t));
+    // DDPG+HER's epochs are ours (from 1); where the paper printed the 0-based
+    // index, ours are counted so too. The SB3 conversions already log as SB3 did.
+    let offset = match (task, method) {
+        (Some(t), Some(m))
+            if measure == Measure::Epochs && matches!(c.units, PaperUnits::PerWorker { .. }) =>
+        {
+            paper.value(PaperTable::Epochs, m, t) - paper.epoch_count(m, t)
+        }
+        _ => 0.0,
+    };
+    let ours = c.capped.map(|i| Interval {
+        estimate: i.estimate + offset,
+        lo: i.lo + offset,
+        hi: i.hi + offset,
+    });
+    AgainstRow {
+        measure,
+        task: c.task.clone(),
+        method: c.method.clone(),
+        paper_task: task,
+        paper_method: method,
+        paper_label: method.map(|m| paper.method(m).label.clone()),
+        units: c.units,
+        finished: c.finished,
+        reached: c.reached,
+        ours,
+        paper: value,
+        ratio: ours
+            .zip(value)
+            .filter(|(_, p)| *p != 0.0)
+            .map(|(o, p)| o.estimate / p),
+        inside: ours.zip(value).map(|(o, p)| o.lo <= p && p <= o.hi),
+    }
+}
+
+/// Each running-time cell ÷ the one of its task set beside the paper's DDPG+HER, and the
+/// paper's ratio of the same.
+fn time_ratio_rows(study: &Study, paper: &PaperData, cells: &[PaperCell]) -> Vec<TimeRatioRow> {
+    cells
+        .iter()
+        .map(|c| {
+            let reference = cells
                 .iter()
                 .find(|r| {
                     r.task == c.task
@@ -167,129 +184,136 @@ pub fn against_paper(study: &Study, tables: &Tables, paper: &PaperData) -> Again
                 .zip(estimate(c))
                 .filter(|(r, _)| *r > 0.0)
                 .map(|(r, o)| o / r);
-            let paper_ratio = match (task, method) {
-                (Some(t), Some(m)) if m != PaperMethod::DdpgHer => {
-                    let v = paper.value(PaperTable::RunningTime, m, t);
-                    let r = paper.value(PaperTable::RunningTime, PaperMethod::DdpgHer, t);
-                    (r > 0.0).then(|| v / r)
-                }
-                _ => None,
-            };
-            time.push(TimeRatioRow {
+            TimeRatioRow {
                 task: c.task.clone(),
                 method: c.method.clone(),
                 reference: reference.map(|r| r.method.clone()),
                 ours,
-                paper: paper_ratio,
-            });
-        }
-    }
-    AgainstPaper { rows, time }
+                paper: paper_time_ratio(study, paper, c),
+            }
+        })
+        .collect()
 }
 
-fn count_or_value(measure: Measure, x: f64) -> String {
-    if measure.is_count() && x.fract() == 0.0 {
-        whole(x)
-    } else {
-        sig3(x)
+/// The paper's running time of `c`'s method ÷ its DDPG+HER's on `c`'s task.
+fn paper_time_ratio(study: &Study, paper: &PaperData, c: &PaperCell) -> Option<f64> {
+    let task = paper_task_of(study, paper, &c.task);
+    match (task, paper_method_of(study, paper, &c.method)) {
+        (Some(t), Some(m)) if m != PaperMethod::DdpgHer => {
+            let v = paper.value(PaperTable::RunningTime, m, t);
+            let r = paper.value(PaperTable::RunningTime, PaperMethod::DdpgHer, t);
+            (r > 0.0).then(|| v / r)
+        }
+        _ => None,
     }
 }
 
 /// One table per compared measure, then the running-time ratios.
 pub fn against_paper_text(a: &AgainstPaper) -> Vec<TableText> {
-    let mut out = Vec::new();
-    for measure in COMPARED {
-        let rows: Vec<&AgainstRow> = a.rows.iter().filter(|r| r.measure == measure).collect();
-        let md: Vec<Vec<String>> = rows
-            .iter()
-            .map(|r| {
-                vec![
-                    r.task.clone(),
-                    r.method.clone(),
-                    r.paper_label.clone().unwrap_or_else(|| "—".into()),
-                    r.units.describe(),
-                    r.units.success().describe().into(),
-                    format!("{} / {}", r.reached, r.finished),
-                    r.ours.map_or("—".into(), |i| {
-                        format!(
-                            "{} [{}, {}]",
-                            count_or_value(measure, i.estimate),
-                            count_or_value(measure, i.lo),
-                            count_or_value(measure, i.hi)
-                        )
-                    }),
-                    r.paper.map_or("—".into(), |p| count_or_value(measure, p)),
-                    r.ratio.map_or("—".into(), sig3),
-                    r.inside
-                        .map_or("—".into(), |i| if i { "yes" } else { "no" }.into()),
-                ]
-            })
-            .collect();
-        let csv: Vec<Vec<String>> = rows
-            .iter()
-            .map(|r| {
-                vec![
-                    r.task.clone(),
-                    r.method.clone(),
-                    r.paper_task
-                        .map(|t| t.key().to_string())
-                        .unwrap_or_default(),
-                    r.paper_method
-                        .map(|m| m.key().to_string())
-                        .unwrap_or_default(),
-                    r.units.describe(),
-                    r.units.success().describe().into(),
-                    r.finished.to_string(),
-                    r.reached.to_string(),
-                    csv_opt(r.ours.map(|i| i.estimate)),
-                    csv_opt(r.ours.map(|i| i.lo)),
-                    csv_opt(r.ours.map(|i| i.hi)),
-                    csv_opt(r.paper),
-                    csv_opt(r.ratio),
-                    r.inside.map_or(String::new(), |i| i.to_string()),
-                ]
-            })
-            .collect();
-        out.push(TableText {
-            stem: format!("paper-{}", measure.key()),
-            markdown: markdown_table(
-                &[
-                    "task",
-                    "method",
-                    "paper's row",
-                    "our runs counted as",
-                    "success on",
-                    "reached / runs",
-                    "ours: mean, never = cap [95 % CI]",
-                    "paper",
-                    "ours ÷ paper",
-                    "paper inside our CI",
-                ],
-                &md,
-            ),
-            csv: csv_text(
-                &[
-                    "task",
-                    "method",
-                    "paper_task",
-                    "paper_method",
-                    "units",
-                    "success_on",
-                    "runs",
-                    "reached",
-                    "mean",
-                    "lo",
-                    "hi",
-                    "paper",
-                    "ratio",
-                    "inside",
-                ],
-                &csv,
-            ),
-        });
+    let mut out: Vec<TableText> = COMPARED
+        .iter()
+        .map(|&measure| compared_table(a, measure))
+        .collect();
+    out.push(time_ratio_table(&a.time));
+    out
+}
+
+/// The table of one compared measure: `paper-<measure>`.
+fn compared_table(a: &AgainstPaper, measure: Measure) -> TableText {
+    let rows: Vec<&AgainstRow> = a.rows.iter().filter(|r| r.measure == measure).collect();
+    let md: Vec<Vec<String>> = rows.iter().map(|r| compared_markdown_row(r)).collect();
+    let csv: Vec<Vec<String>> = rows.iter().map(|r| compared_csv_row(r)).collect();
+    TableText {
+        stem: format!("paper-{}", measure.key()),
+        markdown: markdown_table(
+            &[
+                "task",
+                "method",
+                "paper's row",
+                "our runs counted as",
+                "success on",
+                "reached / runs",
+                "ours: mean, never = cap [95 % CI]",
+                "paper",
+                "ours ÷ paper",
+                "paper inside our CI",
+            ],
+            &md,
+        ),
+        csv: csv_text(
+            &[
+                "task",
+                "method",
+                "paper_task",
+                "paper_method",
+                "units",
+                "success_on",
+                "runs",
+                "reached",
+                "mean",
+                "lo",
+                "hi",
+                "paper",
+                "ratio",
+                "inside",
+            ],
+            &csv,
+        ),
     }
-    let md: Vec<Vec<String>> = a
-        .time
+}
+
+/// A row beside the paper as `report.md` shows it.
+fn compared_markdown_row(r: &AgainstRow) -> Vec<String> {
+    let measure = r.measure;
+    vec![
+        r.task.clone(),
+        r.method.clone(),
+        r.paper_label.clone().unwrap_or_else(|| "—".into()),
+        r.units.describe(),
+        r.units.success().describe().into(),
+        format!("{} / {}", r.reached, r.finished),
+        r.ours.map_or("—".into(), |i| {
+            format!(
+                "{} [{}, {}]",
+                value_fine(measure, i.estimate),
+                value_fine(measure, i.lo),
+                value_fine(measure, i.hi)
+            )
+        }),
+        r.paper.map_or("—".into(), |p| value_fine(measure, p)),
+        r.ratio.map_or("—".into(), sig3),
+        r.inside
+            .map_or("—".into(), |i| if i { "yes" } else { "no" }.into()),
+    ]
+}
+
+/// A row beside the paper as its CSV file holds it (full precision, keys for names).
+fn compared_csv_row(r: &AgainstRow) -> Vec<String> {
+    vec![
+        r.task.clone(),
+        r.method.clone(),
+        r.paper_task
+            .map(|t| t.key().to_string())
+            .unwrap_or_default(),
+        r.paper_method
+            .map(|m| m.key().to_string())
+            .unwrap_or_default(),
+        r.units.describe(),
+        r.units.success().describe().into(),
+        r.finished.to_string(),
+        r.reached.to_string(),
+        csv_opt(r.ours.map(|i| i.estimate)),
+        csv_opt(r.ours.map(|i| i.lo)),
+        csv_opt(r.ours.map(|i| i.hi)),
+        csv_opt(r.paper),
+        csv_opt(r.ratio),
+        r.inside.map_or(String::new(), |i| i.to_string()),
+    ]
+}
+
+/// The running-time ratios: `paper-time-ratio`.
+fn time_ratio_table(time: &[TimeRatioRow]) -> TableText {
+    let md: Vec<Vec<String>> = time
         .iter()
         .map(|r| {
             vec![
@@ -301,8 +325,7 @@ pub fn against_paper_text(a: &AgainstPaper) -> Vec<TableText> {
             ]
         })
         .collect();
-    let csv: Vec<Vec<String>> = a
-        .time
+    let csv: Vec<Vec<String>> = time
         .iter()
         .map(|r| {
             vec![
@@ -314,7 +337,7 @@ pub fn against_paper_text(a: &AgainstPaper) -> Vec<TableText> {
             ]
         })
         .collect();
-    out.push(TableText {
+    TableText {
         stem: "paper-time-ratio".into(),
         markdown: markdown_table(
             &[
@@ -327,6 +350,5 @@ pub fn against_paper_text(a: &AgainstPaper) -> Vec<TableText> {
             &md,
         ),
         csv: csv_text(&["task", "method", "reference", "ours", "paper"], &csv),
-    });
-    out
+    }
 }

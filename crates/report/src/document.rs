@@ -30,10 +30,11 @@ pub struct RenderedTables {
     pub runs: TableText,
     /// "Against the paper": episodes, env steps, epochs, then the running-time ratios.
     pub against_paper: Vec<TableText>,
-    /// "What this run found", its Markdown (see [`crate::findings`]), after the first line.
+    /// "What this run found", its Markdown (see [`crate::findings()`]), after the first line.
     pub findings: String,
 }
 
+/// What a measure's table counts, under its heading.
 fn unit(measure: Measure) -> &'static str {
     match measure {
         Measure::Episodes => {
@@ -53,11 +54,21 @@ fn unit(measure: Measure) -> &'static str {
     }
 }
 
+/// "How to read this": where the numbers come from, the env-step budgets, what each column
+/// means, and what an epoch is for each method.
 fn how_to_read(study: &Study, out: &mut String) {
+    let _ = writeln!(out, "## How to read this\n");
+    sources(study, out);
+    budgets(study, out);
+    definitions(study.manifest.max_epochs, out);
+    epochs(study, out);
+}
+
+/// Where every number comes from: the final runs, their seeds, the cap and the stop rules.
+fn sources(study: &Study, out: &mut String) {
     let m = &study.manifest;
     let seeds: Vec<String> = m.final_seeds.iter().map(u64::to_string).collect();
     let tuning = study.tuning_seed_count();
-    let _ = writeln!(out, "## How to read this\n");
     let _ = writeln!(
         out,
         "Every number below is recomputed from the final runs' `progress.csv` files: for each \
@@ -75,6 +86,11 @@ fn how_to_read(study: &Study, out: &mut String) {
             .collect::<Vec<_>>()
             .join("; "),
     );
+}
+
+/// The methods run to an env-step budget instead of the study's epochs, if any.
+fn budgets(study: &Study, out: &mut String) {
+    let m = &study.manifest;
     let budgets: Vec<String> = m
         .methods
         .iter()
@@ -101,6 +117,10 @@ fn how_to_read(study: &Study, out: &mut String) {
             budgets.join("; ")
         );
     }
+}
+
+/// What each column and statistic of the tables means.
+fn definitions(max_epochs: u32, out: &mut String) {
     let _ = writeln!(
         out,
         "- **reached / runs**: runs that reached the target out of the runs that finished. \
@@ -129,8 +149,13 @@ fn how_to_read(study: &Study, out: &mut String) {
          - **All tasks**: per method, the IQM over every (task, seed) run of epochs to target \
          ÷ its cap ({} epochs, or the method's env-step budget's), never = ∞, with a *stratified* bootstrap (seeds resampled within \
          each task, then pooled).\n",
-        m.max_epochs
+        max_epochs
     );
+}
+
+/// What one epoch is for each method.
+fn epochs(study: &Study, out: &mut String) {
+    let m = &study.manifest;
     let _ = writeln!(out, "**Epochs are each agent's own.**\n");
     for method in &m.methods {
         let on_policy = matches!(method.agent_type.as_str(), "ppo" | "a2c");
@@ -156,6 +181,7 @@ fn how_to_read(study: &Study, out: &mut String) {
     out.push('\n');
 }
 
+/// "Against the paper": what is compared and how, then its four tables (none: no section).
 fn against_paper(out: &mut String, tables: &[TableText]) {
     if tables.is_empty() {
         return;
@@ -190,6 +216,7 @@ fn against_paper(out: &mut String, tables: &[TableText]) {
     }
 }
 
+/// A table under `heading`, after its `intro` (if any), with a link to its CSV file.
 fn section(out: &mut String, heading: &str, table: &TableText, intro: &str) {
     let _ = writeln!(out, "{heading}\n");
     if !intro.is_empty() {
@@ -199,6 +226,8 @@ fn section(out: &mut String, heading: &str, table: &TableText, intro: &str) {
     let _ = writeln!(out, "CSV: [`{0}.csv`]({0}.csv)\n", table.stem);
 }
 
+/// The figures `figs` under `heading`, each with its caption and a link to its SVG (none:
+/// nothing).
 fn figures(out: &mut String, heading: &str, figs: &[&FigureSpec]) {
     if figs.is_empty() {
         return;
@@ -280,10 +309,39 @@ pub fn markdown(
     warnings: &[String],
     figs: &[FigureSpec],
 ) -> String {
-    let m = &study.manifest;
     let mut out = String::new();
-    let _ = writeln!(out, "# {} — report\n", m.name);
+    let _ = writeln!(out, "# {} — report\n", study.manifest.name);
     out.push_str(&tables.findings);
+    counts(study, &mut out);
+    provenance(study, &mut out);
+    how_to_read(study, &mut out);
+    warnings_section(&mut out, warnings);
+    results(&mut out, tables);
+    against_paper(&mut out, &tables.against_paper);
+    figures_section(&mut out, figs);
+    hyperparameters(&mut out, tables);
+    section(
+        &mut out,
+        "## Tuning cost",
+        &tables.cost,
+        "`run`: evaluations that trained (the rest were cache hits). Epochs saved: per pruned \
+         run, the cap minus the epochs it ran (an upper bound: it might have reached the \
+         target sooner), plus the epochs a cache hit's source trained. Core-hours: the sum of \
+         the evaluations' wall seconds ÷ 3600.",
+    );
+    section(
+        &mut out,
+        "## Every final run",
+        &tables.runs,
+        "The measures of each run at its target epoch, recomputed from its `progress.csv`.",
+    );
+    out
+}
+
+/// The study's size and how many of its final runs finished, failed or are missing, and the
+/// gadrl versions that wrote the study and the report.
+fn counts(study: &Study, out: &mut String) {
+    let m = &study.manifest;
     let (mut finished, mut failed, mut missing) = (0, 0, 0);
     for r in &study.finals {
         match r.state {
@@ -302,29 +360,37 @@ pub fn markdown(
         m.gadrl_version,
         env!("CARGO_PKG_VERSION"),
     );
-    provenance(study, &mut out);
-    how_to_read(study, &mut out);
-    if !warnings.is_empty() {
-        let _ = writeln!(out, "## Warnings\n");
-        for w in warnings {
-            let _ = writeln!(out, "- {w}");
-        }
-        out.push('\n');
+}
+
+/// "Warnings": the inconsistencies found while computing the tables, if any.
+fn warnings_section(out: &mut String, warnings: &[String]) {
+    if warnings.is_empty() {
+        return;
     }
+    let _ = writeln!(out, "## Warnings\n");
+    for w in warnings {
+        let _ = writeln!(out, "- {w}");
+    }
+    out.push('\n');
+}
+
+/// "Results per task": the four measure tables, the all-tasks aggregate and, with two or
+/// more tuned methods, their pairwise probability of improvement.
+fn results(out: &mut String, tables: &RenderedTables) {
     let _ = writeln!(out, "## Results per task\n");
     for (i, (measure, table)) in tables.measures.iter().enumerate() {
         let heading = format!("### {}. {}", i + 1, measure.title());
-        section(&mut out, &heading, table, unit(*measure));
+        section(out, &heading, table, unit(*measure));
     }
     section(
-        &mut out,
+        out,
         "### All tasks",
         &tables.aggregate,
         "Epochs to target as a fraction of the cap, pooled over tasks (lower is better).",
     );
     if let Some(table) = &tables.improvement {
         section(
-            &mut out,
+            out,
             "### Tuned methods, pairwise: probability of improvement",
             table,
             "P(X > Y): the chance that a final run of X, drawn at random, reaches the target in \
@@ -334,7 +400,10 @@ pub fn markdown(
              bootstrap intervals (runs resampled within each task); P(Y > X) = 1 − P(X > Y).",
         );
     }
-    against_paper(&mut out, &tables.against_paper);
+}
+
+/// "Figures": each kind of figure under its heading, by its file stem's prefix.
+fn figures_section(out: &mut String, figs: &[FigureSpec]) {
     let _ = writeln!(out, "## Figures\n");
     if figs.is_empty() {
         let _ = writeln!(
@@ -342,58 +411,40 @@ pub fn markdown(
             "No figures yet: no final run, tune or sweep has results.\n"
         );
     }
-    let pick = |prefix: &str| -> Vec<&FigureSpec> {
-        figs.iter().filter(|f| f.stem.starts_with(prefix)).collect()
-    };
-    figures(
-        &mut out,
-        "At a glance: epochs to the target, every run",
-        &pick("summary-"),
-    );
-    figures(&mut out, "Test success per epoch", &pick("success-"));
-    figures(
-        &mut out,
-        "Test return per training episode",
-        &pick("return-"),
-    );
-    figures(&mut out, "Tuning progress", &pick("tune-progress-"));
-    figures(
-        &mut out,
-        "GA progress per evaluation (the paper's panels)",
-        &pick("ga-progress-"),
-    );
-    figures(&mut out, "Sweeps", &pick("sweep-"));
+    let kinds = [
+        ("At a glance: epochs to the target, every run", "summary-"),
+        ("Test success per epoch", "success-"),
+        ("Test return per training episode", "return-"),
+        ("Tuning progress", "tune-progress-"),
+        (
+            "GA progress per evaluation (the paper's panels)",
+            "ga-progress-",
+        ),
+        ("Sweeps", "sweep-"),
+    ];
+    for (heading, prefix) in kinds {
+        let picked: Vec<&FigureSpec> = figs.iter().filter(|f| f.stem.starts_with(prefix)).collect();
+        figures(out, heading, &picked);
+    }
+}
+
+/// "Hyperparameters": the searched keys, the chosen candidates and the re-evaluated ones.
+fn hyperparameters(out: &mut String, tables: &RenderedTables) {
     let _ = writeln!(out, "## Hyperparameters\n");
     section(
-        &mut out,
+        out,
         "### Searched keys: defaults and chosen values",
         &tables.hyperparams,
         "",
     );
     section(
-        &mut out,
+        out,
         "### The chosen candidates",
         &tables.choice,
         "A tune's best fitness is the best of many noisy measurements and so biased high; \
          the re-evaluated fitness, on fresh seeds, is the honest estimate.",
     );
     if let Some(r) = &tables.reevaluations {
-        section(&mut out, "### Re-evaluated candidates", r, "");
+        section(out, "### Re-evaluated candidates", r, "");
     }
-    section(
-        &mut out,
-        "## Tuning cost",
-        &tables.cost,
-        "`run`: evaluations that trained (the rest were cache hits). Epochs saved: per pruned \
-         run, the cap minus the epochs it ran (an upper bound: it might have reached the \
-         target sooner), plus the epochs a cache hit's source trained. Core-hours: the sum of \
-         the evaluations' wall seconds ÷ 3600.",
-    );
-    section(
-        &mut out,
-        "## Every final run",
-        &tables.runs,
-        "The measures of each run at its target epoch, recomputed from its `progress.csv`.",
-    );
-    out
 }

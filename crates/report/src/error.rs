@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use gadrl_core::write_atomic;
 
-/// What [`write_report`] wrote.
+/// What [`write_report`](crate::write_report) wrote.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReportSummary {
     /// `report/report.md`.

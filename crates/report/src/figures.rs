@@ -29,6 +29,7 @@ pub struct FigureSpec {
     pub chart: LineChart,
 }
 
+/// The reference line of a task's stop rule: its threshold and legend text.
 fn target(stop: &StopRule) -> (f64, String) {
     match *stop {
         StopRule::FirstReach { threshold } => (threshold, format!("target: first ≥ {threshold:?}")),
@@ -85,14 +86,7 @@ pub fn success_figures(study: &Study) -> Vec<FigureSpec> {
                         band.push((f64::from(e), q1, q3));
                     }
                 }
-                Line {
-                    label: format!("{name} (n = {})", seeds.len()),
-                    colour: PALETTE[k % PALETTE.len()],
-                    points,
-                    width: SERIES_WIDTH,
-                    marker: 0,
-                    band,
-                }
+                median_line(format!("{name} (n = {})", seeds.len()), *k, points, band)
             })
             .collect();
         let stem = format!("success-{}", file_stem(&task.name));
@@ -119,6 +113,23 @@ pub fn success_figures(study: &Study) -> Vec<FigureSpec> {
     out
 }
 
+/// Method `k`'s median series over its seeds with the 25–75 % `band`, in its colour.
+fn median_line(
+    label: String,
+    k: usize,
+    points: Vec<(f64, f64)>,
+    band: Vec<(f64, f64, f64)>,
+) -> Line {
+    Line {
+        label,
+        colour: PALETTE[k % PALETTE.len()],
+        points,
+        width: SERIES_WIDTH,
+        marker: 0,
+        band,
+    }
+}
+
 /// The test return figure of every task against training episodes: the axis on which methods
 /// with different epochs (PPO's and A2C's rollouts, 4-worker DDPG+HER) compare directly.
 pub fn return_figures(study: &Study) -> Vec<FigureSpec> {
@@ -127,96 +138,115 @@ pub fn return_figures(study: &Study) -> Vec<FigureSpec> {
         let mut lines = Vec::new();
         let mut max_episodes = 0u64;
         for (k, m) in study.manifest.methods.iter().enumerate() {
-            // Per seed: (episodes, test mean return) by epoch.
-            let seeds: Vec<BTreeMap<u32, (u64, f64)>> = study
-                .runs_of(&m.name, &task.name)
-                .filter_map(|r| match &r.state {
-                    RunState::Finished { rows, .. } => Some(
-                        rows.iter()
-                            .map(|r| (r.epoch, (r.episodes, r.test_mean_return)))
-                            .collect(),
-                    ),
-                    _ => None,
-                })
-                .collect();
-            if seeds.is_empty() {
-                continue;
+            if let Some((line, most)) = return_line(study, k, &m.name, &task.name) {
+                max_episodes = max_episodes.max(most);
+                lines.push(line);
             }
-            // Returns are only comparable within a reward kind: label each series with its.
-            let reward = study
-                .runs_of(&m.name, &task.name)
-                .find_map(|r| match &r.state {
-                    RunState::Finished { record, .. } => record
-                        .config
-                        .task
-                        .get("reward")
-                        .and_then(|v| v.as_str())
-                        .map(String::from),
-                    _ => None,
-                })
-                .unwrap_or_else(|| "?".into());
-            let last = seeds
-                .iter()
-                .filter_map(|s| s.keys().next_back().copied())
-                .max()
-                .unwrap_or(0);
-            let mut points = Vec::new();
-            let mut band = Vec::new();
-            for e in 1..=last {
-                let at: Vec<(u64, f64)> = seeds.iter().filter_map(|s| s.get(&e).copied()).collect();
-                let episodes = sorted(&at.iter().map(|(n, _)| *n as f64).collect::<Vec<_>>());
-                let returns = sorted(&at.iter().map(|(_, r)| *r).collect::<Vec<_>>());
-                if let (Some(x), Some(q1), Some(med), Some(q3)) = (
-                    quantile(&episodes, 0.5),
-                    quantile(&returns, 0.25),
-                    quantile(&returns, 0.5),
-                    quantile(&returns, 0.75),
-                ) {
-                    max_episodes = max_episodes.max(x as u64);
-                    points.push((x, med));
-                    band.push((x, q1, q3));
-                }
-            }
-            lines.push(Line {
-                label: format!("{}, {reward} (n = {})", m.name, seeds.len()),
-                colour: PALETTE[k % PALETTE.len()],
-                points,
-                width: SERIES_WIDTH,
-                marker: 0,
-                band,
-            });
         }
         if lines.is_empty() {
             continue;
         }
-        let y_range = padded_range(
-            lines
-                .iter()
-                .flat_map(|l| l.band.iter().flat_map(|&(_, lo, hi)| [lo, hi])),
-        );
-        out.push(FigureSpec {
-            stem: format!("return-{}", file_stem(&task.name)),
-            caption: format!(
-                "{}: mean test return against training episodes (all workers), median over \
-                 seeds with the 25–75 % band — the axis on which methods with different epochs \
-                 compare; a sparse return counts the steps away from the goal, a dense one sums \
-                 the distances, so compare returns within one reward kind only",
-                task.name
-            ),
-            chart: LineChart {
-                title: format!("{} — test return vs training episodes", task.name),
-                x_desc: "training episodes".into(),
-                y_desc: "mean test return".into(),
-                x_range: (0.0, (max_episodes.max(1) as f64) * 1.02),
-                y_range,
-                integer_x: false,
-                lines,
-                reference: None,
-                marks: Marks::default(),
-            },
-        });
+        out.push(return_figure(&task.name, lines, max_episodes));
     }
     out
+}
+
+/// Per finished final run of (`method`, `task`): (episodes, test mean return) by epoch.
+fn seed_returns(study: &Study, method: &str, task: &str) -> Vec<BTreeMap<u32, (u64, f64)>> {
+    study
+        .runs_of(method, task)
+        .filter_map(|r| match &r.state {
+            RunState::Finished { rows, .. } => Some(
+                rows.iter()
+                    .map(|r| (r.epoch, (r.episodes, r.test_mean_return)))
+                    .collect(),
+            ),
+            _ => None,
+        })
+        .collect()
+}
+
+/// The reward kind (`sparse`, `dense`) the final runs of (`method`, `task`) trained on, `?`
+/// when none says.
+fn reward_kind(study: &Study, method: &str, task: &str) -> String {
+    study
+        .runs_of(method, task)
+        .find_map(|r| match &r.state {
+            RunState::Finished { record, .. } => record
+                .config
+                .task
+                .get("reward")
+                .and_then(|v| v.as_str())
+                .map(String::from),
+            _ => None,
+        })
+        .unwrap_or_else(|| "?".into())
+}
+
+/// Method `k`'s series on `task`: per epoch, the median test return over its seeds with the
+/// 25–75 % band, at the median training episodes; and the most episodes on it. `None`
+/// without a finished run.
+fn return_line(study: &Study, k: usize, method: &str, task: &str) -> Option<(Line, u64)> {
+    let seeds = seed_returns(study, method, task);
+    if seeds.is_empty() {
+        return None;
+    }
+    // Returns are only comparable within a reward kind: label each series with its.
+    let reward = reward_kind(study, method, task);
+    let last = seeds
+        .iter()
+        .filter_map(|s| s.keys().next_back().copied())
+        .max()
+        .unwrap_or(0);
+    let mut max_episodes = 0u64;
+    let mut points = Vec::new();
+    let mut band = Vec::new();
+    for e in 1..=last {
+        let at: Vec<(u64, f64)> = seeds.iter().filter_map(|s| s.get(&e).copied()).collect();
+        let episodes = sorted(&at.iter().map(|(n, _)| *n as f64).collect::<Vec<_>>());
+        let returns = sorted(&at.iter().map(|(_, r)| *r).collect::<Vec<_>>());
+        if let (Some(x), Some(q1), Some(med), Some(q3)) = (
+            quantile(&episodes, 0.5),
+            quantile(&returns, 0.25),
+            quantile(&returns, 0.5),
+            quantile(&returns, 0.75),
+        ) {
+            max_episodes = max_episodes.max(x as u64);
+            points.push((x, med));
+            band.push((x, q1, q3));
+        }
+    }
+    let label = format!("{method}, {reward} (n = {})", seeds.len());
+    Some((median_line(label, k, points, band), max_episodes))
+}
+
+/// The return figure of `task` from its `lines`, x up to `max_episodes`.
+fn return_figure(task: &str, lines: Vec<Line>, max_episodes: u64) -> FigureSpec {
+    let y_range = padded_range(
+        lines
+            .iter()
+            .flat_map(|l| l.band.iter().flat_map(|&(_, lo, hi)| [lo, hi])),
+    );
+    FigureSpec {
+        stem: format!("return-{}", file_stem(task)),
+        caption: format!(
+            "{task}: mean test return against training episodes (all workers), median over \
+             seeds with the 25–75 % band — the axis on which methods with different epochs \
+             compare; a sparse return counts the steps away from the goal, a dense one sums \
+             the distances, so compare returns within one reward kind only"
+        ),
+        chart: LineChart {
+            title: format!("{task} — test return vs training episodes"),
+            x_desc: "training episodes".into(),
+            y_desc: "mean test return".into(),
+            x_range: (0.0, (max_episodes.max(1) as f64) * 1.02),
+            y_range,
+            integer_x: false,
+            lines,
+            reference: None,
+            marks: Marks::default(),
+        },
+    }
 }
 
 /// The generation of a record: its `batch`, else its index ÷ [`FALLBACK_BATCH`].
@@ -351,6 +381,7 @@ fn viridis(t: f64) -> RGBColor {
     RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }
 
+/// A colour channel two fifths of the way to white.
 fn lighten(c: u8) -> u8 {
     (u16::from(c) + (255 - u16::from(c)) * 2 / 5) as u8
 }

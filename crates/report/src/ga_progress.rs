@@ -33,25 +33,27 @@ pub fn panel_values(e: &Evaluation) -> Option<[f64; 3]> {
     Some([mean(&reward)?, mean(&epochs)?, mean(&success)?])
 }
 
+/// The three panels: file-stem suffix, y axis, and what the caption says is drawn.
+const PANELS: [(&str, &str, &str); 3] = [
+    (
+        "reward",
+        "median test return",
+        "median test return over the epochs",
+    ),
+    (
+        "epochs",
+        "epochs",
+        "epochs to the target (epochs trained when it was not reached or was pruned)",
+    ),
+    (
+        "success",
+        "median test success",
+        "median test success over the epochs",
+    ),
+];
+
 /// The three panels of every task that was tuned on.
 pub fn ga_progress_figures(study: &Study) -> Vec<FigureSpec> {
-    const PANELS: [(&str, &str, &str); 3] = [
-        (
-            "reward",
-            "median test return",
-            "median test return over the epochs",
-        ),
-        (
-            "epochs",
-            "epochs",
-            "epochs to the target (epochs trained when it was not reached or was pruned)",
-        ),
-        (
-            "success",
-            "median test success",
-            "median test success over the epochs",
-        ),
-    ];
     let mut out = Vec::new();
     for task in &study.manifest.tasks {
         let tunes: Vec<&TuneData> = study
@@ -62,63 +64,71 @@ pub fn ga_progress_figures(study: &Study) -> Vec<FigureSpec> {
         if tunes.is_empty() {
             continue;
         }
-        let series: Vec<Series> = tunes
-            .iter()
-            .map(|tune| {
-                let k = method_index(study, &tune.method);
-                let points = tune
-                    .evaluations
-                    .iter()
-                    .filter_map(|e| panel_values(e).map(|v| ((e.index + 1) as f64, v)))
-                    .collect();
-                (k, *tune, points)
-            })
-            .collect();
+        let series = tune_series(study, &tunes);
         let max_x = series
             .iter()
             .flat_map(|s| s.2.iter().map(|p| p.0))
             .fold(1.0, f64::max);
-        for (p, (stem, y_desc, what)) in PANELS.iter().enumerate() {
-            let lines: Vec<Line> = series
-                .iter()
-                .enumerate()
-                .map(|(i, (k, tune, points))| Line {
-                    label: tune.method.clone(),
-                    colour: PALETTE[k % PALETTE.len()],
-                    points: points.iter().map(|(x, v)| (*x, v[p])).collect(),
-                    width: SERIES_WIDTH,
-                    // Smaller markers for each later tune, so equal values show as rings.
-                    marker: nested(i, series.len(), SERIES_WIDTH, 2).1,
-                    band: Vec::new(),
-                })
-                .collect();
-            let y_range = if *stem == "success" {
-                (-0.02, 1.02)
-            } else {
-                padded_range(lines.iter().flat_map(|l| l.points.iter().map(|p| p.1)))
-            };
-            out.push(FigureSpec {
-                stem: format!("ga-progress-{}-{stem}", file_stem(&task.name)),
-                caption: format!(
-                    "{}: {what}, per fitness evaluation in the order they were asked (the \
-                     paper's GA-progress panels); failed evaluations left out",
-                    task.name
-                ),
-                chart: LineChart {
-                    title: format!("{} — {y_desc} per evaluation", task.name),
-                    x_desc: "fitness evaluation".into(),
-                    y_desc: (*y_desc).into(),
-                    x_range: (0.0, max_x * 1.02),
-                    y_range,
-                    integer_x: true,
-                    lines,
-                    reference: None,
-                    marks: Marks::default(),
-                },
-            });
-        }
+        out.extend((0..PANELS.len()).map(|p| panel_figure(&task.name, &series, max_x, p)));
     }
     out
+}
+
+/// Each tune's series: per evaluation with curves, its 1-based ask index and panel values.
+fn tune_series<'a>(study: &Study, tunes: &[&'a TuneData]) -> Vec<Series<'a>> {
+    tunes
+        .iter()
+        .map(|tune| {
+            let k = method_index(study, &tune.method);
+            let points = tune
+                .evaluations
+                .iter()
+                .filter_map(|e| panel_values(e).map(|v| ((e.index + 1) as f64, v)))
+                .collect();
+            (k, *tune, points)
+        })
+        .collect()
+}
+
+/// Panel `p` ([`PANELS`]) of `task`: one line per tune, x up to `max_x`.
+fn panel_figure(task: &str, series: &[Series], max_x: f64, p: usize) -> FigureSpec {
+    let (stem, y_desc, what) = PANELS[p];
+    let lines: Vec<Line> = series
+        .iter()
+        .enumerate()
+        .map(|(i, (k, tune, points))| Line {
+            label: tune.method.clone(),
+            colour: PALETTE[k % PALETTE.len()],
+            points: points.iter().map(|(x, v)| (*x, v[p])).collect(),
+            width: SERIES_WIDTH,
+            // Smaller markers for each later tune, so equal values show as rings.
+            marker: nested(i, series.len(), SERIES_WIDTH, 2).1,
+            band: Vec::new(),
+        })
+        .collect();
+    let y_range = if stem == "success" {
+        (-0.02, 1.02)
+    } else {
+        padded_range(lines.iter().flat_map(|l| l.points.iter().map(|p| p.1)))
+    };
+    FigureSpec {
+        stem: format!("ga-progress-{}-{stem}", file_stem(task)),
+        caption: format!(
+            "{task}: {what}, per fitness evaluation in the order they were asked (the \
+             paper's GA-progress panels); failed evaluations left out"
+        ),
+        chart: LineChart {
+            title: format!("{task} — {y_desc} per evaluation"),
+            x_desc: "fitness evaluation".into(),
+            y_desc: y_desc.into(),
+            x_range: (0.0, max_x * 1.02),
+            y_range,
+            integer_x: true,
+            lines,
+            reference: None,
+            marks: Marks::default(),
+        },
+    }
 }
 
 #[cfg(test)]

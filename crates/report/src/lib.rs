@@ -4,51 +4,71 @@
 //! [`Study`], computes the [`Tables`] (pure: [`Study::tables`]) and writes into
 //! `<DIR>/report/`:
 //!
-//! - `report.md`: what this run found (in words, computed from the tables: [`findings`]),
+//! - `report.md`: what this run found (in words, computed from the tables: [`findings()`]),
 //!   how to read it, the tables, "Against the paper" (the paper's Tables 5–8,
-//!   `gadrl_study::paper`, beside ours in its units and statistic: [`against_paper`]), the figures,
-//!   the hyperparameters and the cost;
+//!   `gadrl_study::paper`, beside ours in its units and statistic: [`against_paper()`]), the
+//!   figures, the hyperparameters and the cost;
 //! - one CSV per table: `measure-episodes.csv`, `measure-wall_s.csv`,
 //!   `measure-env_steps.csv`, `measure-epochs.csv`, `aggregate.csv`, `hyperparams.csv`,
 //!   `choice.csv`, `reevaluations.csv`, `improvement.csv` (with two or more tuned methods:
-//!   the probability of improvement of each pair), `cost.csv` and `runs.csv` (every final run's
-//!   measures), `paper-episodes.csv`, `paper-env_steps.csv`, `paper-epochs.csv` (the
-//!   measures in the paper's units and statistic, beside the paper's own numbers) and
-//!   `paper-time-ratio.csv`;
+//!   the probability of improvement of each pair, [`improvement_rows`]), `cost.csv` and
+//!   `runs.csv` (every final run's measures), `paper-episodes.csv`, `paper-env_steps.csv`,
+//!   `paper-epochs.csv` (the measures in the paper's units and statistic, beside the paper's
+//!   own numbers) and `paper-time-ratio.csv`;
 //! - each figure as PNG and SVG: `summary-epochs` (every finished run's epochs to the target
-//!   ÷ its cap, per task and method, with the IQM and its interval: [`summary`]),
-//!   `success-<task>` (test success per epoch), `return-<task>`
-//!   (test return against training episodes), `tune-progress-<task>` (every optimizer of the
-//!   task per batch), `ga-progress-<task>-{reward,epochs,success}` (the paper's GA-progress
-//!   panels, [`ga_progress`]) and `sweep-<name>` (see [`plot`] for what a reader of the SVG
-//!   can count on).
+//!   ÷ its cap, per task and method, with the IQM and its interval), `success-<task>` (test
+//!   success per epoch), `return-<task>` (test return against training episodes),
+//!   `tune-progress-<task>` (every optimizer of the task per batch),
+//!   `ga-progress-<task>-{reward,epochs,success}` (the paper's GA-progress panels) and
+//!   `sweep-<name>` (see [`plot`] for what a reader of the SVG can count on).
 //!
 //! The statistics are in [`stats`]: mean ± std over the runs that reached the target, the
 //! paper's mean with never-reached runs entered at the cap, and the interquartile mean over
 //! all runs (never reached = +∞, `scipy.stats.trim_mean(x, 0.25)`), each with a seeded
 //! percentile bootstrap interval.
+//!
+//! **What is public.** Two modules, for the contracts their docs state: [`plot`] (what a
+//! reader of a figure's SVG can count on, and the sizes and colours it is drawn with) and
+//! [`stats`] (the statistics, reusable on any sample). Everything else is re-exported here:
+//! reading a study ([`Study`] and its parts), the tables it computes ([`Tables`] and their
+//! rows), the measures ([`Measure`], [`at_target`]), the findings ([`findings()`] and what
+//! they say), the comparison with the paper ([`against_paper()`]), the probability of
+//! improvement ([`improvement_rows`]), the number format of the report's text ([`sig3`]) and
+//! [`write_report`] with its [`ReportSummary`] and [`ReportError`]. How the report renders
+//! them (Markdown and CSV text, the figures' specs, `report.md`'s sections) is private:
+//! [`write_report`] is the way to it.
 
 #![warn(missing_docs)]
 
-pub mod against_paper;
-pub mod document;
+mod against_paper;
+mod document;
 mod error;
-pub mod figures;
-pub mod findings;
-pub mod format;
-pub mod ga_progress;
-pub mod improvement;
-pub mod measures;
+mod figures;
+mod findings;
+mod format;
+mod ga_progress;
+mod improvement;
+mod measures;
 pub mod plot;
 pub mod stats;
-pub mod study;
-pub mod summary;
-pub mod table_text;
-pub mod tables;
+mod study;
+mod summary;
+mod table_text;
+mod tables;
 mod write;
 
+pub use against_paper::{against_paper, AgainstPaper, AgainstRow, TimeRatioRow};
 pub use error::{ReportError, ReportSummary};
-pub use measures::{at_target, AtTarget, Measure, PaperUnits, SuccessSignal};
+pub use findings::{
+    findings, Comparison, Fastest, Findings, MethodRuns, OverallFinding, TaskFinding, Verdict,
+    CONTROL_METHOD, DEFAULT_METHOD, TUNED_METHOD,
+};
+pub use format::sig3;
+pub use improvement::{improvement_rows, ImprovementRow};
+pub use measures::{at_cap, at_target, at_target_on, AtTarget, Measure, PaperUnits, SuccessSignal};
 pub use study::{FinalRun, RunState, Study, SweepData, TuneData};
-pub use tables::{Cell, PaperCell, PaperRun, PaperUnitsTable, RunResult, Tables};
+pub use tables::{
+    AggregateRow, Cell, ChoiceRow, CostRow, HyperparamRow, MeasureTable, PaperCell, PaperRun,
+    PaperUnitsTable, ReevaluationRow, RunResult, RunRow, Tables,
+};
 pub use write::write_report;

@@ -29,6 +29,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Once;
 
 use gadrl_core::write_atomic;
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -171,6 +172,12 @@ enum Swatch {
     Sample(Sample),
 }
 
+/// The plot's chart: chart coordinates on both axes.
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// What drawing on a `DB` backend returns.
+type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+
 /// The categorical palette (Tableau 10), by method index.
 pub const PALETTE: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
@@ -240,19 +247,36 @@ impl LineChart {
         out
     }
 
+    /// Draws the whole picture on `root`: the plot (axes, categories, bands, the reference
+    /// line, the lines, whiskers and marks, in that order) and the legend right of it.
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         root.fill(&WHITE).map_err(e)?;
         let (plot, legend) = root.split_horizontally(PLOT.0);
+        let mut chart = self.draw_axes(&plot).map_err(e)?;
+        self.draw_categories(&plot, &mut chart).map_err(e)?;
+        self.draw_bands(&mut chart).map_err(e)?;
+        self.draw_reference(&mut chart).map_err(e)?;
+        self.draw_lines(&mut chart).map_err(e)?;
+        self.draw_marks(&mut chart).map_err(e)?;
+        self.draw_legend(&legend).map_err(e)?;
+        Ok(())
+    }
+
+    /// The chart on `plot`: its caption, axes, ticks and grid (no numeric x ticks on a
+    /// categorical axis).
+    fn draw_axes<'a, DB: DrawingBackend>(
+        &self,
+        plot: &'a DrawingArea<DB, Shift>,
+    ) -> Result<Chart<'a, DB>, DrawingAreaErrorKind<DB::ErrorType>> {
         let (x0, x1) = self.x_range;
         let (y0, y1) = self.y_range;
-        let mut chart = ChartBuilder::on(&plot)
+        let mut chart = ChartBuilder::on(plot)
             .caption(&self.title, (FONT, 18))
             .margin(12)
             .x_label_area_size(44)
             .y_label_area_size(64)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(e)?;
+            .build_cartesian_2d(x0..x1, y0..y1)?;
         let integer_x = self.integer_x;
         // Enough decimals to tell about six ticks apart, the same on every tick.
         let y_decimals = (-((y1 - y0) / 6.0).log10()).ceil().clamp(0.0, 6.0) as usize;
@@ -277,66 +301,83 @@ impl LineChart {
             .y_label_formatter(&|y| format!("{y:.y_decimals$}"))
             .label_style((FONT, 13))
             .axis_desc_style((FONT, 14))
-            .draw()
-            .map_err(e)?;
+            .draw()?;
+        Ok(chart)
+    }
+
+    /// The lines parting groups of categories, and each category's label under its x.
+    fn draw_categories<DB: DrawingBackend>(
+        &self,
+        plot: &DrawingArea<DB, Shift>,
+        chart: &mut Chart<'_, DB>,
+    ) -> DrawResult<DB> {
+        let (y0, y1) = self.y_range;
         for x in &self.marks.separators {
-            chart
-                .draw_series(std::iter::once(PathElement::new(
-                    vec![(*x, y0), (*x, y1)],
-                    RGBColor(200, 200, 200).stroke_width(1),
-                )))
-                .map_err(e)?;
+            chart.draw_series(std::iter::once(PathElement::new(
+                vec![(*x, y0), (*x, y1)],
+                RGBColor(200, 200, 200).stroke_width(1),
+            )))?;
         }
-        if categorical {
+        if !self.marks.categories.is_empty() {
             let style =
                 TextStyle::from((FONT, 14).into_font()).pos(Pos::new(HPos::Center, VPos::Top));
             for (x, label) in &self.marks.categories {
                 let (px, py) = chart.backend_coord(&(*x, y0));
-                plot.draw(&Text::new(label.clone(), (px, py + 6), style.clone()))
-                    .map_err(e)?;
+                plot.draw(&Text::new(label.clone(), (px, py + 6), style.clone()))?;
             }
         }
+        Ok(())
+    }
+
+    /// Each line's translucent band, one polygon each.
+    fn draw_bands<DB: DrawingBackend>(&self, chart: &mut Chart<'_, DB>) -> DrawResult<DB> {
         for line in self.lines.iter().filter(|l| l.band.len() > 1) {
             let mut outline: Vec<(f64, f64)> =
                 line.band.iter().map(|(x, _, hi)| (*x, *hi)).collect();
             outline.extend(line.band.iter().rev().map(|(x, lo, _)| (*x, *lo)));
-            chart
-                .draw_series(std::iter::once(Polygon::new(
-                    outline,
-                    line.colour.mix(0.18).filled(),
-                )))
-                .map_err(e)?;
+            chart.draw_series(std::iter::once(Polygon::new(
+                outline,
+                line.colour.mix(0.18).filled(),
+            )))?;
         }
+        Ok(())
+    }
+
+    /// The horizontal reference line, if any, across the whole x range.
+    fn draw_reference<DB: DrawingBackend>(&self, chart: &mut Chart<'_, DB>) -> DrawResult<DB> {
         if let Some((y, _)) = &self.reference {
-            chart
-                .draw_series(std::iter::once(PathElement::new(
-                    vec![(x0, *y), (x1, *y)],
-                    GREY.stroke_width(1),
-                )))
-                .map_err(e)?;
+            let (x0, x1) = self.x_range;
+            chart.draw_series(std::iter::once(PathElement::new(
+                vec![(x0, *y), (x1, *y)],
+                GREY.stroke_width(1),
+            )))?;
         }
+        Ok(())
+    }
+
+    /// Each line, then its markers if it has any.
+    fn draw_lines<DB: DrawingBackend>(&self, chart: &mut Chart<'_, DB>) -> DrawResult<DB> {
         for line in &self.lines {
             let style = line.colour.stroke_width(line.width);
-            chart
-                .draw_series(LineSeries::new(line.points.iter().copied(), style))
-                .map_err(e)?;
+            chart.draw_series(LineSeries::new(line.points.iter().copied(), style))?;
             if line.marker > 0 {
-                chart
-                    .draw_series(
-                        line.points
-                            .iter()
-                            .map(|p| Circle::new(*p, line.marker, line.colour.filled())),
-                    )
-                    .map_err(e)?;
+                chart.draw_series(
+                    line.points
+                        .iter()
+                        .map(|p| Circle::new(*p, line.marker, line.colour.filled())),
+                )?;
             }
         }
+        Ok(())
+    }
+
+    /// The whiskers, then the marks (diamonds last).
+    fn draw_marks<DB: DrawingBackend>(&self, chart: &mut Chart<'_, DB>) -> DrawResult<DB> {
         for w in &self.marks.whiskers {
-            chart
-                .draw_series(std::iter::once(PathElement::new(
-                    vec![(w.x, w.lo), (w.x, w.hi)],
-                    w.colour.stroke_width(WHISKER_WIDTH),
-                )))
-                .map_err(e)?;
+            chart.draw_series(std::iter::once(PathElement::new(
+                vec![(w.x, w.lo), (w.x, w.hi)],
+                w.colour.stroke_width(WHISKER_WIDTH),
+            )))?;
         }
         let area = chart.plotting_area();
         // Diamonds last: an estimate stays visible over the points around it.
@@ -346,16 +387,13 @@ impl LineChart {
             .iter()
             .partition(|m| m.kind == MarkKind::Diamond);
         for m in others.into_iter().chain(diamonds) {
-            draw_mark(area, m.at, m.kind, m.colour).map_err(e)?;
+            draw_mark(area, m.at, m.kind, m.colour)?;
         }
-        self.draw_legend(&legend).map_err(e)?;
         Ok(())
     }
 
-    fn draw_legend<DB: DrawingBackend>(
-        &self,
-        area: &DrawingArea<DB, Shift>,
-    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    /// The legend on `area`: a sample and the text of each row.
+    fn draw_legend<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
         let top = 44;
         for (i, (label, swatch)) in self.legend().iter().enumerate() {
             let y = top + i as i32 * LEGEND_ROW;

@@ -13,12 +13,14 @@
 
 use std::fmt::Write;
 
+use plotters::style::RGBColor;
+
 use crate::figures::{method_index, FigureSpec};
 use crate::measures::Measure;
 use crate::plot::{LineChart, Mark, MarkKind, Marks, Sample, Whisker, PALETTE};
 use crate::stats::Interval;
 use crate::study::Study;
-use crate::tables::{RunResult, Tables};
+use crate::tables::{MeasureTable, RunResult, RunRow, Tables};
 
 /// The figure's file stem.
 pub const STEM: &str = "summary-epochs";
@@ -57,6 +59,119 @@ fn at_most_cap(v: f64) -> f64 {
     }
 }
 
+/// One (task, method) slot of the figure: where it sits, its colour and the method's cap.
+struct Slot {
+    /// The slot's centre on the x axis.
+    centre: f64,
+    /// The slot's width.
+    width: f64,
+    /// The method's colour.
+    colour: RGBColor,
+    /// The method's cap on the task, in epochs (at least 1).
+    cap: f64,
+}
+
+/// The figure's marks as they are gathered, slot by slot.
+struct Gathered {
+    /// The marks and whiskers so far.
+    marks: Marks,
+    /// Per method (manifest order): whether any of its runs has a mark.
+    finished: Vec<bool>,
+    /// `<method> on <task>` for each slot whose IQM is ∞.
+    infinite: Vec<String>,
+    /// The highest y drawn, at least the cap (1.0).
+    y_top: f64,
+}
+
+impl Gathered {
+    /// Every slot of `study`: its runs' marks and its IQM with its interval.
+    fn of(study: &Study, tables: &Tables, epochs: &MeasureTable) -> Gathered {
+        let m = &study.manifest;
+        let n_methods = m.methods.len();
+        let mut g = Gathered {
+            marks: Marks::default(),
+            finished: vec![false; n_methods],
+            infinite: Vec::new(),
+            y_top: 1.0,
+        };
+        for (t, task) in m.tasks.iter().enumerate() {
+            for method in &m.methods {
+                let k = method_index(study, &method.name);
+                let slot = Slot {
+                    centre: slot_centre(t, k, n_methods),
+                    width: slot_width(n_methods),
+                    colour: PALETTE[k % PALETTE.len()],
+                    cap: f64::from(study.cap_of(&method.name, &task.name).max(1)),
+                };
+                let runs: Vec<&RunRow> = tables
+                    .runs
+                    .iter()
+                    .filter(|r| r.method == method.name && r.task == task.name)
+                    .collect();
+                if g.runs(&slot, &runs, &m.final_seeds) {
+                    g.finished[k] = true;
+                }
+                let cell = epochs
+                    .cells
+                    .iter()
+                    .find(|c| c.method == method.name && c.task == task.name);
+                if let Some(iqm) = cell.and_then(|c| c.iqm) {
+                    if g.estimate(&slot, iqm) {
+                        g.infinite.push(format!("{} on {}", method.name, task.name));
+                    }
+                }
+            }
+        }
+        g
+    }
+
+    /// A dot per run of the slot that reached the target, a ring at the cap per run that
+    /// never did, spread in seed order; whether any run had a mark.
+    fn runs(&mut self, slot: &Slot, runs: &[&RunRow], final_seeds: &[u64]) -> bool {
+        let n = final_seeds.len().max(runs.len());
+        let mut any = false;
+        for (j, r) in runs.iter().enumerate() {
+            let i = final_seeds.iter().position(|s| *s == r.seed).unwrap_or(j);
+            let (y, kind) = match &r.result {
+                RunResult::Reached(at) => (f64::from(at.epochs) / slot.cap, MarkKind::Dot),
+                RunResult::Never { .. } => (1.0, MarkKind::Ring),
+                RunResult::Failed(_) | RunResult::Missing => continue,
+            };
+            any = true;
+            self.y_top = self.y_top.max(y);
+            self.marks.marks.push(Mark {
+                at: (run_x(slot.centre, slot.width, i, n), y),
+                colour: slot.colour,
+                kind,
+            });
+        }
+        any
+    }
+
+    /// The slot's IQM (a diamond) and its interval (a whisker), in epochs ÷ cap, an ∞ drawn
+    /// at the cap; whether the IQM is ∞.
+    fn estimate(&mut self, slot: &Slot, iqm: Interval) -> bool {
+        let Interval { estimate, lo, hi } = iqm;
+        let (estimate, lo, hi) = (estimate / slot.cap, lo / slot.cap, hi / slot.cap);
+        let x = slot.centre + ESTIMATE_AT * slot.width;
+        for v in [estimate, lo, hi].into_iter().filter(|v| v.is_finite()) {
+            self.y_top = self.y_top.max(v);
+        }
+        self.marks.whiskers.push(Whisker {
+            x,
+            lo: at_most_cap(lo),
+            hi: at_most_cap(hi),
+            colour: slot.colour,
+        });
+        self.marks.marks.push(Mark {
+            at: (x, at_most_cap(estimate)),
+            colour: slot.colour,
+            kind: MarkKind::Diamond,
+        });
+        !estimate.is_finite()
+    }
+}
+
 /// The summary figure, or `None` while no final run has finished.
 pub fn summary_figure(study: &Study, tables: &Tables) -> Option<FigureSpec> {
     let m = &study.manifest;
@@ -64,70 +179,11 @@ pub fn summary_figure(study: &Study, tables: &Tables) -> Option<FigureSpec> {
         .measures
         .iter()
         .find(|t| t.measure == Measure::Epochs)?;
-    let n_methods = m.methods.len();
-    let width = slot_width(n_methods);
-    let seeds = m.final_seeds.len();
-    let mut marks = Marks::default();
-    let mut finished_methods = vec![false; n_methods];
-    let mut infinite: Vec<String> = Vec::new();
-    let mut y_top: f64 = 1.0;
-    for (t, task) in m.tasks.iter().enumerate() {
-        for method in &m.methods {
-            let k = method_index(study, &method.name);
-            let colour = PALETTE[k % PALETTE.len()];
-            let centre = slot_centre(t, k, n_methods);
-            let cap = f64::from(study.cap_of(&method.name, &task.name).max(1));
-            let runs: Vec<_> = tables
-                .runs
-                .iter()
-                .filter(|r| r.method == method.name && r.task == task.name)
-                .collect();
-            let n = seeds.max(runs.len());
-            for (j, r) in runs.iter().enumerate() {
-                let i = m.final_seeds.iter().position(|s| *s == r.seed).unwrap_or(j);
-                let (y, kind) = match &r.result {
-                    RunResult::Reached(at) => (f64::from(at.epochs) / cap, MarkKind::Dot),
-                    RunResult::Never { .. } => (1.0, MarkKind::Ring),
-                    RunResult::Failed(_) | RunResult::Missing => continue,
-                };
-                finished_methods[k] = true;
-                y_top = y_top.max(y);
-                marks.marks.push(Mark {
-                    at: (run_x(centre, width, i, n), y),
-                    colour,
-                    kind,
-                });
-            }
-            let cell = epochs
-                .cells
-                .iter()
-                .find(|c| c.method == method.name && c.task == task.name);
-            if let Some(Interval { estimate, lo, hi }) = cell.and_then(|c| c.iqm) {
-                let (estimate, lo, hi) = (estimate / cap, lo / cap, hi / cap);
-                if !estimate.is_finite() {
-                    infinite.push(format!("{} on {}", method.name, task.name));
-                }
-                let x = centre + ESTIMATE_AT * width;
-                for v in [estimate, lo, hi].into_iter().filter(|v| v.is_finite()) {
-                    y_top = y_top.max(v);
-                }
-                marks.whiskers.push(Whisker {
-                    x,
-                    lo: at_most_cap(lo),
-                    hi: at_most_cap(hi),
-                    colour,
-                });
-                marks.marks.push(Mark {
-                    at: (x, at_most_cap(estimate)),
-                    colour,
-                    kind: MarkKind::Diamond,
-                });
-            }
-        }
-    }
-    if marks.marks.is_empty() {
+    let g = Gathered::of(study, tables, epochs);
+    if g.marks.marks.is_empty() {
         return None;
     }
+    let mut marks = g.marks;
     marks.categories = m
         .tasks
         .iter()
@@ -141,8 +197,36 @@ pub fn summary_figure(study: &Study, tables: &Tables) -> Option<FigureSpec> {
             .iter()
             .any(|t| study.cap_of(&method.name, &t.name) != m.max_epochs)
     });
+    marks.legend = legend(study, &g.finished, own_caps);
+    let y_desc = if own_caps {
+        "epochs to the target ÷ the cap".to_string()
+    } else {
+        format!("epochs to the target ÷ the cap ({} epochs)", m.max_epochs)
+    };
+    Some(FigureSpec {
+        stem: STEM.into(),
+        caption: caption(&g.infinite),
+        chart: LineChart {
+            title: "Epochs to the target, every finished run (÷ the cap)".into(),
+            x_desc: "task".into(),
+            y_desc,
+            x_range: (0.0, m.tasks.len().max(1) as f64),
+            y_range: (0.0, (g.y_top * 1.1).max(1.1)),
+            integer_x: false,
+            lines: Vec::new(),
+            reference: Some((1.0, "the cap (1.0)".into())),
+            marks,
+        },
+    })
+}
+
+/// The legend: a colour per method with a mark (`finished`), with its caps when some
+/// method's differ from the study's (`own_caps`), then the three kinds of mark.
+fn legend(study: &Study, finished: &[bool], own_caps: bool) -> Vec<(String, Sample)> {
+    let m = &study.manifest;
+    let mut rows = Vec::new();
     for (k, method) in m.methods.iter().enumerate() {
-        if !finished_methods[k] {
+        if !finished[k] {
             continue;
         }
         let mut label = method.name.clone();
@@ -160,11 +244,9 @@ pub fn summary_figure(study: &Study, tables: &Tables) -> Option<FigureSpec> {
                 let _ = write!(label, " (caps {} epochs, by task)", per_task.join(" / "));
             }
         }
-        marks
-            .legend
-            .push((label, Sample::Colour(PALETTE[k % PALETTE.len()])));
+        rows.push((label, Sample::Colour(PALETTE[k % PALETTE.len()])));
     }
-    marks.legend.extend([
+    rows.extend([
         (
             "reached the target: one run".to_string(),
             Sample::Mark(MarkKind::Dot),
@@ -178,38 +260,24 @@ pub fn summary_figure(study: &Study, tables: &Tables) -> Option<FigureSpec> {
             Sample::MarkOnWhisker(MarkKind::Diamond),
         ),
     ]);
-    let y_desc = if own_caps {
-        "epochs to the target ÷ the cap".to_string()
-    } else {
-        format!("epochs to the target ÷ the cap ({} epochs)", m.max_epochs)
-    };
+    rows
+}
+
+/// The figure's caption, naming the slots whose IQM is ∞ (`infinite`).
+fn caption(infinite: &[String]) -> String {
     let infinite = if infinite.is_empty() {
         String::new()
     } else {
         format!(" (IQM ∞ here: {})", infinite.join("; "))
     };
-    Some(FigureSpec {
-        stem: STEM.into(),
-        caption: format!(
-            "Every finished final run at a glance, per task and method: a dot per seed at its \
-             epochs to the target ÷ its method's cap, a ring on the cap line (1.0) per seed \
-             that never reached it (failed and missing runs not drawn), and the epochs table's \
-             IQM (diamond, never = ∞) with its 95 % interval — an IQM or interval end of ∞ \
-             drawn at the cap{infinite}; fractions of the cap put methods with env-step \
-             budgets on one axis"
-        ),
-        chart: LineChart {
-            title: "Epochs to the target, every finished run (÷ the cap)".into(),
-            x_desc: "task".into(),
-            y_desc,
-            x_range: (0.0, m.tasks.len().max(1) as f64),
-            y_range: (0.0, (y_top * 1.1).max(1.1)),
-            integer_x: false,
-            lines: Vec::new(),
-            reference: Some((1.0, "the cap (1.0)".into())),
-            marks,
-        },
-    })
+    format!(
+        "Every finished final run at a glance, per task and method: a dot per seed at its \
+         epochs to the target ÷ its method's cap, a ring on the cap line (1.0) per seed \
+         that never reached it (failed and missing runs not drawn), and the epochs table's \
+         IQM (diamond, never = ∞) with its 95 % interval — an IQM or interval end of ∞ \
+         drawn at the cap{infinite}; fractions of the cap put methods with env-step \
+         budgets on one axis"
+    )
 }
 
 #[cfg(test)]

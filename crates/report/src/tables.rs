@@ -1,13 +1,16 @@
 //! The report's tables, computed from a loaded [`Study`] without touching files.
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeSet;
 
-use gadrl_core::{CostCounters, EvalStatus, Evaluation};
+use gadrl_core::CostCounters;
 use serde_json::Value;
 
-use crate::measures::{at_cap, at_target, at_target_on, AtTarget, Measure, PaperUnits};
-use crate::stats::{self, Interval};
-use crate::study::{RunState, Study, TuneData};
+use crate::measures::{AtTarget, Measure, PaperUnits};
+use crate::stats::Interval;
+use crate::study::Study;
+
+mod runs;
+mod tuning;
 
 /// Every table of a report.
 #[derive(Debug, Clone)]
@@ -254,200 +257,18 @@ impl Study {
             .collect();
         let aggregate = self.aggregate(&runs);
         self.check_seeds(&mut warnings);
-        let mut hyperparams = Vec::new();
-        let mut choices = Vec::new();
-        let mut reevaluations = Vec::new();
-        let mut costs = Vec::new();
-        for tune in &self.tunes {
-            let Some(method) = self.manifest.methods.iter().find(|m| m.name == tune.method) else {
-                continue;
-            };
-            let Some(entry) = &method.tune else {
-                continue;
-            };
-            for key in &entry.keys {
-                hyperparams.push(HyperparamRow {
-                    method: tune.method.clone(),
-                    tuned_on: tune.task.clone(),
-                    key: key.clone(),
-                    default: method.defaults.get(key).cloned(),
-                    chosen: tune
-                        .chosen
-                        .as_ref()
-                        .and_then(|c| c.hyperparams.get(key).cloned()),
-                });
-            }
-            let chosen = tune.chosen.as_ref();
-            choices.push(ChoiceRow {
-                method: tune.method.clone(),
-                tuned_on: tune.task.clone(),
-                optimizer: entry.optimizer.clone(),
-                index: chosen.map(|c| c.index),
-                tune_fitness: chosen.map(|c| c.tune_fitness),
-                reevaluated_fitness: chosen.and_then(|c| {
-                    c.reevaluated
-                        .iter()
-                        .find(|r| r.index == c.index)
-                        .map(|r| r.fitness)
-                }),
-                reevaluated: chosen.map_or(0, |c| c.reevaluated.len()),
-                any_reached: tune
-                    .evaluations
-                    .iter()
-                    .any(|e| e.epochs_to_target.is_some()),
-            });
-            if let Some(c) = chosen {
-                reevaluations.extend(c.reevaluated.iter().map(|r| ReevaluationRow {
-                    method: tune.method.clone(),
-                    tuned_on: tune.task.clone(),
-                    index: r.index,
-                    chosen: r.index == c.index,
-                    tune_fitness: r.tune_fitness,
-                    fitness: r.fitness,
-                    seeds: r.seeds.clone(),
-                    epochs_to_target: r.epochs_to_target.clone(),
-                }));
-            }
-            costs.push(cost_row(tune, &entry.optimizer, entry.max_epochs));
-        }
+        let tuning = self.tuning_rows();
         Tables {
             runs,
             measures,
             paper,
             aggregate,
-            hyperparams,
-            choices,
-            reevaluations,
-            costs,
+            hyperparams: tuning.hyperparams,
+            choices: tuning.choices,
+            reevaluations: tuning.reevaluations,
+            costs: tuning.costs,
             warnings,
         }
-    }
-
-    fn run_rows(&self, warnings: &mut Vec<String>) -> Vec<RunRow> {
-        self.finals
-            .iter()
-            .map(|r| {
-                let stop = self
-                    .manifest
-                    .tasks
-                    .iter()
-                    .find(|t| t.name == r.task)
-                    .map(|t| t.stop)
-                    .unwrap_or_default();
-                let units = self.units_of(&r.method);
-                let (cap, paper) = match &r.state {
-                    RunState::Finished { rows, .. } => {
-                        let cap = at_cap(rows);
-                        let at_paper = at_target_on(rows, &stop, units.success());
-                        let paper = at_paper.or(cap).map(|at| PaperRun {
-                            reached: at_paper.is_some(),
-                            values: units.convert(&at),
-                        });
-                        (cap, paper)
-                    }
-                    _ => (None, None),
-                };
-                let result = match &r.state {
-                    RunState::Finished { record, rows } => {
-                        let found = at_target(rows, &stop);
-                        let unit = format!("{} / {} / seed {}", r.method, r.task, r.seed);
-                        if record.config.trainer.stop != stop {
-                            warnings.push(format!(
-                                "{unit}: trained under the stop rule {}, the study's task says \
-                                 {stop} (the table uses the study's)",
-                                record.config.trainer.stop
-                            ));
-                        }
-                        let recorded = record.outcome.epochs_to_target;
-                        if let (Some(t), Some(_)) = (found, recorded) {
-                            let o = &record.outcome;
-                            // progress.csv keeps wall seconds to the millisecond.
-                            let differs = o.episodes_to_target.is_some_and(|x| x != t.episodes)
-                                || o.env_steps_to_target.is_some_and(|x| x != t.env_steps)
-                                || o.wall_s_to_target
-                                    .is_some_and(|w| (w - t.wall_s).abs() > 1.5e-3);
-                            if differs && recorded == Some(t.epochs) {
-                                warnings.push(format!(
-                                    "{unit}: run.json's episodes, env steps or seconds to the \
-                                     target differ from progress.csv's (the table uses \
-                                     progress.csv)"
-                                ));
-                            }
-                        }
-                        if found.map(|t| t.epochs) != recorded {
-                            warnings.push(format!(
-                                "{unit}: run.json says epochs to target {}, progress.csv under \
-                                 {stop} gives {} (the table uses progress.csv)",
-                                opt_epochs(recorded),
-                                opt_epochs(found.map(|t| t.epochs)),
-                            ));
-                        }
-                        match found {
-                            Some(t) => RunResult::Reached(t),
-                            None => RunResult::Never {
-                                epochs_run: rows.len() as u32,
-                            },
-                        }
-                    }
-                    RunState::Failed { reason } => RunResult::Failed(reason.clone()),
-                    RunState::Missing => RunResult::Missing,
-                };
-                RunRow {
-                    method: r.method.clone(),
-                    task: r.task.clone(),
-                    seed: r.seed,
-                    result,
-                    cap,
-                    paper,
-                }
-            })
-            .collect()
-    }
-
-    fn cells(&self, runs: &[RunRow], measure: Measure) -> Vec<Cell> {
-        let mut cells = Vec::new();
-        for t in &self.manifest.tasks {
-            for m in &self.manifest.methods {
-                let mine: Vec<&RunRow> = runs
-                    .iter()
-                    .filter(|r| r.method == m.name && r.task == t.name)
-                    .collect();
-                let mut reached = Vec::new();
-                let mut all = Vec::new();
-                let mut capped = Vec::new();
-                let mut failed = Vec::new();
-                let mut missing = Vec::new();
-                for r in mine {
-                    match &r.result {
-                        RunResult::Reached(at) => {
-                            reached.push(measure.of(at));
-                            all.push(measure.of(at));
-                            capped.push(measure.of(at));
-                        }
-                        RunResult::Never { .. } => {
-                            all.push(f64::INFINITY);
-                            capped.extend(r.cap.map(|at| measure.of(&at)));
-                        }
-                        RunResult::Failed(reason) => failed.push((r.seed, reason.clone())),
-                        RunResult::Missing => missing.push(r.seed),
-                    }
-                }
-                cells.push(Cell {
-                    task: t.name.clone(),
-                    method: m.name.clone(),
-                    finished: all.len(),
-                    reached: reached.len(),
-                    failed,
-                    missing,
-                    mean: stats::mean(&reached),
-                    std: stats::std_dev(&reached),
-                    iqm: stats::iqm_interval(&all),
-                    capped: stats::capped_mean_interval(&capped),
-                    workers: m.workers.max(1),
-                });
-            }
-        }
-        cells
     }
 
     /// How the paper counted the method `name`'s runs.
@@ -461,30 +282,6 @@ impl Study {
             })
     }
 
-    fn paper_cells(&self, runs: &[RunRow], measure: Measure) -> Vec<PaperCell> {
-        let k = Measure::ALL.iter().position(|&m| m == measure).unwrap_or(0);
-        let mut cells = Vec::new();
-        for t in &self.manifest.tasks {
-            for m in &self.manifest.methods {
-                let paper: Vec<PaperRun> = runs
-                    .iter()
-                    .filter(|r| r.method == m.name && r.task == t.name)
-                    .filter_map(|r| r.paper)
-                    .collect();
-                let values: Vec<f64> = paper.iter().map(|p| p.values[k]).collect();
-                cells.push(PaperCell {
-                    task: t.name.clone(),
-                    method: m.name.clone(),
-                    units: PaperUnits::of(&m.agent_type, m.workers),
-                    finished: paper.len(),
-                    reached: paper.iter().filter(|p| p.reached).count(),
-                    capped: stats::capped_mean_interval(&values),
-                });
-            }
-        }
-        cells
-    }
-
     /// The epoch cap of `method`'s final runs on `task`: its env-step budget's, else the
     /// study's `max_epochs`.
     pub fn cap_of(&self, method: &str, task: &str) -> u32 {
@@ -493,48 +290,6 @@ impl Study {
         m.zip(t)
             .and_then(|(m, t)| m.final_caps.get(t))
             .map_or(self.manifest.max_epochs, |c| c.max_epochs)
-    }
-
-    fn aggregate(&self, runs: &[RunRow]) -> Vec<AggregateRow> {
-        self.manifest
-            .methods
-            .iter()
-            .map(|m| {
-                let mut not_finished = 0;
-                let mut reached = 0;
-                let strata: Vec<Vec<f64>> = self
-                    .manifest
-                    .tasks
-                    .iter()
-                    .map(|t| {
-                        let mut v = Vec::new();
-                        for r in runs
-                            .iter()
-                            .filter(|r| r.method == m.name && r.task == t.name)
-                        {
-                            match &r.result {
-                                RunResult::Reached(at) => {
-                                    reached += 1;
-                                    let cap = self.cap_of(&m.name, &t.name).max(1);
-                                    v.push(f64::from(at.epochs) / f64::from(cap));
-                                }
-                                RunResult::Never { .. } => v.push(f64::INFINITY),
-                                RunResult::Failed(_) | RunResult::Missing => not_finished += 1,
-                            }
-                        }
-                        v
-                    })
-                    .collect();
-                let refs: Vec<&[f64]> = strata.iter().map(Vec::as_slice).collect();
-                AggregateRow {
-                    method: m.name.clone(),
-                    finished: strata.iter().map(Vec::len).sum(),
-                    reached,
-                    not_finished,
-                    iqm: stats::stratified_iqm_interval(&refs),
-                }
-            })
-            .collect()
     }
 
     /// Warns when a final seed was also a tuning seed.
@@ -573,51 +328,5 @@ impl Study {
             }
         }
         seeds.len()
-    }
-}
-
-fn opt_epochs(e: Option<u32>) -> String {
-    e.map_or_else(|| "never".into(), |e| e.to_string())
-}
-
-/// Epochs a pruned record did not train: per run that never reached the target, the cap
-/// minus the epochs it ran; without per-seed runs, `(cap − at)` per seed.
-fn pruned_saving(e: &Evaluation, at: u32, max_epochs: u32) -> u64 {
-    if e.runs.is_empty() {
-        let seeds = e.seeds.len().max(1) as u64;
-        return u64::from(max_epochs.saturating_sub(at)) * seeds;
-    }
-    e.runs
-        .iter()
-        .filter(|r| r.epochs_to_target.is_none())
-        .map(|r| u64::from(max_epochs.saturating_sub(r.success.len() as u32)))
-        .sum()
-}
-
-fn cost_row(tune: &TuneData, optimizer: &str, max_epochs: u32) -> CostRow {
-    let by_index: BTreeMap<u64, &Evaluation> =
-        tune.evaluations.iter().map(|e| (e.index, e)).collect();
-    let mut counted = CostCounters::default();
-    let (mut pruned, mut cached) = (0, 0);
-    for e in &tune.evaluations {
-        counted.count(e);
-        match (e.cached_of, &e.status) {
-            (Some(source), _) => {
-                cached += by_index
-                    .get(&source)
-                    .map_or(0, |s| u64::from(s.epochs_trained));
-            }
-            (None, EvalStatus::Pruned { at }) => pruned += pruned_saving(e, *at, max_epochs),
-            (None, _) => {}
-        }
-    }
-    CostRow {
-        method: tune.method.clone(),
-        tuned_on: tune.task.clone(),
-        optimizer: optimizer.to_string(),
-        counters: tune.best.as_ref().map_or(counted, |b| b.cost.clone()),
-        epochs_saved_pruned: pruned,
-        epochs_saved_cached: cached,
-        core_hours: tune.evaluations.iter().map(|e| e.wall_s).sum::<f64>() / 3600.0,
     }
 }
