@@ -26,6 +26,18 @@ pub struct PluginInfo {
     pub defaults: serde_json::Map<String, Value>,
     /// Fields a config must give (shown as required, not with the example value).
     pub required: Vec<&'static str>,
+    /// What a field's `null` default means, by field.
+    pub nulls: Vec<(&'static str, &'static str)>,
+}
+
+impl PluginInfo {
+    /// What `field`'s `null` default means, if its plugin says.
+    pub fn null_meaning(&self, field: &str) -> Option<&'static str> {
+        self.nulls
+            .iter()
+            .find(|(f, _)| *f == field)
+            .map(|(_, m)| *m)
+    }
 }
 
 /// The listing of one description: its type name taken from its example's `type`.
@@ -44,6 +56,7 @@ fn info(d: PluginDescription) -> PluginInfo {
         summary: d.summary,
         defaults,
         required: d.required,
+        nulls: d.nulls,
     }
 }
 
@@ -91,25 +104,11 @@ pub fn plugins() -> Vec<PluginInfo> {
     all
 }
 
-/// What a `null` default of a plugin's field means, by field name.
-pub(crate) fn null_meaning(field: &str) -> Option<&'static str> {
-    Some(match field {
-        "max_u" => "the task's action bound",
-        "partition" => "the cluster's default partition",
-        "time" => "the partition's time limit",
-        "n_cycles" => "epoch episodes / (workers × rollout_batch_size)",
-        "clip_return" => "1 / (1 − gamma)",
-        "python" => "$GADRL_PYTHON, else python3",
-        "population" => "4 + ⌊3 ln d⌋ for d parameters",
-        _ => return None,
-    })
-}
-
-fn render_field(out: &mut String, key: &str, value: &Value, required: bool) {
-    let shown = if required {
+fn render_field(out: &mut String, plugin: &PluginInfo, key: &str, value: &Value) {
+    let shown = if plugin.required.contains(&key) {
         "(required)".to_string()
     } else {
-        match (value, null_meaning(key)) {
+        match (value, plugin.null_meaning(key)) {
             (Value::Null, Some(meaning)) => format!("null ({meaning})"),
             _ => render_value(value),
         }
@@ -259,7 +258,7 @@ pub fn render() -> String {
         for p in plugins().iter().filter(|p| p.kind == kind) {
             out.push_str(&format!("  {:<18} {}\n", p.name, p.summary));
             for (k, v) in &p.defaults {
-                render_field(&mut out, k, v, p.required.contains(&k.as_str()));
+                render_field(&mut out, p, k, v);
             }
         }
         if kind == PluginKind::Task && cfg!(not(feature = "mujoco")) {

@@ -13,7 +13,7 @@ use gadrl_core::PluginKind;
 use gadrl_study::schema::PLUGIN_KEYWORD;
 use serde_json::{json, Map, Value};
 
-use crate::registry::{null_meaning, plugins, PluginInfo};
+use crate::registry::{plugins, PluginInfo};
 
 /// Which file a schema describes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -105,7 +105,7 @@ fn plugin_schema(p: &PluginInfo) -> Value {
     let mut properties = Map::new();
     properties.insert("type".into(), json!({ "const": p.name }));
     for (key, default) in &p.defaults {
-        properties.insert(key.clone(), field_schema(key, default));
+        properties.insert(key.clone(), field_schema(default, p.null_meaning(key)));
     }
     let mut required = vec![Value::String("type".into())];
     required.extend(p.required.iter().map(|r| Value::String((*r).into())));
@@ -119,7 +119,7 @@ fn plugin_schema(p: &PluginInfo) -> Value {
 
 /// A plugin field's schema from its default: the default's JSON type (an integer default
 /// takes integers, a fractional one any number), the default itself, and what `null` means.
-fn field_schema(key: &str, default: &Value) -> Value {
+fn field_schema(default: &Value, null_meaning: Option<&str>) -> Value {
     let mut field = Map::new();
     let ty = match default {
         Value::Bool(_) => Some("boolean"),
@@ -134,7 +134,7 @@ fn field_schema(key: &str, default: &Value) -> Value {
         field.insert("type".into(), Value::String(ty.into()));
     }
     field.insert("default".into(), default.clone());
-    if let (Value::Null, Some(meaning)) = (default, null_meaning(key)) {
+    if let (Value::Null, Some(meaning)) = (default, null_meaning) {
         field.insert(
             "description".into(),
             Value::String(format!("default: {meaning}")),

@@ -100,6 +100,9 @@ pub struct PluginDescription {
     pub example: PluginExample,
     /// Fields a config must give (listed as required, not with the example's value).
     pub required: Vec<&'static str>,
+    /// What a field's `null` default means (`("max_u", "the task's action bound")`), said
+    /// next to the type it describes.
+    pub nulls: Vec<(&'static str, &'static str)>,
 }
 
 impl PluginDescription {
@@ -109,6 +112,7 @@ impl PluginDescription {
             summary,
             example,
             required: Vec::new(),
+            nulls: Vec::new(),
         }
     }
 
@@ -145,6 +149,12 @@ impl PluginDescription {
     /// The same with `fields` marked required.
     pub fn requiring(mut self, fields: &[&'static str]) -> Self {
         self.required = fields.to_vec();
+        self
+    }
+
+    /// The same with what the `null` defaults of `fields` mean: `(field, meaning)`.
+    pub fn null_means(mut self, fields: &[(&'static str, &'static str)]) -> Self {
+        self.nulls = fields.to_vec();
         self
     }
 }

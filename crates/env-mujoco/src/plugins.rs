@@ -8,9 +8,12 @@ use crate::{
     MujocoFetchSlideConfig,
 };
 
+/// What the tasks' `null` defaults mean.
+const NULLS: &[(&str, &str)] = &[("python", "$GADRL_PYTHON, else python3")];
+
 /// The MuJoCo backend's tasks.
 pub fn plugins() -> Vec<PluginDescription> {
-    vec![
+    let tasks = vec![
         PluginDescription::task(
             "FetchReach-v4 in MuJoCo (native, or the Gymnasium env on the Python bridge)",
             MujocoFetchReachConfig::default(),
@@ -39,5 +42,6 @@ pub fn plugins() -> Vec<PluginDescription> {
             "AuboReach on a servo-driven Aubo i5 arm: motion takes time (MJCF model, native or Python bridge)",
             MujocoAuboReachDynamicConfig::default(),
         ),
-    ]
+    ];
+    tasks.into_iter().map(|t| t.null_means(NULLS)).collect()
 }

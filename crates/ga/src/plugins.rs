@@ -26,7 +26,8 @@ pub fn plugins() -> Vec<PluginDescription> {
         PluginDescription::optimizer(
             "CMA-ES on the space's unit cube, a generation per batch, IPOP restarts",
             CmaesConfig::default(),
-        ),
+        )
+        .null_means(&[("population", "4 + ⌊3 ln d⌋ for d parameters")]),
         PluginDescription::objective(
             "minus the distance of the decoded point to a target (optimizer tests)",
             SphereConfig::default(),
