@@ -132,47 +132,35 @@ fn the_python_bridge_of_mujoco_is_a_feature() {
     }
 
     // The resolved tree of a native-only build.
+    let native = mujoco_tree(&["--no-default-features"]);
+    assert!(
+        native.iter().any(|l| l.starts_with("gadrl-env-mujoco")),
+        "{native:?}"
+    );
+    assert!(
+        !native.iter().any(|l| l.starts_with("pyo3")),
+        "a native-only build links pyo3: {native:?}"
+    );
+    // With the default features it does: the check above can see pyo3 when it is there.
+    let default = mujoco_tree(&[]);
+    assert!(default.iter().any(|l| l.starts_with("pyo3")), "{default:?}");
+}
+
+/// The lines of `cargo tree` for gadrl-env-mujoco's normal dependencies, one crate a line.
+fn mujoco_tree(extra: &[&str]) -> Vec<String> {
     let out = cargo()
-        .args([
-            "tree",
-            "-p",
-            "gadrl-env-mujoco",
-            "--no-default-features",
-            "-e",
-            "normal",
-            "--offline",
-            "--locked",
-            "--prefix",
-            "none",
-        ])
+        .args(["tree", "-p", "gadrl-env-mujoco", "-e", "normal"])
+        .args(["--offline", "--locked", "--prefix", "none"])
+        .args(extra)
         .output()
         .unwrap();
-    let tree = String::from_utf8_lossy(&out.stdout);
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    assert!(tree.contains("gadrl-env-mujoco"), "{tree}");
-    assert!(
-        !tree.lines().any(|l| l.starts_with("pyo3")),
-        "a native-only build links pyo3:\n{tree}"
-    );
-    // With the default features it does: the check above can see pyo3 when it is there.
-    let out = cargo()
-        .args([
-            "tree",
-            "-p",
-            "gadrl-env-mujoco",
-            "-e",
-            "normal",
-            "--offline",
-            "--locked",
-            "--prefix",
-            "none",
-        ])
-        .output()
-        .unwrap();
-    let tree = String::from_utf8_lossy(&out.stdout);
-    assert!(tree.lines().any(|l| l.starts_with("pyo3")), "{tree}");
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(String::from)
+        .collect()
 }
