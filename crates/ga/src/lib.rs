@@ -28,7 +28,7 @@ mod tpe;
 pub mod unit_cube;
 
 pub use cmaes::{Cmaes, CmaesConfig};
-pub use encoding::{BinaryEncoding, Decoding};
+pub use encoding::{BinaryEncoding, Decoding, PAPER_SLICES};
 pub use ga::{Ga, GaConfig, Scheme};
 pub use grid::{Grid, GridConfig};
 pub use plugins::plugins;

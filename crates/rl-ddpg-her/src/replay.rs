@@ -94,7 +94,7 @@ pub struct EpisodeReplay {
 }
 
 impl EpisodeReplay {
-    /// Room for `capacity` episodes (at least one), reserved at once ([`reserved`]).
+    /// Room for `capacity` episodes (at least one), reserved at once.
     pub fn new(shape: EpisodeShape, capacity: usize) -> Self {
         let capacity = capacity.max(1);
         let s = shape;
