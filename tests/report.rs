@@ -1281,19 +1281,21 @@ fn paper_expected(m: usize, t: usize, seed: u64) -> Option<(bool, [f64; 4])> {
     let r = &recs[target.unwrap_or(recs.len()) - 1];
     let steps = r.env_steps as f64;
     let values = if agent == "ppo" {
-        // SB3 1.4: after rollout k (2,048 steps) it logs the k − 1 trainings before it.
-        let logged = (steps / 2048.0).ceil() - 1.0;
-        [10.0 * logged, r.wall_s, steps, logged]
+        // SB3 1.4: after rollout k (2,048 steps) it logs the k − 1 trainings before it, at
+        // the rollout's end (2,048 × k steps).
+        let rollouts = (steps / 2048.0).ceil();
+        let logged = rollouts - 1.0;
+        [10.0 * logged, r.wall_s, 2048.0 * rollouts, logged]
     } else {
         let n = workers as f64;
-        // The paper printed DoorOpening's DDPG+HER epochs as 0-based indices.
-        let base = if tasks()[t].0 == "door" { 1.0 } else { 0.0 };
+        // Epochs are counts from 1 on every task (the paper's 0-based door column is
+        // converted on its side).
         let _ = method;
         [
             r.episodes as f64 / n,
             r.wall_s,
             steps / n,
-            f64::from(r.epoch) - base,
+            f64::from(r.epoch),
         ]
     };
     Some((target.is_some(), values))
@@ -1372,38 +1374,73 @@ fn per_worker_capped_and_paper_unit_columns_equal_a_hand_computation() {
             let (mean, _) = mean_std(&values);
             assert_close(num(row, "mean"), mean, &what);
             let paper = num(row, "paper");
-            match (row["method"].as_str(), row["task"].as_str()) {
-                (GA, "reach") => {
-                    let want = [60.0, 0.0, 3_000.0, 3.0][k];
-                    assert_eq!(paper, Some(want), "{what}");
-                }
-                (RS, "door") => {
-                    // Set beside the paper's DDPG+HER by its `paper_row`.
-                    let want = [960.0, 0.0, 48_000.0, 47.0][k];
-                    assert_eq!(paper, Some(want), "{what}");
-                }
-                (PPO, "reach") => {
-                    let want = [1_711.0, 0.0, 324_961.0, 171.1][k];
-                    assert_eq!(paper, Some(want), "{what}");
-                }
-                _ => {}
-            }
+            let printed = num(row, "paper_printed");
+            // What the paper's cell is, by hand from the data file: PPO's door is a cap on
+            // all 10 runs (and its steps cell is doubted too); PPO's FetchReach has one run
+            // at the cap, and its steps are doubted with a consistent value.
+            let (want_cell, want_paper, want_printed) =
+                match (row["method"].as_str(), row["task"].as_str()) {
+                    (GA, "reach") => ("result", [60.0, 0.0, 3_000.0, 3.0][k], None),
+                    // Set beside the paper's DDPG+HER by its `paper_row`; the door's epochs
+                    // as a count (the printed 47 is a 0-based index).
+                    (RS, "door") => (
+                        "result",
+                        [960.0, 0.0, 48_000.0, 48.0][k],
+                        (k == 3).then_some(47.0),
+                    ),
+                    (PPO, "reach") if k == 2 => ("inconsistent", 352_460.8, Some(324_961.0)),
+                    // One of the paper's 10 PPO FetchReach runs sat at its cap.
+                    (PPO, "reach") => ("partly_capped", [1_711.0, 0.0, 0.0, 171.1][k], None),
+                    (PPO, "door") if k == 2 => ("inconsistent", 301_056.0, None),
+                    // PPO's epochs as SB3 logged them, as the paper printed them.
+                    (PPO, "door") => ("cap", [1_500.0, 0.0, 0.0, 150.0][k], None),
+                    (GA, "door") => ("result", [180.0, 0.0, 9_000.0, 9.0][k], (k == 3).then_some(8.0)),
+                    (RS, "reach") => ("result", [100.0, 0.0, 5_000.0, 5.0][k], None),
+                    other => panic!("unexpected row {other:?}"),
+                };
+            assert_eq!(row["paper_cell"], want_cell, "{what}");
+            assert_eq!(paper, Some(want_paper), "{what}");
+            assert_eq!(printed, want_printed, "{what}");
             let p = paper.unwrap();
-            assert_close(
-                num(row, "ratio"),
-                mean.map(|v| v / p),
-                &format!("{what} ratio"),
-            );
+            let compared = reached > 0
+                && (want_cell == "result"
+                    || want_cell == "partly_capped"
+                    || (want_cell == "inconsistent" && printed.is_some()));
             let (lo, hi) = (num(row, "lo").unwrap(), num(row, "hi").unwrap());
-            assert_eq!(row["inside"], (lo <= p && p <= hi).to_string(), "{what}");
+            if compared {
+                assert_close(
+                    num(row, "ratio"),
+                    mean.map(|v| v / p),
+                    &format!("{what} ratio"),
+                );
+                assert_eq!(row["inside"], (lo <= p && p <= hi).to_string(), "{what}");
+            } else {
+                // A cap, a doubted cell without a consistent value, or ours never reached:
+                // no ratio, no verdict, and the reading says why.
+                assert_eq!(row["ratio"], "", "{what}");
+                assert_eq!(row["inside"], "", "{what}");
+                assert!(row["reading"].starts_with("not compared"), "{what}: {row:?}");
+            }
+            if want_cell == "cap" {
+                let words = if reached == 0 {
+                    "cap against cap"
+                } else {
+                    "none of the paper's 10 runs did"
+                };
+                assert!(row["reading"].contains(words), "{what}: {}", row["reading"]);
+            }
+            if want_cell == "inconsistent" && printed.is_some() {
+                assert!(row["reading"].contains("consistent value"), "{what}");
+            }
             if (row["method"].as_str(), row["task"].as_str(), measure) == (GA, "reach", "epochs") {
                 // Ours 4, 3, 2, 4 epochs: the paper's 3 lies inside the interval …
                 assert_eq!(row["inside"], "true", "{what}");
             }
             if (row["method"].as_str(), row["task"].as_str(), measure) == (RS, "door", "epochs") {
-                // … and its DDPG+HER door's 47 far outside ours (0-based 5, 5, 5).
+                // … and its DDPG+HER door's 48 (as a count) far outside ours (6, 6, 6).
                 assert_eq!(row["inside"], "false", "{what}");
-                assert_eq!(num(row, "mean"), Some(5.0), "{what}");
+                assert_eq!(num(row, "mean"), Some(6.0), "{what}");
+                assert_close(num(row, "ratio"), Some(6.0 / 48.0), "door epochs as counts");
             }
             let success_on = if m == 2 {
                 "training (last 100)"
@@ -1437,6 +1474,18 @@ fn per_worker_capped_and_paper_unit_columns_equal_a_hand_computation() {
         num(ga_reach, "paper"),
         Some(28.028 / 47.223),
         "time ratio paper",
+    );
+    // PPO's door: not all of our runs reached (seed 101 stays at 0.6), and every one of the
+    // paper's sat at its cap: a time of runs that never reached is no time to the target.
+    let ppo_door = rows
+        .iter()
+        .find(|r| r["method"] == PPO && r["task"] == "door")
+        .unwrap();
+    assert_eq!(ppo_door["ours"], "", "{ppo_door:?}");
+    assert_eq!(ppo_door["paper"], "", "{ppo_door:?}");
+    assert!(
+        ppo_door["note"].contains("not every run") && ppo_door["note"].contains("PPO ran to its cap"),
+        "{ppo_door:?}"
     );
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("## Against the paper"), "{md}");

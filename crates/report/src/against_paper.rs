@@ -1,6 +1,14 @@
 //! "Against the paper": each (task, method) in the paper's units and statistic beside the
 //! number the paper's Tables 5–8 print for it, their ratio, and whether the paper's value
 //! lies inside our 95 % interval; running time only as ratios within one study.
+//!
+//! Only results are divided. A paper cell where every run sat at its cap is the row's
+//! budget, and a cell the data file lists as inconsistent is doubted: neither gets a ratio
+//! or an "inside" verdict (an inconsistent cell with a corrected value is compared against
+//! that value), and the row says in words what the two sides are. Ours where no run
+//! reached is our budget, likewise. DDPG+HER-family epochs are compared as counts from 1
+//! (the paper's 0-based door column is converted, not ours); the SB3 baselines' as SB3
+//! logged them, as the paper printed them.
 
 use crate::format::{csv_opt, csv_text, markdown_table, sig3};
 use crate::measures::{Measure, PaperUnits};
@@ -34,12 +42,55 @@ pub struct AgainstRow {
     /// Ours: the mean over all finished runs, never = cap, in the paper's units, with its
     /// 95 % bootstrap interval (running time: seconds on our machine).
     pub ours: Option<Interval>,
-    /// The paper's number (running time: not compared, see [`TimeRatioRow`]).
+    /// The paper's number as compared (running time: not compared, see [`TimeRatioRow`]):
+    /// epochs as a count from 1, an inconsistent cell's corrected value.
     pub paper: Option<f64>,
-    /// Ours ÷ the paper's.
+    /// What the paper printed, where it differs from [`AgainstRow::paper`].
+    pub paper_printed: Option<f64>,
+    /// What the paper's cell is: a result, partly or wholly its cap, doubted.
+    pub paper_cell: PaperCellKind,
+    /// Ours ÷ the paper's, where both are results.
     pub ratio: Option<f64>,
-    /// Whether the paper's number lies inside our interval.
+    /// Whether the paper's number lies inside our interval, where both are results.
     pub inside: Option<bool>,
+    /// The comparison in words, where there is something to say (a cap, a doubted cell).
+    pub reading: String,
+}
+
+/// What one of the paper's cells is, for a comparison.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PaperCellKind {
+    /// No method of ours sets beside it (or the paper has no such cell).
+    Absent,
+    /// The mean of runs that all reached the target.
+    Result,
+    /// The mean with `runs_at_cap` of the paper's runs entered at its cap.
+    PartlyCapped {
+        /// The paper's runs at the cap.
+        runs_at_cap: u32,
+    },
+    /// Every paper run at the cap: the cell is the row's budget, not a result.
+    Cap,
+    /// Listed as inconsistent in the data file.
+    Inconsistent {
+        /// The data file's note.
+        note: String,
+        /// The consistent value, where known (then compared against).
+        corrected: Option<f64>,
+    },
+}
+
+impl PaperCellKind {
+    /// The CSV's key.
+    pub fn key(&self) -> &'static str {
+        match self {
+            PaperCellKind::Absent => "",
+            PaperCellKind::Result => "result",
+            PaperCellKind::PartlyCapped { .. } => "partly_capped",
+            PaperCellKind::Cap => "cap",
+            PaperCellKind::Inconsistent { .. } => "inconsistent",
+        }
+    }
 }
 
 /// Running time of a method ÷ default DDPG+HER's on the same task, ours and the paper's.
@@ -55,6 +106,8 @@ pub struct TimeRatioRow {
     pub ours: Option<f64>,
     /// The paper's: its seconds ÷ its DDPG+HER's.
     pub paper: Option<f64>,
+    /// Why a ratio is not given, where one is not.
+    pub note: String,
 }
 
 /// The section's content.
@@ -128,24 +181,26 @@ fn paper_task_of(study: &Study, paper: &PaperData, name: &str) -> Option<PaperTa
 fn against_row(study: &Study, paper: &PaperData, measure: Measure, c: &PaperCell) -> AgainstRow {
     let task = paper_task_of(study, paper, &c.task);
     let method = paper_method_of(study, paper, &c.method);
-    let value = task
-        .zip(method)
-        .map(|(t, m)| paper.value(table_of(measure), m, t));
-    // DDPG+HER's epochs are ours (from 1); where the paper printed the 0-based
-    // index, ours are counted so too. The SB3 conversions already log as SB3 did.
-    let offset = match (task, method) {
-        (Some(t), Some(m))
-            if measure == Measure::Epochs && matches!(c.units, PaperUnits::PerWorker { .. }) =>
-        {
-            paper.value(PaperTable::Epochs, m, t) - paper.epoch_count(m, t)
-        }
-        _ => 0.0,
+    // Our DDPG+HER-family epochs are counts from 1; the SB3 baselines' are as SB3 logged
+    // them, which is what the paper printed for those rows.
+    let counts = matches!(c.units, PaperUnits::PerWorker { .. });
+    let (kind, value, printed) = match task.zip(method) {
+        Some((t, m)) => paper_side(paper, table_of(measure), m, t, counts),
+        None => (PaperCellKind::Absent, None, None),
     };
-    let ours = c.capped.map(|i| Interval {
-        estimate: i.estimate + offset,
-        lo: i.lo + offset,
-        hi: i.hi + offset,
-    });
+    let ours = c.capped;
+    let ours_reached = c.reached > 0;
+    let compared = ours_reached
+        && matches!(
+            kind,
+            PaperCellKind::Result
+                | PaperCellKind::PartlyCapped { .. }
+                | PaperCellKind::Inconsistent {
+                    corrected: Some(_),
+                    ..
+                }
+        );
+    let both = ours.zip(value).filter(|_| compared);
     AgainstRow {
         measure,
         task: c.task.clone(),
@@ -158,11 +213,84 @@ fn against_row(study: &Study, paper: &PaperData, measure: Measure, c: &PaperCell
         reached: c.reached,
         ours,
         paper: value,
-        ratio: ours
-            .zip(value)
+        paper_printed: printed,
+        reading: reading(c, &kind, paper.statistic.runs),
+        paper_cell: kind,
+        ratio: both
             .filter(|(_, p)| *p != 0.0)
             .map(|(o, p)| o.estimate / p),
-        inside: ours.zip(value).map(|(o, p)| o.lo <= p && p <= o.hi),
+        inside: both.map(|(o, p)| o.lo <= p && p <= o.hi),
+    }
+}
+
+/// The paper's side of one cell: what it is, the value compared (epochs as a count from 1
+/// where ours are `counts`, a doubted cell's corrected value) and the printed value where
+/// that differs.
+fn paper_side(
+    paper: &PaperData,
+    table: PaperTable,
+    method: PaperMethod,
+    task: PaperTask,
+    counts: bool,
+) -> (PaperCellKind, Option<f64>, Option<f64>) {
+    let printed = paper.value(table, method, task);
+    let mut value = if table == PaperTable::Epochs && counts {
+        paper.epoch_count(method, task)
+    } else {
+        printed
+    };
+    let at_cap = paper.runs_at_cap(method, task);
+    let kind = if let Some(x) = paper.inconsistency_of(table, method, task) {
+        if let Some(c) = x.corrected {
+            value = c;
+        }
+        PaperCellKind::Inconsistent {
+            note: x.note.clone(),
+            corrected: x.corrected,
+        }
+    } else if at_cap >= paper.statistic.runs {
+        PaperCellKind::Cap
+    } else if at_cap > 0 {
+        PaperCellKind::PartlyCapped {
+            runs_at_cap: at_cap,
+        }
+    } else {
+        PaperCellKind::Result
+    };
+    (kind, Some(value), (value != printed).then_some(printed))
+}
+
+/// The comparison in words where it is no plain ratio of two results.
+fn reading(c: &PaperCell, kind: &PaperCellKind, paper_runs: u32) -> String {
+    let (r, n) = (c.reached, c.finished);
+    let ours = if n == 0 {
+        "no finished run of ours".to_string()
+    } else if r == 0 {
+        format!("ours never reached (0/{n}: the mean is our cap)")
+    } else if r < n {
+        format!("ours reached {r}/{n} (the rest at our cap)")
+    } else {
+        format!("ours reached {r}/{n}")
+    };
+    match kind {
+        PaperCellKind::Absent => String::new(),
+        PaperCellKind::Cap if r == 0 => {
+            "not compared: cap against cap (neither side's runs reached the target)".to_string()
+        }
+        PaperCellKind::Cap => format!(
+            "not compared: {ours} where none of the paper's {paper_runs} runs did (its cell is its cap)"
+        ),
+        PaperCellKind::Inconsistent {
+            note,
+            corrected: Some(v),
+        } => format!("against the consistent value {}: {note}", sig3(*v)),
+        PaperCellKind::Inconsistent { note, .. } => format!("not compared: {note}"),
+        _ if r == 0 => format!("not compared: {ours}"),
+        PaperCellKind::PartlyCapped { runs_at_cap } => format!(
+            "{ours}; {runs_at_cap} of the paper's {paper_runs} runs at its cap (both means count them there)"
+        ),
+        PaperCellKind::Result if r < n => ours,
+        PaperCellKind::Result => String::new(),
     }
 }
 
@@ -179,32 +307,70 @@ fn time_ratio_rows(study: &Study, paper: &PaperData, cells: &[PaperCell]) -> Vec
                         && paper_method_of(study, paper, &r.method) == Some(PaperMethod::DdpgHer)
                 })
                 .filter(|r| r.method != c.method);
+            // A mean with never-reached runs entered at the cap is a budget's share, not a
+            // time to the target: only all-reached cells are divided.
+            let all_reached = |p: &PaperCell| p.finished > 0 && p.reached == p.finished;
             let ours = reference
+                .filter(|r| all_reached(r) && all_reached(c))
                 .and_then(estimate)
                 .zip(estimate(c))
                 .filter(|(r, _)| *r > 0.0)
                 .map(|(r, o)| o / r);
+            let (paper_ratio, paper_note) = paper_time_ratio(study, paper, c);
+            let mut note = Vec::new();
+            if reference.is_some() && ours.is_none() {
+                note.push("ours: not every run of both reached the target".to_string());
+            }
+            note.extend(paper_note);
             TimeRatioRow {
                 task: c.task.clone(),
                 method: c.method.clone(),
                 reference: reference.map(|r| r.method.clone()),
                 ours,
-                paper: paper_time_ratio(study, paper, c),
+                paper: paper_ratio,
+                note: note.join("; "),
             }
         })
         .collect()
 }
 
-/// The paper's running time of `c`'s method ÷ its DDPG+HER's on `c`'s task.
-fn paper_time_ratio(study: &Study, paper: &PaperData, c: &PaperCell) -> Option<f64> {
+/// The paper's running time of `c`'s method ÷ its DDPG+HER's on `c`'s task, where both are
+/// times of runs that all reached (a doubted cell by its corrected value); else why not.
+fn paper_time_ratio(
+    study: &Study,
+    paper: &PaperData,
+    c: &PaperCell,
+) -> (Option<f64>, Option<String>) {
     let task = paper_task_of(study, paper, &c.task);
-    match (task, paper_method_of(study, paper, &c.method)) {
-        (Some(t), Some(m)) if m != PaperMethod::DdpgHer => {
-            let v = paper.value(PaperTable::RunningTime, m, t);
-            let r = paper.value(PaperTable::RunningTime, PaperMethod::DdpgHer, t);
-            (r > 0.0).then(|| v / r)
-        }
-        _ => None,
+    let (Some(t), Some(m)) = (task, paper_method_of(study, paper, &c.method)) else {
+        return (None, None);
+    };
+    if m == PaperMethod::DdpgHer {
+        return (None, None);
+    }
+    let capped: Vec<&str> = [m, PaperMethod::DdpgHer]
+        .into_iter()
+        .filter(|&x| paper.runs_at_cap(x, t) > 0)
+        .map(|x| paper.method(x).label.as_str())
+        .collect();
+    if !capped.is_empty() {
+        return (
+            None,
+            Some(format!(
+                "paper: {} ran to its cap on some runs",
+                capped.join(" and ")
+            )),
+        );
+    }
+    let time = |x: PaperMethod| {
+        let printed = paper.value(PaperTable::RunningTime, x, t);
+        paper
+            .inconsistency_of(PaperTable::RunningTime, x, t)
+            .map_or(Some(printed), |i| i.corrected)
+    };
+    match (time(m), time(PaperMethod::DdpgHer)) {
+        (Some(v), Some(r)) if r > 0.0 => (Some(v / r), None),
+        _ => (None, Some("paper: a time cell is inconsistent".to_string())),
     }
 }
 
@@ -237,6 +403,7 @@ fn compared_table(a: &AgainstPaper, measure: Measure) -> TableText {
                 "paper",
                 "ours ÷ paper",
                 "paper inside our CI",
+                "reading",
             ],
             &md,
         ),
@@ -254,8 +421,11 @@ fn compared_table(a: &AgainstPaper, measure: Measure) -> TableText {
                 "lo",
                 "hi",
                 "paper",
+                "paper_printed",
+                "paper_cell",
                 "ratio",
                 "inside",
+                "reading",
             ],
             &csv,
         ),
@@ -280,11 +450,33 @@ fn compared_markdown_row(r: &AgainstRow) -> Vec<String> {
                 value_fine(measure, i.hi)
             )
         }),
-        r.paper.map_or("—".into(), |p| value_fine(measure, p)),
+        paper_text(r),
         r.ratio.map_or("—".into(), sig3),
         r.inside
             .map_or("—".into(), |i| if i { "yes" } else { "no" }.into()),
+        r.reading.clone(),
     ]
+}
+
+/// The paper's number as compared; the printed one beside it where they differ, and a cap
+/// named as such.
+fn paper_text(r: &AgainstRow) -> String {
+    let Some(p) = r.paper else {
+        return "—".into();
+    };
+    let mut text = value_fine(r.measure, p);
+    if let Some(printed) = r.paper_printed {
+        let why = if r.measure == Measure::Epochs {
+            "a 0-based index"
+        } else {
+            "inconsistent"
+        };
+        text = format!("{text} (printed {}, {why})", value_fine(r.measure, printed));
+    }
+    if r.paper_cell == PaperCellKind::Cap {
+        text = format!("{text} (cap)");
+    }
+    text
 }
 
 /// A row beside the paper as its CSV file holds it (full precision, keys for names).
@@ -306,8 +498,11 @@ fn compared_csv_row(r: &AgainstRow) -> Vec<String> {
         csv_opt(r.ours.map(|i| i.lo)),
         csv_opt(r.ours.map(|i| i.hi)),
         csv_opt(r.paper),
+        csv_opt(r.paper_printed),
+        r.paper_cell.key().to_string(),
         csv_opt(r.ratio),
         r.inside.map_or(String::new(), |i| i.to_string()),
+        r.reading.clone(),
     ]
 }
 
@@ -322,6 +517,7 @@ fn time_ratio_table(time: &[TimeRatioRow]) -> TableText {
                 r.reference.clone().unwrap_or_else(|| "—".into()),
                 r.ours.map_or("—".into(), sig3),
                 r.paper.map_or("—".into(), sig3),
+                r.note.clone(),
             ]
         })
         .collect();
@@ -334,6 +530,7 @@ fn time_ratio_table(time: &[TimeRatioRow]) -> TableText {
                 r.reference.clone().unwrap_or_default(),
                 csv_opt(r.ours),
                 csv_opt(r.paper),
+                r.note.clone(),
             ]
         })
         .collect();
@@ -346,9 +543,13 @@ fn time_ratio_table(time: &[TimeRatioRow]) -> TableText {
                 "divided by",
                 "ours: time ÷ DDPG+HER's",
                 "paper: time ÷ DDPG+HER's",
+                "why no ratio",
             ],
             &md,
         ),
-        csv: csv_text(&["task", "method", "reference", "ours", "paper"], &csv),
+        csv: csv_text(
+            &["task", "method", "reference", "ours", "paper", "note"],
+            &csv,
+        ),
     }
 }

@@ -201,9 +201,16 @@ fn against_paper(out: &mut String, tables: &[TableText]) {
          of 5 steps, \"episodes\" are updates, steps ÷ 5; DDPG: an epoch is 10 episodes), \
          and — as the paper's baselines had no test — they are judged on the success rate of \
          their last 100 training episodes (SB3's `rollout/success_rate`), not on our greedy \
-         test. The caps differ from the paper's where our budget does. Running time is \
-         compared only as ratios within one study (each method ÷ DDPG+HER on the same task), \
-         since our machine and physics backend are not the paper's.\n"
+         test. The caps differ from the paper's where our budget does. Only results are \
+         divided: a paper cell whose runs all sat at its cap is its budget, a cell the data \
+         file doubts is compared only against its consistent value (else not at all), and \
+         ours where no run reached is our budget — such rows say in `reading` what the two \
+         sides are, with no ratio and no `inside`. Epochs are compared as counts from 1: the \
+         paper's door column, a 0-based index, is converted (`printed` beside it). PPO's \
+         steps are counted at the end of the rollout that reached the target, as SB3 logs \
+         them. Running time is compared only as ratios within one study (each method ÷ \
+         DDPG+HER on the same task), since our machine and physics backend are not the \
+         paper's, and only between cells whose runs all reached the target.\n"
     );
     let titles = [
         "### Against the paper: episodes to the target",

@@ -57,7 +57,7 @@ mod table_text;
 mod tables;
 mod write;
 
-pub use against_paper::{against_paper, AgainstPaper, AgainstRow, TimeRatioRow};
+pub use against_paper::{against_paper, AgainstPaper, AgainstRow, PaperCellKind, TimeRatioRow};
 pub use error::{ReportError, ReportSummary};
 pub use findings::{
     findings, Comparison, Fastest, Findings, MethodRuns, OverallFinding, TaskFinding, Verdict,

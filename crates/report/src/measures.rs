@@ -202,16 +202,15 @@ impl PaperUnits {
                 let n = workers as f64;
                 (at.episodes as f64 / n, steps / n, f64::from(at.epochs))
             }
-            // SB3 1.4 logs after collecting rollout k the `n_updates` of the k − 1 trainings
-            // before it: the paper's epochs are k − 1 and its "episodes" 10 × (k − 1).
+            // SB3 1.4 logs after collecting rollout k: its steps are the k rollouts' 2,048 × k,
+            // its `n_updates` those of the k − 1 trainings before it, so the paper's epochs
+            // are k − 1 and its "episodes" 10 × (k − 1).
             PaperUnits::Sb3Ppo => {
-                let logged = at
-                    .env_steps
-                    .div_ceil(SB3_PPO_ROLLOUT_STEPS)
-                    .saturating_sub(1);
+                let rollouts = at.env_steps.div_ceil(SB3_PPO_ROLLOUT_STEPS);
+                let logged = rollouts.saturating_sub(1);
                 (
                     (logged * SB3_PPO_EPOCHS_PER_ROLLOUT) as f64,
-                    steps,
+                    (rollouts * SB3_PPO_ROLLOUT_STEPS) as f64,
                     logged as f64,
                 )
             }
@@ -238,8 +237,8 @@ impl PaperUnits {
                 format!("per worker (÷ {workers}), epochs of all {workers}")
             }
             PaperUnits::Sb3Ppo => {
-                "SB3 1.4 PPO: epoch = 2,048-step rollout, episodes = 10 × epochs, both logged \
-                 one rollout behind"
+                "SB3 1.4 PPO: steps at the rollout's end (2,048 × k), epoch = rollout, \
+                 episodes = 10 × epochs, both one rollout behind"
                     .into()
             }
             PaperUnits::Sb3A2c => "SB3 1.4 A2C: epoch = 500 steps, episodes = steps ÷ 5 − 1".into(),
@@ -306,9 +305,10 @@ mod tests {
             [2_700.0, 12.5, 135_000.0, 27.0]
         );
         assert_eq!(her.success(), SuccessSignal::Test);
-        // PPO: 5,000 steps end in rollout 3 (of 2,048), logged with the 2 trainings before it.
+        // PPO: 5,000 steps end in rollout 3 (of 2,048), logged at its end (6,144 steps) with
+        // the 2 trainings before it.
         let ppo = PaperUnits::of("ppo", 1);
-        assert_eq!(ppo.convert(&at(5, 100, 5_000)), [20.0, 12.5, 5_000.0, 2.0]);
+        assert_eq!(ppo.convert(&at(5, 100, 5_000)), [20.0, 12.5, 6_144.0, 2.0]);
         // Exactly two rollouts: logged after the second, one training before it.
         assert_eq!(ppo.convert(&at(4, 80, 4_096)), [10.0, 12.5, 4_096.0, 1.0]);
         assert_eq!(ppo.success(), SuccessSignal::TrainLast100);

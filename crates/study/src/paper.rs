@@ -555,6 +555,10 @@ pub struct Inconsistency {
     pub task: Option<PaperTask>,
     /// What is wrong and, where known, why.
     pub note: String,
+    /// The cell's consistent value, where the note establishes it (the authors' per-run
+    /// data, or the row's counting): what a comparison may use instead of the printed one.
+    #[serde(default)]
+    pub corrected: Option<f64>,
 }
 
 /// One cross-check of one (method, task): a cell against what the other cells of its row
@@ -629,6 +633,32 @@ impl PaperData {
     ) -> Option<&HyperparameterSet> {
         let ids = self.method(method).hyperparameters.as_ref()?;
         Some(self.hyperparameters(*ids.get(task)))
+    }
+
+    /// The inconsistency that doubts the cell (`table`, `method`, `task`), if any: a
+    /// cross-check or authors'-data entry naming that table, method and task (a "text" entry
+    /// is about the paper's prose, not the cell).
+    pub fn inconsistency_of(
+        &self,
+        table: PaperTable,
+        method: PaperMethod,
+        task: PaperTask,
+    ) -> Option<&Inconsistency> {
+        self.inconsistencies.iter().find(|x| {
+            x.kind != InconsistencyKind::Text
+                && x.table == Some(table)
+                && x.method == Some(method)
+                && x.task == Some(task)
+        })
+    }
+
+    /// How many of the paper's runs of `method` on `task` never reached the target and sit at
+    /// the cap (0 where the data file lists no cap).
+    pub fn runs_at_cap(&self, method: PaperMethod, task: PaperTask) -> u32 {
+        self.method(method)
+            .cap
+            .get(task)
+            .map_or(0, |c| c.runs_at_cap)
     }
 
     /// The paper task one of our task types (`rapier.fetch_push`, `aubo_reach_random`, …)
@@ -827,6 +857,11 @@ impl PaperData {
             if cross && !complete {
                 return invalid(format!(
                     "inconsistencies[{i}]: a cross_check names its check, method and task"
+                ));
+            }
+            if cross && x.table.is_none() {
+                return invalid(format!(
+                    "inconsistencies[{i}]: a cross_check names the table of the cell it doubts"
                 ));
             }
             if !cross && x.check.is_some() {
@@ -1157,5 +1192,37 @@ mod tests {
         let base = PAPER_DATA_TOML.replacen("DoorOpening = 0,", "DoorOpening = 2,", 1);
         assert!(matches!(parse(&base), Err(PaperDataError::Invalid(_))));
         assert!(matches!(parse("not toml ["), Err(PaperDataError::Parse(_))));
+        // A cross-check must name the table of the cell it doubts.
+        let untabled = PAPER_DATA_TOML.replacen(
+            "table = \"steps\"\ncorrected = 352_460.8\n",
+            "corrected = 352_460.8\n",
+            1,
+        );
+        assert_ne!(untabled, PAPER_DATA_TOML);
+        assert!(matches!(parse(&untabled), Err(PaperDataError::Invalid(_))));
+    }
+
+    /// The cells a comparison must not take at face value: those the file doubts (by table,
+    /// method and task; a note on the prose doubts no cell) and the caps.
+    #[test]
+    fn doubted_cells_and_caps_are_found_by_cell() {
+        use PaperMethod::*;
+        use PaperTable::*;
+        use PaperTask::*;
+        let p = paper();
+        let ppo_reach = p.inconsistency_of(Steps, Ppo, FetchReach).unwrap();
+        assert_eq!(ppo_reach.corrected, Some(352_460.8));
+        assert!(p.inconsistency_of(Episodes, Ppo, FetchReach).is_none());
+        assert!(p.inconsistency_of(Steps, Ppo, DoorOpening).is_some());
+        assert_eq!(
+            p.inconsistency_of(Episodes, GaDdpgHer, FetchPickAndPlace)
+                .and_then(|x| x.corrected),
+            Some(2_260.0)
+        );
+        // The text's 54.34 % is about the prose: the FetchPush episodes cell is not doubted.
+        assert!(p.inconsistency_of(Episodes, GaDdpgHer, FetchPush).is_none());
+        assert_eq!(p.runs_at_cap(Ppo, DoorOpening), 10);
+        assert_eq!(p.runs_at_cap(Ppo, FetchReach), 1);
+        assert_eq!(p.runs_at_cap(GaDdpgHer, FetchReach), 0);
     }
 }
