@@ -779,7 +779,7 @@ fn figures_are_linked_and_well_formed() {
         assert!(out.join(link).is_file(), "{link} is linked but missing");
     }
     let stems = [
-        "summary-epochs",
+        "summary-env_steps",
         "success-reach",
         "success-door",
         "return-reach",
@@ -828,7 +828,7 @@ fn figures_are_linked_and_well_formed() {
             // GA and random search, best so far each.
             "tune-progress-reach" => 2,
             // Marks only (counted by `summary_figure_has_one_mark_per_finished_run`).
-            "summary-epochs" => 0,
+            "summary-env_steps" => 0,
             _ => 3,
         };
         assert_eq!(found.len(), want, "{stem}: {found:?}");
@@ -893,15 +893,15 @@ fn summary_figure_has_one_mark_per_finished_run() {
     let fx = write_study();
     write_report(&fx.dir).unwrap();
     let out = report_dir(&fx.dir);
-    let svg = std::fs::read_to_string(out.join("summary-epochs.svg")).unwrap();
+    let svg = std::fs::read_to_string(out.join("summary-env_steps.svg")).unwrap();
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     // The first figure of the Figures section.
     let figures = &md[md.find("## Figures").unwrap()..];
     assert!(
-        figures.find("(summary-epochs.png)").unwrap() < figures.find(".png)").unwrap() + 1,
-        "summary-epochs is not the first figure"
+        figures.find("(summary-env_steps.png)").unwrap() < figures.find(".png)").unwrap() + 1,
+        "summary-env_steps is not the first figure"
     );
-    assert!(md.contains("(summary-epochs.svg)"));
+    assert!(md.contains("(summary-env_steps.svg)"));
     let colour = |m: usize| {
         let c = PALETTE[m];
         format!("#{:02X}{:02X}{:02X}", c.0, c.1, c.2)
@@ -990,53 +990,83 @@ fn summary_figure_has_one_mark_per_finished_run() {
         }
         start += n;
     }
-    // The cap: the grey reference line, one row; every never-reached run on it, every
-    // reached one on or under it (pixel rows grow downwards).
-    let cap_rows: Vec<i64> = elements(&svg, "polyline")
+    // Each slot's budget: one grey level across it, at the env steps its runs ran (y is env
+    // steps on a log axis, no longer ÷ the cap: PPO's one worker ran 3,000 steps in its 6
+    // epochs, the 4-worker GA and RS 12,000). Every never-reached run on its slot's level,
+    // every reached one on or under it (pixel rows grow downwards).
+    let levels: Vec<(i64, i64, i64)> = elements(&svg, "polyline")
         .iter()
         .filter(|p| p["stroke"] == "#5A5A5A" && p["stroke-width"] == "1")
         .map(|p| {
             let v = vertices(&p["points"]);
             assert_eq!(v.len(), 2);
-            assert_eq!(v[0].1, v[1].1, "the cap line is horizontal");
-            v[0].1
+            assert_eq!(v[0].1, v[1].1, "a budget level is horizontal");
+            (v[0].0, v[1].0, v[0].1)
         })
         .collect();
-    assert_eq!(cap_rows.len(), 1, "one cap line");
-    let cap_y = cap_rows[0] as f64;
+    assert_eq!(
+        levels.len(),
+        methods().len() * tasks().len(),
+        "one budget level per slot"
+    );
+    let level_of = |x: f64| -> f64 {
+        let l = levels.iter().find(|l| l.0 as f64 <= x && x <= l.1 as f64);
+        l.unwrap_or_else(|| panic!("no level over {x}")).2 as f64
+    };
     for (x, y, c, reached) in &runs {
         if *reached {
-            assert!(*y >= cap_y, "a reached run above the cap: {x} {y} {c}");
+            assert!(
+                *y >= level_of(*x),
+                "a reached run above its budget: {x} {y} {c}"
+            );
         } else {
-            assert_eq!(*y, cap_y, "a never-reached run off the cap: {x} {c}");
+            assert_eq!(
+                *y,
+                level_of(*x),
+                "a never-reached run off its budget: {x} {c}"
+            );
         }
     }
-    assert!(runs.iter().any(|r| r.3 && r.1 > cap_y));
-    // One IQM diamond and one interval per (method, task) with a finished run; PPO door's
-    // IQM is ∞ (one of three never reached) and drawn at the cap.
-    let diamonds: Vec<(f64, f64, String)> = elements(&svg, "polygon")
+    assert!(runs.iter().any(|r| r.3 && r.1 > level_of(r.0)));
+    let ppo_budget = levels.iter().map(|l| l.2).max().unwrap();
+    let ga_budget = levels.iter().map(|l| l.2).min().unwrap();
+    assert!(
+        ppo_budget > ga_budget,
+        "PPO's 3,000 steps below the GA's 12,000"
+    );
+    // One IQM mark and one interval per (method, task) with a finished run: a diamond, or a
+    // triangle at the budget where the IQM is ∞ (PPO door's: one of three never reached).
+    let estimates: Vec<(f64, f64, String, usize)> = elements(&svg, "polygon")
         .iter()
         .map(|p| {
             let v = vertices(&p["points"]);
-            assert_eq!(v.len(), 4, "{p:?}");
-            let x = v.iter().map(|p| p.0).sum::<i64>() as f64 / 4.0;
-            let y = v.iter().map(|p| p.1).sum::<i64>() as f64 / 4.0;
-            (x, y, p["fill"].clone())
+            assert!(v.len() == 4 || v.len() == 3, "{p:?}");
+            let n = v.len() as f64;
+            let x = v.iter().map(|p| p.0).sum::<i64>() as f64 / n;
+            let y = v.iter().map(|p| p.1).sum::<i64>() as f64 / n;
+            (x, y, p["fill"].clone(), v.len())
         })
         .filter(|d| d.0 < plot_width)
         .collect();
-    assert_eq!(diamonds.len(), methods().len() * tasks().len());
+    assert_eq!(estimates.len(), methods().len() * tasks().len());
     let whiskers = elements(&svg, "polyline")
         .into_iter()
         .filter(|p| p["stroke-width"] == WHISKER_WIDTH.to_string())
         .filter(|p| vertices(&p["points"])[0].0 < plot_width as i64)
         .count();
-    assert_eq!(whiskers, diamonds.len());
-    let mut ppo: Vec<_> = diamonds.iter().filter(|d| d.2 == colour(2)).collect();
+    assert_eq!(whiskers, estimates.len());
+    let mut ppo: Vec<_> = estimates.iter().filter(|d| d.2 == colour(2)).collect();
     ppo.sort_by(|a, b| a.0.total_cmp(&b.0));
     assert_eq!(ppo.len(), 2);
-    assert!(ppo[0].1 > cap_y, "PPO reach's IQM is finite, under the cap");
-    assert_eq!(ppo[1].1, cap_y, "PPO door's IQM is ∞, at the cap");
+    assert_eq!(ppo[0].3, 4, "PPO reach's IQM is finite: a diamond");
+    assert!(ppo[0].1 > level_of(ppo[0].0), "under its budget");
+    assert_eq!(ppo[1].3, 3, "PPO door's IQM is ∞: a triangle");
+    assert_eq!(
+        ppo[1].1,
+        level_of(ppo[1].0),
+        "PPO door's ∞ IQM at its budget"
+    );
+    assert_eq!(estimates.iter().filter(|d| d.3 == 3).count(), 1);
     assert!(md.contains("IQM ∞ here: PPO on door"), "{md}");
     for (name, _, _) in methods() {
         assert!(svg.contains(name), "the legend lacks {name}");
@@ -1306,6 +1336,7 @@ fn per_worker_capped_and_paper_unit_columns_equal_a_hand_computation() {
     let fx = write_study();
     write_report(&fx.dir).unwrap();
     let out = report_dir(&fx.dir);
+    let mut two_sample_rows = 0;
     for (k, measure) in ["episodes", "wall_s", "env_steps", "epochs"]
         .into_iter()
         .enumerate()
@@ -1394,7 +1425,11 @@ fn per_worker_capped_and_paper_unit_columns_equal_a_hand_computation() {
                     (PPO, "door") if k == 2 => ("inconsistent", 301_056.0, None),
                     // PPO's epochs as SB3 logged them, as the paper printed them.
                     (PPO, "door") => ("cap", [1_500.0, 0.0, 0.0, 150.0][k], None),
-                    (GA, "door") => ("result", [180.0, 0.0, 9_000.0, 9.0][k], (k == 3).then_some(8.0)),
+                    (GA, "door") => (
+                        "result",
+                        [180.0, 0.0, 9_000.0, 9.0][k],
+                        (k == 3).then_some(8.0),
+                    ),
                     (RS, "reach") => ("result", [100.0, 0.0, 5_000.0, 5.0][k], None),
                     other => panic!("unexpected row {other:?}"),
                 };
@@ -1419,7 +1454,10 @@ fn per_worker_capped_and_paper_unit_columns_equal_a_hand_computation() {
                 // no ratio, no verdict, and the reading says why.
                 assert_eq!(row["ratio"], "", "{what}");
                 assert_eq!(row["inside"], "", "{what}");
-                assert!(row["reading"].starts_with("not compared"), "{what}: {row:?}");
+                assert!(
+                    row["reading"].starts_with("not compared"),
+                    "{what}: {row:?}"
+                );
             }
             if want_cell == "cap" {
                 let words = if reached == 0 {
@@ -1442,6 +1480,62 @@ fn per_worker_capped_and_paper_unit_columns_equal_a_hand_computation() {
                 assert_eq!(num(row, "mean"), Some(6.0), "{what}");
                 assert_close(num(row, "ratio"), Some(6.0 / 48.0), "door epochs as counts");
             }
+            // Ours against the paper's 10 runs as two samples (the authors' per-run values,
+            // written out here): P(ours < theirs) with ties half, and the ratio of means.
+            // PPO FetchReach's runs vary (episodes, epochs); its corrected steps cell gets no
+            // sample (the runs hold the error); every other paper cell here is 10 equal runs.
+            let theirs: Option<Vec<f64>> = match (row["method"].as_str(), row["task"].as_str()) {
+                (PPO, "reach") if k == 2 => None,
+                (PPO, "reach") => {
+                    let episodes = [
+                        1660.0, 2900.0, 1480.0, 1370.0, 1530.0, 1710.0, 1250.0, 1740.0, 1630.0,
+                        1840.0,
+                    ];
+                    let epochs = [
+                        167.0, 290.0, 148.0, 137.0, 152.0, 171.0, 125.0, 174.0, 163.0, 184.0,
+                    ];
+                    Some(if k == 0 { episodes } else { epochs }.to_vec())
+                }
+                _ => Some(vec![p; 10]),
+            };
+            let sample_keys = ["ratio_of_means", "ratio_of_means_lo", "ratio_of_means_hi"];
+            let p_keys = ["p_ours_fewer", "p_ours_fewer_lo", "p_ours_fewer_hi"];
+            match theirs.filter(|_| compared) {
+                Some(theirs) => {
+                    two_sample_rows += 1;
+                    let wins: f64 = values
+                        .iter()
+                        .flat_map(|a| theirs.iter().map(move |b| (a, b)))
+                        .map(|(a, b)| {
+                            if a < b {
+                                1.0
+                            } else if a == b {
+                                0.5
+                            } else {
+                                0.0
+                            }
+                        })
+                        .sum();
+                    let p_fewer = wins / (values.len() * theirs.len()) as f64;
+                    assert_close(num(row, p_keys[0]), Some(p_fewer), &format!("{what} P"));
+                    let (theirs_mean, _) = mean_std(&theirs);
+                    let ratio = mean.zip(theirs_mean).map(|(o, t)| o / t);
+                    assert_close(
+                        num(row, sample_keys[0]),
+                        ratio,
+                        &format!("{what} ratio of means"),
+                    );
+                    for keys in [sample_keys, p_keys] {
+                        let [e, lo, hi] = keys.map(|key| num(row, key).unwrap());
+                        assert!(lo <= e && e <= hi, "{what}: {keys:?}");
+                    }
+                }
+                None => {
+                    for key in sample_keys.iter().chain(&p_keys) {
+                        assert_eq!(row[*key], "", "{what}: {key}");
+                    }
+                }
+            }
             let success_on = if m == 2 {
                 "training (last 100)"
             } else {
@@ -1450,6 +1544,9 @@ fn per_worker_capped_and_paper_unit_columns_equal_a_hand_computation() {
             assert_eq!(row["success_on"], success_on, "{what}");
         }
     }
+    // Every compared row of the three measures but PPO FetchReach's steps (a corrected
+    // cell) has the two-sample comparison: 5 of episodes, 4 of steps, 5 of epochs.
+    assert_eq!(two_sample_rows, 14);
     // Running time only as ratios: each method ÷ the one set beside DDPG+HER (RS here).
     let rows = read_csv(&out.join("paper-time-ratio.csv"));
     let ours_time = |m: usize, t: usize| {
@@ -1484,7 +1581,8 @@ fn per_worker_capped_and_paper_unit_columns_equal_a_hand_computation() {
     assert_eq!(ppo_door["ours"], "", "{ppo_door:?}");
     assert_eq!(ppo_door["paper"], "", "{ppo_door:?}");
     assert!(
-        ppo_door["note"].contains("not every run") && ppo_door["note"].contains("PPO ran to its cap"),
+        ppo_door["note"].contains("not every run")
+            && ppo_door["note"].contains("PPO ran to its cap"),
         "{ppo_door:?}"
     );
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();

@@ -2,6 +2,14 @@
 //! number the paper's Tables 5–8 print for it, their ratio, and whether the paper's value
 //! lies inside our 95 % interval; running time only as ratios within one study.
 //!
+//! Where both are results, our runs are also compared as a sample with the paper's 10 runs
+//! (the authors' per-run values, `gadrl_study::paper_runs`, in the same units: epochs as
+//! counts where ours are): the ratio of means ours ÷ theirs with a bootstrap interval that
+//! resamples each sample independently ([`ratio_of_means_interval`]), and the probability
+//! that one of our runs, drawn at random, needs fewer than one of theirs (ties half) with
+//! its bootstrap interval ([`improvement_interval`] on the one task). A corrected cell whose
+//! runs do not average to the value compared (the runs hold the error) gets neither.
+//!
 //! Only results are divided. A paper cell where every run sat at its cap is the row's
 //! budget, and a cell the data file lists as inconsistent is doubted: neither gets a ratio
 //! or an "inside" verdict (an inconsistent cell with a corrected value is compared against
@@ -11,12 +19,14 @@
 //! logged them, as the paper printed them.
 
 use crate::format::{csv_opt, csv_text, markdown_table, sig3};
+use crate::improvement::improvement_interval;
 use crate::measures::{Measure, PaperUnits};
-use crate::stats::Interval;
+use crate::stats::{mean, ratio_of_means_interval, Interval};
 use crate::study::Study;
 use crate::table_text::{value_fine, TableText};
 use crate::tables::{PaperCell, Tables};
 use gadrl_study::paper::{PaperData, PaperMethod, PaperTable, PaperTask};
+use gadrl_study::paper_runs;
 
 /// One (task, method) set beside the paper.
 #[derive(Debug, Clone, PartialEq)]
@@ -53,6 +63,13 @@ pub struct AgainstRow {
     pub ratio: Option<f64>,
     /// Whether the paper's number lies inside our interval, where both are results.
     pub inside: Option<bool>,
+    /// Ours ÷ the paper's as two samples, where both are results and the paper's runs
+    /// average to [`AgainstRow::paper`]: the ratio of the means with its 95 % bootstrap
+    /// interval (each sample resampled on its own).
+    pub ratio_of_means: Option<Interval>,
+    /// Where [`AgainstRow::ratio_of_means`] is: the probability that one of our runs needs
+    /// less than one of the paper's (ties half), with its 95 % bootstrap interval.
+    pub ours_fewer: Option<Interval>,
     /// The comparison in words, where there is something to say (a cap, a doubted cell).
     pub reading: String,
 }
@@ -201,6 +218,25 @@ fn against_row(study: &Study, paper: &PaperData, measure: Measure, c: &PaperCell
                 }
         );
     let both = ours.zip(value).filter(|_| compared);
+    // The paper's runs, where both sides are results and they average to the value compared.
+    let theirs = task
+        .zip(method)
+        .zip(value)
+        .filter(|_| compared)
+        .and_then(|((t, m), v)| paper_sample(paper, table_of(measure), m, t, counts, v));
+    let (ratio_of_means, ours_fewer) = theirs
+        .as_ref()
+        .map_or((None, None), |p| two_sample(&c.values, p));
+    let mut reading = reading(c, &kind, paper.statistic.runs);
+    if compared && theirs.is_none() {
+        let words =
+            "the paper's runs do not average to the value compared: no two-sample comparison";
+        reading = if reading.is_empty() {
+            words.to_string()
+        } else {
+            format!("{}; {words}", reading.trim_end_matches('.'))
+        };
+    }
     AgainstRow {
         measure,
         task: c.task.clone(),
@@ -214,13 +250,52 @@ fn against_row(study: &Study, paper: &PaperData, measure: Measure, c: &PaperCell
         ours,
         paper: value,
         paper_printed: printed,
-        reading: reading(c, &kind, paper.statistic.runs),
+        reading,
         paper_cell: kind,
-        ratio: both
-            .filter(|(_, p)| *p != 0.0)
-            .map(|(o, p)| o.estimate / p),
+        ratio: both.filter(|(_, p)| *p != 0.0).map(|(o, p)| o.estimate / p),
         inside: both.map(|(o, p)| o.lo <= p && p <= o.hi),
+        ratio_of_means,
+        ours_fewer,
     }
+}
+
+/// Our runs against the paper's as two samples (fewer is better): the ratio of means ours ÷
+/// theirs, and the probability that one of ours, drawn at random, needs less than one of
+/// theirs (ties half), each with its 95 % bootstrap interval (each sample resampled on its
+/// own, from the report's seed).
+pub fn two_sample(ours: &[f64], theirs: &[f64]) -> (Option<Interval>, Option<Interval>) {
+    (
+        ratio_of_means_interval(ours, theirs),
+        improvement_interval(&[(ours, theirs)]),
+    )
+}
+
+/// The paper's runs of the cell (`table`, `method`, `task`) in the units compared (epochs
+/// as counts from 1 where ours are `counts`, as [`paper_side`] converts the cell), where
+/// their mean is `value`, the number compared, to the digits it is written with; `None`
+/// where the data holds no runs or they average something else (a corrected cell whose runs
+/// hold the error).
+fn paper_sample(
+    paper: &PaperData,
+    table: PaperTable,
+    method: PaperMethod,
+    task: PaperTask,
+    counts: bool,
+    value: f64,
+) -> Option<Vec<f64>> {
+    let runs = paper_runs::runs(table, method, task)?;
+    let shift = if table == PaperTable::Epochs && counts {
+        paper.epoch_count(method, task) - paper.value(table, method, task)
+    } else {
+        0.0
+    };
+    let sample: Vec<f64> = runs.iter().map(|r| r + shift).collect();
+    let m = mean(&sample)?;
+    let decimals = format!("{value}")
+        .split_once('.')
+        .map_or(0, |(_, f)| f.len() as i32);
+    let tolerance = 0.5 * 10f64.powi(-decimals) + 1e-9 * value.abs().max(1.0);
+    ((m - value).abs() <= tolerance).then_some(sample)
 }
 
 /// The paper's side of one cell: what it is, the value compared (epochs as a count from 1
@@ -403,6 +478,8 @@ fn compared_table(a: &AgainstPaper, measure: Measure) -> TableText {
                 "paper",
                 "ours ÷ paper",
                 "paper inside our CI",
+                "ratio of means [95 % CI]",
+                "P(ours < theirs) [95 % CI]",
                 "reading",
             ],
             &md,
@@ -425,6 +502,12 @@ fn compared_table(a: &AgainstPaper, measure: Measure) -> TableText {
                 "paper_cell",
                 "ratio",
                 "inside",
+                "ratio_of_means",
+                "ratio_of_means_lo",
+                "ratio_of_means_hi",
+                "p_ours_fewer",
+                "p_ours_fewer_lo",
+                "p_ours_fewer_hi",
                 "reading",
             ],
             &csv,
@@ -454,6 +537,12 @@ fn compared_markdown_row(r: &AgainstRow) -> Vec<String> {
         r.ratio.map_or("—".into(), sig3),
         r.inside
             .map_or("—".into(), |i| if i { "yes" } else { "no" }.into()),
+        r.ratio_of_means.map_or("—".into(), |i| {
+            format!("{} [{}, {}]", sig3(i.estimate), sig3(i.lo), sig3(i.hi))
+        }),
+        r.ours_fewer.map_or("—".into(), |i| {
+            format!("{:.3} [{:.3}, {:.3}]", i.estimate, i.lo, i.hi)
+        }),
         r.reading.clone(),
     ]
 }
@@ -502,6 +591,12 @@ fn compared_csv_row(r: &AgainstRow) -> Vec<String> {
         r.paper_cell.key().to_string(),
         csv_opt(r.ratio),
         r.inside.map_or(String::new(), |i| i.to_string()),
+        csv_opt(r.ratio_of_means.map(|i| i.estimate)),
+        csv_opt(r.ratio_of_means.map(|i| i.lo)),
+        csv_opt(r.ratio_of_means.map(|i| i.hi)),
+        csv_opt(r.ours_fewer.map(|i| i.estimate)),
+        csv_opt(r.ours_fewer.map(|i| i.lo)),
+        csv_opt(r.ours_fewer.map(|i| i.hi)),
         r.reading.clone(),
     ]
 }
@@ -551,5 +646,78 @@ fn time_ratio_table(time: &[TimeRatioRow]) -> TableText {
             &["task", "method", "reference", "ours", "paper", "note"],
             &csv,
         ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use gadrl_study::paper::sehgal2022;
+
+    #[test]
+    fn identical_samples_tie_and_disjoint_ones_are_certain() {
+        let x = [3.0, 5.0, 4.0, 9.0];
+        let (ratio, fewer) = two_sample(&x, &x);
+        let (ratio, fewer) = (ratio.unwrap(), fewer.unwrap());
+        assert_eq!(ratio.estimate, 1.0);
+        assert!(ratio.lo < 1.0 && 1.0 < ratio.hi);
+        assert_eq!(fewer.estimate, 0.5);
+        assert!(fewer.lo < 0.5 && 0.5 < fewer.hi);
+        // Every one of ours below every one of theirs: P = 1 in every resample.
+        let (ratio, fewer) = two_sample(&[1.0, 2.0, 3.0], &[10.0, 20.0]);
+        assert_eq!(
+            fewer.map(|i| (i.estimate, i.lo, i.hi)),
+            Some((1.0, 1.0, 1.0))
+        );
+        assert_eq!(ratio.unwrap().estimate, 2.0 / 15.0);
+        let (_, fewer) = two_sample(&[10.0, 20.0], &[1.0, 2.0, 3.0]);
+        assert_eq!(
+            fewer.map(|i| (i.estimate, i.lo, i.hi)),
+            Some((0.0, 0.0, 0.0))
+        );
+        // Ours [1, 3] against a constant 2: P = ½ (one win, one loss); resampled, ours are
+        // {1, 1} (¼: P 1), {1, 3} (½: P ½), {3, 3} (¼: P 0) and the ratio 0.5, 1, 1.5.
+        let (ratio, fewer) = two_sample(&[1.0, 3.0], &[2.0, 2.0]);
+        let (ratio, fewer) = (ratio.unwrap(), fewer.unwrap());
+        assert_eq!((ratio.estimate, ratio.lo, ratio.hi), (1.0, 0.5, 1.5));
+        assert_eq!((fewer.estimate, fewer.lo, fewer.hi), (0.5, 0.0, 1.0));
+        // Ties count half: ours [2, 2] against [2, 4]: (½ + 1) / 2.
+        let (_, fewer) = two_sample(&[2.0, 2.0], &[2.0, 4.0]);
+        assert_eq!(fewer.unwrap().estimate, 0.75);
+        assert_eq!(two_sample(&[], &[1.0]), (None, None));
+    }
+
+    #[test]
+    fn the_papers_runs_in_the_units_compared() {
+        let paper = sehgal2022().unwrap();
+        use PaperMethod::*;
+        use PaperTable::*;
+        use PaperTask::*;
+        // The door's 0-based epochs, as counts: every DDPG+HER run 47 → 48, as the cell.
+        let door = paper_sample(&paper, Epochs, DdpgHer, DoorOpening, true, 48.0).unwrap();
+        assert_eq!(door, vec![48.0; 10]);
+        // Counted from 1 already: GA+DDPG+HER Push, 13, 12, 13, 13, 12, 13, 12, 12, 13, 13.
+        let push = paper_sample(&paper, Epochs, GaDdpgHer, FetchPush, true, 12.6).unwrap();
+        assert_eq!(
+            push,
+            [13.0, 12.0, 13.0, 13.0, 12.0, 13.0, 12.0, 12.0, 13.0, 13.0]
+        );
+        // SB3's epochs are not converted.
+        let ppo = paper_sample(&paper, Epochs, Ppo, FetchReach, false, 171.1).unwrap();
+        assert_eq!(ppo[1], 290.0);
+        // PPO FetchReach steps: the runs average the printed 324,961 (324,960.8, to the
+        // printed digits), not the corrected 352,460.8, against which no sample is given.
+        assert!(paper_sample(&paper, Steps, Ppo, FetchReach, false, 324_961.0).is_some());
+        assert!(paper_sample(&paper, Steps, Ppo, FetchReach, false, 352_460.8).is_none());
+        // GA PickAndPlace episodes: the runs average the printed 2,270, not 2,260.
+        assert!(paper_sample(
+            &paper,
+            Episodes,
+            GaDdpgHer,
+            FetchPickAndPlace,
+            false,
+            2_260.0
+        )
+        .is_none());
     }
 }

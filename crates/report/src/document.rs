@@ -32,6 +32,14 @@ pub struct RenderedTables {
     pub against_paper: Vec<TableText>,
     /// "What this run found", its Markdown (see [`crate::findings()`]), after the first line.
     pub findings: String,
+    /// "Setup against the paper": the methods' and the tasks' tables (`setup.csv`).
+    pub setup: TableText,
+    /// Where the paper's setup values come from, one line each.
+    pub setup_sources: Vec<String>,
+    /// "The paper's claims": the verdicts (`claims.csv`).
+    pub claims: TableText,
+    /// The numbered claims with their quotes, and the paper's text against its tables.
+    pub claims_notes: String,
 }
 
 /// What a measure's table counts, under its heading.
@@ -194,7 +202,13 @@ fn against_paper(out: &mut String, tables: &[TableText]) {
          `data/sehgal2022.toml`). Our statistic here is theirs: the mean over all finished runs \
          with a run that never reached the target entered at its cap, with a 95 % percentile \
          bootstrap interval; `paper inside our CI` says whether their number is one our runs \
-         make plausible. Units: DDPG+HER's episodes and steps are one worker's (the paper \
+         make plausible. Where both are results, our runs are also set against the paper's 10 \
+         runs as two samples (the authors' per-run values, `data/sehgal2022-runs.toml`, in \
+         the same units): `ratio of means` is our mean ÷ theirs, and `P(ours < theirs)` the \
+         chance that one of our runs, drawn at random, needs less than one of theirs (ties \
+         half), each with a 95 % percentile bootstrap interval that resamples the two samples \
+         independently (a ratio whose interval excludes 1, or a P whose interval excludes \
+         0.5, separates the two). Units: DDPG+HER's episodes and steps are one worker's (the paper \
          counted one MPI worker's); PPO, A2C and DDPG are counted as Stable-Baselines3 1.4 \
          logged them for the paper (PPO: an epoch is one 2,048-step rollout and its \
          \"episodes\" are its 10 gradient epochs per rollout; A2C: an epoch is 100 updates \
@@ -221,6 +235,62 @@ fn against_paper(out: &mut String, tables: &[TableText]) {
     for (table, title) in tables.iter().zip(titles) {
         section(out, title, table, "");
     }
+}
+
+/// "Setup against the paper": the study's recorded setup beside the paper's, deviations
+/// marked, then where the paper's values come from.
+fn setup_section(out: &mut String, tables: &RenderedTables) {
+    section(
+        out,
+        "## Setup against the paper",
+        &tables.setup,
+        "Per method, what the study recorded (`experiment.json`, the final runs' `run.json` \
+         and `progress.csv`) beside the paper's setup (`[setup]` of `data/sehgal2022.toml`): \
+         `≠ paper X` marks a deviation, `= paper` agreement; a value without either has no \
+         counterpart in the paper (a task it has no column for, a setting it does not state). \
+         A method is set beside its paper's row (`paper_row`, else its name); one with no row \
+         beside the row of its agent type, and a tuned one's tune beside the paper's GA. \
+         Values that differ by task read `task: value`. Episodes per epoch are one worker's \
+         training episodes in the first epoch; the baselines' epochs are not the ones \
+         Stable-Baselines3 logged for the paper (Against the paper converts them). Then per \
+         task its physics and its stop rule.",
+    );
+    let _ = writeln!(out, "Where the paper's values come from:\n");
+    for s in &tables.setup_sources {
+        let _ = writeln!(out, "- {s}");
+    }
+    out.push('\n');
+}
+
+/// "The paper's claims": each claim's verdict with what it rests on, the rules, then the
+/// claims with their quotes and the paper's text against its tables.
+fn claims_section(out: &mut String, tables: &RenderedTables) {
+    section(
+        out,
+        "## The paper's claims",
+        &tables.claims,
+        "Each finding the paper's text states (numbered below, with its words), judged on our \
+         final runs of the methods set beside its rows and the tasks set beside its columns, \
+         in the paper's units and on its success signal (its baselines on their training \
+         success), a run that never reached the target counting as ∞. The rules: \
+         **fewer** (X needs less than Y): P(X beats Y), the chance that a run of X drawn at \
+         random needs less than one of Y (ties half), with its 95 % bootstrap interval — \
+         *supported* if the interval lies above 0.5, *contradicted* if below, *not \
+         separated* if it holds 0.5. **At most f ×** (X needs less than f × Y's): the IQMs \
+         with their 95 % intervals — *supported* if X's upper end is below f × Y's lower \
+         end, *contradicted* if X's lower end is at or above f × Y's upper end, else *not \
+         separated*; **on the majority of tasks**: supported if supported on more than half \
+         the tasks with a verdict, contradicted if contradicted on at least half. **Never \
+         reaches**: *contradicted* if k > 0 of our runs reached the target within the \
+         paper's cap (its steps), *supported* if none did and every run had at least that \
+         budget. **Not tested** says what is missing: a task for the paper's column, a \
+         method for its row, a finished run, or the scale (no run of either method reached \
+         the target within our caps, or our budget is below the paper's cap). \
+         *The paper's own tables*: whether its Tables 5–8 bear the claim out (a cell whose \
+         runs all sat at the cap counted as never reached, epochs as counts, a doubted cell \
+         by its consistent value where the data file gives one).",
+    );
+    let _ = writeln!(out, "{}", tables.claims_notes);
 }
 
 /// A table under `heading`, after its `intro` (if any), with a link to its CSV file.
@@ -321,6 +391,8 @@ pub fn markdown(
     out.push_str(&tables.findings);
     counts(study, &mut out);
     provenance(study, &mut out);
+    setup_section(&mut out, tables);
+    claims_section(&mut out, tables);
     how_to_read(study, &mut out);
     warnings_section(&mut out, warnings);
     results(&mut out, tables);
@@ -419,9 +491,21 @@ fn figures_section(out: &mut String, figs: &[FigureSpec]) {
         );
     }
     let kinds = [
-        ("At a glance: epochs to the target, every run", "summary-"),
-        ("Test success per epoch", "success-"),
-        ("Test return per training episode", "return-"),
+        (
+            "At a glance: env steps to the target, every run",
+            "summary-",
+        ),
+        (
+            "Interval estimates: the IQM and its 95 % interval",
+            "intervals-",
+        ),
+        ("Probability of improvement", "probability-of-improvement"),
+        (
+            "Performance profiles: runs at the target by env steps",
+            "profile-",
+        ),
+        ("Test success by env steps", "success-"),
+        ("Test return by env steps", "return-"),
         ("Tuning progress", "tune-progress-"),
         (
             "GA progress per evaluation (the paper's panels)",

@@ -1,16 +1,17 @@
 //! The report's figures, as [`LineChart`]s built from a loaded [`Study`]:
-//! `success-<task>` (test success per epoch of the final runs, one median series per method
-//! with its interquartile band), `return-<task>` (test return against training episodes), `tune-progress-<task>` (best-so-far and mean fitness per
+//! `success-<task>` and `return-<task>` (test success and test return of the final runs
+//! against training env steps on a log axis, each run [`smoothed`], one median series per
+//! method with its interquartile band), `tune-progress-<task>` (best-so-far and mean fitness per
 //! optimizer batch of every tune on the task, so the GA and random search share a figure)
 //! and `sweep-<name>` (one success curve per swept value).
 
 use std::collections::BTreeMap;
 
-use gadrl_core::{Evaluation, StopRule};
+use gadrl_core::{Evaluation, ProgressRow, StopRule};
 use plotters::style::RGBColor;
 
 use crate::format::{file_stem, value_text};
-use crate::plot::{nested, padded_range, Line, LineChart, Marks, PALETTE, SERIES_WIDTH};
+use crate::plot::{nested, padded_range, Line, LineChart, Marks, Scale, PALETTE, SERIES_WIDTH};
 use crate::stats::{quantile, sorted};
 use crate::study::{RunState, Study, TuneData};
 
@@ -39,87 +40,58 @@ fn target(stop: &StopRule) -> (f64, String) {
     }
 }
 
-/// One run's test success rate by epoch.
-type Curve = BTreeMap<u32, f64>;
+/// Each epoch of one run: (its env steps so far, a value).
+type Curve = BTreeMap<u32, (u64, f64)>;
 
-/// The test success figure of every task.
-pub fn success_figures(study: &Study) -> Vec<FigureSpec> {
-    let mut out = Vec::new();
-    for task in &study.manifest.tasks {
-        let mut max_epoch = 0u32;
-        // Per method: its index, name, and the success rate of each finished seed by epoch.
-        let mut curves: Vec<(usize, &str, Vec<Curve>)> = Vec::new();
-        for (k, m) in study.manifest.methods.iter().enumerate() {
-            let seeds: Vec<Curve> = study
-                .runs_of(&m.name, &task.name)
-                .filter_map(|r| match &r.state {
-                    RunState::Finished { rows, .. } => Some(
-                        rows.iter()
-                            .map(|r| (r.epoch, r.test_success_rate))
-                            .collect(),
-                    ),
-                    _ => None,
-                })
+/// The half-width of the moving window, in tenths of the epoch: epoch `e` is smoothed over
+/// the epochs `e − ⌊e/10⌋ ..= e + ⌊e/10⌋` of its run.
+pub const SMOOTHING_TENTHS: u32 = 1;
+
+/// A run's values smoothed by a centred moving mean: each epoch `e` the mean over the run's
+/// epochs within `±⌊e · SMOOTHING_TENTHS / 10⌋` of it (clipped at its first and last epoch).
+/// The window is about a constant width on a log axis of env steps: no smoothing below
+/// epoch 10, ±2 epochs at 20, ±100 at 1,000; a monotone curve stays monotone.
+pub fn smoothed(curve: &Curve) -> Curve {
+    curve
+        .iter()
+        .map(|(&e, &(x, _))| {
+            let h = e * SMOOTHING_TENTHS / 10;
+            let window: Vec<f64> = curve
+                .range(e.saturating_sub(h)..=e.saturating_add(h))
+                .map(|(_, (_, v))| *v)
                 .collect();
-            for s in &seeds {
-                max_epoch = max_epoch.max(s.keys().next_back().copied().unwrap_or(0));
-            }
-            if !seeds.is_empty() {
-                curves.push((k, &m.name, seeds));
-            }
-        }
-        if curves.is_empty() {
-            continue;
-        }
-        let lines = curves
-            .iter()
-            .map(|(k, name, seeds)| {
-                let mut points = Vec::new();
-                let mut band = Vec::new();
-                for e in 1..=max_epoch {
-                    let at: Vec<f64> = seeds.iter().filter_map(|s| s.get(&e).copied()).collect();
-                    let s = sorted(&at);
-                    if let (Some(q1), Some(med), Some(q3)) =
-                        (quantile(&s, 0.25), quantile(&s, 0.5), quantile(&s, 0.75))
-                    {
-                        points.push((f64::from(e), med));
-                        band.push((f64::from(e), q1, q3));
-                    }
-                }
-                median_line(format!("{name} (n = {})", seeds.len()), *k, points, band)
-            })
-            .collect();
-        let stem = format!("success-{}", file_stem(&task.name));
-        out.push(FigureSpec {
-            caption: format!(
-                "{}: test success rate per epoch of the final runs, median over seeds with the \
-                 25–75 % band",
-                task.name
-            ),
-            chart: LineChart {
-                title: format!("{} — test success (median, 25–75 % band)", task.name),
-                x_desc: "epoch".into(),
-                y_desc: "test success rate".into(),
-                x_range: (0.5, f64::from(max_epoch.max(1)) + 0.5),
-                y_range: (-0.02, 1.02),
-                integer_x: true,
-                lines,
-                reference: Some(target(&task.stop)),
-                marks: Marks::default(),
-            },
-            stem,
-        });
-    }
-    out
+            let mean = window.iter().sum::<f64>() / window.len() as f64;
+            (e, (x, mean))
+        })
+        .collect()
 }
 
-/// Method `k`'s median series over its seeds with the 25–75 % `band`, in its colour.
-fn median_line(
-    label: String,
-    k: usize,
-    points: Vec<(f64, f64)>,
-    band: Vec<(f64, f64, f64)>,
-) -> Line {
+/// Method `k`'s series over its runs' `curves`, each [`smoothed`]: per epoch, at the median
+/// env steps of the runs that have it, the median of their smoothed values with the 25–75 %
+/// band.
+fn smoothed_line(label: String, k: usize, curves: &[Curve]) -> Line {
+    let curves: Vec<Curve> = curves.iter().map(smoothed).collect();
+    let last = curves
+        .iter()
+        .filter_map(|c| c.keys().next_back().copied())
+        .max()
+        .unwrap_or(0);
+    let mut points = Vec::new();
+    let mut band = Vec::new();
+    for e in 1..=last {
+        let at: Vec<(u64, f64)> = curves.iter().filter_map(|c| c.get(&e).copied()).collect();
+        let steps = sorted(&at.iter().map(|(n, _)| *n as f64).collect::<Vec<_>>());
+        let values = sorted(&at.iter().map(|(_, v)| *v).collect::<Vec<_>>());
+        if let (Some(x), Some(q1), Some(med), Some(q3)) = (
+            quantile(&steps, 0.5),
+            quantile(&values, 0.25),
+            quantile(&values, 0.5),
+            quantile(&values, 0.75),
+        ) {
+            points.push((x, med));
+            band.push((x, q1, q3));
+        }
+    }
     Line {
         label,
         colour: PALETTE[k % PALETTE.len()],
@@ -130,40 +102,132 @@ fn median_line(
     }
 }
 
-/// The test return figure of every task against training episodes: the axis on which methods
-/// with different epochs (PPO's and A2C's rollouts, 4-worker DDPG+HER) compare directly.
-pub fn return_figures(study: &Study) -> Vec<FigureSpec> {
-    let mut out = Vec::new();
-    for task in &study.manifest.tasks {
-        let mut lines = Vec::new();
-        let mut max_episodes = 0u64;
-        for (k, m) in study.manifest.methods.iter().enumerate() {
-            if let Some((line, most)) = return_line(study, k, &m.name, &task.name) {
-                max_episodes = max_episodes.max(most);
-                lines.push(line);
-            }
-        }
-        if lines.is_empty() {
-            continue;
-        }
-        out.push(return_figure(&task.name, lines, max_episodes));
-    }
-    out
-}
-
-/// Per finished final run of (`method`, `task`): (episodes, test mean return) by epoch.
-fn seed_returns(study: &Study, method: &str, task: &str) -> Vec<BTreeMap<u32, (u64, f64)>> {
+/// Per finished final run of (`method`, `task`): (env steps, `value` of the row) by epoch.
+fn seed_curves(
+    study: &Study,
+    method: &str,
+    task: &str,
+    value: fn(&ProgressRow) -> f64,
+) -> Vec<Curve> {
     study
         .runs_of(method, task)
         .filter_map(|r| match &r.state {
             RunState::Finished { rows, .. } => Some(
                 rows.iter()
-                    .map(|r| (r.epoch, (r.episodes, r.test_mean_return)))
+                    .map(|r| (r.epoch, (r.env_steps, value(r))))
                     .collect(),
             ),
             _ => None,
         })
         .collect()
+}
+
+/// A log range around the positive finite `values`, padded by 3 % of its decades (at least
+/// 0.04 of a decade, room for a mark) at each end; `1..10` when there are none.
+pub fn log_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite() && *v > 0.0)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    if lo > hi {
+        return (1.0, 10.0);
+    }
+    let pad = 10f64.powf((0.03 * (hi / lo).log10()).max(0.04));
+    (lo / pad, hi * pad)
+}
+
+/// How the learning curves are smoothed, for their captions.
+const SMOOTHING: &str = "each run's curve smoothed by a centred moving mean over the epochs \
+     within ±10 % of the epoch (none below epoch 10, ±2 epochs at 20, ±100 at 1,000: about \
+     one width on the log axis)";
+
+/// The learning curves of `task`: one smoothed series per method with a finished run of
+/// `value` (its label from `label`) against env steps on a log axis; `None` without one.
+fn curve_lines(
+    study: &Study,
+    task: &str,
+    value: fn(&ProgressRow) -> f64,
+    label: impl Fn(&str, usize) -> String,
+) -> Option<Vec<Line>> {
+    let lines: Vec<Line> = study
+        .manifest
+        .methods
+        .iter()
+        .enumerate()
+        .filter_map(|(k, m)| {
+            let curves = seed_curves(study, &m.name, task, value);
+            (!curves.is_empty()).then(|| smoothed_line(label(&m.name, curves.len()), k, &curves))
+        })
+        .collect();
+    (!lines.is_empty()).then_some(lines)
+}
+
+/// The x range of learning curves: their env steps, on a log axis.
+fn steps_range(lines: &[Line]) -> (f64, f64) {
+    log_range(lines.iter().flat_map(|l| l.points.iter().map(|p| p.0)))
+}
+
+/// The test success figure of every task: test success against training env steps (all
+/// workers) on a log axis, so a method of 50 short epochs and one of 1,000 long ones both
+/// show; each run smoothed ([`smoothed`]), the median over runs with the 25–75 % band.
+pub fn success_figures(study: &Study) -> Vec<FigureSpec> {
+    let mut out = Vec::new();
+    for task in &study.manifest.tasks {
+        let Some(lines) = curve_lines(
+            study,
+            &task.name,
+            |r| r.test_success_rate,
+            |m, n| format!("{m} (n = {n})"),
+        ) else {
+            continue;
+        };
+        let stem = format!("success-{}", file_stem(&task.name));
+        out.push(FigureSpec {
+            caption: format!(
+                "{}: test success rate of the final runs against training env steps (all \
+                 workers, log axis) — {SMOOTHING}; the median over runs with the 25–75 % band",
+                task.name
+            ),
+            chart: LineChart {
+                title: format!(
+                    "{} — test success (smoothed median, 25–75 % band)",
+                    task.name
+                ),
+                x_desc: "training env steps (log)".into(),
+                y_desc: "test success rate".into(),
+                x_range: steps_range(&lines),
+                y_range: (-0.02, 1.02),
+                integer_x: false,
+                x_scale: Scale::Log,
+                y_scale: Scale::Linear,
+                lines,
+                reference: Some(target(&task.stop)),
+                marks: Marks::default(),
+            },
+            stem,
+        });
+    }
+    out
+}
+
+/// The test return figure of every task against training env steps (all workers) on a log
+/// axis, smoothed as the success figure.
+pub fn return_figures(study: &Study) -> Vec<FigureSpec> {
+    let mut out = Vec::new();
+    for task in &study.manifest.tasks {
+        // Returns are only comparable within a reward kind: label each series with its.
+        let Some(lines) = curve_lines(
+            study,
+            &task.name,
+            |r| r.test_mean_return,
+            |m, n| format!("{m}, {} (n = {n})", reward_kind(study, m, &task.name)),
+        ) else {
+            continue;
+        };
+        out.push(return_figure(&task.name, lines));
+    }
+    out
 }
 
 /// The reward kind (`sparse`, `dense`) the final runs of (`method`, `task`) trained on, `?`
@@ -183,45 +247,8 @@ fn reward_kind(study: &Study, method: &str, task: &str) -> String {
         .unwrap_or_else(|| "?".into())
 }
 
-/// Method `k`'s series on `task`: per epoch, the median test return over its seeds with the
-/// 25–75 % band, at the median training episodes; and the most episodes on it. `None`
-/// without a finished run.
-fn return_line(study: &Study, k: usize, method: &str, task: &str) -> Option<(Line, u64)> {
-    let seeds = seed_returns(study, method, task);
-    if seeds.is_empty() {
-        return None;
-    }
-    // Returns are only comparable within a reward kind: label each series with its.
-    let reward = reward_kind(study, method, task);
-    let last = seeds
-        .iter()
-        .filter_map(|s| s.keys().next_back().copied())
-        .max()
-        .unwrap_or(0);
-    let mut max_episodes = 0u64;
-    let mut points = Vec::new();
-    let mut band = Vec::new();
-    for e in 1..=last {
-        let at: Vec<(u64, f64)> = seeds.iter().filter_map(|s| s.get(&e).copied()).collect();
-        let episodes = sorted(&at.iter().map(|(n, _)| *n as f64).collect::<Vec<_>>());
-        let returns = sorted(&at.iter().map(|(_, r)| *r).collect::<Vec<_>>());
-        if let (Some(x), Some(q1), Some(med), Some(q3)) = (
-            quantile(&episodes, 0.5),
-            quantile(&returns, 0.25),
-            quantile(&returns, 0.5),
-            quantile(&returns, 0.75),
-        ) {
-            max_episodes = max_episodes.max(x as u64);
-            points.push((x, med));
-            band.push((x, q1, q3));
-        }
-    }
-    let label = format!("{method}, {reward} (n = {})", seeds.len());
-    Some((median_line(label, k, points, band), max_episodes))
-}
-
-/// The return figure of `task` from its `lines`, x up to `max_episodes`.
-fn return_figure(task: &str, lines: Vec<Line>, max_episodes: u64) -> FigureSpec {
+/// The return figure of `task` from its `lines`.
+fn return_figure(task: &str, lines: Vec<Line>) -> FigureSpec {
     let y_range = padded_range(
         lines
             .iter()
@@ -230,18 +257,20 @@ fn return_figure(task: &str, lines: Vec<Line>, max_episodes: u64) -> FigureSpec 
     FigureSpec {
         stem: format!("return-{}", file_stem(task)),
         caption: format!(
-            "{task}: mean test return against training episodes (all workers), median over \
-             seeds with the 25–75 % band — the axis on which methods with different epochs \
-             compare; a sparse return counts the steps away from the goal, a dense one sums \
-             the distances, so compare returns within one reward kind only"
+            "{task}: mean test return against training env steps (all workers, log axis) — \
+             {SMOOTHING}; the median over runs with the 25–75 % band. A sparse return counts \
+             the steps away from the goal, a dense one sums the distances, so compare returns \
+             within one reward kind only"
         ),
         chart: LineChart {
-            title: format!("{task} — test return vs training episodes"),
-            x_desc: "training episodes".into(),
+            title: format!("{task} — test return (smoothed median, 25–75 % band)"),
+            x_desc: "training env steps (log)".into(),
             y_desc: "mean test return".into(),
-            x_range: (0.0, (max_episodes.max(1) as f64) * 1.02),
+            x_range: steps_range(&lines),
             y_range,
             integer_x: false,
+            x_scale: Scale::Log,
+            y_scale: Scale::Linear,
             lines,
             reference: None,
             marks: Marks::default(),
@@ -354,6 +383,8 @@ pub fn tune_figures(study: &Study) -> Vec<FigureSpec> {
                 x_range: (0.0, max_x as f64 * 1.02),
                 y_range,
                 integer_x: true,
+                x_scale: Scale::Linear,
+                y_scale: Scale::Linear,
                 lines,
                 reference: None,
                 marks: Marks::default(),
@@ -453,6 +484,8 @@ pub fn sweep_figures(study: &Study) -> Vec<FigureSpec> {
                 x_range: (0.5, max_epoch as f64 + 0.5),
                 y_range: (-0.02, 1.02),
                 integer_x: true,
+                x_scale: Scale::Linear,
+                y_scale: Scale::Linear,
                 lines,
                 reference: stop,
                 marks: Marks::default(),

@@ -7,7 +7,7 @@ use gadrl_core::Evaluation;
 
 use crate::figures::{method_index, FigureSpec};
 use crate::format::file_stem;
-use crate::plot::{nested, padded_range, Line, LineChart, Marks, PALETTE, SERIES_WIDTH};
+use crate::plot::{nested, padded_range, Line, LineChart, Marks, Scale, PALETTE, SERIES_WIDTH};
 use crate::stats::{mean, quantile, sorted};
 use crate::study::{Study, TuneData};
 
@@ -124,6 +124,8 @@ fn panel_figure(task: &str, series: &[Series], max_x: f64, p: usize) -> FigureSp
             x_range: (0.0, max_x * 1.02),
             y_range,
             integer_x: true,
+            x_scale: Scale::Linear,
+            y_scale: Scale::Linear,
             lines,
             reference: None,
             marks: Marks::default(),

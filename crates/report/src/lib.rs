@@ -5,7 +5,10 @@
 //! `<DIR>/report/`:
 //!
 //! - `report.md`: what this run found (in words, computed from the tables: [`findings()`]),
-//!   how to read it, the tables, "Against the paper" (the paper's Tables 5–8,
+//!   the setup against the paper's (the study's recorded networks, workers, tune, epochs,
+//!   test episodes, budgets, physics and stop rules beside the paper's, deviations marked:
+//!   [`setup()`]), the paper's claims with a verdict each and the interval it rests on
+//!   ([`claims()`]), how to read it, the tables, "Against the paper" (the paper's Tables 5–8,
 //!   `gadrl_study::paper`, beside ours in its units and statistic: [`against_paper()`]), the
 //!   figures, the hyperparameters and the cost;
 //! - one CSV per table: `measure-episodes.csv`, `measure-wall_s.csv`,
@@ -14,13 +17,17 @@
 //!   the probability of improvement of each pair, [`improvement_rows`]), `cost.csv` and
 //!   `runs.csv` (every final run's measures), `paper-episodes.csv`, `paper-env_steps.csv`,
 //!   `paper-epochs.csv` (the measures in the paper's units and statistic, beside the paper's
-//!   own numbers) and `paper-time-ratio.csv`;
-//! - each figure as PNG and SVG: `summary-epochs` (every finished run's epochs to the target
-//!   ÷ its cap, per task and method, with the IQM and its interval), `success-<task>` (test
-//!   success per epoch), `return-<task>` (test return against training episodes),
-//!   `tune-progress-<task>` (every optimizer of the task per batch),
-//!   `ga-progress-<task>-{reward,epochs,success}` (the paper's GA-progress panels) and
-//!   `sweep-<name>` (see [`plot`] for what a reader of the SVG can count on).
+//!   own numbers), `paper-time-ratio.csv`, `setup.csv` (every setting, ours beside the
+//!   paper's) and `claims.csv` (every claim's verdicts);
+//! - each figure as PNG and SVG: `summary-env_steps` (every finished run's env steps to the
+//!   target on a log axis, a never-reached run at its own budget, with the IQM and its
+//!   interval), `intervals-env_steps` (IQM and 95 % interval per task and method),
+//!   `probability-of-improvement` (each pair of tuned methods), `profile-<task>` (the
+//!   fraction of runs at the target by env steps), `success-<task>` and `return-<task>`
+//!   (against training env steps, log axis, smoothed), `tune-progress-<task>` (every
+//!   optimizer of the task per batch), `ga-progress-<task>-{reward,epochs,success}` (the
+//!   paper's GA-progress panels) and `sweep-<name>` (see [`plot`] for what a reader of the
+//!   SVG can count on).
 //!
 //! The statistics are in [`stats`]: mean ± std over the runs that reached the target, the
 //! paper's mean with never-reached runs entered at the cap, and the interquartile mean over
@@ -32,7 +39,8 @@
 //! [`stats`] (the statistics, reusable on any sample). Everything else is re-exported here:
 //! reading a study ([`Study`] and its parts), the tables it computes ([`Tables`] and their
 //! rows), the measures ([`Measure`], [`at_target`]), the findings ([`findings()`] and what
-//! they say), the comparison with the paper ([`against_paper()`]), the probability of
+//! they say), the comparison with the paper ([`against_paper()`], [`setup()`],
+//! [`claims()`]), the probability of
 //! improvement ([`improvement_rows`]), the number format of the report's text ([`sig3`]) and
 //! [`write_report`] with its [`ReportSummary`] and [`ReportError`]. How the report renders
 //! them (Markdown and CSV text, the figures' specs, `report.md`'s sections) is private:
@@ -41,6 +49,7 @@
 #![warn(missing_docs)]
 
 mod against_paper;
+mod claims;
 mod document;
 mod error;
 mod figures;
@@ -48,8 +57,11 @@ mod findings;
 mod format;
 mod ga_progress;
 mod improvement;
+mod intervals;
 mod measures;
 pub mod plot;
+mod profiles;
+mod setup;
 pub mod stats;
 mod study;
 mod summary;
@@ -58,6 +70,7 @@ mod tables;
 mod write;
 
 pub use against_paper::{against_paper, AgainstPaper, AgainstRow, PaperCellKind, TimeRatioRow};
+pub use claims::{claims, ClaimRow, ClaimVerdict};
 pub use error::{ReportError, ReportSummary};
 pub use findings::{
     findings, Comparison, Fastest, Findings, MethodRuns, OverallFinding, TaskFinding, Verdict,
@@ -66,6 +79,7 @@ pub use findings::{
 pub use format::sig3;
 pub use improvement::{improvement_rows, ImprovementRow};
 pub use measures::{at_cap, at_target, at_target_on, AtTarget, Measure, PaperUnits, SuccessSignal};
+pub use setup::{setup, SetupComparison, SetupEntry, METHOD_SETTINGS, TASK_SETTINGS};
 pub use study::{FinalRun, RunState, Study, SweepData, TuneData};
 pub use tables::{
     AggregateRow, Cell, ChoiceRow, CostRow, HyperparamRow, MeasureTable, PaperCell, PaperRun,

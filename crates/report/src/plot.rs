@@ -24,11 +24,22 @@
 //! ([`Marks::categories`]) there are no numeric x ticks; each category's label is one
 //! `<text>` centred under its x, and groups are parted by 1 px vertical `<polyline>`s of
 //! stroke `#C8C8C8`.
+//!
+//! **Log axes** ([`Scale::Log`], either axis): a value maps to its pixel linearly in
+//! `log10(value)` over the axis's range; the axis's tick labels are `<text>`s at
+//! [`log_ticks`]'s values written by [`compact`] (`500`, `1k`, `20k`, `1M`), each centred
+//! on its tick (x) or level with it (y), so a reader recovers the mapping from two labels.
+//! A [`MarkKind::Up`] is one filled 3-vertex `<polygon>` whose vertices' mean is its point
+//! (an estimate beyond the chart's data: ∞); a [`Level`] is one 1 px `<polyline>` of stroke
+//! `#5A5A5A` with two vertices at the same y (a slot's budget on the summary).
 
 use std::path::{Path, PathBuf};
 use std::sync::Once;
 
 use gadrl_core::write_atomic;
+use std::ops::Range;
+
+use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, Ranged};
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -72,6 +83,9 @@ pub enum MarkKind {
     Ring,
     /// A filled diamond.
     Diamond,
+    /// A filled triangle pointing up: an estimate that is ∞ (beyond the budget it is drawn
+    /// at).
+    Up,
 }
 
 /// One mark at one point.
@@ -98,6 +112,17 @@ pub struct Whisker {
     pub colour: RGBColor,
 }
 
+/// A horizontal 1 px grey segment from `x0` to `x1` at `y` (e.g. a slot's budget).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Level {
+    /// Its left end.
+    pub x0: f64,
+    /// Its right end.
+    pub x1: f64,
+    /// Its height.
+    pub y: f64,
+}
+
 /// A legend row's sample.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Sample {
@@ -107,6 +132,8 @@ pub enum Sample {
     Mark(MarkKind),
     /// A grey mark of this kind on a grey whisker.
     MarkOnWhisker(MarkKind),
+    /// A thin grey bar: a [`Level`] or reference line.
+    Rule,
 }
 
 /// Single marks, intervals and a categorical x axis, drawn over (after) the lines.
@@ -120,6 +147,8 @@ pub struct Marks {
     pub categories: Vec<(f64, String)>,
     /// The x of each vertical line parting groups of categories.
     pub separators: Vec<f64>,
+    /// Horizontal grey segments, drawn under the whiskers.
+    pub levels: Vec<Level>,
     /// Legend rows, before the lines' and the reference's.
     pub legend: Vec<(String, Sample)>,
 }
@@ -154,14 +183,154 @@ pub struct LineChart {
     pub x_range: (f64, f64),
     /// The y range.
     pub y_range: (f64, f64),
-    /// Whether x is a count (whole-number tick labels).
+    /// Whether x is a count (whole-number tick labels; a linear x only).
     pub integer_x: bool,
+    /// How x maps to pixels.
+    pub x_scale: Scale,
+    /// How y maps to pixels.
+    pub y_scale: Scale,
     /// The lines, drawn in order (bands first).
     pub lines: Vec<Line>,
     /// A horizontal reference line and its legend text (e.g. the target success rate).
     pub reference: Option<(f64, String)>,
     /// Single marks, intervals and categories (none on a plain line chart).
     pub marks: Marks,
+}
+
+/// How an axis maps values to pixels.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Scale {
+    /// Linearly, with plotters' own ticks.
+    #[default]
+    Linear,
+    /// Linearly in `log10` (the range must be positive): labelled ticks at [`log_ticks`],
+    /// a light grid line at every m × 10^k.
+    Log,
+}
+
+/// The bold (labelled) and light (grid) ticks of a log axis over `lo..hi` (both > 0): bold
+/// at 1, 2 and 5 × 10^k (10^k only over more than 5 decades; every m × 10^k, m = 1..9, when
+/// fewer than three of those fall inside), light at every m × 10^k; on a range too narrow
+/// for three of those either, both are plotters' linear ticks.
+pub fn log_ticks(lo: f64, hi: f64) -> (Vec<f64>, Vec<f64>) {
+    let at = |mantissas: &[u32]| -> Vec<f64> {
+        let (k0, k1) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
+        let mut out = Vec::new();
+        for k in k0..=k1 {
+            for &m in mantissas {
+                // m × 10^k exact for k ≥ 0, and as close as a division gets below.
+                let v = if k >= 0 {
+                    f64::from(m) * 10f64.powi(k)
+                } else {
+                    f64::from(m) / 10f64.powi(-k)
+                };
+                if (lo..=hi).contains(&v) {
+                    out.push(v);
+                }
+            }
+        }
+        out
+    };
+    let light = at(&[1, 2, 3, 4, 5, 6, 7, 8, 9]);
+    if light.len() < 3 {
+        let linear = RangedCoordf64::from(lo..hi).key_points(8usize);
+        return (linear.clone(), linear);
+    }
+    let bold = if (hi / lo).log10() > 5.0 {
+        at(&[1])
+    } else {
+        at(&[1, 2, 5])
+    };
+    let bold = if bold.len() < 3 { light.clone() } else { bold };
+    (bold, light)
+}
+
+/// `v` in at most three significant digits, thousands as `k` and millions as `M`: `500`,
+/// `1k`, `2.5k`, `20k`, `1M` (a log axis's tick labels).
+pub fn compact(v: f64) -> String {
+    let (div, suffix) = if v.abs() >= 1e6 {
+        (1e6, "M")
+    } else if v.abs() >= 1e3 {
+        (1e3, "k")
+    } else {
+        (1.0, "")
+    };
+    let s = v / div;
+    if s == 0.0 || !s.is_finite() {
+        return format!("{s}{suffix}");
+    }
+    let decimals = (2 - s.abs().log10().floor() as i32).max(0) as usize;
+    let text = format!("{s:.decimals$}");
+    let text = if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        &text
+    };
+    format!("{text}{suffix}")
+}
+
+/// One axis of the plot: plotters' linear f64 axis, or a log one with [`log_ticks`].
+enum Axis {
+    /// Linear.
+    Linear(RangedCoordf64),
+    /// `log10` of the value on a linear axis; the range's ends and the bold and light ticks.
+    Log {
+        range: (f64, f64),
+        log: RangedCoordf64,
+        bold: Vec<f64>,
+        light: Vec<f64>,
+    },
+}
+
+impl Axis {
+    fn new(scale: Scale, (lo, hi): (f64, f64)) -> Axis {
+        match scale {
+            Scale::Linear => Axis::Linear(RangedCoordf64::from(lo..hi)),
+            Scale::Log => {
+                let (bold, light) = log_ticks(lo, hi);
+                Axis::Log {
+                    range: (lo, hi),
+                    log: RangedCoordf64::from(lo.log10()..hi.log10()),
+                    bold,
+                    light,
+                }
+            }
+        }
+    }
+}
+
+impl Ranged for Axis {
+    type FormatOption = DefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        match self {
+            Axis::Linear(c) => c.map(value, limit),
+            // A value ≤ 0 has no place on a log axis: it maps far below the range.
+            Axis::Log { log, .. } => log.map(&value.max(f64::MIN_POSITIVE).log10(), limit),
+        }
+    }
+
+    fn key_points<Hint: KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
+        match self {
+            Axis::Linear(c) => c.key_points(hint),
+            Axis::Log { .. } if hint.max_num_points() == 0 => Vec::new(),
+            Axis::Log { bold, light, .. } => {
+                if hint.weight().allow_light_points() {
+                    light.clone()
+                } else {
+                    bold.clone()
+                }
+            }
+        }
+    }
+
+    fn range(&self) -> Range<f64> {
+        match self {
+            Axis::Linear(c) => c.range(),
+            Axis::Log { range, .. } => range.0..range.1,
+        }
+    }
 }
 
 /// A legend row's sample, as drawn.
@@ -173,7 +342,7 @@ enum Swatch {
 }
 
 /// The plot's chart: chart coordinates on both axes.
-type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<Axis, Axis>>;
 
 /// What drawing on a `DB` backend returns.
 type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
@@ -276,8 +445,12 @@ impl LineChart {
             .margin(12)
             .x_label_area_size(44)
             .y_label_area_size(64)
-            .build_cartesian_2d(x0..x1, y0..y1)?;
+            .build_cartesian_2d(
+                Axis::new(self.x_scale, self.x_range),
+                Axis::new(self.y_scale, self.y_range),
+            )?;
         let integer_x = self.integer_x;
+        let (x_log, y_log) = (self.x_scale == Scale::Log, self.y_scale == Scale::Log);
         // Enough decimals to tell about six ticks apart, the same on every tick.
         let y_decimals = (-((y1 - y0) / 6.0).log10()).ceil().clamp(0.0, 6.0) as usize;
         let span = (x1 - x0).floor().max(1.0) as usize;
@@ -292,13 +465,21 @@ impl LineChart {
             .light_line_style(RGBColor(238, 238, 238))
             .bold_line_style(RGBColor(215, 215, 215))
             .x_label_formatter(&|x| {
-                if integer_x {
+                if x_log {
+                    compact(*x)
+                } else if integer_x {
                     format!("{x:.0}")
                 } else {
                     format!("{x}")
                 }
             })
-            .y_label_formatter(&|y| format!("{y:.y_decimals$}"))
+            .y_label_formatter(&|y| {
+                if y_log {
+                    compact(*y)
+                } else {
+                    format!("{y:.y_decimals$}")
+                }
+            })
             .label_style((FONT, 13))
             .axis_desc_style((FONT, 14))
             .draw()?;
@@ -371,8 +552,14 @@ impl LineChart {
         Ok(())
     }
 
-    /// The whiskers, then the marks (diamonds last).
+    /// The levels, the whiskers, then the marks (diamonds and triangles last).
     fn draw_marks<DB: DrawingBackend>(&self, chart: &mut Chart<'_, DB>) -> DrawResult<DB> {
+        for l in &self.marks.levels {
+            chart.draw_series(std::iter::once(PathElement::new(
+                vec![(l.x0, l.y), (l.x1, l.y)],
+                GREY.stroke_width(1),
+            )))?;
+        }
         for w in &self.marks.whiskers {
             chart.draw_series(std::iter::once(PathElement::new(
                 vec![(w.x, w.lo), (w.x, w.hi)],
@@ -380,12 +567,12 @@ impl LineChart {
             )))?;
         }
         let area = chart.plotting_area();
-        // Diamonds last: an estimate stays visible over the points around it.
+        // Estimates last: they stay visible over the points around them.
         let (diamonds, others): (Vec<&Mark>, Vec<&Mark>) = self
             .marks
             .marks
             .iter()
-            .partition(|m| m.kind == MarkKind::Diamond);
+            .partition(|m| matches!(m.kind, MarkKind::Diamond | MarkKind::Up));
         for m in others.into_iter().chain(diamonds) {
             draw_mark(area, m.at, m.kind, m.colour)?;
         }
@@ -409,6 +596,9 @@ impl LineChart {
                     area.draw(&Rectangle::new([(4, y - 6), (28, y + 6)], colour.filled()))?;
                 }
                 Swatch::Sample(Sample::Mark(kind)) => draw_mark(area, (16, y), *kind, GREY)?,
+                Swatch::Sample(Sample::Rule) => {
+                    area.draw(&Rectangle::new([(4, y - 1), (28, y + 1)], GREY.filled()))?;
+                }
                 Swatch::Sample(Sample::MarkOnWhisker(kind)) => {
                     area.draw(&PathElement::new(
                         vec![(16, y - 9), (16, y + 9)],
@@ -484,6 +674,14 @@ where
                     + Polygon::new(vec![(0, -h), (h, 0), (0, h), (-h, 0)], colour.filled())),
             )
         }
+        MarkKind::Up => {
+            // Vertices' mean at the point: apex 8 px above it, base 4 px below.
+            let h = DIAMOND_HALF;
+            area.draw(
+                &(EmptyElement::at(at)
+                    + Polygon::new(vec![(0, -8), (h, 4), (-h, 4)], colour.filled())),
+            )
+        }
     }
 }
 
@@ -535,6 +733,35 @@ mod tests {
         let four: Vec<(u32, u32)> = (0..4).map(|i| nested(i, 4, SERIES_WIDTH, 3)).collect();
         assert_eq!(four, vec![(8, 9), (6, 7), (4, 5), (2, 3)]);
         assert_eq!(nested(0, 1, SERIES_WIDTH, 3), (SERIES_WIDTH, 3));
+    }
+
+    #[test]
+    fn log_ticks_are_one_two_five_per_decade_and_labels_compact() {
+        let (bold, light) = log_ticks(900.0, 1.2e6);
+        assert_eq!(bold, vec![1e3, 2e3, 5e3, 1e4, 2e4, 5e4, 1e5, 2e5, 5e5, 1e6]);
+        // 900, then 1k–9k, 10k–90k, 100k–900k, 1M.
+        assert_eq!(light.len(), 1 + 9 * 3 + 1);
+        assert!(light.contains(&3e3) && light.contains(&9e5));
+        // Over more than 5 decades: powers of ten only.
+        assert_eq!(
+            log_ticks(0.5, 2e6).0,
+            vec![1.0, 10.0, 100.0, 1e3, 1e4, 1e5, 1e6]
+        );
+        // Too narrow for three of 1, 2, 5: every m × 10^k.
+        assert_eq!(
+            log_ticks(2500.0, 9500.0).0,
+            vec![3e3, 4e3, 5e3, 6e3, 7e3, 8e3, 9e3]
+        );
+        // Too narrow for three of those: plotters' linear ticks, inside the range.
+        let (bold, _) = log_ticks(9100.0, 10_900.0);
+        assert!(bold.len() >= 3 && bold.iter().all(|v| (9100.0..=10_900.0).contains(v)));
+        let labels: Vec<String> = [500.0, 1e3, 2500.0, 2e4, 1e6, 1.5e6, 0.05, 0.0]
+            .map(compact)
+            .to_vec();
+        assert_eq!(
+            labels,
+            ["500", "1k", "2.5k", "20k", "1M", "1.5M", "0.05", "0"]
+        );
     }
 
     #[test]

@@ -174,6 +174,39 @@ pub fn capped_mean_interval(x: &[f64]) -> Option<Interval> {
     interval(&[x], mean(x)?, |s| s.iter().sum::<f64>() / s.len() as f64)
 }
 
+/// Two independent samples' ratio of means, `mean(x) ÷ mean(y)`, with its 95 % percentile
+/// bootstrap interval: each of [`BOOTSTRAP_RESAMPLES`] resamples draws `x` with replacement
+/// to its size, then `y` to its size (one [`ChaCha8Rng`] seeded with [`BOOTSTRAP_SEED`]), and
+/// divides the two means; the interval is by nearest rank, as every other. `None` when either
+/// sample is empty, a value is not finite, an `x` is negative or a `y` is not positive (so
+/// no resample divides by 0).
+pub fn ratio_of_means_interval(x: &[f64], y: &[f64]) -> Option<Interval> {
+    let finite = |s: &[f64]| s.iter().all(|v| v.is_finite());
+    if !(finite(x) && finite(y) && x.iter().all(|&v| v >= 0.0) && y.iter().all(|&v| v > 0.0)) {
+        return None;
+    }
+    let estimate = mean(x)? / mean(y)?;
+    let mut rng = ChaCha8Rng::seed_from_u64(BOOTSTRAP_SEED);
+    let mut draw = |s: &[f64]| -> f64 {
+        (0..s.len())
+            .map(|_| s[rng.gen_range(0..s.len())])
+            .sum::<f64>()
+            / s.len() as f64
+    };
+    let dist: Vec<f64> = (0..BOOTSTRAP_RESAMPLES)
+        .map(|_| {
+            let top = draw(x);
+            top / draw(y)
+        })
+        .collect();
+    let dist = sorted(&dist);
+    Some(Interval {
+        estimate,
+        lo: nearest_rank(&dist, INTERVAL_LOWER_PER_MILLE)?,
+        hi: nearest_rank(&dist, INTERVAL_UPPER_PER_MILLE)?,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -349,5 +382,44 @@ mod tests {
             iqm_interval(&[1.0, 5.0, 2.0, 8.0]),
             iqm_interval(&[1.0, 5.0, 2.0, 8.0])
         );
+    }
+
+    #[test]
+    fn the_ratio_of_means_of_two_samples_and_its_bootstrap() {
+        // Identical samples: the ratio is 1; a constant y divides x's resampled means.
+        let x = [2.0, 4.0, 6.0, 8.0];
+        let ci = ratio_of_means_interval(&x, &x).unwrap();
+        assert_eq!(ci.estimate, 1.0);
+        assert!(ci.lo < 1.0 && 1.0 < ci.hi);
+        // x = [1, 3], y = [2]: y's resamples are all 2, x's means 1 (¼), 2 (½), 3 (¼), so
+        // the ratios are 0.5, 1, 1.5 and the interval [0.5, 1.5] (2.5 % ≪ ¼).
+        let ci = ratio_of_means_interval(&[1.0, 3.0], &[2.0]).unwrap();
+        assert_eq!((ci.estimate, ci.lo, ci.hi), (1.0, 0.5, 1.5));
+        // Constant samples: a degenerate interval at the ratio.
+        let ci = ratio_of_means_interval(&[3.0; 5], &[12.0; 7]).unwrap();
+        assert_eq!((ci.estimate, ci.lo, ci.hi), (0.25, 0.25, 0.25));
+        // The same draws by hand: x's resample, then y's, from one generator.
+        let (x, y) = ([5.0, 1.0, 9.0], [2.0, 7.0, 3.0, 4.0]);
+        let mut rng = ChaCha8Rng::seed_from_u64(BOOTSTRAP_SEED);
+        let mut by_hand = Vec::new();
+        for _ in 0..BOOTSTRAP_RESAMPLES {
+            let mut a = 0.0;
+            for _ in 0..x.len() {
+                a += x[rng.gen_range(0..x.len())];
+            }
+            let mut b = 0.0;
+            for _ in 0..y.len() {
+                b += y[rng.gen_range(0..y.len())];
+            }
+            by_hand.push((a / 3.0) / (b / 4.0));
+        }
+        by_hand.sort_by(f64::total_cmp);
+        let ci = ratio_of_means_interval(&x, &y).unwrap();
+        assert_eq!(ci.estimate, 5.0 / 4.0);
+        assert_eq!((ci.lo, ci.hi), (by_hand[49], by_hand[1949]));
+        // Refused: an empty sample, a y of 0, a non-finite value.
+        assert_eq!(ratio_of_means_interval(&[], &[1.0]), None);
+        assert_eq!(ratio_of_means_interval(&[1.0], &[0.0, 1.0]), None);
+        assert_eq!(ratio_of_means_interval(&[INF], &[1.0]), None);
     }
 }

@@ -1,29 +1,30 @@
-//! The summary figure `summary-epochs`: the epochs table at a glance. Per task (a group on a
-//! categorical x axis) and method (side by side inside it, coloured by its manifest index),
-//! every finished final run is one mark — a dot at its epochs to the target, a ring at the
-//! cap when it never reached the target — beside the cell's IQM (a diamond) and its 95 %
-//! bootstrap interval (a whisker), the very numbers of the epochs table. Failed and missing
-//! runs have no mark.
+//! The summary figure `summary-env_steps`: the env-steps table at a glance, every method on
+//! one scale. Per task (a group on a categorical x axis) and method (side by side inside it,
+//! coloured by its manifest index), every finished final run is one mark — a dot at its
+//! training env steps to the target, a ring at its own budget (the env steps of its last
+//! epoch) when it never reached the target — beside the cell's IQM (a diamond) and its 95 %
+//! bootstrap interval (a whisker), the very numbers of the env-steps table; a short grey
+//! level across the slot marks the method's budget on the task. Failed and missing runs have
+//! no mark.
 //!
-//! **y is epochs ÷ the run's cap** ([`Study::cap_of`]): methods with an env-step budget run
-//! to a cap of their own epochs, so raw epochs would put them on another scale; as a
-//! fraction of the cap every method shares one axis (the "All tasks" table's), the cap is
-//! the reference line at 1.0, and a never-reached run sits exactly on it. An IQM or interval
-//! end of ∞ (more than a quarter of the runs never reached the target) is drawn at the cap.
-
-use std::fmt::Write;
+//! **y is env steps, on a log axis**: the one measure every method counts alike (an epoch of
+//! PPO and one of DDPG+HER hold different numbers of steps), and a log axis shows a
+//! 50-epoch method's 3,000 steps and a 1,000-epoch method's 1,000,000 together. Nothing is
+//! divided by a method's own cap. An IQM of ∞ (more than a quarter of the runs never
+//! reached the target) is a triangle pointing up at the slot's budget, and an interval end
+//! of ∞ is drawn at the budget: "more than this".
 
 use plotters::style::RGBColor;
 
-use crate::figures::{method_index, FigureSpec};
+use crate::figures::{log_range, method_index, FigureSpec};
 use crate::measures::Measure;
-use crate::plot::{LineChart, Mark, MarkKind, Marks, Sample, Whisker, PALETTE};
+use crate::plot::{Level, LineChart, Mark, MarkKind, Marks, Sample, Scale, Whisker, PALETTE};
 use crate::stats::Interval;
 use crate::study::Study;
 use crate::tables::{MeasureTable, RunResult, RunRow, Tables};
 
 /// The figure's file stem.
-pub const STEM: &str = "summary-epochs";
+pub const STEM: &str = "summary-env_steps";
 
 /// The part of a task's group its method slots fill (the rest parts the groups).
 const GROUP_FILL: f64 = 0.8;
@@ -33,6 +34,9 @@ const GROUP_FILL: f64 = 0.8;
 const RUNS_FROM: f64 = -0.45;
 const RUNS_SPAN: f64 = 0.5;
 const ESTIMATE_AT: f64 = 0.25;
+
+/// The half-width of a slot's budget level, in slot widths.
+const LEVEL_HALF: f64 = 0.48;
 
 /// The width of one method's slot when `methods` share a group.
 pub fn slot_width(methods: usize) -> f64 {
@@ -50,25 +54,81 @@ pub fn run_x(centre: f64, width: f64, i: usize, n: usize) -> f64 {
     centre + width * (RUNS_FROM + RUNS_SPAN * (i as f64 + 0.5) / n.max(1) as f64)
 }
 
-/// A fraction of the cap, an infinite one drawn at the cap (1.0).
-fn at_most_cap(v: f64) -> f64 {
+/// `v`, an infinite one drawn at `budget`.
+fn at_most(v: f64, budget: f64) -> f64 {
     if v.is_finite() {
         v
     } else {
-        1.0
+        budget
     }
 }
 
-/// One (task, method) slot of the figure: where it sits, its colour and the method's cap.
-struct Slot {
+/// One (task, method) slot of a figure: where it sits, its colour and the method's budget.
+pub struct Slot {
     /// The slot's centre on the x axis.
-    centre: f64,
+    pub centre: f64,
     /// The slot's width.
-    width: f64,
+    pub width: f64,
     /// The method's colour.
-    colour: RGBColor,
-    /// The method's cap on the task, in epochs (at least 1).
-    cap: f64,
+    pub colour: RGBColor,
+    /// The method's budget on the task: the most env steps any of its finished runs ran.
+    pub budget: f64,
+}
+
+/// The budget of a slot's `runs`: the most env steps a finished one ran (its last epoch's);
+/// `None` without a finished run.
+pub fn budget(runs: &[&RunRow]) -> Option<f64> {
+    runs.iter()
+        .filter(|r| matches!(r.result, RunResult::Reached(_) | RunResult::Never { .. }))
+        .filter_map(|r| r.cap.map(|c| c.env_steps as f64))
+        .reduce(f64::max)
+}
+
+/// The final runs of (`method`, `task`).
+pub fn runs_of<'a>(tables: &'a Tables, method: &str, task: &str) -> Vec<&'a RunRow> {
+    tables
+        .runs
+        .iter()
+        .filter(|r| r.method == method && r.task == task)
+        .collect()
+}
+
+/// The env-steps table.
+pub fn env_steps_table(tables: &Tables) -> Option<&MeasureTable> {
+    tables
+        .measures
+        .iter()
+        .find(|t| t.measure == Measure::EnvSteps)
+}
+
+/// The slot's budget level, its `iqm` (a diamond, or an up triangle at the budget when ∞)
+/// at `x` and its interval (a whisker, an ∞ end at the budget) onto `marks`; the y values
+/// drawn, and whether the IQM is ∞.
+pub fn push_estimate(marks: &mut Marks, slot: &Slot, x: f64, iqm: Interval) -> ([f64; 3], bool) {
+    let Interval { estimate, lo, hi } = iqm;
+    let b = slot.budget;
+    marks.levels.push(Level {
+        x0: slot.centre - LEVEL_HALF * slot.width,
+        x1: slot.centre + LEVEL_HALF * slot.width,
+        y: b,
+    });
+    marks.whiskers.push(Whisker {
+        x,
+        lo: at_most(lo, b),
+        hi: at_most(hi, b),
+        colour: slot.colour,
+    });
+    let infinite = !estimate.is_finite();
+    marks.marks.push(Mark {
+        at: (x, at_most(estimate, b)),
+        colour: slot.colour,
+        kind: if infinite {
+            MarkKind::Up
+        } else {
+            MarkKind::Diamond
+        },
+    });
+    ([at_most(lo, b), at_most(hi, b), b], infinite)
 }
 
 /// The figure's marks as they are gathered, slot by slot.
@@ -79,44 +139,44 @@ struct Gathered {
     finished: Vec<bool>,
     /// `<method> on <task>` for each slot whose IQM is ∞.
     infinite: Vec<String>,
-    /// The highest y drawn, at least the cap (1.0).
-    y_top: f64,
+    /// Every y drawn.
+    ys: Vec<f64>,
 }
 
 impl Gathered {
-    /// Every slot of `study`: its runs' marks and its IQM with its interval.
-    fn of(study: &Study, tables: &Tables, epochs: &MeasureTable) -> Gathered {
+    /// Every slot of `study`: its runs' marks, its budget, its IQM with its interval.
+    fn of(study: &Study, tables: &Tables, steps: &MeasureTable) -> Gathered {
         let m = &study.manifest;
         let n_methods = m.methods.len();
         let mut g = Gathered {
             marks: Marks::default(),
             finished: vec![false; n_methods],
             infinite: Vec::new(),
-            y_top: 1.0,
+            ys: Vec::new(),
         };
         for (t, task) in m.tasks.iter().enumerate() {
             for method in &m.methods {
                 let k = method_index(study, &method.name);
+                let runs = runs_of(tables, &method.name, &task.name);
+                let Some(budget) = budget(&runs) else {
+                    continue;
+                };
                 let slot = Slot {
                     centre: slot_centre(t, k, n_methods),
                     width: slot_width(n_methods),
                     colour: PALETTE[k % PALETTE.len()],
-                    cap: f64::from(study.cap_of(&method.name, &task.name).max(1)),
+                    budget,
                 };
-                let runs: Vec<&RunRow> = tables
-                    .runs
-                    .iter()
-                    .filter(|r| r.method == method.name && r.task == task.name)
-                    .collect();
-                if g.runs(&slot, &runs, &m.final_seeds) {
-                    g.finished[k] = true;
-                }
-                let cell = epochs
+                g.finished[k] |= g.runs(&slot, &runs, &m.final_seeds);
+                let cell = steps
                     .cells
                     .iter()
                     .find(|c| c.method == method.name && c.task == task.name);
                 if let Some(iqm) = cell.and_then(|c| c.iqm) {
-                    if g.estimate(&slot, iqm) {
+                    let x = slot.centre + ESTIMATE_AT * slot.width;
+                    let (ys, infinite) = push_estimate(&mut g.marks, &slot, x, iqm);
+                    g.ys.extend(ys);
+                    if infinite {
                         g.infinite.push(format!("{} on {}", method.name, task.name));
                     }
                 }
@@ -125,20 +185,20 @@ impl Gathered {
         g
     }
 
-    /// A dot per run of the slot that reached the target, a ring at the cap per run that
-    /// never did, spread in seed order; whether any run had a mark.
+    /// A dot per run of the slot that reached the target at its env steps, a ring at its own
+    /// budget per run that never did, spread in seed order; whether any run had a mark.
     fn runs(&mut self, slot: &Slot, runs: &[&RunRow], final_seeds: &[u64]) -> bool {
         let n = final_seeds.len().max(runs.len());
         let mut any = false;
         for (j, r) in runs.iter().enumerate() {
             let i = final_seeds.iter().position(|s| *s == r.seed).unwrap_or(j);
-            let (y, kind) = match &r.result {
-                RunResult::Reached(at) => (f64::from(at.epochs) / slot.cap, MarkKind::Dot),
-                RunResult::Never { .. } => (1.0, MarkKind::Ring),
-                RunResult::Failed(_) | RunResult::Missing => continue,
+            let (y, kind) = match (&r.result, r.cap) {
+                (RunResult::Reached(at), _) => (at.env_steps as f64, MarkKind::Dot),
+                (RunResult::Never { .. }, Some(cap)) => (cap.env_steps as f64, MarkKind::Ring),
+                _ => continue,
             };
             any = true;
-            self.y_top = self.y_top.max(y);
+            self.ys.push(y);
             self.marks.marks.push(Mark {
                 at: (run_x(slot.centre, slot.width, i, n), y),
                 colour: slot.colour,
@@ -147,43 +207,11 @@ impl Gathered {
         }
         any
     }
-
-    /// The slot's IQM (a diamond) and its interval (a whisker), in epochs ÷ cap, an ∞ drawn
-    /// at the cap; whether the IQM is ∞.
-    fn estimate(&mut self, slot: &Slot, iqm: Interval) -> bool {
-        let Interval { estimate, lo, hi } = iqm;
-        let (estimate, lo, hi) = (estimate / slot.cap, lo / slot.cap, hi / slot.cap);
-        let x = slot.centre + ESTIMATE_AT * slot.width;
-        for v in [estimate, lo, hi].into_iter().filter(|v| v.is_finite()) {
-            self.y_top = self.y_top.max(v);
-        }
-        self.marks.whiskers.push(Whisker {
-            x,
-            lo: at_most_cap(lo),
-            hi: at_most_cap(hi),
-            colour: slot.colour,
-        });
-        self.marks.marks.push(Mark {
-            at: (x, at_most_cap(estimate)),
-            colour: slot.colour,
-            kind: MarkKind::Diamond,
-        });
-        !estimate.is_finite()
-    }
 }
 
-/// The summary figure, or `None` while no final run has finished.
-pub fn summary_figure(study: &Study, tables: &Tables) -> Option<FigureSpec> {
+/// The tasks as the categories of a grouped figure, with the lines parting them.
+pub fn task_groups(study: &Study, marks: &mut Marks) {
     let m = &study.manifest;
-    let epochs = tables
-        .measures
-        .iter()
-        .find(|t| t.measure == Measure::Epochs)?;
-    let g = Gathered::of(study, tables, epochs);
-    if g.marks.marks.is_empty() {
-        return None;
-    }
-    let mut marks = g.marks;
     marks.categories = m
         .tasks
         .iter()
@@ -191,75 +219,74 @@ pub fn summary_figure(study: &Study, tables: &Tables) -> Option<FigureSpec> {
         .map(|(t, task)| (t as f64 + 0.5, task.name.clone()))
         .collect();
     marks.separators = (1..m.tasks.len()).map(|t| t as f64).collect();
-    // The caps in the legend when a method's differ from the study's max_epochs.
-    let own_caps = m.methods.iter().any(|method| {
-        m.tasks
-            .iter()
-            .any(|t| study.cap_of(&method.name, &t.name) != m.max_epochs)
-    });
-    marks.legend = legend(study, &g.finished, own_caps);
-    let y_desc = if own_caps {
-        "epochs to the target ÷ the cap".to_string()
-    } else {
-        format!("epochs to the target ÷ the cap ({} epochs)", m.max_epochs)
-    };
-    Some(FigureSpec {
-        stem: STEM.into(),
-        caption: caption(&g.infinite),
-        chart: LineChart {
-            title: "Epochs to the target, every finished run (÷ the cap)".into(),
-            x_desc: "task".into(),
-            y_desc,
-            x_range: (0.0, m.tasks.len().max(1) as f64),
-            y_range: (0.0, (g.y_top * 1.1).max(1.1)),
-            integer_x: false,
-            lines: Vec::new(),
-            reference: Some((1.0, "the cap (1.0)".into())),
-            marks,
-        },
-    })
 }
 
-/// The legend: a colour per method with a mark (`finished`), with its caps when some
-/// method's differ from the study's (`own_caps`), then the three kinds of mark.
-fn legend(study: &Study, finished: &[bool], own_caps: bool) -> Vec<(String, Sample)> {
+/// The summary figure, or `None` while no final run has finished.
+pub fn summary_figure(study: &Study, tables: &Tables) -> Option<FigureSpec> {
     let m = &study.manifest;
-    let mut rows = Vec::new();
-    for (k, method) in m.methods.iter().enumerate() {
-        if !finished[k] {
-            continue;
-        }
-        let mut label = method.name.clone();
-        if own_caps {
-            let caps: Vec<u32> = m
-                .tasks
-                .iter()
-                .map(|t| study.cap_of(&method.name, &t.name))
-                .collect();
-            if caps.iter().all(|c| *c == caps[0]) {
-                let _ = write!(label, " (cap {} epochs)", caps[0]);
-            } else {
-                // In the x axis's task order; task names would not fit the legend.
-                let per_task: Vec<String> = caps.iter().map(u32::to_string).collect();
-                let _ = write!(label, " (caps {} epochs, by task)", per_task.join(" / "));
-            }
-        }
-        rows.push((label, Sample::Colour(PALETTE[k % PALETTE.len()])));
+    let g = Gathered::of(study, tables, env_steps_table(tables)?);
+    if g.marks.marks.is_empty() {
+        return None;
     }
-    rows.extend([
+    let mut marks = g.marks;
+    task_groups(study, &mut marks);
+    marks.legend = method_legend(study, &g.finished);
+    marks.legend.extend([
         (
             "reached the target: one run".to_string(),
             Sample::Mark(MarkKind::Dot),
         ),
         (
-            "never reached: one run, at the cap".to_string(),
+            "never reached: one run, at its budget".to_string(),
             Sample::Mark(MarkKind::Ring),
         ),
-        (
-            "IQM and its 95 % CI (∞: at the cap)".to_string(),
-            Sample::MarkOnWhisker(MarkKind::Diamond),
-        ),
     ]);
+    marks.legend.extend(estimate_legend(!g.infinite.is_empty()));
+    Some(FigureSpec {
+        stem: STEM.into(),
+        caption: caption(&g.infinite),
+        chart: LineChart {
+            title: "Env steps to the target, every finished run (log)".into(),
+            x_desc: "task".into(),
+            y_desc: "training env steps to the target (log)".into(),
+            x_range: (0.0, m.tasks.len().max(1) as f64),
+            y_range: log_range(g.ys.into_iter()),
+            integer_x: false,
+            x_scale: Scale::Linear,
+            y_scale: Scale::Log,
+            lines: Vec::new(),
+            reference: None,
+            marks,
+        },
+    })
+}
+
+/// A colour per method with a mark (`drawn`), in manifest order.
+pub fn method_legend(study: &Study, drawn: &[bool]) -> Vec<(String, Sample)> {
+    study
+        .manifest
+        .methods
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| drawn[*k])
+        .map(|(k, m)| (m.name.clone(), Sample::Colour(PALETTE[k % PALETTE.len()])))
+        .collect()
+}
+
+/// The legend rows of the estimates: the IQM on its interval, the ∞ IQM when one is drawn
+/// (`any_infinite`), the budget level.
+pub fn estimate_legend(any_infinite: bool) -> Vec<(String, Sample)> {
+    let mut rows = vec![(
+        "IQM, 95 % CI (an ∞ end: at the budget)".to_string(),
+        Sample::MarkOnWhisker(MarkKind::Diamond),
+    )];
+    if any_infinite {
+        rows.push((
+            "IQM ∞ (> ¼ never reached): at the budget".to_string(),
+            Sample::Mark(MarkKind::Up),
+        ));
+    }
+    rows.push(("the method's budget on the task".to_string(), Sample::Rule));
     rows
 }
 
@@ -271,12 +298,13 @@ fn caption(infinite: &[String]) -> String {
         format!(" (IQM ∞ here: {})", infinite.join("; "))
     };
     format!(
-        "Every finished final run at a glance, per task and method: a dot per seed at its \
-         epochs to the target ÷ its method's cap, a ring on the cap line (1.0) per seed \
-         that never reached it (failed and missing runs not drawn), and the epochs table's \
-         IQM (diamond, never = ∞) with its 95 % interval — an IQM or interval end of ∞ \
-         drawn at the cap{infinite}; fractions of the cap put methods with env-step \
-         budgets on one axis"
+        "Every finished final run at a glance, per task and method, on one log scale of \
+         training env steps (all workers): a dot per seed at its env steps to the target, a \
+         ring per seed that never reached it drawn at its own budget (the env steps of its \
+         last epoch; failed and missing runs not drawn), a grey level at the method's budget \
+         on the task, and the env-steps table's IQM (diamond, never = ∞) with its 95 % \
+         interval — an IQM of ∞ is a triangle at the budget, an interval end of ∞ drawn \
+         there{infinite}"
     )
 }
 
@@ -305,7 +333,7 @@ mod tests {
                 assert!(last < (t + 1) as f64);
             }
         }
-        assert_eq!(at_most_cap(f64::INFINITY), 1.0);
-        assert_eq!(at_most_cap(0.5), 0.5);
+        assert_eq!(at_most(f64::INFINITY, 5e4), 5e4);
+        assert_eq!(at_most(0.5, 5e4), 0.5);
     }
 }

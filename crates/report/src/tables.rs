@@ -131,6 +131,9 @@ pub struct PaperCell {
     pub reached: usize,
     /// Mean over the finished runs, never reached = the cap, with its bootstrap interval.
     pub capped: Option<Interval>,
+    /// The finished runs' values in the paper's units, never reached = the cap (what
+    /// `capped` is the mean of), in run order.
+    pub values: Vec<f64>,
 }
 
 /// One measure's table.

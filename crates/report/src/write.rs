@@ -8,7 +8,10 @@ use gadrl_study::paper;
 use crate::document::{self, RenderedTables};
 use crate::error::{write_file, ReportError, ReportSummary};
 use crate::study::Study;
-use crate::{against_paper, figures, findings, ga_progress, improvement, summary, table_text};
+use crate::{
+    against_paper, claims, figures, findings, ga_progress, improvement, intervals, profiles, setup,
+    summary, table_text,
+};
 
 /// Writes the report of the study in `study_dir` into `<study_dir>/report/` (created if
 /// missing; files of an earlier report are replaced).
@@ -24,6 +27,7 @@ pub fn write_report(study_dir: &Path) -> Result<ReportSummary, ReportError> {
         path: out.clone(),
         source,
     })?;
+    let claims_text = claims::claims_text(&paper, &claims::claims(&study, &tables, &paper));
     let rendered = RenderedTables {
         measures: tables
             .measures
@@ -45,6 +49,10 @@ pub fn write_report(study_dir: &Path) -> Result<ReportSummary, ReportError> {
             &study, &tables, &paper,
         )),
         findings: findings::findings_markdown(&findings::findings(&study, &tables)),
+        setup: setup::setup_text(&setup::setup(&study, &paper)),
+        setup_sources: setup::setup_sources(&paper),
+        claims: claims_text.0,
+        claims_notes: claims_text.1,
     };
     let mut csvs: Vec<&table_text::TableText> = rendered.measures.iter().map(|(_, t)| t).collect();
     csvs.extend([
@@ -53,6 +61,8 @@ pub fn write_report(study_dir: &Path) -> Result<ReportSummary, ReportError> {
         &rendered.choice,
         &rendered.cost,
         &rendered.runs,
+        &rendered.setup,
+        &rendered.claims,
     ]);
     csvs.extend(rendered.reevaluations.as_ref());
     csvs.extend(rendered.improvement.as_ref());
@@ -66,6 +76,12 @@ pub fn write_report(study_dir: &Path) -> Result<ReportSummary, ReportError> {
     let mut specs: Vec<figures::FigureSpec> = summary::summary_figure(&study, &tables)
         .into_iter()
         .collect();
+    specs.extend(intervals::interval_figure(&study, &tables));
+    specs.extend(intervals::improvement_figure(
+        &study,
+        &improvement::improvement_rows(&study, &tables),
+    ));
+    specs.extend(profiles::profile_figures(&study, &tables));
     specs.extend(figures::success_figures(&study));
     specs.extend(figures::return_figures(&study));
     specs.extend(figures::tune_figures(&study));

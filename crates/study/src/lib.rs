@@ -23,6 +23,7 @@ mod final_runs;
 pub mod input;
 pub mod layout;
 pub mod paper;
+pub mod paper_runs;
 pub mod plan;
 pub mod provenance;
 pub mod run;

@@ -24,6 +24,12 @@
 
 use serde::Deserialize;
 
+mod claims;
+mod setup;
+
+pub use claims::{Claim, ClaimKind};
+pub use setup::{Backend, MethodSetup, Setup, TaskSetup, TuneSetup};
+
 /// Where the data file lies in the repository.
 pub const PAPER_DATA_PATH: &str = "data/sehgal2022.toml";
 
@@ -290,6 +296,11 @@ pub struct PaperData {
     /// What does not add up in the tables, found against their own numbers, the authors'
     /// per-run data or the paper's text.
     pub inconsistencies: Vec<Inconsistency>,
+    /// The paper's setup: per row its networks, workers and test episodes, the GA's
+    /// settings, per task its physics and stop rule.
+    pub setup: Setup,
+    /// The findings the paper's text states, each with what it compares.
+    pub claims: Vec<Claim>,
 }
 
 /// The paper, and where the per-run values behind its tables are.
@@ -774,7 +785,9 @@ impl PaperData {
         self.validate_tasks()?;
         self.validate_cells()?;
         self.validate_methods()?;
-        self.validate_inconsistencies()
+        self.validate_inconsistencies()?;
+        self.validate_setup()?;
+        self.validate_claims()
     }
 
     /// Each task names ours and its episode length.

@@ -130,6 +130,7 @@ impl Study {
                     finished: paper.len(),
                     reached: paper.iter().filter(|p| p.reached).count(),
                     capped: stats::capped_mean_interval(&values),
+                    values,
                 });
             }
         }
