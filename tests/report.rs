@@ -1588,4 +1588,25 @@ fn per_worker_capped_and_paper_unit_columns_equal_a_hand_computation() {
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("## Against the paper"), "{md}");
     assert!(md.contains("last 100 training episodes"));
+    // The first screen: setup, the claims, then the paper's Table 8 beside ours (the epochs
+    // table, once), before how to read the rest.
+    let at = |heading: &str| {
+        md.find(heading)
+            .unwrap_or_else(|| panic!("report.md lacks {heading}"))
+    };
+    let table_8 = at("## The paper's Table 8 beside ours");
+    assert!(at("## Setup against the paper") < at("## The paper's claims"));
+    assert!(at("## The paper's claims") < table_8);
+    assert!(table_8 < at("## How to read"));
+    let epochs_table = &md[table_8..at("## How to read")];
+    assert!(
+        epochs_table.contains("| reach | GA+DDPG+HER | GA+DDPG+HER |"),
+        "{epochs_table}"
+    );
+    assert_eq!(
+        md.matches("CSV: [`paper-epochs.csv`](paper-epochs.csv)")
+            .count(),
+        1,
+        "the epochs table is shown once"
+    );
 }

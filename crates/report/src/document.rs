@@ -232,9 +232,39 @@ fn against_paper(out: &mut String, tables: &[TableText]) {
         "### Against the paper: epochs to the target",
         "### Against the paper: running time, as a ratio to DDPG+HER",
     ];
-    for (table, title) in tables.iter().zip(titles) {
-        section(out, title, table, "");
+    for (i, (table, title)) in tables.iter().zip(titles).enumerate() {
+        if i == TABLE_8 {
+            let _ = writeln!(
+                out,
+                "{title}\n\nAbove, after the paper's claims ([`{}.csv`]({}.csv)).\n",
+                table.stem, table.stem
+            );
+        } else {
+            section(out, title, table, "");
+        }
     }
+}
+
+/// Which of the "Against the paper" tables is the epochs one (the paper's Table 8).
+const TABLE_8: usize = 2;
+
+/// The paper's Table 8 (epochs to the target) beside ours, right after the claims: the
+/// fitness the GA optimised and the table the paper's text argues from.
+fn table_8_section(out: &mut String, tables: &[TableText]) {
+    let Some(table) = tables.get(TABLE_8) else {
+        return;
+    };
+    section(
+        out,
+        "## The paper's Table 8 beside ours: epochs to the target",
+        table,
+        "The paper's statistic (the mean over runs, a run that never reached the target at its \
+         cap) in its units, beside its Table 8; `reading` says where the two are not both \
+         results (a cap, a doubted cell, ours never reached), and the ratio of means and \
+         P(ours < theirs) compare our runs with the authors' own per-run values. How the \
+         units are matched: \"Against the paper\" below, with the episodes, steps and \
+         running time.",
+    );
 }
 
 /// "Setup against the paper": the study's recorded setup beside the paper's, deviations
@@ -393,6 +423,7 @@ pub fn markdown(
     provenance(study, &mut out);
     setup_section(&mut out, tables);
     claims_section(&mut out, tables);
+    table_8_section(&mut out, &tables.against_paper);
     how_to_read(study, &mut out);
     warnings_section(&mut out, warnings);
     results(&mut out, tables);
