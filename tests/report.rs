@@ -3,6 +3,8 @@
 //! units show, and the figures are what `report.md` links (SVG series countable, PNGs
 //! decodable).
 
+mod common;
+
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
@@ -12,9 +14,8 @@ use gadrl::study::layout::{
     StudyManifest, SweepEntry, TaskEntry, TuneEntry, UnitFailure, STUDY_SCHEMA,
 };
 use gadrl_core::{
-    BestRecord, CostCounters, EpochRecord, EvalStatus, Evaluation, Host, Hyperparams, ProgressCsv,
-    RunConfig, RunOutcome, RunRecord, SeedRun, StopRule, TrainerRecord, EVALUATION_SCHEMA,
-    RUN_SCHEMA,
+    BestRecord, CostCounters, EpochRecord, EvalStatus, Evaluation, Hyperparams, ProgressCsv,
+    RunConfig, RunRecord, SeedRun, StopRule, TrainerRecord, EVALUATION_SCHEMA,
 };
 use serde_json::json;
 
@@ -281,48 +282,26 @@ fn write_study() -> Fixture {
                     csv.append(r).unwrap();
                 }
                 let target = first_target(&curve, stop);
-                let at = target.map(|e| &recs[e - 1]);
                 // One run.json disagrees with its curve: the report must say so.
                 let recorded = if (method, task, seed) == (GA, "reach", 100) {
                     Some(MAX_EPOCHS)
                 } else {
                     target.map(|e| e as u32)
                 };
-                RunRecord {
-                    schema: RUN_SCHEMA,
-                    gadrl_version: "0.1.0".into(),
-                    git_revision: None,
-                    seed,
-                    config: RunConfig {
-                        task: json!({"type": task}),
-                        agent: json!({"type": agent}),
-                        trainer: TrainerRecord {
-                            max_epochs: MAX_EPOCHS,
-                            stop,
-                            run_to_cap: true,
-                            n_test_episodes: 10,
-                            workers,
-                        },
+                let config = RunConfig {
+                    task: json!({"type": task}),
+                    agent: json!({"type": agent}),
+                    trainer: TrainerRecord {
+                        max_epochs: MAX_EPOCHS,
+                        stop,
+                        run_to_cap: true,
+                        n_test_episodes: 10,
+                        workers,
                     },
-                    hyperparams: Hyperparams::new(),
-                    task_set: Hyperparams::new(),
-                    host: Host::current(),
-                    outcome: RunOutcome {
-                        epochs_to_target: recorded,
-                        epochs_run: recs.len(),
-                        final_success_rate: curve.last().copied(),
-                        episodes_to_target: at.map(|r| r.episodes),
-                        env_steps_to_target: at.map(|r| r.env_steps),
-                        wall_s_to_target: at.map(|r| r.wall_s),
-                        setup_s: 0.5,
-                        train_wall_s: recs.last().unwrap().wall_s,
-                        train_env_s: 0.25,
-                        wall_s: 20.0,
-                    },
-                    agent_file: None,
-                }
-                .write(&run_dir)
-                .unwrap();
+                };
+                let mut record = common::run_record(seed, config, &recs, target, 20.0);
+                record.outcome.epochs_to_target = recorded;
+                record.write(&run_dir).unwrap();
             }
         }
     }

@@ -7,6 +7,8 @@
 //! where the paper gave it 600,000 (not tested: the scale); no task is FetchPush and no
 //! method DDPG (not tested: the task, the method).
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use gadrl::report::{claims, write_report, ClaimRow, ClaimVerdict, Study};
@@ -14,10 +16,7 @@ use gadrl::study::layout::{
     final_dir, write_json, FinalCap, MethodEntry, StudyManifest, TaskEntry, STUDY_SCHEMA,
 };
 use gadrl::study::paper::sehgal2022;
-use gadrl_core::{
-    EpochRecord, Host, Hyperparams, ProgressCsv, RunConfig, RunOutcome, RunRecord, StopRule,
-    TrainerRecord, RUN_SCHEMA,
-};
+use gadrl_core::{EpochRecord, Hyperparams, ProgressCsv, RunConfig, StopRule, TrainerRecord};
 use serde_json::json;
 
 const MAX_EPOCHS: u32 = 6;
@@ -86,42 +85,20 @@ fn write_run(dir: &Path, task: &str, agent: &str, seed: u64, curve: &[f64]) {
         csv.append(r).unwrap();
     }
     let target = curve.iter().position(|s| *s >= 0.85).map(|i| i as u32 + 1);
-    let at = target.map(|e| &records[e as usize - 1]);
-    RunRecord {
-        schema: RUN_SCHEMA,
-        gadrl_version: "0.1.0".into(),
-        git_revision: None,
-        seed,
-        config: RunConfig {
-            task: json!({ "type": task }),
-            agent: json!({ "type": agent }),
-            trainer: TrainerRecord {
-                max_epochs: MAX_EPOCHS,
-                stop: STOP,
-                run_to_cap: true,
-                n_test_episodes: 10,
-                workers: 1,
-            },
+    let config = RunConfig {
+        task: json!({ "type": task }),
+        agent: json!({ "type": agent }),
+        trainer: TrainerRecord {
+            max_epochs: MAX_EPOCHS,
+            stop: STOP,
+            run_to_cap: true,
+            n_test_episodes: 10,
+            workers: 1,
         },
-        hyperparams: Hyperparams::new(),
-        task_set: Hyperparams::new(),
-        host: Host::current(),
-        outcome: RunOutcome {
-            epochs_to_target: target,
-            epochs_run: records.len(),
-            final_success_rate: curve.last().copied(),
-            episodes_to_target: at.map(|r| r.episodes),
-            env_steps_to_target: at.map(|r| r.env_steps),
-            wall_s_to_target: at.map(|r| r.wall_s),
-            setup_s: 0.5,
-            train_wall_s: records.last().unwrap().wall_s,
-            train_env_s: 0.25,
-            wall_s: 10.0,
-        },
-        agent_file: None,
-    }
-    .write(dir)
-    .unwrap();
+    };
+    common::run_record(seed, config, &records, target.map(|e| e as usize), 10.0)
+        .write(dir)
+        .unwrap();
 }
 
 fn write_study() -> Fixture {

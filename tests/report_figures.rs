@@ -11,6 +11,8 @@
 //! published laptop study (set `GADRL_FIGURES_STUDY=DIR` to keep it, to look at its figures
 //! with `gadrl report DIR`).
 
+mod common;
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -20,10 +22,7 @@ use gadrl::study::layout::{
     final_dir, report_dir, write_json, FinalCap, MethodEntry, StudyManifest, TaskEntry, TuneEntry,
     UnitFailure, STUDY_SCHEMA,
 };
-use gadrl_core::{
-    EpochRecord, Host, Hyperparams, ProgressCsv, RunConfig, RunOutcome, RunRecord, StopRule,
-    TrainerRecord, RUN_SCHEMA,
-};
+use gadrl_core::{EpochRecord, Hyperparams, ProgressCsv, RunConfig, StopRule, TrainerRecord};
 use serde_json::json;
 
 /// The plot's width: the legend lies right of it.
@@ -166,45 +165,23 @@ fn write_run(run_dir: &Path, m: &MethodSpec, stop: StopRule, seed: u64, curve: &
         csv.append(r).unwrap();
     }
     let target = first_target(curve, stop);
-    let at = target.map(|e| &recs[e as usize - 1]);
-    RunRecord {
-        schema: RUN_SCHEMA,
-        gadrl_version: "0.1.0".into(),
-        git_revision: None,
-        seed,
-        config: RunConfig {
-            task: json!({
-                "type": "t",
-                "reward": if m.agent == "ddpg_her" { "sparse" } else { "dense" },
-            }),
-            agent: json!({"type": m.agent}),
-            trainer: TrainerRecord {
-                max_epochs: m.cap,
-                stop,
-                run_to_cap: true,
-                n_test_episodes: 10,
-                workers: 1,
-            },
+    let config = RunConfig {
+        task: json!({
+            "type": "t",
+            "reward": if m.agent == "ddpg_her" { "sparse" } else { "dense" },
+        }),
+        agent: json!({"type": m.agent}),
+        trainer: TrainerRecord {
+            max_epochs: m.cap,
+            stop,
+            run_to_cap: true,
+            n_test_episodes: 10,
+            workers: 1,
         },
-        hyperparams: Hyperparams::new(),
-        task_set: Hyperparams::new(),
-        host: Host::current(),
-        outcome: RunOutcome {
-            epochs_to_target: target,
-            epochs_run: recs.len(),
-            final_success_rate: curve.last().copied(),
-            episodes_to_target: at.map(|r| r.episodes),
-            env_steps_to_target: at.map(|r| r.env_steps),
-            wall_s_to_target: at.map(|r| r.wall_s),
-            setup_s: 0.5,
-            train_wall_s: recs.last().unwrap().wall_s,
-            train_env_s: 0.25,
-            wall_s: 20.0,
-        },
-        agent_file: None,
-    }
-    .write(run_dir)
-    .unwrap();
+    };
+    common::run_record(seed, config, &recs, target.map(|e| e as usize), 20.0)
+        .write(run_dir)
+        .unwrap();
 }
 
 /// The first epoch (1-based) at which a first-reach rule holds, computed here.
@@ -916,20 +893,6 @@ fn learning_curves_are_smoothed_on_a_log_axis_of_env_steps() {
     );
 }
 
-/// Copies a directory tree.
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for entry in std::fs::read_dir(from).unwrap() {
-        let entry = entry.unwrap();
-        let target = to.join(entry.file_name());
-        if entry.file_type().unwrap().is_dir() {
-            copy_dir(&entry.path(), &target);
-        } else {
-            std::fs::copy(entry.path(), &target).unwrap();
-        }
-    }
-}
-
 /// A PNG's size, and whether it is more than blank.
 fn png_info(path: &Path) -> ((u32, u32), bool) {
     let decoder = png::Decoder::new(std::fs::File::open(path).unwrap());
@@ -945,7 +908,7 @@ fn png_info(path: &Path) -> ((u32, u32), bool) {
 fn the_committed_study_draws_and_links_every_new_figure() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("study");
-    copy_dir(
+    common::copy_dir(
         &Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/report-golden/study"),
         &dir,
     );

@@ -6,6 +6,8 @@
 //! that means to change the report regenerates `expected/` with `GADRL_BLESS=1` (and says so
 //! in its commit); any other change must leave every byte as it is.
 
+mod common;
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -14,19 +16,6 @@ use sha2::{Digest, Sha256};
 
 fn fixture() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/report-golden")
-}
-
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for entry in std::fs::read_dir(from).unwrap() {
-        let entry = entry.unwrap();
-        let target = to.join(entry.file_name());
-        if entry.file_type().unwrap().is_dir() {
-            copy_dir(&entry.path(), &target);
-        } else {
-            std::fs::copy(entry.path(), &target).unwrap();
-        }
-    }
 }
 
 fn sha256_hex(bytes: &[u8]) -> String {
@@ -52,7 +41,7 @@ fn read_digests(path: &Path) -> BTreeMap<String, String> {
 fn the_report_of_a_committed_study_is_byte_identical() {
     let dir = tempfile::tempdir().unwrap();
     let study = dir.path().join("study");
-    copy_dir(&fixture().join("study"), &study);
+    common::copy_dir(&fixture().join("study"), &study);
     let summary = write_report(&study).unwrap();
     let report = summary.markdown.parent().unwrap().to_path_buf();
 
