@@ -1,7 +1,7 @@
-//! Every number the README quotes from the published laptop study equals the study's report
-//! (`docs/results/paper-laptop/`) to the digits printed: the epochs table's IQM cells with
-//! their intervals and reached counts, and the sentences' probabilities of improvement, mean,
-//! IQM and wall time.
+//! Every number the README quotes from the published laptop studies equals the studies'
+//! reports (`docs/results/paper-laptop/`, `docs/results/paper-laptop-mujoco/`) to the digits
+//! printed: the epochs tables' IQM cells with their intervals and reached counts, and the
+//! sentences' probabilities of improvement, mean, IQM and wall time.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -12,6 +12,11 @@ fn root() -> PathBuf {
 
 fn published() -> PathBuf {
     root().join("docs/results/paper-laptop")
+}
+
+/// The MuJoCo study's report (its study directory is published whole).
+fn published_mujoco() -> PathBuf {
+    root().join("docs/results/paper-laptop-mujoco/report")
 }
 
 fn read_csv(path: &Path) -> Vec<BTreeMap<String, String>> {
@@ -78,14 +83,20 @@ fn readme() -> String {
         .join(" ")
 }
 
-#[test]
-fn the_readme_table_is_the_published_epochs_table() {
+/// Checks the README's table whose header starts `| method | <first column> |` against the
+/// epochs table published in `dir`: every cell's IQM, interval ends and reached counts.
+/// Returns the number of cells checked.
+fn check_table(first_column: &str, dir: &Path) -> usize {
     let text = std::fs::read_to_string(root().join("README.md")).unwrap();
-    let rows = read_csv(&published().join("measure-epochs.csv"));
-    let mut lines = text
-        .lines()
-        .skip_while(|l| !l.starts_with("| method | FetchReach |"));
-    let header: Vec<&str> = lines.next().unwrap().split('|').map(str::trim).collect();
+    let rows = read_csv(&dir.join("measure-epochs.csv"));
+    let start = format!("| method | {first_column} |");
+    let mut lines = text.lines().skip_while(|l| !l.starts_with(&start));
+    let header: Vec<&str> = lines
+        .next()
+        .unwrap_or_else(|| panic!("the README has no table `{start}`"))
+        .split('|')
+        .map(str::trim)
+        .collect();
     let tasks: Vec<&str> = header[2..header.len() - 1]
         .iter()
         .map(|column| match *column {
@@ -93,6 +104,8 @@ fn the_readme_table_is_the_published_epochs_table() {
             "door" => "rapier.door_reach",
             "AuboReach fixed" => "aubo_reach",
             "AuboReach random" => "aubo_reach_random",
+            "FetchReach (MuJoCo)" => "mujoco.fetch_reach",
+            "door (MuJoCo)" => "mujoco.door_reach",
             other => panic!("README column `{other}` names no published task"),
         })
         .collect();
@@ -129,7 +142,21 @@ fn the_readme_table_is_the_published_epochs_table() {
             cells += 1;
         }
     }
-    assert_eq!(cells, 9 * 4, "the README's table has 9 methods × 4 tasks");
+    cells
+}
+
+#[test]
+fn the_readme_table_is_the_published_epochs_table() {
+    assert_eq!(
+        check_table("FetchReach", &published()),
+        9 * 4,
+        "the README's table has 9 methods × 4 tasks"
+    );
+    assert_eq!(
+        check_table("FetchReach (MuJoCo)", &published_mujoco()),
+        3 * 2,
+        "the README's MuJoCo table has 3 methods × 2 tasks"
+    );
 }
 
 #[test]
