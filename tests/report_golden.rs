@@ -102,3 +102,36 @@ fn the_report_of_a_committed_study_is_byte_identical() {
         }
     }
 }
+
+/// The published MuJoCo study (`docs/results/paper-laptop-mujoco`, its study's files and its
+/// report) is re-reported to the same bytes: a change to the report regenerates the
+/// published report with `gadrl report docs/results/paper-laptop-mujoco` in the same commit.
+#[test]
+fn the_published_mujoco_study_reports_to_its_committed_report() {
+    let published = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/results/paper-laptop-mujoco");
+    let dir = tempfile::tempdir().unwrap();
+    let study = dir.path().join("study");
+    common::copy_dir(&published, &study);
+    std::fs::remove_dir_all(study.join("report")).unwrap();
+    write_report(&study).unwrap();
+    let committed = published.join("report");
+    let mut names: Vec<String> = std::fs::read_dir(&committed)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    let mut written: Vec<String> = std::fs::read_dir(study.join("report"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    written.sort();
+    assert_eq!(written, names, "the report's files");
+    for name in names {
+        let want = std::fs::read(committed.join(&name)).unwrap();
+        let got = std::fs::read(study.join("report").join(&name)).unwrap();
+        assert!(
+            got == want,
+            "{name} differs from the published one: run `gadrl report docs/results/paper-laptop-mujoco`"
+        );
+    }
+}
