@@ -1232,6 +1232,9 @@ mod tests {
                 .and_then(|x| x.corrected),
             Some(2_260.0)
         );
+        // A2C FetchReach's times repeat A2C FetchPush's decimals run by run.
+        assert!(p.inconsistency_of(RunningTime, A2c, FetchReach).is_some());
+        assert!(p.inconsistency_of(RunningTime, A2c, FetchPush).is_none());
         // The text's 54.34 % is about the prose: the FetchPush episodes cell is not doubted.
         assert!(p.inconsistency_of(Episodes, GaDdpgHer, FetchPush).is_none());
         assert_eq!(p.runs_at_cap(Ppo, DoorOpening), 10);
