@@ -103,23 +103,54 @@ fn smoothed_line(label: String, k: usize, curves: &[Curve]) -> Line {
 }
 
 /// Per finished final run of (`method`, `task`): (env steps, `value` of the row) by epoch.
+/// Where runs stopped at the target (`stop_at_target`), every curve ends at the epoch the
+/// first of them stopped: past it the median would be over the slower runs only.
 fn seed_curves(
     study: &Study,
     method: &str,
     task: &str,
     value: fn(&ProgressRow) -> f64,
 ) -> Vec<Curve> {
-    study
+    let finished: Vec<_> = study
         .runs_of(method, task)
         .filter_map(|r| match &r.state {
-            RunState::Finished { rows, .. } => Some(
-                rows.iter()
-                    .map(|r| (r.epoch, (r.env_steps, value(r))))
-                    .collect(),
-            ),
+            RunState::Finished { record, rows } => Some((record, rows)),
             _ => None,
         })
+        .collect();
+    let end = finished
+        .iter()
+        .filter(|(record, _)| !record.config.trainer.run_to_cap)
+        .filter_map(|(_, rows)| rows.last().map(|r| r.epoch))
+        .min()
+        .unwrap_or(u32::MAX);
+    finished
+        .iter()
+        .map(|(_, rows)| {
+            rows.iter()
+                .take_while(|r| r.epoch <= end)
+                .map(|r| (r.epoch, (r.env_steps, value(r))))
+                .collect()
+        })
         .collect()
+}
+
+/// Whether any final run on `task` stopped at its target, for the curves' captions.
+fn stopped_at_target(study: &Study, task: &str) -> bool {
+    study.finals.iter().any(|r| {
+        r.task == task
+            && matches!(&r.state, RunState::Finished { record, .. } if !record.config.trainer.run_to_cap)
+    })
+}
+
+/// The captions' clause for curves of runs that stopped at the target.
+fn stopped_clause(study: &Study, task: &str) -> &'static str {
+    if stopped_at_target(study, task) {
+        "; the runs stopped at the target (stop_at_target), so each series ends where its \
+         method's first run stopped (the performance profile shows the rest)"
+    } else {
+        ""
+    }
 }
 
 /// A log range around the positive finite `values`, padded by 3 % of its decades (at least
@@ -186,8 +217,10 @@ pub fn success_figures(study: &Study) -> Vec<FigureSpec> {
         out.push(FigureSpec {
             caption: format!(
                 "{}: test success rate of the final runs against training env steps (all \
-                 workers, log axis) — {SMOOTHING}; the median over runs with the 25–75 % band",
-                task.name
+                 workers, log axis) — {SMOOTHING}; the median over runs with the 25–75 % \
+                 band{}",
+                task.name,
+                stopped_clause(study, &task.name)
             ),
             chart: LineChart {
                 title: format!(
@@ -225,7 +258,11 @@ pub fn return_figures(study: &Study) -> Vec<FigureSpec> {
         ) else {
             continue;
         };
-        out.push(return_figure(&task.name, lines));
+        out.push(return_figure(
+            &task.name,
+            lines,
+            stopped_clause(study, &task.name),
+        ));
     }
     out
 }
@@ -248,7 +285,7 @@ fn reward_kind(study: &Study, method: &str, task: &str) -> String {
 }
 
 /// The return figure of `task` from its `lines`.
-fn return_figure(task: &str, lines: Vec<Line>) -> FigureSpec {
+fn return_figure(task: &str, lines: Vec<Line>, stopped: &str) -> FigureSpec {
     let y_range = padded_range(
         lines
             .iter()
@@ -260,7 +297,7 @@ fn return_figure(task: &str, lines: Vec<Line>) -> FigureSpec {
             "{task}: mean test return against training env steps (all workers, log axis) — \
              {SMOOTHING}; the median over runs with the 25–75 % band. A sparse return counts \
              the steps away from the goal, a dense one sums the distances, so compare returns \
-             within one reward kind only"
+             within one reward kind only{stopped}"
         ),
         chart: LineChart {
             title: format!("{task} — test return (smoothed median, 25–75 % band)"),

@@ -459,10 +459,13 @@ fn budgets(study: &Study, paper: &PaperData, mi: usize, r: &Reference) -> Vec<Se
                 c.max_env_steps
                     .or_else(|| Some(c.steps_per_epoch? * u64::from(c.max_epochs)))
             });
-            let ours = match cap.and_then(|c| c.max_env_steps) {
+            let mut ours = match cap.and_then(|c| c.max_env_steps) {
                 Some(s) => format!("{s} env steps ({epochs} epochs)"),
                 None => format!("{epochs} epochs"),
             };
+            if stops_at_target(study) {
+                ours.push_str(", each run stopped at the target");
+            }
             let theirs = r
                 .agent_row
                 .zip(paper_task(study, paper, &t.name))
@@ -481,6 +484,12 @@ fn budgets(study: &Study, paper: &PaperData, mi: usize, r: &Reference) -> Vec<Se
             entry(&m.name, Some(&t.name), BUDGET, ours).against(text, deviates)
         })
         .collect()
+}
+
+/// Whether the study's final runs stopped at the target (`stop_at_target`) instead of
+/// training on to their cap.
+fn stops_at_target(study: &Study) -> bool {
+    study.manifest.config["experiment"]["stop_at_target"].as_bool() == Some(true)
 }
 
 /// The entries of one (name, setting) as one cell: where ours reads the same on every task

@@ -46,12 +46,20 @@ pub struct ExperimentSection {
     /// Final runs per (method, task), on seeds 0, 1, …, disjoint from every tuning seed.
     #[serde(default = "default_seeds")]
     pub seeds: usize,
-    /// Epoch cap of the final runs; they always run to it (full curves).
+    /// Epoch cap of the final runs; they run to it (full curves) unless `stop_at_target`.
     #[serde(default = "default_max_epochs")]
     pub max_epochs: u32,
     /// When a run reached the target (a task may override it).
     #[serde(default)]
     pub stop: StopRule,
+    /// Final runs stop at the epoch that first meets `stop` instead of training on to
+    /// `max_epochs` (default false: full curves). Epochs, episodes, env steps and time to the
+    /// target are the same either way; the curve after the target is not recorded, so the
+    /// report's learning curves end where a method's first run stopped and a run that stopped
+    /// before meeting a baseline's training-success signal has no value in the paper's units.
+    /// For costly runs (FetchPush with 4 workers); `--estimate` still prices runs to the cap.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub stop_at_target: bool,
     /// Greedy test episodes per worker after each epoch (default 20: OpenAI baselines' HER,
     /// `n_test_rollouts = 10` × `rollout_batch_size = 2`).
     #[serde(default = "default_test_episodes")]

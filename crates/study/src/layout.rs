@@ -40,7 +40,7 @@ pub struct StudyManifest {
     pub name: String,
     /// The resolved experiment file; a resume must match it.
     pub config: serde_json::Value,
-    /// Epoch cap of the final runs (they always run to it) of a method without an env-step
+    /// Epoch cap of the final runs (they run to it unless `stop_at_target`) of a method without an env-step
     /// budget; [`StudyManifest::final_max_epochs`] gives each unit's.
     pub max_epochs: u32,
     /// Seeds of the final runs (disjoint from every tuning seed).
@@ -96,7 +96,7 @@ pub struct MethodEntry {
 /// The cap of a method's final runs on one task.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FinalCap {
-    /// Epochs its final runs train (they always run to it): the study's `max_epochs`, or
+    /// Epochs its final runs train at most (to it, unless `stop_at_target`): the study's `max_epochs`, or
     /// `ceil(max_env_steps / steps_per_epoch)` with an env-step budget.
     pub max_epochs: u32,
     /// The env-step budget it comes from (absent: the study's `max_epochs`).

@@ -232,7 +232,7 @@ impl StudyPlan {
                 n_test_episodes: x.n_test_episodes,
                 max_epochs: x.max_epochs,
                 stop: x.stop,
-                run_to_cap: true,
+                run_to_cap: !x.stop_at_target,
             },
         })
     }

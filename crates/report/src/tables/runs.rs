@@ -28,10 +28,15 @@ impl Study {
             .unwrap_or_default();
         let units = self.units_of(&r.method);
         let (cap, paper) = match &r.state {
-            RunState::Finished { rows, .. } => {
+            RunState::Finished { rows, record } => {
                 let cap = at_cap(rows);
                 let at_paper = at_target_on(rows, &stop, units.success());
-                let paper = at_paper.or(cap).map(|at| PaperRun {
+                // A run that stopped at the test target before the paper's signal met the
+                // target was not measured in the paper's units: it is not a run at its cap.
+                let unmeasured = !record.config.trainer.run_to_cap
+                    && at_paper.is_none()
+                    && at_target(rows, &stop).is_some();
+                let paper = at_paper.or(cap).filter(|_| !unmeasured).map(|at| PaperRun {
                     reached: at_paper.is_some(),
                     values: units.convert(&at),
                 });
