@@ -944,3 +944,106 @@ fn tpe_and_cmaes_rows_tune_and_the_report_sets_each_pair_of_optimizers_side_by_s
     let md = std::fs::read_to_string(out.join("report/report.md")).unwrap();
     assert!(md.contains("probability of improvement"), "{md}");
 }
+
+/// A study of three seeds on one task whose runs reach the target early; `{stop}` is
+/// replaced by the `stop_at_target` line (or nothing).
+const STOP_STUDY: &str = r#"
+[experiment]
+name = "stop"
+seeds = 3
+max_epochs = 8
+n_test_episodes = 5
+stop = { rule = "first_reach", threshold = 0.3 }
+{stop}
+
+[[task]]
+env = { type = "point_reach" }
+
+[[method]]
+name = "DDPG+HER"
+agent = { type = "ddpg_her", hidden = [64, 64], polyak = 0.8, n_cycles = 5 }
+"#;
+
+#[test]
+fn final_runs_stopped_at_the_target_are_the_full_runs_cut_there() {
+    let full_dir = tempfile::tempdir().unwrap();
+    let (o, full) = run_text(full_dir.path(), &STOP_STUDY.replace("{stop}", ""));
+    assert_ok(&o);
+    let stop_dir = tempfile::tempdir().unwrap();
+    let (o, stopped) = run_text(
+        stop_dir.path(),
+        &STOP_STUDY.replace("{stop}", "stop_at_target = true"),
+    );
+    assert_ok(&o);
+    let mut cut_short = 0;
+    let mut shortest = 8;
+    for seed in 0..3 {
+        let run = |out: &Path| {
+            out.join("DDPG+HER/point_reach")
+                .join(format!("seed-{seed}"))
+        };
+        let record = |out: &Path| json_file(&run(out).join("run.json"));
+        let (full_record, stopped_record) = (record(&full), record(&stopped));
+        assert_eq!(full_record["config"]["trainer"]["run_to_cap"], true);
+        assert_eq!(stopped_record["config"]["trainer"]["run_to_cap"], false);
+        let whole = progress(&run(&full));
+        assert_eq!(whole.len(), 8, "seed {seed} ran to the cap");
+        // The same seed trains the same epochs until the target: the stopped run is the
+        // full run's rows up to its first epoch at 0.3 (all of them if it never got there).
+        let reach = whole.iter().position(|r| r.4 >= 0.3).map_or(8, |i| i + 1);
+        let cut = progress(&run(&stopped));
+        assert_eq!(cut.len(), reach, "seed {seed}");
+        for (a, b) in cut.iter().zip(&whole) {
+            assert_eq!((a.0, a.1, a.2, a.4), (b.0, b.1, b.2, b.4), "seed {seed}");
+        }
+        assert_eq!(
+            full_record["outcome"]["epochs_to_target"],
+            stopped_record["outcome"]["epochs_to_target"]
+        );
+        if reach < 8 {
+            cut_short += 1;
+        }
+        shortest = shortest.min(reach);
+    }
+    assert!(cut_short > 0, "no run reached the target before the cap");
+    // The measures to the target are those of the full runs.
+    let epochs = |out: &Path| {
+        csv(&out.join("report/measure-epochs.csv"))
+            .iter()
+            .map(|r| (cell(r, "reached").to_string(), cell(r, "iqm").to_string()))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(epochs(&full), epochs(&stopped));
+    // The success curve (one series: one method) ends where the first run stopped.
+    let vertices = |out: &Path| {
+        let svg = std::fs::read_to_string(out.join("report/success-point_reach.svg")).unwrap();
+        series_vertices(&svg)
+    };
+    assert_eq!(vertices(&full), vec![8]);
+    assert_eq!(vertices(&stopped), vec![shortest]);
+    let md = std::fs::read_to_string(stopped.join("report/report.md")).unwrap();
+    assert!(
+        md.contains("stopped at the target (stop_at_target)"),
+        "the curves' caption says they end early"
+    );
+    assert!(
+        md.contains("each run stopped at the target"),
+        "the setup says so"
+    );
+}
+
+/// The vertex count of each data series (the 2 px polylines) of a figure's SVG.
+fn series_vertices(svg: &str) -> Vec<usize> {
+    svg.split("<polyline")
+        .skip(1)
+        .filter_map(|e| {
+            let e = &e[..e.find("/>")?];
+            e.contains(r#"stroke-width="2""#).then(|| {
+                let points = e.split(r#"points=""#).nth(1).unwrap_or("");
+                points[..points.find('"').unwrap_or(0)]
+                    .split_whitespace()
+                    .count()
+            })
+        })
+        .collect()
+}
