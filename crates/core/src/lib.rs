@@ -77,7 +77,7 @@ pub use executor::{
     Executor, ExecutorConfig, ExecutorContext, ExecutorError, Finished, Job, JobHandle, JobResult,
     LocalExecutorConfig,
 };
-pub use fitness::{Fitness, InverseEpochs, MeanSuccess};
+pub use fitness::{Fitness, GradedEpochs, InverseEpochs, MeanSuccess};
 pub use genome::{Genome, GenomeParseError};
 pub use hyperparams::{HyperparamError, Hyperparams};
 pub use job_files::{tune_identity, JobFiles};

@@ -168,6 +168,11 @@ pub fn plugins() -> Vec<PluginDescription> {
             crate::InverseEpochs {},
         ),
         PluginDescription::fitness(
+            "1 / epochs to the target; never reached = its best test success / (max_epochs + 1), \
+             below every reaching run and ordered by how close it came",
+            crate::GradedEpochs {},
+        ),
+        PluginDescription::fitness(
             "mean test success over all epochs (area under the curve)",
             crate::MeanSuccess {},
         ),

@@ -65,6 +65,57 @@ pub struct GaConfig {
     /// Exact pruning (both steady states): a child's training stops once it can no longer
     /// beat the current worst. Changes no result, saves epochs.
     pub prune: bool,
+    /// A budget instead of a shape (both steady states): the GA runs exactly this many
+    /// evaluations, its population, generations and children per generation chosen by
+    /// [`GaShape::for_budget`], so leave those three out. The paper's 30 × 30 (330
+    /// evaluations) is the paper's shape, not a rule.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub evaluations: Option<usize>,
+}
+
+/// A steady-state GA's shape: the initial population, then `generations` rounds of
+/// `children` each; `population + generations × children` evaluations in all.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct GaShape {
+    /// The initial population (and the population size).
+    pub population: usize,
+    /// Breeding rounds after it.
+    pub generations: usize,
+    /// Children per round.
+    pub children: usize,
+}
+
+impl GaShape {
+    /// The shape for a budget of `evaluations` (at least 4).
+    ///
+    /// The rule keeps the paper's proportions and scales them with the square root of the
+    /// budget: its 30 × 30 spends 30 of 330 evaluations on the initial population and
+    /// breeds a third of the population each round. Here the population aims at
+    /// `P* = round(1.65 √N)` (29.97 → 30 at the paper's 330), a round breeds
+    /// `C = max(2, round(P* / 3))` children, there are `G = max(1, ⌊(N − P*) / C⌋)` rounds, and the
+    /// population takes the rest, `P = N − G·C`, so the budget is met exactly. Population
+    /// and rounds then grow together (both ∝ √N), as in the paper's square 30 × 30, instead
+    /// of one of them being fixed: 50 evaluations give 14 + 9 × 4, 100 give 22 + 13 × 6,
+    /// 330 give the paper's 30 + 30 × 10. The crate's `budget_shapes` example measures
+    /// other populations at these budgets on modelled tunes.
+    pub fn for_budget(evaluations: usize) -> GaShape {
+        let target = (1.65 * (evaluations as f64).sqrt()).round() as usize;
+        GaShape::around(evaluations, target)
+    }
+
+    /// The shape of exactly `evaluations` (at least 4) whose population is about `target`:
+    /// the rule of [`GaShape::for_budget`] with another `P*`.
+    pub fn around(evaluations: usize, target: usize) -> GaShape {
+        let n = evaluations.max(4);
+        let target = target.clamp(2, n);
+        let children = ((target as f64 / 3.0).round() as usize).max(2);
+        let generations = ((n - target) / children).max(1);
+        GaShape {
+            population: n - generations * children,
+            generations,
+            children,
+        }
+    }
 }
 
 impl Default for GaConfig {
@@ -79,11 +130,62 @@ impl Default for GaConfig {
             children_per_generation: 10,
             elites: 1,
             prune: true,
+            evaluations: None,
         }
     }
 }
 
 impl GaConfig {
+    /// This config with `evaluations` turned into its shape ([`GaShape::for_budget`]); as
+    /// it is without one.
+    pub fn sized(&self) -> GaConfig {
+        match self.evaluations {
+            Some(n) => {
+                let shape = GaShape::for_budget(n);
+                GaConfig {
+                    population: shape.population,
+                    generations: shape.generations,
+                    children_per_generation: shape.children,
+                    evaluations: None,
+                    ..self.clone()
+                }
+            }
+            None => self.clone(),
+        }
+    }
+
+    /// `evaluations` is given alone, on a steady-state scheme, and is at least 4.
+    fn check_budget(&self) -> Result<(), ConfigError> {
+        let Some(n) = self.evaluations else {
+            return Ok(());
+        };
+        let shape = GaConfig::default();
+        if self.population != shape.population
+            || self.generations != shape.generations
+            || self.children_per_generation != shape.children_per_generation
+        {
+            return Err(ConfigError::new(
+                "evaluations",
+                "chooses population, generations and children_per_generation itself; give \
+                 either evaluations or those",
+            ));
+        }
+        if self.scheme == Scheme::Generational {
+            return Err(ConfigError::new(
+                "evaluations",
+                "sizes the steady-state schemes; the generational scheme takes population and \
+                 generations",
+            ));
+        }
+        if n < 4 {
+            return Err(ConfigError::new(
+                "evaluations",
+                format!("must be at least 4, got {n}"),
+            ));
+        }
+        ConfigError::count("evaluations", n as u64, crate::MAX_EVALUATIONS)
+    }
+
     fn breeding_rounds(&self) -> usize {
         match self.scheme {
             Scheme::SteadyState | Scheme::SteadyStateAsync => self.generations,
@@ -115,13 +217,27 @@ impl OptimizerConfig for GaConfig {
     fn build(&self, context: &OptimizerContext) -> Result<Box<dyn Optimizer>, OptimizerError> {
         self.validate()?;
         Ok(Box::new(Ga::new(
-            self.clone(),
+            self.sized(),
             context.encoding.clone(),
             context.seed,
         )))
     }
 
     fn validate(&self) -> Result<(), ConfigError> {
+        self.check_budget()?;
+        let sized = self.sized();
+        sized.validate_shape()
+    }
+
+    fn max_candidates(&self, _space: &SearchSpace) -> Option<u64> {
+        let c = self.sized();
+        Some((c.population + c.breeding_rounds() * c.children_per_round()) as u64)
+    }
+}
+
+impl GaConfig {
+    /// The checks of a shape (after [`GaConfig::sized`]).
+    fn validate_shape(&self) -> Result<(), ConfigError> {
         if self.population < 2 {
             return Err(ConfigError::new(
                 "population",
@@ -169,10 +285,6 @@ impl OptimizerConfig for GaConfig {
             ));
         }
         Ok(())
-    }
-
-    fn max_candidates(&self, _space: &SearchSpace) -> Option<u64> {
-        Some((self.population + self.breeding_rounds() * self.children_per_round()) as u64)
     }
 }
 

@@ -29,7 +29,7 @@ pub mod unit_cube;
 
 pub use cmaes::{Cmaes, CmaesConfig};
 pub use encoding::{BinaryEncoding, Decoding, PAPER_SLICES};
-pub use ga::{Ga, GaConfig, Scheme};
+pub use ga::{Ga, GaConfig, GaShape, Scheme};
 pub use grid::{Grid, GridConfig};
 pub use plugins::plugins;
 pub use random_search::{RandomSearch, RandomSearchConfig};

@@ -88,6 +88,18 @@ const EPISODES_PER_EPOCH: u64 = 20;
 const T: u64 = 50;
 
 impl SyntheticEpochs {
+    /// The model of `config` without its seeded jitter (`noise` 0): a set's expected epochs,
+    /// to judge what a tune chose.
+    pub fn noise_free(config: &SyntheticEpochsConfig, context: &ObjectiveContext) -> Self {
+        Self {
+            config: SyntheticEpochsConfig {
+                noise: 0.0,
+                ..config.clone()
+            },
+            context: *context,
+        }
+    }
+
     /// The epochs the modelled run needs to reach success 0.85 with `seed`.
     pub fn epochs_needed(&self, hp: &Hyperparams, seed: u64) -> Result<u32, ObjectiveError> {
         let mut d2 = 0.0;

@@ -1,0 +1,100 @@
+//! A GA given a budget instead of a shape: the rule's shapes and an exact count of
+//! evaluations, for both steady-state schemes.
+
+mod common;
+
+use common::context;
+use gadrl_core::{ConfigError, OptimizerConfig};
+use gadrl_ga::{paper4, Decoding, GaConfig, GaShape, Scheme};
+
+#[test]
+fn the_rule_gives_the_papers_shape_at_its_budget_and_square_ones_below() {
+    let shape = |population, generations, children| GaShape {
+        population,
+        generations,
+        children,
+    };
+    // P* = round(1.65 √N), C = max(2, round(P* / 3)), G = max(1, ⌊(N − P*) / C⌋), P = N − G·C.
+    assert_eq!(GaShape::for_budget(330), shape(30, 30, 10));
+    assert_eq!(GaShape::for_budget(50), shape(14, 9, 4));
+    assert_eq!(GaShape::for_budget(100), shape(22, 13, 6));
+    assert_eq!(GaShape::for_budget(20), shape(8, 6, 2));
+    assert_eq!(GaShape::for_budget(4), shape(2, 1, 2));
+    for n in 4..2_000 {
+        let s = GaShape::for_budget(n);
+        assert_eq!(s.population + s.generations * s.children, n, "budget {n}");
+        assert!(
+            s.population >= 2 && s.children >= 2 && s.generations >= 1,
+            "budget {n}: {s:?}"
+        );
+    }
+}
+
+/// Every candidate asked until the GA is finished, each told a fitness.
+fn asked(config: &GaConfig) -> usize {
+    let mut opt = config
+        .build(&context(paper4(), Decoding::Binary, 11))
+        .unwrap();
+    let mut n = 0;
+    if let Some(a) = opt.as_async() {
+        loop {
+            let batch = a.ask_more(3).unwrap();
+            if batch.is_empty() {
+                break;
+            }
+            for c in batch {
+                n += 1;
+                a.tell_one(c.index, (c.index % 7) as f64).unwrap();
+            }
+        }
+        return n;
+    }
+    while !opt.is_finished() {
+        let batch = opt.ask().unwrap();
+        n += batch.len();
+        let f: Vec<f64> = batch.iter().map(|c| (c.index % 7) as f64).collect();
+        opt.tell(&f).unwrap();
+    }
+    n
+}
+
+#[test]
+fn a_ga_given_only_evaluations_runs_exactly_that_many() {
+    for scheme in [Scheme::SteadyState, Scheme::SteadyStateAsync] {
+        for n in [4, 17, 50, 73, 100] {
+            let config = GaConfig {
+                scheme,
+                evaluations: Some(n),
+                ..GaConfig::default()
+            };
+            assert_eq!(config.max_candidates(&paper4()), Some(n as u64));
+            assert_eq!(asked(&config), n, "{scheme:?}, {n} evaluations");
+        }
+    }
+}
+
+#[test]
+fn a_budget_beside_a_shape_or_on_the_generational_scheme_names_the_key() {
+    let error = |config: GaConfig| -> ConfigError { config.validate().unwrap_err() };
+    let both = error(GaConfig {
+        evaluations: Some(50),
+        population: 10,
+        ..GaConfig::default()
+    });
+    assert_eq!(both.path, "evaluations");
+    assert!(both.to_string().contains("population"), "{both}");
+    let generational = error(GaConfig {
+        scheme: Scheme::Generational,
+        evaluations: Some(50),
+        ..GaConfig::default()
+    });
+    assert!(
+        generational.to_string().contains("generational"),
+        "{generational}"
+    );
+    let tiny = error(GaConfig {
+        evaluations: Some(3),
+        ..GaConfig::default()
+    });
+    assert!(tiny.to_string().contains("at least 4"), "{tiny}");
+}
