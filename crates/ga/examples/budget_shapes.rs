@@ -9,16 +9,18 @@
 //! `smooth` (the default synthetic model, cap 50: most candidates reach the target) and
 //! `plateau` (12 epochs at the optimum, 45 more per unit of squared distance, cap 30: few
 //! do). Each is run with the paper's fitness (`inverse_epochs`) and the graded one
-//! (`graded_epochs`), over 60 tune seeds. A tune is judged by its chosen set's epochs on
+//! (`graded_epochs`), over 200 tune seeds. A tune is judged by its chosen set's epochs on
 //! the noise-free model, the cap + 1 where it never reaches the target: the mean with its 95 %
 //! normal-approximation interval (± 1.96 s/√n) and how many tunes chose a reaching set.
 //! The row marked `*` is the shape `GaShape::for_budget` picks.
 
+use gadrl_core::seeds::derive_seed;
 use gadrl_core::{
     Fitness, GradedEpochs, Hyperparams, InverseEpochs, ObjectiveConfig, ObjectiveContext,
-    OptimizerConfig, OptimizerContext, StopRule, TuneRecorder, TuneSettings, Tuner,
+    OptimizerConfig, OptimizerContext, Outcome, StopRule,
 };
 use gadrl_ga::{paper4, BinaryEncoding, Decoding, GaConfig, GaShape, SyntheticEpochsConfig};
+use std::collections::HashMap;
 use std::sync::Arc;
 
 struct Model {
@@ -43,11 +45,23 @@ fn models() -> Vec<Model> {
             },
             cap: 30,
         },
+        Model {
+            name: "noisy plateau",
+            config: SyntheticEpochsConfig {
+                base_epochs: 12.0,
+                epochs_per_unit: 45.0,
+                noise: 6.0,
+                ..SyntheticEpochsConfig::default()
+            },
+            cap: 30,
+        },
     ]
 }
 
-/// The chosen set's noise-free epochs (cap + 1 when it never reaches the target).
-fn tune(model: &Model, shape: GaShape, fitness: Box<dyn Fitness>, seed: u64) -> f64 {
+/// The chosen set's noise-free epochs (cap + 1 when it never reaches the target). The tune
+/// runs in memory (asks, the model, the fitness and its exact epoch bound, a repeated
+/// genome scored once), so thousands of tunes take seconds.
+fn tune(model: &Model, shape: GaShape, fitness: &dyn Fitness, seed: u64) -> f64 {
     let space = paper4();
     let encoding = Arc::new(BinaryEncoding::new(space.clone(), Decoding::Binary).unwrap());
     let ga = GaConfig {
@@ -56,7 +70,7 @@ fn tune(model: &Model, shape: GaShape, fitness: Box<dyn Fitness>, seed: u64) -> 
         children_per_generation: shape.children,
         ..GaConfig::default()
     };
-    let optimizer = ga
+    let mut optimizer = ga
         .build(&OptimizerContext {
             space,
             encoding,
@@ -70,19 +84,32 @@ fn tune(model: &Model, shape: GaShape, fitness: Box<dyn Fitness>, seed: u64) -> 
         run_to_cap: false,
     };
     let objective = model.config.build(&context).unwrap();
-    let dir = tempfile::tempdir().unwrap();
-    let mut recorder = TuneRecorder::create(dir.path()).unwrap();
-    let mut tuner = Tuner::new(
-        TuneSettings::in_code(seed, model.cap),
-        optimizer,
-        objective,
-        fitness,
-        None,
-    );
-    tuner
-        .run(&mut recorder, None, &mut (), &gadrl_core::CancelFlag::new())
-        .unwrap();
-    let best: Hyperparams = tuner.optimizer().best().unwrap().hyperparams;
+    let mut seen: HashMap<String, f64> = HashMap::new();
+    while !optimizer.is_finished() {
+        let batch = optimizer.ask().unwrap();
+        let scores: Vec<f64> = batch
+            .iter()
+            .map(|c| {
+                let key = c.hyperparams.to_string();
+                if let Some(&f) = seen.get(&key) {
+                    return f;
+                }
+                let bound = c
+                    .must_beat
+                    .and_then(|b| fitness.epoch_bound(b, model.cap, 1));
+                let run_seed = derive_seed(seed, "evaluation", c.index);
+                let f = match objective.evaluate(&c.hyperparams, run_seed, bound) {
+                    Ok(Outcome::Train(o)) => fitness.score(&[o]),
+                    Ok(Outcome::Value(v)) => v,
+                    Err(_) => f64::NEG_INFINITY,
+                };
+                seen.insert(key, f);
+                f
+            })
+            .collect();
+        optimizer.tell(&scores).unwrap();
+    }
+    let best: Hyperparams = optimizer.best().unwrap().hyperparams;
     let exact = gadrl_ga::SyntheticEpochs::noise_free(&model.config, &context);
     let e = exact.epochs_needed(&best, 0).unwrap();
     if e > model.cap {
@@ -93,21 +120,21 @@ fn tune(model: &Model, shape: GaShape, fitness: Box<dyn Fitness>, seed: u64) -> 
 }
 
 fn main() {
-    const SEEDS: u64 = 60;
+    const SEEDS: u64 = 200;
     println!("| budget | model | fitness | population | shape | mean epochs [95 % CI] | tunes reaching |");
     println!("|---|---|---|---:|---|---|---:|");
-    for budget in [50, 100] {
+    for budget in [30, 50, 100] {
         let rule = GaShape::for_budget(budget);
         for model in models() {
             for fitness in ["inverse_epochs", "graded_epochs"] {
-                for target in [6, 8, 10, 14, 20, 26, 34] {
+                for target in [4, 6, 8, 12, 16, 22, 30] {
                     let shape = GaShape::around(budget, target);
                     let values: Vec<f64> = (0..SEEDS)
                         .map(|s| {
-                            let f: Box<dyn Fitness> = if fitness == "graded_epochs" {
-                                Box::new(GradedEpochs {})
+                            let f: &dyn Fitness = if fitness == "graded_epochs" {
+                                &GradedEpochs {}
                             } else {
-                                Box::new(InverseEpochs {})
+                                &InverseEpochs {}
                             };
                             tune(&model, shape, f, 1_000 + s)
                         })

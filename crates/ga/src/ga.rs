@@ -86,20 +86,28 @@ pub struct GaShape {
 }
 
 impl GaShape {
-    /// The shape for a budget of `evaluations` (at least 4).
+    /// The shape for a budget of `evaluations` (at least 4), measured on modelled tunes.
     ///
-    /// The rule keeps the paper's proportions and scales them with the square root of the
-    /// budget: its 30 × 30 spends 30 of 330 evaluations on the initial population and
-    /// breeds a third of the population each round. Here the population aims at
-    /// `P* = round(1.65 √N)` (29.97 → 30 at the paper's 330), a round breeds
-    /// `C = max(2, round(P* / 3))` children, there are `G = max(1, ⌊(N − P*) / C⌋)` rounds, and the
-    /// population takes the rest, `P = N − G·C`, so the budget is met exactly. Population
-    /// and rounds then grow together (both ∝ √N), as in the paper's square 30 × 30, instead
-    /// of one of them being fixed: 50 evaluations give 14 + 9 × 4, 100 give 22 + 13 × 6,
-    /// 330 give the paper's 30 + 30 × 10. The crate's `budget_shapes` example measures
-    /// other populations at these budgets on modelled tunes.
+    /// The population aims at `P* = max(6, round(0.6 √N))`, a round breeds
+    /// `C = max(2, round(P* / 3))` children (a third of the population, as the paper's 10 of
+    /// 30), there are `G = max(1, ⌊(N − P*) / C⌋)` rounds, and the population takes the rest,
+    /// `P = N − G·C`, so the budget is met exactly: 30, 50 and 100 evaluations give
+    /// 6 + 12 × 2, 6 + 22 × 2 and 6 + 47 × 2; 330 give 14 + 79 × 4 (the paper's 30 × 30 is
+    /// its own choice, not this rule's).
+    ///
+    /// Why small: the crate's `budget_shapes` example tunes modelled "epochs to the target"
+    /// (a smooth model, a plateau where few sets reach the target, the plateau with 6 epochs
+    /// of seed noise) over 200 tune seeds with populations of 4 to 30. With
+    /// `graded_epochs`, populations of 4–6 chose the best sets at 30, 50 and 100 evaluations
+    /// (at 50 on the plateau: mean 20.8 epochs [20.0, 21.6] and 175 of 200 tunes reaching
+    /// the target with 6, against 23.6 [22.7, 24.4] and 144 with 14 and 26.9 [26.2, 27.6]
+    /// and 98 with 30); with the paper's fitness no shape was better than another. The
+    /// models have one optimum; a landscape with several may want more, which is why the
+    /// population grows with √N past 100 evaluations. Each round is a batch of `C`
+    /// evaluations run in parallel, so on many slots use `steady_state_async`, which fills
+    /// every free slot whatever the shape.
     pub fn for_budget(evaluations: usize) -> GaShape {
-        let target = (1.65 * (evaluations as f64).sqrt()).round() as usize;
+        let target = ((0.6 * (evaluations as f64).sqrt()).round() as usize).max(6);
         GaShape::around(evaluations, target)
     }
 

@@ -8,18 +8,22 @@ use gadrl_core::{ConfigError, OptimizerConfig};
 use gadrl_ga::{paper4, Decoding, GaConfig, GaShape, Scheme};
 
 #[test]
-fn the_rule_gives_the_papers_shape_at_its_budget_and_square_ones_below() {
+fn the_rule_gives_small_populations_and_exactly_the_budget() {
     let shape = |population, generations, children| GaShape {
         population,
         generations,
         children,
     };
-    // P* = round(1.65 √N), C = max(2, round(P* / 3)), G = max(1, ⌊(N − P*) / C⌋), P = N − G·C.
-    assert_eq!(GaShape::for_budget(330), shape(30, 30, 10));
-    assert_eq!(GaShape::for_budget(50), shape(14, 9, 4));
-    assert_eq!(GaShape::for_budget(100), shape(22, 13, 6));
-    assert_eq!(GaShape::for_budget(20), shape(8, 6, 2));
+    // P* = max(6, round(0.6 √N)), C = max(2, round(P* / 3)), G = max(1, ⌊(N − P*) / C⌋),
+    // P = N − G·C.
+    assert_eq!(GaShape::for_budget(50), shape(6, 22, 2));
+    assert_eq!(GaShape::for_budget(100), shape(6, 47, 2));
+    assert_eq!(GaShape::for_budget(330), shape(14, 79, 4));
+    assert_eq!(GaShape::for_budget(1_000), shape(22, 163, 6));
+    assert_eq!(GaShape::for_budget(5), shape(3, 1, 2));
     assert_eq!(GaShape::for_budget(4), shape(2, 1, 2));
+    // Around another population: the paper's 30 × 30 at its 330.
+    assert_eq!(GaShape::around(330, 30), shape(30, 30, 10));
     for n in 4..2_000 {
         let s = GaShape::for_budget(n);
         assert_eq!(s.population + s.generations * s.children, n, "budget {n}");
