@@ -50,6 +50,7 @@ fn run(s: &Settings) -> Result<(), Box<dyn std::error::Error>> {
         encoding,
         seed: 3,
         keep: 1,
+        initial: Vec::new(),
     })?;
     let objective_config = TrainObjectiveConfig {
         task: Box::new(PointReachConfig::default()),

@@ -1047,3 +1047,50 @@ fn series_vertices(svg: &str) -> Vec<usize> {
         })
         .collect()
 }
+
+/// A study whose GA tune starts from the agent's defaults and a named set, or (with
+/// `{start}` replaced) from random sets only.
+const START_STUDY: &str = r#"
+[experiment]
+name = "start"
+seeds = 1
+max_epochs = 2
+n_test_episodes = 2
+stop = { rule = "first_reach", threshold = 0.3 }
+
+[[task]]
+env = { type = "point_reach" }
+
+[[method]]
+name = "GA+DDPG+HER"
+agent = { type = "ddpg_her", hidden = [16], n_cycles = 2, gamma = 0.947 }
+tune = { optimizer = { type = "ga", evaluations = 8 }, space = [{ key = "gamma", low = 0.9, high = 0.99, resolution = 0.01 }, { key = "polyak", low = 0.5, high = 0.99, resolution = 0.01 }], max_epochs = 2{start} }
+"#;
+
+#[test]
+fn a_tune_starts_from_the_agents_defaults_and_the_named_sets_unless_told_not_to() {
+    let values = |start: &str| {
+        let dir = tempfile::tempdir().unwrap();
+        let (o, out) = run_text(dir.path(), &START_STUDY.replace("{start}", start));
+        assert_ok(&o);
+        let recs = records(&out.join("GA+DDPG+HER/point_reach/tune"));
+        assert_eq!(recs.len(), 8, "the starts count in the budget of 8");
+        recs.iter()
+            .map(|r| {
+                let hp = &r["hyperparams"];
+                (
+                    hp["gamma"].as_f64().unwrap(),
+                    hp["polyak"].as_f64().unwrap(),
+                )
+            })
+            .collect::<Vec<_>>()
+    };
+    let started = values(", start_from = [{ gamma = 0.913, polyak = 0.7 }]");
+    // The agent's gamma 0.947 and polyak 0.95 (baselines' default) on the grid of 0.01, then
+    // the named set's 0.913 and 0.7.
+    let near = |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).abs() < 1e-9 && (a.1 - b.1).abs() < 1e-9;
+    assert!(near(started[0], (0.95, 0.95)), "{:?}", started[0]);
+    assert!(near(started[1], (0.91, 0.7)), "{:?}", started[1]);
+    let random = values(", start_from_defaults = false");
+    assert!(!near(random[0], started[0]), "{random:?}");
+}

@@ -118,6 +118,7 @@ impl AskTell {
             encoding: Arc::new(encoding),
             seed: recipe.seed,
             keep: recipe.keep,
+            initial: Vec::new(),
         };
         let mut optimizer = config.build(&context).map_err(|e| optimizer_error(py, e))?;
         let asynchronous = optimizer.as_async().is_some();

@@ -142,6 +142,14 @@ pub struct OptimizerContext {
     /// that can no longer enter these `keep`, and must not for any other; one that does not
     /// prune ignores it. At least 1 (0 reads as 1).
     pub keep: usize,
+    /// Sets the search asks first, in order, before any of its own (the agent's defaults,
+    /// sets the user names: Optuna's `enqueue_trial`), evaluated and told like any other and
+    /// counted in its budget, so it never chooses worse than its best start. Each is put on
+    /// the space's grid: clamped to each range and rounded to the nearest value the space
+    /// can hold ([`crate::Encoding::encode`]); keys outside the space are ignored. A GA puts
+    /// them in its initial population, random search and TPE ask them first, CMA-ES asks
+    /// them as a batch of their own and starts its mean at the best of them.
+    pub initial: Vec<crate::Hyperparams>,
 }
 
 /// An optimizer configuration (typetag plugin).

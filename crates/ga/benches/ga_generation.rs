@@ -31,6 +31,7 @@ fn ga_after_initial_population(scheme: Scheme) -> Box<dyn Optimizer> {
             encoding,
             seed: 0,
             keep: 1,
+            initial: Vec::new(),
         })
         .expect("default GA builds");
     let initial = ga.ask().expect("ask");

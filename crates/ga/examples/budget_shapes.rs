@@ -76,6 +76,7 @@ fn tune(model: &Model, shape: GaShape, fitness: &dyn Fitness, seed: u64) -> f64 
             encoding,
             seed,
             keep: 1,
+            initial: Vec::new(),
         })
         .unwrap();
     let context = ObjectiveContext {

@@ -20,7 +20,7 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::common::{check_evaluations, load_state, save_state, seeded_rng};
+use crate::common::{check_evaluations, initial_points, load_state, save_state, seeded_rng};
 use crate::tpe::standard_normal;
 use crate::unit_cube::Ledger;
 
@@ -66,6 +66,12 @@ impl OptimizerConfig for CmaesConfig {
             config: self.clone(),
             space: context.space.clone(),
             keep: context.keep.max(1),
+            initial: initial_points(
+                &context.space,
+                &context.initial,
+                self.evaluations,
+                "the evaluations",
+            )?,
             state: CmaesState {
                 rng,
                 ledger: Ledger::default(),
@@ -141,6 +147,9 @@ pub struct Cmaes {
     config: CmaesConfig,
     space: SearchSpace,
     keep: usize,
+    /// Asked first as a batch of their own; the first mean is the best of them
+    /// ([`OptimizerContext::initial`]).
+    initial: Vec<Vec<f64>>,
     state: CmaesState,
 }
 
@@ -290,6 +299,16 @@ impl Optimizer for Cmaes {
             self.state.run = Run::new(d, lambda, self.config.sigma0, mean);
             self.state.restarts += 1;
         }
+        let rank = if self.config.prune { self.keep } else { 0 };
+        if (self.state.ledger.next_index as usize) < self.initial.len() {
+            // The initial sets first, a batch of their own (no draw: `drawn` stays empty).
+            let from = self.state.ledger.next_index as usize;
+            let starts = self.initial[from..].to_vec();
+            return Ok(starts
+                .into_iter()
+                .map(|u| self.state.ledger.candidate(&self.space, u, rank))
+                .collect());
+        }
         let left = self.config.evaluations as u64 - self.state.ledger.next_index;
         let n = left.min(self.state.run.lambda as u64) as usize;
         let (b, values, _) = self.factor();
@@ -311,7 +330,6 @@ impl Optimizer for Cmaes {
             let x: Vec<f64> = x.iter().copied().collect();
             let u: Vec<f64> = x.iter().map(|v| v.clamp(0.0, 1.0)).collect();
             drawn.push(x);
-            let rank = if self.config.prune { self.keep } else { 0 };
             batch.push(self.state.ledger.candidate(&self.space, u, rank));
         }
         self.state.drawn = drawn;
@@ -319,8 +337,20 @@ impl Optimizer for Cmaes {
     }
 
     fn tell(&mut self, fitness: &[f64]) -> Result<(), OptimizerError> {
-        self.state.ledger.tell(fitness, self.keep)?;
+        let told = self.state.ledger.tell(fitness, self.keep)?;
         let drawn = std::mem::take(&mut self.state.drawn);
+        if drawn.is_empty() {
+            // The initial sets' batch: the search starts at the best of them (none finite:
+            // the centre stays).
+            if let Some(best) = told
+                .iter()
+                .filter(|o| o.fitness.is_finite())
+                .max_by(|a, b| a.fitness.total_cmp(&b.fitness))
+            {
+                self.state.run.mean = best.u.clone();
+            }
+            return Ok(());
+        }
         self.update(&drawn, fitness);
         Ok(())
     }
@@ -375,6 +405,7 @@ mod tests {
                 encoding,
                 seed: 1,
                 keep: 1,
+                initial: Vec::new(),
             })
             .unwrap();
         while !opt.is_finished() {

@@ -2,7 +2,7 @@
 //! its own name, the budget each checks, and its state written to and read from the JSON
 //! `state.json` holds (a state that does not read back is [`OptimizerError::State`]).
 
-use gadrl_core::{ConfigError, OptimizerError};
+use gadrl_core::{ConfigError, Encoding, Genome, Hyperparams, OptimizerError, SearchSpace};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::de::DeserializeOwned;
@@ -30,4 +30,46 @@ pub(crate) fn load_state<S: DeserializeOwned>(
     state: serde_json::Value,
 ) -> Result<S, OptimizerError> {
     serde_json::from_value(state).map_err(|e| OptimizerError::State(e.to_string()))
+}
+
+/// The context's initial sets ([`gadrl_core::OptimizerContext::initial`]) as genomes of
+/// `encoding`, at most `budget` of them (more is a config error naming `initial` and `what`
+/// the budget is).
+pub(crate) fn initial_genomes(
+    encoding: &dyn Encoding,
+    initial: &[Hyperparams],
+    budget: usize,
+    what: &str,
+) -> Result<Vec<Genome>, OptimizerError> {
+    check_initial(initial.len(), budget, what)?;
+    Ok(initial
+        .iter()
+        .map(|hp| encoding.encode(hp))
+        .collect::<Result<_, _>>()?)
+}
+
+/// The context's initial sets as unit-cube points of `space` ([`crate::unit_cube`]), at
+/// most `budget` of them.
+pub(crate) fn initial_points(
+    space: &SearchSpace,
+    initial: &[Hyperparams],
+    budget: usize,
+    what: &str,
+) -> Result<Vec<Vec<f64>>, OptimizerError> {
+    check_initial(initial.len(), budget, what)?;
+    initial
+        .iter()
+        .map(|hp| crate::unit_cube::encode_unit(space, hp))
+        .collect()
+}
+
+fn check_initial(n: usize, budget: usize, what: &str) -> Result<(), OptimizerError> {
+    if n > budget {
+        return Err(ConfigError::new(
+            "initial",
+            format!("{n} initial sets do not fit in {what} of {budget}"),
+        )
+        .into());
+    }
+    Ok(())
 }

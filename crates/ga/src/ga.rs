@@ -10,7 +10,7 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::common::{load_state, save_state, seeded_rng};
+use crate::common::{initial_genomes, load_state, save_state, seeded_rng};
 use crate::must_beat::update_best;
 use crate::operators::{
     cumulative, flip_mutation, random_genome, ranked_slots, select, slot_probabilities,
@@ -224,11 +224,16 @@ fn unit_interval(path: &str, v: f64) -> Result<(), ConfigError> {
 impl OptimizerConfig for GaConfig {
     fn build(&self, context: &OptimizerContext) -> Result<Box<dyn Optimizer>, OptimizerError> {
         self.validate()?;
-        Ok(Box::new(Ga::new(
-            self.sized(),
-            context.encoding.clone(),
-            context.seed,
-        )))
+        let sized = self.sized();
+        let initial = initial_genomes(
+            context.encoding.as_ref(),
+            &context.initial,
+            sized.population,
+            "the population",
+        )?;
+        Ok(Box::new(
+            Ga::new(sized, context.encoding.clone(), context.seed).with_initial(initial),
+        ))
     }
 
     fn validate(&self) -> Result<(), ConfigError> {
@@ -323,6 +328,8 @@ struct GaState {
 pub struct Ga {
     config: GaConfig,
     encoding: Arc<dyn Encoding>,
+    /// The first members of the initial population ([`OptimizerContext::initial`]).
+    initial: Vec<Genome>,
     state: GaState,
 }
 
@@ -332,6 +339,7 @@ impl Ga {
         Self {
             config,
             encoding,
+            initial: Vec::new(),
             state: GaState {
                 rng: seeded_rng(seed, "ga"),
                 next_index: 0,
@@ -341,6 +349,13 @@ impl Ga {
                 best: None,
             },
         }
+    }
+
+    /// This GA with `genomes` as the first members of its initial population (in place of
+    /// as many random ones; the others are the random genomes it would draw without them).
+    pub fn with_initial(mut self, genomes: Vec<Genome>) -> Self {
+        self.initial = genomes;
+        self
     }
 
     fn candidate(
@@ -439,9 +454,12 @@ impl Optimizer for Ga {
         }
         let batch = if self.state.population.is_empty() {
             let len = self.encoding.genome_len();
-            let genomes: Vec<Genome> = (0..self.config.population)
+            let mut genomes: Vec<Genome> = (0..self.config.population)
                 .map(|_| random_genome(&mut self.state.rng, len))
                 .collect();
+            for (slot, g) in genomes.iter_mut().zip(&self.initial) {
+                *slot = g.clone();
+            }
             genomes
                 .into_iter()
                 .map(|g| self.candidate(g, None))
@@ -583,7 +601,10 @@ impl AsyncOptimizer for Ga {
         while asked.len() < n && self.state.next_index < self.total_evaluations() {
             // A random genome while there is nothing to breed from, so no slot waits.
             let candidate = if self.state.next_index < initial || self.state.population.len() < 2 {
-                let genome = random_genome(&mut self.state.rng, self.encoding.genome_len());
+                let mut genome = random_genome(&mut self.state.rng, self.encoding.genome_len());
+                if let Some(g) = self.initial.get(self.state.next_index as usize) {
+                    genome = g.clone();
+                }
                 self.candidate(genome, None)?
             } else {
                 // A bound only against a full population: before that every result enters.

@@ -5,13 +5,13 @@
 use std::sync::Arc;
 
 use gadrl_core::{
-    Candidate, ConfigError, Encoding, Optimizer, OptimizerConfig, OptimizerContext, OptimizerError,
-    Scored, SearchSpace,
+    Candidate, ConfigError, Encoding, Genome, Optimizer, OptimizerConfig, OptimizerContext,
+    OptimizerError, Scored, SearchSpace,
 };
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::common::{check_evaluations, load_state, save_state, seeded_rng};
+use crate::common::{check_evaluations, initial_genomes, load_state, save_state, seeded_rng};
 use crate::must_beat::{enter_top, kth_best, update_best};
 use crate::operators::random_genome;
 
@@ -42,6 +42,12 @@ impl OptimizerConfig for RandomSearchConfig {
             config: self.clone(),
             encoding: context.encoding.clone(),
             keep: context.keep.max(1),
+            initial: initial_genomes(
+                context.encoding.as_ref(),
+                &context.initial,
+                self.evaluations,
+                "the evaluations",
+            )?,
             state: State {
                 rng: seeded_rng(context.seed, "random_search"),
                 next_index: 0,
@@ -82,6 +88,8 @@ pub struct RandomSearch {
     encoding: Arc<dyn Encoding>,
     /// How many best candidates the result must keep exact (the pruning bound's rank).
     keep: usize,
+    /// Asked first, in place of the first random genomes ([`OptimizerContext::initial`]).
+    initial: Vec<Genome>,
     state: State,
 }
 
@@ -96,7 +104,12 @@ impl Optimizer for RandomSearch {
         let must_beat = kth_best(&self.state.top, self.keep);
         let mut batch = Vec::with_capacity(n as usize);
         for _ in 0..n {
-            let genome = random_genome(&mut self.state.rng, self.encoding.genome_len());
+            // Drawn even for an initial set, so the later draws are those of a search
+            // without them.
+            let mut genome = random_genome(&mut self.state.rng, self.encoding.genome_len());
+            if let Some(g) = self.initial.get(self.state.next_index as usize) {
+                genome = g.clone();
+            }
             batch.push(Candidate {
                 index: self.state.next_index,
                 hyperparams: self.encoding.decode(&genome)?,

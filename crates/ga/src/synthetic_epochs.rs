@@ -245,6 +245,7 @@ pub fn synthetic_tuner(
         encoding,
         seed,
         keep: 1,
+        initial: Vec::new(),
     })?;
     let max_epochs = 50;
     let objective = SyntheticEpochsConfig::default().build(&ObjectiveContext {

@@ -25,7 +25,7 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::common::{check_evaluations, load_state, save_state, seeded_rng};
+use crate::common::{check_evaluations, initial_points, load_state, save_state, seeded_rng};
 use crate::unit_cube::{Ledger, Observation};
 
 /// `optimizer = { type = "tpe", evaluations = 330, batch = 10 }`.
@@ -69,6 +69,12 @@ impl OptimizerConfig for TpeConfig {
             config: self.clone(),
             space: context.space.clone(),
             keep: context.keep.max(1),
+            initial: initial_points(
+                &context.space,
+                &context.initial,
+                self.evaluations,
+                "the evaluations",
+            )?,
             state: TpeState {
                 rng: seeded_rng(context.seed, "tpe"),
                 ledger: Ledger::default(),
@@ -106,6 +112,8 @@ pub struct Tpe {
     config: TpeConfig,
     space: SearchSpace,
     keep: usize,
+    /// Asked first, in place of its first proposals ([`OptimizerContext::initial`]).
+    initial: Vec<Vec<f64>>,
     state: TpeState,
 }
 
@@ -374,7 +382,10 @@ impl Optimizer for Tpe {
         let mut liars: Vec<Vec<f64>> = Vec::with_capacity(n);
         let mut batch = Vec::with_capacity(n);
         for _ in 0..n {
-            let u = self.propose(&observations, &liars);
+            let mut u = self.propose(&observations, &liars);
+            if let Some(start) = self.initial.get(self.state.ledger.next_index as usize) {
+                u = start.clone();
+            }
             liars.push(u.clone());
             batch.push(self.state.ledger.candidate(&self.space, u, self.rank()));
         }

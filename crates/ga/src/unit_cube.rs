@@ -25,6 +25,33 @@ pub fn decode_unit(space: &SearchSpace, u: &[f64]) -> Hyperparams {
     hp
 }
 
+/// The unit-cube point of `hp`'s values of the space's keys: the inverse of
+/// [`decode_unit`] on the grid (each value clamped to its range and rounded to its nearest
+/// level), so `decode_unit(encode_unit(hp))` is `hp` put on the grid.
+pub fn encode_unit(
+    space: &SearchSpace,
+    hp: &Hyperparams,
+) -> Result<Vec<f64>, gadrl_core::OptimizerError> {
+    space
+        .params
+        .iter()
+        .map(|p| {
+            let v = hp
+                .get_f64(&p.key)
+                .ok_or_else(|| gadrl_core::EncodingError::Missing(p.key.clone()))?
+                .clamp(p.low, p.high);
+            let levels = ((1u64 << p.bits.min(52)) - 1) as f64;
+            let (lo, hi) = (to_unit(p.scale, p.low), to_unit(p.scale, p.high));
+            let frac = if hi > lo {
+                (to_unit(p.scale, v) - lo) / (hi - lo)
+            } else {
+                0.0
+            };
+            Ok((frac.clamp(0.0, 1.0) * levels).round() / levels)
+        })
+        .collect()
+}
+
 /// One told point.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub(crate) struct Observation {

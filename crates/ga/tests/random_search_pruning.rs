@@ -39,6 +39,7 @@ fn random_search(evaluations: usize, batch: usize, keep: usize, seed: u64) -> Bo
             encoding,
             seed,
             keep,
+            initial: Vec::new(),
         })
         .unwrap()
 }

@@ -25,6 +25,7 @@ fn build(config: &dyn OptimizerConfig, seed: u64, keep: usize) -> Box<dyn Optimi
             encoding,
             seed,
             keep,
+            initial: Vec::new(),
         })
         .unwrap()
 }

@@ -187,6 +187,22 @@ pub struct MethodTune {
     /// Fresh seeds per re-evaluated candidate.
     #[serde(default = "default_reevaluate_seeds")]
     pub reevaluate_seeds: usize,
+    /// Start the search from the agent's own values of the searched keys (default true):
+    /// that set is its first candidate, evaluated like any other and counted in the budget,
+    /// so a tune never chooses worse than not tuning. The same for every optimizer, so an
+    /// equal-budget comparison stays equal; `false` for the paper's protocol (random
+    /// initial population only).
+    #[serde(default = "yes")]
+    pub start_from_defaults: bool,
+    /// Sets to start from after the defaults (the paper's Table 4 sets, say): each a table
+    /// of the searched keys, put on the space's grid (clamped to each range, rounded to its
+    /// nearest value), evaluated first and counted in the budget.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub start_from: Vec<Hyperparams>,
+}
+
+fn yes() -> bool {
+    true
 }
 
 fn default_points() -> usize {

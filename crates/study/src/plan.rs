@@ -686,6 +686,7 @@ fn plan_sweep(
             space: clone_plugin(&s.space)?,
             encoding: None,
             seeds_per_evaluation: 1,
+            initial: Vec::new(),
             keep_top: 1,
             threads: None,
             executor: executor_of(x)?,
@@ -741,6 +742,7 @@ fn tune_unit(
             space: clone_plugin(&tune.space)?,
             encoding: tune.encoding,
             seeds_per_evaluation: tune.seeds_per_evaluation,
+            initial: initial_sets(tune, agent)?,
             // The choice takes the tune's best, or re-runs its top `reevaluate_top`: those
             // must be exact, so pruning keeps them.
             keep_top: tune.reevaluate_top.max(1),
@@ -755,6 +757,29 @@ fn tune_unit(
             n_test_episodes: x.n_test_episodes,
         }),
     })
+}
+
+/// The sets a method's tune starts from: the agent's values of the searched keys (unless
+/// `start_from_defaults = false`), then `start_from`.
+fn initial_sets(
+    tune: &MethodTune,
+    agent: &dyn AgentConfig,
+) -> Result<Vec<Hyperparams>, InputError> {
+    let mut sets = Vec::new();
+    if tune.start_from_defaults {
+        let (space, _) = tune.space.resolve().map_err(|e| e.under("tune.space"))?;
+        let agent_json = serde_json::to_value(agent)
+            .map_err(|e| InputError(format!("the agent cannot be recorded: {e}")))?;
+        let mut defaults = Hyperparams::new();
+        for p in &space.params {
+            if let Some(v) = value_at(&agent_json, &p.key) {
+                defaults.insert(p.key.clone(), v);
+            }
+        }
+        sets.push(defaults);
+    }
+    sets.extend(tune.start_from.iter().cloned());
+    Ok(sets)
 }
 
 /// The largest env-step budget a method may set (the paper's largest is 1,000,000).

@@ -80,6 +80,12 @@ pub struct TuneSection {
     /// Seeds averaged per evaluation.
     #[serde(default = "default_seeds")]
     pub seeds_per_evaluation: usize,
+    /// Sets the search evaluates first, in order, counted in its budget (Optuna's
+    /// `enqueue_trial`): each a table of the searched keys, put on the space's grid (clamped
+    /// to each range, rounded to its nearest value). A study's tune lists its agent's
+    /// defaults here unless `start_from_defaults = false`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub initial: Vec<gadrl_core::Hyperparams>,
     /// How many of the best candidates the tune must find exactly (≥ 1; default 1, the best
     /// only): an optimizer that prunes (random search) stops a candidate only once it can no
     /// longer enter these. A study sets it to its `reevaluate_top`. Left out of the recorded
@@ -179,6 +185,7 @@ impl TuneFile {
             encoding: Arc::new(encoding),
             seed: t.seed,
             keep: t.keep_top,
+            initial: t.initial.clone(),
         };
         let optimizer = t
             .optimizer

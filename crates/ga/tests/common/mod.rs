@@ -19,6 +19,7 @@ pub fn context(space: SearchSpace, decoding: Decoding, seed: u64) -> OptimizerCo
         encoding,
         seed,
         keep: 1,
+        initial: Vec::new(),
     }
 }
 
