@@ -1014,6 +1014,15 @@ fn final_runs_stopped_at_the_target_are_the_full_runs_cut_there() {
             .collect::<Vec<_>>()
     };
     assert_eq!(epochs(&full), epochs(&stopped));
+    // The figures of what the runs reached, budgets included, are those of the full runs.
+    for figure in [
+        "summary-env_steps.svg",
+        "intervals-env_steps.svg",
+        "profile-point_reach.svg",
+    ] {
+        let read = |out: &Path| std::fs::read_to_string(out.join("report").join(figure)).unwrap();
+        assert!(read(&full) == read(&stopped), "{figure} differs");
+    }
     // The success curve (one series: one method) ends where the first run stopped.
     let vertices = |out: &Path| {
         let svg = std::fs::read_to_string(out.join("report/success-point_reach.svg")).unwrap();

@@ -71,16 +71,16 @@ pub struct Slot {
     pub width: f64,
     /// The method's colour.
     pub colour: RGBColor,
-    /// The method's budget on the task: the most env steps any of its finished runs ran.
+    /// The method's budget on the task: the most env steps any of its finished runs could run.
     pub budget: f64,
 }
 
-/// The budget of a slot's `runs`: the most env steps a finished one ran (its last epoch's);
-/// `None` without a finished run.
+/// The budget of a slot's `runs`: the most env steps a finished one could run (its cap's,
+/// [`RunRow::budget_steps`]); `None` without a finished run.
 pub fn budget(runs: &[&RunRow]) -> Option<f64> {
     runs.iter()
         .filter(|r| matches!(r.result, RunResult::Reached(_) | RunResult::Never { .. }))
-        .filter_map(|r| r.cap.map(|c| c.env_steps as f64))
+        .filter_map(|r| r.budget_steps.map(|s| s as f64))
         .reduce(f64::max)
 }
 

@@ -64,6 +64,9 @@ pub struct RunRow {
     pub result: RunResult,
     /// Its measures at its last epoch (the cap, for a finished run), if it has rows.
     pub cap: Option<AtTarget>,
+    /// The env steps of its cap, if it finished: its last epoch's, or for a run that stopped
+    /// at the target (`stop_at_target`) its first epoch's steps × its epoch cap.
+    pub budget_steps: Option<u64>,
     /// The run as the paper counted it, if it finished.
     pub paper: Option<PaperRun>,
 }

@@ -27,6 +27,10 @@ impl Study {
             .map(|t| t.stop)
             .unwrap_or_default();
         let units = self.units_of(&r.method);
+        let budget_steps = match &r.state {
+            RunState::Finished { rows, record } => budget_steps(rows, record),
+            _ => None,
+        };
         let (cap, paper) = match &r.state {
             RunState::Finished { rows, record } => {
                 let cap = at_cap(rows);
@@ -65,6 +69,7 @@ impl Study {
             seed: r.seed,
             result,
             cap,
+            budget_steps,
             paper,
         }
     }
@@ -232,4 +237,16 @@ fn check_record(
 /// An epoch count, or `never`.
 fn opt_epochs(e: Option<u32>) -> String {
     e.map_or_else(|| "never".into(), |e| e.to_string())
+}
+
+/// The env steps of a finished run's cap: its last epoch's, unless it stopped at the target
+/// before its cap, when every epoch counts as many steps as its first.
+fn budget_steps(rows: &[gadrl_core::ProgressRow], record: &RunRecord) -> Option<u64> {
+    let last = rows.last()?;
+    let cap = record.config.trainer.max_epochs;
+    if record.config.trainer.run_to_cap || last.epoch >= cap {
+        return Some(last.env_steps);
+    }
+    let first = rows.first()?;
+    Some(first.env_steps / u64::from(first.epoch.max(1)) * u64::from(cap))
 }
