@@ -19,6 +19,10 @@ fn published_mujoco() -> PathBuf {
     root().join("docs/results/paper-laptop-mujoco/report")
 }
 
+fn published_push() -> PathBuf {
+    root().join("docs/results/paper-laptop-push/report")
+}
+
 fn read_csv(path: &Path) -> Vec<BTreeMap<String, String>> {
     let text = std::fs::read_to_string(path).unwrap();
     let mut lines = text.lines();
@@ -106,6 +110,7 @@ fn check_table(first_column: &str, dir: &Path) -> usize {
             "AuboReach random" => "aubo_reach_random",
             "FetchReach (MuJoCo)" => "mujoco.fetch_reach",
             "door (MuJoCo)" => "mujoco.door_reach",
+            "FetchPush (4 workers)" => "rapier.fetch_push",
             other => panic!("README column `{other}` names no published task"),
         })
         .collect();
@@ -157,6 +162,11 @@ fn the_readme_table_is_the_published_epochs_table() {
         3 * 2,
         "the README's MuJoCo table has 3 methods × 2 tasks"
     );
+    assert_eq!(
+        check_table("FetchPush (4 workers)", &published_push()),
+        2,
+        "the README's FetchPush table has 2 methods × 1 task"
+    );
 }
 
 #[test]
@@ -205,6 +215,41 @@ fn the_readme_sentences_quote_the_published_numbers() {
     assert!(agrees(&mean, csv_number(set, "capped_mean")), "mean {mean}");
     assert!(agrees(&lo, csv_number(set, "capped_lo")), "mean lo {lo}");
     assert!(agrees(&hi, csv_number(set, "capped_hi")), "mean hi {hi}");
+    // The FetchPush study: its two probabilities (claims 1 and 3) and its two means.
+    let claims = read_csv(&published_push().join("claims.csv"));
+    for (anchor, number) in [
+        ("P(a paper's-set run needs fewer epochs) = ", "1"),
+        ("P(a paper's-set run is faster) = ", "3"),
+    ] {
+        let row = claims
+            .iter()
+            .find(|r| r["number"] == number && r["task"] == "rapier.fetch_push")
+            .unwrap();
+        let (p, lo, hi) = interval(&after(anchor));
+        for (printed, key) in [(&p, "estimate"), (&lo, "lo"), (&hi, "hi")] {
+            assert!(
+                agrees(printed, csv_number(row, key)),
+                "README `{anchor}` {printed} against claims.csv's {key} {}",
+                row[key]
+            );
+        }
+    }
+    let push = read_csv(&published_push().join("measure-epochs.csv"));
+    let means = after("our means are ");
+    let mut means = means.split_whitespace();
+    for method in ["DDPG+HER (paper's set)", "DDPG+HER"] {
+        let row = push.iter().find(|r| r["method"] == method).unwrap();
+        let printed = means.next().unwrap();
+        let printed = if printed == "and" {
+            means.next().unwrap()
+        } else {
+            printed
+        };
+        assert!(
+            agrees(printed, csv_number(row, "mean")),
+            "Push mean of {method}: {printed}"
+        );
+    }
     // The wall time: the sessions' hours in the report, in minutes.
     let report = std::fs::read_to_string(published().join("report.md")).unwrap();
     let hours: f64 = report

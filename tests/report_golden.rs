@@ -108,7 +108,19 @@ fn the_report_of_a_committed_study_is_byte_identical() {
 /// published report with `gadrl report docs/results/paper-laptop-mujoco` in the same commit.
 #[test]
 fn the_published_mujoco_study_reports_to_its_committed_report() {
-    let published = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/results/paper-laptop-mujoco");
+    re_reports_to_its_committed_report("docs/results/paper-laptop-mujoco");
+}
+
+/// The published FetchPush study likewise (`gadrl report docs/results/paper-laptop-push`).
+#[test]
+fn the_published_push_study_reports_to_its_committed_report() {
+    re_reports_to_its_committed_report("docs/results/paper-laptop-push");
+}
+
+/// `gadrl report` on a copy of the published study `dir` (without its report) writes the
+/// committed report's files, byte for byte.
+fn re_reports_to_its_committed_report(published_dir: &str) {
+    let published = Path::new(env!("CARGO_MANIFEST_DIR")).join(published_dir);
     let dir = tempfile::tempdir().unwrap();
     let study = dir.path().join("study");
     common::copy_dir(&published, &study);
@@ -131,7 +143,7 @@ fn the_published_mujoco_study_reports_to_its_committed_report() {
         let got = std::fs::read(study.join("report").join(&name)).unwrap();
         assert!(
             got == want,
-            "{name} differs from the published one: run `gadrl report docs/results/paper-laptop-mujoco`"
+            "{name} differs from the published one: run `gadrl report {published_dir}`"
         );
     }
 }
