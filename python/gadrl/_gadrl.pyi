@@ -51,7 +51,13 @@ class Optimizer:
 
     asynchronous: bool
     def __init__(
-        self, config_json: str, space_json: str, encoding_json: str, seed: int, keep: int
+        self,
+        config_json: str,
+        space_json: str,
+        encoding_json: str,
+        seed: int,
+        keep: int,
+        initial_json: str,
     ) -> None: ...
     @staticmethod
     def from_state(state_json: str) -> "Optimizer": ...

@@ -49,8 +49,9 @@ class Optimizer:
     over a search space: a preset name (``"paper4"``, ``"paper6"``, ``"recommended"``) or a
     list of parameters (``{"key": "gamma", "low": 0.9, "high": 0.999, "scale": "linear",
     "bits": 11}``). ``seed`` is the tune's seed, ``keep`` how many of the best must be found
-    exactly (a study's ``reevaluate_top``). Bad settings raise :class:`gadrl.ConfigError`
-    naming the key.
+    exactly (a study's ``reevaluate_top``), ``initial`` sets to ask first (``[{"gamma": 0.98,
+    ...}]``: put on the space's grid, counted in the budget, as Optuna's ``enqueue_trial``).
+    Bad settings raise :class:`gadrl.ConfigError` naming the key.
     """
 
     def __init__(
@@ -61,6 +62,7 @@ class Optimizer:
         seed: int = 0,
         keep: int = 1,
         encoding: Optional[str] = None,
+        initial: Optional[list[dict[str, Any]]] = None,
         **fields: Any,
     ) -> None:
         config = {"type": type, **fields}
@@ -70,6 +72,7 @@ class Optimizer:
             json.dumps(encoding),
             _count(seed, "seed", 2**64),
             _count(keep, "keep", 2**32),
+            _dumps(initial, "initial"),
         )
 
     @classmethod
@@ -145,10 +148,13 @@ class GA(Optimizer):
         seed: int = 0,
         keep: int = 1,
         encoding: Optional[str] = None,
+        initial: Optional[list[dict[str, Any]]] = None,
         **fields: Any,
     ) -> None:
         _given(fields, population=population, generations=generations, scheme=scheme)
-        super().__init__("ga", space, seed=seed, keep=keep, encoding=encoding, **fields)
+        super().__init__(
+            "ga", space, seed=seed, keep=keep, encoding=encoding, initial=initial, **fields
+        )
 
 
 class RandomSearch(Optimizer):
@@ -164,10 +170,19 @@ class RandomSearch(Optimizer):
         seed: int = 0,
         keep: int = 1,
         encoding: Optional[str] = None,
+        initial: Optional[list[dict[str, Any]]] = None,
     ) -> None:
         fields: dict[str, Any] = {}
         _given(fields, evaluations=evaluations, batch=batch)
-        super().__init__("random_search", space, seed=seed, keep=keep, encoding=encoding, **fields)
+        super().__init__(
+            "random_search",
+            space,
+            seed=seed,
+            keep=keep,
+            encoding=encoding,
+            initial=initial,
+            **fields,
+        )
 
 
 class TPE(Optimizer):
@@ -183,10 +198,11 @@ class TPE(Optimizer):
         batch: Optional[int] = None,
         seed: int = 0,
         keep: int = 1,
+        initial: Optional[list[dict[str, Any]]] = None,
         **fields: Any,
     ) -> None:
         _given(fields, evaluations=evaluations, batch=batch)
-        super().__init__("tpe", space, seed=seed, keep=keep, **fields)
+        super().__init__("tpe", space, seed=seed, keep=keep, initial=initial, **fields)
 
 
 class CMAES(Optimizer):
@@ -202,10 +218,11 @@ class CMAES(Optimizer):
         population: Optional[int] = None,
         seed: int = 0,
         keep: int = 1,
+        initial: Optional[list[dict[str, Any]]] = None,
         **fields: Any,
     ) -> None:
         _given(fields, evaluations=evaluations, population=population)
-        super().__init__("cmaes", space, seed=seed, keep=keep, **fields)
+        super().__init__("cmaes", space, seed=seed, keep=keep, initial=initial, **fields)
 
 
 def _given(fields: dict[str, Any], **named: Any) -> None:

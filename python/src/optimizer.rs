@@ -10,8 +10,8 @@ use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex};
 
 use gadrl_core::{
-    answers_bar, cache_key, AsyncOptimizer, Candidate, Fitness, InverseEpochs, OptimizerConfig,
-    OptimizerContext, OptimizerError,
+    answers_bar, cache_key, AsyncOptimizer, Candidate, Fitness, Hyperparams, InverseEpochs,
+    OptimizerConfig, OptimizerContext, OptimizerError,
 };
 use gadrl_ga::{BinaryEncoding, Decoding, SpaceSpec};
 use pyo3::exceptions::PyValueError;
@@ -38,6 +38,8 @@ struct Recipe {
     encoding: Option<Value>,
     seed: u64,
     keep: usize,
+    /// Sets asked first (`OptimizerContext::initial`): a JSON list of tables, `null` for none.
+    initial: Value,
 }
 
 /// A told result that answers later candidates with the same genome: a finished result
@@ -113,12 +115,25 @@ impl AskTell {
         if recipe.keep == 0 {
             return Err(config_error(py, "keep", "must be at least 1"));
         }
+        let initial: Vec<Hyperparams> = if recipe.initial.is_null() {
+            Vec::new()
+        } else {
+            serde_path_to_error::deserialize(&recipe.initial).map_err(|e| {
+                let path = e.path().to_string();
+                let at = if path == "." {
+                    "initial".to_string()
+                } else {
+                    format!("initial{path}")
+                };
+                config_error(py, &at, e.into_inner())
+            })?
+        };
         let context = OptimizerContext {
             space,
             encoding: Arc::new(encoding),
             seed: recipe.seed,
             keep: recipe.keep,
-            initial: Vec::new(),
+            initial,
         };
         let mut optimizer = config.build(&context).map_err(|e| optimizer_error(py, e))?;
         let asynchronous = optimizer.as_async().is_some();
@@ -294,6 +309,7 @@ impl AskTell {
             "encoding": self.recipe.encoding,
             "seed": self.recipe.seed,
             "keep": self.recipe.keep,
+            "initial": self.recipe.initial,
             "optimizer": optimizer,
             "asked": self.batch[..self.handed].iter().map(|c| c.index).collect::<Vec<_>>(),
             "told": told,
@@ -324,6 +340,8 @@ impl AskTell {
             keep: field("keep")?
                 .as_u64()
                 .ok_or_else(|| bad("`keep` is not a count"))? as usize,
+            // States written before initial sets existed have none.
+            initial: state.get("initial").cloned().unwrap_or(Value::Null),
         };
         let mut this = Self::build(py, recipe)?;
         this.optimizer
@@ -409,6 +427,7 @@ impl Optimizer {
         encoding_json: &str,
         seed: u64,
         keep: usize,
+        initial_json: &str,
     ) -> PyResult<Self> {
         let encoding = parse(py, "encoding", encoding_json)?;
         let recipe = Recipe {
@@ -417,6 +436,7 @@ impl Optimizer {
             encoding: (!encoding.is_null()).then_some(encoding),
             seed,
             keep,
+            initial: parse(py, "initial", initial_json)?,
         };
         Ok(Self {
             inner: Mutex::new(AskTell::build(py, recipe)?),

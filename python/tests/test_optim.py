@@ -151,3 +151,32 @@ def test_tpe_and_cmaes_from_python_resume_identically(make):
     rest, _ = drive(resumed)
     assert part + rest == whole
     assert all(c.genome is None for c in whole)
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda **k: gadrl.GA("paper4", population=6, generations=2, **k),
+        lambda **k: gadrl.RandomSearch("paper4", evaluations=12, batch=4, **k),
+        lambda **k: gadrl.TPE("paper4", evaluations=12, batch=4, **k),
+        lambda **k: gadrl.CMAES("paper4", evaluations=12, **k),
+    ],
+)
+def test_initial_sets_are_asked_first_on_the_grid_and_survive_a_state(make):
+    start = {"polyak": 0.95, "gamma": 0.98, "random_eps": 0.3, "noise_eps": 0.2}
+    opt = make(seed=3, initial=[start])
+    first = opt.ask()[0]
+    assert first.index == 0
+    for key, value in start.items():
+        assert abs(first.hyperparams[key] - value) < 1e-3, (key, first.hyperparams)
+    plain = make(seed=3).ask()[0]
+    assert plain.hyperparams != first.hyperparams
+    # A state carries the sets: the copy asks the same first candidate.
+    again = gadrl.Optimizer.from_state(make(seed=3, initial=[start]).state())
+    assert again.ask()[0].hyperparams == first.hyperparams
+
+
+def test_initial_sets_that_do_not_fit_name_the_key():
+    with pytest.raises(gadrl.ConfigError) as e:
+        gadrl.GA("paper4", population=2, generations=1, initial=[{"gamma": 0.9}] * 3)
+    assert "initial" in str(e.value)
