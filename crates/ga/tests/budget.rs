@@ -36,30 +36,10 @@ fn the_rule_gives_small_populations_and_exactly_the_budget() {
 
 /// Every candidate asked until the GA is finished, each told a fitness.
 fn asked(config: &GaConfig) -> usize {
-    let mut opt = config
+    let opt = config
         .build(&context(paper4(), Decoding::Binary, 11))
         .unwrap();
-    let mut n = 0;
-    if let Some(a) = opt.as_async() {
-        loop {
-            let batch = a.ask_more(3).unwrap();
-            if batch.is_empty() {
-                break;
-            }
-            for c in batch {
-                n += 1;
-                a.tell_one(c.index, (c.index % 7) as f64).unwrap();
-            }
-        }
-        return n;
-    }
-    while !opt.is_finished() {
-        let batch = opt.ask().unwrap();
-        n += batch.len();
-        let f: Vec<f64> = batch.iter().map(|c| (c.index % 7) as f64).collect();
-        opt.tell(&f).unwrap();
-    }
-    n
+    common::drive_all(opt, |c| (c.index % 7) as f64).0.len()
 }
 
 #[test]

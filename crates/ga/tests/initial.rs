@@ -2,8 +2,12 @@
 //! space's grid and inside its budget, and a tune that starts from a set reaching the target
 //! never chooses one that does not.
 
+mod common;
+
 use std::collections::HashMap;
 use std::sync::Arc;
+
+use common::drive_all as drive;
 
 use gadrl_core::seeds::derive_seed;
 use gadrl_core::{
@@ -80,46 +84,6 @@ fn set(polyak: f64, gamma: f64, random_eps: f64, noise_eps: f64) -> Hyperparams 
     ]
     .into_iter()
     .collect()
-}
-
-/// Asks and tells every candidate (fitness from `f`, a repeated set scored once); the
-/// candidates in ask order and the optimizer.
-fn drive(
-    mut opt: Box<dyn Optimizer>,
-    mut f: impl FnMut(&gadrl_core::Candidate) -> f64,
-) -> (Vec<gadrl_core::Candidate>, Box<dyn Optimizer>) {
-    let mut asked = Vec::new();
-    let mut seen: HashMap<String, f64> = HashMap::new();
-    if let Some(a) = opt.as_async() {
-        loop {
-            let batch = a.ask_more(3).unwrap();
-            if batch.is_empty() {
-                break;
-            }
-            for c in batch {
-                let v = *seen
-                    .entry(c.hyperparams.to_string())
-                    .or_insert_with(|| f(&c));
-                a.tell_one(c.index, v).unwrap();
-                asked.push(c);
-            }
-        }
-        return (asked, opt);
-    }
-    while !opt.is_finished() {
-        let batch = opt.ask().unwrap();
-        let v: Vec<f64> = batch
-            .iter()
-            .map(|c| {
-                *seen
-                    .entry(c.hyperparams.to_string())
-                    .or_insert_with(|| f(c))
-            })
-            .collect();
-        opt.tell(&v).unwrap();
-        asked.extend(batch);
-    }
-    (asked, opt)
 }
 
 #[test]

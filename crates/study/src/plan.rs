@@ -136,6 +136,20 @@ fn value_at(config: &serde_json::Value, key: &str) -> Option<serde_json::Value> 
     key.split('.').try_fold(config, |v, k| v.get(k)).cloned()
 }
 
+/// `config`'s values at the key paths `keys` (those it has).
+fn values_at<'a>(
+    config: &serde_json::Value,
+    keys: impl Iterator<Item = &'a String>,
+) -> Hyperparams {
+    let mut values = Hyperparams::new();
+    for key in keys {
+        if let Some(v) = value_at(config, key) {
+            values.insert(key.clone(), v);
+        }
+    }
+    values
+}
+
 /// What planning one method gives.
 struct MethodPlan {
     planned: PlannedMethod,
@@ -334,12 +348,7 @@ fn plan_method(
         None => None,
     };
     // The agent's own values of the searched keys: the "defaults" column of the report.
-    let mut defaults = Hyperparams::new();
-    for key in tune.iter().flat_map(|t| &t.entry.keys) {
-        if let Some(v) = value_at(&agent_json, key) {
-            defaults.insert(key.clone(), v);
-        }
-    }
+    let defaults = values_at(&agent_json, tune.iter().flat_map(|t| &t.entry.keys));
     let final_caps = plan_caps(x, mi, m, &task_set, tasks)?;
     let (settings, entry, units, seeds) = match tune {
         Some(t) => (Some(t.settings), Some(t.entry), t.units, t.seeds),
@@ -770,13 +779,7 @@ fn initial_sets(
         let (space, _) = tune.space.resolve().map_err(|e| e.under("tune.space"))?;
         let agent_json = serde_json::to_value(agent)
             .map_err(|e| InputError(format!("the agent cannot be recorded: {e}")))?;
-        let mut defaults = Hyperparams::new();
-        for p in &space.params {
-            if let Some(v) = value_at(&agent_json, &p.key) {
-                defaults.insert(p.key.clone(), v);
-            }
-        }
-        sets.push(defaults);
+        sets.push(values_at(&agent_json, space.params.iter().map(|p| &p.key)));
     }
     sets.extend(tune.start_from.iter().cloned());
     Ok(sets)

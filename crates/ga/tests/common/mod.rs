@@ -108,3 +108,43 @@ impl gadrl_core::TuneObserver for CancelAfter {
         }
     }
 }
+
+/// Asks and tells every candidate (fitness from `f`, a repeated set scored once); the
+/// candidates in ask order and the optimizer. Batch and asynchronous optimizers alike.
+pub fn drive_all(
+    mut opt: Box<dyn Optimizer>,
+    mut f: impl FnMut(&gadrl_core::Candidate) -> f64,
+) -> (Vec<gadrl_core::Candidate>, Box<dyn Optimizer>) {
+    let mut asked = Vec::new();
+    let mut seen: HashMap<String, f64> = HashMap::new();
+    if let Some(a) = opt.as_async() {
+        loop {
+            let batch = a.ask_more(3).unwrap();
+            if batch.is_empty() {
+                break;
+            }
+            for c in batch {
+                let v = *seen
+                    .entry(c.hyperparams.to_string())
+                    .or_insert_with(|| f(&c));
+                a.tell_one(c.index, v).unwrap();
+                asked.push(c);
+            }
+        }
+        return (asked, opt);
+    }
+    while !opt.is_finished() {
+        let batch = opt.ask().unwrap();
+        let v: Vec<f64> = batch
+            .iter()
+            .map(|c| {
+                *seen
+                    .entry(c.hyperparams.to_string())
+                    .or_insert_with(|| f(c))
+            })
+            .collect();
+        opt.tell(&v).unwrap();
+        asked.extend(batch);
+    }
+    (asked, opt)
+}
