@@ -14,49 +14,17 @@
 //! normal-approximation interval (± 1.96 s/√n) and how many tunes chose a reaching set.
 //! The row marked `*` is the shape `GaShape::for_budget` picks.
 
+mod common;
+
+use common::{models, noise_free_epochs, Model};
 use gadrl_core::seeds::derive_seed;
 use gadrl_core::{
     Fitness, GradedEpochs, Hyperparams, InverseEpochs, ObjectiveConfig, ObjectiveContext,
     OptimizerConfig, OptimizerContext, Outcome, StopRule,
 };
-use gadrl_ga::{paper4, BinaryEncoding, Decoding, GaConfig, GaShape, SyntheticEpochsConfig};
+use gadrl_ga::{paper4, BinaryEncoding, Decoding, GaConfig, GaShape};
 use std::collections::HashMap;
 use std::sync::Arc;
-
-struct Model {
-    name: &'static str,
-    config: SyntheticEpochsConfig,
-    cap: u32,
-}
-
-fn models() -> Vec<Model> {
-    vec![
-        Model {
-            name: "smooth",
-            config: SyntheticEpochsConfig::default(),
-            cap: 50,
-        },
-        Model {
-            name: "plateau",
-            config: SyntheticEpochsConfig {
-                base_epochs: 12.0,
-                epochs_per_unit: 45.0,
-                ..SyntheticEpochsConfig::default()
-            },
-            cap: 30,
-        },
-        Model {
-            name: "noisy plateau",
-            config: SyntheticEpochsConfig {
-                base_epochs: 12.0,
-                epochs_per_unit: 45.0,
-                noise: 6.0,
-                ..SyntheticEpochsConfig::default()
-            },
-            cap: 30,
-        },
-    ]
-}
 
 /// The chosen set's noise-free epochs (cap + 1 when it never reaches the target). The tune
 /// runs in memory (asks, the model, the fitness and its exact epoch bound, a repeated
@@ -111,13 +79,7 @@ fn tune(model: &Model, shape: GaShape, fitness: &dyn Fitness, seed: u64) -> f64 
         optimizer.tell(&scores).unwrap();
     }
     let best: Hyperparams = optimizer.best().unwrap().hyperparams;
-    let exact = gadrl_ga::SyntheticEpochs::noise_free(&model.config, &context);
-    let e = exact.epochs_needed(&best, 0).unwrap();
-    if e > model.cap {
-        f64::from(model.cap + 1)
-    } else {
-        f64::from(e)
-    }
+    noise_free_epochs(model, &context, &best)
 }
 
 fn main() {
