@@ -1,5 +1,5 @@
 //! Every number the README quotes from the published laptop studies equals the studies'
-//! reports (`docs/results/paper-laptop/`, `docs/results/paper-laptop-mujoco/`) to the digits
+//! reports (`docs/results/paper-laptop*/`) to the digits
 //! printed: the epochs tables' IQM cells with their intervals and reached counts, and the
 //! sentences' probabilities of improvement, mean, IQM and wall time.
 
@@ -21,6 +21,11 @@ fn published_mujoco() -> PathBuf {
 
 fn published_push() -> PathBuf {
     root().join("docs/results/paper-laptop-push/report")
+}
+
+/// The laptop study's tuned rows run again with the tuners' defaults (published whole).
+fn published_tuned() -> PathBuf {
+    root().join("docs/results/paper-laptop-tuned/report")
 }
 
 fn read_csv(path: &Path) -> Vec<BTreeMap<String, String>> {
@@ -87,13 +92,12 @@ fn readme() -> String {
         .join(" ")
 }
 
-/// Checks the README's table whose header starts `| method | <first column> |` against the
-/// epochs table published in `dir`: every cell's IQM, interval ends and reached counts.
+/// Checks the README's table whose header starts `start` (`| method | FetchReach |`) against
+/// the epochs table published in `dir`: every cell's IQM, interval ends and reached counts.
 /// Returns the number of cells checked.
-fn check_table(first_column: &str, dir: &Path) -> usize {
+fn check_table(start: &str, dir: &Path) -> usize {
     let text = std::fs::read_to_string(root().join("README.md")).unwrap();
     let rows = read_csv(&dir.join("measure-epochs.csv"));
-    let start = format!("| method | {first_column} |");
     let mut lines = text.lines().skip_while(|l| !l.starts_with(&start));
     let header: Vec<&str> = lines
         .next()
@@ -153,19 +157,24 @@ fn check_table(first_column: &str, dir: &Path) -> usize {
 #[test]
 fn the_readme_table_is_the_published_epochs_table() {
     assert_eq!(
-        check_table("FetchReach", &published()),
+        check_table("| method | FetchReach |", &published()),
         9 * 4,
         "the README's table has 9 methods × 4 tasks"
     );
     assert_eq!(
-        check_table("FetchReach (MuJoCo)", &published_mujoco()),
+        check_table("| method | FetchReach (MuJoCo) |", &published_mujoco()),
         3 * 2,
         "the README's MuJoCo table has 3 methods × 2 tasks"
     );
     assert_eq!(
-        check_table("FetchPush (4 workers)", &published_push()),
+        check_table("| method | FetchPush (4 workers) |", &published_push()),
         2,
         "the README's FetchPush table has 2 methods × 1 task"
+    );
+    assert_eq!(
+        check_table("| method, tuned again | FetchReach |", &published_tuned()),
+        6 * 4,
+        "the README's tuned-again table has 6 methods × 4 tasks"
     );
 }
 
@@ -202,6 +211,42 @@ fn the_readme_sentences_quote_the_published_numbers() {
                 row[key]
             );
         }
+    }
+    // The tuned rows run again: their probabilities of improvement, and the GA's claim 1 on
+    // AuboReach-random.
+    let again = read_csv(&published_tuned().join("improvement.csv"));
+    for (anchor, y) in [
+        ("beats a random-search run with probability ", "RS+DDPG+HER"),
+        ("TPE is ahead of the GA (", "TPE+DDPG+HER"),
+        ("the GA ahead of CMA-ES (", "CMA-ES+DDPG+HER"),
+    ] {
+        let row = again
+            .iter()
+            .find(|r| r["x"] == "GA+DDPG+HER" && r["y"] == y)
+            .unwrap();
+        let (p, lo, hi) = interval(&after(anchor));
+        for (printed, key) in [(&p, "p"), (&lo, "p_lo"), (&hi, "p_hi")] {
+            assert!(
+                agrees(printed, csv_number(row, key)),
+                "README `{anchor}` {printed} against the tuned study's {key} {}",
+                row[key]
+            );
+        }
+    }
+    let claims_again = read_csv(&published_tuned().join("claims.csv"));
+    let claim = claims_again
+        .iter()
+        .find(|r| {
+            r["number"] == "1" && r["task"] == "aubo_reach_random" && r["method"] == "GA+DDPG+HER"
+        })
+        .unwrap();
+    let (p, lo, hi) = interval(&after("than a default run) = "));
+    for (printed, key) in [(&p, "estimate"), (&lo, "lo"), (&hi, "hi")] {
+        assert!(
+            agrees(printed, csv_number(claim, key)),
+            "README GA against the defaults on AuboReach-random: {printed} against {key} {}",
+            claim[key]
+        );
     }
     // The paper's AuboReach-random set: its IQM, and its mean (never = cap) with interval.
     let set = epochs

@@ -117,6 +117,13 @@ fn the_published_push_study_reports_to_its_committed_report() {
     re_reports_to_its_committed_report("docs/results/paper-laptop-push");
 }
 
+/// The republished tuned rows of the laptop study likewise (`gadrl report
+/// docs/results/paper-laptop-tuned`).
+#[test]
+fn the_published_tuned_laptop_study_reports_to_its_committed_report() {
+    re_reports_to_its_committed_report("docs/results/paper-laptop-tuned");
+}
+
 /// `gadrl report` on a copy of the published study `dir` (without its report) writes the
 /// committed report's files, byte for byte.
 fn re_reports_to_its_committed_report(published_dir: &str) {
