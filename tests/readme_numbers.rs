@@ -98,7 +98,7 @@ fn readme() -> String {
 fn check_table(start: &str, dir: &Path) -> usize {
     let text = std::fs::read_to_string(root().join("README.md")).unwrap();
     let rows = read_csv(&dir.join("measure-epochs.csv"));
-    let mut lines = text.lines().skip_while(|l| !l.starts_with(&start));
+    let mut lines = text.lines().skip_while(|l| !l.starts_with(start));
     let header: Vec<&str> = lines
         .next()
         .unwrap_or_else(|| panic!("the README has no table `{start}`"))

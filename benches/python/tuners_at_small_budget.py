@@ -1,29 +1,32 @@
 """Which tuner earns its place at 50 evaluations? The GA, random search, TPE and CMA-ES, each
-with the paper's fitness (`inverse_epochs`) and with `graded_epochs`, tune DDPG+HER on real
-tasks over several tune seeds, and each tune is judged by what a user gets from it: its chosen
-set's final runs on fresh seeds.
+with the paper's fitness (`inverse_epochs`) and with `graded_epochs`, from random starts (the
+paper's protocol) and started from the agent's default set (what a study's tune does by
+default; `--seeded-fitnesses` picks the fitnesses those run with, `graded_epochs` unless told),
+tune DDPG+HER on real tasks over several tune seeds, and each tune is judged by what a user
+gets from it: its chosen set's final runs on fresh seeds.
 
-Every tune has the published laptop study's tune settings: 50 evaluations of the `paper4`
-space (τ, γ, ε, η; both learning rates 0.001), 64×64 networks, one worker, a cap of 30
-epochs, test success 0.85 at the first reach, exact pruning (`keep_top = 1`), and no seeded
-start (the paper's protocol: the search's own candidates only). The GA is given
-`evaluations = 50` and sizes itself (6 + 22 × 2). Random search asks the same candidates
-under either fitness, and the two fitnesses prune alike (below the target neither bound
-stops a run), so it runs once per seed, and its choice under `graded_epochs` is read off the
-same records (`--check-rs` runs it under both and compares). The agent's default set runs
-on the same fresh seeds as the baseline a tune must beat.
+Every tune has the laptop study's tune settings: 50 evaluations of the `paper4` space (τ, γ,
+ε, η; both learning rates 0.001), 64×64 networks, one worker, a cap of 30 epochs, test success
+0.85 at the first reach and exact pruning (`keep_top = 1`). The GA is given `evaluations = 50`
+and sizes itself (6 + 22 × 2). Random search from random starts asks the same candidates under
+either fitness, and the two fitnesses prune alike (below the target neither bound stops a run),
+so it runs once per seed under the paper's fitness and its choice under `graded_epochs` is
+read off the same records (`--check-rs` runs it under both instead). The agent's default set
+runs on fresh seeds too, as the baseline a tune must beat.
 
     cargo build --release
     python3 benches/python/tuners_at_small_budget.py [--jobs 2] [--out DIR]
 
-Resumable: a finished tune or final run is kept, so the script can be rerun after a kill.
-Writes `<out>/tunes.csv` (one row per tune), `<out>/finals.csv` (one row per final run) and
-`<out>/improvement.csv`, and prints per task: tunes whose search found a reaching set, final
-runs that reached, the IQM of epochs to the target over the final runs with a 95 % bootstrap
-interval (resampling tune seeds, then their runs; a run that never reached counts as the cap
-+ 1), the tune's cost, and the probability that one configuration's tune gives a better set
-than another's (rliable's probability of improvement over tune seeds, on each tune's mean
-final epochs, ties half, with its 95 % interval). Only the standard library is needed.
+Resumable: a finished tune or final run is kept, so the script can be rerun after a kill (or
+with `--starts random` and `--starts defaults` in two processes). Writes `<out>/tunes.csv` (one
+row per tune), `<out>/finals.csv` (one row per final run) and `<out>/improvement.csv`, and
+prints per task: tunes whose chosen set reached the target in the tune, final runs that
+reached, the IQM of epochs to the target over the final runs with a 95 % bootstrap interval
+(resampling tune seeds, then their runs; a run that never reached counts as the cap + 1), the
+probability that the tune's set beats the defaults, the tune's cost; then, for the pairs the
+question is about, the probability that one configuration's tune gives a better set than
+another's (rliable's probability of improvement over tune seeds, on each tune's mean final
+epochs, ties half, with its 95 % interval). Only the standard library is needed.
 """
 
 from __future__ import annotations
@@ -51,7 +54,14 @@ def optimizer_table(kind: str, evaluations: int) -> str:
     return f'{{ type = "{kind}", evaluations = {evaluations}, batch = 10 }}'
 
 
-def tune_file(task: str, kind: str, fitness: str, seed: int, args: argparse.Namespace) -> str:
+# DDPG+HER's default values of the `paper4` keys (OpenAI baselines' HER), a seeded tune's
+# first candidate, as a study's tune starts from them.
+DEFAULTS = "{ polyak = 0.95, gamma = 0.98, random_eps = 0.3, noise_eps = 0.2 }"
+
+
+def tune_file(task: str, kind: str, fitness: str, seed: int, args: argparse.Namespace,
+              seeded: bool = False) -> str:
+    initial = f"initial = [{DEFAULTS}]\n" if seeded else ""
     return f"""[tune]
 name = "{kind}-{fitness}-{seed}"
 seed = {seed}
@@ -62,7 +72,7 @@ max_epochs = {args.max_epochs}
 space = "paper4"
 keep_top = 1
 threads = 1
-
+{initial}
 [objective]
 type = "train"
 task = {{ type = "{task}" }}
@@ -84,14 +94,19 @@ def finished(tune: Path, evaluations: int) -> bool:
         return False
 
 
-def run_tune(task: str, kind: str, fitness: str, seed: int, args: argparse.Namespace) -> Path:
-    out = args.out / "tunes" / task / f"{kind}-{fitness}" / f"seed-{seed}"
+def tune_dir(kind: str, fitness: str, seeded: bool) -> str:
+    return f"{kind}-{fitness}" + ("-seeded" if seeded else "")
+
+
+def run_tune(task: str, kind: str, fitness: str, seeded: bool, seed: int,
+             args: argparse.Namespace) -> Path:
+    out = args.out / "tunes" / task / tune_dir(kind, fitness, seeded) / f"seed-{seed}"
     tune = out / "tune"
     if finished(tune, args.evaluations):
         return tune
     out.mkdir(parents=True, exist_ok=True)
     path = out / "tune.toml"
-    path.write_text(tune_file(task, kind, fitness, seed, args))
+    path.write_text(tune_file(task, kind, fitness, seed, args, seeded))
     cmd = [str(args.gadrl), "tune", str(path), "--out", str(out), "--quiet"]
     if (tune / "state.json").exists():
         cmd.append("--resume")
@@ -205,6 +220,11 @@ def main() -> None:
                         help="fresh seeds for the agent's default set")
     parser.add_argument("--final-epochs", type=int, default=50, help="the final runs' cap")
     parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--starts", default="random,defaults",
+                        help="random: the search's own candidates only (the paper's protocol); "
+                             "defaults: the agent's default set evaluated first")
+    parser.add_argument("--seeded-fitnesses", default="graded_epochs",
+                        help="the fitnesses the tunes started from the defaults run with")
     parser.add_argument("--check-rs", action="store_true",
                         help="also run random search under graded_epochs, to check its choice")
     parser.add_argument("--gadrl", type=Path, default=Path("target/release/gadrl"))
@@ -223,12 +243,24 @@ def main() -> None:
     final_seeds = [int(s) for s in args.final_seeds.split(",")]
     default_seeds = [int(s) for s in args.default_seeds.split(",")]
 
-    # (task, optimizer, fitness, seed) -> the tune it runs (random search: its inverse tune).
-    configs = [(k, f) for k in kinds for f in fitnesses]
-    def runs_as(k: str, f: str) -> str:
-        return "inverse_epochs" if k == "random_search" and not args.check_rs else f
-    jobs = sorted({(t, k, runs_as(k, f), s) for t in tasks for k, f in configs for s in seeds},
-                  key=lambda j: (j[3], j[0], j[1], j[2]))
+    starts = args.starts.split(",")
+    if unknown := [x for x in starts if x not in ("random", "defaults")]:
+        sys.exit(f"unknown start {unknown[0]!r}: random or defaults")
+    # A configuration: (optimizer, fitness, seeded from the defaults).
+    configs = [(k, f, False) for k in kinds for f in fitnesses] if "random" in starts else []
+    if "defaults" in starts:
+        configs += [(k, f, True) for k in kinds for f in args.seeded_fitnesses.split(",") if f]
+
+    def runs_as(config: tuple) -> tuple:
+        """The tune a configuration reads: random search from random starts runs once, under
+        the paper's fitness, unless --check-rs."""
+        kind, fitness, seeded = config
+        if kind == "random_search" and not seeded and not args.check_rs:
+            return kind, "inverse_epochs", seeded
+        return config
+
+    jobs = sorted({(t, *runs_as(c), s) for t in tasks for c in configs for s in seeds},
+                  key=lambda j: (j[4], j[0], j[3], j[1], j[2]))
     tunes: dict[tuple, Path] = {}
     finals: dict[tuple, dict] = {}
     with concurrent.futures.ThreadPoolExecutor(args.jobs) as pool:
@@ -248,12 +280,11 @@ def main() -> None:
                     finals[what[1:]] = result
                     continue
                 tunes[what[1:]] = result
-                task, kind, fitness, seed = what[1:]
-                for f in fitnesses:
-                    if runs_as(kind, f) != fitness:
+                task, *job, seed = what[1:]
+                for config in configs:
+                    if runs_as(config) != tuple(job):
                         continue
-                    rescore = kind == "random_search" and f == "graded_epochs" and fitness != f
-                    hp = chosen(result, rescore, args.max_epochs)["hyperparams"]
+                    hp = chosen(result, config[1] != job[1], args.max_epochs)["hyperparams"]
                     for s in final_seeds:
                         key = (task, json.dumps(hp, sort_keys=True), s)
                         if key not in finals and ("final", *key) not in pending.values():
@@ -262,22 +293,46 @@ def main() -> None:
     summarise(tasks, seeds, configs, runs_as, tunes, finals, final_seeds, default_seeds, args)
 
 
+def label(config: tuple) -> str:
+    kind, fitness, seeded = config
+    return f"{NAMES[kind]} {SHORT[fitness]}" + (" seeded" if seeded else "")
+
+
+def comparisons(configs: list[tuple]) -> list[tuple[tuple, tuple]]:
+    """The pairs the question is about: each fitness against the paper's, each seeded tune
+    against the same from random starts, and the GA against each other optimizer alike."""
+    have = set(configs)
+    pairs = []
+    for kind, fitness, seeded in configs:
+        if fitness != "inverse_epochs" and (kind, "inverse_epochs", seeded) in have:
+            pairs.append(((kind, fitness, seeded), (kind, "inverse_epochs", seeded)))
+    for kind, fitness, seeded in configs:
+        if seeded and (kind, fitness, False) in have:
+            pairs.append(((kind, fitness, True), (kind, fitness, False)))
+    for kind, fitness, seeded in configs:
+        if kind != "ga" and ("ga", fitness, seeded) in have:
+            pairs.append((("ga", fitness, seeded), (kind, fitness, seeded)))
+    return pairs
+
+
 def summarise(tasks, seeds, configs, runs_as, tunes, finals, final_seeds, default_seeds, args):
     cap = args.final_epochs + 1
+
     def epochs(outcome: dict) -> float:
         e = outcome["epochs_to_target"]
         return float(e) if e is not None else float(cap)
 
     tune_rows, final_rows, improvement_rows = [], [], []
+    pair_cells: dict[tuple, list[str]] = {pair: [] for pair in comparisons(configs)}
     for task in tasks:
         default_runs = [epochs(finals[(task, "{}", s)]) for s in default_seeds]
         table = {}
-        for kind, fitness in configs:
+        for config in configs:
+            kind, fitness, seeded = config
             groups, found, costs = [], 0, []
             for seed in seeds:
-                tune = tunes[(task, kind, runs_as(kind, fitness), seed)]
-                rescore = kind == "random_search" and fitness == "graded_epochs" and runs_as(kind, fitness) != fitness
-                record = chosen(tune, rescore, args.max_epochs)
+                tune = tunes[(task, *runs_as(config), seed)]
+                record = chosen(tune, runs_as(config)[1] != fitness, args.max_epochs)
                 records = records_of(tune)
                 found += record["epochs_to_target"] is not None
                 epochs_trained = sum(r["epochs_trained"] for r in records)
@@ -286,51 +341,57 @@ def summarise(tasks, seeds, configs, runs_as, tunes, finals, final_seeds, defaul
                 hp = json.dumps(record["hyperparams"], sort_keys=True)
                 runs = [epochs(finals[(task, hp, s)]) for s in final_seeds]
                 groups.append(runs)
-                tune_rows.append([task, kind, fitness, seed, record["index"], record["epochs_to_target"],
-                                  record["fitness"], epochs_trained, round(wall, 1), hp])
-                final_rows += [[task, kind, fitness, seed, s, r] for s, r in zip(final_seeds, runs)]
-            table[(kind, fitness)] = (groups, found, costs)
+                start = "defaults" if seeded else "random"
+                tune_rows.append([task, kind, fitness, start, seed, record["index"],
+                                  record["epochs_to_target"], record["fitness"], epochs_trained,
+                                  round(wall, 1), hp])
+                final_rows += [[task, kind, fitness, start, seed, s, r]
+                               for s, r in zip(final_seeds, runs)]
+            table[config] = (groups, found, costs)
 
+        lo, hi = iqm_interval([[x] for x in default_runs])
         print(f"\n## {task}\n")
-        print(f"Defaults on {len(default_seeds)} fresh seeds: IQM {iqm(default_runs):.1f} epochs "
-              f"[{' , '.join(f'{x:.1f}' for x in iqm_interval([[x] for x in default_runs]))}], "
-              f"{sum(x < cap for x in default_runs)}/{len(default_runs)} reached\n")
-        print("| tuner | fitness | tunes that found a reaching set | final runs that reached | "
-              "IQM epochs [95 % CI] | P(better than the defaults) | epochs trained per tune | core-s per tune |")
-        print("|---|---|---|---|---|---|---|---|")
-        for (kind, fitness), (groups, found, costs) in table.items():
+        print(f"The defaults on {len(default_seeds)} fresh seeds: IQM {iqm(default_runs):.1f} "
+              f"[{lo:.1f}, {hi:.1f}] epochs, {sum(x < cap for x in default_runs)}/"
+              f"{len(default_runs)} reached.\n")
+        print("| tuner | fitness | start | tunes whose set reached in the tune | final runs that "
+              "reached | IQM epochs [95 % CI] | P(beats the defaults) [95 % CI] | epochs trained "
+              "per tune | core-s per tune |")
+        print("|---|---|---|---|---|---|---|---|---|")
+        for (kind, fitness, seeded), (groups, found, costs) in table.items():
             runs = [x for g in groups for x in g]
             lo, hi = iqm_interval(groups)
             means = [sum(g) / len(g) for g in groups]
             p = improvement(means, default_runs)
             plo, phi = improvement_interval(means, default_runs)
-            print(f"| {NAMES[kind]} | {SHORT[fitness]} | {found}/{len(groups)} | "
-                  f"{sum(x < cap for x in runs)}/{len(runs)} | {iqm(runs):.1f} [{lo:.1f}, {hi:.1f}] | "
-                  f"{p:.2f} [{plo:.2f}, {phi:.2f}] | "
-                  f"{sum(c[0] for c in costs) / len(costs):.0f} | {sum(c[1] for c in costs) / len(costs):.0f} |")
-        print("\nP(the row's tune gives fewer final epochs than the column's), over tune seeds [95 % CI]:\n")
-        labels = [f"{NAMES[k]} {SHORT[f]}" for k, f in table]
-        print("| | " + " | ".join(labels) + " |")
-        print("|---|" + "---|" * len(labels))
-        for a, (ka, fa) in zip(labels, table):
-            xs = [sum(g) / len(g) for g in table[(ka, fa)][0]]
-            cells = []
-            for b, (kb, fb) in zip(labels, table):
-                if (ka, fa) == (kb, fb):
-                    cells.append("-")
-                    continue
-                ys = [sum(g) / len(g) for g in table[(kb, fb)][0]]
-                p = improvement(xs, ys)
-                lo, hi = improvement_interval(xs, ys)
-                cells.append(f"{p:.2f} [{lo:.2f}, {hi:.2f}]")
-                improvement_rows.append([task, a, b, p, lo, hi])
-            print(f"| {a} | " + " | ".join(cells) + " |")
+            print(f"| {NAMES[kind]} | {SHORT[fitness]} | {'defaults' if seeded else 'random'} | "
+                  f"{found}/{len(groups)} | {sum(x < cap for x in runs)}/{len(runs)} | "
+                  f"{iqm(runs):.1f} [{lo:.1f}, {hi:.1f}] | {p:.2f} [{plo:.2f}, {phi:.2f}] | "
+                  f"{sum(c[0] for c in costs) / len(costs):.0f} | "
+                  f"{sum(c[1] for c in costs) / len(costs):.0f} |")
+        for a, b in pair_cells:
+            xs = [sum(g) / len(g) for g in table[a][0]]
+            ys = [sum(g) / len(g) for g in table[b][0]]
+            p = improvement(xs, ys)
+            lo, hi = improvement_interval(xs, ys)
+            pair_cells[(a, b)].append(f"{p:.2f} [{lo:.2f}, {hi:.2f}]")
+            improvement_rows.append([task, label(a), label(b), p, lo, hi])
 
-    write_csv(args.out / "tunes.csv", ["task", "optimizer", "fitness", "tune_seed", "chosen_index",
-              "tune_epochs_to_target", "tune_fitness", "epochs_trained", "wall_s", "hyperparams"], tune_rows)
-    write_csv(args.out / "finals.csv", ["task", "optimizer", "fitness", "tune_seed", "final_seed",
-              "epochs_to_target_or_cap_plus_1"], final_rows)
-    write_csv(args.out / "improvement.csv", ["task", "row", "column", "p", "low", "high"], improvement_rows)
+    print("\n## Pairs\n")
+    print("P(the first's tune gives a set that needs fewer final epochs than the second's), over "
+          "tune seeds (each tune's mean over its final runs), ties half [95 % CI]:\n")
+    print("| first | second | " + " | ".join(tasks) + " |")
+    print("|---|---|" + "---|" * len(tasks))
+    for (a, b), cells in pair_cells.items():
+        print(f"| {label(a)} | {label(b)} | " + " | ".join(cells) + " |")
+
+    write_csv(args.out / "tunes.csv", ["task", "optimizer", "fitness", "start", "tune_seed",
+              "chosen_index", "tune_epochs_to_target", "tune_fitness", "epochs_trained", "wall_s",
+              "hyperparams"], tune_rows)
+    write_csv(args.out / "finals.csv", ["task", "optimizer", "fitness", "start", "tune_seed",
+              "final_seed", "epochs_to_target_or_cap_plus_1"], final_rows)
+    write_csv(args.out / "improvement.csv", ["task", "first", "second", "p", "low", "high"],
+              improvement_rows)
 
 
 def write_csv(path: Path, header: list[str], rows: list[list]) -> None:

@@ -160,7 +160,9 @@ pub struct MethodTune {
     /// opt-in for reproducing it).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub encoding: Option<Decoding>,
-    /// The fitness plugin (default `inverse_epochs`).
+    /// The fitness plugin (default `graded_epochs`: 1 / epochs to the target, and below every
+    /// reaching candidate, by how close it came, one that never reaches it; the paper's is
+    /// `inverse_epochs`, which `configs/paper.toml` sets).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(schema_with = "crate::schema::fitness")]
     pub fitness: Option<Box<dyn Fitness>>,

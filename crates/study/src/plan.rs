@@ -4,7 +4,7 @@
 use gadrl_core::seeds::derive_seed;
 use gadrl_core::{
     check_agent_for_task, AgentConfig, ConfigError, EnvConfig, ExecutorConfig, Fitness,
-    HyperparamError, Hyperparams, InverseEpochs, MeanSuccess, SearchSpace, StopRule,
+    GradedEpochs, HyperparamError, Hyperparams, MeanSuccess, SearchSpace, StopRule,
     TrainObjectiveConfig, TrainerConfig,
 };
 use gadrl_ga::GridConfig;
@@ -738,7 +738,7 @@ fn tune_unit(
 ) -> Result<TuneFile, InputError> {
     let fitness: Box<dyn Fitness> = match &tune.fitness {
         Some(f) => clone_plugin(f)?,
-        None => Box::new(InverseEpochs {}),
+        None => Box::new(GradedEpochs {}),
     };
     Ok(TuneFile {
         tune: TuneSection {

@@ -4,7 +4,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use gadrl_core::{
-    ConfigError, ExecutorConfig, ExecutorContext, Fitness, InverseEpochs, ObjectiveConfig,
+    ConfigError, ExecutorConfig, ExecutorContext, Fitness, GradedEpochs, ObjectiveConfig,
     ObjectiveContext, OptimizerConfig, OptimizerContext, StopRule, TuneSettings, Tuner,
 };
 use gadrl_ga::{BinaryEncoding, Decoding, GaConfig, SpaceSpec};
@@ -31,7 +31,7 @@ fn default_optimizer() -> Box<dyn OptimizerConfig> {
     Box::new(GaConfig::default())
 }
 fn default_fitness() -> Box<dyn Fitness> {
-    Box::new(InverseEpochs {})
+    Box::new(GradedEpochs {})
 }
 fn default_max_epochs() -> u32 {
     50
@@ -60,7 +60,9 @@ pub struct TuneSection {
     #[serde(default = "default_optimizer")]
     #[schemars(schema_with = "crate::schema::optimizer")]
     pub optimizer: Box<dyn OptimizerConfig>,
-    /// The fitness plugin (default `inverse_epochs`).
+    /// The fitness plugin (default `graded_epochs`: 1 / epochs to the target, and below every
+    /// reaching candidate, by how close it came, one that never reaches it; the paper's is
+    /// `inverse_epochs`).
     #[serde(default = "default_fitness")]
     #[schemars(schema_with = "crate::schema::fitness")]
     pub fitness: Box<dyn Fitness>,
