@@ -215,6 +215,11 @@ fn render_spaces(out: &mut String) {
             gadrl_ga::paper4(),
         ),
         (
+            "paper2",
+            "the paper's Figs. 3-4: only polyak (tau) and gamma, learning rates fixed",
+            gadrl_ga::paper2(),
+        ),
+        (
             "recommended",
             "ranges that all train, learning rates in log (for new work)",
             gadrl_ga::recommended(),

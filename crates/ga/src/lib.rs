@@ -33,7 +33,7 @@ pub use ga::{Ga, GaConfig, GaShape, Scheme};
 pub use grid::{Grid, GridConfig};
 pub use plugins::plugins;
 pub use random_search::{RandomSearch, RandomSearchConfig};
-pub use space::{paper4, paper6, recommended, SpaceSpec, PRESETS};
+pub use space::{paper2, paper4, paper6, recommended, SpaceSpec, PRESETS};
 pub use sphere::{Sphere, SphereConfig};
 pub use synthetic_epochs::{
     synthetic_tuner, SyntheticEpochs, SyntheticEpochsConfig, SyntheticParam,

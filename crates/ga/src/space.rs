@@ -9,7 +9,7 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use crate::Decoding;
 
 /// Names of the built-in spaces.
-pub const PRESETS: [&str; 3] = ["paper6", "paper4", "recommended"];
+pub const PRESETS: [&str; 4] = ["paper6", "paper4", "paper2", "recommended"];
 
 fn paper_param(key: &str) -> ParamSpec {
     ParamSpec::linear(key, 0.0, 0.999, 11, Some(0.001))
@@ -41,6 +41,20 @@ pub fn paper4() -> SearchSpace {
         params: ["polyak", "gamma", "random_eps", "noise_eps"]
             .map(paper_param)
             .to_vec(),
+        fixed,
+    }
+}
+
+/// The paper's first experiment (its Figs. 3 and 4, FetchPush and FetchSlide): only τ and γ
+/// (`polyak`, `gamma`) searched, as `paper4` decodes them; the learning rates fixed at 0.001
+/// and the exploration rates left at the agent's own values ("the hyperparameters' original
+/// values" the paper compares against).
+pub fn paper2() -> SearchSpace {
+    let mut fixed = Hyperparams::new();
+    fixed.insert("critic_lr", 0.001);
+    fixed.insert("actor_lr", 0.001);
+    SearchSpace {
+        params: ["polyak", "gamma"].map(paper_param).to_vec(),
         fixed,
     }
 }
@@ -80,6 +94,7 @@ impl SpaceSpec {
             SpaceSpec::Named(name) => match name.as_str() {
                 "paper6" => (paper6(), Decoding::Binary),
                 "paper4" => (paper4(), Decoding::Binary),
+                "paper2" => (paper2(), Decoding::Binary),
                 "recommended" => (recommended(), Decoding::Binary),
                 other => {
                     return Err(ConfigError::new(
@@ -168,6 +183,14 @@ mod tests {
         );
         assert_eq!(paper4().total_bits(), 44);
         assert_eq!(paper4().fixed.get_f64("actor_lr"), Some(0.001));
+        assert_eq!(paper2().keys(), ["polyak", "gamma"]);
+        assert_eq!(paper2().total_bits(), 22);
+        assert_eq!(paper2().fixed.get_f64("critic_lr"), Some(0.001));
+        assert_eq!(paper2().fixed.get_f64("random_eps"), None);
+        assert_eq!(
+            SpaceSpec::Named("paper2".into()).resolve().unwrap().0,
+            paper2()
+        );
         assert!(recommended().validate().is_ok());
         assert!(SpaceSpec::Named("nope".into()).resolve().is_err());
     }
