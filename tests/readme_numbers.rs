@@ -83,6 +83,19 @@ fn interval(text: &str) -> (String, String, String) {
     (x.trim().into(), lo.trim().into(), hi.trim().into())
 }
 
+/// Asserts that the `x [lo, hi]` at the start of `text` is `row`'s `keys` (estimate, low,
+/// high) to the digits printed; `what` names the sentence in the failure.
+fn assert_interval(text: &str, row: &BTreeMap<String, String>, keys: [&str; 3], what: &str) {
+    let (x, lo, hi) = interval(text);
+    for (printed, key) in [(&x, keys[0]), (&lo, keys[1]), (&hi, keys[2])] {
+        assert!(
+            agrees(printed, csv_number(row, key)),
+            "README {what}: {printed} against {key} {}",
+            row[key]
+        );
+    }
+}
+
 /// The README's text with its line breaks joined, so a sentence reads as one line.
 fn readme() -> String {
     std::fs::read_to_string(root().join("README.md"))
@@ -203,14 +216,7 @@ fn the_readme_sentences_quote_the_published_numbers() {
         ("and CMA-ES (", "CMA-ES+DDPG+HER"),
     ] {
         let row = pair(y);
-        let (p, lo, hi) = interval(&after(anchor));
-        for (printed, key) in [(&p, "p"), (&lo, "p_lo"), (&hi, "p_hi")] {
-            assert!(
-                agrees(printed, csv_number(&row, key)),
-                "README `{anchor}` {printed} against the report's {key} {}",
-                row[key]
-            );
-        }
+        assert_interval(&after(anchor), &row, ["p", "p_lo", "p_hi"], anchor);
     }
     // The tuned rows run again: their probabilities of improvement, and the GA's claim 1 on
     // AuboReach-random.
@@ -224,14 +230,7 @@ fn the_readme_sentences_quote_the_published_numbers() {
             .iter()
             .find(|r| r["x"] == "GA+DDPG+HER" && r["y"] == y)
             .unwrap();
-        let (p, lo, hi) = interval(&after(anchor));
-        for (printed, key) in [(&p, "p"), (&lo, "p_lo"), (&hi, "p_hi")] {
-            assert!(
-                agrees(printed, csv_number(row, key)),
-                "README `{anchor}` {printed} against the tuned study's {key} {}",
-                row[key]
-            );
-        }
+        assert_interval(&after(anchor), row, ["p", "p_lo", "p_hi"], anchor);
     }
     let claims_again = read_csv(&published_tuned().join("claims.csv"));
     let claim = claims_again
@@ -240,14 +239,12 @@ fn the_readme_sentences_quote_the_published_numbers() {
             r["number"] == "1" && r["task"] == "aubo_reach_random" && r["method"] == "GA+DDPG+HER"
         })
         .unwrap();
-    let (p, lo, hi) = interval(&after("than a default run) = "));
-    for (printed, key) in [(&p, "estimate"), (&lo, "lo"), (&hi, "hi")] {
-        assert!(
-            agrees(printed, csv_number(claim, key)),
-            "README GA against the defaults on AuboReach-random: {printed} against {key} {}",
-            claim[key]
-        );
-    }
+    assert_interval(
+        &after("than a default run) = "),
+        claim,
+        ["estimate", "lo", "hi"],
+        "the GA against the defaults on AuboReach-random",
+    );
     // The paper's AuboReach-random set: its IQM, and its mean (never = cap) with interval.
     let set = epochs
         .iter()
@@ -270,14 +267,7 @@ fn the_readme_sentences_quote_the_published_numbers() {
             .iter()
             .find(|r| r["number"] == number && r["task"] == "rapier.fetch_push")
             .unwrap();
-        let (p, lo, hi) = interval(&after(anchor));
-        for (printed, key) in [(&p, "estimate"), (&lo, "lo"), (&hi, "hi")] {
-            assert!(
-                agrees(printed, csv_number(row, key)),
-                "README `{anchor}` {printed} against claims.csv's {key} {}",
-                row[key]
-            );
-        }
+        assert_interval(&after(anchor), row, ["estimate", "lo", "hi"], anchor);
     }
     let push = read_csv(&published_push().join("measure-epochs.csv"));
     let means = after("our means are ");
