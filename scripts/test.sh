@@ -8,6 +8,8 @@
 # pytest). The cluster is stopped at the end.
 #
 # GADRL_SKIP_SLURM=1 runs without the cluster (the Slurm tests then say they did not run).
+# A headless Chromium is installed the same way if missing, for the browser test of `gadrl
+# serve`'s page.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -42,6 +44,18 @@ if [ "${GADRL_SKIP_SLURM:-0}" != 1 ]; then
     trap '$as_root ./scripts/slurm-local.sh stop || true' EXIT
   fi
   export GADRL_SLURM_TESTS=1
+fi
+# A headless Chromium (Debian's chromium-headless-shell) for the test that opens `gadrl
+# serve`'s page in a real browser; GADRL_BROWSER_TESTS=1 makes that test require it.
+# GADRL_SKIP_BROWSER=1 runs without (the test then says it did not run).
+if [ "${GADRL_SKIP_BROWSER:-0}" != 1 ]; then
+  if ! command -v chromium-headless-shell >/dev/null && ! command -v chromium >/dev/null; then
+    root=""
+    [ "$(id -u)" != 0 ] && root="sudo -n"
+    echo "installing chromium-headless-shell with apt-get (for the browser test)" >&2
+    $root apt-get update -qq && $root apt-get install -y -qq chromium-headless-shell >/dev/null
+  fi
+  export GADRL_BROWSER_TESTS=1
 fi
 # The dev profile, not test: Cargo keeps a workspace crate's test-profile build apart from its
 # dev one, so under `test` maturin's build below (dev) compiled every workspace crate a second

@@ -27,6 +27,7 @@ pub use gadrl_ga as ga;
 pub use gadrl_nn as nn;
 pub use gadrl_ppo as ppo;
 pub use gadrl_report as report;
+pub use gadrl_serve as serve;
 pub use gadrl_study as study;
 pub use gadrl_tasks as tasks;
 

@@ -73,6 +73,11 @@ fn each_crate_depends_only_on_what_its_layer_may() {
         ("gadrl-env-mujoco", &["gadrl-core", "gadrl-tasks"]),
         ("gadrl-study", &["gadrl-core", "gadrl-ga", "gadrl-slurm"]),
         ("gadrl-report", &["gadrl-core", "gadrl-study"]),
+        // The live page reads a study as the report does and draws with its charts.
+        (
+            "gadrl-serve",
+            &["gadrl-core", "gadrl-study", "gadrl-report"],
+        ),
     ];
     for (krate, may) in allowed {
         let deps = edges

@@ -6,6 +6,7 @@ mod golden;
 mod progress;
 mod render;
 mod run;
+mod serve;
 mod train;
 mod tune;
 
@@ -78,6 +79,23 @@ pub enum Command {
     Report {
         /// The study directory.
         dir: PathBuf,
+    },
+    /// Serve the live page of a study directory (`gadrl run --out`) or a tune directory
+    /// (`gadrl tune --out`), running or finished: every unit's state, the time spent and
+    /// left, each tune's fitness per evaluation, its hyperparameters' importances (fANOVA),
+    /// slice and parallel-coordinate plots, each final run's curve, and the report once
+    /// written. It updates itself while the study runs, works offline and never writes into
+    /// the directory.
+    Serve {
+        /// The study or tune directory.
+        dir: PathBuf,
+        /// The port to listen on (0: any free one; the URL is printed).
+        #[arg(long, default_value_t = 8765)]
+        port: u16,
+        /// The address to listen on. The default answers this machine only; `0.0.0.0` answers
+        /// every network the machine is on (the page has no login).
+        #[arg(long, default_value = "127.0.0.1")]
+        bind: String,
     },
     /// Tune hyperparameters as a TOML file describes (`[tune]` and `[objective]`; `gadrl list`
     /// shows every field, plugin, stop rule and space preset).
@@ -261,6 +279,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Train(args) => train::train(args),
         Command::Run(args) => run::run(args),
         Command::Report { dir } => run::report(&dir),
+        Command::Serve { dir, port, bind } => serve::serve(&dir, &bind, port),
         Command::Render(args) => render::render(args),
         Command::Evaluate { dir, index } => evaluate::evaluate(&dir, index),
     }

@@ -415,6 +415,7 @@ pub fn markdown(
     tables: &RenderedTables,
     warnings: &[String],
     figs: &[FigureSpec],
+    hyperparams_section: &str,
 ) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "# {} — report\n", study.manifest.name);
@@ -430,6 +431,7 @@ pub fn markdown(
     against_paper(&mut out, &tables.against_paper);
     figures_section(&mut out, figs);
     hyperparameters(&mut out, tables);
+    out.push_str(hyperparams_section);
     section(
         &mut out,
         "## Tuning cost",

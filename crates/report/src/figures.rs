@@ -433,7 +433,7 @@ pub fn tune_figures(study: &Study) -> Vec<FigureSpec> {
 
 /// Viridis at `t` ∈ [0, 1] (linear between its colours at 0, ¼, ½, ¾, 1): ordered values
 /// get ordered, colour-blind-safe colours.
-fn viridis(t: f64) -> RGBColor {
+pub fn viridis(t: f64) -> RGBColor {
     const STOPS: [(f64, f64, f64); 5] = [
         (68.0, 1.0, 84.0),
         (59.0, 82.0, 139.0),

@@ -32,7 +32,8 @@
 //! The statistics are in [`stats`]: mean ± std over the runs that reached the target, the
 //! paper's mean with never-reached runs entered at the cap, and the interquartile mean over
 //! all runs (never reached = +∞, `scipy.stats.trim_mean(x, 0.25)`), each with a seeded
-//! percentile bootstrap interval.
+//! percentile bootstrap interval. Hyperparameter importances (fANOVA over a random forest,
+//! as Optuna's) are [`importances`].
 //!
 //! **What is public.** Two modules, for the contracts their docs state: [`plot`] (what a
 //! reader of a figure's SVG can count on, and the sizes and colours it is drawn with) and
@@ -56,8 +57,11 @@ mod figures;
 mod findings;
 mod format;
 mod ga_progress;
+mod hyperparam_figures;
+mod importance;
 mod improvement;
 mod intervals;
+mod live;
 mod measures;
 pub mod plot;
 mod profiles;
@@ -77,7 +81,10 @@ pub use findings::{
     CONTROL_METHOD, DEFAULT_METHOD, TUNED_METHOD,
 };
 pub use format::sig3;
+pub use hyperparam_figures::{parallel_chart, slice_grid, TunePoints, IMPORTANCE_SEED};
+pub use importance::{importances, importances_with, ForestConfig, Importance, ImportanceError};
 pub use improvement::{improvement_rows, ImprovementRow};
+pub use live::{evaluation_chart, run_curves_chart, RunCurve};
 pub use measures::{at_cap, at_target, at_target_on, AtTarget, Measure, PaperUnits, SuccessSignal};
 pub use setup::{setup, SetupComparison, SetupEntry, METHOD_SETTINGS, TASK_SETTINGS};
 pub use study::{FinalRun, RunState, Study, SweepData, TuneData};

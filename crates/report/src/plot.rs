@@ -405,9 +405,12 @@ impl LineChart {
             .iter()
             .map(|(l, s)| (l.clone(), Swatch::Sample(s.clone())))
             .collect();
+        // A line without a label (one of many alike, e.g. a parallel-coordinate plot's
+        // evaluations) has no legend row of its own.
         out.extend(
             self.lines
                 .iter()
+                .filter(|l| !l.label.is_empty())
                 .map(|l| (l.label.clone(), Swatch::Bar(l.colour, 2 * l.width + 2))),
         );
         if let Some((_, label)) = &self.reference {
@@ -453,6 +456,7 @@ impl LineChart {
         let (x_log, y_log) = (self.x_scale == Scale::Log, self.y_scale == Scale::Log);
         // Enough decimals to tell about six ticks apart, the same on every tick.
         let y_decimals = (-((y1 - y0) / 6.0).log10()).ceil().clamp(0.0, 6.0) as usize;
+        let x_decimals = (-((x1 - x0) / 10.0).log10()).ceil().clamp(0.0, 6.0) as usize + 1;
         let span = (x1 - x0).floor().max(1.0) as usize;
         let x_labels = if integer_x { span.clamp(1, 12) } else { 10 };
         let categorical = !self.marks.categories.is_empty();
@@ -470,7 +474,17 @@ impl LineChart {
                 } else if integer_x {
                     format!("{x:.0}")
                 } else {
-                    format!("{x}")
+                    // Enough decimals for the ticks' spacing, trailing zeros dropped: no
+                    // `0.15000000000000002` from a float step.
+                    let fixed = format!("{x:.x_decimals$}");
+                    if fixed.contains('.') {
+                        fixed
+                            .trim_end_matches('0')
+                            .trim_end_matches('.')
+                            .to_string()
+                    } else {
+                        fixed
+                    }
                 }
             })
             .y_label_formatter(&|y| {
@@ -616,42 +630,173 @@ impl LineChart {
         Ok(())
     }
 
+    /// The chart as SVG text (what [`LineChart::save`] writes to `<stem>.svg`): for a page
+    /// that draws its charts on request (`gadrl serve`).
+    pub fn svg(&self) -> Result<String, String> {
+        svg_text(self)
+    }
+
+    /// Writes `<dir>/<stem>.svg` only (atomically), for figures of many points whose PNG
+    /// would be large; returns its path.
+    pub fn save_svg(&self, dir: &Path, stem: &str) -> Result<PathBuf, ReportError> {
+        save_svg_text(dir, stem, self.svg())
+    }
+
     /// Writes `<dir>/<stem>.png` and `<dir>/<stem>.svg` (each atomically); returns both
     /// paths.
     pub fn save(&self, dir: &Path, stem: &str) -> Result<[PathBuf; 2], ReportError> {
-        register_font();
-        let (w, h) = self.size();
-        let png_path = dir.join(format!("{stem}.png"));
-        let svg_path = dir.join(format!("{stem}.svg"));
-        let draw_err = |path: &Path| {
-            let path = path.to_path_buf();
-            move |message: String| ReportError::Draw { path, message }
-        };
-        let mut pixels = vec![255u8; (w * h * 3) as usize];
-        {
-            let root = BitMapBackend::with_buffer(&mut pixels, (w, h)).into_drawing_area();
-            self.draw(&root).map_err(draw_err(&png_path))?;
-            root.present()
-                .map_err(|e| draw_err(&png_path)(e.to_string()))?;
-        }
-        let png = encode_png(&pixels, w, h).map_err(draw_err(&png_path))?;
-        write_atomic(&png_path, &png).map_err(|source| ReportError::Io {
-            path: png_path.clone(),
-            source,
-        })?;
-        let mut svg = String::new();
-        {
-            let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
-            self.draw(&root).map_err(draw_err(&svg_path))?;
-            root.present()
-                .map_err(|e| draw_err(&svg_path)(e.to_string()))?;
-        }
-        write_atomic(&svg_path, svg.as_bytes()).map_err(|source| ReportError::Io {
-            path: svg_path.clone(),
-            source,
-        })?;
-        Ok([png_path, svg_path])
+        save_png_and_svg(self, dir, stem)
     }
+}
+
+/// Charts side by side under one caption (small multiples: a tune's slice plots, one panel
+/// per parameter), `columns` to a row; each panel is drawn as its own [`LineChart`] would be.
+#[derive(Debug, Clone)]
+pub struct ChartGrid {
+    /// The caption over all panels.
+    pub title: String,
+    /// The panels, row by row.
+    pub charts: Vec<LineChart>,
+    /// Panels per row (at least 1).
+    pub columns: usize,
+}
+
+impl ChartGrid {
+    /// The caption's height (px).
+    const TITLE_H: u32 = 36;
+
+    /// The picture's pixel size: the largest panel's, times the columns and rows.
+    pub fn size(&self) -> (u32, u32) {
+        let (w, h) = self.cell();
+        let (cols, rows) = self.shape();
+        (w * cols as u32, Self::TITLE_H + h * rows as u32)
+    }
+
+    fn cell(&self) -> (u32, u32) {
+        self.charts
+            .iter()
+            .map(LineChart::size)
+            .fold((PLOT.0, PLOT.1), |(w, h), (cw, ch)| (w.max(cw), h.max(ch)))
+    }
+
+    fn shape(&self) -> (usize, usize) {
+        let cols = self.columns.clamp(1, self.charts.len().max(1));
+        (cols, self.charts.len().div_ceil(cols).max(1))
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        root.fill(&WHITE).map_err(e)?;
+        let (title, body) = root.split_vertically(Self::TITLE_H);
+        let style = TextStyle::from((FONT, 18).into_font()).pos(Pos::new(HPos::Left, VPos::Top));
+        title
+            .draw(&Text::new(self.title.clone(), (12, 10), style))
+            .map_err(e)?;
+        let (w, h) = self.cell();
+        let (cols, _) = self.shape();
+        for (i, chart) in self.charts.iter().enumerate() {
+            let (x, y) = ((i % cols) as u32 * w, (i / cols) as u32 * h);
+            let (cw, ch) = chart.size();
+            let area = body.clone().shrink((x, y), (cw, ch));
+            chart.draw(&area)?;
+        }
+        Ok(())
+    }
+
+    /// The grid as SVG text.
+    pub fn svg(&self) -> Result<String, String> {
+        svg_text(self)
+    }
+
+    /// Writes `<dir>/<stem>.svg` only (atomically); returns its path.
+    pub fn save_svg(&self, dir: &Path, stem: &str) -> Result<PathBuf, ReportError> {
+        save_svg_text(dir, stem, self.svg())
+    }
+
+    /// Writes `<dir>/<stem>.png` and `<dir>/<stem>.svg` (each atomically); returns both
+    /// paths.
+    pub fn save(&self, dir: &Path, stem: &str) -> Result<[PathBuf; 2], ReportError> {
+        save_png_and_svg(self, dir, stem)
+    }
+}
+
+/// A picture either chart type draws: its size and how it draws itself on any backend.
+trait Picture {
+    fn size(&self) -> (u32, u32);
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
+}
+
+impl Picture for LineChart {
+    fn size(&self) -> (u32, u32) {
+        LineChart::size(self)
+    }
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        LineChart::draw(self, root)
+    }
+}
+
+impl Picture for ChartGrid {
+    fn size(&self) -> (u32, u32) {
+        ChartGrid::size(self)
+    }
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        ChartGrid::draw(self, root)
+    }
+}
+
+fn svg_text(picture: &impl Picture) -> Result<String, String> {
+    register_font();
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, picture.size()).into_drawing_area();
+        picture.draw(&root)?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(svg)
+}
+
+fn save_png_and_svg(
+    picture: &impl Picture,
+    dir: &Path,
+    stem: &str,
+) -> Result<[PathBuf; 2], ReportError> {
+    register_font();
+    let (w, h) = picture.size();
+    let png_path = dir.join(format!("{stem}.png"));
+    let draw_err = |message: String| ReportError::Draw {
+        path: png_path.clone(),
+        message,
+    };
+    let mut pixels = vec![255u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut pixels, (w, h)).into_drawing_area();
+        picture.draw(&root).map_err(draw_err)?;
+        root.present().map_err(|e| draw_err(e.to_string()))?;
+    }
+    let png = encode_png(&pixels, w, h).map_err(draw_err)?;
+    write_atomic(&png_path, &png).map_err(|source| ReportError::Io {
+        path: png_path.clone(),
+        source,
+    })?;
+    let svg_path = save_svg_text(dir, stem, svg_text(picture))?;
+    Ok([png_path, svg_path])
+}
+
+fn save_svg_text(
+    dir: &Path,
+    stem: &str,
+    svg: Result<String, String>,
+) -> Result<PathBuf, ReportError> {
+    let path = dir.join(format!("{stem}.svg"));
+    let svg = svg.map_err(|message| ReportError::Draw {
+        path: path.clone(),
+        message,
+    })?;
+    write_atomic(&path, svg.as_bytes()).map_err(|source| ReportError::Io {
+        path: path.clone(),
+        source,
+    })?;
+    Ok(path)
 }
 
 /// Draws one mark centred on `at` (see the module docs for its SVG element).

@@ -10,8 +10,8 @@ use crate::error::{write_file, ReportError, ReportSummary};
 use crate::study::Study;
 use crate::tables::Tables;
 use crate::{
-    against_paper, claims, figures, findings, ga_progress, improvement, intervals, profiles, setup,
-    summary, table_text,
+    against_paper, claims, figures, findings, ga_progress, hyperparam_figures, improvement,
+    intervals, profiles, setup, summary, table_text,
 };
 
 /// Writes the report of the study in `study_dir` into `<study_dir>/report/` (created if
@@ -29,16 +29,24 @@ pub fn write_report(study_dir: &Path) -> Result<ReportSummary, ReportError> {
         source,
     })?;
     let rendered = render_tables(&study, &tables, &paper);
-    let table_paths = write_csvs(&out, &rendered)?;
+    let mut table_paths = write_csvs(&out, &rendered)?;
     let specs = figure_specs(&study, &tables);
     let mut figure_paths = Vec::new();
     for spec in &specs {
         figure_paths.extend(spec.chart.save(&out, &spec.stem)?);
     }
+    let (hyperparams_md, hyperparams_files) = hyperparam_figures::write_section(&study, &out)?;
+    for f in hyperparams_files {
+        if f.extension().is_some_and(|e| e == "csv") {
+            table_paths.push(f);
+        } else {
+            figure_paths.push(f);
+        }
+    }
     let markdown = out.join("report.md");
     write_file(
         &markdown,
-        &document::markdown(&study, &rendered, &tables.warnings, &specs),
+        &document::markdown(&study, &rendered, &tables.warnings, &specs, &hyperparams_md),
     )?;
     Ok(ReportSummary {
         markdown,
