@@ -248,6 +248,7 @@ fn write_study() -> Fixture {
                 // Set beside the paper's default DDPG+HER: the reference of time ratios.
                 paper_row: (name == RS).then(|| "DDPG+HER".into()),
                 agent_on: Default::default(),
+                tasks: Vec::new(),
             })
             .collect(),
         sweeps: vec![SweepEntry {

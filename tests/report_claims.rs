@@ -137,6 +137,7 @@ fn write_study() -> Fixture {
                 ],
                 paper_row: None,
                 agent_on: Default::default(),
+                tasks: Vec::new(),
             })
             .collect(),
         sweeps: vec![],

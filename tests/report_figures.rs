@@ -110,6 +110,7 @@ fn write_study(dir: &Path, spec: &StudySpec, unit: impl Fn(usize, usize, u64) ->
                 },
                 paper_row: None,
                 agent_on: Default::default(),
+                tasks: Vec::new(),
             })
             .collect(),
         sweeps: Vec::new(),

@@ -113,6 +113,7 @@ fn method_entry(name: &str, agent: &str, workers: usize, tuned: bool) -> MethodE
         }],
         paper_row: None,
         agent_on: Default::default(),
+        tasks: Vec::new(),
     }
 }
 

@@ -474,3 +474,66 @@ fn a_browser_renders_every_unit_and_a_chart_per_tune() {
     assert_eq!(&png[1..4], b"PNG");
     eprintln!("screenshot: {}", shot.display());
 }
+
+/// One keep-alive HTTP/1.1 request on `s`, left open afterwards as a browser leaves it: the
+/// status, or why no answer came.
+fn keep_alive_get(s: &mut TcpStream, path: &str) -> Result<u16, String> {
+    write!(
+        s,
+        "GET {path} HTTP/1.1\r\nHost: localhost\r\nConnection: keep-alive\r\n\r\n"
+    )
+    .map_err(|e| e.to_string())?;
+    let mut bytes = Vec::new();
+    let mut buf = [0u8; 65536];
+    loop {
+        if let Some(split) = bytes.windows(4).position(|w| w == b"\r\n\r\n") {
+            let head = String::from_utf8_lossy(&bytes[..split]).to_ascii_lowercase();
+            let length: usize = head
+                .lines()
+                .find_map(|l| l.strip_prefix("content-length:"))
+                .and_then(|v| v.trim().parse().ok())
+                .ok_or("no content-length")?;
+            if bytes.len() >= split + 4 + length {
+                let status = head.split_whitespace().nth(1).and_then(|c| c.parse().ok());
+                return status.ok_or_else(|| "no status".into());
+            }
+        }
+        let n = s.read(&mut buf).map_err(|e| format!("no answer: {e}"))?;
+        if n == 0 {
+            return Err("closed before the answer".into());
+        }
+        bytes.extend_from_slice(&buf[..n]);
+    }
+}
+
+#[test]
+fn every_one_of_a_browsers_keep_alive_connections_is_answered() {
+    // A browser opens about six connections at once and keeps them open between requests; a
+    // server whose connection threads wait on idle ones must still read every new one.
+    let server = Server::bind(&published(), "127.0.0.1:0").unwrap().spawn();
+    let addr = server.local_addr();
+    for round in 0..12 {
+        let clients: Vec<_> = (0..8)
+            .map(|_| {
+                std::thread::spawn(move || {
+                    let mut s = TcpStream::connect(addr).map_err(|e| e.to_string())?;
+                    // Generous for a loaded machine; a lost connection never answers at all.
+                    s.set_read_timeout(Some(Duration::from_secs(30))).unwrap();
+                    let status = keep_alive_get(&mut s, "/api/study")?;
+                    let again = keep_alive_get(&mut s, "/api/study")?;
+                    Ok::<_, String>((status, again, s))
+                })
+            })
+            .collect();
+        let open: Vec<_> = clients
+            .into_iter()
+            .map(|c| c.join().unwrap())
+            .collect::<Result<_, _>>()
+            .unwrap_or_else(|e| panic!("round {round}: a connection was not answered: {e}"));
+        for (status, again, _) in &open {
+            assert_eq!((*status, *again), (200, 200));
+        }
+        // The connections stay open until all are answered, then close together.
+        drop(open);
+    }
+}

@@ -1103,3 +1103,137 @@ fn a_tune_starts_from_the_agents_defaults_and_the_named_sets_unless_told_not_to(
     let random = values(", start_from_defaults = false");
     assert!(!near(random[0], started[0]), "{random:?}");
 }
+
+/// The paper's τ,γ-only GA in miniature: a method on two of three tasks, tuned on each.
+const SOME_TASKS_STUDY: &str = r#"
+[experiment]
+name = "some-tasks"
+seeds = 2
+max_epochs = 2
+n_test_episodes = 2
+stop = { rule = "first_reach", threshold = 0.3 }
+
+[[task]]
+env = { type = "point_reach" }
+
+[[task]]
+env = { type = "point_reach" }
+name = "other_reach"
+
+[[task]]
+env = { type = "aubo_reach" }
+
+[[method]]
+name = "everywhere"
+agent = { type = "ddpg_her", hidden = [16], n_cycles = 2 }
+
+[[method]]
+name = "two"
+agent = { type = "ddpg_her", hidden = [16], n_cycles = 2 }
+tasks = ["other_reach", "aubo_reach"]
+tune = { optimizer = { type = "random_search", evaluations = 2 }, space = "paper2", max_epochs = 2 }
+"#;
+
+#[test]
+fn a_method_with_tasks_runs_tunes_and_reports_on_those_tasks_only() {
+    let dir = tempfile::tempdir().unwrap();
+    let (o, out) = run_text(dir.path(), SOME_TASKS_STUDY);
+    assert_ok(&o);
+    let manifest = json_file(&out.join("experiment.json"));
+    assert_eq!(
+        manifest["methods"][1]["tasks"],
+        serde_json::json!(["other_reach", "aubo_reach"])
+    );
+    assert!(manifest["methods"][0].get("tasks").is_none(), "every task");
+    // Its tunes and final runs are on its two tasks; nothing on the third.
+    for task in ["other_reach", "aubo_reach"] {
+        assert!(out.join("two").join(task).join("tune/chosen.json").exists());
+        for seed in 0..2 {
+            assert!(out
+                .join(format!("two/{task}/seed-{seed}/run.json"))
+                .exists());
+        }
+        let tune = records(&out.join("two").join(task).join("tune"));
+        assert_eq!(tune.len(), 2);
+        let keys: Vec<&String> = tune[0]["hyperparams"].as_object().unwrap().keys().collect();
+        assert_eq!(keys, ["polyak", "gamma", "critic_lr", "actor_lr"], "paper2");
+    }
+    assert!(!out.join("two/point_reach").exists());
+    for task in ["point_reach", "other_reach", "aubo_reach"] {
+        assert!(out
+            .join(format!("everywhere/{task}/seed-1/run.json"))
+            .exists());
+    }
+    // The report: no cell of `two` on point_reach (not missing: not run), and it says so.
+    let rows = csv(&out.join("report/measure-epochs.csv"));
+    let cells: Vec<(&str, &str)> = rows
+        .iter()
+        .map(|r| (cell(r, "task"), cell(r, "method")))
+        .collect();
+    assert_eq!(
+        cells,
+        [
+            ("point_reach", "everywhere"),
+            ("other_reach", "everywhere"),
+            ("other_reach", "two"),
+            ("aubo_reach", "everywhere"),
+            ("aubo_reach", "two"),
+        ]
+    );
+    let report = std::fs::read_to_string(out.join("report/report.md")).unwrap();
+    assert!(
+        report.contains("two runs on other_reach, aubo_reach only: not run on point_reach"),
+        "{report}"
+    );
+    assert!(report.contains(" 0 missing."), "nothing is missing");
+    // `gadrl run --estimate` prices its two tasks only.
+    let est = gadrl(&[
+        "run",
+        dir.path().join("study.toml").to_str().unwrap(),
+        "--estimate-json",
+        dir.path().join("estimate.json").to_str().unwrap(),
+        "--estimate",
+    ])
+    .output()
+    .unwrap();
+    assert_ok(&est);
+    let rows = json_file(&dir.path().join("estimate.json"))["rows"].clone();
+    let two: Vec<&str> = rows
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| r["method"] == "two")
+        .map(|r| r["task"].as_str().unwrap())
+        .collect();
+    assert_eq!(two, ["other_reach", "aubo_reach"]);
+}
+
+#[test]
+fn a_bad_tasks_list_exits_2_naming_the_key() {
+    let dir = tempfile::tempdir().unwrap();
+    for (replace, with, says) in [
+        (
+            r#"tasks = ["other_reach", "aubo_reach"]"#,
+            r#"tasks = ["other_reach", "nowhere"]"#,
+            "`method[1].tasks[1]`",
+        ),
+        (
+            r#"tasks = ["other_reach", "aubo_reach"]"#,
+            r#"tasks = ["other_reach", "other_reach"]"#,
+            "listed twice",
+        ),
+        (
+            "max_epochs = 2 }\n",
+            "max_epochs = 2, tune_on = \"point_reach\" }\n",
+            "`method[1].tune.tune_on`: `point_reach` is not one of the method's `tasks`",
+        ),
+    ] {
+        let text = SOME_TASKS_STUDY.replace(replace, with);
+        assert_ne!(text, SOME_TASKS_STUDY, "{replace}");
+        let (o, out) = run_text(dir.path(), &text);
+        assert_eq!(o.status.code(), Some(2), "{with}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(says), "{with}: {err}");
+        assert!(!out.exists(), "nothing written");
+    }
+}

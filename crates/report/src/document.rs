@@ -472,6 +472,25 @@ fn counts(study: &Study, out: &mut String) {
         m.gadrl_version,
         env!("CARGO_PKG_VERSION"),
     );
+    // Methods run on some tasks only: their cells elsewhere are not run (no row), which a
+    // reader counting rows should know.
+    for method in m.methods.iter().filter(|x| !x.tasks.is_empty()) {
+        let skipped: Vec<&str> = m
+            .tasks
+            .iter()
+            .filter(|t| !method.runs_on(&t.name))
+            .map(|t| t.name.as_str())
+            .collect();
+        if !skipped.is_empty() {
+            let _ = writeln!(
+                out,
+                "{} runs on {} only: not run on {} (no cells there).\n",
+                method.name,
+                method.tasks.join(", "),
+                skipped.join(", ")
+            );
+        }
+    }
 }
 
 /// "Warnings": the inconsistencies found while computing the tables, if any.

@@ -626,18 +626,4 @@ mod tests {
         let s = importances(&k, &flat, &f, 0).unwrap();
         assert_eq!((s[0].importance, s[1].importance), (0.0, 1.0));
     }
-
-    /// `cargo test -p gadrl-report --release --lib importance -- --ignored --nocapture`
-    #[test]
-    #[ignore = "timing, run by hand in release"]
-    fn time_900_points_6_parameters() {
-        let points = uniform(900, 6, 4);
-        let fitness: Vec<f64> = points
-            .iter()
-            .map(|p| (5.0 * p[0]).sin() + p[1] * p[2])
-            .collect();
-        let start = std::time::Instant::now();
-        let s = importances(&keys(6), &points, &fitness, 1).unwrap();
-        eprintln!("900 x 6, 64 trees: {:?} {s:?}", start.elapsed());
-    }
 }

@@ -27,7 +27,11 @@
 //!   (against training env steps, log axis, smoothed), `tune-progress-<task>` (every
 //!   optimizer of the task per batch), `ga-progress-<task>-{reward,epochs,success}` (the
 //!   paper's GA-progress panels) and `sweep-<name>` (see [`plot`] for what a reader of the
-//!   SVG can count on).
+//!   SVG can count on);
+//! - per tune, what it says about its hyperparameters: `importance.csv` (fANOVA,
+//!   [`importances`]) and, SVG only, `slice-<method>-<task>` and `parallel-<method>-<task>`
+//!   ([`slice_grid`], [`parallel_chart`]). [`evaluation_chart`] and [`run_curves_chart`] draw
+//!   a running study's tune and final runs for `gadrl serve`.
 //!
 //! The statistics are in [`stats`]: mean ± std over the runs that reached the target, the
 //! paper's mean with never-reached runs entered at the cap, and the interquartile mean over

@@ -194,7 +194,8 @@ impl Study {
         let mut finals = Vec::new();
         let mut tunes = Vec::new();
         for (mi, m) in manifest.methods.iter().enumerate() {
-            for t in &manifest.tasks {
+            // Only the tasks it runs on: its other cells are not run, not missing.
+            for t in manifest.tasks.iter().filter(|t| m.runs_on(&t.name)) {
                 for &seed in &manifest.final_seeds {
                     finals.push(FinalRun::load(dir, &m.name, &t.name, seed)?);
                 }

@@ -19,6 +19,10 @@
 //!
 //! [`Server::bind`] opens a directory and an address, [`Server::run`] serves until the process
 //! ends, [`Server::spawn`] serves on background threads (tests, embedding).
+//!
+//! The HTTP is hyper's on a small tokio runtime: a browser keeps about six connections open
+//! between requests, and an idle one costs a task, not a thread. Charts are drawn on at most
+//! [`WORKERS`] blocking threads, so a served study loses at most that much CPU to its page.
 #![warn(missing_docs)]
 
 mod cache;
@@ -27,10 +31,16 @@ pub mod routes;
 mod snapshot;
 mod source;
 
+use std::convert::Infallible;
 use std::net::SocketAddr;
 use std::path::Path;
 use std::sync::Arc;
-use std::thread::JoinHandle;
+use std::time::Duration;
+
+use http_body_util::Full;
+use hyper::body::{Bytes, Incoming};
+use hyper::{Method, Request, Response};
+use hyper_util::rt::TokioIo;
 
 pub use error::ServeError;
 pub use snapshot::{FinalRunUnit, FinalUnits, Range, Snapshot, TuneUnit, LIVE_HEARTBEAT_S};
@@ -38,14 +48,20 @@ pub use snapshot::{FinalRunUnit, FinalUnits, Range, Snapshot, TuneUnit, LIVE_HEA
 use cache::FileCache;
 use source::Source;
 
-/// Requests answered at once: a page asks for a few charts together.
-const WORKERS: usize = 2;
+/// Requests answered (charts drawn) at once: a page asks for a few charts together.
+pub const WORKERS: usize = 2;
+
+/// What every request reads: the directory and the charts drawn from it so far.
+struct App {
+    source: Source,
+    cache: FileCache,
+}
 
 /// A bound server over one directory.
 pub struct Server {
-    http: Arc<tiny_http::Server>,
-    source: Arc<Source>,
-    cache: Arc<FileCache>,
+    runtime: tokio::runtime::Runtime,
+    listener: tokio::net::TcpListener,
+    app: Arc<App>,
     addr: SocketAddr,
 }
 
@@ -54,19 +70,37 @@ impl Server {
     /// picks a free one).
     pub fn bind(dir: &Path, addr: &str) -> Result<Self, ServeError> {
         let source = Source::open(dir)?;
-        let http = tiny_http::Server::http(addr).map_err(|e| ServeError::Bind {
+        let bind_error = |message: String| ServeError::Bind {
             addr: addr.to_string(),
-            message: e.to_string(),
-        })?;
-        let addr = http.server_addr().to_ip().ok_or_else(|| ServeError::Bind {
-            addr: addr.to_string(),
-            message: "not an IP address".into(),
-        })?;
+            message,
+        };
+        let runtime = tokio::runtime::Builder::new_multi_thread()
+            .worker_threads(1)
+            .max_blocking_threads(WORKERS)
+            .thread_name("gadrl-serve")
+            .enable_io()
+            .enable_time()
+            .build()
+            .map_err(|e| bind_error(format!("starting the server's threads: {e}")))?;
+        let listener = std::net::TcpListener::bind(addr).map_err(|e| bind_error(e.to_string()))?;
+        let local = listener
+            .local_addr()
+            .map_err(|e| bind_error(e.to_string()))?;
+        listener
+            .set_nonblocking(true)
+            .map_err(|e| bind_error(e.to_string()))?;
+        let listener = {
+            let _inside = runtime.enter();
+            tokio::net::TcpListener::from_std(listener).map_err(|e| bind_error(e.to_string()))?
+        };
         Ok(Self {
-            http: Arc::new(http),
-            source: Arc::new(source),
-            cache: Arc::new(FileCache::default()),
-            addr,
+            runtime,
+            listener,
+            app: Arc::new(App {
+                source,
+                cache: FileCache::default(),
+            }),
+            addr: local,
         })
     }
 
@@ -82,27 +116,14 @@ impl Server {
 
     /// Serves until the process ends.
     pub fn run(self) {
-        let mut running = self.spawn();
-        for w in std::mem::take(&mut running.workers) {
-            let _ = w.join();
-        }
+        self.runtime.block_on(accept(self.listener, self.app));
     }
 
     /// Serves on background threads until the returned handle is dropped.
     pub fn spawn(self) -> Running {
-        let workers = (0..WORKERS)
-            .map(|_| {
-                let (http, source, cache) = (
-                    Arc::clone(&self.http),
-                    Arc::clone(&self.source),
-                    Arc::clone(&self.cache),
-                );
-                std::thread::spawn(move || serve_requests(&http, &source, &cache))
-            })
-            .collect();
+        self.runtime.spawn(accept(self.listener, self.app));
         Running {
-            http: self.http,
-            workers,
+            runtime: Some(self.runtime),
             addr: self.addr,
         }
     }
@@ -110,8 +131,7 @@ impl Server {
 
 /// A server running on background threads; dropping it stops them.
 pub struct Running {
-    http: Arc<tiny_http::Server>,
-    workers: Vec<JoinHandle<()>>,
+    runtime: Option<tokio::runtime::Runtime>,
     addr: SocketAddr,
 }
 
@@ -124,47 +144,79 @@ impl Running {
 
 impl Drop for Running {
     fn drop(&mut self) {
-        for _ in &self.workers {
-            self.http.unblock();
-        }
-        for w in self.workers.drain(..) {
-            let _ = w.join();
+        if let Some(runtime) = self.runtime.take() {
+            // A chart being drawn finishes first; nothing else is waited for.
+            runtime.shutdown_timeout(Duration::from_secs(5));
         }
     }
 }
 
-fn serve_requests(http: &tiny_http::Server, source: &Source, cache: &FileCache) {
-    while let Ok(request) = http.recv() {
-        let reply = match request.method() {
-            tiny_http::Method::Get | tiny_http::Method::Head => {
-                routes::answer(source, cache, request.url())
+/// Accepts connections for ever, each served on its own task.
+async fn accept(listener: tokio::net::TcpListener, app: Arc<App>) {
+    loop {
+        let stream = match listener.accept().await {
+            Ok((stream, _)) => stream,
+            // Out of file descriptors and the like: wait, as a busy server does, then go on.
+            Err(_) => {
+                tokio::time::sleep(Duration::from_millis(100)).await;
+                continue;
             }
-            _ => routes::Reply {
-                status: 405,
-                content_type: "text/plain; charset=utf-8",
-                body: b"read-only: only GET and HEAD\n".to_vec(),
-            },
         };
-        let header = |name: &str, value: &str| {
-            tiny_http::Header::from_bytes(name.as_bytes(), value.as_bytes()).ok()
-        };
-        let mut response =
-            tiny_http::Response::from_data(reply.body).with_status_code(reply.status);
-        for h in [
-            header("Content-Type", reply.content_type),
-            header("Cache-Control", "no-store"),
-            // Nothing but this server's own answers, and the page's inline script.
-            header(
-                "Content-Security-Policy",
-                "default-src 'self'; script-src 'unsafe-inline'; style-src 'unsafe-inline'; img-src 'self' data:",
-            ),
-        ]
-        .into_iter()
-        .flatten()
-        {
-            response.add_header(h);
-        }
-        // A client that went away is no error of ours.
-        let _ = request.respond(response);
+        let app = Arc::clone(&app);
+        tokio::spawn(async move {
+            let service = hyper::service::service_fn(move |request| {
+                let app = Arc::clone(&app);
+                async move { Ok::<_, Infallible>(respond(app, request).await) }
+            });
+            // A client that went away is no error of ours.
+            let _ = hyper::server::conn::http1::Builder::new()
+                .serve_connection(TokioIo::new(stream), service)
+                .await;
+        });
     }
+}
+
+/// One request's answer (hyper leaves out the body of a HEAD's).
+async fn respond(app: Arc<App>, request: Request<Incoming>) -> Response<Full<Bytes>> {
+    let reply = match *request.method() {
+        Method::GET | Method::HEAD => {
+            let url = request
+                .uri()
+                .path_and_query()
+                .map_or("/", |p| p.as_str())
+                .to_string();
+            tokio::task::spawn_blocking(move || routes::answer(&app.source, &app.cache, &url))
+                .await
+                .unwrap_or_else(|_| routes::Reply {
+                    status: 500,
+                    content_type: "text/plain; charset=utf-8",
+                    body: b"the answer could not be made\n".to_vec(),
+                })
+        }
+        _ => routes::Reply {
+            status: 405,
+            content_type: "text/plain; charset=utf-8",
+            body: b"read-only: only GET and HEAD\n".to_vec(),
+        },
+    };
+    let mut response = Response::new(Full::new(Bytes::from(reply.body)));
+    *response.status_mut() = hyper::StatusCode::from_u16(reply.status)
+        .unwrap_or(hyper::StatusCode::INTERNAL_SERVER_ERROR);
+    let headers = response.headers_mut();
+    headers.insert(
+        hyper::header::CONTENT_TYPE,
+        hyper::header::HeaderValue::from_static(reply.content_type),
+    );
+    headers.insert(
+        hyper::header::CACHE_CONTROL,
+        hyper::header::HeaderValue::from_static("no-store"),
+    );
+    // Nothing but this server's own answers, and the page's inline script.
+    headers.insert(
+        hyper::header::CONTENT_SECURITY_POLICY,
+        hyper::header::HeaderValue::from_static(
+            "default-src 'self'; script-src 'unsafe-inline'; style-src 'unsafe-inline'; img-src 'self' data:",
+        ),
+    );
+    response
 }

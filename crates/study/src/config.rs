@@ -113,6 +113,12 @@ pub struct MethodSection {
     /// `workers` is the method's on every task and cannot be set here.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub agent_on: BTreeMap<String, Hyperparams>,
+    /// The tasks (their names) this method runs on, tunes and final runs alike; default:
+    /// every task. The paper's τ,γ-only GA ran on Push and Slide only:
+    /// `tasks = ["rapier.fetch_push", "rapier.fetch_slide"]`. The report shows its other cells
+    /// as not run.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub tasks: Vec<String>,
     /// Tune the agent before its final runs.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tune: Option<MethodTune>,

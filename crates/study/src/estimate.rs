@@ -451,7 +451,9 @@ impl Pricing<'_> {
         let mut rows = Vec::new();
         for (mi, pairs) in final_pair.iter().enumerate() {
             for (ti, &pair) in pairs.iter().enumerate() {
-                rows.push(self.method_row(mi, ti, pair, tune_pair));
+                if self.plan.manifest.runs_on(mi, ti) {
+                    rows.push(self.method_row(mi, ti, pair, tune_pair));
+                }
             }
         }
         rows

@@ -91,6 +91,16 @@ pub struct MethodEntry {
     /// before it, and for a method with one agent everywhere.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub agent_on: BTreeMap<String, Hyperparams>,
+    /// The tasks (names) it runs on; empty: every task (and in files written before it).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub tasks: Vec<String>,
+}
+
+impl MethodEntry {
+    /// Whether the method runs on the task named `task` (its `tasks`, or every task).
+    pub fn runs_on(&self, task: &str) -> bool {
+        self.tasks.is_empty() || self.tasks.iter().any(|t| t == task)
+    }
 }
 
 /// The cap of a method's final runs on one task.
@@ -270,12 +280,18 @@ impl StudyManifest {
 
     /// The tasks (indices) method `method` has a tune on, in task order; none if untuned.
     pub fn tuned_tasks(&self, method: usize) -> Vec<usize> {
-        let Some(tune) = &self.methods[method].tune else {
+        let m = &self.methods[method];
+        let Some(tune) = &m.tune else {
             return Vec::new();
         };
         (0..self.tasks.len())
-            .filter(|&t| tune.tunes_on(&self.tasks[t].name))
+            .filter(|&t| tune.tunes_on(&self.tasks[t].name) && m.runs_on(&self.tasks[t].name))
             .collect()
+    }
+
+    /// Whether method `method` runs on task `task` (indices).
+    pub fn runs_on(&self, method: usize, task: usize) -> bool {
+        self.methods[method].runs_on(&self.tasks[task].name)
     }
 
     /// The task (index) whose tune's choice the final runs of method `method` on task `task`

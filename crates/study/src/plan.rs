@@ -216,7 +216,7 @@ impl StudyPlan {
             sweeps.push(unit);
             sweep_entries.push(entry);
         }
-        let finals = final_units(methods.len(), tasks.len(), &final_seeds);
+        let finals = final_units(&entries, &tasks, &final_seeds);
         let manifest = StudyManifest {
             schema: STUDY_SCHEMA,
             gadrl_version: gadrl_core::VERSION.into(),
@@ -267,11 +267,18 @@ fn check_final_seeds(
     Ok(())
 }
 
-/// The final runs, method-major: each of `methods` on each of `tasks` with each final seed.
-fn final_units(methods: usize, tasks: usize, final_seeds: &[u64]) -> Vec<FinalUnit> {
+/// The final runs, method-major: each method on each task it runs on with each final seed.
+fn final_units(
+    methods: &[MethodEntry],
+    tasks: &[PlannedTask],
+    final_seeds: &[u64],
+) -> Vec<FinalUnit> {
     let mut units = Vec::new();
-    for method in 0..methods {
-        for task in 0..tasks {
+    for (method, m) in methods.iter().enumerate() {
+        for (task, t) in tasks.iter().enumerate() {
+            if !m.runs_on(&t.name) {
+                continue;
+            }
             for &seed in final_seeds {
                 units.push(FinalUnit { method, task, seed });
             }
@@ -332,6 +339,7 @@ fn plan_method(
     m.agent
         .validate()
         .map_err(|e| e.under(&format!("{at}.agent")))?;
+    check_method_tasks(&at, m, tasks)?;
     if let Some(row) = &m.paper_row {
         check_paper_row(&format!("{at}.paper_row"), row)?;
     }
@@ -364,6 +372,7 @@ fn plan_method(
             final_caps,
             paper_row: m.paper_row.clone(),
             agent_on: m.agent_on.clone(),
+            tasks: m.tasks.clone(),
         },
         planned: PlannedMethod {
             name: m.name.clone(),
@@ -375,6 +384,43 @@ fn plan_method(
         tunes: units,
         seeds,
     })
+}
+
+/// A method's `tasks`: each a task of the experiment, none twice, and every task its tune
+/// names (`tune_on`, `tune_separately`) among them.
+fn check_method_tasks(
+    at: &str,
+    m: &MethodSection,
+    tasks: &[PlannedTask],
+) -> Result<(), InputError> {
+    for (i, name) in m.tasks.iter().enumerate() {
+        task_index(tasks, name, &format!("{at}.tasks[{i}]"))?;
+        if m.tasks[..i].contains(name) {
+            return Err(InputError(format!(
+                "invalid config: `{at}.tasks[{i}]`: `{name}` is listed twice"
+            )));
+        }
+    }
+    if m.tasks.is_empty() {
+        return Ok(());
+    }
+    if let Some(tune) = &m.tune {
+        let named = tune
+            .tune_on
+            .iter()
+            .map(|n| ("tune_on", n))
+            .chain(tune.tune_separately.iter().map(|n| ("tune_separately", n)));
+        for (field, name) in named {
+            if !m.tasks.contains(name) {
+                return Err(InputError(format!(
+                    "invalid config: `{at}.tune.{field}`: `{name}` is not one of the method's \
+                     `tasks` ({})",
+                    m.tasks.join(", ")
+                )));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// A method's (`at`) agent on each task fits the task as the method changes it.
@@ -494,7 +540,8 @@ fn plan_tune(
     let mut entry = tune_entry(&at, tune, tasks)?;
     // The tasks it tunes on, as the manifest says (`StudyManifest::tuned_tasks`); every tune
     // has the experiment's `tune_seed`, so the methods tuned on a task share its seeds.
-    let targets = (0..tasks.len()).filter(|&t| entry.tunes_on(&tasks[t].name));
+    let runs_on = |t: usize| m.tasks.is_empty() || m.tasks.contains(&tasks[t].name);
+    let targets = (0..tasks.len()).filter(|&t| entry.tunes_on(&tasks[t].name) && runs_on(t));
     let mut keys = Vec::new();
     let mut units = Vec::new();
     let mut seeds = Vec::new();

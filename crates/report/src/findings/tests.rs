@@ -37,6 +37,7 @@ fn study(tasks: &[&str], methods: &[&str]) -> Study {
                     final_caps: Vec::new(),
                     paper_row: None,
                     agent_on: Default::default(),
+                    tasks: Vec::new(),
                 })
                 .collect(),
             sweeps: Vec::new(),

@@ -78,7 +78,8 @@ impl Study {
     pub(super) fn cells(&self, runs: &[RunRow], measure: Measure) -> Vec<Cell> {
         let mut cells = Vec::new();
         for t in &self.manifest.tasks {
-            for m in &self.manifest.methods {
+            // A method that does not run on the task has no cell there (not run, not missing).
+            for m in self.manifest.methods.iter().filter(|m| m.runs_on(&t.name)) {
                 let mine: Vec<&RunRow> = runs
                     .iter()
                     .filter(|r| r.method == m.name && r.task == t.name)
@@ -126,7 +127,7 @@ impl Study {
         let k = Measure::ALL.iter().position(|&m| m == measure).unwrap_or(0);
         let mut cells = Vec::new();
         for t in &self.manifest.tasks {
-            for m in &self.manifest.methods {
+            for m in self.manifest.methods.iter().filter(|m| m.runs_on(&t.name)) {
                 let paper: Vec<PaperRun> = runs
                     .iter()
                     .filter(|r| r.method == m.name && r.task == t.name)
@@ -159,6 +160,7 @@ impl Study {
                     .manifest
                     .tasks
                     .iter()
+                    .filter(|t| m.runs_on(&t.name))
                     .map(|t| {
                         let mut v = Vec::new();
                         for r in runs
