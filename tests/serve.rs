@@ -305,6 +305,59 @@ fn a_study_that_grows_while_served_shows_its_units_progress_without_a_restart() 
     assert!(study["left_s"]["high"].as_f64().unwrap() > 0.0, "{study}");
     let curve = get_json(addr, &format!("/api/tune/{}", t["id"]));
     assert_eq!(curve["evaluations"].as_array().unwrap().len(), 10);
+    // A unit with nothing run yet is priced at the pace of runs alike (the same agent and
+    // workers on the same task), and left out, counted, where nothing alike has run.
+    let manifest: Value =
+        serde_json::from_slice(&std::fs::read(dir.join("experiment.json")).unwrap()).unwrap();
+    let agent = |method: &str| {
+        let m = manifest["methods"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|m| m["name"] == method)
+            .unwrap();
+        format!("{}×{}", m["agent_type"], m["workers"])
+    };
+    let ran = [
+        (agent("DDPG+HER"), "rapier.fetch_reach"),
+        (agent("GA+DDPG+HER"), "rapier.door_reach"),
+    ];
+    let alike = |u: &Value| {
+        ran.contains(&(
+            agent(u["method"].as_str().unwrap()),
+            u["task"].as_str().unwrap(),
+        ))
+    };
+    let unpriced_runs: usize = study["finals"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|g| !alike(g))
+        .map(|g| g["runs"].as_array().unwrap().len())
+        .sum();
+    let unpriced_tunes = study["tunes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|t| !alike(t))
+        .count();
+    let priced_without_runs = study["finals"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|g| alike(g))
+        .count();
+    assert!(
+        priced_without_runs > 2,
+        "the study has groups alike to price from"
+    );
+    assert_eq!(
+        study["unpriced"].as_u64().unwrap() as usize,
+        unpriced_runs + unpriced_tunes,
+        "{}",
+        study["left_basis"]
+    );
+    assert!(study["left_basis"].as_str().unwrap().contains("runs alike"));
 
     // The run finishes and the tune goes on: the same server sees both.
     std::fs::write(dir.join(run).join("progress.csv"), &progress).unwrap();

@@ -12,9 +12,13 @@ use plotters::style::RGBColor;
 use crate::figures::viridis;
 use crate::format::{file_stem, sig3};
 use crate::importance::{importances, Importance, ImportanceError};
-use crate::plot::{ChartGrid, Line, LineChart, Mark, MarkKind, Marks, Sample, Scale};
+use crate::plot::{ChartGrid, Line, LineChart, Mark, MarkKind, Marks, Scale};
 use crate::study::{Study, TuneData};
 use crate::table_text::TableText;
+
+/// A slice plot's panel (px): smaller than a lone chart, so that its text reads when the
+/// grid is shown at a page's width.
+const SLICE_PANEL: (u32, u32) = (520, 340);
 
 /// The seed of the importances' forest: the same tune gives the same shares.
 pub const IMPORTANCE_SEED: u64 = 0;
@@ -178,13 +182,6 @@ pub fn slice_grid(tune: &TuneData) -> Option<ChartGrid> {
                 reference: None,
                 marks: Marks {
                     marks,
-                    legend: vec![
-                        (
-                            "an evaluation (dark: early)".into(),
-                            Sample::Mark(MarkKind::Dot),
-                        ),
-                        ("the chosen set".into(), Sample::Mark(MarkKind::Diamond)),
-                    ],
                     ..Marks::default()
                 },
             }
@@ -192,11 +189,13 @@ pub fn slice_grid(tune: &TuneData) -> Option<ChartGrid> {
         .collect();
     Some(ChartGrid {
         title: format!(
-            "{} on {} — fitness against each hyperparameter ({n} measured evaluations)",
+            "{} on {} — fitness against each hyperparameter: {n} measured evaluations (dark: \
+             early), the chosen set a red diamond",
             tune.method, tune.task
         ),
         charts,
         columns: 2,
+        panel: Some(SLICE_PANEL),
     })
 }
 
@@ -267,17 +266,28 @@ pub fn parallel_chart(tune: &TuneData) -> Option<LineChart> {
     let mut categories: Vec<(f64, String)> = p
         .keys
         .iter()
-        .zip(&p.ranges)
         .enumerate()
-        .map(|(j, (key, (lo, hi)))| (j as f64, format!("{key} {}–{}", sig3(*lo), sig3(*hi))))
+        .map(|(j, key)| (j as f64, key.clone()))
         .collect();
-    categories.push((k as f64, format!("fitness {}–{}", sig3(f_lo), sig3(f_hi))));
+    categories.push((k as f64, "fitness".into()));
+    // The ranges below the axes, where they have room.
+    let ranges: Vec<String> = p
+        .keys
+        .iter()
+        .zip(&p.ranges)
+        .map(|(key, (lo, hi))| format!("{key} {}–{}", sig3(*lo), sig3(*hi)))
+        .chain(std::iter::once(format!(
+            "fitness {}–{}",
+            sig3(f_lo),
+            sig3(f_hi)
+        )))
+        .collect();
     Some(LineChart {
         title: format!(
             "{} on {} — every measured evaluation across the hyperparameters",
             tune.method, tune.task
         ),
-        x_desc: String::new(),
+        x_desc: format!("evaluated ranges: {}", ranges.join(" · ")),
         y_desc: "position in the evaluated range".into(),
         x_range: (-0.3, k as f64 + 0.3),
         y_range: (-0.02, 1.02),

@@ -391,8 +391,13 @@ impl LineChart {
             .max()
             .unwrap_or(0) as u32;
         // Hack is monospaced; plotters draws it at about 0.47 em per character.
-        let legend_w = (56 + longest * LEGEND_FONT / 2).clamp(120, 560);
         let rows = self.legend().len() as u32;
+        // No legend, no room for one (a small multiple explained by its grid's caption).
+        let legend_w = if rows == 0 {
+            0
+        } else {
+            (56 + longest * LEGEND_FONT / 2).clamp(120, 560)
+        };
         let h = PLOT.1.max(60 + rows * LEGEND_ROW as u32);
         (PLOT.0 + legend_w, h)
     }
@@ -424,7 +429,8 @@ impl LineChart {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         root.fill(&WHITE).map_err(e)?;
-        let (plot, legend) = root.split_horizontally(PLOT.0);
+        // A panel of a grid may be drawn smaller than a lone chart.
+        let (plot, legend) = root.split_horizontally(PLOT.0.min(root.dim_in_pixel().0));
         let mut chart = self.draw_axes(&plot).map_err(e)?;
         self.draw_categories(&plot, &mut chart).map_err(e)?;
         self.draw_bands(&mut chart).map_err(e)?;
@@ -659,6 +665,9 @@ pub struct ChartGrid {
     pub charts: Vec<LineChart>,
     /// Panels per row (at least 1).
     pub columns: usize,
+    /// Each panel's size in pixels, smaller than a lone chart's so that its text reads at
+    /// the grid's scale; `None`: the largest panel's own size.
+    pub panel: Option<(u32, u32)>,
 }
 
 impl ChartGrid {
@@ -673,6 +682,9 @@ impl ChartGrid {
     }
 
     fn cell(&self) -> (u32, u32) {
+        if let Some(panel) = self.panel {
+            return panel;
+        }
         self.charts
             .iter()
             .map(LineChart::size)
@@ -697,7 +709,7 @@ impl ChartGrid {
         for (i, chart) in self.charts.iter().enumerate() {
             let (x, y) = ((i % cols) as u32 * w, (i / cols) as u32 * h);
             let (cw, ch) = chart.size();
-            let area = body.clone().shrink((x, y), (cw, ch));
+            let area = body.clone().shrink((x, y), (cw.min(w), ch.min(h)));
             chart.draw(&area)?;
         }
         Ok(())

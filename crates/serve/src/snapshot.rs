@@ -7,6 +7,7 @@
 //! `failed`. A unit that would be running while no `gadrl` process holds the directory's lock
 //! (no heartbeat for a minute) is `stopped`: cut short, and `gadrl run` resumes it.
 
+use std::collections::HashMap;
 use std::path::Path;
 use std::time::{SystemTime, UNIX_EPOCH};
 
@@ -40,6 +41,8 @@ pub struct Snapshot {
     pub left_s: Option<Range>,
     /// How `left_s` was made, and what it could not price.
     pub left_basis: String,
+    /// Units unfinished with nothing alike run yet, left out of `left_s` (a lower bound then).
+    pub unpriced: usize,
     /// Units finished (done or failed) and all of them.
     pub units_finished: usize,
     /// All units: tunes and final runs.
@@ -265,6 +268,11 @@ struct Pace {
 }
 
 impl Pace {
+    fn add(&mut self, seconds: f64, epochs: f64) {
+        self.seconds += seconds;
+        self.epochs += epochs;
+    }
+
     fn epoch_s(self) -> Option<f64> {
         (self.epochs > 0.0).then(|| self.seconds / self.epochs)
     }
@@ -283,6 +291,56 @@ pub fn snapshot(source: &Source, cache: &FileCache) -> Snapshot {
             source.tunes[0].dir.parent().map_or((false, None), liveness)
         }
     };
+    // What has run first: each unit's files now, and what an epoch has cost so far, per
+    // unit and per agent (with its workers) and task over every unit, so that a unit with
+    // nothing run yet is priced at the pace of runs alike.
+    let group_runs: Vec<Vec<_>> = source
+        .finals
+        .iter()
+        .map(|g| {
+            g.runs
+                .iter()
+                .map(|(_, d)| run_now(d, live, cache))
+                .collect()
+        })
+        .collect();
+    let tune_nows: Vec<TuneNow> = source
+        .tunes
+        .iter()
+        .map(|t| tune_now(t, live, cache))
+        .collect();
+    let mut like: HashMap<(&str, &str), Pace> = HashMap::new();
+    let mut group_paces = Vec::new();
+    for (g, runs) in source.finals.iter().zip(&group_runs) {
+        let mut pace = Pace::default();
+        for (_, rows, _) in runs {
+            if let Some(last) = rows.last() {
+                pace.add(last.wall_s, f64::from(last.epoch));
+            }
+        }
+        like.entry((&g.agent, &g.task))
+            .or_default()
+            .add(pace.seconds, pace.epochs);
+        group_paces.push(pace);
+    }
+    for (t, now) in source.tunes.iter().zip(&tune_nows) {
+        if t.agent.is_empty() {
+            continue;
+        }
+        let entry = like.entry((&t.agent, &t.task)).or_default();
+        for e in now.evaluations.iter().filter(|e| e.cached_of.is_none()) {
+            entry.add(e.wall_s, f64::from(e.epochs_trained));
+        }
+    }
+    // A unit's own pace, else that of runs alike; whether it was borrowed.
+    let pace_of = |own: Pace, agent: &str, task: &str| {
+        own.epoch_s().map(|s| (s, false)).or_else(|| {
+            like.get(&(agent, task))
+                .and_then(|p| p.epoch_s())
+                .map(|s| (s, true))
+        })
+    };
+
     let mut finished = 0;
     let mut total = 0;
     let mut left = Range {
@@ -290,20 +348,19 @@ pub fn snapshot(source: &Source, cache: &FileCache) -> Snapshot {
         high: 0.0,
     };
     let mut unpriced = 0usize;
+    let mut borrowed = 0usize;
 
     let mut finals = Vec::new();
-    // Per group: its pace, for its own runs and its method's tune on its task.
-    let mut paces = Vec::new();
-    for (id, g) in source.finals.iter().enumerate() {
-        let mut pace = Pace::default();
+    for (id, ((g, now), &own)) in source
+        .finals
+        .iter()
+        .zip(group_runs)
+        .zip(&group_paces)
+        .enumerate()
+    {
         let mut runs = Vec::new();
         let mut stopped_at = Vec::new();
-        for (seed, dir) in &g.runs {
-            let (state, rows, reason) = run_now(dir, live, cache);
-            if let Some(last) = rows.last() {
-                pace.seconds += last.wall_s;
-                pace.epochs += f64::from(last.epoch);
-            }
+        for ((seed, _), (state, rows, reason)) in g.runs.iter().zip(now) {
             if state == "done" {
                 stopped_at.push(rows.last().map_or(0, |r| r.epoch));
             }
@@ -321,22 +378,23 @@ pub fn snapshot(source: &Source, cache: &FileCache) -> Snapshot {
         } else {
             g.max_epochs
         };
+        let pace = pace_of(own, &g.agent, &g.task);
         for r in &runs {
             total += 1;
             if matches!(r.state, "done" | "failed") {
                 finished += 1;
                 continue;
             }
-            let Some(epoch_s) = pace.epoch_s() else {
+            let Some((epoch_s, lent)) = pace else {
                 unpriced += 1;
                 continue;
             };
+            borrowed += usize::from(lent);
             let high = f64::from(g.max_epochs.saturating_sub(r.epochs));
             let low = f64::from(typical_end.saturating_sub(r.epochs)).min(high);
             left.low += low * epoch_s;
             left.high += high * epoch_s;
         }
-        paces.push(pace);
         finals.push(FinalUnits {
             id,
             method: g.method.clone(),
@@ -347,8 +405,7 @@ pub fn snapshot(source: &Source, cache: &FileCache) -> Snapshot {
     }
 
     let mut tunes = Vec::new();
-    for (id, t) in source.tunes.iter().enumerate() {
-        let now = tune_now(t, live, cache);
+    for (id, (t, now)) in source.tunes.iter().zip(tune_nows).enumerate() {
         total += 1;
         let core_s: f64 = now.evaluations.iter().map(|e| e.wall_s).sum();
         let measured = now
@@ -359,19 +416,21 @@ pub fn snapshot(source: &Source, cache: &FileCache) -> Snapshot {
         if matches!(now.state, "done" | "failed") {
             finished += 1;
         } else {
-            // Evaluations left at this tune's own mean so far; before its first, at its
-            // pair's pace (the final runs of its method on its task) over a share of its
-            // cap, as `gadrl run --estimate` prices a tune.
-            let group_pace = source
+            // Evaluations left at this tune's own mean so far; before its first, at the pace
+            // of its pair's final runs (its method on its task) or of runs alike, over a share
+            // of its cap, as `gadrl run --estimate` prices a tune.
+            let own_group = source
                 .finals
                 .iter()
                 .position(|g| g.method == t.method && g.task == t.task)
-                .and_then(|g| paces[g].epoch_s());
+                .map_or_else(Pace::default, |g| group_paces[g]);
+            let epoch_pace = pace_of(own_group, &t.agent, &t.task);
             let per_eval = if measured > 0 {
                 Some((core_s / measured as f64, core_s / measured as f64))
             } else {
-                match (group_pace, t.max_epochs) {
-                    (Some(s), Some(cap)) => {
+                match (epoch_pace, t.max_epochs) {
+                    (Some((s, lent)), Some(cap)) => {
+                        borrowed += usize::from(lent);
                         Some((s * f64::from(cap) * TUNE_LOW_SHARE, s * f64::from(cap)))
                     }
                     _ => None,
@@ -383,7 +442,7 @@ pub fn snapshot(source: &Source, cache: &FileCache) -> Snapshot {
                     left.low += n * lo;
                     left.high += n * hi;
                     let reeval = t.reevaluations.saturating_sub(now.reevaluated as u64) as f64;
-                    if let (Some(s), Some(cap)) = (group_pace, t.max_epochs) {
+                    if let (Some((s, _)), Some(cap)) = (epoch_pace, t.max_epochs) {
                         left.low += reeval * s * f64::from(cap) * TUNE_LOW_SHARE;
                         left.high += reeval * s * f64::from(cap);
                     }
@@ -438,17 +497,25 @@ pub fn snapshot(source: &Source, cache: &FileCache) -> Snapshot {
     let left_basis = if all_finished {
         "every unit has finished".to_string()
     } else {
-        format!(
-            "the epochs left of each unit priced at the seconds per epoch its runs (or its \
-             pair's final runs) took so far, as `gadrl run --estimate` prices them, over {jobs} \
-             job{} (the last session's --jobs){}",
+        let mut basis = format!(
+            "each unit's epochs left priced at the seconds per epoch its own runs took so far \
+             (a tune's: its evaluations'), as `gadrl run --estimate` prices them, over {jobs} \
+             job{} (the last session's --jobs)",
             if jobs == 1 { "" } else { "s" },
-            if unpriced > 0 {
-                format!("; {unpriced} unit(s) with nothing of their pair run yet are not priced")
-            } else {
-                String::new()
-            }
-        )
+        );
+        if borrowed > 0 {
+            basis += &format!(
+                "; {borrowed} unit(s) with nothing run yet at the pace of runs alike (the same \
+                 agent and workers on the same task)"
+            );
+        }
+        if unpriced > 0 {
+            basis += &format!(
+                "; {unpriced} unit(s) with nothing alike run yet are not priced: at least this \
+                 much is left"
+            );
+        }
+        basis
     };
     let report = report_files(&source.dir);
     Snapshot {
@@ -459,6 +526,7 @@ pub fn snapshot(source: &Source, cache: &FileCache) -> Snapshot {
         spent_s,
         left_s,
         left_basis,
+        unpriced,
         units_finished: finished,
         units_total: total,
         plan_note: source.plan_note.clone(),

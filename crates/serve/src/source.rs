@@ -27,6 +27,8 @@ pub struct TuneRef {
     pub reevaluations: u64,
     /// Its evaluations' epoch cap.
     pub max_epochs: Option<u32>,
+    /// Its agent and workers (`ddpg_her×4`; empty for a tune directory): runs alike in cost.
+    pub agent: String,
 }
 
 /// The final runs of one method on one task.
@@ -44,6 +46,8 @@ pub struct FinalGroup {
     pub runs: Vec<(u64, PathBuf)>,
     /// The runs' epoch cap.
     pub max_epochs: u32,
+    /// Its agent and workers (`ddpg_her×4`): runs alike in cost.
+    pub agent: String,
 }
 
 /// The served directory.
@@ -126,9 +130,13 @@ impl Source {
                     budget: planned.and_then(|u| u.max_candidates),
                     reevaluations,
                     max_epochs: m.tune.as_ref().map(|t| t.max_epochs),
+                    agent: agent_of(m),
                 });
             }
             for (ti, t) in manifest.tasks.iter().enumerate() {
+                if !m.runs_on(&t.name) {
+                    continue;
+                }
                 finals.push(FinalGroup {
                     method: m.name.clone(),
                     task: t.name.clone(),
@@ -140,6 +148,7 @@ impl Source {
                         .map(|&s| (s, final_dir(dir, &m.name, &t.name, s)))
                         .collect(),
                     max_epochs: manifest.final_max_epochs(mi, ti),
+                    agent: agent_of(m),
                 });
             }
         }
@@ -190,10 +199,16 @@ impl Source {
                 budget,
                 reevaluations: 0,
                 max_epochs,
+                agent: String::new(),
             }],
             finals: Vec::new(),
             stop_at_target: false,
             plan_note,
         }
     }
+}
+
+/// What makes two methods' runs cost alike per epoch: their agent and its workers.
+fn agent_of(m: &gadrl_study::layout::MethodEntry) -> String {
+    format!("{}×{}", m.agent_type, m.workers)
 }
