@@ -1227,6 +1227,11 @@ fn a_bad_tasks_list_exits_2_naming_the_key() {
             "max_epochs = 2, tune_on = \"point_reach\" }\n",
             "`method[1].tune.tune_on`: `point_reach` is not one of the method's `tasks`",
         ),
+        (
+            r#"tasks = ["other_reach", "aubo_reach"]"#,
+            "tasks = [\"other_reach\", \"aubo_reach\"]\nagent_on = { \"point_reach\" = { gamma = 0.9 } }",
+            "`method[1].agent_on`: `point_reach` is not one of the method's `tasks`",
+        ),
     ] {
         let text = SOME_TASKS_STUDY.replace(replace, with);
         assert_ne!(text, SOME_TASKS_STUDY, "{replace}");

@@ -404,6 +404,13 @@ fn check_method_tasks(
     if m.tasks.is_empty() {
         return Ok(());
     }
+    // Settings for a task the method never runs on are a mistake, not a no-op.
+    if let Some(name) = m.agent_on.keys().find(|n| !m.tasks.contains(n)) {
+        return Err(InputError(format!(
+            "invalid config: `{at}.agent_on`: `{name}` is not one of the method's `tasks` ({})",
+            m.tasks.join(", ")
+        )));
+    }
     if let Some(tune) = &m.tune {
         let named = tune
             .tune_on
@@ -432,6 +439,10 @@ fn check_agents(
     agents: &[Box<dyn AgentConfig>],
 ) -> Result<(), InputError> {
     for (ti, t) in tasks.iter().enumerate() {
+        // A task it does not run on needs nothing of its agent.
+        if !m.tasks.is_empty() && !m.tasks.contains(&t.name) {
+            continue;
+        }
         let on = format!("{at} on task[{ti}] ({})", t.name);
         let task = task_with(t.env.as_ref(), task_set).map_err(|e| e.under(&on))?;
         if m.agent_on.contains_key(&t.name) {
