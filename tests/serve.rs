@@ -1,7 +1,8 @@
 //! `gadrl serve`: its JSON endpoints on a finished study (the published
-//! docs/results/paper-laptop-tuned) and on one that grows while it is served, the refusal of
-//! every path outside the study, that it writes nothing, and (with a headless Chromium) the
-//! page as a browser renders it.
+//! docs/results/paper-laptop-tuned), on one of its tune directories and on a study that grows
+//! while it is served, the refusal of every path outside the study, that it writes nothing,
+//! that a browser's held keep-alive connections are all answered, and (with a headless
+//! Chromium) the page as a browser renders it.
 
 use std::collections::BTreeMap;
 use std::io::{Read, Write};
@@ -589,4 +590,48 @@ fn every_one_of_a_browsers_keep_alive_connections_is_answered() {
         // The connections stay open until all are answered, then close together.
         drop(open);
     }
+}
+
+#[test]
+fn a_tune_directory_is_served_as_one_unit() {
+    let dir = published().join("GA+DDPG+HER/rapier.door_reach/tune");
+    let server = Server::bind(&dir, "127.0.0.1:0").unwrap().spawn();
+    let addr = server.local_addr();
+    let study = get_json(addr, "/api/study");
+    assert_eq!(study["kind"], "tune");
+    assert_eq!(
+        (
+            study["units_finished"].as_u64(),
+            study["units_total"].as_u64()
+        ),
+        (Some(1), Some(1))
+    );
+    let t = &study["tunes"][0];
+    assert_eq!(
+        (t["state"].as_str(), t["evaluations"].as_u64()),
+        (Some("done"), Some(50))
+    );
+    let lines = std::fs::read_to_string(dir.join("evaluations.jsonl")).unwrap();
+    let curve = get_json(addr, "/api/tune/0");
+    assert_eq!(
+        curve["evaluations"].as_array().unwrap().len(),
+        lines.lines().count()
+    );
+    for chart in ["/svg/tune/0", "/svg/slice/0", "/svg/parallel/0"] {
+        let (status, body) = request(addr, "GET", chart);
+        assert_eq!(status, 200, "{chart}");
+        assert!(String::from_utf8_lossy(&body).contains("<svg"), "{chart}");
+    }
+    // Its parent (`gadrl tune --out`) is a tune directory too.
+    let parent = tempfile::tempdir().unwrap();
+    let tune = parent.path().join("tune");
+    std::fs::create_dir_all(&tune).unwrap();
+    for f in ["evaluations.jsonl", "best.json"] {
+        std::fs::copy(dir.join(f), tune.join(f)).unwrap();
+    }
+    let server = Server::bind(parent.path(), "127.0.0.1:0").unwrap().spawn();
+    assert_eq!(
+        get_json(server.local_addr(), "/api/study")["tunes"][0]["evaluations"],
+        50
+    );
 }
