@@ -79,6 +79,18 @@ fn optimizer_error(py: Python<'_>, e: OptimizerError) -> PyErr {
     }
 }
 
+/// A field that did not deserialize, as a config error naming the key `key(path)` gives for
+/// its path (`path` empty when the value itself is bad).
+fn at_path(
+    py: Python<'_>,
+    e: serde_path_to_error::Error<serde_json::Error>,
+    key: impl Fn(&str) -> String,
+) -> PyErr {
+    let path = e.path().to_string();
+    let path = if path == "." { "" } else { path.as_str() };
+    config_error(py, &key(path), e.into_inner())
+}
+
 fn json_error(e: serde_json::Error) -> PyErr {
     GadrlError::new_err(format!("optimizer state: {e}"))
 }
@@ -86,20 +98,16 @@ fn json_error(e: serde_json::Error) -> PyErr {
 impl AskTell {
     fn build(py: Python<'_>, recipe: Recipe) -> PyResult<Self> {
         let config: Box<dyn OptimizerConfig> = serde_path_to_error::deserialize(&recipe.config)
-            .map_err(|e| {
-                let path = e.path().to_string();
-                let path = if path == "." { String::new() } else { path };
-                config_error(py, &path, e.into_inner())
-            })?;
+            .map_err(|e| at_path(py, e, |path| path.to_string()))?;
         config.validate().map_err(|e| from_config(py, &e))?;
         let spec: SpaceSpec = serde_path_to_error::deserialize(&recipe.space).map_err(|e| {
-            let path = e.path().to_string();
-            let at = if path == "." {
-                "space".to_string()
-            } else {
-                format!("space.{path}")
-            };
-            config_error(py, &at, e.into_inner())
+            at_path(py, e, |path| {
+                if path.is_empty() {
+                    "space".to_string()
+                } else {
+                    format!("space.{path}")
+                }
+            })
         })?;
         let (space, default_decoding) = spec
             .resolve()
@@ -118,15 +126,8 @@ impl AskTell {
         let initial: Vec<Hyperparams> = if recipe.initial.is_null() {
             Vec::new()
         } else {
-            serde_path_to_error::deserialize(&recipe.initial).map_err(|e| {
-                let path = e.path().to_string();
-                let at = if path == "." {
-                    "initial".to_string()
-                } else {
-                    format!("initial{path}")
-                };
-                config_error(py, &at, e.into_inner())
-            })?
+            serde_path_to_error::deserialize(&recipe.initial)
+                .map_err(|e| at_path(py, e, |path| format!("initial{path}")))?
         };
         let context = OptimizerContext {
             space,
