@@ -218,7 +218,7 @@ fn signal_probe(_pid: u32) -> Seen {
 
 /// Whether a lease's heartbeat has missed several beats.
 fn heartbeat_stopped(lease: &Lease) -> bool {
-    unix_now() - lease.heartbeat_unix > f64::from(STALE_BEATS) * HEARTBEAT_S as f64
+    unix_now() - lease.heartbeat_unix > DirLock::STALE_AFTER_S
 }
 
 /// Whether a holder on this host is gone: by its pid where this process can see it, else by
@@ -381,6 +381,19 @@ pub struct DirLock {
 impl DirLock {
     /// Name of the lock file inside the directory.
     pub const FILE: &'static str = ".gadrl.lock";
+
+    /// Seconds without a heartbeat after which a holder counts as gone.
+    pub const STALE_AFTER_S: f64 = (STALE_BEATS as u64 * HEARTBEAT_S) as f64;
+
+    /// Seconds since the last heartbeat of the lease on `dir`, read without taking the lock
+    /// (for a watcher such as `gadrl serve`; a holder is live while this is under
+    /// [`DirLock::STALE_AFTER_S`]); `None` without a readable lease.
+    pub fn heartbeat_age(dir: &Path) -> Option<f64> {
+        read_lease(&dir.join(Self::FILE))
+            .ok()
+            .flatten()
+            .map(|lease| (unix_now() - lease.heartbeat_unix).max(0.0))
+    }
 
     /// From now on, this process breaks locks held by others instead of refusing
     /// (`--break-lock`: for a holder on another host that is known to be gone, e.g. a crashed

@@ -10,9 +10,9 @@ use std::fmt::Write as _;
 use plotters::style::RGBColor;
 
 use crate::figures::viridis;
-use crate::format::{file_stem, sig3};
+use crate::format::{csv_number, csv_text, file_stem, markdown_table, sig3};
 use crate::importance::{importances, Importance, ImportanceError};
-use crate::plot::{ChartGrid, Line, LineChart, Mark, MarkKind, Marks, Scale};
+use crate::plot::{padded_range, ChartGrid, Line, LineChart, Mark, MarkKind, Marks, Scale};
 use crate::study::{Study, TuneData};
 use crate::table_text::TableText;
 
@@ -133,11 +133,6 @@ fn order_colour(i: usize, n: usize) -> RGBColor {
     })
 }
 
-/// A fitness axis over `values` with a little room above and below.
-fn fitness_range(values: &[f64]) -> (f64, f64) {
-    crate::plot::padded_range(values.iter().copied())
-}
-
 /// The slice plots of a tune: one panel per varying key, each evaluation a dot at (its
 /// value, its fitness) coloured by ask order, the chosen set a red diamond; `None` without
 /// two measured evaluations.
@@ -147,7 +142,7 @@ pub fn slice_grid(tune: &TuneData) -> Option<ChartGrid> {
         return None;
     }
     let n = p.fitness.len();
-    let y_range = fitness_range(&p.fitness);
+    let y_range = padded_range(p.fitness.iter().copied());
     let charts = p
         .keys
         .iter()
@@ -315,31 +310,26 @@ fn stems(tune: &TuneData) -> (String, String) {
 /// tune the importances cannot be computed for says why. `None` when no tune has two
 /// measured evaluations.
 pub(crate) fn importance_table(study: &Study) -> Option<TableText> {
-    let mut md = String::from(
-        "| method | task | measured evaluations | importance (share of the main effects' variance ± std over trees), largest first |\n|---|---|---|---|\n",
-    );
-    let mut csv = String::from("method,task,evaluations,key,importance,std\n");
-    let mut any = false;
+    let mut md_rows = Vec::new();
+    let mut csv_rows = Vec::new();
     for tune in &study.tunes {
         let p = TunePoints::of(tune);
         if p.fitness.len() < 2 {
             continue;
         }
-        any = true;
+        let n = p.fitness.len().to_string();
         let cell = match p.importances() {
             Ok(mut imp) => {
-                for i in &imp {
-                    let _ = writeln!(
-                        csv,
-                        "{},{},{},{},{},{}",
-                        csv_field(&tune.method),
-                        csv_field(&tune.task),
-                        p.fitness.len(),
-                        csv_field(&i.key),
-                        i.importance,
-                        i.std
-                    );
-                }
+                csv_rows.extend(imp.iter().map(|i| {
+                    vec![
+                        tune.method.clone(),
+                        tune.task.clone(),
+                        n.clone(),
+                        i.key.clone(),
+                        csv_number(i.importance),
+                        csv_number(i.std),
+                    ]
+                }));
                 imp.sort_by(|a, b| b.importance.total_cmp(&a.importance));
                 imp.iter()
                     .map(|i| format!("{} {} ± {}", i.key, sig3(i.importance), sig3(i.std)))
@@ -348,27 +338,24 @@ pub(crate) fn importance_table(study: &Study) -> Option<TableText> {
             }
             Err(e) => format!("not computed: {e}"),
         };
-        let _ = writeln!(
-            md,
-            "| {} | {} | {} | {cell} |",
-            tune.method,
-            tune.task,
-            p.fitness.len()
-        );
+        md_rows.push(vec![tune.method.clone(), tune.task.clone(), n, cell]);
     }
-    any.then(|| TableText {
+    (!md_rows.is_empty()).then(|| TableText {
         stem: "importance".into(),
-        markdown: md,
-        csv,
+        markdown: markdown_table(
+            &[
+                "method",
+                "task",
+                "measured evaluations",
+                "importance (share of the main effects' variance ± std over trees), largest first",
+            ],
+            &md_rows,
+        ),
+        csv: csv_text(
+            &["method", "task", "evaluations", "key", "importance", "std"],
+            &csv_rows,
+        ),
     })
-}
-
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
 }
 
 /// "What the tunes say about the hyperparameters": writes `importance.csv` and each tune's

@@ -720,15 +720,10 @@ impl ChartGrid {
         svg_text(self)
     }
 
-    /// Writes `<dir>/<stem>.svg` only (atomically); returns its path.
+    /// Writes `<dir>/<stem>.svg` (atomically; a grid is SVG only, as its PNG would be large);
+    /// returns its path.
     pub fn save_svg(&self, dir: &Path, stem: &str) -> Result<PathBuf, ReportError> {
         save_svg_text(dir, stem, self.svg())
-    }
-
-    /// Writes `<dir>/<stem>.png` and `<dir>/<stem>.svg` (each atomically); returns both
-    /// paths.
-    pub fn save(&self, dir: &Path, stem: &str) -> Result<[PathBuf; 2], ReportError> {
-        save_png_and_svg(self, dir, stem)
     }
 }
 

@@ -43,7 +43,7 @@ use hyper::{Method, Request, Response};
 use hyper_util::rt::TokioIo;
 
 pub use error::ServeError;
-pub use snapshot::{FinalRunUnit, FinalUnits, Range, Snapshot, TuneUnit, LIVE_HEARTBEAT_S};
+pub use snapshot::{FinalRunUnit, FinalUnits, Range, Snapshot, TuneUnit};
 
 use cache::FileCache;
 use source::Source;

@@ -20,10 +20,6 @@ use serde::Serialize;
 use crate::cache::FileCache;
 use crate::source::{FinalGroup, Source, TuneRef};
 
-/// A lock whose heartbeat is older than this (seconds) has no live holder (its holder beats
-/// every 10 s).
-pub const LIVE_HEARTBEAT_S: f64 = 60.0;
-
 /// `/api/study`.
 #[derive(Debug, Clone, Serialize)]
 pub struct Snapshot {
@@ -248,16 +244,8 @@ fn group_version(g: &FinalGroup) -> String {
 
 /// Whether a `gadrl` process holds `dir` now, and its heartbeat's age.
 pub fn liveness(dir: &Path) -> (bool, Option<f64>) {
-    #[derive(serde::Deserialize)]
-    struct Beat {
-        heartbeat_unix: f64,
-    }
-    let lock = dir.join(DirLock::FILE);
-    let age = std::fs::read(&lock)
-        .ok()
-        .and_then(|b| serde_json::from_slice::<Beat>(&b).ok())
-        .map(|b| (now_unix() - b.heartbeat_unix).max(0.0));
-    (age.is_some_and(|a| a < LIVE_HEARTBEAT_S), age)
+    let age = DirLock::heartbeat_age(dir);
+    (age.is_some_and(|a| a < DirLock::STALE_AFTER_S), age)
 }
 
 /// Seconds per epoch and epochs, summed: what priced runs so far cost.

@@ -360,3 +360,18 @@ fn a_link_at_the_lock_name_is_never_written_through() {
         drop(lock);
     }
 }
+
+#[test]
+fn a_watcher_reads_the_heartbeat_age_without_taking_the_lock() {
+    let tmp = tempfile::tempdir().unwrap();
+    assert_eq!(DirLock::heartbeat_age(tmp.path()), None);
+    plant(tmp.path(), &lease(dead_pid(), unix_now() - 100.0));
+    let age = DirLock::heartbeat_age(tmp.path()).unwrap();
+    assert!((100.0..200.0).contains(&age), "{age}");
+    assert!(age > DirLock::STALE_AFTER_S);
+    std::fs::remove_file(tmp.path().join(DirLock::FILE)).unwrap();
+    let held = DirLock::acquire(tmp.path()).unwrap();
+    assert!(DirLock::heartbeat_age(tmp.path()).unwrap() < DirLock::STALE_AFTER_S);
+    // Reading took nothing: the holder still holds it.
+    held.check_held().unwrap();
+}
